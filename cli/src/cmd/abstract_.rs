@@ -1,0 +1,10 @@
+//! `trp abstract` (being written).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("`trp abstract` is not available in this build yet")
+}

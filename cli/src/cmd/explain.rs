@@ -1,0 +1,10 @@
+//! `trp explain` (being written).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("`trp explain` is not available in this build yet")
+}

@@ -1,0 +1,12 @@
+//! One module per subcommand; each has `Args` and `run(Args) -> anyhow::Result<ExitCode>`.
+
+pub mod abstract_;
+pub mod check;
+pub mod demo;
+pub mod explain;
+pub mod fmt;
+pub mod record;
+pub mod render;
+pub mod sim;
+pub mod teleop;
+pub mod tick;

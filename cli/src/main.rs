@@ -1,0 +1,69 @@
+//! `trp`: the command line of the trp toolkit.
+//!
+//! Each subcommand lives in its own module under `cmd/` with an `Args` struct (clap derive) and
+//! a `run` function returning the process exit code. Exit codes: 0 success, 1 the input had
+//! errors (diagnostics, bad records), 2 the command line itself was wrong (clap).
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod cmd;
+
+#[derive(Parser)]
+#[command(
+    name = "trp",
+    version,
+    about = "Learn, check, compile and run teleo-reactive programs for mobile robots",
+    propagate_version = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check .trp files and report diagnostics (exit 1 on errors).
+    Check(cmd::check::Args),
+    /// Format .trp files in the canonical layout.
+    Fmt(cmd::fmt::Args),
+    /// Explain a diagnostic code, e.g. `trp explain E0101`.
+    Explain(cmd::explain::Args),
+    /// Tick a TRP over states and print each decision and the rules that fired.
+    Tick(cmd::tick::Args),
+    /// Turn a raw trace or a CARMEN log into a high-level trace (states and action labels).
+    Abstract(cmd::abstract_::Args),
+    /// Draw one tick or a whole trace as SVG.
+    Render(cmd::render::Args),
+    /// Record demonstrations in the simulator.
+    Record(cmd::record::Args),
+    /// Run a TRP in the simulator.
+    Sim(cmd::sim::Args),
+    /// Drive the simulated robot from the keyboard and record a raw trace.
+    Teleop(cmd::teleop::Args),
+    /// Run the main pipeline on the embedded defaults.
+    Demo(cmd::demo::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check(args) => cmd::check::run(args),
+        Command::Fmt(args) => cmd::fmt::run(args),
+        Command::Explain(args) => cmd::explain::run(args),
+        Command::Tick(args) => cmd::tick::run(args),
+        Command::Abstract(args) => cmd::abstract_::run(args),
+        Command::Render(args) => cmd::render::run(args),
+        Command::Record(args) => cmd::record::run(args),
+        Command::Sim(args) => cmd::sim::run(args),
+        Command::Teleop(args) => cmd::teleop::run(args),
+        Command::Demo(args) => cmd::demo::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! trp-compiler: from syntax trees to a checked decision IR, with diagnostics.

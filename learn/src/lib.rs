@@ -1,0 +1,1 @@
+//! trp-learn: traces in, knowledge out.

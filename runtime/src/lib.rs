@@ -1,0 +1,20 @@
+//! trp-runtime: the world model every other crate speaks, and nothing else.
+//!
+//! * [`state`]: the high-level state of the paper (robot pose, rear obstacle, goal, natural
+//!   landmarks) and the primitive [`Action`]s.
+//! * [`scan`]: one raw laser scan.
+//! * [`trace`]: the record types of the raw and the high-level trace formats (serde only; the
+//!   readers and writers that do I/O live in `trp-learn`).
+//! * [`controller`]: the [`Controller`] trait that the interpreter, the generated Rust code and
+//!   the simulator's demonstrators all implement.
+//!
+//! The crate does no I/O and depends on nothing of ours, so a compiled controller links only this.
+
+pub mod controller;
+pub mod scan;
+pub mod state;
+pub mod trace;
+
+pub use controller::{Controller, Decision, Firing};
+pub use scan::Scan;
+pub use state::{Action, Landmark, LandmarkKind, Point, Pose, State};

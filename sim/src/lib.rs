@@ -1,0 +1,1 @@
+//! trp-sim: worlds, robot, sensors and demonstrators.

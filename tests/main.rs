@@ -1,0 +1,9 @@
+//! End-to-end tests of the `trp` binary and the pipeline, one test binary for the whole
+//! repository (see cli/Cargo.toml). Each module owns one area.
+
+mod diagnostics;
+mod examples;
+mod hostile;
+mod perception;
+mod sim;
+mod support;
