@@ -1,0 +1,1 @@
+//! The interpreter over the decision IR (being written).

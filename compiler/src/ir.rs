@@ -1,0 +1,1 @@
+//! The decision IR (being written).
