@@ -1,0 +1,620 @@
+//! The `nav` standard library: the built-in predicates every `.trp` program may import.
+//!
+//! Each built-in is a plain Rust function over `&State` (no allocation), so the interpreter and
+//! generated Rust code call exactly the same code. [`Builtin`] is the one table of them: its
+//! name, its signature (what the checker declares in the embedded `nav.trp`) and a uniform,
+//! allocation-free way to call it ([`Builtin::call`]).
+//!
+//! Conventions: distances in metres, angles in radians, 0 straight ahead, positive to the left.
+//! A landmark whose distance is not a number (NaN) is never "closest": comparisons with NaN are
+//! false, so it cannot win against any other landmark, and alone it is skipped.
+
+use crate::{Landmark, LandmarkKind, State};
+
+/// How close (metres) the robot must be to its goal for [`in_goal`] to hold.
+pub const GOAL_TOLERANCE: f64 = 0.5;
+
+/// The nearest landmark and its distance and bearing; `None` when there is no landmark with a
+/// comparable (non-NaN) distance. Ties go to the first in the state's order.
+pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
+    let mut best: Option<&Landmark> = None;
+    for lm in &state.landmarks {
+        if lm.dist.is_nan() {
+            continue;
+        }
+        match best {
+            Some(b) if b.dist <= lm.dist => {}
+            _ => best = Some(lm),
+        }
+    }
+    best.map(|lm| (*lm, lm.dist, lm.angle))
+}
+
+/// The `index`-th landmark of the state (the generator `landmark(S, L)` walks 0, 1, ...).
+pub fn landmark(state: &State, index: usize) -> Option<Landmark> {
+    state.landmarks.get(index).copied()
+}
+
+/// The landmark's distance from the robot, metres.
+pub fn dist(lm: &Landmark) -> f64 {
+    lm.dist
+}
+
+/// The landmark's bearing from the robot, radians.
+pub fn angle(lm: &Landmark) -> f64 {
+    lm.angle
+}
+
+/// The landmark's depth (discontinuities) or length (walls), metres.
+pub fn attr(lm: &Landmark) -> f64 {
+    lm.attr
+}
+
+/// The landmark's type.
+pub fn kind(lm: &Landmark) -> LandmarkKind {
+    lm.kind
+}
+
+/// Euclidean distance from the robot to its goal, metres; `None` without a goal.
+pub fn goal_dist(state: &State) -> Option<f64> {
+    let goal = state.goal?;
+    Some((goal.x - state.robot.x).hypot(goal.y - state.robot.y))
+}
+
+/// Bearing of the goal relative to the robot's heading, radians in `(-pi, pi]`; `None` without
+/// a goal. When the robot stands on the goal the bearing is that of `atan2(0, 0) = 0`.
+pub fn goal_angle(state: &State) -> Option<f64> {
+    let goal = state.goal?;
+    let world = (goal.y - state.robot.y).atan2(goal.x - state.robot.x);
+    Some(normalize_angle(world - state.robot.theta))
+}
+
+/// The goal is within [`GOAL_TOLERANCE`] of the robot.
+pub fn in_goal(state: &State) -> bool {
+    in_goal_within(state, GOAL_TOLERANCE)
+}
+
+/// The goal is within `tolerance` metres of the robot (false without a goal or with a NaN).
+pub fn in_goal_within(state: &State, tolerance: f64) -> bool {
+    goal_dist(state).is_some_and(|d| d <= tolerance)
+}
+
+/// An obstacle is close behind the robot (the rear sonar ring).
+pub fn rear(state: &State) -> bool {
+    state.rear
+}
+
+/// Wrap an angle into `(-pi, pi]`. Non-finite input stays non-finite (NaN).
+pub fn normalize_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if !a.is_finite() {
+        return f64::NAN;
+    }
+    let wrapped = a.rem_euclid(TAU); // [0, 2pi)
+    if wrapped > PI {
+        wrapped - TAU
+    } else {
+        wrapped
+    }
+}
+
+/// The types that appear in built-in signatures, named as in `.trp` source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NavType {
+    State,
+    Landmark,
+    Meters,
+    Radians,
+    LandmarkKind,
+}
+
+impl NavType {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::State => "State",
+            Self::Landmark => "Landmark",
+            Self::Meters => "Meters",
+            Self::Radians => "Radians",
+            Self::LandmarkKind => "LandmarkKind",
+        }
+    }
+}
+
+/// Whether a built-in's argument is given by the caller (`+`) or bound by the call (`-`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NavMode {
+    In,
+    Out,
+}
+
+/// One parameter of a built-in: `+S: State`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct NavParam {
+    pub mode: NavMode,
+    pub name: &'static str,
+    pub ty: NavType,
+}
+
+/// A built-in's signature: its parameters and, for a function (`-> T`), its result type. A
+/// result counts as one more output, after the `-` parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Signature {
+    pub params: &'static [NavParam],
+    pub result: Option<NavType>,
+}
+
+impl Signature {
+    /// Number of values the caller passes (the `+` parameters).
+    pub fn input_count(&self) -> usize {
+        self.params.iter().filter(|p| p.mode == NavMode::In).count()
+    }
+
+    /// Number of values the call binds (the `-` parameters, then the result).
+    pub fn output_count(&self) -> usize {
+        self.params
+            .iter()
+            .filter(|p| p.mode == NavMode::Out)
+            .count()
+            + usize::from(self.result.is_some())
+    }
+}
+
+/// A value passed to or returned by [`Builtin::call`]. The state is passed separately (there is
+/// one per tick), so [`NavValue::State`] only marks its position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NavValue {
+    State,
+    Num(f64),
+    Landmark(Landmark),
+    Kind(LandmarkKind),
+}
+
+/// Why [`Builtin::call`] could not run: the caller broke the signature (a bug in the caller,
+/// reported rather than panicking).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CallError {
+    /// Wrong number of inputs or outputs.
+    Arity,
+    /// An input of the wrong kind.
+    Type,
+}
+
+/// The nav built-ins, in the order of the embedded `nav.trp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Builtin {
+    ClosestObst,
+    Landmark,
+    Dist,
+    Angle,
+    Attr,
+    Kind,
+    GoalDist,
+    GoalAngle,
+    InGoal,
+    InGoalWithin,
+    Rear,
+}
+
+const fn input(name: &'static str, ty: NavType) -> NavParam {
+    NavParam {
+        mode: NavMode::In,
+        name,
+        ty,
+    }
+}
+
+const fn output(name: &'static str, ty: NavType) -> NavParam {
+    NavParam {
+        mode: NavMode::Out,
+        name,
+        ty,
+    }
+}
+
+const STATE_IN: [NavParam; 1] = [input("S", NavType::State)];
+const LANDMARK_IN: [NavParam; 1] = [input("L", NavType::Landmark)];
+
+impl Builtin {
+    pub const ALL: [Builtin; 11] = [
+        Self::ClosestObst,
+        Self::Landmark,
+        Self::Dist,
+        Self::Angle,
+        Self::Attr,
+        Self::Kind,
+        Self::GoalDist,
+        Self::GoalAngle,
+        Self::InGoal,
+        Self::InGoalWithin,
+        Self::Rear,
+    ];
+
+    /// The name used in `.trp` source.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ClosestObst => "closest_obst",
+            Self::Landmark => "landmark",
+            Self::Dist => "dist",
+            Self::Angle => "angle",
+            Self::Attr => "attr",
+            Self::Kind => "kind",
+            Self::GoalDist => "goal_dist",
+            Self::GoalAngle => "goal_angle",
+            Self::InGoal => "in_goal",
+            Self::InGoalWithin => "in_goal_within",
+            Self::Rear => "rear",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|b| b.name() == name)
+    }
+
+    /// What `.trp` source may write and the checker must enforce.
+    pub fn signature(self) -> Signature {
+        const CLOSEST: [NavParam; 4] = [
+            input("S", NavType::State),
+            output("L", NavType::Landmark),
+            output("D", NavType::Meters),
+            output("A", NavType::Radians),
+        ];
+        const LANDMARK: [NavParam; 2] =
+            [input("S", NavType::State), output("L", NavType::Landmark)];
+        const WITHIN: [NavParam; 2] = [input("S", NavType::State), input("Tol", NavType::Meters)];
+        let (params, result): (&'static [NavParam], _) = match self {
+            Self::ClosestObst => (&CLOSEST, None),
+            Self::Landmark => (&LANDMARK, None),
+            Self::Dist => (&LANDMARK_IN, Some(NavType::Meters)),
+            Self::Angle => (&LANDMARK_IN, Some(NavType::Radians)),
+            Self::Attr => (&LANDMARK_IN, Some(NavType::Meters)),
+            Self::Kind => (&LANDMARK_IN, Some(NavType::LandmarkKind)),
+            Self::GoalDist => (&STATE_IN, Some(NavType::Meters)),
+            Self::GoalAngle => (&STATE_IN, Some(NavType::Radians)),
+            Self::InGoal => (&STATE_IN, None),
+            Self::InGoalWithin => (&WITHIN, None),
+            Self::Rear => (&STATE_IN, None),
+        };
+        Signature { params, result }
+    }
+
+    /// One line of documentation, as shown in the embedded `nav.trp` and by editors.
+    pub fn doc(self) -> &'static str {
+        match self {
+            Self::ClosestObst => "The nearest landmark, its distance and bearing; fails when there is none.",
+            Self::Landmark => "Each landmark of the state in turn (a generator).",
+            Self::Dist => "The landmark's distance from the robot.",
+            Self::Angle => "The landmark's bearing, 0 ahead, positive to the left.",
+            Self::Attr => "The landmark's depth (discontinuities) or length (walls).",
+            Self::Kind => "The landmark's type: left, right, corner or wall.",
+            Self::GoalDist => "Distance to the goal; fails when there is no goal.",
+            Self::GoalAngle => "Bearing of the goal relative to the heading, in (-pi, pi]; fails when there is no goal.",
+            Self::InGoal => "The goal is within 0.5 m (nav::GOAL_TOLERANCE).",
+            Self::InGoalWithin => "The goal is within Tol.",
+            Self::Rear => "An obstacle is close behind the robot (rear sonar).",
+        }
+    }
+
+    /// Whether the built-in may have more than one solution (only `landmark`).
+    pub fn is_generator(self) -> bool {
+        self == Self::Landmark
+    }
+
+    /// The declaration as `.trp` source, e.g.
+    /// `extern pred dist(+L: Landmark) -> Meters;`.
+    pub fn declaration(self) -> String {
+        let sig = self.signature();
+        let params: Vec<String> = sig
+            .params
+            .iter()
+            .map(|p| {
+                let mode = match p.mode {
+                    NavMode::In => '+',
+                    NavMode::Out => '-',
+                };
+                format!("{mode}{}: {}", p.name, p.ty.name())
+            })
+            .collect();
+        let result = sig
+            .result
+            .map(|t| format!(" -> {}", t.name()))
+            .unwrap_or_default();
+        format!(
+            "extern pred {}({}){result};",
+            self.name(),
+            params.join(", ")
+        )
+    }
+
+    /// Solution number `solution` (0-based) of the built-in on `state`: writes the outputs
+    /// (the `-` parameters, then the result) and returns `Ok(true)`, or returns `Ok(false)` when
+    /// there is no such solution. Only generators have solutions beyond 0. Does not allocate.
+    pub fn call(
+        self,
+        state: &State,
+        inputs: &[NavValue],
+        solution: usize,
+        outputs: &mut [NavValue],
+    ) -> Result<bool, CallError> {
+        let sig = self.signature();
+        if inputs.len() != sig.input_count() || outputs.len() != sig.output_count() {
+            return Err(CallError::Arity);
+        }
+        // Every built-in's first input is the state or a landmark; check its kind once.
+        let first = inputs.first().copied();
+        let landmark_input = || match first {
+            Some(NavValue::Landmark(lm)) => Ok(lm),
+            _ => Err(CallError::Type),
+        };
+        let state_input = || match first {
+            Some(NavValue::State) => Ok(()),
+            _ => Err(CallError::Type),
+        };
+        if solution > 0 && !self.is_generator() {
+            return Ok(false);
+        }
+        let mut put = |values: &[NavValue]| {
+            outputs.copy_from_slice(values);
+            true
+        };
+        Ok(match self {
+            Self::ClosestObst => {
+                state_input()?;
+                match closest_obst(state) {
+                    Some((lm, d, a)) => {
+                        put(&[NavValue::Landmark(lm), NavValue::Num(d), NavValue::Num(a)])
+                    }
+                    None => false,
+                }
+            }
+            Self::Landmark => {
+                state_input()?;
+                match landmark(state, solution) {
+                    Some(lm) => put(&[NavValue::Landmark(lm)]),
+                    None => false,
+                }
+            }
+            Self::Dist => put(&[NavValue::Num(dist(&landmark_input()?))]),
+            Self::Angle => put(&[NavValue::Num(angle(&landmark_input()?))]),
+            Self::Attr => put(&[NavValue::Num(attr(&landmark_input()?))]),
+            Self::Kind => put(&[NavValue::Kind(kind(&landmark_input()?))]),
+            Self::GoalDist => {
+                state_input()?;
+                match goal_dist(state) {
+                    Some(d) => put(&[NavValue::Num(d)]),
+                    None => false,
+                }
+            }
+            Self::GoalAngle => {
+                state_input()?;
+                match goal_angle(state) {
+                    Some(a) => put(&[NavValue::Num(a)]),
+                    None => false,
+                }
+            }
+            Self::InGoal => {
+                state_input()?;
+                in_goal(state)
+            }
+            Self::InGoalWithin => {
+                state_input()?;
+                match inputs.get(1) {
+                    Some(NavValue::Num(tol)) => in_goal_within(state, *tol),
+                    _ => return Err(CallError::Type),
+                }
+            }
+            Self::Rear => {
+                state_input()?;
+                rear(state)
+            }
+        })
+    }
+}
+
+/// The `nav` module as `.trp` source: one documented `extern pred` per built-in.
+pub fn declarations() -> String {
+    let mut out =
+        String::from("//! The nav standard library: built-ins implemented by trp-runtime.\n");
+    for b in Builtin::ALL {
+        out.push_str(&format!("\n/// {}\n{}\n", b.doc(), b.declaration()));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Point, Pose};
+    use std::f64::consts::PI;
+
+    fn lm(dist: f64, angle: f64, kind: LandmarkKind) -> Landmark {
+        Landmark {
+            dist,
+            angle,
+            attr: 1.5,
+            kind,
+        }
+    }
+
+    fn state(landmarks: Vec<Landmark>, goal: Option<Point>) -> State {
+        State {
+            robot: Pose {
+                x: 1.0,
+                y: 1.0,
+                theta: 0.0,
+            },
+            rear: false,
+            goal,
+            landmarks,
+        }
+    }
+
+    #[test]
+    fn closest_obst_picks_the_nearest_and_the_first_on_ties() {
+        let s = state(
+            vec![
+                lm(2.0, 0.1, LandmarkKind::Wall),
+                lm(0.4, -1.6, LandmarkKind::Right),
+                lm(0.4, 1.0, LandmarkKind::Left),
+            ],
+            None,
+        );
+        let (l, d, a) = closest_obst(&s).unwrap();
+        assert_eq!((d, a, l.kind), (0.4, -1.6, LandmarkKind::Right));
+    }
+
+    #[test]
+    fn closest_obst_fails_without_landmarks_and_skips_nan() {
+        assert_eq!(closest_obst(&state(vec![], None)), None);
+        assert_eq!(
+            closest_obst(&state(vec![lm(f64::NAN, 0.0, LandmarkKind::Wall)], None)),
+            None
+        );
+        let s = state(
+            vec![
+                lm(f64::NAN, 0.0, LandmarkKind::Wall),
+                lm(3.0, 0.2, LandmarkKind::Corner),
+            ],
+            None,
+        );
+        assert_eq!(closest_obst(&s).map(|(_, d, _)| d), Some(3.0));
+    }
+
+    #[test]
+    fn landmark_enumerates_in_order_and_accessors_read_fields() {
+        let s = state(
+            vec![
+                lm(1.0, 0.5, LandmarkKind::Left),
+                lm(2.0, -0.5, LandmarkKind::Corner),
+            ],
+            None,
+        );
+        assert_eq!(landmark(&s, 0).map(|l| l.dist), Some(1.0));
+        assert_eq!(landmark(&s, 1).map(|l| l.kind), Some(LandmarkKind::Corner));
+        assert_eq!(landmark(&s, 2), None);
+        let l = s.landmarks[1];
+        assert_eq!(
+            (dist(&l), angle(&l), attr(&l), kind(&l)),
+            (2.0, -0.5, 1.5, LandmarkKind::Corner)
+        );
+    }
+
+    #[test]
+    fn goal_distance_and_bearing() {
+        assert_eq!(goal_dist(&state(vec![], None)), None);
+        assert_eq!(goal_angle(&state(vec![], None)), None);
+        // Goal straight to the left of a robot facing +x.
+        let s = state(vec![], Some(Point { x: 1.0, y: 4.0 }));
+        assert!((goal_dist(&s).unwrap() - 3.0).abs() < 1e-12);
+        assert!((goal_angle(&s).unwrap() - PI / 2.0).abs() < 1e-12);
+        // Directly behind: +pi, never -pi.
+        let behind = state(vec![], Some(Point { x: -5.0, y: 1.0 }));
+        assert_eq!(goal_angle(&behind), Some(PI));
+        // Heading matters: facing the goal gives 0.
+        let mut facing = s.clone();
+        facing.robot.theta = PI / 2.0;
+        assert!(goal_angle(&facing).unwrap().abs() < 1e-12);
+    }
+
+    #[test]
+    fn in_goal_uses_the_tolerance() {
+        let near = state(vec![], Some(Point { x: 1.3, y: 1.3 }));
+        let far = state(vec![], Some(Point { x: 2.0, y: 1.0 }));
+        assert!(in_goal(&near));
+        assert!(!in_goal(&far));
+        assert!(in_goal_within(&far, 1.0));
+        assert!(!in_goal_within(&far, f64::NAN));
+        assert!(!in_goal(&state(vec![], None)));
+    }
+
+    #[test]
+    fn rear_reads_the_sonar_flag() {
+        let mut s = state(vec![], None);
+        assert!(!rear(&s));
+        s.rear = true;
+        assert!(rear(&s));
+    }
+
+    #[test]
+    fn normalize_angle_wraps_into_half_open_interval() {
+        assert_eq!(normalize_angle(PI), PI);
+        assert_eq!(normalize_angle(-PI), PI);
+        assert!((normalize_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
+        assert!(normalize_angle(f64::INFINITY).is_nan());
+    }
+
+    #[test]
+    fn call_matches_the_plain_functions() {
+        let s = state(
+            vec![lm(0.3, -1.6, LandmarkKind::Wall)],
+            Some(Point { x: 1.0, y: 2.0 }),
+        );
+        let mut out = [NavValue::State; 3];
+        assert_eq!(
+            Builtin::ClosestObst.call(&s, &[NavValue::State], 0, &mut out),
+            Ok(true)
+        );
+        assert_eq!(out[1], NavValue::Num(0.3));
+        let mut one = [NavValue::State];
+        assert_eq!(
+            Builtin::Landmark.call(&s, &[NavValue::State], 0, &mut one),
+            Ok(true)
+        );
+        assert_eq!(
+            Builtin::Landmark.call(&s, &[NavValue::State], 1, &mut one),
+            Ok(false)
+        );
+        assert_eq!(
+            Builtin::Dist.call(&s, &[NavValue::Landmark(s.landmarks[0])], 0, &mut one),
+            Ok(true)
+        );
+        assert_eq!(one[0], NavValue::Num(0.3));
+        assert_eq!(
+            Builtin::Dist.call(&s, &[NavValue::Landmark(s.landmarks[0])], 1, &mut one),
+            Ok(false)
+        );
+        assert_eq!(
+            Builtin::InGoalWithin.call(&s, &[NavValue::State, NavValue::Num(1.0)], 0, &mut []),
+            Ok(true)
+        );
+        assert_eq!(
+            Builtin::InGoal.call(&s, &[NavValue::State], 0, &mut []),
+            Ok(false)
+        );
+    }
+
+    #[test]
+    fn call_reports_signature_violations() {
+        let s = state(vec![], None);
+        assert_eq!(
+            Builtin::Dist.call(&s, &[NavValue::State], 0, &mut [NavValue::State]),
+            Err(CallError::Type)
+        );
+        assert_eq!(
+            Builtin::Rear.call(&s, &[], 0, &mut []),
+            Err(CallError::Arity)
+        );
+        assert_eq!(
+            Builtin::InGoalWithin.call(&s, &[NavValue::State, NavValue::State], 0, &mut []),
+            Err(CallError::Type)
+        );
+    }
+
+    #[test]
+    fn the_table_is_consistent() {
+        for b in Builtin::ALL {
+            assert_eq!(Builtin::from_name(b.name()), Some(b));
+            assert!(b
+                .declaration()
+                .starts_with(&format!("extern pred {}(", b.name())));
+        }
+        assert_eq!(
+            Builtin::ClosestObst.declaration(),
+            "extern pred closest_obst(+S: State, -L: Landmark, -D: Meters, -A: Radians);"
+        );
+        assert_eq!(
+            Builtin::Dist.declaration(),
+            "extern pred dist(+L: Landmark) -> Meters;"
+        );
+        assert!(declarations().contains("extern pred rear(+S: State);"));
+    }
+}
