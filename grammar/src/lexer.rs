@@ -1,0 +1,445 @@
+//! The lexer: source text to tokens with byte spans (logos).
+//!
+//! Comments are tokens (the parser strips them and re-attaches them by position), whitespace
+//! is skipped. Decisions the language reference leaves to us:
+//!
+//! * A `-` directly followed by a digit always starts a number (`-1.51`): the language has no
+//!   subtraction, and a mode `-` is always followed by an upper-case name.
+//! * Units are not tokens: `0.49 m` is a number followed by the lower-case name `m`; the parser
+//!   decides whether it is a unit.
+//! * Bad input never panics: an unknown character, a NUL byte, a bidirectional control
+//!   character (anywhere, comments included) or a number that overflows becomes a
+//!   [`SyntaxError`] and the offending text is dropped. Runs of adjacent bad characters give
+//!   one error.
+
+use logos::Logos;
+
+use crate::ast::Span;
+use crate::error::{self, SyntaxError};
+
+/// Why logos could not make a token; turned into a [`SyntaxError`] by [`lex`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum LexError {
+    /// No token starts here (classified by the character: NUL, bidi or other).
+    #[default]
+    Unknown,
+    /// A finite-looking literal that is infinite as an f64.
+    NumberOverflow,
+    /// A comment contains a NUL byte or bidi control character at this byte offset within it.
+    BadCharInComment { offset: usize, ch: char },
+}
+
+/// The three kinds of `//` comment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommentKind {
+    /// `// ...`
+    Line,
+    /// `/// ...`: documents the next item, variant or rule.
+    Doc,
+    /// `//! ...`: documents the module.
+    ModuleDoc,
+}
+
+/// A comment token: its kind and its text without the slashes, one leading space and
+/// trailing whitespace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CommentTok<'s> {
+    pub kind: CommentKind,
+    pub text: &'s str,
+}
+
+#[derive(Logos, Debug, Clone, Copy, PartialEq)]
+#[logos(skip r"[ \t\r\n\f]+")]
+#[logos(error = LexError)]
+pub enum Token<'s> {
+    #[token("use")]
+    Use,
+    #[token("enum")]
+    Enum,
+    #[token("pred")]
+    Pred,
+    #[token("extern")]
+    Extern,
+    #[token("concept")]
+    Concept,
+    #[token("trp")]
+    Trp,
+    #[token("goal")]
+    Goal,
+    #[token("learn")]
+    Learn,
+    #[token("head")]
+    Head,
+    #[token("body")]
+    Body,
+    #[token("compare")]
+    Compare,
+    #[token("set")]
+    Set,
+    #[token("not")]
+    Not,
+
+    /// `[a-z][A-Za-z0-9_]*`: predicates, TRPs, enum values, actions, modules, units.
+    #[regex("[a-z][A-Za-z0-9_]*")]
+    Lower(&'s str),
+    /// `[A-Z][A-Za-z0-9_]*`: variables and types.
+    #[regex("[A-Z][A-Za-z0-9_]*")]
+    Upper(&'s str),
+    /// `_Name`: a named variable that starts with `_`.
+    #[regex("_[A-Za-z0-9_]+")]
+    UnderscoreVar(&'s str),
+    /// `_`: the anonymous variable.
+    #[token("_")]
+    Wildcard,
+    /// `5`, `-1.51`, `1e-3`.
+    #[regex("-?[0-9]+", lex_number)]
+    Number(f64),
+
+    #[token("(")]
+    LParen,
+    #[token(")")]
+    RParen,
+    #[token("{")]
+    LBrace,
+    #[token("}")]
+    RBrace,
+    #[token(",")]
+    Comma,
+    #[token(";")]
+    Semi,
+    #[token(".")]
+    Dot,
+    #[token(":")]
+    Colon,
+    #[token("::")]
+    PathSep,
+    #[token(":-")]
+    If,
+    #[token("->")]
+    Arrow,
+    #[token("+")]
+    Plus,
+    #[token("-")]
+    Minus,
+    #[token("#")]
+    Hash,
+    #[token("*")]
+    Star,
+    #[token("<")]
+    Lt,
+    #[token("<=")]
+    Le,
+    #[token(">")]
+    Gt,
+    #[token(">=")]
+    Ge,
+    #[token("=")]
+    Eq,
+    #[token("!=")]
+    Ne,
+
+    #[regex("//[^\n]*", lex_comment)]
+    Comment(CommentTok<'s>),
+}
+
+/// Extends the integer part logos matched with an optional fraction (`.` and a digit: `1.`
+/// followed by anything else is `1` then `.`, the end of a rule) and exponent, by hand, so
+/// that no backtracking is needed.
+fn lex_number<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> Result<f64, LexError> {
+    let rest = lex.remainder().as_bytes();
+    let mut extra = 0;
+    if rest.first() == Some(&b'.') && rest.get(1).is_some_and(u8::is_ascii_digit) {
+        extra = 1 + count_digits(&rest[1..]);
+    }
+    if matches!(rest.get(extra), Some(b'e' | b'E')) {
+        let sign = usize::from(matches!(rest.get(extra + 1), Some(b'+' | b'-')));
+        let digits = rest.get(extra + 1 + sign..).map_or(0, count_digits);
+        if digits > 0 {
+            extra += 1 + sign + digits;
+        }
+    }
+    lex.bump(extra);
+    let value: f64 = lex.slice().parse().map_err(|_| LexError::NumberOverflow)?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(LexError::NumberOverflow)
+    }
+}
+
+fn count_digits(bytes: &[u8]) -> usize {
+    bytes.iter().take_while(|b| b.is_ascii_digit()).count()
+}
+
+fn lex_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> Result<CommentTok<'s>, LexError> {
+    let slice = lex.slice();
+    if let Some((offset, ch)) = slice.char_indices().find(|&(_, c)| is_forbidden(c)) {
+        return Err(LexError::BadCharInComment { offset, ch });
+    }
+    let (kind, body) = if let Some(rest) = slice.strip_prefix("//!") {
+        (CommentKind::ModuleDoc, rest)
+    } else if let Some(rest) = slice.strip_prefix("///").filter(|r| !r.starts_with('/')) {
+        (CommentKind::Doc, rest)
+    } else {
+        (CommentKind::Line, &slice[2..])
+    };
+    let text = body.strip_prefix(' ').unwrap_or(body).trim_end();
+    Ok(CommentTok { kind, text })
+}
+
+/// Characters rejected anywhere in a source file: NUL and the bidirectional overrides and
+/// isolates (Trojan Source).
+pub fn is_forbidden(c: char) -> bool {
+    c == '\0' || is_bidi(c)
+}
+
+pub fn is_bidi(c: char) -> bool {
+    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
+}
+
+/// A token with its byte span.
+pub type Spanned<'s> = (usize, Token<'s>, usize);
+
+/// Lexes the whole source: the tokens (comments included) and the lexical errors.
+pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
+    let mut tokens = Vec::with_capacity(source.len() / 4);
+    let mut errors: Vec<SyntaxError> = Vec::new();
+    let mut lexer = Token::lexer(source);
+    while let Some(result) = lexer.next() {
+        let range = lexer.span();
+        match result {
+            Ok(token) => tokens.push((range.start, token, range.end)),
+            Err(err) => {
+                let new = classify(source, range.start, range.end, err);
+                match errors.last_mut() {
+                    // A run of the same bad character class is one error.
+                    Some(last)
+                        if last.code == new.code
+                            && last.span.end == new.span.start
+                            && new.code != error::INVALID_NUMBER =>
+                    {
+                        last.span.end = new.span.end;
+                    }
+                    _ => errors.push(new),
+                }
+            }
+        }
+    }
+    (tokens, errors)
+}
+
+fn classify(source: &str, start: usize, end: usize, err: LexError) -> SyntaxError {
+    let span = Span::new(start, end);
+    match err {
+        LexError::NumberOverflow => SyntaxError::new(
+            error::INVALID_NUMBER,
+            format!(
+                "number `{}` is too large: it overflows to infinity",
+                source.get(start..end).unwrap_or("")
+            ),
+            span,
+        )
+        .with_help("the largest finite number is about 1.8e308"),
+        LexError::BadCharInComment { offset, ch } => {
+            let at = start + offset;
+            forbidden_char_error(ch, Span::new(at, at + ch.len_utf8()), " in a comment")
+        }
+        LexError::Unknown => {
+            let ch = source.get(start..).and_then(|s| s.chars().next());
+            match ch {
+                Some(c) if is_forbidden(c) => forbidden_char_error(c, span, ""),
+                Some(c) => SyntaxError::new(
+                    error::INVALID_CHARACTER,
+                    format!("unexpected character `{}`", c.escape_debug()),
+                    span,
+                )
+                .with_help(char_help(c)),
+                None => SyntaxError::new(error::INVALID_CHARACTER, "unexpected end of input", span),
+            }
+        }
+    }
+}
+
+fn forbidden_char_error(c: char, span: Span, place: &str) -> SyntaxError {
+    if c == '\0' {
+        SyntaxError::new(error::NUL_BYTE, format!("NUL byte{place}"), span)
+            .with_help("source files are text; remove the NUL byte")
+    } else {
+        SyntaxError::new(
+            error::BIDI_CHARACTER,
+            format!(
+                "bidirectional control character U+{:04X}{place}",
+                u32::from(c)
+            ),
+            span,
+        )
+        .with_help("it can make the code display differently from how it is read; delete it")
+    }
+}
+
+fn char_help(c: char) -> String {
+    match c {
+        '≤' => "write `<=`".into(),
+        '≥' => "write `>=`".into(),
+        '≠' | '!' => "write `!=` for \"not equal\"".into(),
+        '"' | '\'' => "the language has no strings".into(),
+        '/' => "comments start with `//`".into(),
+        c if !c.is_ascii() => "names and operators are ASCII".into(),
+        _ => "this character is not part of the language".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(src: &str) -> Vec<Token<'_>> {
+        let (tokens, errors) = lex(src);
+        assert!(errors.is_empty(), "{errors:?}");
+        tokens.into_iter().map(|(_, t, _)| t).collect()
+    }
+
+    fn codes(src: &str) -> Vec<(&'static str, u32, u32)> {
+        lex(src)
+            .1
+            .into_iter()
+            .map(|e| (e.code, e.span.start, e.span.end))
+            .collect()
+    }
+
+    #[test]
+    fn names_keywords_and_wildcards() {
+        assert_eq!(
+            kinds("trp wander go_fwd S _ _X notx not"),
+            vec![
+                Token::Trp,
+                Token::Lower("wander"),
+                Token::Lower("go_fwd"),
+                Token::Upper("S"),
+                Token::Wildcard,
+                Token::UnderscoreVar("_X"),
+                Token::Lower("notx"),
+                Token::Not,
+            ]
+        );
+    }
+
+    #[test]
+    fn numbers_with_sign_fraction_exponent() {
+        assert_eq!(
+            kinds("5 0.49 -1.51 1e-3 2E+2 7e"),
+            vec![
+                Token::Number(5.0),
+                Token::Number(0.49),
+                Token::Number(-1.51),
+                Token::Number(0.001),
+                Token::Number(200.0),
+                Token::Number(7.0),
+                Token::Lower("e"),
+            ]
+        );
+    }
+
+    #[test]
+    fn number_then_rule_end_dot() {
+        assert_eq!(
+            kinds("1. 1.5."),
+            vec![
+                Token::Number(1.0),
+                Token::Dot,
+                Token::Number(1.5),
+                Token::Dot
+            ]
+        );
+    }
+
+    #[test]
+    fn unit_is_a_plain_name() {
+        assert_eq!(
+            kinds("0.49m 30 deg"),
+            vec![
+                Token::Number(0.49),
+                Token::Lower("m"),
+                Token::Number(30.0),
+                Token::Lower("deg")
+            ]
+        );
+    }
+
+    #[test]
+    fn punctuation_longest_match() {
+        assert_eq!(
+            kinds(":: :- : -> - <= < >= > != = -L"),
+            vec![
+                Token::PathSep,
+                Token::If,
+                Token::Colon,
+                Token::Arrow,
+                Token::Minus,
+                Token::Le,
+                Token::Lt,
+                Token::Ge,
+                Token::Gt,
+                Token::Ne,
+                Token::Eq,
+                Token::Minus,
+                Token::Upper("L"),
+            ]
+        );
+    }
+
+    #[test]
+    fn comment_kinds_and_text() {
+        let tokens = kinds("//! mod\n/// doc  \n// line\n//tight\n//// four\n///");
+        let comments: Vec<_> = tokens
+            .into_iter()
+            .map(|t| match t {
+                Token::Comment(c) => (c.kind, c.text),
+                other => panic!("not a comment: {other:?}"),
+            })
+            .collect();
+        assert_eq!(
+            comments,
+            vec![
+                (CommentKind::ModuleDoc, "mod"),
+                (CommentKind::Doc, "doc"),
+                (CommentKind::Line, "line"),
+                (CommentKind::Line, "tight"),
+                (CommentKind::Line, "// four"),
+                (CommentKind::Doc, ""),
+            ]
+        );
+    }
+
+    #[test]
+    fn spans_are_bytes() {
+        let (tokens, _) = lex("é_x  S");
+        assert_eq!(tokens.last().map(|t| (t.0, t.2)), Some((6, 7)));
+    }
+
+    #[test]
+    fn unknown_characters_merge_into_one_error() {
+        assert_eq!(codes("a §§§ b"), vec![("E0002", 2, 8)]);
+        assert_eq!(codes("a ≤ b ! c"), vec![("E0002", 2, 5), ("E0002", 8, 9)]);
+    }
+
+    #[test]
+    fn nul_and_bidi_everywhere() {
+        assert_eq!(codes("a\0b"), vec![("E0003", 1, 2)]);
+        assert_eq!(codes("a \u{202E} b"), vec![("E0004", 2, 5)]);
+        assert_eq!(codes("// ok \u{2066} x\nb"), vec![("E0004", 6, 9)]);
+        assert_eq!(codes("/// a\0"), vec![("E0003", 5, 6)]);
+    }
+
+    #[test]
+    fn overflowing_number() {
+        assert_eq!(codes("X > 1e999 m"), vec![("E0005", 4, 9)]);
+        assert_eq!(kinds("1e308"), vec![Token::Number(1e308)]);
+    }
+
+    #[test]
+    fn empty_and_whitespace() {
+        assert!(kinds("").is_empty());
+        assert!(kinds(" \n\t\r\n").is_empty());
+    }
+}

@@ -1,0 +1,339 @@
+//! `parse`: source text to a [`Module`] plus syntax errors. It never fails.
+//!
+//! The pipeline: lex (comments are tokens) -> split off the comments -> bound the nesting
+//! depth (dropping over-deep regions, E0006) -> the LR parser generated from `trp.lalrpop`,
+//! with error recovery -> re-attach the comments to the nodes by byte position. Tokens that
+//! the lexer or the depth guard dropped already have an error, so the parser error that their
+//! absence causes next is suppressed: one mistake, one error.
+
+use lalrpop_util::{lalrpop_mod, ErrorRecovery, ParseError};
+
+use crate::ast::{Module, Span};
+use crate::comments;
+use crate::error::{self, SyntaxError};
+use crate::lexer::{self, CommentTok, LexError, Spanned, Token};
+
+lalrpop_mod!(
+    #[allow(clippy::all, clippy::pedantic, unused_qualifications, unused_parens)]
+    grammar,
+    "/trp.rs"
+);
+
+/// How many levels of `(`, `{` and `not` may nest. Real programs need a handful; the bound
+/// keeps every recursive walk of the tree (printer, checker, `Drop`) far from the stack limit.
+pub const MAX_DEPTH: usize = 64;
+
+/// At most this many errors are reported per file; a file with more is rarely `.trp` at all.
+pub const MAX_ERRORS: usize = 100;
+
+/// The result of [`parse`]: the module that could be parsed, and every syntax error.
+#[derive(Debug, Clone)]
+pub struct Parsed {
+    pub module: Module,
+    pub errors: Vec<SyntaxError>,
+}
+
+impl Parsed {
+    pub fn is_ok(&self) -> bool {
+        self.errors.is_empty()
+    }
+}
+
+/// Parses a `.trp` source. Items with syntax errors are left out of the module (or, for an
+/// error inside a rule, clause or learning entry, just that part); each error is in `errors`,
+/// sorted by position.
+pub fn parse(source: &str) -> Parsed {
+    let (all_tokens, mut errors) = lexer::lex(source);
+    // Positions right after a dropped bad token: a parser error there is a consequence.
+    let mut suppress_at: Vec<usize> = errors.iter().map(|e| e.span.end as usize).collect();
+
+    let mut comment_toks: Vec<(Span, CommentTok<'_>)> = Vec::new();
+    let mut tokens: Vec<Spanned<'_>> = Vec::with_capacity(all_tokens.len());
+    for (start, token, end) in all_tokens {
+        match token {
+            Token::Comment(c) => comment_toks.push((Span::new(start, end), c)),
+            other => tokens.push((start, other, end)),
+        }
+    }
+    let tokens = bound_depth(tokens, &mut errors, &mut suppress_at);
+    suppress_at.sort_unstable();
+
+    let mut recovered: Vec<ErrorRecovery<usize, Token<'_>, LexError>> = Vec::new();
+    let mut reported: Vec<SyntaxError> = Vec::new();
+    let block_opens: Vec<usize> = tokens
+        .iter()
+        .filter(|t| t.1 == Token::LBrace)
+        .map(|t| t.0)
+        .collect();
+    let result = grammar::ModuleParser::new().parse(
+        &mut recovered,
+        &mut reported,
+        tokens.into_iter().map(Ok::<_, LexError>),
+    );
+    let mut module = match result {
+        Ok(module) => module,
+        // Recovery at item level accepts anything, so this is only reached if recovery
+        // itself gives up; keep what we know and report the error.
+        Err(err) => {
+            push_parse_error(source, err, &suppress_at, &mut errors);
+            empty_module(source)
+        }
+    };
+    module.span = Span::new(0, source.len());
+    for rec in recovered {
+        push_parse_error(source, rec.error, &suppress_at, &mut errors);
+    }
+    errors.extend(reported);
+    comments::attach(&mut module, comment_toks, &block_opens);
+
+    errors.sort_by_key(|e| (e.span.start, e.span.end));
+    if errors.len() > MAX_ERRORS {
+        let rest = errors.len() - MAX_ERRORS;
+        errors.truncate(MAX_ERRORS);
+        let at = errors.last().map_or(Span::default(), |e| e.span);
+        errors.push(SyntaxError::new(
+            error::TOO_MANY_ERRORS,
+            format!("{rest} more syntax errors not shown"),
+            at,
+        ));
+    }
+    Parsed { module, errors }
+}
+
+fn empty_module(source: &str) -> Module {
+    Module {
+        docs: Vec::new(),
+        items: Vec::new(),
+        trailing_comments: Vec::new(),
+        span: Span::new(0, source.len()),
+    }
+}
+
+/// Drops regions nested deeper than [`MAX_DEPTH`]: from an over-deep `(` or `{` to its
+/// matching close, and over-deep `not`s. Depth counts open brackets plus the run of `not`s
+/// just before (so `not not not p` and `not (not (p))` both count).
+fn bound_depth<'s>(
+    tokens: Vec<Spanned<'s>>,
+    errors: &mut Vec<SyntaxError>,
+    suppress_at: &mut Vec<usize>,
+) -> Vec<Spanned<'s>> {
+    let mut kept = Vec::with_capacity(tokens.len());
+    let mut depth = 0usize;
+    let mut not_run = 0usize;
+    // While skipping an over-deep bracket: the depth to come back to, and where it started.
+    let mut skipping: Option<(usize, usize)> = None;
+    let mut reported = false;
+    let mut report = |errors: &mut Vec<SyntaxError>, start: usize, end: usize| {
+        if !reported {
+            reported = true;
+            errors.push(
+                SyntaxError::new(
+                    error::NESTING_TOO_DEEP,
+                    format!("nesting too deep: more than {MAX_DEPTH} levels of `(`, `{{` and `not`"),
+                    Span::new(start, end),
+                )
+                .with_help("the over-deep part is skipped; simplify the condition"),
+            );
+        }
+    };
+    for tok in tokens {
+        let (start, token, end) = tok;
+        if let Some((target, _)) = skipping {
+            match token {
+                Token::LParen | Token::LBrace => depth += 1,
+                Token::RParen | Token::RBrace => depth -= 1,
+                _ => {}
+            }
+            if depth == target {
+                skipping = None;
+                suppress_at.push(end);
+            }
+            continue;
+        }
+        match token {
+            Token::LParen | Token::LBrace => {
+                if depth + not_run >= MAX_DEPTH {
+                    report(errors, start, end);
+                    skipping = Some((depth, start));
+                    depth += 1;
+                    continue;
+                }
+                depth += 1;
+            }
+            Token::RParen | Token::RBrace => {
+                depth = depth.saturating_sub(1);
+                not_run = 0;
+            }
+            Token::Not => {
+                if depth + not_run >= MAX_DEPTH {
+                    report(errors, start, end);
+                    suppress_at.push(end);
+                    continue;
+                }
+                not_run += 1;
+            }
+            _ => not_run = 0,
+        }
+        kept.push((start, token, end));
+    }
+    if let Some((_, start)) = skipping {
+        // The over-deep region runs to the end of the file: the parser's end-of-input error
+        // is a consequence too.
+        suppress_at.push(start);
+    }
+    kept
+}
+
+fn push_parse_error(
+    source: &str,
+    err: ParseError<usize, Token<'_>, LexError>,
+    suppress_at: &[usize],
+    errors: &mut Vec<SyntaxError>,
+) {
+    let suppressed = |pos: usize| suppress_at.binary_search(&pos).is_ok();
+    let followed_drop = |pos: usize| {
+        // The last dropped region ending at or before `pos` with only whitespace/comments
+        // between it and `pos`.
+        let idx = suppress_at.partition_point(|&p| p <= pos);
+        idx > 0
+            && source
+                .get(suppress_at[idx - 1]..pos)
+                .is_some_and(|gap| gap.trim().is_empty())
+    };
+    match err {
+        ParseError::UnrecognizedToken {
+            token: (start, token, end),
+            expected,
+        } => {
+            if suppressed(start) || followed_drop(start) {
+                return;
+            }
+            let expected = describe_expected(&expected);
+            let found = describe_token(&token, source.get(start..end).unwrap_or(""));
+            let mut e = SyntaxError::new(
+                error::UNEXPECTED_TOKEN,
+                format!("expected {}, found {found}", join_expected(&expected)),
+                Span::new(start, end),
+            );
+            e.help = help_for(&expected, &token);
+            e.expected = expected;
+            errors.push(e);
+        }
+        ParseError::UnrecognizedEof { location, expected } => {
+            if suppress_at.last().is_some_and(|&p| p >= location)
+                || followed_drop(location)
+            {
+                return;
+            }
+            let expected = describe_expected(&expected);
+            let mut e = SyntaxError::new(
+                error::UNEXPECTED_TOKEN,
+                format!(
+                    "expected {}, found the end of the file",
+                    join_expected(&expected)
+                ),
+                Span::new(location, location),
+            );
+            e.help = help_for(&expected, &Token::RBrace);
+            e.expected = expected;
+            errors.push(e);
+        }
+        ParseError::InvalidToken { location } => errors.push(SyntaxError::new(
+            error::INVALID_CHARACTER,
+            "invalid token",
+            Span::new(location, location + 1),
+        )),
+        ParseError::ExtraToken {
+            token: (start, token, end),
+        } => errors.push(SyntaxError::new(
+            error::UNEXPECTED_TOKEN,
+            format!(
+                "unexpected {}",
+                describe_token(&token, source.get(start..end).unwrap_or(""))
+            ),
+            Span::new(start, end),
+        )),
+        // The token stream never yields errors: lexical errors were reported and dropped.
+        ParseError::User { .. } => {}
+    }
+}
+
+/// lalrpop lists terminals as quoted grammar strings; show them as a reader would.
+fn describe_expected(expected: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = expected
+        .iter()
+        .map(|t| {
+            let bare = t.trim_matches('"');
+            match bare {
+                "lower-case name" | "number" => format!("a {bare}"),
+                "upper-case name" => "an upper-case name".to_string(),
+                "`_`-prefixed name" => "a `_`-prefixed name".to_string(),
+                other => format!("`{}`", other.replace("\\\"", "\"")),
+            }
+        })
+        .collect();
+    out.dedup();
+    out
+}
+
+fn join_expected(expected: &[String]) -> String {
+    match expected {
+        [] => "nothing more".to_string(),
+        [one] => one.clone(),
+        [a, b] => format!("{a} or {b}"),
+        many => format!("one of {}", many.join(", ")),
+    }
+}
+
+fn describe_token(token: &Token<'_>, text: &str) -> String {
+    match token {
+        Token::Lower(n) => format!("`{n}`"),
+        Token::Upper(n) | Token::UnderscoreVar(n) => format!("`{n}`"),
+        Token::Number(_) => format!("the number `{text}`"),
+        _ if is_keyword(token) => format!("the keyword `{text}`"),
+        _ => format!("`{text}`"),
+    }
+}
+
+fn is_keyword(token: &Token<'_>) -> bool {
+    matches!(
+        token,
+        Token::Use
+            | Token::Enum
+            | Token::Pred
+            | Token::Extern
+            | Token::Concept
+            | Token::Trp
+            | Token::Goal
+            | Token::Learn
+            | Token::Head
+            | Token::Body
+            | Token::Compare
+            | Token::Set
+            | Token::Not
+    )
+}
+
+fn help_for(expected: &[String], found: &Token<'_>) -> Option<String> {
+    let has = |s: &str| expected.iter().any(|e| e == s);
+    if is_keyword(found) && has("a lower-case name") {
+        return Some("keywords cannot be used as names".to_string());
+    }
+    if matches!(found, Token::Upper(_)) && has("a lower-case name") && !has("an upper-case name") {
+        return Some(
+            "predicates, TRPs, enum values and actions are lower-case; upper-case names are \
+             variables and types"
+                .to_string(),
+        );
+    }
+    if matches!(found, Token::Lower(_)) && has("an upper-case name") && !has("a lower-case name") {
+        return Some("variables and types start with an upper-case letter".to_string());
+    }
+    if has("`.`") && !matches!(found, Token::Dot) {
+        return Some("rules and clauses end with `.`".to_string());
+    }
+    if has("`;`") && !matches!(found, Token::Semi) {
+        return Some("`use`, `extern pred` and learning entries end with `;`".to_string());
+    }
+    None
+}
