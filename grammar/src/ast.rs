@@ -397,9 +397,9 @@ impl Term {
 impl Literal {
     pub fn span(&self) -> Span {
         match self {
-            Literal::Call { span, .. } | Literal::Compare { span, .. } | Literal::Not { span, .. } => {
-                *span
-            }
+            Literal::Call { span, .. }
+            | Literal::Compare { span, .. }
+            | Literal::Not { span, .. } => *span,
         }
     }
 }

@@ -129,7 +129,9 @@ fn bound_depth<'s>(
             errors.push(
                 SyntaxError::new(
                     error::NESTING_TOO_DEEP,
-                    format!("nesting too deep: more than {MAX_DEPTH} levels of `(`, `{{` and `not`"),
+                    format!(
+                        "nesting too deep: more than {MAX_DEPTH} levels of `(`, `{{` and `not`"
+                    ),
                     Span::new(start, end),
                 )
                 .with_help("the over-deep part is skipped; simplify the condition"),
@@ -220,9 +222,7 @@ fn push_parse_error(
             errors.push(e);
         }
         ParseError::UnrecognizedEof { location, expected } => {
-            if suppress_at.last().is_some_and(|&p| p >= location)
-                || followed_drop(location)
-            {
+            if suppress_at.last().is_some_and(|&p| p >= location) || followed_drop(location) {
                 return;
             }
             let expected = describe_expected(&expected);

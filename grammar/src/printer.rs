@@ -1,3 +1,407 @@
-//! placeholder
-pub fn print(_m: &crate::ast::Module) -> String { String::new() }
-pub fn format(_s: &str) -> Result<String, Vec<crate::SyntaxError>> { Ok(String::new()) }
+//! The one canonical layout of a `.trp` module: [`print`] and [`format`].
+//!
+//! Layout: 4-space indent; one blank line between items, except that consecutive `use` lines
+//! stay together; one rule per line, `head :- lit, lit.`, and when that is longer than
+//! [`MAX_WIDTH`] columns, `head :-` then each literal on its own line indented 8; comments on
+//! their own line before the node they were attached to; numbers shortest-round-trip (`0.49`,
+//! `5`, `-1.51`, never `-0`, `1e-7` for very small or large magnitudes). Printing is
+//! idempotent and `parse(print(m))` gives back `m` (spans aside).
+
+use std::fmt::Write as _;
+
+use crate::ast::*;
+use crate::error::SyntaxError;
+
+/// Lines longer than this are broken (rules: one literal per line; enums: one variant per line).
+pub const MAX_WIDTH: usize = 100;
+
+const INDENT: &str = "    ";
+const BODY_INDENT: &str = "        ";
+
+/// Prints `module` in canonical layout.
+pub fn print(module: &Module) -> String {
+    let mut out = String::new();
+    for doc in &module.docs {
+        doc_line(&mut out, "", "//!", doc);
+    }
+    let mut previous: Option<&Item> = None;
+    for item in &module.items {
+        let grouped_use = matches!(
+            (previous.map(|p| &p.kind), &item.kind),
+            (Some(ItemKind::Use(_)), ItemKind::Use(_))
+        );
+        if (previous.is_some() && !grouped_use) || (previous.is_none() && !module.docs.is_empty()) {
+            out.push('\n');
+        }
+        print_item(&mut out, item);
+        previous = Some(item);
+    }
+    if !module.trailing_comments.is_empty() && (!module.items.is_empty() || !module.docs.is_empty())
+    {
+        out.push('\n');
+    }
+    comment_lines(&mut out, "", &module.trailing_comments);
+    out
+}
+
+/// Parses and prints `source` canonically; refuses (returning the errors) when it has syntax
+/// errors, so that formatting never loses text.
+pub fn format(source: &str) -> Result<String, Vec<SyntaxError>> {
+    let parsed = crate::parse(source);
+    if parsed.errors.is_empty() {
+        Ok(print(&parsed.module))
+    } else {
+        Err(parsed.errors)
+    }
+}
+
+fn doc_line(out: &mut String, indent: &str, marker: &str, text: &str) {
+    out.push_str(indent);
+    out.push_str(marker);
+    if !text.is_empty() {
+        out.push(' ');
+        out.push_str(text);
+    }
+    out.push('\n');
+}
+
+fn comment_lines(out: &mut String, indent: &str, comments: &[Comment]) {
+    for c in comments {
+        doc_line(out, indent, "//", &c.text);
+    }
+}
+
+/// Comments first, then docs, so that the docs stay right above what they document.
+fn leading(out: &mut String, indent: &str, docs: &[String], comments: &[Comment]) {
+    comment_lines(out, indent, comments);
+    for d in docs {
+        doc_line(out, indent, "///", d);
+    }
+}
+
+fn print_item(out: &mut String, item: &Item) {
+    leading(out, "", &item.docs, &item.comments);
+    match &item.kind {
+        ItemKind::Use(u) => {
+            out.push_str("use ");
+            out.push_str(&path(&u.path));
+            out.push_str("::");
+            match &u.names {
+                UseNames::Glob(_) => out.push('*'),
+                UseNames::Names(names) => match names.as_slice() {
+                    [one] => out.push_str(&one.name),
+                    many => {
+                        out.push('{');
+                        out.push_str(&join(many.iter().map(|n| n.name.clone())));
+                        out.push('}');
+                    }
+                },
+            }
+            out.push_str(";\n");
+        }
+        ItemKind::Enum(e) => print_enum(out, e),
+        ItemKind::Pred(p) => {
+            let mut header = String::new();
+            if matches!(p.body, PredBody::Extern) {
+                header.push_str("extern ");
+            }
+            let _ = write!(header, "pred {}({})", p.name.name, params(&p.params));
+            if let Some(r) = &p.result {
+                let _ = write!(header, " -> {}", r.name.name);
+            }
+            match &p.body {
+                PredBody::Extern => {
+                    out.push_str(&header);
+                    out.push_str(";\n");
+                }
+                PredBody::Clauses {
+                    clauses,
+                    trailing_comments,
+                } => {
+                    let lines: Vec<(String, &[String], &[Comment])> = clauses
+                        .iter()
+                        .map(|c| (clause(c), c.docs.as_slice(), c.comments.as_slice()))
+                        .collect();
+                    block(out, &header, &lines, trailing_comments);
+                }
+            }
+        }
+        ItemKind::Concept(c) => {
+            let header = format!(
+                "concept {}({}) -> {}",
+                c.name.name,
+                params(&c.params),
+                c.result.name.name
+            );
+            let lines: Vec<(String, &[String], &[Comment])> = c
+                .rules
+                .iter()
+                .map(|r| {
+                    (
+                        rule(&term(&r.value), &r.body),
+                        r.docs.as_slice(),
+                        r.comments.as_slice(),
+                    )
+                })
+                .collect();
+            block(out, &header, &lines, &c.trailing_comments);
+        }
+        ItemKind::Trp(t) => {
+            let header = format!(
+                "trp {}({}) -> {}",
+                t.name.name,
+                params(&t.params),
+                t.result.name.name
+            );
+            let lines: Vec<(String, &[String], &[Comment])> = t
+                .rules
+                .iter()
+                .map(|r| (trp_rule(r), r.docs.as_slice(), r.comments.as_slice()))
+                .collect();
+            block(out, &header, &lines, &t.trailing_comments);
+        }
+        ItemKind::Learn(l) => {
+            let header = format!("learn {}", l.target.name);
+            let lines: Vec<(String, &[String], &[Comment])> = l
+                .entries
+                .iter()
+                .map(|e| (learn_entry(&e.kind), &[][..], e.comments.as_slice()))
+                .collect();
+            block(out, &header, &lines, &l.trailing_comments);
+        }
+    }
+}
+
+/// `header {`, one indented entry per line (each already laid out), `}`.
+fn block(
+    out: &mut String,
+    header: &str,
+    lines: &[(String, &[String], &[Comment])],
+    trailing: &[Comment],
+) {
+    out.push_str(header);
+    if lines.is_empty() && trailing.is_empty() {
+        out.push_str(" {}\n");
+        return;
+    }
+    out.push_str(" {\n");
+    for (text, docs, comments) in lines {
+        leading(out, INDENT, docs, comments);
+        out.push_str(INDENT);
+        out.push_str(text);
+        out.push('\n');
+    }
+    comment_lines(out, INDENT, trailing);
+    out.push_str("}\n");
+}
+
+fn print_enum(out: &mut String, e: &EnumDecl) {
+    let names: Vec<String> = e.variants.iter().map(|v| v.name.name.clone()).collect();
+    let one_line = if names.is_empty() {
+        format!("enum {} {{}}", e.name.name)
+    } else {
+        format!("enum {} {{ {} }}", e.name.name, join(names.iter().cloned()))
+    };
+    let annotated = e
+        .variants
+        .iter()
+        .any(|v| !v.docs.is_empty() || !v.comments.is_empty());
+    if one_line.len() <= MAX_WIDTH && !annotated && e.trailing_comments.is_empty() {
+        out.push_str(&one_line);
+        out.push('\n');
+        return;
+    }
+    let _ = writeln!(out, "enum {} {{", e.name.name);
+    for v in &e.variants {
+        leading(out, INDENT, &v.docs, &v.comments);
+        let _ = writeln!(out, "{INDENT}{},", v.name.name);
+    }
+    comment_lines(out, INDENT, &e.trailing_comments);
+    out.push_str("}\n");
+}
+
+fn path(segments: &[Ident]) -> String {
+    segments
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect::<Vec<_>>()
+        .join("::")
+}
+
+fn join(parts: impl Iterator<Item = String>) -> String {
+    parts.collect::<Vec<_>>().join(", ")
+}
+
+fn mode(m: Mode) -> &'static str {
+    match m {
+        Mode::In => "+",
+        Mode::Out => "-",
+        Mode::Const => "#",
+    }
+}
+
+fn params(ps: &[Param]) -> String {
+    join(ps.iter().map(|p| {
+        format!(
+            "{}{}: {}",
+            p.mode.map_or("", mode),
+            p.name.name,
+            p.ty.name.name
+        )
+    }))
+}
+
+fn clause(c: &Clause) -> String {
+    let mut head = format!("{}({})", c.head.name, terms(&c.args));
+    if let Some(r) = &c.result {
+        let _ = write!(head, " = {}", term(r));
+    }
+    rule(&head, &c.body)
+}
+
+fn trp_rule(r: &TrpRule) -> String {
+    match &r.kind {
+        TrpRuleKind::Goal { condition } => {
+            let one = format!("goal {}.", literals(condition));
+            if INDENT.len() + one.len() <= MAX_WIDTH || condition.len() < 2 {
+                one
+            } else {
+                broken("goal", condition)
+            }
+        }
+        TrpRuleKind::Action { action, condition } => {
+            let mut head = action.name.name.clone();
+            if let Some(args) = &action.args {
+                let _ = write!(head, "({})", terms(args));
+            }
+            rule(&head, condition)
+        }
+    }
+}
+
+/// `head.` or `head :- body.`, broken one literal per line when too wide.
+fn rule(head: &str, body: &[Literal]) -> String {
+    if body.is_empty() {
+        return format!("{head}.");
+    }
+    let one = format!("{head} :- {}.", literals(body));
+    if INDENT.len() + one.len() <= MAX_WIDTH || body.len() < 2 {
+        one
+    } else {
+        broken(&format!("{head} :-"), body)
+    }
+}
+
+fn broken(head: &str, body: &[Literal]) -> String {
+    let mut s = head.to_string();
+    for (i, lit) in body.iter().enumerate() {
+        s.push('\n');
+        s.push_str(BODY_INDENT);
+        s.push_str(&literal(lit));
+        s.push(if i + 1 == body.len() { '.' } else { ',' });
+    }
+    s
+}
+
+fn learn_entry(kind: &LearnEntryKind) -> String {
+    match kind {
+        LearnEntryKind::Head(m) => format!("head {};", mode_decl(m)),
+        LearnEntryKind::Body(m) => format!("body {};", mode_decl(m)),
+        LearnEntryKind::Compare(types) => {
+            format!(
+                "compare {};",
+                join(types.iter().map(|t| t.name.name.clone()))
+            )
+        }
+        LearnEntryKind::Set(settings) => format!(
+            "set {};",
+            join(
+                settings
+                    .iter()
+                    .map(|s| format!("{} = {}", s.name.name, term(&s.value)))
+            )
+        ),
+    }
+}
+
+fn mode_decl(m: &ModeDecl) -> String {
+    let arg = |a: &ModeArg| format!("{}{}", mode(a.mode), a.ty.name.name);
+    let mut s = format!("{}({})", m.name.name, join(m.args.iter().map(arg)));
+    if let Some(r) = &m.result {
+        let _ = write!(s, " -> {}", arg(r));
+    }
+    s
+}
+
+fn literals(lits: &[Literal]) -> String {
+    join(lits.iter().map(literal))
+}
+
+fn literal(lit: &Literal) -> String {
+    match lit {
+        Literal::Call { name, args, .. } => format!("{}({})", name.name, terms(args)),
+        Literal::Compare { lhs, op, rhs, .. } => {
+            format!("{} {} {}", term(lhs), op.symbol(), term(rhs))
+        }
+        Literal::Not { body, .. } => match body.as_slice() {
+            [one] => format!("not {}", literal(one)),
+            many => format!("not ({})", literals(many)),
+        },
+    }
+}
+
+fn terms(ts: &[Term]) -> String {
+    join(ts.iter().map(term))
+}
+
+fn term(t: &Term) -> String {
+    match t {
+        Term::Var(id) | Term::Symbol(id) => id.name.clone(),
+        Term::Wildcard(_) => "_".to_string(),
+        Term::Number { value, unit, .. } => match unit {
+            Some(u) => format!("{} {}", number(*value), u.symbol()),
+            None => number(*value),
+        },
+        Term::Call { name, args, .. } => format!("{}({})", name.name, terms(args)),
+    }
+}
+
+/// Shortest text that reads back as exactly `value`: plain decimals for everyday magnitudes,
+/// `1e-7` style outside `1e-5 ..= 1e16`, and `0` for both zeros.
+pub fn number(value: f64) -> String {
+    if value == 0.0 {
+        return "0".to_string();
+    }
+    let magnitude = value.abs();
+    if (1e-5..1e16).contains(&magnitude) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::number;
+
+    #[test]
+    fn numbers_are_shortest_and_stable() {
+        let cases = [
+            (0.49, "0.49"),
+            (-1.51, "-1.51"),
+            (5.0, "5"),
+            (0.05, "0.05"),
+            (-0.0, "0"),
+            (0.0, "0"),
+            (1e-7, "1e-7"),
+            (-2.5e-9, "-2.5e-9"),
+            (1e20, "1e20"),
+            (123456.0, "123456"),
+            (0.1 + 0.2, "0.30000000000000004"),
+        ];
+        for (value, text) in cases {
+            assert_eq!(number(value), text);
+            assert_eq!(text.parse::<f64>().ok(), Some(value));
+        }
+    }
+}
