@@ -1,0 +1,171 @@
+//! Reading text inputs line by line, safely: plain or gzip (detected by its magic bytes, not the
+//! file name), with a cap on the length of one line so that a file holding a single enormous
+//! line is reported instead of being read into memory, and a byte counter for progress bars.
+
+use flate2::read::MultiGzDecoder;
+use std::fs::File;
+use std::io::{self, BufRead, BufReader, Read};
+use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// Longest line accepted by default: 64 MiB. A CARMEN line of 1,000 beams is about 10 KiB and a
+/// raw JSON record of 10,000 beams about 100 KiB, so only a broken file comes near this.
+pub const DEFAULT_MAX_LINE: usize = 64 << 20;
+
+/// What [`LineReader::read_line`] found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Line {
+    /// A whole line, its newline stripped.
+    Complete,
+    /// The last line of the input, with no newline at its end (a writer may have crashed).
+    Unterminated,
+    /// A line longer than the cap; its bytes were skipped, not kept. Holds its length.
+    TooLong(usize),
+}
+
+/// Splits a byte stream into lines of at most `max_line` bytes without ever holding more.
+pub struct LineReader<R> {
+    inner: R,
+    max_line: usize,
+}
+
+impl<R: BufRead> LineReader<R> {
+    pub fn new(inner: R, max_line: usize) -> Self {
+        Self { inner, max_line }
+    }
+
+    /// Read the next line into `buf` (cleared first). `Ok(None)` at the end of the input.
+    pub fn read_line(&mut self, buf: &mut Vec<u8>) -> io::Result<Option<Line>> {
+        buf.clear();
+        let mut len = 0usize;
+        let mut too_long = false;
+        loop {
+            let chunk = match self.inner.fill_buf() {
+                Ok(chunk) => chunk,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            if chunk.is_empty() {
+                return Ok(match (len, too_long) {
+                    (0, _) => None,
+                    (_, true) => Some(Line::TooLong(len)),
+                    (_, false) => Some(Line::Unterminated),
+                });
+            }
+            let (take, done) = match chunk.iter().position(|&b| b == b'\n') {
+                Some(i) => (i, true),
+                None => (chunk.len(), false),
+            };
+            if !too_long && len + take > self.max_line {
+                too_long = true;
+                buf.clear();
+            }
+            if !too_long {
+                buf.extend_from_slice(&chunk[..take]);
+            }
+            len += take;
+            self.inner.consume(if done { take + 1 } else { take });
+            if done {
+                if buf.last() == Some(&b'\r') {
+                    buf.pop();
+                }
+                return Ok(Some(if too_long {
+                    Line::TooLong(len)
+                } else {
+                    Line::Complete
+                }));
+            }
+        }
+    }
+}
+
+/// Counts the bytes read through it, for progress bars; share the counter with `Arc`.
+pub struct CountingReader<R> {
+    inner: R,
+    count: Arc<AtomicU64>,
+}
+
+impl<R: Read> Read for CountingReader<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.count.fetch_add(n as u64, Ordering::Relaxed);
+        Ok(n)
+    }
+}
+
+/// Open `path` for line reading, decompressing gzip when the file starts with the gzip magic.
+/// When `progress` is given, it counts the bytes read from the file itself (compressed bytes
+/// for gzip), to compare with the file's length.
+pub fn open(path: &Path, progress: Option<Arc<AtomicU64>>) -> io::Result<Box<dyn BufRead + Send>> {
+    let file = File::open(path)?;
+    let counted = CountingReader {
+        inner: file,
+        count: progress.unwrap_or_default(),
+    };
+    let mut raw = BufReader::with_capacity(1 << 16, counted);
+    let is_gzip = raw.fill_buf()?.starts_with(&[0x1f, 0x8b]);
+    Ok(if is_gzip {
+        Box::new(BufReader::with_capacity(1 << 16, MultiGzDecoder::new(raw)))
+    } else {
+        Box::new(raw)
+    })
+}
+
+/// Describe an I/O error met while reading, naming gzip damage plainly.
+pub fn describe_read_error(e: &io::Error) -> String {
+    match e.kind() {
+        io::ErrorKind::UnexpectedEof => {
+            "the compressed stream is cut short (truncated .gz file)".to_string()
+        }
+        io::ErrorKind::InvalidInput | io::ErrorKind::InvalidData => {
+            format!("the compressed stream is corrupt ({e})")
+        }
+        _ => e.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(input: &[u8], cap: usize) -> Vec<(Line, Vec<u8>)> {
+        let mut reader = LineReader::new(BufReader::with_capacity(4, input), cap);
+        let mut buf = Vec::new();
+        let mut out = Vec::new();
+        while let Some(line) = reader.read_line(&mut buf).unwrap() {
+            out.push((line, buf.clone()));
+        }
+        out
+    }
+
+    #[test]
+    fn splits_lines_across_small_buffers() {
+        assert_eq!(
+            lines(b"ab\r\ncdefgh\n\nlast", 100),
+            vec![
+                (Line::Complete, b"ab".to_vec()),
+                (Line::Complete, b"cdefgh".to_vec()),
+                (Line::Complete, b"".to_vec()),
+                (Line::Unterminated, b"last".to_vec()),
+            ]
+        );
+    }
+
+    #[test]
+    fn an_overlong_line_is_skipped_not_kept() {
+        assert_eq!(
+            lines(b"0123456789\nok\n0123456789", 5),
+            vec![
+                (Line::TooLong(10), vec![]),
+                (Line::Complete, b"ok".to_vec()),
+                (Line::TooLong(10), vec![]),
+            ]
+        );
+    }
+
+    #[test]
+    fn empty_input_has_no_lines() {
+        assert!(lines(b"", 5).is_empty());
+    }
+}

@@ -1,0 +1,467 @@
+//! Readers and streaming writers of the two JSON Lines trace formats: raw traces
+//! ([`RawRecord`], what the robot sensed) and high-level traces ([`TraceRecord`], State +
+//! action). The formats are documented in the book (`reference/traces.md`).
+//!
+//! * Writers serialise one record per line and flush after each, so a crash leaves at most a
+//!   truncated last line. Non-finite numbers are written as `null`; in a raw trace's `ranges`
+//!   and `sonar` a `null` reads back as an invalid reading (no return).
+//! * Readers are iterators of `Result<(line, record), TraceError>`. A bad record is reported
+//!   with file, line and field (`run.jsonl:12: field 'scan.ranges[17]': expected a number, ...`)
+//!   and the caller decides to stop or to skip it ([`TraceError::is_bad_record`]); I/O errors
+//!   end the stream. Blank lines are ignored; a line longer than the cap is reported, never
+//!   held in memory.
+
+use crate::input::{self, Line, LineReader, DEFAULT_MAX_LINE};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::fs::File;
+use std::io::{self, BufRead, BufWriter, Write};
+use std::marker::PhantomData;
+use std::path::Path;
+use trp_runtime::trace::{Odom, RawRecord, TraceRecord};
+use trp_runtime::{Action, Point, Pose, Scan};
+
+/// An error met while reading a trace or a log.
+#[derive(Debug, thiserror::Error)]
+pub enum TraceError {
+    /// One record is bad; the rest of the input may be fine.
+    #[error("{file}:{line}: {}{message}", field.as_ref().map(|f| format!("field '{f}': ")).unwrap_or_default())]
+    BadRecord {
+        file: String,
+        line: u64,
+        /// The path of the offending field, e.g. `scan.ranges[17]`.
+        field: Option<String>,
+        message: String,
+    },
+    /// The input cannot be read further (missing file, I/O error, damaged compression).
+    #[error("{file}: {message}")]
+    Io { file: String, message: String },
+}
+
+impl TraceError {
+    /// Whether this error concerns one record only, so that reading may go on past it.
+    pub fn is_bad_record(&self) -> bool {
+        matches!(self, Self::BadRecord { .. })
+    }
+
+    pub(crate) fn io(file: &str, e: &io::Error) -> Self {
+        Self::Io {
+            file: file.to_string(),
+            message: input::describe_read_error(e),
+        }
+    }
+}
+
+/// Why one line does not hold a valid record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldError {
+    pub field: Option<String>,
+    pub message: String,
+}
+
+impl FieldError {
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            field: Some(field.into()),
+            message: message.into(),
+        }
+    }
+}
+
+/// A record type of a JSON Lines trace: how one line is parsed and checked.
+pub trait JsonlRecord: Sized {
+    fn parse_line(line: &str) -> Result<Self, FieldError>;
+}
+
+/// Parse JSON into `T`, naming the failing field's path.
+fn parse_json<T: DeserializeOwned>(line: &str) -> Result<T, FieldError> {
+    let mut de = serde_json::Deserializer::from_str(line);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let message = if inner.is_eof() {
+            "the record ends early (truncated line?)".to_string()
+        } else {
+            // serde's "expected f64" reads better as "expected a number" to a robot engineer.
+            let text = inner.to_string();
+            let text = text
+                .split(" at line ")
+                .next()
+                .unwrap_or(&text)
+                .replace("expected f64", "expected a number");
+            format!("{text} (column {})", inner.column())
+        };
+        FieldError {
+            field: (path != "." && !path.is_empty()).then_some(path),
+            message,
+        }
+    })?;
+    de.end().map_err(|e| FieldError {
+        field: None,
+        message: format!(
+            "trailing characters after the record (column {})",
+            e.column()
+        ),
+    })?;
+    Ok(value)
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, FieldError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(FieldError::new(field, "expected a finite number"))
+    }
+}
+
+/// The wire form of a raw record: like [`RawRecord`] but `null` is allowed for a reading.
+#[derive(Deserialize)]
+struct RawWire {
+    t: f64,
+    pose: Pose,
+    odom: Odom,
+    scan: ScanWire,
+    #[serde(default)]
+    sonar: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    goal: Option<Point>,
+    #[serde(default)]
+    action: Option<Action>,
+}
+
+#[derive(Deserialize)]
+struct ScanWire {
+    angle_min: f64,
+    angle_increment: f64,
+    range_min: f64,
+    range_max: f64,
+    ranges: Vec<Option<f64>>,
+}
+
+impl JsonlRecord for RawRecord {
+    fn parse_line(line: &str) -> Result<Self, FieldError> {
+        let w: RawWire = parse_json(line)?;
+        finite("t", w.t)?;
+        finite("pose.x", w.pose.x)?;
+        finite("pose.y", w.pose.y)?;
+        finite("pose.theta", w.pose.theta)?;
+        finite("odom.v", w.odom.v)?;
+        finite("odom.w", w.odom.w)?;
+        finite("scan.angle_min", w.scan.angle_min)?;
+        finite("scan.angle_increment", w.scan.angle_increment)?;
+        finite("scan.range_min", w.scan.range_min)?;
+        finite("scan.range_max", w.scan.range_max)?;
+        if w.scan.range_max <= w.scan.range_min {
+            return Err(FieldError::new(
+                "scan.range_max",
+                format!(
+                    "must be greater than scan.range_min ({} <= {})",
+                    w.scan.range_max, w.scan.range_min
+                ),
+            ));
+        }
+        if let Some(goal) = &w.goal {
+            finite("goal.x", goal.x)?;
+            finite("goal.y", goal.y)?;
+        }
+        let no_return = |r: Option<f64>| r.unwrap_or(f64::NAN);
+        Ok(RawRecord {
+            t: w.t,
+            pose: w.pose,
+            odom: w.odom,
+            scan: Scan {
+                angle_min: w.scan.angle_min,
+                angle_increment: w.scan.angle_increment,
+                range_min: w.scan.range_min,
+                range_max: w.scan.range_max,
+                ranges: w.scan.ranges.into_iter().map(no_return).collect(),
+            },
+            sonar: w
+                .sonar
+                .map(|s| s.into_iter().map(no_return).collect::<Vec<_>>()),
+            goal: w.goal,
+            action: w.action,
+        })
+    }
+}
+
+impl JsonlRecord for TraceRecord {
+    fn parse_line(line: &str) -> Result<Self, FieldError> {
+        let r: TraceRecord = parse_json(line)?;
+        finite("t", r.t)?;
+        finite("state.robot.x", r.state.robot.x)?;
+        finite("state.robot.y", r.state.robot.y)?;
+        finite("state.robot.theta", r.state.robot.theta)?;
+        Ok(r)
+    }
+}
+
+/// Reads records of type `T`, one per line; see the module docs.
+pub struct JsonlReader<R, T> {
+    lines: LineReader<R>,
+    file: String,
+    line: u64,
+    buf: Vec<u8>,
+    finished: bool,
+    _record: PhantomData<fn() -> T>,
+}
+
+pub type RawTraceReader<R> = JsonlReader<R, RawRecord>;
+pub type TraceReader<R> = JsonlReader<R, TraceRecord>;
+
+impl<R: BufRead, T: JsonlRecord> JsonlReader<R, T> {
+    /// Read from `input`; `file` names it in error messages.
+    pub fn new(input: R, file: impl Into<String>) -> Self {
+        Self::with_max_line(input, file, DEFAULT_MAX_LINE)
+    }
+
+    pub fn with_max_line(input: R, file: impl Into<String>, max_line: usize) -> Self {
+        Self {
+            lines: LineReader::new(input, max_line),
+            file: file.into(),
+            line: 0,
+            buf: Vec::new(),
+            finished: false,
+            _record: PhantomData,
+        }
+    }
+
+    fn bad(&self, err: FieldError) -> TraceError {
+        TraceError::BadRecord {
+            file: self.file.clone(),
+            line: self.line,
+            field: err.field,
+            message: err.message,
+        }
+    }
+}
+
+impl<R: BufRead, T: JsonlRecord> Iterator for JsonlReader<R, T> {
+    type Item = Result<(u64, T), TraceError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while !self.finished {
+            let kind = match self.lines.read_line(&mut self.buf) {
+                Ok(Some(kind)) => kind,
+                Ok(None) => {
+                    self.finished = true;
+                    return None;
+                }
+                Err(e) => {
+                    self.finished = true;
+                    return Some(Err(TraceError::io(&self.file, &e)));
+                }
+            };
+            self.line += 1;
+            if let Line::TooLong(len) = kind {
+                return Some(Err(self.bad(FieldError {
+                    field: None,
+                    message: format!("line of {len} bytes is longer than the limit; skipped"),
+                })));
+            }
+            let text = match std::str::from_utf8(&self.buf) {
+                Ok(text) => text,
+                Err(e) => {
+                    let at = e.valid_up_to() + 1;
+                    return Some(Err(self.bad(FieldError {
+                        field: None,
+                        message: format!("not valid UTF-8 (column {at})"),
+                    })));
+                }
+            };
+            if text.trim().is_empty() {
+                continue;
+            }
+            return Some(match T::parse_line(text) {
+                Ok(record) => Ok((self.line, record)),
+                Err(mut err) if kind == Line::Unterminated => {
+                    err.message = format!(
+                        "truncated last line (no newline at the end of the file; \
+                         was the writer interrupted?): {}",
+                        err.message
+                    );
+                    Err(self.bad(err))
+                }
+                Err(err) => Err(self.bad(err)),
+            });
+        }
+        None
+    }
+}
+
+/// Open a raw trace (plain or gzip) for reading.
+pub fn read_raw_trace(path: &Path) -> Result<RawTraceReader<Box<dyn BufRead + Send>>, TraceError> {
+    let name = path.display().to_string();
+    let input = input::open(path, None).map_err(|e| TraceError::io(&name, &e))?;
+    Ok(JsonlReader::new(input, name))
+}
+
+/// Open a high-level trace (plain or gzip) for reading.
+pub fn read_trace(path: &Path) -> Result<TraceReader<Box<dyn BufRead + Send>>, TraceError> {
+    let name = path.display().to_string();
+    let input = input::open(path, None).map_err(|e| TraceError::io(&name, &e))?;
+    Ok(JsonlReader::new(input, name))
+}
+
+/// Writes records of type `T`, one JSON object per line, flushing after each.
+pub struct JsonlWriter<W: Write, T> {
+    out: W,
+    buf: Vec<u8>,
+    _record: PhantomData<fn(&T)>,
+}
+
+pub type RawTraceWriter<W> = JsonlWriter<W, RawRecord>;
+pub type TraceWriter<W> = JsonlWriter<W, TraceRecord>;
+
+impl<W: Write, T: Serialize> JsonlWriter<W, T> {
+    pub fn new(out: W) -> Self {
+        Self {
+            out,
+            buf: Vec::new(),
+            _record: PhantomData,
+        }
+    }
+
+    /// Write one record as one line and flush it.
+    pub fn write(&mut self, record: &T) -> io::Result<()> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, record)?;
+        self.buf.push(b'\n');
+        // One write of the whole line, then a flush: a crash can cut only this line.
+        self.out.write_all(&self.buf)?;
+        self.out.flush()
+    }
+
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+impl<T: Serialize> JsonlWriter<BufWriter<File>, T> {
+    /// Create (or truncate) the file at `path`.
+    pub fn create(path: &Path) -> io::Result<Self> {
+        Ok(Self::new(BufWriter::new(File::create(path)?)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(t: f64) -> RawRecord {
+        RawRecord {
+            t,
+            pose: Pose {
+                x: 1.0,
+                y: 2.0,
+                theta: 0.5,
+            },
+            odom: Odom { v: 0.4, w: -0.1 },
+            scan: Scan {
+                angle_min: -1.5,
+                angle_increment: 0.5,
+                range_min: 0.1,
+                range_max: 8.0,
+                ranges: vec![1.0, 2.5, 3.0, 0.5, 1.25, 7.0, 0.2],
+            },
+            sonar: Some(vec![0.3, 2.0]),
+            goal: Some(Point { x: 4.0, y: -1.0 }),
+            action: Some(Action::GoFwd),
+        }
+    }
+
+    fn read_all<T: JsonlRecord>(text: &[u8]) -> Vec<Result<(u64, T), String>> {
+        JsonlReader::<_, T>::new(text, "t.jsonl")
+            .map(|r| r.map_err(|e| e.to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn raw_records_round_trip_and_null_is_no_return() {
+        let mut w = RawTraceWriter::new(Vec::new());
+        w.write(&raw(0.0)).unwrap();
+        let mut second = raw(0.1);
+        second.scan.ranges[2] = f64::INFINITY;
+        w.write(&second).unwrap();
+        let bytes = w.into_inner();
+        let text = String::from_utf8(bytes.clone()).unwrap();
+        assert_eq!(text.lines().count(), 2);
+        assert!(
+            text.lines().nth(1).unwrap().contains("2.5,null,0.5"),
+            "{text}"
+        );
+        let back = read_all::<RawRecord>(&bytes);
+        assert_eq!(back[0], Ok((1, raw(0.0))));
+        let (_, rec) = back[1].clone().unwrap();
+        assert!(rec.scan.ranges[2].is_nan());
+    }
+
+    #[test]
+    fn a_bad_field_is_named_with_file_and_line() {
+        let good = serde_json::to_string(&raw(0.0)).unwrap();
+        let bad = good.replace("[1.0,2.5,3.0", "[1.0,2.5,\"x\"");
+        let text = format!("{good}\n{bad}\n{good}\n");
+        let got = read_all::<RawRecord>(text.as_bytes());
+        assert!(got[0].is_ok() && got[2].is_ok());
+        let err = got[1].clone().unwrap_err();
+        assert!(
+            err.starts_with(
+                "t.jsonl:2: field 'scan.ranges[2]': invalid type: string \"x\", expected a number"
+            ),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_truncated_last_line_is_reported_as_such() {
+        let good = serde_json::to_string(&raw(0.0)).unwrap();
+        let text = format!("{good}\n{}", &good[..good.len() / 2]);
+        let got = read_all::<RawRecord>(text.as_bytes());
+        let err = got[1].clone().unwrap_err();
+        assert!(err.starts_with("t.jsonl:2: "), "{err}");
+        assert!(err.contains("truncated last line"), "{err}");
+    }
+
+    #[test]
+    fn non_finite_and_inconsistent_values_are_rejected() {
+        let good = serde_json::to_string(&raw(0.0)).unwrap();
+        let cases = [
+            (good.replace("\"t\":0.0", "\"t\":null"), "field 't'"),
+            (
+                good.replace("\"range_max\":8.0", "\"range_max\":0.05"),
+                "field 'scan.range_max'",
+            ),
+            (good.replace("\"v\":0.4", "\"v\":1e999"), "field 'odom.v'"),
+            (good.replace("\"go_fwd\"", "\"fly\""), "field 'action'"),
+        ];
+        for (line, want) in cases {
+            let got = read_all::<RawRecord>(line.as_bytes());
+            let err = got[0].clone().unwrap_err();
+            assert!(err.contains(want), "{line}\n{err}");
+        }
+    }
+
+    #[test]
+    fn high_level_records_round_trip() {
+        let rec = TraceRecord {
+            t: 1.5,
+            state: trp_runtime::State {
+                robot: Pose::default(),
+                rear: true,
+                goal: None,
+                landmarks: vec![trp_runtime::Landmark {
+                    dist: 1.19,
+                    angle: -0.465,
+                    attr: 3.98,
+                    kind: trp_runtime::LandmarkKind::Right,
+                }],
+            },
+            action: Action::TurnLeft,
+        };
+        let mut w = TraceWriter::new(Vec::new());
+        w.write(&rec).unwrap();
+        w.write(&rec).unwrap();
+        let bytes = w.into_inner();
+        let got = read_all::<TraceRecord>(&bytes);
+        assert_eq!(got, vec![Ok((1, rec.clone())), Ok((2, rec))]);
+    }
+}
