@@ -276,8 +276,21 @@ fn describe_expected(expected: &[String]) -> Vec<String> {
     out
 }
 
+/// The message's list: the five tokens that start a term are said as "a term".
 fn join_expected(expected: &[String]) -> String {
-    match expected {
+    const TERM_STARTS: [&str; 5] = [
+        "a lower-case name",
+        "an upper-case name",
+        "a `_`-prefixed name",
+        "`_`",
+        "a number",
+    ];
+    let mut condensed: Vec<String> = expected.to_vec();
+    if TERM_STARTS.iter().all(|t| expected.iter().any(|e| e == t)) {
+        condensed.retain(|e| !TERM_STARTS.contains(&e.as_str()));
+        condensed.insert(0, "a term (a name, `_` or a number)".to_string());
+    }
+    match condensed.as_slice() {
         [] => "nothing more".to_string(),
         [one] => one.clone(),
         [a, b] => format!("{a} or {b}"),
@@ -316,6 +329,29 @@ fn is_keyword(token: &Token<'_>) -> bool {
 
 fn help_for(expected: &[String], found: &Token<'_>) -> Option<String> {
     let has = |s: &str| expected.iter().any(|e| e == s);
+    let starts_item = matches!(
+        found,
+        Token::Use
+            | Token::Enum
+            | Token::Pred
+            | Token::Extern
+            | Token::Concept
+            | Token::Trp
+            | Token::Learn
+    );
+    if starts_item && has("`}`") {
+        return Some("the block before this item is missing its closing `}`".to_string());
+    }
+    if matches!(found, Token::Eq) && has("a number") {
+        return Some("equality is a single `=`".to_string());
+    }
+    if matches!(found, Token::LParen) && has("`=`") && has("`<`") {
+        return Some(
+            "only lower-case names can be called: predicates, concepts and TRPs start with a \
+             lower-case letter"
+                .to_string(),
+        );
+    }
     if is_keyword(found) && has("a lower-case name") {
         return Some("keywords cannot be used as names".to_string());
     }
