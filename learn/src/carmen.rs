@@ -508,13 +508,13 @@ mod tests {
     fn robotlaser1_lines_give_their_own_geometry() {
         let ranges = vec!["2.0"; 361].join(" ");
         let log = format!(
-            "ROBOTLASER1 0 -1.570796 3.150447 0.008727 80.0 0.01 0 361 {ranges} 0 \
+            "ROBOTLASER1 0 -1.5 3.150447 0.008727 80.0 0.01 0 361 {ranges} 0 \
              0.1 0.2 0.3 1 2 0.5 0 0 0 0 0 100.0 b21 0.4\n"
         );
         let got = read(&log);
         let (_, rec) = got[0].clone().unwrap();
         assert_eq!(rec.scan.ranges.len(), 361);
-        assert!((rec.scan.angle_min + 1.570796).abs() < 1e-12);
+        assert_eq!(rec.scan.angle_min, -1.5);
         assert_eq!(rec.scan.angle_increment, 0.008727);
         assert_eq!(rec.scan.range_max, 80.0);
         assert_eq!((rec.pose.x, rec.pose.y, rec.pose.theta), (1.0, 2.0, 0.5));
