@@ -1,1 +1,842 @@
-//! The interpreter over the decision IR (being written).
+//! The interpreter: runs a decision IR [`Program`] as a [`Controller`].
+//!
+//! Each tick evaluates the top TRP on the state: its rules top-down, the first whose condition
+//! holds fires; a `goal` rule answers `nil`; delegating to a TRP ticks it in turn and appends to
+//! the chain of fired rules. Conditions run exactly as the IR orders them (see [`crate::ir`]):
+//! deterministic ops in a loop, generators and clause-defined predicates as nested loops with
+//! early exit on the first solution, written in continuation-passing style so a predicate's
+//! later solutions are tried when the rest of the caller's condition fails.
+//!
+//! Robustness: the checker rejects recursion and ill-typed programs, but the interpreter never
+//! trusts that. Nesting is bounded by [`MAX_DEPTH`], work per tick by [`MAX_STEPS`], and an op
+//! that breaks the IR's contract (a register out of its frame, a wrong arity) fails. Any of
+//! these aborts the tick with `stop` and `no_rule = true`, and [`Interpreter::fault`] says why.
+//!
+//! Steady-state ticks do not allocate, apart from the returned [`Decision`]'s chain: the
+//! register file and the memo table are reused between ticks.
+
+use crate::ir::{
+    ActionTarget, CmpOp, ConceptId, MemoCall, MemoId, Op, Operand, Program, Reg, RuleKind, TrpId,
+    Type, Value,
+};
+use std::sync::Arc;
+use trp_runtime::nav::{Builtin, NavValue};
+use trp_runtime::{Action, Controller, Decision, Firing, State};
+
+/// Deepest nesting of calls (TRPs, concepts, predicates) and generators within one tick.
+pub const MAX_DEPTH: u32 = 128;
+
+/// Most ops evaluated in one tick before the tick is abandoned.
+pub const MAX_STEPS: u64 = 1_000_000;
+
+/// Most registers one frame may ask for (a sanity bound on bad IR, far above real programs).
+const MAX_FRAME: u32 = 4096;
+
+/// Built-ins take at most this many inputs or outputs (closest_obst has three outputs).
+const MAX_NAV_ARGS: usize = 4;
+
+/// Why a tick was abandoned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// Calls or generators nested deeper than [`MAX_DEPTH`] (a recursive program).
+    TooDeep,
+    /// More than [`MAX_STEPS`] ops in one tick.
+    TooManySteps,
+    /// A shared subterm needed its own value (recursion through a memo slot).
+    MemoCycle,
+    /// The IR broke its contract (bad index, register or arity): a bug in lowering.
+    MalformedIr,
+}
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Fault::TooDeep => "calls nested too deeply (is the program recursive?)",
+            Fault::TooManySteps => "too much work in one tick",
+            Fault::MemoCycle => "a shared subterm depends on itself",
+            Fault::MalformedIr => "malformed IR (a compiler bug)",
+        })
+    }
+}
+
+/// Why an interpreter could not be built.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum InterpError {
+    /// The top TRP index is not in the program.
+    NoSuchTrp(u32),
+    /// The top TRP takes a parameter other than the state, which a tick cannot supply.
+    TopNeedsArguments { trp: String, param: String },
+    /// The top TRP has more parameters than a tick supports.
+    TooManyParams { trp: String, count: usize },
+}
+
+impl std::fmt::Display for InterpError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            InterpError::NoSuchTrp(i) => write!(f, "the program has no TRP number {i}"),
+            InterpError::TopNeedsArguments { trp, param } => write!(
+                f,
+                "TRP `{trp}` cannot be ticked directly: its parameter `{param}` is not a State"
+            ),
+            InterpError::TooManyParams { trp, count } => write!(
+                f,
+                "TRP `{trp}` has {count} parameters; a ticked TRP may have at most {}",
+                TopArgs::MAX
+            ),
+        }
+    }
+}
+
+impl std::error::Error for InterpError {}
+
+/// A TRP hierarchy running as a controller.
+#[derive(Debug)]
+pub struct Interpreter {
+    program: Arc<Program>,
+    top: TrpId,
+    machine: Machine,
+}
+
+impl Interpreter {
+    /// An interpreter ticking `top`, whose parameters must all be `State`s (each receives the
+    /// tick's state).
+    pub fn new(program: Arc<Program>, top: TrpId) -> Result<Self, InterpError> {
+        let trp = program.trp(top).ok_or(InterpError::NoSuchTrp(top.0))?;
+        if let Some(p) = trp.params.iter().find(|p| p.ty != Type::State) {
+            return Err(InterpError::TopNeedsArguments {
+                trp: trp.name.clone(),
+                param: p.name.clone(),
+            });
+        }
+        let top_arity = trp.params.len();
+        if top_arity > TopArgs::MAX {
+            return Err(InterpError::TooManyParams {
+                trp: trp.name.clone(),
+                count: top_arity,
+            });
+        }
+        let machine = Machine::new(&program, top_arity);
+        Ok(Interpreter {
+            program,
+            top,
+            machine,
+        })
+    }
+
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    pub fn top(&self) -> TrpId {
+        self.top
+    }
+
+    /// Why the last tick was abandoned, if it was.
+    pub fn fault(&self) -> Option<Fault> {
+        self.machine.fault
+    }
+
+    /// How many times a nav built-in has been called since the interpreter was built (each
+    /// solution of a generator counts once). Memoised results are not counted again.
+    pub fn builtin_calls(&self) -> u64 {
+        self.machine.builtin_calls
+    }
+}
+
+impl Controller for Interpreter {
+    fn tick(&mut self, state: &State) -> Decision {
+        let m = &mut self.machine;
+        m.start_tick();
+        let top_args = m.top_args.clone_array();
+        let outcome = m.run_trp(
+            &self.program,
+            state,
+            self.top,
+            Args::Values(&top_args),
+            true,
+        );
+        let chain = std::mem::take(&mut m.chain);
+        match outcome {
+            Some(action) if m.fault.is_none() => Decision {
+                action,
+                chain,
+                no_rule: false,
+            },
+            _ => Decision {
+                action: Action::Stop,
+                chain,
+                no_rule: true,
+            },
+        }
+    }
+
+    fn trp_name(&self, trp: u32) -> &str {
+        self.program
+            .trps
+            .get(trp as usize)
+            .map_or("<unknown>", |t| t.name.as_str())
+    }
+}
+
+/// The top TRP's arguments: the tick's state for each parameter (at most a few; kept inline).
+#[derive(Debug, Clone, Copy)]
+struct TopArgs {
+    count: usize,
+}
+
+impl TopArgs {
+    const MAX: usize = 8;
+
+    fn clone_array(&self) -> ArgArray {
+        ArgArray {
+            values: [Value::State; Self::MAX],
+            count: self.count.min(Self::MAX),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct ArgArray {
+    values: [Value; TopArgs::MAX],
+    count: usize,
+}
+
+impl std::ops::Deref for ArgArray {
+    type Target = [Value];
+    fn deref(&self) -> &[Value] {
+        self.values.get(..self.count).unwrap_or(&[])
+    }
+}
+
+/// Where a callee's arguments come from.
+#[derive(Clone, Copy)]
+enum Args<'a> {
+    /// Operands read in the caller's frame.
+    Operands(&'a [Operand], Frame),
+    /// Constant values (memo slots, the top TRP).
+    Values(&'a [Value]),
+}
+
+impl Args<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Args::Operands(ops, _) => ops.len(),
+            Args::Values(vs) => vs.len(),
+        }
+    }
+}
+
+/// A window of the register file.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    base: usize,
+    len: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum MemoState {
+    Unset,
+    InProgress,
+    Failed,
+    Ready,
+}
+
+/// The mutable part of the interpreter, reused across ticks.
+#[derive(Debug)]
+struct Machine {
+    regs: Vec<Value>,
+    memo_state: Vec<MemoState>,
+    /// Outputs of memo slot `i` live at `memo_values[memo_offset[i]..]`.
+    memo_offset: Vec<usize>,
+    memo_values: Vec<Value>,
+    chain: Vec<Firing>,
+    top_args: TopArgs,
+    depth: u32,
+    steps: u64,
+    fault: Option<Fault>,
+    builtin_calls: u64,
+}
+
+impl Machine {
+    fn new(program: &Program, top_arity: usize) -> Self {
+        let mut memo_offset = Vec::with_capacity(program.memo_slots.len());
+        let mut total = 0;
+        for slot in &program.memo_slots {
+            memo_offset.push(total);
+            total += slot.call.output_count();
+        }
+        Machine {
+            regs: Vec::with_capacity(256),
+            memo_state: vec![MemoState::Unset; program.memo_slots.len()],
+            memo_offset,
+            memo_values: vec![Value::Bool(false); total],
+            chain: Vec::new(),
+            top_args: TopArgs { count: top_arity },
+            depth: 0,
+            steps: 0,
+            fault: None,
+            builtin_calls: 0,
+        }
+    }
+
+    fn start_tick(&mut self) {
+        self.regs.clear();
+        self.memo_state.fill(MemoState::Unset);
+        self.depth = 0;
+        self.steps = 0;
+        self.fault = None;
+    }
+
+    /// Record a fault (the first one wins) and fail.
+    fn fail(&mut self, fault: Fault) -> bool {
+        self.fault.get_or_insert(fault);
+        false
+    }
+
+    fn push_frame(&mut self, size: u32) -> Option<Frame> {
+        if size > MAX_FRAME {
+            self.fail(Fault::MalformedIr);
+            return None;
+        }
+        let base = self.regs.len();
+        self.regs.resize(base + size as usize, Value::Bool(false));
+        Some(Frame {
+            base,
+            len: size as usize,
+        })
+    }
+
+    fn pop_frame(&mut self, frame: Frame) {
+        self.regs.truncate(frame.base);
+    }
+
+    /// Enter one level of nesting; false (with a fault) past [`MAX_DEPTH`].
+    fn enter(&mut self) -> bool {
+        if self.depth >= MAX_DEPTH {
+            return self.fail(Fault::TooDeep);
+        }
+        self.depth += 1;
+        true
+    }
+
+    fn leave(&mut self) {
+        self.depth = self.depth.saturating_sub(1);
+    }
+
+    fn step(&mut self) -> bool {
+        if self.fault.is_some() {
+            return false;
+        }
+        self.steps += 1;
+        if self.steps > MAX_STEPS {
+            return self.fail(Fault::TooManySteps);
+        }
+        true
+    }
+
+    fn read(&mut self, frame: Frame, operand: &Operand) -> Option<Value> {
+        match operand {
+            Operand::Const(v) => Some(*v),
+            Operand::Reg(r) => {
+                let value = (r.0 as usize)
+                    .lt(&frame.len)
+                    .then(|| self.regs.get(frame.base + r.0 as usize).copied())
+                    .flatten();
+                if value.is_none() {
+                    self.fail(Fault::MalformedIr);
+                }
+                value
+            }
+        }
+    }
+
+    fn write(&mut self, frame: Frame, reg: Reg, value: Value) -> bool {
+        let slot = (reg.0 as usize)
+            .lt(&frame.len)
+            .then(|| self.regs.get_mut(frame.base + reg.0 as usize))
+            .flatten();
+        match slot {
+            Some(slot) => {
+                *slot = value;
+                true
+            }
+            None => self.fail(Fault::MalformedIr),
+        }
+    }
+
+    /// Copy arguments into the first registers of `callee`.
+    fn bind_args(&mut self, callee: Frame, args: Args<'_>) -> bool {
+        for i in 0..args.len() {
+            let value = match args {
+                Args::Operands(ops, caller) => match ops.get(i) {
+                    Some(op) => self.read(caller, op),
+                    None => None,
+                },
+                Args::Values(vs) => vs.get(i).copied(),
+            };
+            let Some(value) = value else {
+                return self.fail(Fault::MalformedIr);
+            };
+            let Ok(reg) = u32::try_from(i) else {
+                return self.fail(Fault::MalformedIr);
+            };
+            if !self.write(callee, Reg(reg), value) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Run `ops` in `frame`; for each solution call `k`; true as soon as `k` accepts one.
+    fn solve(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        ops: &[Op],
+        frame: Frame,
+        k: &mut dyn FnMut(&mut Machine) -> bool,
+    ) -> bool {
+        let mut ops = ops;
+        loop {
+            let Some((op, rest)) = ops.split_first() else {
+                return k(self);
+            };
+            if !self.step() {
+                return false;
+            }
+            let held = match op {
+                Op::Compare { lhs, op, rhs } => {
+                    match (self.read(frame, lhs), self.read(frame, rhs)) {
+                        (Some(l), Some(r)) => compare(l, *op, r),
+                        _ => false,
+                    }
+                }
+                Op::Move { dst, src } => match self.read(frame, src) {
+                    Some(v) => self.write(frame, *dst, v),
+                    None => false,
+                },
+                Op::CallBuiltin {
+                    builtin,
+                    inputs,
+                    outputs,
+                } => {
+                    if builtin.is_generator() {
+                        self.fail(Fault::MalformedIr)
+                    } else {
+                        self.call_builtin_in(state, *builtin, inputs, frame, 0, outputs)
+                    }
+                }
+                Op::EvalConcept { concept, args, out } => {
+                    match self.eval_concept(prog, state, *concept, Args::Operands(args, frame)) {
+                        Some(v) => self.write(frame, *out, v),
+                        None => false,
+                    }
+                }
+                Op::EvalTrp { trp, args, out } => {
+                    match self.run_trp(prog, state, *trp, Args::Operands(args, frame), false) {
+                        Some(a) => self.write(frame, *out, Value::Action(a)),
+                        None => false,
+                    }
+                }
+                Op::Not(inner) => {
+                    if !self.enter() {
+                        return false;
+                    }
+                    let inner_held = self.solve(prog, state, &inner.ops, frame, &mut |_| true);
+                    self.leave();
+                    !inner_held && self.fault.is_none()
+                }
+                Op::Memo { slot, outputs } => self.read_memo(prog, state, *slot, outputs, frame),
+                Op::ForEachLandmark { state: s, out } => {
+                    return self.for_each_landmark(prog, state, s, *out, rest, frame, k);
+                }
+                Op::CallPred {
+                    pred,
+                    inputs,
+                    outputs,
+                } => {
+                    return self.call_pred(prog, state, *pred, inputs, outputs, rest, frame, k);
+                }
+            };
+            if !held {
+                return false;
+            }
+            ops = rest;
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn for_each_landmark(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        source: &Operand,
+        out: Reg,
+        rest: &[Op],
+        frame: Frame,
+        k: &mut dyn FnMut(&mut Machine) -> bool,
+    ) -> bool {
+        if self.read(frame, source) != Some(Value::State) {
+            return self.fail(Fault::MalformedIr);
+        }
+        if !self.enter() {
+            return false;
+        }
+        let mut found = false;
+        for lm in &state.landmarks {
+            self.builtin_calls += 1;
+            if !self.write(frame, out, Value::Landmark(*lm)) {
+                break;
+            }
+            if self.solve(prog, state, rest, frame, k) {
+                found = true;
+                break;
+            }
+            if self.fault.is_some() {
+                break;
+            }
+        }
+        self.leave();
+        found
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn call_pred(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        pred: crate::ir::PredId,
+        inputs: &[Operand],
+        outputs: &[Reg],
+        rest: &[Op],
+        frame: Frame,
+        k: &mut dyn FnMut(&mut Machine) -> bool,
+    ) -> bool {
+        let Some(p) = prog.pred(pred) else {
+            return self.fail(Fault::MalformedIr);
+        };
+        if !self.enter() {
+            return false;
+        }
+        let mut found = false;
+        for clause in &p.clauses {
+            if clause.inputs.len() != inputs.len() || clause.outputs.len() != outputs.len() {
+                self.fail(Fault::MalformedIr);
+                break;
+            }
+            let Some(callee) = self.push_frame(clause.num_regs) else {
+                break;
+            };
+            let mut bound = true;
+            for (dst, src) in clause.inputs.iter().zip(inputs) {
+                bound = match self.read(frame, src) {
+                    Some(v) => self.write(callee, *dst, v),
+                    None => false,
+                };
+                if !bound {
+                    break;
+                }
+            }
+            found = bound
+                && self.solve(
+                    prog,
+                    state,
+                    &clause.body.ops,
+                    callee,
+                    &mut |m: &mut Machine| {
+                        for (dst, src) in outputs.iter().zip(&clause.outputs) {
+                            let Some(v) = m.read(callee, src) else {
+                                return false;
+                            };
+                            if !m.write(frame, *dst, v) {
+                                return false;
+                            }
+                        }
+                        m.solve(prog, state, rest, frame, k)
+                    },
+                );
+            self.pop_frame(callee);
+            if found || self.fault.is_some() {
+                break;
+            }
+        }
+        self.leave();
+        found
+    }
+
+    /// Call a deterministic built-in with operands from `frame`, writing its outputs there.
+    fn call_builtin_in(
+        &mut self,
+        state: &State,
+        builtin: Builtin,
+        inputs: &[Operand],
+        frame: Frame,
+        solution: usize,
+        outputs: &[Reg],
+    ) -> bool {
+        if inputs.len() > MAX_NAV_ARGS || outputs.len() > MAX_NAV_ARGS {
+            return self.fail(Fault::MalformedIr);
+        }
+        let mut ins = [NavValue::State; MAX_NAV_ARGS];
+        for (slot, operand) in ins.iter_mut().zip(inputs) {
+            match self.read(frame, operand).and_then(to_nav) {
+                Some(v) => *slot = v,
+                None => return self.fail(Fault::MalformedIr),
+            }
+        }
+        let mut outs = [NavValue::State; MAX_NAV_ARGS];
+        let (Some(ins), Some(outs)) = (ins.get(..inputs.len()), outs.get_mut(..outputs.len()))
+        else {
+            return self.fail(Fault::MalformedIr);
+        };
+        self.builtin_calls += 1;
+        match builtin.call(state, ins, solution, outs) {
+            Ok(true) => outputs
+                .iter()
+                .zip(outs.iter())
+                .all(|(reg, v)| self.write(frame, *reg, from_nav(*v))),
+            Ok(false) => false,
+            Err(_) => self.fail(Fault::MalformedIr),
+        }
+    }
+
+    fn eval_concept(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        id: ConceptId,
+        args: Args<'_>,
+    ) -> Option<Value> {
+        let Some(concept) = prog.concept(id) else {
+            self.fail(Fault::MalformedIr);
+            return None;
+        };
+        if args.len() != concept.params.len() || !self.enter() {
+            self.fail(Fault::MalformedIr);
+            return None;
+        }
+        let mut value = None;
+        if let Some(callee) = self.push_frame(concept.num_regs) {
+            if self.bind_args(callee, args) {
+                for rule in &concept.rules {
+                    if self.solve(prog, state, &rule.cond.ops, callee, &mut |_| true) {
+                        value = self.read(callee, &rule.value);
+                        break;
+                    }
+                    if self.fault.is_some() {
+                        break;
+                    }
+                }
+            }
+            self.pop_frame(callee);
+        }
+        self.leave();
+        value.filter(|_| self.fault.is_none())
+    }
+
+    /// Tick TRP `id`: the action it answers (following delegation), or `None` when no rule
+    /// applies (or the tick faulted). With `record`, fired rules are appended to the chain.
+    fn run_trp(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        id: TrpId,
+        args: Args<'_>,
+        record: bool,
+    ) -> Option<Action> {
+        let Some(trp) = prog.trp(id) else {
+            self.fail(Fault::MalformedIr);
+            return None;
+        };
+        if args.len() != trp.params.len() {
+            self.fail(Fault::MalformedIr);
+            return None;
+        }
+        if !self.enter() {
+            return None;
+        }
+        let mut outcome = None;
+        if let Some(frame) = self.push_frame(trp.num_regs) {
+            if self.bind_args(frame, args) {
+                for (index, rule) in trp.rules.iter().enumerate() {
+                    if !self.solve(prog, state, &rule.cond.ops, frame, &mut |_| true) {
+                        if self.fault.is_some() {
+                            break;
+                        }
+                        continue;
+                    }
+                    if record {
+                        self.chain.push(Firing {
+                            trp: id.0,
+                            rule: u32::try_from(index).unwrap_or(u32::MAX),
+                        });
+                    }
+                    outcome = match &rule.kind {
+                        RuleKind::Goal => Some(Action::Nil),
+                        RuleKind::Action(ActionTarget::Primitive(a)) => Some(*a),
+                        RuleKind::Action(ActionTarget::Trp { trp, args }) => {
+                            self.run_trp(prog, state, *trp, Args::Operands(args, frame), record)
+                        }
+                    };
+                    break;
+                }
+            }
+            self.pop_frame(frame);
+        }
+        self.leave();
+        outcome.filter(|_| self.fault.is_none())
+    }
+
+    /// `Op::Memo`: copy slot `id`'s outputs into `outputs`, computing them first if needed.
+    fn read_memo(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        id: MemoId,
+        outputs: &[Reg],
+        frame: Frame,
+    ) -> bool {
+        let index = id.0 as usize;
+        let (Some(status), Some(&offset), Some(slot)) = (
+            self.memo_state.get(index).copied(),
+            self.memo_offset.get(index),
+            prog.memo_slot(id),
+        ) else {
+            return self.fail(Fault::MalformedIr);
+        };
+        let count = slot.call.output_count();
+        if outputs.len() != count {
+            return self.fail(Fault::MalformedIr);
+        }
+        match status {
+            MemoState::Failed => return false,
+            MemoState::InProgress => return self.fail(Fault::MemoCycle),
+            MemoState::Ready => {}
+            MemoState::Unset => {
+                if let Some(s) = self.memo_state.get_mut(index) {
+                    *s = MemoState::InProgress;
+                }
+                let ok = self.compute_memo(prog, state, &slot.call, offset, count);
+                if self.fault.is_some() {
+                    return false;
+                }
+                if let Some(s) = self.memo_state.get_mut(index) {
+                    *s = if ok {
+                        MemoState::Ready
+                    } else {
+                        MemoState::Failed
+                    };
+                }
+                if !ok {
+                    return false;
+                }
+            }
+        }
+        for (i, reg) in outputs.iter().enumerate() {
+            let Some(v) = self.memo_values.get(offset + i).copied() else {
+                return self.fail(Fault::MalformedIr);
+            };
+            if !self.write(frame, *reg, v) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn compute_memo(
+        &mut self,
+        prog: &Program,
+        state: &State,
+        call: &MemoCall,
+        offset: usize,
+        count: usize,
+    ) -> bool {
+        let result = match call {
+            MemoCall::Builtin { builtin, inputs } => {
+                if builtin.is_generator() || inputs.len() > MAX_NAV_ARGS || count > MAX_NAV_ARGS {
+                    return self.fail(Fault::MalformedIr);
+                }
+                let mut ins = [NavValue::State; MAX_NAV_ARGS];
+                for (slot, v) in ins.iter_mut().zip(inputs) {
+                    match to_nav(*v) {
+                        Some(v) => *slot = v,
+                        None => return self.fail(Fault::MalformedIr),
+                    }
+                }
+                let mut outs = [NavValue::State; MAX_NAV_ARGS];
+                let (Some(ins), Some(outs)) = (ins.get(..inputs.len()), outs.get_mut(..count))
+                else {
+                    return self.fail(Fault::MalformedIr);
+                };
+                self.builtin_calls += 1;
+                match builtin.call(state, ins, 0, outs) {
+                    Ok(true) => {
+                        for (i, v) in outs.iter().enumerate() {
+                            if let Some(dst) = self.memo_values.get_mut(offset + i) {
+                                *dst = from_nav(*v);
+                            }
+                        }
+                        return true;
+                    }
+                    Ok(false) => return false,
+                    Err(_) => return self.fail(Fault::MalformedIr),
+                }
+            }
+            MemoCall::Concept { concept, args } => {
+                self.eval_concept(prog, state, *concept, Args::Values(args))
+            }
+            MemoCall::Trp { trp, args } => self
+                .run_trp(prog, state, *trp, Args::Values(args), false)
+                .map(Value::Action),
+        };
+        match (result, self.memo_values.get_mut(offset)) {
+            (Some(v), Some(dst)) => {
+                *dst = v;
+                true
+            }
+            (Some(_), None) => self.fail(Fault::MalformedIr),
+            (None, _) => false,
+        }
+    }
+}
+
+/// `lhs op rhs` on values (see [`Op::Compare`]).
+fn compare(lhs: Value, op: CmpOp, rhs: Value) -> bool {
+    match (lhs, rhs) {
+        (Value::Num(a), Value::Num(b)) => match op {
+            CmpOp::Lt => a < b,
+            CmpOp::Le => a <= b,
+            CmpOp::Gt => a > b,
+            CmpOp::Ge => a >= b,
+            CmpOp::Eq => a == b,
+            CmpOp::Ne => a != b,
+        },
+        _ => match op {
+            CmpOp::Eq => lhs == rhs,
+            CmpOp::Ne => lhs != rhs,
+            _ => false,
+        },
+    }
+}
+
+fn to_nav(v: Value) -> Option<NavValue> {
+    match v {
+        Value::State => Some(NavValue::State),
+        Value::Num(n) => Some(NavValue::Num(n)),
+        Value::Landmark(l) => Some(NavValue::Landmark(l)),
+        Value::Kind(k) => Some(NavValue::Kind(k)),
+        _ => None,
+    }
+}
+
+fn from_nav(v: NavValue) -> Value {
+    match v {
+        NavValue::State => Value::State,
+        NavValue::Num(n) => Value::Num(n),
+        NavValue::Landmark(l) => Value::Landmark(l),
+        NavValue::Kind(k) => Value::Kind(k),
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -359,3 +359,109 @@ impl Program {
         self.memo_slots.get(id.0 as usize)
     }
 }
+
+impl Program {
+    /// Share tick-invariant subterms: every deterministic built-in call, concept value and TRP
+    /// output whose arguments are constants or the state becomes an [`Op::Memo`] of one slot per
+    /// distinct computation, so `closest_obst(S, ...)` asked by five rules runs once per tick.
+    ///
+    /// Relies on lowering's contract that parameter registers are never written: a `State`
+    /// parameter of a TRP or concept then always holds the tick's state. Idempotent.
+    pub fn memoize(&mut self) {
+        let mut slots = std::mem::take(&mut self.memo_slots);
+        for trp in &mut self.trps {
+            let state_regs = state_params(&trp.params);
+            for rule in &mut trp.rules {
+                memoize_cond(&mut rule.cond, &state_regs, &mut slots);
+            }
+        }
+        for concept in &mut self.concepts {
+            let state_regs = state_params(&concept.params);
+            for rule in &mut concept.rules {
+                memoize_cond(&mut rule.cond, &state_regs, &mut slots);
+            }
+        }
+        for pred in &mut self.preds {
+            // Clause inputs are not parameter registers, so only constants count there.
+            for clause in &mut pred.clauses {
+                memoize_cond(&mut clause.body, &[], &mut slots);
+            }
+        }
+        self.memo_slots = slots;
+    }
+}
+
+/// Which of a frame's first registers hold the tick's state.
+fn state_params(params: &[Param]) -> Vec<bool> {
+    params.iter().map(|p| p.ty == Type::State).collect()
+}
+
+/// The constant an operand has throughout a tick, if it has one.
+fn invariant(operand: &Operand, state_regs: &[bool]) -> Option<Value> {
+    match operand {
+        Operand::Const(v) => Some(*v),
+        Operand::Reg(r) => state_regs
+            .get(r.0 as usize)
+            .copied()
+            .unwrap_or(false)
+            .then_some(Value::State),
+    }
+}
+
+fn invariants(operands: &[Operand], state_regs: &[bool]) -> Option<Vec<Value>> {
+    operands.iter().map(|o| invariant(o, state_regs)).collect()
+}
+
+fn intern(slots: &mut Vec<MemoSlot>, call: MemoCall) -> Option<MemoId> {
+    let index = match slots.iter().position(|s| s.call == call) {
+        Some(i) => i,
+        None => {
+            slots.push(MemoSlot { call });
+            slots.len() - 1
+        }
+    };
+    u32::try_from(index).ok().map(MemoId)
+}
+
+fn memoize_cond(cond: &mut Cond, state_regs: &[bool], slots: &mut Vec<MemoSlot>) {
+    for op in &mut cond.ops {
+        let (call, outputs) = match op {
+            Op::Not(inner) => {
+                memoize_cond(inner, state_regs, slots);
+                continue;
+            }
+            Op::CallBuiltin {
+                builtin,
+                inputs,
+                outputs,
+            } if !builtin.is_generator() => match invariants(inputs, state_regs) {
+                Some(inputs) => (
+                    MemoCall::Builtin {
+                        builtin: *builtin,
+                        inputs,
+                    },
+                    outputs.clone(),
+                ),
+                None => continue,
+            },
+            Op::EvalConcept { concept, args, out } => match invariants(args, state_regs) {
+                Some(args) => (
+                    MemoCall::Concept {
+                        concept: *concept,
+                        args,
+                    },
+                    vec![*out],
+                ),
+                None => continue,
+            },
+            Op::EvalTrp { trp, args, out } => match invariants(args, state_regs) {
+                Some(args) => (MemoCall::Trp { trp: *trp, args }, vec![*out]),
+                None => continue,
+            },
+            _ => continue,
+        };
+        if let Some(slot) = intern(slots, call) {
+            *op = Op::Memo { slot, outputs };
+        }
+    }
+}
