@@ -15,6 +15,9 @@
 //! yet bound on that path, so an output into an already-bound variable is lowered as a fresh
 //! register followed by [`Op::Compare`] with [`CmpOp::Eq`].
 //!
+//! The `nav` module's `LandmarkKind` enum is not a user enum: its type is
+//! [`Type::LandmarkKind`] and its values are [`Value::Kind`], as the `kind` built-in returns.
+//!
 //! There is exactly one `State` per tick: the one being decided on. [`Value::State`] stands for
 //! it, so TRP and concept outputs over the state can be computed once per tick and shared
 //! ([`Op::Memo`], [`MemoSlot`], [`Program::memoize`]).
