@@ -1,0 +1,215 @@
+//! A flat bounding-volume hierarchy over wall segments: ray casts and nearest-distance queries
+//! in O(log n) per query for vector worlds.
+//!
+//! Built top-down by splitting at the median centroid along the longer axis; nodes live in one
+//! `Vec` (children of node `i` are stored contiguously) so traversal is cache-friendly and needs
+//! no pointers.
+
+use crate::geometry::{pt, Aabb, Segment};
+use trp_runtime::Point;
+
+const LEAF_SIZE: usize = 4;
+
+#[derive(Debug, Clone)]
+struct Node {
+    bounds: Aabb,
+    /// Leaf: index of the first segment; inner: index of the left child (right is `+ 1`).
+    first: u32,
+    /// Number of segments of a leaf; 0 for inner nodes.
+    count: u32,
+}
+
+/// The hierarchy; segments are reordered so each leaf owns a contiguous run.
+#[derive(Debug, Clone, Default)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    segments: Vec<Segment>,
+}
+
+impl Bvh {
+    pub fn new(mut segments: Vec<Segment>) -> Self {
+        let mut nodes = Vec::with_capacity(2 * segments.len() / LEAF_SIZE + 1);
+        if !segments.is_empty() {
+            nodes.push(Node {
+                bounds: Aabb::EMPTY,
+                first: 0,
+                count: 0,
+            });
+            let len = segments.len();
+            build(&mut nodes, &mut segments, 0, 0, len);
+        }
+        Bvh { nodes, segments }
+    }
+
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The distance along the ray from `origin` in unit direction `dir` to the first segment,
+    /// if one is closer than `max`.
+    pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let inv = pt(1.0 / dir.x, 1.0 / dir.y);
+        let mut best = max;
+        let mut hit = false;
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            if node.bounds.ray_entry(origin, inv, best).is_none() {
+                continue;
+            }
+            if node.count > 0 {
+                let run = node.first as usize..(node.first + node.count) as usize;
+                for seg in &self.segments[run] {
+                    if let Some(t) = seg.ray_hit(origin, dir) {
+                        if t < best {
+                            best = t;
+                            hit = true;
+                        }
+                    }
+                }
+            } else if top + 2 <= stack.len() {
+                // Visit the nearer child first so `best` shrinks early.
+                let left = node.first;
+                let (l, r) = (&self.nodes[left as usize], &self.nodes[left as usize + 1]);
+                let dl = l
+                    .bounds
+                    .ray_entry(origin, inv, best)
+                    .unwrap_or(f64::INFINITY);
+                let dr = r
+                    .bounds
+                    .ray_entry(origin, inv, best)
+                    .unwrap_or(f64::INFINITY);
+                let (near, far) = if dl <= dr {
+                    (left, left + 1)
+                } else {
+                    (left + 1, left)
+                };
+                stack[top] = far;
+                stack[top + 1] = near;
+                top += 2;
+            }
+        }
+        hit.then_some(best)
+    }
+
+    /// The distance from `p` to the nearest segment, or `limit` when none is nearer.
+    pub fn distance(&self, p: Point, limit: f64) -> f64 {
+        let mut best = limit;
+        if self.nodes.is_empty() {
+            return best;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            if node.bounds.distance_to(p) >= best {
+                continue;
+            }
+            if node.count > 0 {
+                let run = node.first as usize..(node.first + node.count) as usize;
+                for seg in &self.segments[run] {
+                    best = best.min(seg.distance_to(p));
+                }
+            } else if top + 2 <= stack.len() {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+        best
+    }
+}
+
+fn build(nodes: &mut Vec<Node>, segs: &mut [Segment], index: usize, start: usize, end: usize) {
+    let run = &mut segs[start..end];
+    let bounds = run
+        .iter()
+        .fold(Aabb::EMPTY, |acc, s| acc.union(&s.bounds()));
+    // Depth is bounded by the median split (log2 n), far below the traversal stack of 64.
+    if run.len() <= LEAF_SIZE {
+        nodes[index] = Node {
+            bounds,
+            first: start as u32,
+            count: run.len() as u32,
+        };
+        return;
+    }
+    let centroid = |s: &Segment| pt((s.a.x + s.b.x) * 0.5, (s.a.y + s.b.y) * 0.5);
+    let mut cb = Aabb::EMPTY;
+    for s in run.iter() {
+        cb.grow(centroid(s));
+    }
+    let along_x = cb.width() >= cb.height();
+    let key = |s: &Segment| {
+        let c = centroid(s);
+        if along_x {
+            c.x
+        } else {
+            c.y
+        }
+    };
+    let mid = run.len() / 2;
+    run.select_nth_unstable_by(mid, |a, b| key(a).total_cmp(&key(b)));
+    let left = nodes.len();
+    nodes.push(Node {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: 0,
+    });
+    nodes.push(Node {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: 0,
+    });
+    nodes[index] = Node {
+        bounds,
+        first: left as u32,
+        count: 0,
+    };
+    build(nodes, segs, left, start, start + mid);
+    build(nodes, segs, left + 1, start + mid, end);
+}
+
+/// The reference the hierarchy is checked and benchmarked against: every segment, every query.
+pub fn cast_brute_force(segments: &[Segment], origin: Point, dir: Point, max: f64) -> Option<f64> {
+    segments
+        .iter()
+        .filter_map(|s| s.ray_hit(origin, dir))
+        .filter(|&t| t < max)
+        .min_by(f64::total_cmp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn random_segments(coords: &[(f64, f64, f64, f64)]) -> Vec<Segment> {
+        coords
+            .iter()
+            .map(|&(a, b, c, d)| Segment::new(pt(a, b), pt(c, d)))
+            .collect()
+    }
+
+    proptest! {
+        #[test]
+        fn bvh_agrees_with_brute_force(
+            coords in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64), 0..60),
+            ox in -5.0..5.0f64, oy in -5.0..5.0f64, angle in -3.2..3.2f64,
+        ) {
+            let segs = random_segments(&coords);
+            let bvh = Bvh::new(segs.clone());
+            let dir = pt(angle.cos(), angle.sin());
+            let o = pt(ox, oy);
+            prop_assert_eq!(bvh.cast(o, dir, 30.0), cast_brute_force(&segs, o, dir, 30.0));
+            let brute = segs.iter().map(|s| s.distance_to(o)).fold(30.0f64, f64::min);
+            prop_assert_eq!(bvh.distance(o, 30.0), brute);
+        }
+    }
+}

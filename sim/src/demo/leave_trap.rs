@@ -1,0 +1,94 @@
+//! The leave_trap teacher: in a narrow dead end, back out while both sides are close (or the
+//! way ahead is blocked), then turn towards the more open side until the way ahead is clear,
+//! then drive out.
+
+use super::{decision, front_gap, nearest, openness, Human, Teacher};
+use crate::robot::RADIUS;
+use crate::sim::Sim;
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::FRAC_PI_2;
+use trp_runtime::{Action, Controller, Decision, State};
+
+/// Side room (metres from the robot's centre, each side) below which a place is too narrow to
+/// turn comfortably.
+pub const NARROW: f64 = 0.75;
+/// The clear run ahead that ends the turn, metres.
+pub const CLEAR_AHEAD: f64 = 1.2;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Backing,
+    Turning(Action),
+    Leaving,
+}
+
+pub struct LeaveTrap {
+    human: Human,
+    phase: Phase,
+    decided: Action,
+}
+
+impl LeaveTrap {
+    pub fn new(rng: ChaCha8Rng) -> LeaveTrap {
+        LeaveTrap {
+            human: Human::new(rng),
+            phase: Phase::Backing,
+            decided: Action::Stop,
+        }
+    }
+}
+
+impl Teacher for LeaveTrap {
+    fn observe(&mut self, sim: &Sim) {
+        let scan = sim.scan();
+        let left = nearest(scan, FRAC_PI_2 - 0.35, FRAC_PI_2);
+        let right = nearest(scan, -FRAC_PI_2, -FRAC_PI_2 + 0.35);
+        let narrow = self.human.about(NARROW);
+        let gap = front_gap(scan, 0.1);
+        if self.phase == Phase::Backing {
+            let cramped = left < narrow && right < narrow;
+            if !(cramped || gap < 0.3) || sim.rear() {
+                let l = openness(scan, 0.3, FRAC_PI_2);
+                let r = openness(scan, -FRAC_PI_2, -0.3);
+                self.phase = Phase::Turning(if l >= r {
+                    Action::TurnLeft
+                } else {
+                    Action::TurnRight
+                });
+            }
+        }
+        if let Phase::Turning(_) = self.phase {
+            if gap >= self.human.about(CLEAR_AHEAD) {
+                self.phase = Phase::Leaving;
+            }
+        }
+        if self.phase == Phase::Leaving && gap < RADIUS {
+            self.phase = Phase::Turning(Action::TurnLeft);
+        }
+        self.decided = match self.phase {
+            Phase::Backing => Action::GoBackward,
+            Phase::Turning(turn) => turn,
+            Phase::Leaving => Action::GoFwd,
+        };
+    }
+}
+
+impl Controller for LeaveTrap {
+    fn tick(&mut self, _state: &State) -> Decision {
+        let branch = match self.phase {
+            Phase::Backing => 0,
+            Phase::Turning(_) => 1,
+            Phase::Leaving => 2,
+        };
+        decision(self.human.act(self.decided), branch)
+    }
+
+    fn trp_name(&self, _trp: u32) -> &str {
+        "leave_trap"
+    }
+
+    fn reset(&mut self) {
+        self.human.reset();
+        self.phase = Phase::Backing;
+    }
+}

@@ -1,0 +1,345 @@
+//! Episodes: where a task starts and ends (random start poses and goals, per skill), the loop
+//! that drives a controller through the simulator and writes the raw trace, and the summary
+//! an episode leaves (outcome, ticks, collisions, distance).
+
+use crate::demo::{in_safe_zone, Demonstrator, Skill};
+use crate::error::{Result, SimError};
+use crate::geometry::{dist, pt};
+use crate::observe::Perception;
+use crate::planner::Planner;
+use crate::robot::RADIUS;
+use crate::sim::Sim;
+use crate::world::World;
+use crate::world_file::RegionKind;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use trp_runtime::nav::{normalize_angle, GOAL_TOLERANCE};
+use trp_runtime::trace::RawRecord;
+use trp_runtime::{Action, Controller, Decision, Point, Pose, State};
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The task was achieved (goto: within the goal tolerance; orient: facing the goal and
+    /// stopped; leave_trap: the robot's disc a radius clear of the trap region; follow: the leader walked 10 m).
+    Goal,
+    /// The robot hit something (only ends the episode when asked to).
+    Collision,
+    /// The ticks ran out before the task was achieved.
+    Timeout,
+    /// The controller found no applicable rule.
+    NoRule,
+    /// follow: the leader got more than [`LOST_AT`] away.
+    Lost,
+    /// wander: the full time was driven (success when without collision).
+    Completed,
+}
+
+/// follow: the leader must walk this far for success, metres.
+pub const FOLLOW_DISTANCE: f64 = 10.0;
+/// follow: farther than this from the leader is lost, metres.
+pub const LOST_AT: f64 = 4.0;
+/// orient: the heading error counted as facing the goal, radians.
+pub const FACING_TOLERANCE: f64 = 0.2;
+
+impl Skill {
+    /// A default episode length, ticks.
+    pub fn default_ticks(self) -> u64 {
+        match self {
+            Skill::Wander => 600,
+            Skill::Orient => 600,
+            Skill::LeaveTrap => 400,
+            Skill::Follow => 700,
+            Skill::Goto => 3000,
+        }
+    }
+}
+
+/// The one-line summary of an episode.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub episode: u64,
+    pub world: String,
+    pub skill: &'static str,
+    pub outcome: Outcome,
+    pub success: bool,
+    pub ticks: u64,
+    pub collisions: usize,
+    /// Metres driven.
+    pub distance: f64,
+    pub start: Pose,
+    pub goal: Option<Point>,
+    /// Where the robot ended.
+    pub end: Pose,
+}
+
+/// Anything that drives the simulated robot: a plain controller (a TRP) sees only the State;
+/// a demonstrator is also taught the ground truth first.
+pub enum Driver<'a> {
+    Program(&'a mut dyn Controller),
+    Teacher(&'a mut dyn Demonstrator),
+}
+
+impl Driver<'_> {
+    fn decide(&mut self, sim: &Sim, state: &State) -> Decision {
+        match self {
+            Driver::Program(c) => c.tick(state),
+            Driver::Teacher(d) => {
+                d.observe(sim);
+                d.tick(state)
+            }
+        }
+    }
+}
+
+/// Options of [`run`].
+pub struct RunOptions {
+    pub skill: Skill,
+    pub max_ticks: u64,
+    /// End the episode at the first collision (demonstrations), or drive on and count them.
+    pub stop_on_collision: bool,
+}
+
+/// Drive `driver` through `sim` until the task ends; `sink` receives the raw record of each
+/// tick (the state sensed and the action taken in it).
+pub fn run(
+    sim: &mut Sim,
+    driver: &mut Driver<'_>,
+    perception: &mut Perception,
+    options: &RunOptions,
+    episode: u64,
+    mut sink: impl FnMut(&RawRecord) -> std::io::Result<()>,
+) -> std::io::Result<Summary> {
+    let start = sim.pose();
+    let trap = trap_of(sim.world(), start);
+    let outcome = loop {
+        let state = perception.state(sim);
+        let d = driver.decide(sim, &state);
+        sink(&sim.record(Some(d.action)))?;
+        if d.no_rule {
+            break Outcome::NoRule;
+        }
+        if achieved(options.skill, sim, d.action, trap) {
+            break Outcome::Goal;
+        }
+        if options.skill == Skill::Follow {
+            if let Some(l) = sim.leader() {
+                if dist(l.pos, pt(sim.pose().x, sim.pose().y)) > LOST_AT {
+                    break Outcome::Lost;
+                }
+            }
+        }
+        if sim.tick() >= options.max_ticks {
+            break match options.skill {
+                Skill::Wander if sim.collisions().is_empty() => Outcome::Completed,
+                _ if !sim.collisions().is_empty() => Outcome::Collision,
+                _ => Outcome::Timeout,
+            };
+        }
+        if sim.step(d.action) && options.stop_on_collision {
+            break Outcome::Collision;
+        }
+    };
+    let success = match options.skill {
+        Skill::Wander => outcome == Outcome::Completed,
+        _ => outcome == Outcome::Goal,
+    };
+    Ok(Summary {
+        episode,
+        world: sim.world().name.clone(),
+        skill: options.skill.name(),
+        outcome,
+        success,
+        ticks: sim.tick(),
+        collisions: sim.collisions().len(),
+        distance: (sim.distance() * 1000.0).round() / 1000.0,
+        start,
+        goal: sim.goal(),
+        end: sim.pose(),
+    })
+}
+
+fn trap_of(world: &World, p: Pose) -> Option<(crate::geometry::Aabb, f64)> {
+    world
+        .regions_of(RegionKind::Trap)
+        .find(|r| r.area.contains(pt(p.x, p.y)))
+        .map(|r| (r.area, r.heading.unwrap_or(0.0)))
+}
+
+fn achieved(
+    skill: Skill,
+    sim: &Sim,
+    action: Action,
+    trap: Option<(crate::geometry::Aabb, f64)>,
+) -> bool {
+    let p = sim.pose();
+    let here = pt(p.x, p.y);
+    match skill {
+        Skill::Wander => false,
+        Skill::Goto => sim.goal().is_some_and(|g| dist(g, here) <= GOAL_TOLERANCE),
+        Skill::Orient => sim.goal().is_some_and(|g| {
+            let err = normalize_angle((g.y - p.y).atan2(g.x - p.x) - p.theta);
+            err.abs() <= FACING_TOLERANCE
+                && matches!(action, Action::Stop | Action::Nil)
+                && in_safe_zone(sim)
+        }),
+        Skill::LeaveTrap => trap.is_some_and(|(area, _)| area.distance_to(here) > 2.0 * RADIUS),
+        Skill::Follow => sim.leader().is_some_and(|l| l.travelled >= FOLLOW_DISTANCE),
+    }
+}
+
+/// Where an episode of `skill` starts and what its goal is: the given ones, or drawn at random
+/// from the world's start, goal and trap regions (or all free space), with goals reachable.
+pub fn setup(
+    world: &World,
+    skill: Skill,
+    start: Option<Pose>,
+    goal: Option<Point>,
+    rng: &mut ChaCha8Rng,
+) -> Result<(Pose, Option<Point>)> {
+    let needs_goal = matches!(skill, Skill::Goto | Skill::Orient);
+    let goal = goal.or(if needs_goal { world.goal } else { None });
+    let start = match start.or(world.robot_start) {
+        Some(s) => s,
+        None => match skill {
+            Skill::LeaveTrap => trap_start(world, rng)?,
+            Skill::Follow => follow_start(world)?,
+            _ => {
+                let starts: Vec<_> = world
+                    .regions_of(RegionKind::Start)
+                    .map(|r| r.area)
+                    .collect();
+                let p = free_point(world, &starts, rng).ok_or_else(|| {
+                    SimError::NoRoom(format!(
+                        "{}: no free place for the robot (it needs {RADIUS} m all round)",
+                        world.source.display()
+                    ))
+                })?;
+                Pose {
+                    x: p.x,
+                    y: p.y,
+                    theta: rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI),
+                }
+            }
+        },
+    };
+    if !world.disc_is_free(pt(start.x, start.y), RADIUS) {
+        return Err(SimError::NoRoom(format!(
+            "{}: the start ({:.2}, {:.2}) is inside or touching an obstacle",
+            world.source.display(),
+            start.x,
+            start.y
+        )));
+    }
+    if !needs_goal || goal.is_some() {
+        return Ok((start, goal));
+    }
+    let planner = Planner::new(world, 0.1);
+    let goals: Vec<_> = world.regions_of(RegionKind::Goal).map(|r| r.area).collect();
+    let from = pt(start.x, start.y);
+    let min_dist = if skill == Skill::Goto { 3.0 } else { 2.0 };
+    for _ in 0..200 {
+        let Some(g) = free_point(world, &goals, rng) else {
+            break;
+        };
+        if dist(g, from) >= min_dist
+            && planner
+                .plan(from, g, RADIUS + 0.1, RADIUS + 0.01, &[])
+                .is_some()
+        {
+            return Ok((start, Some(g)));
+        }
+    }
+    Err(SimError::NoRoom(format!(
+        "{}: no reachable goal at least {min_dist} m from the start",
+        world.source.display()
+    )))
+}
+
+/// A random point with room for the robot (and a margin), inside one of `areas` or, without
+/// areas, anywhere in the bounds.
+pub fn free_point(
+    world: &World,
+    areas: &[crate::geometry::Aabb],
+    rng: &mut ChaCha8Rng,
+) -> Option<Point> {
+    let b = world.bounds;
+    for _ in 0..5000 {
+        let area = if areas.is_empty() {
+            b
+        } else {
+            areas[rng.gen_range(0..areas.len())]
+        };
+        let p = pt(
+            rng.gen_range(area.min.x..=area.max.x),
+            rng.gen_range(area.min.y..=area.max.y),
+        );
+        let clear_of_movers = world
+            .movers
+            .iter()
+            .all(|m| dist(m.start, p) > m.radius + RADIUS + 0.5);
+        if clear_of_movers && world.disc_is_free(p, RADIUS + 0.15) {
+            return Some(p);
+        }
+    }
+    None
+}
+
+fn trap_start(world: &World, rng: &mut ChaCha8Rng) -> Result<Pose> {
+    let traps: Vec<_> = world.regions_of(RegionKind::Trap).collect();
+    if traps.is_empty() {
+        return Err(SimError::NoRoom(format!(
+            "{}: leave_trap needs a region of kind `trap`",
+            world.source.display()
+        )));
+    }
+    let trap = traps[rng.gen_range(0..traps.len())];
+    for _ in 0..2000 {
+        let a = trap.area;
+        let p = pt(
+            rng.gen_range(a.min.x..=a.max.x),
+            rng.gen_range(a.min.y..=a.max.y),
+        );
+        if world.disc_is_free(p, RADIUS + 0.03) {
+            let theta = trap.heading.unwrap_or(0.0) + rng.gen_range(-0.2..0.2);
+            return Ok(Pose {
+                x: p.x,
+                y: p.y,
+                theta,
+            });
+        }
+    }
+    Err(SimError::NoRoom(format!(
+        "{}: trap `{}` has no room for the robot",
+        world.source.display(),
+        trap.name
+    )))
+}
+
+fn follow_start(world: &World) -> Result<Pose> {
+    let leader = world.leader.as_ref().ok_or_else(|| {
+        SimError::NoRoom(format!(
+            "{}: follow needs a `leader`",
+            world.source.display()
+        ))
+    })?;
+    let (a, b) = match &leader.motion {
+        crate::world::Motion::Path { points, .. } if points.len() >= 2 => (points[0], points[1]),
+        _ => {
+            return Err(SimError::NoRoom(format!(
+                "{}: the leader's path needs two points",
+                world.source.display()
+            )))
+        }
+    };
+    // 1.2 m behind the leader's first point, facing along its first leg.
+    let heading = (b.y - a.y).atan2(b.x - a.x);
+    let back = 1.2;
+    Ok(Pose {
+        x: a.x - back * heading.cos(),
+        y: a.y - back * heading.sin(),
+        theta: heading,
+    })
+}

@@ -1,0 +1,424 @@
+//! Occupancy grids: ROS map_server maps (YAML + PGM/PNG) loaded with map_server's trinary
+//! semantics, and the fast queries the simulator asks of them: ray casts by ray marching on a
+//! Euclidean distance transform, and exact disc-versus-cells collision checks.
+//!
+//! Unknown cells and everything outside the image are blocked. The grid is stored with a
+//! one-cell ring of blocked cells around the image, so the outside needs no special case.
+
+use crate::edt::squared_edt;
+use crate::error::{invalid, Result, SimError};
+use crate::geometry::pt;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use trp_runtime::Point;
+
+/// The fields of a map_server YAML file.
+#[derive(Debug, Clone, Deserialize)]
+pub struct MapYaml {
+    pub image: PathBuf,
+    pub resolution: f64,
+    pub origin: Vec<f64>,
+    #[serde(default)]
+    pub negate: Flag,
+    pub occupied_thresh: f64,
+    pub free_thresh: f64,
+    /// map_server's interpretation mode; only `trinary` (the default) is supported.
+    #[serde(default)]
+    pub mode: Option<String>,
+}
+
+/// map_server writes `negate` as 0/1; some tools write `true`/`false`.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(untagged)]
+pub enum Flag {
+    #[default]
+    Unset,
+    Int(i64),
+    Bool(bool),
+}
+
+impl Flag {
+    fn is_set(self) -> bool {
+        matches!(self, Flag::Int(i) if i != 0) || matches!(self, Flag::Bool(true))
+    }
+}
+
+/// An occupancy grid with its distance transform.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    /// Size of the image in cells (without the blocked ring).
+    pub width: usize,
+    pub height: usize,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// World position of the lower-left corner of the image.
+    pub origin: Point,
+    padded_width: usize,
+    padded_height: usize,
+    blocked: Vec<bool>,
+    /// Distance in metres from each (padded) cell centre to the nearest blocked cell centre.
+    dist: Vec<f32>,
+    inv_res: f64,
+}
+
+impl Grid {
+    /// A grid from cells in rows bottom-up (`blocked[j * width + i]`, `j = 0` the bottom row).
+    pub fn from_cells(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: Point,
+        cells: &[bool],
+    ) -> Grid {
+        let (pw, ph) = (width + 2, height + 2);
+        let mut blocked = vec![true; pw * ph];
+        for j in 0..height {
+            for i in 0..width {
+                blocked[(j + 1) * pw + i + 1] = cells.get(j * width + i).copied().unwrap_or(true);
+            }
+        }
+        let dist = squared_edt(&blocked, pw, ph)
+            .into_iter()
+            .map(|d2| (d2.sqrt() * resolution) as f32)
+            .collect();
+        Grid {
+            width,
+            height,
+            resolution,
+            origin,
+            padded_width: pw,
+            padded_height: ph,
+            blocked,
+            dist,
+            inv_res: 1.0 / resolution,
+        }
+    }
+
+    /// Load a map_server YAML file and its image (path relative to the YAML's folder).
+    pub fn load(yaml_path: &Path) -> Result<Grid> {
+        let text = std::fs::read_to_string(yaml_path).map_err(|source| SimError::Io {
+            path: yaml_path.to_path_buf(),
+            source,
+        })?;
+        let de = serde_norway::Deserializer::from_str(&text);
+        let yaml: MapYaml = serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
+            path: yaml_path.to_path_buf(),
+            field: field_name(e.path()),
+            message: e.inner().to_string(),
+        })?;
+        Self::from_yaml(yaml_path, &yaml)
+    }
+
+    fn from_yaml(yaml_path: &Path, yaml: &MapYaml) -> Result<Grid> {
+        if !(yaml.resolution.is_finite() && yaml.resolution > 0.0) {
+            return Err(invalid(
+                yaml_path,
+                "resolution",
+                "must be a positive number of metres per cell",
+            ));
+        }
+        let [ox, oy, yaw] = yaml.origin[..] else {
+            return Err(invalid(yaml_path, "origin", "must be [x, y, yaw]"));
+        };
+        if !(ox.is_finite() && oy.is_finite()) {
+            return Err(invalid(yaml_path, "origin", "x and y must be finite"));
+        }
+        if yaw.abs() > 1e-9 {
+            return Err(invalid(
+                yaml_path,
+                "origin",
+                "a rotated map (yaw != 0) is not supported",
+            ));
+        }
+        for (field, v) in [
+            ("occupied_thresh", yaml.occupied_thresh),
+            ("free_thresh", yaml.free_thresh),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(invalid(yaml_path, field, "must be between 0 and 1"));
+            }
+        }
+        if yaml.free_thresh > yaml.occupied_thresh {
+            return Err(invalid(
+                yaml_path,
+                "free_thresh",
+                "must not exceed occupied_thresh",
+            ));
+        }
+        if let Some(mode) = yaml.mode.as_deref().filter(|m| *m != "trinary") {
+            return Err(invalid(
+                yaml_path,
+                "mode",
+                format!("only `trinary` is supported, not `{mode}`"),
+            ));
+        }
+        let image_path = yaml_path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&yaml.image);
+        let img = image::ImageReader::open(&image_path)
+            .map_err(|source| SimError::Io {
+                path: image_path.clone(),
+                source,
+            })?
+            .with_guessed_format()
+            .map_err(|source| SimError::Io {
+                path: image_path.clone(),
+                source,
+            })?
+            .decode()
+            .map_err(|e| SimError::Image {
+                path: image_path.clone(),
+                message: e.to_string(),
+            })?
+            .into_luma8();
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        if w == 0 || h == 0 {
+            return Err(SimError::Image {
+                path: image_path,
+                message: "the image is empty".into(),
+            });
+        }
+        let negate = yaml.negate.is_set();
+        let mut cells = vec![true; w * h];
+        for (x, y, px) in img.enumerate_pixels() {
+            let v = f64::from(px.0[0]) / 255.0;
+            let occupancy = if negate { v } else { 1.0 - v };
+            // Only cells known to be free are free: occupied and unknown both block.
+            let free = occupancy < yaml.free_thresh;
+            let row_from_bottom = h - 1 - y as usize;
+            cells[row_from_bottom * w + x as usize] = !free;
+        }
+        Ok(Grid::from_cells(w, h, yaml.resolution, pt(ox, oy), &cells))
+    }
+
+    /// The padded index of the cell holding `p`, `None` beyond the blocked ring.
+    #[inline]
+    fn index(&self, x: f64, y: f64) -> Option<usize> {
+        let i = ((x - self.origin.x) * self.inv_res).floor() + 1.0;
+        let j = ((y - self.origin.y) * self.inv_res).floor() + 1.0;
+        if i < 0.0 || j < 0.0 || i >= self.padded_width as f64 || j >= self.padded_height as f64 {
+            return None;
+        }
+        Some(j as usize * self.padded_width + i as usize)
+    }
+
+    /// Whether the cell at `p` is blocked (outside the image counts as blocked).
+    pub fn blocked_at(&self, p: Point) -> bool {
+        self.index(p.x, p.y).is_none_or(|k| self.blocked[k])
+    }
+
+    /// Whether image cell `(i, j)` (`j = 0` the bottom row) is blocked.
+    pub fn blocked_cell(&self, i: usize, j: usize) -> bool {
+        i >= self.width || j >= self.height || self.blocked[(j + 1) * self.padded_width + i + 1]
+    }
+
+    /// The world bounds of the image.
+    pub fn extent(&self) -> (Point, Point) {
+        let max = pt(
+            self.origin.x + self.width as f64 * self.resolution,
+            self.origin.y + self.height as f64 * self.resolution,
+        );
+        (self.origin, max)
+    }
+
+    /// A lower bound on the distance from `p` to the nearest blocked cell, metres.
+    pub fn clearance(&self, p: Point) -> f64 {
+        match self.index(p.x, p.y) {
+            Some(k) if !self.blocked[k] => (f64::from(self.dist[k])
+                - std::f64::consts::FRAC_1_SQRT_2 * self.resolution)
+                .max(0.0),
+            _ => 0.0,
+        }
+    }
+
+    /// Whether a disc of `radius` at `p` overlaps no blocked cell (exact against cell squares).
+    pub fn disc_is_free(&self, p: Point, radius: f64) -> bool {
+        let Some(k) = self.index(p.x, p.y) else {
+            return false;
+        };
+        if self.blocked[k] {
+            return false;
+        }
+        // Far from every blocked cell: no need to look at squares.
+        if f64::from(self.dist[k]) - std::f64::consts::SQRT_2 * self.resolution >= radius {
+            return true;
+        }
+        let res = self.resolution;
+        let i0 = ((p.x - radius - self.origin.x) * self.inv_res).floor() as i64;
+        let i1 = ((p.x + radius - self.origin.x) * self.inv_res).floor() as i64;
+        let j0 = ((p.y - radius - self.origin.y) * self.inv_res).floor() as i64;
+        let j1 = ((p.y + radius - self.origin.y) * self.inv_res).floor() as i64;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let outside = i < 0 || j < 0 || i >= self.width as i64 || j >= self.height as i64;
+                if !outside && !self.blocked_cell(i as usize, j as usize) {
+                    continue;
+                }
+                let min_x = self.origin.x + i as f64 * res;
+                let min_y = self.origin.y + j as f64 * res;
+                let dx = (min_x - p.x).max(0.0).max(p.x - (min_x + res));
+                let dy = (min_y - p.y).max(0.0).max(p.y - (min_y + res));
+                if dx * dx + dy * dy < radius * radius {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Ray marching on the distance transform: step by the free distance the transform
+    /// guarantees, then bisect the last step to place the hit within 1/32 of a cell.
+    pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
+        let res = self.resolution;
+        let margin = std::f64::consts::SQRT_2 * res;
+        let min_step = 0.5 * res;
+        let mut t = 0.0;
+        let mut t_free = 0.0;
+        while t < max {
+            let (x, y) = (origin.x + t * dir.x, origin.y + t * dir.y);
+            let free = match self.index(x, y) {
+                Some(k) if !self.blocked[k] => Some(f64::from(self.dist[k])),
+                _ => None,
+            };
+            match free {
+                Some(d) => {
+                    t_free = t;
+                    t += (d - margin).max(min_step);
+                }
+                None => {
+                    if t == 0.0 {
+                        return Some(0.0);
+                    }
+                    let (mut lo, mut hi) = (t_free, t);
+                    for _ in 0..5 {
+                        let mid = 0.5 * (lo + hi);
+                        if self.blocked_at(pt(origin.x + mid * dir.x, origin.y + mid * dir.y)) {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    return (hi < max).then_some(hi);
+                }
+            }
+        }
+        None
+    }
+
+    /// The reference caster: an exact cell walk (Amanatides & Woo's DDA) to the boundary of
+    /// the first blocked cell. Slower; used to check and benchmark [`Grid::cast`].
+    pub fn cast_dda(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
+        let res = self.resolution;
+        let gx = (origin.x - self.origin.x) * self.inv_res;
+        let gy = (origin.y - self.origin.y) * self.inv_res;
+        let mut i = gx.floor() as i64;
+        let mut j = gy.floor() as i64;
+        let step_i: i64 = if dir.x >= 0.0 { 1 } else { -1 };
+        let step_j: i64 = if dir.y >= 0.0 { 1 } else { -1 };
+        let delta_x = if dir.x != 0.0 {
+            res / dir.x.abs()
+        } else {
+            f64::INFINITY
+        };
+        let delta_y = if dir.y != 0.0 {
+            res / dir.y.abs()
+        } else {
+            f64::INFINITY
+        };
+        let next_x = if dir.x >= 0.0 {
+            (i as f64 + 1.0) - gx
+        } else {
+            gx - i as f64
+        };
+        let next_y = if dir.y >= 0.0 {
+            (j as f64 + 1.0) - gy
+        } else {
+            gy - j as f64
+        };
+        let mut t_x = if dir.x != 0.0 {
+            next_x * delta_x
+        } else {
+            f64::INFINITY
+        };
+        let mut t_y = if dir.y != 0.0 {
+            next_y * delta_y
+        } else {
+            f64::INFINITY
+        };
+        let mut t = 0.0;
+        while t < max {
+            let inside =
+                i >= 0 && j >= 0 && (i as usize) < self.width && (j as usize) < self.height;
+            if !inside || self.blocked_cell(i as usize, j as usize) {
+                return Some(t);
+            }
+            if t_x < t_y {
+                t = t_x;
+                t_x += delta_x;
+                i += step_i;
+            } else {
+                t = t_y;
+                t_y += delta_y;
+                j += step_j;
+            }
+        }
+        None
+    }
+}
+
+/// The dotted field path of a serde error (`origin`, `walls[2].from`), or `(file)` at the top.
+pub(crate) fn field_name(path: &serde_path_to_error::Path) -> String {
+    let s = path.to_string();
+    if s == "." || s.is_empty() {
+        "(file)".to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 10 x 10 m room at 0.1 m with one-cell walls on its border.
+    fn room() -> Grid {
+        let n = 100;
+        let cells: Vec<bool> = (0..n * n)
+            .map(|k| k % n == 0 || k % n == n - 1 || k / n == 0 || k / n == n - 1)
+            .collect();
+        Grid::from_cells(n, n, 0.1, pt(0.0, 0.0), &cells)
+    }
+
+    #[test]
+    fn marching_meets_the_wall_where_geometry_says() {
+        let g = room();
+        // From the centre to the inner face of the east wall at x = 9.9.
+        let t = g.cast(pt(5.0, 5.0), pt(1.0, 0.0), 20.0).unwrap();
+        assert!((t - 4.9).abs() < 0.1 / 16.0, "{t}");
+        let dda = g.cast_dda(pt(5.0, 5.0), pt(1.0, 0.0), 20.0).unwrap();
+        assert!((dda - 4.9).abs() < 1e-9, "{dda}");
+    }
+
+    #[test]
+    fn marching_agrees_with_the_cell_walk_in_every_direction() {
+        let g = room();
+        for k in 0..360 {
+            let a = f64::from(k).to_radians();
+            let dir = pt(a.cos(), a.sin());
+            let o = pt(3.3, 6.1);
+            let m = g.cast(o, dir, 20.0).unwrap();
+            let d = g.cast_dda(o, dir, 20.0).unwrap();
+            assert!((m - d).abs() < 0.01, "angle {k}: march {m} dda {d}");
+        }
+    }
+
+    #[test]
+    fn discs_touching_a_wall_are_not_free() {
+        let g = room();
+        assert!(g.disc_is_free(pt(5.0, 5.0), 0.25));
+        assert!(g.disc_is_free(pt(0.36, 5.0), 0.25));
+        assert!(!g.disc_is_free(pt(0.34, 5.0), 0.25));
+        assert!(!g.disc_is_free(pt(-3.0, 5.0), 0.25));
+    }
+}

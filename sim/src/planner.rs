@@ -1,0 +1,180 @@
+//! A* on an inflated occupancy grid of a world: the route knowledge of a person who knows the
+//! building, used by the goto demonstrator and to check that a random goal is reachable.
+//!
+//! The grid is the world's free space sampled every `cell` metres; a cell is passable when its
+//! clearance is at least the inflation radius. Steps near walls cost more, so routes keep to
+//! the middle of corridors and doorways like a person's.
+
+use crate::geometry::{dist, pt, Disc};
+use crate::world::World;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use trp_runtime::Point;
+
+/// Clearance beyond which a cell costs nothing extra, metres.
+const COMFORT: f64 = 0.9;
+
+pub struct Planner {
+    width: usize,
+    height: usize,
+    cell: f64,
+    origin: Point,
+    clearance: Vec<f32>,
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    k: usize,
+}
+impl Eq for Open {}
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.f.total_cmp(&self.f).then(other.k.cmp(&self.k))
+    }
+}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Planner {
+    pub fn new(world: &World, cell: f64) -> Planner {
+        let b = world.bounds;
+        let width = ((b.width() / cell).ceil() as usize).max(1);
+        let height = ((b.height() / cell).ceil() as usize).max(1);
+        let mut clearance = Vec::with_capacity(width * height);
+        for j in 0..height {
+            for i in 0..width {
+                let c = pt(
+                    b.min.x + (i as f64 + 0.5) * cell,
+                    b.min.y + (j as f64 + 0.5) * cell,
+                );
+                clearance.push(world.clearance(c, 2.0) as f32);
+            }
+        }
+        Planner {
+            width,
+            height,
+            cell,
+            origin: b.min,
+            clearance,
+        }
+    }
+
+    fn cell_of(&self, p: Point) -> Option<usize> {
+        let i = ((p.x - self.origin.x) / self.cell).floor();
+        let j = ((p.y - self.origin.y) / self.cell).floor();
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.width && (j as usize) < self.height)
+            .then(|| j as usize * self.width + i as usize)
+    }
+
+    fn centre(&self, k: usize) -> Point {
+        pt(
+            self.origin.x + ((k % self.width) as f64 + 0.5) * self.cell,
+            self.origin.y + ((k / self.width) as f64 + 0.5) * self.cell,
+        )
+    }
+
+    /// The clearance at `p` as the planner sampled it (0 outside).
+    pub fn clearance_at(&self, p: Point) -> f64 {
+        self.cell_of(p)
+            .map_or(0.0, |k| f64::from(self.clearance[k]))
+    }
+
+    /// A route from `from` to `to` through cells at least `inflate` from static obstacles and
+    /// from the `avoid` discs, as waypoints from `from` to `to`; `None` when there is none.
+    /// Cells within 0.6 m of `from` only need to fit the robot, so a start beside a wall works.
+    pub fn plan(
+        &self,
+        from: Point,
+        to: Point,
+        inflate: f64,
+        fit: f64,
+        avoid: &[Disc],
+    ) -> Option<Vec<Point>> {
+        let start = self.cell_of(from)?;
+        let goal = self.cell_of(to)?;
+        let passable = |k: usize| {
+            let c = f64::from(self.clearance[k]);
+            let p = self.centre(k);
+            let near_start = dist(p, from) < 0.6;
+            (c >= inflate || (near_start && c >= fit))
+                && avoid
+                    .iter()
+                    .all(|d| dist(d.center, p) >= d.radius + inflate)
+        };
+        if !passable(goal) {
+            return None;
+        }
+        let n = self.width * self.height;
+        let mut g = vec![f64::INFINITY; n];
+        let mut parent = vec![usize::MAX; n];
+        let mut heap = BinaryHeap::new();
+        g[start] = 0.0;
+        heap.push(Open {
+            f: dist(from, to),
+            k: start,
+        });
+        let target = self.centre(goal);
+        while let Some(Open { k, .. }) = heap.pop() {
+            if k == goal {
+                let mut route = vec![to];
+                let mut c = parent[k];
+                while c != usize::MAX && c != start {
+                    route.push(self.centre(c));
+                    c = parent[c];
+                }
+                route.push(from);
+                route.reverse();
+                return Some(route);
+            }
+            let (i, j) = ((k % self.width) as i64, (k / self.width) as i64);
+            for (di, dj) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (ni, nj) = (i + di, j + dj);
+                if ni < 0 || nj < 0 || ni >= self.width as i64 || nj >= self.height as i64 {
+                    continue;
+                }
+                let nk = nj as usize * self.width + ni as usize;
+                if !passable(nk) {
+                    continue;
+                }
+                // No corner cutting between two blocked cells.
+                if di != 0 && dj != 0 {
+                    let a = j as usize * self.width + ni as usize;
+                    let b = nj as usize * self.width + i as usize;
+                    if !passable(a) || !passable(b) {
+                        continue;
+                    }
+                }
+                let step = if di != 0 && dj != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                } * self.cell;
+                let c = f64::from(self.clearance[nk]);
+                let cost = step * (1.0 + 4.0 * (COMFORT - c).max(0.0));
+                let ng = g[k] + cost;
+                if ng < g[nk] {
+                    g[nk] = ng;
+                    parent[nk] = k;
+                    heap.push(Open {
+                        f: ng + dist(self.centre(nk), target),
+                        k: nk,
+                    });
+                }
+            }
+        }
+        None
+    }
+}

@@ -1,0 +1,448 @@
+//! A loaded world: static geometry (an occupancy grid, wall segments in a BVH, or both), named
+//! regions, the moving obstacles and the leader as specified, and the sensor parameters.
+//! Everything here is immutable during an episode; what moves lives in [`crate::sim::Sim`].
+
+use crate::bvh::Bvh;
+use crate::error::{invalid, Result, SimError};
+use crate::geometry::{pt, Aabb, Segment};
+use crate::grid::{field_name, Grid};
+use crate::world_file::{LaserFile, MoverFile, OdometryFile, RegionKind, SonarFile, WorldFile, XY};
+use std::path::{Path, PathBuf};
+use trp_runtime::{Point, Pose};
+
+/// A named axis-aligned region of the world.
+#[derive(Debug, Clone)]
+pub struct Region {
+    pub name: String,
+    pub kind: RegionKind,
+    pub area: Aabb,
+    /// Traps: direction into the dead end, radians.
+    pub heading: Option<f64>,
+}
+
+/// How a moving obstacle moves.
+#[derive(Debug, Clone)]
+pub enum Motion {
+    Path { points: Vec<Point>, looped: bool },
+    RandomWalk { area: Aabb },
+}
+
+#[derive(Debug, Clone)]
+pub struct MoverSpec {
+    pub name: String,
+    pub radius: f64,
+    pub speed: f64,
+    pub start: Point,
+    pub motion: Motion,
+}
+
+pub type LaserParams = LaserFile;
+pub type SonarParams = SonarFile;
+pub type OdometryParams = OdometryFile;
+
+#[derive(Debug, Clone)]
+pub struct World {
+    pub name: String,
+    /// The file it was loaded from.
+    pub source: PathBuf,
+    pub grid: Option<Grid>,
+    pub walls: Bvh,
+    pub bounds: Aabb,
+    pub regions: Vec<Region>,
+    pub movers: Vec<MoverSpec>,
+    pub leader: Option<MoverSpec>,
+    pub robot_start: Option<Pose>,
+    pub goal: Option<Point>,
+    pub laser: LaserParams,
+    pub sonar: SonarParams,
+    pub odometry: OdometryParams,
+}
+
+impl World {
+    /// Load a vector world file or a ROS map_server YAML (told apart by its `image` key).
+    pub fn load(path: &Path) -> Result<World> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let value: serde_norway::Value =
+            serde_norway::from_str(&text).map_err(|e| SimError::Parse {
+                path: path.to_path_buf(),
+                field: "(file)".into(),
+                message: e.to_string(),
+            })?;
+        if value.get("image").is_some() {
+            let grid = Grid::load(path)?;
+            return Ok(World::from_grid(path, grid));
+        }
+        let de = serde_norway::Deserializer::from_str(&text);
+        let file: WorldFile =
+            serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
+                path: path.to_path_buf(),
+                field: field_name(e.path()),
+                message: e.inner().to_string(),
+            })?;
+        World::from_file(path, &file)
+    }
+
+    /// A world that is just a map, with default sensors.
+    pub fn from_grid(path: &Path, grid: Grid) -> World {
+        let (min, max) = grid.extent();
+        World {
+            name: stem(path),
+            source: path.to_path_buf(),
+            grid: Some(grid),
+            walls: Bvh::default(),
+            bounds: Aabb { min, max },
+            regions: Vec::new(),
+            movers: Vec::new(),
+            leader: None,
+            robot_start: None,
+            goal: None,
+            laser: LaserParams::default(),
+            sonar: SonarParams::default(),
+            odometry: OdometryParams::default(),
+        }
+    }
+
+    /// Build a world from a parsed file; `path` locates relative paths and names errors.
+    pub fn from_file(path: &Path, file: &WorldFile) -> Result<World> {
+        let p = |field: String, xy: XY| -> Result<Point> {
+            if xy.iter().all(|v| v.is_finite()) {
+                Ok(pt(xy[0], xy[1]))
+            } else {
+                Err(invalid(path, field, "coordinates must be finite numbers"))
+            }
+        };
+        let positive = |field: String, v: f64| -> Result<f64> {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(invalid(path, field, "must be a positive number"))
+            }
+        };
+        let grid = match &file.map {
+            Some(map) => Some(Grid::load(
+                &path.parent().unwrap_or(Path::new(".")).join(map),
+            )?),
+            None => None,
+        };
+        let mut segments = Vec::new();
+        for (k, wall) in file.walls.iter().enumerate() {
+            let a = p(format!("walls[{k}].from"), wall.from)?;
+            let b = p(format!("walls[{k}].to"), wall.to)?;
+            segments.extend(wall_with_doors(path, k, a, b, &wall.doors)?);
+        }
+        for (k, bx) in file.boxes.iter().enumerate() {
+            let c = p(format!("boxes[{k}].center"), bx.center)?;
+            let w = positive(format!("boxes[{k}].size"), bx.size[0])?;
+            let h = positive(format!("boxes[{k}].size"), bx.size[1])?;
+            let (s, co) = bx.angle_deg.to_radians().sin_cos();
+            let corner = |dx: f64, dy: f64| pt(c.x + dx * co - dy * s, c.y + dx * s + dy * co);
+            let pts = [
+                corner(-w / 2., -h / 2.),
+                corner(w / 2., -h / 2.),
+                corner(w / 2., h / 2.),
+                corner(-w / 2., h / 2.),
+            ];
+            segments.extend(closed(&pts));
+        }
+        for (k, poly) in file.polygons.iter().enumerate() {
+            if poly.points.len() < 3 {
+                return Err(invalid(
+                    path,
+                    format!("polygons[{k}].points"),
+                    "needs at least 3 points",
+                ));
+            }
+            let pts = poly
+                .points
+                .iter()
+                .enumerate()
+                .map(|(i, &xy)| p(format!("polygons[{k}].points[{i}]"), xy))
+                .collect::<Result<Vec<_>>>()?;
+            segments.extend(closed(&pts));
+        }
+        let mut regions = Vec::new();
+        for (k, r) in file.regions.iter().enumerate() {
+            let area = rect(path, &format!("regions[{k}]"), r.min, r.max)?;
+            if r.kind == RegionKind::Trap && r.heading_deg.is_none() {
+                return Err(invalid(
+                    path,
+                    format!("regions[{k}].heading_deg"),
+                    "a trap needs the direction into it",
+                ));
+            }
+            regions.push(Region {
+                name: r.name.clone(),
+                kind: r.kind,
+                area,
+                heading: r.heading_deg.map(f64::to_radians),
+            });
+        }
+        let movers = file
+            .movers
+            .iter()
+            .enumerate()
+            .map(|(k, m)| mover(path, &format!("movers[{k}]"), k, m))
+            .collect::<Result<Vec<_>>>()?;
+        let leader = match &file.leader {
+            Some(m) => {
+                let spec = mover(path, "leader", 0, m)?;
+                if !matches!(spec.motion, Motion::Path { .. }) {
+                    return Err(invalid(path, "leader.path", "the leader walks a path"));
+                }
+                Some(spec)
+            }
+            None => None,
+        };
+        let robot_start = match file.robot.as_ref().and_then(|r| r.start) {
+            Some([x, y, deg]) if [x, y, deg].iter().all(|v| v.is_finite()) => Some(Pose {
+                x,
+                y,
+                theta: deg.to_radians(),
+            }),
+            Some(_) => {
+                return Err(invalid(
+                    path,
+                    "robot.start",
+                    "must be [x, y, theta_deg] of finite numbers",
+                ))
+            }
+            None => None,
+        };
+        let goal = file.goal.map(|g| p("goal".into(), g)).transpose()?;
+        let laser = file.laser.clone();
+        if laser.beams < 2 || laser.beams > 10_000 {
+            return Err(invalid(path, "laser.beams", "must be between 2 and 10000"));
+        }
+        positive("laser.max_range".into(), laser.max_range)?;
+        positive("laser.fov_deg".into(), laser.fov_deg)?;
+        for (field, v) in [
+            ("laser.noise_sigma", laser.noise_sigma),
+            ("laser.range_min", laser.range_min),
+            ("sonar.noise_sigma", file.sonar.noise_sigma),
+            ("odometry.noise", file.odometry.noise),
+            ("sonar.rear_threshold", file.sonar.rear_threshold),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(path, field, "must be a non-negative number"));
+            }
+        }
+        positive("sonar.max_range".into(), file.sonar.max_range)?;
+        if file.sonar.count > 64 {
+            return Err(invalid(path, "sonar.count", "at most 64 sonars"));
+        }
+        let bounds = match (&file.bounds, &grid) {
+            (Some(b), _) => rect(path, "bounds", b.min, b.max)?,
+            (None, Some(g)) => {
+                let (min, max) = g.extent();
+                Aabb { min, max }
+            }
+            (None, None) => segments
+                .iter()
+                .fold(Aabb::EMPTY, |acc, s| acc.union(&s.bounds())),
+        };
+        if bounds.is_empty() || bounds.width() <= 0.0 || bounds.height() <= 0.0 {
+            return Err(invalid(
+                path,
+                "bounds",
+                "the world is empty: give walls, a map or bounds",
+            ));
+        }
+        Ok(World {
+            name: file.name.clone().unwrap_or_else(|| stem(path)),
+            source: path.to_path_buf(),
+            grid,
+            walls: Bvh::new(segments),
+            bounds,
+            regions,
+            movers,
+            leader,
+            robot_start,
+            goal,
+            laser,
+            sonar: file.sonar.clone(),
+            odometry: file.odometry.clone(),
+        })
+    }
+
+    /// The first static obstacle (map cell or wall) along a ray, if nearer than `max`.
+    #[inline]
+    pub fn cast_static(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
+        let grid_hit = self.grid.as_ref().and_then(|g| g.cast(origin, dir, max));
+        let wall_hit = self.walls.cast(origin, dir, grid_hit.unwrap_or(max));
+        wall_hit.or(grid_hit)
+    }
+
+    /// Whether a disc of `radius` at `p` touches no static obstacle and stays inside the
+    /// bounds (beyond them nothing is known, so it counts as blocked).
+    pub fn disc_is_free(&self, p: Point, radius: f64) -> bool {
+        let inside = p.x - radius >= self.bounds.min.x
+            && p.x + radius <= self.bounds.max.x
+            && p.y - radius >= self.bounds.min.y
+            && p.y + radius <= self.bounds.max.y;
+        inside
+            && self.grid.as_ref().is_none_or(|g| g.disc_is_free(p, radius))
+            && self.walls.distance(p, radius) >= radius
+    }
+
+    /// A lower bound on the distance from `p` to the nearest static obstacle, capped at `limit`.
+    pub fn clearance(&self, p: Point, limit: f64) -> f64 {
+        let b = &self.bounds;
+        let to_bounds = (p.x - b.min.x)
+            .min(b.max.x - p.x)
+            .min(p.y - b.min.y)
+            .min(b.max.y - p.y)
+            .max(0.0);
+        let mut c = limit.min(to_bounds);
+        if let Some(g) = &self.grid {
+            c = c.min(g.clearance(p));
+        }
+        self.walls.distance(p, c)
+    }
+
+    pub fn regions_of(&self, kind: RegionKind) -> impl Iterator<Item = &Region> {
+        self.regions.iter().filter(move |r| r.kind == kind)
+    }
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "world".into())
+}
+
+fn rect(path: &Path, field: &str, min: XY, max: XY) -> Result<Aabb> {
+    if !(min.iter().chain(max.iter()).all(|v| v.is_finite()) && min[0] < max[0] && min[1] < max[1])
+    {
+        return Err(invalid(path, field, "needs finite min < max in x and y"));
+    }
+    Ok(Aabb {
+        min: pt(min[0], min[1]),
+        max: pt(max[0], max[1]),
+    })
+}
+
+fn closed(pts: &[Point]) -> Vec<Segment> {
+    (0..pts.len())
+        .map(|i| Segment::new(pts[i], pts[(i + 1) % pts.len()]))
+        .collect()
+}
+
+/// Split a wall at its doors into the solid pieces between them.
+fn wall_with_doors(
+    path: &Path,
+    k: usize,
+    a: Point,
+    b: Point,
+    doors: &[crate::world_file::Door],
+) -> Result<Vec<Segment>> {
+    let len = crate::geometry::dist(a, b);
+    if len == 0.0 {
+        return Err(invalid(
+            path,
+            format!("walls[{k}]"),
+            "`from` and `to` are the same point",
+        ));
+    }
+    let mut gaps = Vec::new();
+    for (d, door) in doors.iter().enumerate() {
+        let (lo, hi) = (door.at - door.width / 2.0, door.at + door.width / 2.0);
+        if !(door.width > 0.0 && lo >= 0.0 && hi <= len) {
+            return Err(invalid(
+                path,
+                format!("walls[{k}].doors[{d}]"),
+                format!(
+                    "the gap must lie within the wall (0 to {len:.2} m) and have a positive width"
+                ),
+            ));
+        }
+        gaps.push((lo, hi));
+    }
+    gaps.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let along = |s: f64| pt(a.x + (b.x - a.x) * s / len, a.y + (b.y - a.y) * s / len);
+    let mut pieces = Vec::new();
+    let mut from = 0.0;
+    for (lo, hi) in gaps {
+        if lo > from {
+            pieces.push(Segment::new(along(from), along(lo)));
+        }
+        from = from.max(hi);
+    }
+    if from < len {
+        pieces.push(Segment::new(along(from), along(len)));
+    }
+    Ok(pieces)
+}
+
+fn mover(path: &Path, field: &str, k: usize, m: &MoverFile) -> Result<MoverSpec> {
+    if !(m.radius.is_finite() && m.radius > 0.0 && m.radius < 5.0) {
+        return Err(invalid(
+            path,
+            format!("{field}.radius"),
+            "must be between 0 and 5 m",
+        ));
+    }
+    if !(m.speed.is_finite() && m.speed >= 0.0 && m.speed < 5.0) {
+        return Err(invalid(
+            path,
+            format!("{field}.speed"),
+            "must be between 0 and 5 m/s",
+        ));
+    }
+    let points = m
+        .path
+        .iter()
+        .enumerate()
+        .map(|(i, xy)| {
+            if xy.iter().all(|v| v.is_finite()) {
+                Ok(pt(xy[0], xy[1]))
+            } else {
+                Err(invalid(
+                    path,
+                    format!("{field}.path[{i}]"),
+                    "coordinates must be finite",
+                ))
+            }
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (start, motion) = match (&m.random_walk, points.first()) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                path,
+                field,
+                "give either `path` or `random_walk`, not both",
+            ))
+        }
+        (Some(r), None) => {
+            let area = rect(path, &format!("{field}.random_walk"), r.min, r.max)?;
+            let centre = pt(
+                (area.min.x + area.max.x) / 2.0,
+                (area.min.y + area.max.y) / 2.0,
+            );
+            (centre, Motion::RandomWalk { area })
+        }
+        (None, Some(&first)) => (
+            first,
+            Motion::Path {
+                points,
+                looped: m.looped,
+            },
+        ),
+        (None, None) => {
+            return Err(invalid(
+                path,
+                field,
+                "needs a `path` or a `random_walk` area",
+            ))
+        }
+    };
+    Ok(MoverSpec {
+        name: m.name.clone().unwrap_or_else(|| format!("mover{k}")),
+        radius: m.radius,
+        speed: m.speed,
+        start,
+        motion,
+    })
+}
