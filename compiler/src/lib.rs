@@ -3,6 +3,112 @@
 //! The front end (module loading, name resolution, type/unit/mode checking, lints, lowering)
 //! turns parsed modules into one [`ir::Program`]; the [`interp`] module runs that IR as a
 //! `trp_runtime::Controller`.
+//!
+//! The pipeline, one module per step: [`load`] (files and `use`) → [`symbols`] (definitions,
+//! scopes, imports, signatures) → [`types`] (names, arity, types, units in bodies) → [`modes`]
+//! (binding order) → [`hierarchy`] (TRP cycles, recursion) → [`learn`] (learning bias) →
+//! [`lints`] (warnings) → [`lower`] (IR, only without errors). The core is pure: all reading
+//! goes through a [`FileLoader`], so [`compile_source`] with a [`MemoryLoader`] does no I/O.
 
+pub mod codes;
+pub mod diagnostics;
+mod graph;
+pub mod hierarchy;
 pub mod interp;
 pub mod ir;
+pub mod learn;
+pub mod lints;
+pub mod load;
+pub mod lower;
+pub mod modes;
+mod suggest;
+pub mod symbols;
+pub mod types;
+
+pub use diagnostics::{render, Diagnostic, Label, MessageFormat, Severity, SourceFiles};
+pub use load::{FileLoader, FsLoader, MemoryLoader};
+
+use std::path::PathBuf;
+
+/// The result of compiling: every file read, every diagnostic (in source order per file), and
+/// the IR when there were no errors.
+#[derive(Debug, Clone)]
+pub struct Compilation {
+    pub files: SourceFiles,
+    pub diagnostics: Vec<Diagnostic>,
+    pub program: Option<ir::Program>,
+}
+
+impl Compilation {
+    pub fn error_count(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.is_error()).count()
+    }
+
+    pub fn warning_count(&self) -> usize {
+        self.diagnostics.len() - self.error_count()
+    }
+
+    pub fn has_errors(&self) -> bool {
+        self.error_count() > 0
+    }
+
+    /// The diagnostics rendered (see [`render`]).
+    pub fn render(&self, color: bool, format: MessageFormat) -> String {
+        render(&self.diagnostics, &self.files, color, format)
+    }
+}
+
+/// Compile files from disk.
+pub fn compile_files(paths: &[PathBuf]) -> Compilation {
+    let roots: Vec<load::Root<'_>> = paths.iter().map(|p| load::Root::Path(p)).collect();
+    compile_roots(&roots, &FsLoader)
+}
+
+/// Compile files through a loader (roots and their imports are read from it).
+pub fn compile_paths_with(paths: &[PathBuf], loader: &dyn FileLoader) -> Compilation {
+    let roots: Vec<load::Root<'_>> = paths.iter().map(|p| load::Root::Path(p)).collect();
+    compile_roots(&roots, loader)
+}
+
+/// Compile one source text named `name`; its `use`d modules are read through `loader`
+/// relative to `name`.
+pub fn compile_source_with(name: &str, text: &str, loader: &dyn FileLoader) -> Compilation {
+    compile_roots(&[load::Root::Source { name, text }], loader)
+}
+
+/// Compile one source text that imports nothing but `nav` (any other `use` is reported as
+/// not found). Pure.
+pub fn compile_source(name: &str, text: &str) -> Compilation {
+    compile_source_with(name, text, &MemoryLoader::new())
+}
+
+fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilation {
+    let mut files = SourceFiles::new();
+    let mut diagnostics = Vec::new();
+    let loaded = load::load(roots, loader, &mut files, &mut diagnostics);
+    let symbols = symbols::collect(&loaded, &mut diagnostics);
+    let mut res = types::check(&loaded, &symbols, &mut diagnostics);
+    modes::check(&loaded, &symbols, &res, &mut diagnostics);
+    hierarchy::check(&loaded, &symbols, &res, &mut diagnostics);
+    learn::check(&loaded, &symbols, &mut res, &mut diagnostics);
+    let has_errors = diagnostics.iter().any(Diagnostic::is_error);
+    // Lints on a program with errors would mostly repeat them in other words.
+    if !has_errors {
+        lints::run(&loaded, &symbols, &res, &mut diagnostics);
+    }
+    let program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
+    sort_diagnostics(&mut diagnostics);
+    Compilation {
+        files,
+        diagnostics,
+        program,
+    }
+}
+
+/// By file, then position, errors before warnings at the same place; stable otherwise.
+fn sort_diagnostics(diagnostics: &mut [Diagnostic]) {
+    diagnostics.sort_by_key(|d| match &d.primary {
+        Some(l) => (0, l.file, l.span.start, std::cmp::Reverse(d.severity)),
+        None => (0, 0, 0, std::cmp::Reverse(d.severity)),
+    });
+}

@@ -1,0 +1,400 @@
+//! Lints: warnings about programs that are valid but probably not what was meant.
+//!
+//! * W0001 a rule can never fire: an earlier rule's condition is implied by its own (every
+//!   earlier literal appears in it, or is a threshold on the same term that its threshold
+//!   implies, e.g. `D <= 0.5 m` before `D <= 0.3 m`), so the earlier rule always fires first;
+//! * W0002 a TRP (or concept) may find no rule: no unconditional last rule and the conditions
+//!   do not obviously cover every case (one enum-valued function compared with each value);
+//! * W0003 an enum, predicate, concept or TRP is never used (TRPs and concepts of the files
+//!   named by the user are entry points and never reported);
+//! * W0004 an import is never used;
+//! * W0005 a variable appears once in a rule (a typo, or write `_` / `_Name`).
+
+use crate::codes;
+use crate::diagnostics::{Diagnostic, FileId};
+use crate::load::{Loaded, ModuleKind};
+use crate::symbols::{DefId, DefKind, ImportKind, Symbols, Type};
+use crate::types::{Res, Resolutions};
+use std::collections::{HashMap, HashSet};
+use trp_grammar::ast::{CmpOp, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit};
+
+pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
+    let mut ids: Vec<DefId> = res.checked.iter().copied().collect();
+    ids.sort_unstable();
+    for &id in &ids {
+        let def = symbols.def(id);
+        let module = &loaded.modules[def.module];
+        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let file = module.file;
+        let params: HashSet<&str> = symbols.sig(id).params.iter().map(|p| p.name.as_str()).collect();
+        match &item.kind {
+            ItemKind::Trp(t) => {
+                let rules: Vec<(&[Literal], Span)> = t
+                    .rules
+                    .iter()
+                    .map(|r| match &r.kind {
+                        TrpRuleKind::Goal { condition } => (condition.as_slice(), r.span),
+                        TrpRuleKind::Action { condition, .. } => (condition.as_slice(), r.span),
+                    })
+                    .collect();
+                shadowed(file, &rules, diags);
+                if may_find_no_rule(def.module, symbols, res, &rules) {
+                    diags.push(
+                        Diagnostic::warning(
+                            codes::NO_RULE_MAY_APPLY,
+                            format!("TRP `{}` may find no rule that applies", t.name.name),
+                        )
+                        .at(file, t.name.span, "no rule applies when every condition fails")
+                        .note("then the tick answers `stop` and flags `no_rule`")
+                        .help("end the TRP with an unconditional rule, e.g. `stop.`"),
+                    );
+                }
+                for r in &t.rules {
+                    let mut counts = Counts::default();
+                    match &r.kind {
+                        TrpRuleKind::Goal { condition } => counts.body(condition),
+                        TrpRuleKind::Action { action, condition } => {
+                            counts.body(condition);
+                            action.args.iter().flatten().for_each(|a| counts.term(a));
+                        }
+                    }
+                    counts.report(file, &params, diags);
+                }
+            }
+            ItemKind::Concept(c) => {
+                let rules: Vec<(&[Literal], Span)> =
+                    c.rules.iter().map(|r| (r.body.as_slice(), r.span)).collect();
+                shadowed(file, &rules, diags);
+                if may_find_no_rule(def.module, symbols, res, &rules) {
+                    diags.push(
+                        Diagnostic::warning(
+                            codes::NO_RULE_MAY_APPLY,
+                            format!("concept `{}` may have no value", c.name.name),
+                        )
+                        .at(file, c.name.span, "no rule applies when every condition fails")
+                        .note("then every condition that reads the concept fails")
+                        .help("end the concept with an unconditional rule, e.g. `obstacle_free.`"),
+                    );
+                }
+                for r in &c.rules {
+                    let mut counts = Counts::default();
+                    counts.body(&r.body);
+                    counts.term(&r.value);
+                    counts.report(file, &params, diags);
+                }
+            }
+            ItemKind::Pred(p) => {
+                if let PredBody::Clauses { clauses, .. } = &p.body {
+                    for c in clauses {
+                        let mut counts = Counts::default();
+                        c.args.iter().for_each(|a| counts.term(a));
+                        c.result.iter().for_each(|a| counts.term(a));
+                        counts.body(&c.body);
+                        counts.report(file, &HashSet::new(), diags);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    unused_defs(loaded, symbols, res, diags);
+    unused_imports(loaded, symbols, res, diags);
+}
+
+/// Occurrences of named variables in one rule.
+#[derive(Default)]
+struct Counts {
+    seen: HashMap<String, (usize, Span)>,
+    order: Vec<String>,
+}
+
+impl Counts {
+    fn body(&mut self, body: &[Literal]) {
+        for lit in body {
+            match lit {
+                Literal::Call { args, .. } => args.iter().for_each(|a| self.term(a)),
+                Literal::Compare { lhs, rhs, .. } => {
+                    self.term(lhs);
+                    self.term(rhs);
+                }
+                Literal::Not { body, .. } => self.body(body),
+            }
+        }
+    }
+
+    fn term(&mut self, t: &Term) {
+        match t {
+            Term::Var(v) if !v.name.starts_with('_') => {
+                let e = self.seen.entry(v.name.clone()).or_insert_with(|| {
+                    self.order.push(v.name.clone());
+                    (0, v.span)
+                });
+                e.0 += 1;
+            }
+            Term::Call { args, .. } => args.iter().for_each(|a| self.term(a)),
+            _ => {}
+        }
+    }
+
+    fn report(&self, file: FileId, params: &HashSet<&str>, diags: &mut Vec<Diagnostic>) {
+        for name in &self.order {
+            if params.contains(name.as_str()) {
+                continue;
+            }
+            if let Some(&(1, span)) = self.seen.get(name) {
+                diags.push(
+                    Diagnostic::warning(codes::SINGLETON, format!("variable `{name}` is used only once"))
+                        .at(file, span, "singleton variable")
+                        .help(format!("if no other literal needs it, write `_` or `_{name}`")),
+                );
+            }
+        }
+    }
+}
+
+/// A literal as canonical text, ignoring spans (`deg` converted, so `90 deg` = `1.5707.. rad`).
+fn lit_key(l: &Literal) -> String {
+    match l {
+        Literal::Call { name, args, .. } => format!("{}({})", name.name, terms_key(args)),
+        Literal::Compare { lhs, op, rhs, .. } => {
+            format!("{} {} {}", term_key(lhs), op.symbol(), term_key(rhs))
+        }
+        Literal::Not { body, .. } => {
+            let inner: Vec<String> = body.iter().map(lit_key).collect();
+            format!("not ({})", inner.join(", "))
+        }
+    }
+}
+
+fn terms_key(ts: &[Term]) -> String {
+    ts.iter().map(term_key).collect::<Vec<_>>().join(", ")
+}
+
+fn term_key(t: &Term) -> String {
+    match t {
+        Term::Var(v) => v.name.clone(),
+        Term::Wildcard(_) => "_".to_string(),
+        Term::Number { value, unit, .. } => match unit {
+            Some(Unit::Deg) => format!("{} rad", value.to_radians()),
+            Some(u) => format!("{value} {}", u.symbol()),
+            None => format!("{value}"),
+        },
+        Term::Symbol(s) => s.name.clone(),
+        Term::Call { name, args, .. } => format!("{}({})", name.name, terms_key(args)),
+    }
+}
+
+/// `T op c` as (T's key, the interval of values it allows).
+fn threshold(l: &Literal) -> Option<(String, Interval)> {
+    let Literal::Compare { lhs, op, rhs, .. } = l else { return None };
+    let number = |t: &Term| match t {
+        Term::Number { value, unit, .. } => Some(match unit {
+            Some(Unit::Deg) => value.to_radians(),
+            _ => *value,
+        }),
+        _ => None,
+    };
+    let (term, op, c) = match (number(lhs), number(rhs)) {
+        (None, Some(c)) => (lhs, *op, c),
+        (Some(c), None) => (rhs, flip(*op), c),
+        _ => return None,
+    };
+    Interval::of(op, c).map(|i| (term_key(term), i))
+}
+
+fn flip(op: CmpOp) -> CmpOp {
+    match op {
+        CmpOp::Lt => CmpOp::Gt,
+        CmpOp::Le => CmpOp::Ge,
+        CmpOp::Gt => CmpOp::Lt,
+        CmpOp::Ge => CmpOp::Le,
+        other => other,
+    }
+}
+
+/// A set of reals `lo..hi`, each end open or closed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Interval {
+    lo: f64,
+    lo_closed: bool,
+    hi: f64,
+    hi_closed: bool,
+}
+
+impl Interval {
+    fn of(op: CmpOp, c: f64) -> Option<Interval> {
+        let inf = f64::INFINITY;
+        Some(match op {
+            CmpOp::Lt => Interval { lo: -inf, lo_closed: false, hi: c, hi_closed: false },
+            CmpOp::Le => Interval { lo: -inf, lo_closed: false, hi: c, hi_closed: true },
+            CmpOp::Gt => Interval { lo: c, lo_closed: false, hi: inf, hi_closed: false },
+            CmpOp::Ge => Interval { lo: c, lo_closed: true, hi: inf, hi_closed: false },
+            CmpOp::Eq => Interval { lo: c, lo_closed: true, hi: c, hi_closed: true },
+            CmpOp::Ne => return None,
+        })
+    }
+
+    /// Every value of `self` is in `other`.
+    fn within(self, other: Interval) -> bool {
+        let lo_ok = self.lo > other.lo || (self.lo == other.lo && (other.lo_closed || !self.lo_closed));
+        let hi_ok = self.hi < other.hi || (self.hi == other.hi && (other.hi_closed || !self.hi_closed));
+        lo_ok && hi_ok
+    }
+}
+
+/// Does literal `later` imply literal `earlier`?
+fn implies(later: &Literal, earlier: &Literal) -> bool {
+    if lit_key(later) == lit_key(earlier) {
+        return true;
+    }
+    match (threshold(later), threshold(earlier)) {
+        (Some((t1, i1)), Some((t2, i2))) => t1 == t2 && i1.within(i2),
+        _ => false,
+    }
+}
+
+/// Report each rule whose condition implies an earlier rule's condition.
+fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnostic>) {
+    // Rules are few per TRP in practice, but a generated file may have thousands: compare
+    // only against earlier rules whose literals all occur (by key) or are thresholds.
+    let keys: Vec<Vec<String>> = rules
+        .iter()
+        .map(|(lits, _)| lits.iter().map(lit_key).collect())
+        .collect();
+    for (j, (later, later_span)) in rules.iter().enumerate() {
+        let later_keys: HashSet<&String> = keys[j].iter().collect();
+        for (i, (earlier, earlier_span)) in rules.iter().enumerate().take(j) {
+            let all = earlier.iter().zip(&keys[i]).all(|(e, k)| {
+                later_keys.contains(k) || (threshold(e).is_some() && later.iter().any(|l| implies(l, e)))
+            });
+            if all {
+                let why = if earlier.is_empty() {
+                    "this rule has no condition, so it always fires".to_string()
+                } else {
+                    "whenever the later condition holds, this one holds too".to_string()
+                };
+                diags.push(
+                    Diagnostic::warning(codes::SHADOWED_RULE, "this rule can never fire")
+                        .at(file, *later_span, "never reached")
+                        .label(file, *earlier_span, why)
+                        .note("rules are tried top-down and the first whose condition holds fires")
+                        .help("move the more specific rule above the more general one, or remove it"),
+                );
+                break;
+            }
+        }
+    }
+}
+
+/// Could every rule's condition fail at once?
+fn may_find_no_rule(
+    module: usize,
+    symbols: &Symbols,
+    res: &Resolutions,
+    rules: &[(&[Literal], Span)],
+) -> bool {
+    if rules.is_empty() || rules.iter().any(|(c, _)| c.is_empty()) {
+        return !rules.iter().any(|(c, _)| c.is_empty());
+    }
+    // One function of an enum (or Bool) type compared with each of its values covers all.
+    let mut covered: HashMap<String, (usize, HashSet<String>)> = HashMap::new();
+    for (cond, _) in rules {
+        let [Literal::Compare { lhs, op: CmpOp::Eq, rhs, .. }] = cond else { continue };
+        let (call, value) = match (lhs, rhs) {
+            (Term::Call { .. }, Term::Symbol(v)) => (lhs, v),
+            (Term::Symbol(v), Term::Call { .. }) => (rhs, v),
+            _ => continue,
+        };
+        let Term::Call { name, .. } = call else { continue };
+        let Some(def) = res.def(module, name.span) else { continue };
+        let total = match symbols.sig(def).result {
+            Some(Type::Enum(e)) => symbols.variants[e.index()].len(),
+            Some(Type::Bool) => 2,
+            _ => continue,
+        };
+        let entry = covered.entry(term_key(call)).or_insert((total, HashSet::new()));
+        entry.1.insert(value.name.clone());
+    }
+    !covered.values().any(|(total, seen)| seen.len() >= *total)
+}
+
+fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
+    let mut used: HashSet<DefId> = res.other_uses.clone();
+    for r in &res.refs {
+        if r.from != r.to {
+            used.insert(r.to);
+        }
+    }
+    for id in symbols.ids() {
+        let sig = symbols.sig(id);
+        for t in sig.params.iter().map(|p| p.ty).chain(sig.result) {
+            if let Type::Enum(e) = t {
+                if e != id {
+                    used.insert(e);
+                }
+            }
+        }
+    }
+    for r in res.names.values() {
+        if let Res::Variant(e, _) = r {
+            used.insert(*e);
+        }
+    }
+    for id in symbols.ids() {
+        let def = symbols.def(id);
+        let module = &loaded.modules[def.module];
+        if module.kind == ModuleKind::Nav || used.contains(&id) || def.broken {
+            continue;
+        }
+        let entry_point = module.kind == ModuleKind::Root && matches!(def.kind, DefKind::Trp | DefKind::Concept);
+        if entry_point {
+            continue;
+        }
+        diags.push(
+            Diagnostic::warning(
+                codes::UNUSED_DEFINITION,
+                format!("{} `{}` is never used", def.kind.describe(), def.name),
+            )
+            .at(module.file, def.span, "defined here")
+            .help("remove it, or use it"),
+        );
+    }
+}
+
+fn unused_imports(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
+    let type_uses = symbols.used_type_imports.borrow();
+    for (i, imp) in symbols.imports.iter().enumerate() {
+        let module = &loaded.modules[imp.module];
+        if module.kind == ModuleKind::Nav || res.used_imports.contains(&i) || type_uses.contains(&i) {
+            continue;
+        }
+        let what = match imp.kind {
+            ImportKind::BuiltinType => continue,
+            ImportKind::Def(_) => format!("`{}` is imported but never used", imp.name),
+            ImportKind::Glob(_) => "nothing imported by this `*` is used".to_string(),
+        };
+        diags.push(
+            Diagnostic::warning(codes::UNUSED_IMPORT, what)
+                .at(module.file, imp.span, "unused import")
+                .help("remove it from the `use`"),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn intervals_nest() {
+        let le = |c| Interval::of(CmpOp::Le, c).unwrap();
+        let lt = |c| Interval::of(CmpOp::Lt, c).unwrap();
+        let ge = |c| Interval::of(CmpOp::Ge, c).unwrap();
+        assert!(le(0.3).within(le(0.5)));
+        assert!(!le(0.5).within(le(0.3)));
+        assert!(lt(0.5).within(le(0.5)));
+        assert!(!le(0.5).within(lt(0.5)));
+        assert!(!ge(0.5).within(le(0.5)));
+        assert!(Interval::of(CmpOp::Eq, 0.2).unwrap().within(le(0.5)));
+    }
+}

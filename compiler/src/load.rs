@@ -1,0 +1,387 @@
+//! Module loading: from root files to every module they `use`, parsed, with load diagnostics.
+//!
+//! `use a::b::{x};` in `dir/f.trp` reads `dir/a/b.trp`; `use nav::...` is the standard library,
+//! embedded from `nav.trp`. All reading goes through a [`FileLoader`], so the rest of the
+//! compiler is pure and tests can use in-memory files. Missing or unreadable files, invalid
+//! UTF-8 and cycles of `use` are diagnostics at the `use` that caused them.
+
+use crate::codes;
+use crate::diagnostics::{Diagnostic, FileId, SourceFiles};
+use std::collections::HashMap;
+use std::path::{Component, Path, PathBuf};
+use trp_grammar::ast::{ItemKind, Module, Span};
+
+/// The embedded standard library.
+pub const NAV_SOURCE: &str = include_str!("nav.trp");
+
+/// The name under which the standard library is imported and shown.
+pub const NAV_MODULE: &str = "nav";
+
+/// Where source files come from.
+pub trait FileLoader {
+    /// The bytes of the file at `path`, or why they cannot be had.
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>>;
+}
+
+/// Reads from the file system.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FsLoader;
+
+impl FileLoader for FsLoader {
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        if path.is_dir() {
+            return Err(std::io::Error::other("is a directory, not a .trp file"));
+        }
+        std::fs::read(path)
+    }
+}
+
+/// In-memory files, for tests and tools that hold sources already.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryLoader {
+    files: HashMap<PathBuf, Vec<u8>>,
+}
+
+impl MemoryLoader {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn with(mut self, path: impl Into<PathBuf>, text: impl Into<Vec<u8>>) -> Self {
+        self.insert(path, text);
+        self
+    }
+
+    pub fn insert(&mut self, path: impl Into<PathBuf>, text: impl Into<Vec<u8>>) {
+        self.files.insert(normalize(&path.into()), text.into());
+    }
+}
+
+impl FileLoader for MemoryLoader {
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        self.files
+            .get(&normalize(path))
+            .cloned()
+            .ok_or_else(|| std::io::Error::from(std::io::ErrorKind::NotFound))
+    }
+}
+
+/// Index of a module in [`Loaded::modules`].
+pub type ModuleId = usize;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModuleKind {
+    /// Named by the user (command line or `compile_source`): its TRPs and concepts are entry
+    /// points.
+    Root,
+    /// Reached through `use`.
+    Imported,
+    /// The embedded standard library.
+    Nav,
+}
+
+/// One parsed module.
+#[derive(Debug, Clone)]
+pub struct LoadedModule {
+    pub file: FileId,
+    pub path: PathBuf,
+    pub kind: ModuleKind,
+    pub ast: Module,
+    /// Spans of the syntax errors in this file: items overlapping them are not checked further,
+    /// so one typo does not give a cascade of errors.
+    pub syntax_errors: Vec<Span>,
+    /// For each item index that is a `use`, the module it names (`None`: it failed to load).
+    pub imports: HashMap<usize, Option<ModuleId>>,
+}
+
+impl LoadedModule {
+    /// Does this item (by span) contain a syntax error?
+    pub fn item_is_broken(&self, span: Span) -> bool {
+        self.syntax_errors
+            .iter()
+            .any(|e| e.start < span.end.max(span.start + 1) && span.start <= e.start)
+    }
+}
+
+/// Every module of a program.
+#[derive(Debug, Clone, Default)]
+pub struct Loaded {
+    pub modules: Vec<LoadedModule>,
+}
+
+/// A root given to [`load`]: a path to read, or a name with its text already in hand.
+pub enum Root<'a> {
+    Path(&'a Path),
+    Source { name: &'a str, text: &'a str },
+}
+
+/// Load the roots and, transitively, every module they `use`.
+pub fn load(
+    roots: &[Root<'_>],
+    loader: &dyn FileLoader,
+    files: &mut SourceFiles,
+    diags: &mut Vec<Diagnostic>,
+) -> Loaded {
+    let mut loaded = Loaded::default();
+    let mut by_path: HashMap<PathBuf, ModuleId> = HashMap::new();
+    let nav = add_module(
+        &mut loaded,
+        files,
+        diags,
+        PathBuf::from("<nav>"),
+        NAV_SOURCE.to_string(),
+        ModuleKind::Nav,
+    );
+    let mut queue: Vec<ModuleId> = Vec::new();
+    for root in roots {
+        let (path, text) = match root {
+            Root::Path(path) => {
+                let key = normalize(path);
+                if let Some(&id) = by_path.get(&key) {
+                    loaded.modules[id].kind = ModuleKind::Root;
+                    continue;
+                }
+                match read_source(loader, path) {
+                    Ok(text) => (key, text),
+                    Err(why) => {
+                        let mut d = Diagnostic::error(
+                            why.code,
+                            format!("cannot read `{}`: {}", path.display(), why.message),
+                        );
+                        if let Some((text, span, detail)) = why.bad_text {
+                            let file = files.add(path.display().to_string(), text);
+                            d = d.at(file, span, detail);
+                        } else {
+                            d = d.note("trp check takes paths of .trp files");
+                        }
+                        diags.push(d);
+                        continue;
+                    }
+                }
+            }
+            Root::Source { name, text } => (normalize(Path::new(name)), text.to_string()),
+        };
+        let id = add_module(&mut loaded, files, diags, path.clone(), text, ModuleKind::Root);
+        by_path.insert(path, id);
+        queue.push(id);
+    }
+    while let Some(id) = queue.pop() {
+        let uses: Vec<(usize, Vec<String>, Span)> = loaded.modules[id]
+            .ast
+            .items
+            .iter()
+            .enumerate()
+            .filter_map(|(index, item)| match &item.kind {
+                ItemKind::Use(u) if !u.path.is_empty() => Some((
+                    index,
+                    u.path.iter().map(|p| p.name.clone()).collect(),
+                    u.path.iter().fold(u.path[0].span, |s, p| s.to(p.span)),
+                )),
+                _ => None,
+            })
+            .collect();
+        let file = loaded.modules[id].file;
+        let dir = loaded.modules[id]
+            .path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        for (index, segments, span) in uses {
+            if segments.len() == 1 && segments[0] == NAV_MODULE {
+                loaded.modules[id].imports.insert(index, Some(nav));
+                continue;
+            }
+            let mut target = dir.clone();
+            for s in &segments {
+                target.push(s);
+            }
+            target.set_extension("trp");
+            let target = normalize(&target);
+            if let Some(&known) = by_path.get(&target) {
+                loaded.modules[id].imports.insert(index, Some(known));
+                continue;
+            }
+            match read_source(loader, &target) {
+                Ok(text) => {
+                    let new = add_module(
+                        &mut loaded,
+                        files,
+                        diags,
+                        target.clone(),
+                        text,
+                        ModuleKind::Imported,
+                    );
+                    by_path.insert(target, new);
+                    loaded.modules[id].imports.insert(index, Some(new));
+                    queue.push(new);
+                }
+                Err(why) => {
+                    let what = if why.code == codes::MODULE_NOT_FOUND {
+                        format!("module `{}` not found", segments.join("::"))
+                    } else {
+                        format!("cannot read module `{}`", segments.join("::"))
+                    };
+                    let mut d = Diagnostic::error(why.code, what)
+                        .at(file, span, format!("`{}`: {}", target.display(), why.message));
+                    if let Some((text, bad, detail)) = why.bad_text {
+                        let bad_file = files.add(target.display().to_string(), text);
+                        d = d.label(bad_file, bad, detail);
+                    }
+                    diags.push(
+                        d.note(format!(
+                                "`use {}` reads `{}` relative to this file; `nav` is the standard library",
+                                segments.join("::"),
+                                target.display()
+                            )),
+                    );
+                    loaded.modules[id].imports.insert(index, None);
+                }
+            }
+        }
+    }
+    report_cycles(&loaded, diags);
+    loaded
+}
+
+struct ReadError {
+    code: &'static str,
+    message: String,
+    /// Invalid UTF-8: the text (lossily decoded) and the span of the first bad byte, so the
+    /// diagnostic can show where.
+    bad_text: Option<(String, Span, String)>,
+}
+
+fn read_source(loader: &dyn FileLoader, path: &Path) -> Result<String, ReadError> {
+    let bytes = loader.read(path).map_err(|e| {
+        let missing = e.kind() == std::io::ErrorKind::NotFound;
+        ReadError {
+            code: if missing {
+                codes::MODULE_NOT_FOUND
+            } else {
+                codes::UNREADABLE_FILE
+            },
+            message: if missing {
+                "no such file".to_string()
+            } else {
+                e.to_string()
+            },
+            bad_text: None,
+        }
+    })?;
+    match trp_grammar::decode_source(&bytes) {
+        Ok(text) => Ok(text.to_string()),
+        Err(e) => Err(ReadError {
+            code: e.code,
+            message: "the file is not valid UTF-8".to_string(),
+            bad_text: Some((String::from_utf8_lossy(&bytes).into_owned(), e.span, e.message)),
+        }),
+    }
+}
+
+fn add_module(
+    loaded: &mut Loaded,
+    files: &mut SourceFiles,
+    diags: &mut Vec<Diagnostic>,
+    path: PathBuf,
+    text: String,
+    kind: ModuleKind,
+) -> ModuleId {
+    let parsed = trp_grammar::parse(&text);
+    let file = files.add(path.display().to_string(), text);
+    let mut syntax_errors = Vec::new();
+    for e in &parsed.errors {
+        syntax_errors.push(e.span);
+        diags.push(Diagnostic::from_syntax(e, file));
+    }
+    loaded.modules.push(LoadedModule {
+        file,
+        path,
+        kind,
+        ast: parsed.module,
+        syntax_errors,
+        imports: HashMap::new(),
+    });
+    loaded.modules.len() - 1
+}
+
+/// Lexical normalisation (`a/./b/../c` is `a/c`), so one file is loaded once however named.
+pub fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !out.pop() {
+                    out.push("..");
+                }
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+/// Report each cycle of `use` once, at the `use` that closes it, with a label at every edge.
+fn report_cycles(loaded: &Loaded, diags: &mut Vec<Diagnostic>) {
+    // Edges in item order, so the report is deterministic.
+    let edges: Vec<Vec<(ModuleId, usize)>> = loaded
+        .modules
+        .iter()
+        .map(|m| {
+            let mut e: Vec<(ModuleId, usize)> = m
+                .imports
+                .iter()
+                .filter_map(|(&item, &t)| t.map(|t| (t, item)))
+                .collect();
+            e.sort_by_key(|&(_, item)| item);
+            e
+        })
+        .collect();
+    let graph = crate::graph::Graph {
+        succ: edges
+            .iter()
+            .map(|e| e.iter().map(|&(t, _)| t).collect())
+            .collect(),
+    };
+    for cycle in graph.cycles() {
+        // cycle: [m0, m1, ..., mk] with edges m_i -> m_{i+1} and mk -> m0.
+        let mut labels = Vec::new();
+        for (i, &from) in cycle.iter().enumerate() {
+            let to = cycle[(i + 1) % cycle.len()];
+            if let Some(&(_, item)) = edges[from].iter().find(|&&(t, _)| t == to) {
+                let m = &loaded.modules[from];
+                if let Some(it) = m.ast.items.get(item) {
+                    labels.push((m.file, it.span, loaded.modules[to].path.display().to_string()));
+                }
+            }
+        }
+        let Some((file, span, to)) = labels.first().cloned() else {
+            continue;
+        };
+        let names: Vec<String> = cycle
+            .iter()
+            .chain(cycle.first())
+            .map(|&m| format!("`{}`", loaded.modules[m].path.display()))
+            .collect();
+        let mut d = Diagnostic::error(codes::IMPORT_CYCLE, "cycle of `use` between modules")
+            .at(file, span, format!("imports `{to}`"));
+        for (file, span, to) in labels.into_iter().skip(1) {
+            d = d.label(file, span, format!("which imports `{to}`"));
+        }
+        diags.push(
+            d.note(format!("the cycle: {}", names.join(" -> ")))
+                .help("move the shared definitions into a module that both can import"),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalize_removes_dots() {
+        assert_eq!(normalize(Path::new("a/./b/../c.trp")), PathBuf::from("a/c.trp"));
+        assert_eq!(normalize(Path::new("../x.trp")), PathBuf::from("../x.trp"));
+    }
+}

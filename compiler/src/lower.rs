@@ -1,0 +1,507 @@
+//! Lowering: a checked program to the decision IR ([`crate::ir::Program`]).
+//!
+//! Runs only when checking found no errors. Every name becomes an index (TRPs, concepts,
+//! clause-defined predicates, user enums; `nav` predicates become [`Builtin`]s), `deg` literals
+//! become radians, variables become registers of their rule's frame, `landmark(S, L)` becomes
+//! a loop ([`Op::ForEachLandmark`]) and an output into an already-bound variable becomes a fresh
+//! register plus an equality test. Parameter registers are never written, which is what
+//! [`Program::memoize`] relies on to share tick-invariant calls (run at the end).
+//!
+//! Lowering trusts the checker but never panics: a name it cannot resolve lowers to a
+//! condition that fails.
+
+use crate::diagnostics::SourceFiles;
+use crate::ir::{
+    self, ActionTarget, Cond, ConceptId, ConceptRule, EnumId, Op, Operand, PredClause, PredId,
+    PredMode, PredParam, Program, Reg, RuleKind, TrpId, Value,
+};
+use crate::load::{Loaded, ModuleId, ModuleKind};
+use crate::symbols::{DefId, DefKind, Signature, Symbols, Type};
+use crate::types::{Res, Resolutions};
+use std::collections::HashMap;
+use trp_grammar::ast::{ActionRef, CmpOp, ItemKind, Literal, Mode, PredBody, Span, Term, TrpRuleKind, Unit};
+use trp_runtime::nav::Builtin;
+use trp_runtime::LandmarkKind;
+
+/// What a definition became in the IR.
+#[derive(Debug, Clone, Copy)]
+enum Target {
+    Trp(TrpId),
+    Concept(ConceptId),
+    Pred(PredId),
+    Builtin(Builtin),
+    Enum(EnumId),
+    LandmarkKind,
+}
+
+pub fn lower(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, files: &SourceFiles) -> Program {
+    let mut targets: HashMap<DefId, Target> = HashMap::new();
+    let mut counts = [0u32; 4];
+    for id in symbols.ids() {
+        let def = symbols.def(id);
+        let nav = loaded.modules[def.module].kind == ModuleKind::Nav;
+        let t = match def.kind {
+            DefKind::Enum if nav && def.name == "LandmarkKind" => Target::LandmarkKind,
+            DefKind::Enum => Target::Enum(EnumId(bump(&mut counts[0]))),
+            DefKind::Trp => Target::Trp(TrpId(bump(&mut counts[1]))),
+            DefKind::Concept => Target::Concept(ConceptId(bump(&mut counts[2]))),
+            DefKind::Pred => Target::Pred(PredId(bump(&mut counts[3]))),
+            DefKind::ExternPred => match Builtin::from_name(&def.name) {
+                Some(b) => Target::Builtin(b),
+                None => continue,
+            },
+        };
+        targets.insert(id, t);
+    }
+    let lw = Lowerer {
+        loaded,
+        symbols,
+        res,
+        files,
+        targets,
+    };
+    let mut program = Program::default();
+    for id in symbols.ids() {
+        let def = symbols.def(id);
+        let module = &loaded.modules[def.module];
+        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let sig = symbols.sig(id);
+        match (&item.kind, lw.targets.get(&id)) {
+            (ItemKind::Enum(_), Some(Target::Enum(_))) => program.enums.push(ir::Enum {
+                name: def.name.clone(),
+                variants: symbols.variants[id.index()].iter().map(|(n, _)| n.clone()).collect(),
+            }),
+            (ItemKind::Trp(t), Some(Target::Trp(_))) => {
+                let mut frame_max = sig.params.len() as u32;
+                let mut rules = Vec::new();
+                for rule in &t.rules {
+                    let mut f = Frame::new(def.module, sig);
+                    let (kind, cond) = match &rule.kind {
+                        TrpRuleKind::Goal { condition } => {
+                            (RuleKind::Goal, lw.cond(&mut f, condition))
+                        }
+                        TrpRuleKind::Action { action, condition } => {
+                            let mut cond = lw.cond(&mut f, condition);
+                            let target = lw.action(&mut f, action, sig, &mut cond);
+                            (RuleKind::Action(target), cond)
+                        }
+                    };
+                    frame_max = frame_max.max(f.next);
+                    rules.push(ir::Rule {
+                        kind,
+                        cond,
+                        source: lw.source(def.module, rule.span),
+                    });
+                }
+                program.trps.push(ir::Trp {
+                    name: def.name.clone(),
+                    params: lw.params(sig),
+                    num_regs: frame_max,
+                    rules,
+                    source: lw.header(def.module, item.span, t.rules.first().map(|r| r.span)),
+                });
+            }
+            (ItemKind::Concept(c), Some(Target::Concept(_))) => {
+                let mut frame_max = sig.params.len() as u32;
+                let mut rules = Vec::new();
+                for rule in &c.rules {
+                    let mut f = Frame::new(def.module, sig);
+                    let mut cond = lw.cond(&mut f, &rule.body);
+                    let value = lw.operand(&mut f, &rule.value, &mut cond.ops);
+                    frame_max = frame_max.max(f.next);
+                    rules.push(ConceptRule {
+                        value,
+                        cond,
+                        source: lw.source(def.module, rule.span),
+                    });
+                }
+                program.concepts.push(ir::Concept {
+                    name: def.name.clone(),
+                    params: lw.params(sig),
+                    result: lw.ty(sig.result.unwrap_or(Type::Real)),
+                    num_regs: frame_max,
+                    rules,
+                    source: lw.header(def.module, item.span, c.rules.first().map(|r| r.span)),
+                });
+            }
+            (ItemKind::Pred(p), Some(Target::Pred(_))) => {
+                let PredBody::Clauses { clauses, .. } = &p.body else { continue };
+                let mut out = Vec::new();
+                for clause in clauses {
+                    out.push(lw.clause(def.module, sig, clause));
+                }
+                program.preds.push(ir::Pred {
+                    name: def.name.clone(),
+                    params: sig
+                        .params
+                        .iter()
+                        .map(|p| PredParam {
+                            name: p.name.clone(),
+                            mode: if p.mode == Mode::Out { PredMode::Out } else { PredMode::In },
+                            ty: lw.ty(p.ty),
+                        })
+                        .collect(),
+                    result: sig.result.map(|t| lw.ty(t)),
+                    clauses: out,
+                    source: lw.header(def.module, item.span, clauses.first().map(|c| c.span)),
+                });
+            }
+            _ => {}
+        }
+    }
+    program.memoize();
+    program
+}
+
+fn bump(n: &mut u32) -> u32 {
+    let v = *n;
+    *n += 1;
+    v
+}
+
+/// Registers of one rule or clause.
+struct Frame {
+    module: ModuleId,
+    vars: HashMap<String, Reg>,
+    next: u32,
+}
+
+impl Frame {
+    fn new(module: ModuleId, sig: &Signature) -> Self {
+        let vars = sig
+            .params
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.name.clone(), Reg(i as u32)))
+            .collect();
+        Frame {
+            module,
+            vars,
+            next: sig.params.len() as u32,
+        }
+    }
+
+    fn fresh(&mut self) -> Reg {
+        let r = Reg(self.next);
+        self.next += 1;
+        r
+    }
+}
+
+struct Lowerer<'a> {
+    loaded: &'a Loaded,
+    symbols: &'a Symbols,
+    res: &'a Resolutions,
+    files: &'a SourceFiles,
+    targets: HashMap<DefId, Target>,
+}
+
+/// A condition that never holds (for names lowering cannot place; the checker prevents them).
+fn fail_op() -> Op {
+    Op::Compare {
+        lhs: Operand::Const(Value::Bool(true)),
+        op: CmpOp::Eq,
+        rhs: Operand::Const(Value::Bool(false)),
+    }
+}
+
+impl Lowerer<'_> {
+    fn ty(&self, t: Type) -> ir::Type {
+        match t {
+            Type::State => ir::Type::State,
+            Type::Landmark => ir::Type::Landmark,
+            Type::Pose => ir::Type::Pose,
+            Type::Point => ir::Type::Point,
+            Type::Meters => ir::Type::Meters,
+            Type::Radians => ir::Type::Radians,
+            Type::Real | Type::Error => ir::Type::Real,
+            Type::Bool => ir::Type::Bool,
+            Type::Action => ir::Type::Action,
+            Type::Enum(d) => match self.targets.get(&d) {
+                Some(Target::Enum(e)) => ir::Type::Enum(*e),
+                _ => ir::Type::LandmarkKind,
+            },
+        }
+    }
+
+    fn params(&self, sig: &Signature) -> Vec<ir::Param> {
+        sig.params
+            .iter()
+            .map(|p| ir::Param {
+                name: p.name.clone(),
+                ty: self.ty(p.ty),
+            })
+            .collect()
+    }
+
+    /// The rule's text on one line, and where it starts.
+    fn source(&self, module: ModuleId, span: Span) -> ir::Source {
+        let m = &self.loaded.modules[module];
+        let text = self.files.source(m.file).get(span.range()).unwrap_or("");
+        ir::Source {
+            file: self.files.name(m.file).to_string(),
+            line: self.files.line_col(m.file, span.start as usize).0 as u32,
+            text: text.split_whitespace().collect::<Vec<_>>().join(" "),
+        }
+    }
+
+    /// A definition's header: its text up to the opening brace.
+    fn header(&self, module: ModuleId, item: Span, first_rule: Option<Span>) -> ir::Source {
+        let mut s = self.source(module, item);
+        let m = &self.loaded.modules[module];
+        let full = self.files.source(m.file).get(item.range()).unwrap_or("");
+        let cut = full.find('{').unwrap_or(full.len());
+        let _ = first_rule;
+        s.text = full[..cut].split_whitespace().collect::<Vec<_>>().join(" ");
+        s
+    }
+
+    fn cond(&self, f: &mut Frame, body: &[Literal]) -> Cond {
+        let mut ops = Vec::new();
+        for lit in body {
+            self.literal(f, lit, &mut ops);
+        }
+        Cond { ops }
+    }
+
+    fn literal(&self, f: &mut Frame, lit: &Literal, ops: &mut Vec<Op>) {
+        match lit {
+            Literal::Call { name, args, .. } => {
+                let Some(def) = self.res.def(f.module, name.span) else {
+                    ops.push(fail_op());
+                    return;
+                };
+                let outs = self.call(f, def, args, ops, false);
+                debug_assert!(outs.is_none());
+            }
+            Literal::Compare { lhs, op, rhs, .. } => {
+                if *op == CmpOp::Eq {
+                    for (var, other) in [(lhs, rhs), (rhs, lhs)] {
+                        if let Term::Var(v) = var {
+                            if !f.vars.contains_key(&v.name) {
+                                let src = self.operand(f, other, ops);
+                                let dst = f.fresh();
+                                f.vars.insert(v.name.clone(), dst);
+                                ops.push(Op::Move { dst, src });
+                                return;
+                            }
+                        }
+                    }
+                }
+                let l = self.operand(f, lhs, ops);
+                let r = self.operand(f, rhs, ops);
+                ops.push(Op::Compare { lhs: l, op: *op, rhs: r });
+            }
+            Literal::Not { body, .. } => {
+                let saved = f.vars.clone();
+                let inner = self.cond(f, body);
+                f.vars = saved;
+                ops.push(Op::Not(inner));
+            }
+        }
+    }
+
+    /// Emit a call; returns the register of its result when `want_result`.
+    fn call(&self, f: &mut Frame, def: DefId, args: &[Term], ops: &mut Vec<Op>, want_result: bool) -> Option<Reg> {
+        let sig = self.symbols.sig(def);
+        let mut inputs = Vec::new();
+        let mut out_terms: Vec<&Term> = Vec::new();
+        for (a, p) in args.iter().zip(&sig.params) {
+            if p.mode == Mode::Out {
+                out_terms.push(a);
+            } else {
+                inputs.push(self.operand(f, a, ops));
+            }
+        }
+        // Outputs go to fresh registers; binding a variable that is already bound becomes a test.
+        let mut outputs = Vec::new();
+        let mut tests = Vec::new();
+        for t in &out_terms {
+            let r = f.fresh();
+            outputs.push(r);
+            match t {
+                Term::Var(v) => match f.vars.get(&v.name) {
+                    Some(&bound) => tests.push((r, Operand::Reg(bound))),
+                    None => {
+                        f.vars.insert(v.name.clone(), r);
+                    }
+                },
+                Term::Wildcard(_) => {}
+                other => {
+                    let c = self.constant(f.module, other);
+                    tests.push((r, Operand::Const(c)));
+                }
+            }
+        }
+        let result = if want_result && sig.result.is_some() {
+            let r = f.fresh();
+            outputs.push(r);
+            Some(r)
+        } else {
+            None
+        };
+        match self.targets.get(&def) {
+            Some(Target::Builtin(Builtin::Landmark)) => match (inputs.first(), outputs.first()) {
+                (Some(&state), Some(&out)) => ops.push(Op::ForEachLandmark { state, out }),
+                _ => ops.push(fail_op()),
+            },
+            Some(Target::Builtin(b)) => ops.push(Op::CallBuiltin {
+                builtin: *b,
+                inputs,
+                outputs,
+            }),
+            Some(Target::Pred(p)) => ops.push(Op::CallPred {
+                pred: *p,
+                inputs,
+                outputs,
+            }),
+            Some(Target::Concept(c)) => match result {
+                Some(out) => ops.push(Op::EvalConcept {
+                    concept: *c,
+                    args: inputs,
+                    out,
+                }),
+                None => ops.push(fail_op()),
+            },
+            Some(Target::Trp(t)) => match result {
+                Some(out) => ops.push(Op::EvalTrp {
+                    trp: *t,
+                    args: inputs,
+                    out,
+                }),
+                None => ops.push(fail_op()),
+            },
+            _ => ops.push(fail_op()),
+        }
+        for (r, expected) in tests {
+            ops.push(Op::Compare {
+                lhs: Operand::Reg(r),
+                op: CmpOp::Eq,
+                rhs: expected,
+            });
+        }
+        result
+    }
+
+    /// A term that is read: a register or a constant (calls are emitted first).
+    fn operand(&self, f: &mut Frame, t: &Term, ops: &mut Vec<Op>) -> Operand {
+        match t {
+            Term::Var(v) => match f.vars.get(&v.name) {
+                Some(r) => Operand::Reg(*r),
+                None => {
+                    let r = f.fresh();
+                    f.vars.insert(v.name.clone(), r);
+                    Operand::Reg(r)
+                }
+            },
+            Term::Wildcard(_) => Operand::Reg(f.fresh()),
+            Term::Number { .. } | Term::Symbol(_) => Operand::Const(self.constant(f.module, t)),
+            Term::Call { name, args, .. } => match self.res.def(f.module, name.span) {
+                Some(def) => match self.call(f, def, args, ops, true) {
+                    Some(r) => Operand::Reg(r),
+                    None => Operand::Reg(f.fresh()),
+                },
+                None => {
+                    ops.push(fail_op());
+                    Operand::Reg(f.fresh())
+                }
+            },
+        }
+    }
+
+    fn constant(&self, module: ModuleId, t: &Term) -> Value {
+        match t {
+            Term::Number { value, unit, .. } => Value::Num(match unit {
+                Some(Unit::Deg) => value.to_radians(),
+                _ => *value,
+            }),
+            Term::Symbol(s) => match self.res.get(module, s.span) {
+                Some(Res::Action(a)) => Value::Action(a),
+                Some(Res::Bool(b)) => Value::Bool(b),
+                Some(Res::Variant(e, i)) => match self.targets.get(&e) {
+                    Some(Target::Enum(id)) => Value::Enum(*id, i),
+                    _ => LandmarkKind::ALL
+                        .get(i as usize)
+                        .map(|k| Value::Kind(*k))
+                        .unwrap_or(Value::Bool(false)),
+                },
+                _ => Value::Bool(false),
+            },
+            _ => Value::Bool(false),
+        }
+    }
+
+    fn action(&self, f: &mut Frame, action: &ActionRef, own: &Signature, cond: &mut Cond) -> ActionTarget {
+        match self.res.get(f.module, action.name.span) {
+            Some(Res::Action(a)) => ActionTarget::Primitive(a),
+            Some(Res::Def(def)) => {
+                let Some(Target::Trp(trp)) = self.targets.get(&def).copied() else {
+                    return ActionTarget::Primitive(trp_runtime::Action::Stop);
+                };
+                let args = match &action.args {
+                    Some(args) => args.iter().map(|a| self.operand(f, a, &mut cond.ops)).collect(),
+                    None => (0..own.params.len() as u32).map(|i| Operand::Reg(Reg(i))).collect(),
+                };
+                ActionTarget::Trp { trp, args }
+            }
+            _ => ActionTarget::Primitive(trp_runtime::Action::Stop),
+        }
+    }
+
+    fn clause(&self, module: ModuleId, sig: &Signature, clause: &trp_grammar::ast::Clause) -> PredClause {
+        let mut f = Frame {
+            module,
+            vars: HashMap::new(),
+            next: 0,
+        };
+        let mut inputs = Vec::new();
+        let mut prologue = Vec::new();
+        for (arg, p) in clause.args.iter().zip(&sig.params) {
+            if p.mode == Mode::Out {
+                continue;
+            }
+            let r = f.fresh();
+            inputs.push(r);
+            match arg {
+                Term::Var(v) => match f.vars.get(&v.name) {
+                    Some(&prev) => prologue.push(Op::Compare {
+                        lhs: Operand::Reg(r),
+                        op: CmpOp::Eq,
+                        rhs: Operand::Reg(prev),
+                    }),
+                    None => {
+                        f.vars.insert(v.name.clone(), r);
+                    }
+                },
+                Term::Wildcard(_) => {}
+                other => {
+                    let c = self.constant(module, other);
+                    prologue.push(Op::Compare {
+                        lhs: Operand::Reg(r),
+                        op: CmpOp::Eq,
+                        rhs: Operand::Const(c),
+                    });
+                }
+            }
+        }
+        let mut body = self.cond(&mut f, &clause.body);
+        prologue.append(&mut body.ops);
+        let mut ops = prologue;
+        let mut outputs = Vec::new();
+        for (arg, p) in clause.args.iter().zip(&sig.params) {
+            if p.mode == Mode::Out {
+                outputs.push(self.operand(&mut f, arg, &mut ops));
+            }
+        }
+        if let Some(r) = &clause.result {
+            outputs.push(self.operand(&mut f, r, &mut ops));
+        }
+        PredClause {
+            num_regs: f.next,
+            inputs,
+            body: Cond { ops },
+            outputs,
+            source: self.source(module, clause.span),
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! "Did you mean" suggestions by edit distance.
+
+/// The candidate closest to `name` by Damerau-Levenshtein distance, if it is close enough to be
+/// a likely typo: at most a third of the name's length (at least one edit), and not `name`
+/// itself. Ties go to the first candidate in sorted order, so suggestions are stable.
+pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).max(1);
+    let mut best: Option<(usize, &'a str)> = None;
+    for c in candidates {
+        if c == name {
+            continue;
+        }
+        let d = strsim::damerau_levenshtein(name, c);
+        let better = match best {
+            None => true,
+            Some((bd, bc)) => d < bd || (d == bd && c < bc),
+        };
+        if d <= limit && better {
+            best = Some((d, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggests_typos_but_not_unrelated_names() {
+        let names = ["closest_obst", "landmark", "dist"];
+        assert_eq!(closest("clsest_obst", names), Some("closest_obst"));
+        assert_eq!(closest("landmrak", names), Some("landmark"));
+        assert_eq!(closest("wander", names), None);
+        assert_eq!(closest("dist", names), None);
+    }
+}
