@@ -71,7 +71,7 @@ pub fn parse(source: &str) -> Parsed {
         tokens.into_iter().map(Ok::<_, LexError>),
     );
     let mut module = match result {
-        Ok(module) => module,
+        Ok(module) => *module,
         // Recovery at item level accepts anything, so this is only reached if recovery
         // itself gives up; keep what we know and report the error.
         Err(err) => {
