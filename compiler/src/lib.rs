@@ -35,6 +35,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone)]
 pub struct Compilation {
     pub files: SourceFiles,
+    /// How many `.trp` modules were read and checked (roots and imports, not `nav`).
+    pub checked_modules: usize,
     pub diagnostics: Vec<Diagnostic>,
     pub program: Option<ir::Program>,
 }
@@ -100,6 +102,11 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     sort_diagnostics(&mut diagnostics);
     Compilation {
         files,
+        checked_modules: loaded
+            .modules
+            .iter()
+            .filter(|m| m.kind != load::ModuleKind::Nav)
+            .count(),
         diagnostics,
         program,
     }

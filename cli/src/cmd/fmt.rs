@@ -1,10 +1,170 @@
-//! `trp fmt` (being written).
+//! `trp fmt`: rewrite `.trp` files in the canonical layout (`trp_grammar::format`).
+//!
+//! `--check` changes nothing: it prints a unified diff for each file that would change and
+//! exits 1 if any would. `-` formats stdin to stdout. A file with syntax errors is reported and
+//! left untouched; files are replaced atomically (a temporary file in the same directory, then
+//! a rename), so an interrupted run never leaves a half-written file.
 
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use trp_compiler::{Diagnostic, MessageFormat, SourceFiles};
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Do not write; print a diff of what would change and exit 1 if anything would.
+    #[arg(long)]
+    pub check: bool,
+    /// The .trp files to format; `-` reads stdin and writes stdout.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`trp fmt` is not available in this build yet")
+/// What happened to one input.
+enum Outcome {
+    Unchanged,
+    Changed,
+    Failed,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut failed = false;
+    let mut would_change = 0usize;
+    for path in &args.files {
+        let outcome = if path.as_os_str() == "-" {
+            format_stdin(args.check)
+        } else {
+            format_file(path, args.check)
+        };
+        match outcome {
+            Outcome::Unchanged => {}
+            Outcome::Changed => would_change += 1,
+            Outcome::Failed => failed = true,
+        }
+    }
+    if args.check && would_change > 0 {
+        eprintln!(
+            "{would_change} file{} would be reformatted; run `trp fmt` on {}",
+            if would_change == 1 { "" } else { "s" },
+            if would_change == 1 { "it" } else { "them" }
+        );
+    }
+    Ok(if failed || (args.check && would_change > 0) {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Decode and format; syntax errors (or invalid UTF-8) are printed and give `None`.
+fn formatted(name: &str, bytes: &[u8]) -> Option<(String, String)> {
+    let text = match trp_grammar::decode_source(bytes) {
+        Ok(t) => t.to_string(),
+        Err(e) => {
+            let mut files = SourceFiles::new();
+            let file = files.add(name, String::from_utf8_lossy(bytes).into_owned());
+            report(&files, &[Diagnostic::from_syntax(&e, file)]);
+            return None;
+        }
+    };
+    match trp_grammar::format(&text) {
+        Ok(out) => Some((text, out)),
+        Err(errors) => {
+            let mut files = SourceFiles::new();
+            let file = files.add(name, text);
+            let diags: Vec<Diagnostic> = errors.iter().map(|e| Diagnostic::from_syntax(e, file)).collect();
+            report(&files, &diags);
+            eprintln!("{name}: not formatted (syntax errors); the file is unchanged");
+            None
+        }
+    }
+}
+
+fn report(files: &SourceFiles, diags: &[Diagnostic]) {
+    let text = trp_compiler::render(diags, files, false, MessageFormat::Human);
+    let _ = std::io::stderr().write_all(text.as_bytes());
+}
+
+fn format_stdin(check: bool) -> Outcome {
+    let mut bytes = Vec::new();
+    if let Err(e) = std::io::stdin().read_to_end(&mut bytes) {
+        eprintln!("error: cannot read stdin: {e}");
+        return Outcome::Failed;
+    }
+    let Some((text, out)) = formatted("<stdin>", &bytes) else {
+        return Outcome::Failed;
+    };
+    if check {
+        if text == out {
+            return Outcome::Unchanged;
+        }
+        print_diff("<stdin>", &text, &out);
+        return Outcome::Changed;
+    }
+    let _ = std::io::stdout().write_all(out.as_bytes());
+    Outcome::Unchanged
+}
+
+fn format_file(path: &Path, check: bool) -> Outcome {
+    let name = path.display().to_string();
+    if path.is_dir() {
+        eprintln!("error: `{name}` is a directory; name the .trp files in it");
+        return Outcome::Failed;
+    }
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: cannot read `{name}`: {e}");
+            return Outcome::Failed;
+        }
+    };
+    let Some((text, out)) = formatted(&name, &bytes) else {
+        return Outcome::Failed;
+    };
+    if text == out {
+        return Outcome::Unchanged;
+    }
+    if check {
+        print_diff(&name, &text, &out);
+        return Outcome::Changed;
+    }
+    match write_atomically(path, &out) {
+        Ok(()) => {
+            eprintln!("formatted {name}");
+            Outcome::Unchanged
+        }
+        Err(e) => {
+            eprintln!("error: cannot write `{name}`: {e:#}; the file is unchanged");
+            Outcome::Failed
+        }
+    }
+}
+
+fn print_diff(name: &str, old: &str, new: &str) {
+    let diff = similar::TextDiff::from_lines(old, new);
+    let text = diff
+        .unified_diff()
+        .context_radius(3)
+        .header(name, &format!("{name} (formatted)"))
+        .to_string();
+    let _ = std::io::stdout().write_all(text.as_bytes());
+}
+
+/// Write next to the file, keep its permissions, then rename over it.
+fn write_atomically(path: &Path, contents: &str) -> anyhow::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".trp-fmt-")
+        .suffix(".tmp")
+        .tempfile_in(dir)?;
+    tmp.write_all(contents.as_bytes())?;
+    tmp.as_file().sync_all()?;
+    if let Ok(meta) = std::fs::metadata(path) {
+        let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
+    }
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
 }
