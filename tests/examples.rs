@@ -1,1 +1,637 @@
-//! End-to-end tests: examples (being written).
+//! End-to-end tests of the paper's example programs (examples/nav/): each compiles through the
+//! real pipeline without a diagnostic, answers on hand-made states what the paper's rules
+//! imply (with the chain of rules that fired), never panics or loses its rule on arbitrary
+//! states, and `trp tick` prints the same decisions from the command line.
+
+use crate::support::{root, trp};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use std::cell::RefCell;
+use std::path::PathBuf;
+use std::sync::Arc;
+use trp_compiler::interp::Interpreter;
+use trp_compiler::ir::Program;
+use trp_runtime::{Action, Controller, Landmark, LandmarkKind, Point, Pose, State};
+
+const EXAMPLES: [&str; 5] = ["wander", "orient", "leave_trap", "follow", "goto"];
+
+fn example_path(name: &str) -> PathBuf {
+    root().join("examples/nav").join(format!("{name}.trp"))
+}
+
+/// Compile an example, requiring not even a warning.
+fn compile(name: &str) -> Program {
+    let c = trp_compiler::compile_files(&[example_path(name)]);
+    assert!(
+        c.diagnostics.is_empty(),
+        "{name}.trp has diagnostics:\n{}",
+        c.render(false, trp_compiler::MessageFormat::Human)
+    );
+    c.program.expect("a program without errors lowers")
+}
+
+fn interpreter(file: &str, top: &str) -> Interpreter {
+    let program = compile(file);
+    let id = program.trp_by_name(top).expect("the TRP exists");
+    Interpreter::new(Arc::new(program), id).expect("tickable")
+}
+
+fn lm(dist: f64, angle: f64) -> Landmark {
+    Landmark {
+        dist,
+        angle,
+        attr: 1.0,
+        kind: LandmarkKind::Wall,
+    }
+}
+
+/// A robot at the origin facing +x, with these landmarks and goal.
+fn state(landmarks: &[(f64, f64)], goal: Option<(f64, f64)>, rear: bool) -> State {
+    State {
+        robot: Pose::default(),
+        rear,
+        goal: goal.map(|(x, y)| Point { x, y }),
+        landmarks: landmarks.iter().map(|&(d, a)| lm(d, a)).collect(),
+    }
+}
+
+/// One hand-made situation: the state, the action the paper's rules give, and the chain of
+/// (TRP, rule index) that must have fired.
+struct Case {
+    what: &'static str,
+    file: &'static str,
+    top: &'static str,
+    state: State,
+    action: Action,
+    chain: &'static [(&'static str, u32)],
+}
+
+fn c(
+    what: &'static str,
+    file: &'static str,
+    top: &'static str,
+    state: State,
+    action: Action,
+    chain: &'static [(&'static str, u32)],
+) -> Case {
+    Case {
+        what,
+        file,
+        top,
+        state,
+        action,
+        chain,
+    }
+}
+
+fn cases() -> Vec<Case> {
+    let free = || state(&[(3.0, 0.1), (4.0, -0.8)], None, false);
+    use Action::*;
+    vec![
+        // wander (Sec. V): obstacle within 0.49 m; turn left when it is to the right.
+        c(
+            "wall close on the right",
+            "wander",
+            "wander",
+            state(&[(0.3, -1.6), (2.0, 0.0)], None, false),
+            TurnLeft,
+            &[("wander", 1)],
+        ),
+        c(
+            "wall close slightly left",
+            "wander",
+            "wander",
+            state(&[(0.3, 0.2)], None, false),
+            TurnRight,
+            &[("wander", 2)],
+        ),
+        c(
+            "nothing near",
+            "wander",
+            "wander",
+            free(),
+            GoFwd,
+            &[("wander", 0)],
+        ),
+        c(
+            "no landmarks at all",
+            "wander",
+            "wander",
+            state(&[], None, false),
+            GoFwd,
+            &[("wander", 0)],
+        ),
+        c(
+            "obstacle at exactly 0.49 m",
+            "wander",
+            "wander",
+            state(&[(0.49, 1.0)], None, false),
+            TurnRight,
+            &[("wander", 2)],
+        ),
+        c(
+            "obstacle just beyond 0.49 m",
+            "wander",
+            "wander",
+            state(&[(0.5, -1.6)], None, false),
+            GoFwd,
+            &[("wander", 0)],
+        ),
+        // orient: goal when facing it; turn towards it in free space; wander otherwise.
+        c(
+            "facing the goal",
+            "orient",
+            "orient",
+            state(&[(3.0, 0.0)], Some((5.0, 0.2)), false),
+            Nil,
+            &[("orient", 0)],
+        ),
+        c(
+            "goal to the left, free",
+            "orient",
+            "orient",
+            state(&[(3.0, 0.0)], Some((0.0, 5.0)), false),
+            TurnLeft,
+            &[("orient", 1)],
+        ),
+        c(
+            "goal to the right, free",
+            "orient",
+            "orient",
+            state(&[(3.0, 0.0)], Some((1.0, -5.0)), false),
+            TurnRight,
+            &[("orient", 2)],
+        ),
+        c(
+            "goal behind, blocked",
+            "orient",
+            "orient",
+            state(&[(0.3, 0.1)], Some((-5.0, 1.0)), false),
+            TurnRight,
+            &[("orient", 3), ("wander", 2)],
+        ),
+        c(
+            "no goal",
+            "orient",
+            "orient",
+            free(),
+            GoFwd,
+            &[("orient", 3), ("wander", 0)],
+        ),
+        // leave_trap: back out when cramped, then turn to the side with more space.
+        c(
+            "cramped",
+            "leave_trap",
+            "leave_trap",
+            state(&[(0.3, 0.0), (0.35, 1.5)], None, false),
+            GoBackward,
+            &[("leave_trap", 1)],
+        ),
+        c(
+            "cramped, blocked behind, obstacle right",
+            "leave_trap",
+            "leave_trap",
+            state(&[(0.3, -0.5)], None, true),
+            TurnLeft,
+            &[("leave_trap", 2)],
+        ),
+        c(
+            "room to turn, obstacle left",
+            "leave_trap",
+            "leave_trap",
+            state(&[(0.6, 0.7)], None, false),
+            TurnRight,
+            &[("leave_trap", 3)],
+        ),
+        c(
+            "out of the trap",
+            "leave_trap",
+            "leave_trap",
+            state(&[(1.5, 0.0)], None, false),
+            Nil,
+            &[("leave_trap", 0)],
+        ),
+        // follow: keep the nearest object ahead, about 1 m away.
+        c(
+            "leader far ahead",
+            "follow",
+            "follow",
+            state(&[(2.0, 0.05)], None, false),
+            GoFwd,
+            &[("follow", 2)],
+        ),
+        c(
+            "leader too close",
+            "follow",
+            "follow",
+            state(&[(0.6, 0.0)], None, false),
+            Stop,
+            &[("follow", 3)],
+        ),
+        c(
+            "leader off to the left",
+            "follow",
+            "follow",
+            state(&[(2.0, 0.6), (5.0, 0.0)], None, false),
+            TurnLeft,
+            &[("follow", 0)],
+        ),
+        c(
+            "leader off to the right",
+            "follow",
+            "follow",
+            state(&[(2.0, -0.6)], None, false),
+            TurnRight,
+            &[("follow", 1)],
+        ),
+        c(
+            "nothing to follow",
+            "follow",
+            "follow",
+            state(&[], None, false),
+            Stop,
+            &[("follow", 3)],
+        ),
+        // goto (Sec. VI): goal; wander when oriented; orient in free space; wander otherwise.
+        c(
+            "in the goal",
+            "goto",
+            "goto",
+            state(&[(0.3, 0.0)], Some((0.3, 0.2)), false),
+            Nil,
+            &[("goto", 0)],
+        ),
+        c(
+            "facing away from the goal, free space",
+            "goto",
+            "goto",
+            state(&[(3.0, 0.0)], Some((-5.0, 1.0)), false),
+            TurnLeft,
+            &[("goto", 2), ("orient", 1)],
+        ),
+        c(
+            "goal to the right, free space",
+            "goto",
+            "goto",
+            state(&[(3.0, 0.0)], Some((0.0, -5.0)), false),
+            TurnRight,
+            &[("goto", 2), ("orient", 2)],
+        ),
+        c(
+            "facing the goal, free space",
+            "goto",
+            "goto",
+            state(&[(3.0, 0.0)], Some((5.0, 0.0)), false),
+            GoFwd,
+            &[("goto", 1), ("wander", 0)],
+        ),
+        c(
+            "facing the goal, obstacle on the right",
+            "goto",
+            "goto",
+            state(&[(0.3, -1.6)], Some((5.0, 0.0)), false),
+            TurnLeft,
+            &[("goto", 1), ("wander", 1)],
+        ),
+        c(
+            "goal behind, obstacle ahead",
+            "goto",
+            "goto",
+            state(&[(0.3, 0.1)], Some((-5.0, 0.0)), false),
+            TurnRight,
+            &[("goto", 3), ("wander", 2)],
+        ),
+    ]
+}
+
+#[test]
+fn every_example_compiles_without_diagnostics() {
+    for name in EXAMPLES {
+        let program = compile(name);
+        assert!(
+            program.trp_by_name(name).is_some(),
+            "{name}.trp defines `{name}`"
+        );
+    }
+}
+
+#[test]
+fn examples_decide_as_the_paper_rules_imply() {
+    for case in cases() {
+        let mut interp = interpreter(case.file, case.top);
+        let d = interp.tick(&case.state);
+        let chain: Vec<(&str, u32)> = d
+            .chain
+            .iter()
+            .map(|f| (interp.trp_name(f.trp), f.rule))
+            .collect();
+        assert_eq!(
+            (d.action, chain.as_slice(), d.no_rule),
+            (case.action, case.chain, false),
+            "{}: {}",
+            case.file,
+            case.what
+        );
+    }
+}
+
+#[test]
+fn fired_rules_carry_their_source() {
+    let mut interp = interpreter("wander", "wander");
+    let d = interp.tick(&state(&[(0.3, -1.6)], None, false));
+    let firing = d.chain.first().expect("a rule fired");
+    let rule = &interp.program().trps[firing.trp as usize].rules[firing.rule as usize];
+    assert!(
+        rule.source.file.ends_with("wander.trp"),
+        "{}",
+        rule.source.file
+    );
+    assert_eq!(
+        rule.source.text,
+        "turn_left :- front_zone(S) = obstacle, closest_obst(S, _, _, A), A <= -1.51 rad."
+    );
+    let text = std::fs::read_to_string(example_path("wander")).expect("read wander.trp");
+    let line = text
+        .lines()
+        .nth(rule.source.line as usize - 1)
+        .unwrap_or_default();
+    assert!(
+        line.trim_start().starts_with("turn_left :-"),
+        "line {}: {line}",
+        rule.source.line
+    );
+}
+
+#[test]
+fn examples_are_canonically_formatted() {
+    for name in EXAMPLES {
+        let path = example_path(name);
+        let out = trp(&["fmt", "--check", path.to_str().expect("utf-8 path")]);
+        assert!(
+            out.status.success(),
+            "{name}.trp is not in canonical layout:\n{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+/// Any state perception could produce, and some it should not: NaN and infinite distances and
+/// angles, empty landmark lists, no goal, a goal on the robot.
+fn arbitrary_state() -> impl Strategy<Value = State> {
+    let number = prop_oneof![
+        4 => -10.0..10.0f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(0.0),
+    ];
+    let kind = prop_oneof![
+        Just(LandmarkKind::Left),
+        Just(LandmarkKind::Right),
+        Just(LandmarkKind::Corner),
+        Just(LandmarkKind::Wall),
+    ];
+    let landmark = (number.clone(), number.clone(), number.clone(), kind).prop_map(
+        |(dist, angle, attr, kind)| Landmark {
+            dist,
+            angle,
+            attr,
+            kind,
+        },
+    );
+    let goal = prop_oneof![
+        Just(None),
+        (number.clone(), number.clone()).prop_map(|(x, y)| Some(Point { x, y })),
+        Just(Some(Point { x: 0.0, y: 0.0 })),
+    ];
+    (
+        (number.clone(), number.clone(), number),
+        any::<bool>(),
+        goal,
+        prop::collection::vec(landmark, 0..12),
+    )
+        .prop_map(|((x, y, theta), rear, goal, landmarks)| State {
+            robot: Pose { x, y, theta },
+            rear,
+            goal,
+            landmarks,
+        })
+}
+
+#[test]
+fn examples_never_panic_and_always_have_a_rule() {
+    // Seeded ChaCha: the same states on every machine and every run.
+    let config = Config {
+        cases: 400,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    // The runner wants `Fn`; ticking needs `&mut`, hence the RefCell.
+    let interps: RefCell<Vec<Interpreter>> =
+        RefCell::new(EXAMPLES.iter().map(|n| interpreter(n, n)).collect());
+    runner
+        .run(&arbitrary_state(), |s| {
+            for interp in interps.borrow_mut().iter_mut() {
+                let d = interp.tick(&s);
+                // Every example ends in a rule that always applies (or, for wander, a concept
+                // that always has a value), so no state leaves it without a rule.
+                prop_assert!(!d.no_rule, "{}: no rule", interp.trp_name(interp.top().0));
+                prop_assert_eq!(interp.fault(), None);
+                prop_assert!(!d.chain.is_empty());
+            }
+            Ok(())
+        })
+        .expect("no state breaks an example");
+}
+
+fn write_temp(contents: &str) -> tempfile::NamedTempFile {
+    use std::io::Write;
+    let mut f = tempfile::NamedTempFile::new().expect("temp file");
+    f.write_all(contents.as_bytes()).expect("write temp file");
+    f
+}
+
+fn json_lines(stdout: &[u8]) -> Vec<serde_json::Value> {
+    String::from_utf8_lossy(stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each output line is JSON"))
+        .collect()
+}
+
+#[test]
+fn trp_tick_prints_decisions_and_agreement_for_a_trace() {
+    let states = [
+        (state(&[(0.3, -1.6)], None, false), "turn_left"),
+        (state(&[(0.3, 0.2)], None, false), "turn_right"),
+        (state(&[(3.0, 0.0)], None, false), "go_fwd"),
+        (state(&[], None, false), "turn_left"), // recorded differently: disagrees
+    ];
+    let mut jsonl = String::new();
+    for (i, (s, action)) in states.iter().enumerate() {
+        let record = serde_json::json!({"t": i as f64 * 0.1, "state": s, "action": action});
+        jsonl.push_str(&format!("{record}\n"));
+    }
+    // A bare state too, and a blank line, which is skipped.
+    jsonl.push('\n');
+    jsonl.push_str(&format!(
+        "{}\n",
+        serde_json::to_string(&states[0].0).expect("json")
+    ));
+    let file = write_temp(&jsonl);
+    let wander = example_path("wander");
+    let out = trp(&[
+        "tick",
+        wander.to_str().expect("utf-8"),
+        "--trp",
+        "wander",
+        "--states",
+        file.path().to_str().expect("utf-8"),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let lines = json_lines(&out.stdout);
+    let actions: Vec<&str> = lines
+        .iter()
+        .map(|l| l["action"].as_str().unwrap_or("?"))
+        .collect();
+    assert_eq!(
+        actions,
+        ["turn_left", "turn_right", "go_fwd", "go_fwd", "turn_left"]
+    );
+    let agrees: Vec<Option<bool>> = lines.iter().map(|l| l["agrees"].as_bool()).collect();
+    assert_eq!(
+        agrees,
+        [Some(true), Some(true), Some(true), Some(false), None]
+    );
+    let first = &lines[0];
+    assert_eq!(first["index"], 0);
+    assert_eq!(first["no_rule"], false);
+    assert_eq!(first["chain"][0]["trp"], "wander");
+    assert_eq!(first["chain"][0]["rule"], 1);
+    assert!(first["chain"][0]["text"]
+        .as_str()
+        .unwrap_or("")
+        .starts_with("turn_left :- "));
+    assert!(first["chain"][0]["line"].as_u64().unwrap_or(0) > 0);
+    assert!(stderr.contains("agreement: 3/4 (75.0%)"), "{stderr}");
+}
+
+#[test]
+fn trp_tick_reads_one_state_from_stdin() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let goto = example_path("goto");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args([
+            "tick",
+            goto.to_str().expect("utf-8"),
+            "--trp",
+            "goto",
+            "--state",
+            "-",
+        ])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run trp");
+    let s = state(&[(3.0, 0.0)], Some((-5.0, 1.0)), false);
+    let json = serde_json::to_string_pretty(&s).expect("json");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(json.as_bytes())
+        .expect("write");
+    let out = child.wait_with_output().expect("wait");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines = json_lines(&out.stdout);
+    assert_eq!(lines.len(), 1);
+    assert_eq!(lines[0]["action"], "turn_left");
+    let chain: Vec<(&str, u64)> = lines[0]["chain"]
+        .as_array()
+        .map(|c| {
+            c.iter()
+                .map(|f| {
+                    (
+                        f["trp"].as_str().unwrap_or("?"),
+                        f["rule"].as_u64().unwrap_or(99),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    assert_eq!(chain, [("goto", 2), ("orient", 1)]);
+}
+
+#[test]
+fn trp_tick_names_the_line_and_field_of_a_bad_state() {
+    let good = serde_json::to_string(&state(&[(1.0, 0.0)], None, false)).expect("json");
+    let bad = r#"{"robot":{"x":0,"y":0,"theta":0},"rear":false,"goal":null,"landmarks":[{"dist":"far","angle":0,"attr":0,"kind":"wall"}]}"#;
+    let file = write_temp(&format!("{good}\n{bad}\n"));
+    let wander = example_path("wander");
+    let path = file.path().to_str().expect("utf-8");
+    let out = trp(&[
+        "tick",
+        wander.to_str().expect("utf-8"),
+        "--trp",
+        "wander",
+        "--states",
+        path,
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains(&format!("{path}:2:")), "{stderr}");
+    assert!(stderr.contains("landmarks[0].dist"), "{stderr}");
+    // The good line before it was still decided.
+    assert_eq!(json_lines(&out.stdout).len(), 1);
+}
+
+#[test]
+fn trp_tick_rejects_an_unknown_trp_and_a_broken_program() {
+    let wander = example_path("wander");
+    let file = write_temp("{}\n");
+    let path = file.path().to_str().expect("utf-8");
+    let out = trp(&[
+        "tick",
+        wander.to_str().expect("utf-8"),
+        "--trp",
+        "wandr",
+        "--states",
+        path,
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("no TRP named `wandr`") && stderr.contains("wander"),
+        "{stderr}"
+    );
+
+    let broken = tempfile::Builder::new()
+        .suffix(".trp")
+        .tempfile()
+        .expect("temp");
+    std::fs::write(
+        broken.path(),
+        "trp t(S: State) -> Action { go_fwd :- nonsense(S). }\n",
+    )
+    .expect("write");
+    let out = trp(&[
+        "tick",
+        broken.path().to_str().expect("utf-8"),
+        "--trp",
+        "t",
+        "--states",
+        path,
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nonsense"));
+    assert!(out.stdout.is_empty());
+}

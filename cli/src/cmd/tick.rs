@@ -1,10 +1,262 @@
-//! `trp tick` (being written).
+//! `trp tick`: compile a program, tick one TRP on given states, and print each decision with
+//! the chain of rules that fired (one JSON object per line), so a user can see exactly why the
+//! robot would do what it does.
+//!
+//! `--states` reads JSON Lines of bare states or of high-level trace records
+//! (`{"t":..,"state":{..},"action":..}`); for records it also says whether the decision agrees
+//! with the recorded action and prints the agreement on stderr at the end.
 
+use anyhow::{bail, Context};
+use serde::Serialize;
+use std::io::{BufRead, BufReader, IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use trp_compiler::interp::Interpreter;
+use trp_compiler::ir::Program;
+use trp_compiler::MessageFormat;
+use trp_learn::trace::{FieldError, JsonlReader, JsonlRecord};
+use trp_runtime::trace::TraceRecord;
+use trp_runtime::{Action, Controller, State};
 
 #[derive(clap::Args)]
-pub struct Args {}
+#[command(group(clap::ArgGroup::new("input").required(true).args(["state", "states"])))]
+pub struct Args {
+    /// The .trp file that defines (or imports) the TRP.
+    pub program: PathBuf,
+    /// The TRP to tick.
+    #[arg(long = "trp", value_name = "NAME")]
+    pub trp: String,
+    /// One state as JSON (`-` for stdin).
+    #[arg(long, value_name = "FILE.json")]
+    pub state: Option<PathBuf>,
+    /// States as JSON Lines, bare or as trace records (`-` for stdin).
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub states: Option<PathBuf>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`trp tick` is not available in this build yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let Some(program) = compile(&args.program)? else {
+        return Ok(ExitCode::from(1));
+    };
+    let Some(top) = program.trp_by_name(&args.trp) else {
+        let names: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
+        bail!(
+            "{}: no TRP named `{}` (the program has: {})",
+            args.program.display(),
+            args.trp,
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        );
+    };
+    let mut interp = Interpreter::new(Arc::new(program), top)?;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+
+    if let Some(path) = &args.state {
+        let (name, text) = read_all(path)?;
+        let state = parse_state(&text).map_err(|e| anyhow::anyhow!("{}", located(&name, e)))?;
+        print_decision(&mut out, &mut interp, 0, &state, None)?;
+    } else if let Some(path) = &args.states {
+        let (name, input) = open(path)?;
+        let mut agreement = Agreement::default();
+        for (index, item) in JsonlReader::<_, TickInput>::new(input, name).enumerate() {
+            let (_, record) = item?;
+            let (state, recorded) = match record {
+                TickInput::State(s) => (s, None),
+                TickInput::Record(r) => (r.state, Some(r.action)),
+            };
+            let agrees = print_decision(&mut out, &mut interp, index, &state, recorded)?;
+            agreement.count(agrees);
+        }
+        out.flush()?;
+        if let Some(summary) = agreement.summary() {
+            eprintln!("{summary}");
+        }
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One line of input: a bare state or a trace record.
+enum TickInput {
+    State(State),
+    Record(TraceRecord),
+}
+
+impl JsonlRecord for TickInput {
+    fn parse_line(line: &str) -> Result<Self, FieldError> {
+        // A trace record is the object with a `state` field; anything else must be a state.
+        let is_record = serde_json::from_str::<serde_json::Value>(line)
+            .ok()
+            .is_some_and(|v| v.get("state").is_some());
+        if is_record {
+            TraceRecord::parse_line(line).map(TickInput::Record)
+        } else {
+            parse_state(line).map(TickInput::State)
+        }
+    }
+}
+
+/// Parse a state, naming the failing field's path (`landmarks[2].dist`).
+fn parse_state(text: &str) -> Result<State, FieldError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let state: State = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        FieldError {
+            field: (path != "." && !path.is_empty()).then_some(path),
+            message: inner
+                .to_string()
+                .replace("expected f64", "expected a number"),
+        }
+    })?;
+    de.end().map_err(|e| FieldError {
+        field: None,
+        message: format!("trailing characters after the state ({e})"),
+    })?;
+    Ok(state)
+}
+
+fn located(file: &str, e: FieldError) -> String {
+    match e.field {
+        Some(field) => format!("{file}: field '{field}': {}", e.message),
+        None => format!("{file}: {}", e.message),
+    }
+}
+
+/// One fired rule, as printed.
+#[derive(Serialize)]
+struct FiredRule<'a> {
+    trp: &'a str,
+    rule: u32,
+    file: &'a str,
+    line: u32,
+    text: &'a str,
+}
+
+#[derive(Serialize)]
+struct DecisionLine<'a> {
+    index: usize,
+    action: Action,
+    chain: Vec<FiredRule<'a>>,
+    no_rule: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fault: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    recorded: Option<Action>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    agrees: Option<bool>,
+}
+
+/// Tick once and print the decision; returns whether it agrees with `recorded`, if given.
+fn print_decision(
+    out: &mut impl Write,
+    interp: &mut Interpreter,
+    index: usize,
+    state: &State,
+    recorded: Option<Action>,
+) -> anyhow::Result<Option<bool>> {
+    let decision = interp.tick(state);
+    let program = interp.program();
+    let chain = decision
+        .chain
+        .iter()
+        .filter_map(|f| {
+            let trp = program.trps.get(f.trp as usize)?;
+            let rule = trp.rules.get(f.rule as usize)?;
+            Some(FiredRule {
+                trp: &trp.name,
+                rule: f.rule,
+                file: &rule.source.file,
+                line: rule.source.line,
+                text: &rule.source.text,
+            })
+        })
+        .collect();
+    let agrees = recorded.map(|r| r == decision.action);
+    let line = DecisionLine {
+        index,
+        action: decision.action,
+        chain,
+        no_rule: decision.no_rule,
+        fault: interp.fault().map(|f| f.to_string()),
+        recorded,
+        agrees,
+    };
+    serde_json::to_writer(&mut *out, &line)?;
+    writeln!(out)?;
+    Ok(agrees)
+}
+
+/// How many decisions matched the recorded actions.
+#[derive(Default)]
+struct Agreement {
+    compared: u64,
+    agreed: u64,
+}
+
+impl Agreement {
+    fn count(&mut self, agrees: Option<bool>) {
+        if let Some(a) = agrees {
+            self.compared += 1;
+            self.agreed += u64::from(a);
+        }
+    }
+
+    fn summary(&self) -> Option<String> {
+        (self.compared > 0).then(|| {
+            format!(
+                "agreement: {}/{} ({:.1}%) decisions match the recorded actions",
+                self.agreed,
+                self.compared,
+                100.0 * self.agreed as f64 / self.compared as f64
+            )
+        })
+    }
+}
+
+fn display_name(path: &Path) -> String {
+    if path == Path::new("-") {
+        "<stdin>".to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+fn open(path: &Path) -> anyhow::Result<(String, Box<dyn BufRead>)> {
+    let name = display_name(path);
+    if path == Path::new("-") {
+        return Ok((name, Box::new(BufReader::new(std::io::stdin()))));
+    }
+    let file = std::fs::File::open(path).with_context(|| format!("cannot open {name}"))?;
+    Ok((name, Box::new(BufReader::new(file))))
+}
+
+/// Read a whole (small) input: one state.
+fn read_all(path: &Path) -> anyhow::Result<(String, String)> {
+    let (name, mut input) = open(path)?;
+    let mut text = String::new();
+    input
+        .read_to_string(&mut text)
+        .with_context(|| format!("cannot read {name} (is it UTF-8 text?)"))?;
+    Ok((name, text))
+}
+
+/// Check and lower the program, printing its diagnostics on stderr; `None` when it has
+/// errors (the caller exits 1).
+fn compile(path: &Path) -> anyhow::Result<Option<Program>> {
+    let compilation = trp_compiler::compile_files(&[path.to_path_buf()]);
+    let color = std::io::stderr().is_terminal();
+    eprint!("{}", compilation.render(color, MessageFormat::Human));
+    if compilation.has_errors() {
+        return Ok(None);
+    }
+    match compilation.program {
+        Some(program) => Ok(Some(program)),
+        None => bail!("{}: the compiler produced no program", path.display()),
+    }
 }
