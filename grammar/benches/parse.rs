@@ -18,7 +18,7 @@ fn generated_source(trps: usize, rules: usize) -> String {
                 src.push_str("    // a comment every ten rules\n");
             }
             let dist: f64 = rng.gen_range(0.05..5.0);
-            let angle: f64 = rng.gen_range(-3.14..3.14);
+            let angle: f64 = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
             src.push_str(&format!(
                 "    act_{r} :- front_zone(S) = obstacle_free, closest_obst(S, _, D, A), \
                  D <= {dist:.3} m, A > {angle:.3} rad, not blocked(S, {r}).\n"
