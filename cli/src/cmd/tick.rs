@@ -96,36 +96,63 @@ impl JsonlRecord for TickInput {
         if is_record {
             TraceRecord::parse_line(line).map(TickInput::Record)
         } else {
-            parse_state(line).map(TickInput::State)
+            parse_state(line)
+                .map(TickInput::State)
+                .map_err(FieldError::from)
         }
     }
 }
 
-/// Parse a state, naming the failing field's path (`landmarks[2].dist`).
-fn parse_state(text: &str) -> Result<State, FieldError> {
+/// Why a text is not a valid state: the failing field's path (`landmarks[2].dist`), serde's
+/// message, and where (1-based line and column of the text).
+struct StateError {
+    field: Option<String>,
+    message: String,
+    line: usize,
+    column: usize,
+}
+
+impl From<StateError> for FieldError {
+    /// For one JSON Lines record: the reader adds file and line, so only the column is kept.
+    fn from(e: StateError) -> Self {
+        FieldError {
+            field: e.field,
+            message: format!("{} (column {})", e.message, e.column),
+        }
+    }
+}
+
+fn parse_state(text: &str) -> Result<State, StateError> {
     let mut de = serde_json::Deserializer::from_str(text);
     let state: State = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        FieldError {
+        let text = inner.to_string();
+        // serde_json appends " at line L column C"; we say where ourselves.
+        let message = text.split(" at line ").next().unwrap_or(&text);
+        StateError {
             field: (path != "." && !path.is_empty()).then_some(path),
-            message: inner
-                .to_string()
-                .replace("expected f64", "expected a number"),
+            message: message.replace("expected f64", "expected a number"),
+            line: inner.line(),
+            column: inner.column(),
         }
     })?;
-    de.end().map_err(|e| FieldError {
+    de.end().map_err(|e| StateError {
         field: None,
-        message: format!("trailing characters after the state ({e})"),
+        message: "trailing characters after the state".to_string(),
+        line: e.line(),
+        column: e.column(),
     })?;
     Ok(state)
 }
 
-fn located(file: &str, e: FieldError) -> String {
-    match e.field {
-        Some(field) => format!("{file}: field '{field}': {}", e.message),
-        None => format!("{file}: {}", e.message),
-    }
+/// `file:line:column: field 'f': message`, for a state read from a whole file.
+fn located(file: &str, e: StateError) -> String {
+    let field = e
+        .field
+        .map(|f| format!("field '{f}': "))
+        .unwrap_or_default();
+    format!("{file}:{}:{}: {field}{}", e.line, e.column, e.message)
 }
 
 /// One fired rule, as printed.

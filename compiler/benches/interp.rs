@@ -1,0 +1,62 @@
+//! Interpreter speed: one tick of each example program of examples/nav on a state with a
+//! realistic number of landmarks (20, what a 361-beam scan of an office gives), seeded.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
+use std::sync::Arc;
+use trp_compiler::interp::Interpreter;
+use trp_runtime::{Controller, Landmark, LandmarkKind, Point, Pose, State};
+
+fn states(count: usize) -> Vec<State> {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    (0..count)
+        .map(|_| State {
+            robot: Pose {
+                x: rng.gen_range(-5.0..5.0),
+                y: rng.gen_range(-5.0..5.0),
+                theta: rng.gen_range(-3.1..3.1),
+            },
+            rear: rng.gen_bool(0.1),
+            goal: Some(Point { x: 4.0, y: -2.0 }),
+            landmarks: (0..20)
+                .map(|i| Landmark {
+                    dist: rng.gen_range(0.2..6.0),
+                    angle: rng.gen_range(-1.57..1.57),
+                    attr: rng.gen_range(0.0..3.0),
+                    kind: LandmarkKind::ALL[i % 4],
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+fn bench_examples(c: &mut Criterion) {
+    let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav");
+    let states = states(64);
+    let mut group = c.benchmark_group("tick");
+    for name in ["wander", "orient", "leave_trap", "follow", "goto"] {
+        let compilation = trp_compiler::compile_files(&[examples.join(format!("{name}.trp"))]);
+        let Some(program) = compilation.program else {
+            panic!("{name}.trp does not compile");
+        };
+        let Some(top) = program.trp_by_name(name) else {
+            panic!("{name}.trp has no TRP {name}");
+        };
+        let Ok(mut interp) = Interpreter::new(Arc::new(program), top) else {
+            panic!("{name} is not tickable");
+        };
+        let mut i = 0;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % states.len();
+                black_box(interp.tick(black_box(&states[i])))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_examples);
+criterion_main!(benches);
