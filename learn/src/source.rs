@@ -1,0 +1,70 @@
+//! Opening any input that holds raw records: a raw JSON Lines trace or a CARMEN log, plain or
+//! gzip, told apart by content (a JSON trace's first non-blank byte is `{`).
+
+use crate::carmen::{CarmenOptions, CarmenReader};
+use crate::input;
+use crate::trace::{RawTraceReader, TraceError};
+use std::io::{self, BufRead};
+use std::path::Path;
+use std::sync::atomic::AtomicU64;
+use std::sync::Arc;
+use trp_runtime::trace::RawRecord;
+
+/// The format of an input of raw records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// A raw trace, JSON Lines.
+    Raw,
+    /// A CARMEN log.
+    Carmen,
+    /// Decide from the content.
+    Auto,
+}
+
+/// Raw records with the line each came from, or errors; see [`TraceError::is_bad_record`].
+pub type RawRecords = Box<dyn Iterator<Item = Result<(u64, RawRecord), TraceError>> + Send>;
+
+/// Look at the start of `input` (without consuming it) to tell a raw trace from a CARMEN log.
+/// An empty input counts as a raw trace (it holds no records either way).
+pub fn detect(input: &mut dyn BufRead) -> io::Result<Format> {
+    let head = input.fill_buf()?;
+    let first = head.iter().find(|b| !b.is_ascii_whitespace());
+    Ok(match first {
+        Some(b'{') | None => Format::Raw,
+        Some(_) => Format::Carmen,
+    })
+}
+
+/// Open `path` as raw records. `progress`, when given, counts the bytes read from the file.
+pub fn open(
+    path: &Path,
+    format: Format,
+    carmen: CarmenOptions,
+    progress: Option<Arc<AtomicU64>>,
+) -> Result<RawRecords, TraceError> {
+    let name = path.display().to_string();
+    let mut reader = input::open(path, progress).map_err(|e| TraceError::io(&name, &e))?;
+    let format = match format {
+        Format::Auto => detect(&mut reader).map_err(|e| TraceError::io(&name, &e))?,
+        other => other,
+    };
+    Ok(match format {
+        Format::Carmen => Box::new(CarmenReader::new(reader, name, carmen)),
+        Format::Raw | Format::Auto => Box::new(RawTraceReader::new(reader, name)),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detects_by_content() {
+        let mut json: &[u8] = b"\n  {\"t\":0}";
+        assert_eq!(detect(&mut json).unwrap(), Format::Raw);
+        let mut log: &[u8] = b"# CARMEN\nFLASER 0";
+        assert_eq!(detect(&mut log).unwrap(), Format::Carmen);
+        let mut empty: &[u8] = b"";
+        assert_eq!(detect(&mut empty).unwrap(), Format::Raw);
+    }
+}
