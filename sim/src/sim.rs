@@ -174,12 +174,13 @@ impl Sim {
         &self.path
     }
 
-    /// An obstacle close behind: a sonar within 45 deg of straight back reads less than the
-    /// world's `rear_threshold` from the robot's surface.
+    /// An obstacle close behind: a sonar less than 45 deg from straight back reads less than
+    /// the world's `rear_threshold` from the robot's surface. (The diagonal sonars are left out:
+    /// in a narrow corridor they see the side walls, which are not behind.)
     pub fn rear(&self) -> bool {
         let threshold = RADIUS + self.world.sonar.rear_threshold;
         self.sonar_angles.iter().zip(&self.sonar).any(|(&a, &r)| {
-            (a - std::f64::consts::PI).abs() <= std::f64::consts::FRAC_PI_4 + 1e-9 && r < threshold
+            (a - std::f64::consts::PI).abs() < std::f64::consts::FRAC_PI_4 - 1e-9 && r < threshold
         })
     }
 

@@ -176,7 +176,7 @@ pub struct SonarFile {
     pub count: usize,
     pub max_range: f64,
     pub noise_sigma: f64,
-    /// `rear` holds when a sonar within 45 deg of straight back reads less than this from the
+    /// `rear` holds when a sonar less than 45 deg from straight back reads less than this from the
     /// robot's surface, metres.
     pub rear_threshold: f64,
 }

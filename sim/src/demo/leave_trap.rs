@@ -1,12 +1,16 @@
 //! The leave_trap teacher: in a narrow dead end, back out while both sides are close (or the
-//! way ahead is blocked), then turn towards the more open side until the way ahead is clear,
-//! then drive out.
+//! way ahead is blocked), squaring up with the dead end's axis on the spot whenever it has
+//! drifted off it (it knows the trap's direction from the world), then turn towards the more
+//! open side until the way ahead is clear, then drive out.
 
 use super::{decision, front_gap, nearest, openness, Human, Teacher};
+use crate::geometry::pt;
 use crate::robot::RADIUS;
 use crate::sim::Sim;
+use crate::world_file::RegionKind;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::FRAC_PI_2;
+use trp_runtime::nav::normalize_angle;
 use trp_runtime::{Action, Controller, Decision, State};
 
 /// Side room (metres from the robot's centre, each side) below which a place is too narrow to
@@ -14,6 +18,8 @@ use trp_runtime::{Action, Controller, Decision, State};
 pub const NARROW: f64 = 0.75;
 /// The clear run ahead that ends the turn, metres.
 pub const CLEAR_AHEAD: f64 = 1.2;
+/// Heading error from the dead end's axis that makes it square up before backing on, radians.
+pub const SQUARE_UP: f64 = 0.05;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
@@ -65,7 +71,16 @@ impl Teacher for LeaveTrap {
         if self.phase == Phase::Leaving && gap < RADIUS {
             self.phase = Phase::Turning(Action::TurnLeft);
         }
+        let p = sim.pose();
+        let axis = sim
+            .world()
+            .regions_of(RegionKind::Trap)
+            .find(|r| r.area.distance_to(pt(p.x, p.y)) < 0.3)
+            .and_then(|r| r.heading);
+        let off_axis = axis.map_or(0.0, |h| normalize_angle(h - p.theta));
         self.decided = match self.phase {
+            Phase::Backing if off_axis > SQUARE_UP => Action::TurnLeft,
+            Phase::Backing if off_axis < -SQUARE_UP => Action::TurnRight,
             Phase::Backing => Action::GoBackward,
             Phase::Turning(turn) => turn,
             Phase::Leaving => Action::GoFwd,
