@@ -3,6 +3,7 @@
 //! (parser actions, printer, `Drop`) would show up here.
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use trp_grammar::{decode_source, parse, print, MAX_DEPTH, MAX_ERRORS};
@@ -144,7 +145,7 @@ fn errors_are_capped() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, rng_seed: RngSeed::Fixed(0x7270), ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..2000)) {

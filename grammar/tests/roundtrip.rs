@@ -3,6 +3,7 @@
 //! can be), printing then parsing gives the same tree back, and printing is idempotent.
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use trp_grammar::ast::*;
 use trp_grammar::{parse, print};
 
@@ -344,7 +345,7 @@ fn module() -> impl Strategy<Value = Module> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 512, rng_seed: RngSeed::Fixed(0x7270), ..ProptestConfig::default() })]
 
     #[test]
     fn print_then_parse_gives_the_tree_back(m in module()) {
@@ -353,5 +354,67 @@ proptest! {
         prop_assert!(parsed.errors.is_empty(), "errors {:?} in\n{}", parsed.errors, printed);
         prop_assert_eq!(parsed.module.without_spans(), m.without_spans(), "printed:\n{}", printed);
         prop_assert_eq!(print(&parsed.module), printed);
+    }
+}
+
+/// Byte offsets of the whitespace in `text` outside comments: places where a line comment
+/// can be inserted without changing the program.
+fn gaps(text: &str) -> Vec<usize> {
+    let comments: Vec<(usize, usize)> = trp_grammar::lexer::lex(text)
+        .0
+        .iter()
+        .filter(|t| matches!(t.1, trp_grammar::lexer::Token::Comment(_)))
+        .map(|t| (t.0, t.2))
+        .collect();
+    text.char_indices()
+        .filter(|(_, c)| *c == ' ' || *c == '\n')
+        .map(|(i, _)| i)
+        .filter(|i| !comments.iter().any(|&(s, e)| s <= *i && *i < e))
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, rng_seed: RngSeed::Fixed(0x7270), ..ProptestConfig::default() })]
+
+    /// Comments dropped anywhere whitespace is are all kept by the formatter, and the
+    /// formatted text is a fixed point.
+    #[test]
+    fn comments_anywhere_are_kept(m in module(), picks in prop::collection::vec(any::<prop::sample::Index>(), 1..6)) {
+        let printed = print(&m);
+        let places = gaps(&printed);
+        prop_assume!(!places.is_empty());
+        let mut at: Vec<usize> = picks.iter().map(|p| places[p.index(places.len())]).collect();
+        at.sort_unstable();
+        at.dedup();
+        let mut text = printed.clone();
+        for (n, &pos) in at.iter().enumerate().rev() {
+            text.insert_str(pos, &format!("\n// zq{n}\n"));
+        }
+        let parsed = parse(&text);
+        prop_assert!(parsed.errors.is_empty(), "{:?}\n{}", parsed.errors, text);
+        let formatted = print(&parsed.module);
+        for n in 0..at.len() {
+            let marker = format!("// zq{n}\n");
+            prop_assert_eq!(formatted.matches(&marker).count(), 1, "{} lost in\n{}", marker, formatted);
+        }
+        prop_assert_eq!(parsed.module.items.len(), m.items.len());
+        prop_assert_eq!(print(&parse(&formatted).module), formatted);
+    }
+
+    /// Deleting one token of a valid file gives a small number of errors, never a cascade.
+    #[test]
+    fn one_deleted_token_gives_few_errors(m in module(), pick in any::<prop::sample::Index>()) {
+        let printed = print(&m);
+        let tokens: Vec<(usize, usize)> = trp_grammar::lexer::lex(&printed)
+            .0
+            .iter()
+            .filter(|t| !matches!(t.1, trp_grammar::lexer::Token::Comment(_)))
+            .map(|t| (t.0, t.2))
+            .collect();
+        prop_assume!(!tokens.is_empty());
+        let (start, end) = tokens[pick.index(tokens.len())];
+        let broken = format!("{} {}", &printed[..start], &printed[end..]);
+        let parsed = parse(&broken);
+        prop_assert!(parsed.errors.len() <= 1, "{} errors for\n{}\n{:#?}", parsed.errors.len(), broken, parsed.errors);
     }
 }
