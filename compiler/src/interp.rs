@@ -66,8 +66,6 @@ pub enum InterpError {
     NoSuchTrp(u32),
     /// The top TRP takes a parameter other than the state, which a tick cannot supply.
     TopNeedsArguments { trp: String, param: String },
-    /// The top TRP has more parameters than a tick supports.
-    TooManyParams { trp: String, count: usize },
 }
 
 impl std::fmt::Display for InterpError {
@@ -77,11 +75,6 @@ impl std::fmt::Display for InterpError {
             InterpError::TopNeedsArguments { trp, param } => write!(
                 f,
                 "TRP `{trp}` cannot be ticked directly: its parameter `{param}` is not a State"
-            ),
-            InterpError::TooManyParams { trp, count } => write!(
-                f,
-                "TRP `{trp}` has {count} parameters; a ticked TRP may have at most {}",
-                TopArgs::MAX
             ),
         }
     }
@@ -94,6 +87,8 @@ impl std::error::Error for InterpError {}
 pub struct Interpreter {
     program: Arc<Program>,
     top: TrpId,
+    /// The top TRP's arguments: the tick's state for each parameter.
+    top_args: Vec<Value>,
     machine: Machine,
 }
 
@@ -108,17 +103,12 @@ impl Interpreter {
                 param: p.name.clone(),
             });
         }
-        let top_arity = trp.params.len();
-        if top_arity > TopArgs::MAX {
-            return Err(InterpError::TooManyParams {
-                trp: trp.name.clone(),
-                count: top_arity,
-            });
-        }
-        let machine = Machine::new(&program, top_arity);
+        let top_args = vec![Value::State; trp.params.len()];
+        let machine = Machine::new(&program);
         Ok(Interpreter {
             program,
             top,
+            top_args,
             machine,
         })
     }
@@ -147,14 +137,8 @@ impl Controller for Interpreter {
     fn tick(&mut self, state: &State) -> Decision {
         let m = &mut self.machine;
         m.start_tick();
-        let top_args = m.top_args.clone_array();
-        let outcome = m.run_trp(
-            &self.program,
-            state,
-            self.top,
-            Args::Values(&top_args),
-            true,
-        );
+        let args = Args::Values(&self.top_args);
+        let outcome = m.run_trp(&self.program, state, self.top, args, true);
         let chain = std::mem::take(&mut m.chain);
         match outcome {
             Some(action) if m.fault.is_none() => Decision {
@@ -175,36 +159,6 @@ impl Controller for Interpreter {
             .trps
             .get(trp as usize)
             .map_or("<unknown>", |t| t.name.as_str())
-    }
-}
-
-/// The top TRP's arguments: the tick's state for each parameter (at most a few; kept inline).
-#[derive(Debug, Clone, Copy)]
-struct TopArgs {
-    count: usize,
-}
-
-impl TopArgs {
-    const MAX: usize = 8;
-
-    fn clone_array(&self) -> ArgArray {
-        ArgArray {
-            values: [Value::State; Self::MAX],
-            count: self.count.min(Self::MAX),
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy)]
-struct ArgArray {
-    values: [Value; TopArgs::MAX],
-    count: usize,
-}
-
-impl std::ops::Deref for ArgArray {
-    type Target = [Value];
-    fn deref(&self) -> &[Value] {
-        self.values.get(..self.count).unwrap_or(&[])
     }
 }
 
@@ -250,7 +204,6 @@ struct Machine {
     memo_offset: Vec<usize>,
     memo_values: Vec<Value>,
     chain: Vec<Firing>,
-    top_args: TopArgs,
     depth: u32,
     steps: u64,
     fault: Option<Fault>,
@@ -258,7 +211,7 @@ struct Machine {
 }
 
 impl Machine {
-    fn new(program: &Program, top_arity: usize) -> Self {
+    fn new(program: &Program) -> Self {
         let mut memo_offset = Vec::with_capacity(program.memo_slots.len());
         let mut total = 0;
         for slot in &program.memo_slots {
@@ -271,7 +224,6 @@ impl Machine {
             memo_offset,
             memo_values: vec![Value::Bool(false); total],
             chain: Vec::new(),
-            top_args: TopArgs { count: top_arity },
             depth: 0,
             steps: 0,
             fault: None,
@@ -611,8 +563,11 @@ impl Machine {
             self.fail(Fault::MalformedIr);
             return None;
         };
-        if args.len() != concept.params.len() || !self.enter() {
+        if args.len() != concept.params.len() {
             self.fail(Fault::MalformedIr);
+            return None;
+        }
+        if !self.enter() {
             return None;
         }
         let mut value = None;

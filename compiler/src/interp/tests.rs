@@ -565,6 +565,56 @@ fn recursion_is_cut_off_by_the_depth_guard() {
     assert!(d.no_rule);
     assert_eq!(interp.fault(), Some(Fault::TooDeep));
 
+    // pred p() { p() :- landmark(S, L), p(). }: recursion through a generator and a clause.
+    let looping = Pred {
+        name: "p".into(),
+        params: vec![],
+        result: None,
+        clauses: vec![PredClause {
+            num_regs: 1,
+            inputs: vec![],
+            body: Cond {
+                ops: vec![
+                    Op::ForEachLandmark {
+                        state: Operand::Const(Value::State),
+                        out: Reg(0),
+                    },
+                    Op::CallPred {
+                        pred: PredId(0),
+                        inputs: vec![],
+                        outputs: vec![],
+                    },
+                ],
+            },
+            outputs: vec![],
+            source: src(1, "p() :- landmark(S, L), p()."),
+        }],
+        source: src(1, "pred p()"),
+    };
+    let top = trp(
+        "t",
+        1,
+        vec![rule(
+            act(Action::GoFwd),
+            vec![Op::CallPred {
+                pred: PredId(0),
+                inputs: vec![],
+                outputs: vec![],
+            }],
+        )],
+    );
+    let recursive_pred = Program {
+        trps: vec![top],
+        preds: vec![looping],
+        ..Program::default()
+    };
+    let (d, interp) = run(
+        recursive_pred,
+        &state_with(vec![lm(1.0, 0.0), lm(2.0, 0.0)]),
+    );
+    assert!(d.no_rule);
+    assert_eq!(interp.fault(), Some(Fault::TooDeep));
+
     // Memoised, the same recursion is a cycle through a memo slot.
     let mut memoised = program;
     memoised.memoize();
@@ -678,4 +728,187 @@ fn comparisons_follow_ieee_and_variant_equality() {
     assert!(!compare(Value::Num(1.0), CmpOp::Eq, Value::Bool(true)));
     let pose = Value::Pose(Pose::default());
     assert!(compare(pose, CmpOp::Eq, pose));
+}
+
+/// Random IR, most of it ill-formed: registers past their frame, unknown ids, wrong arities,
+/// recursion everywhere. The interpreter must answer every tick without panicking.
+mod hostile {
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+    fn operand() -> impl Strategy<Value = Operand> {
+        prop_oneof![
+            (0u32..6).prop_map(|i| Operand::Reg(Reg(i))),
+            Just(Operand::Const(Value::State)),
+            (-2.0..2.0f64).prop_map(|x| Operand::Const(Value::Num(x))),
+            Just(Operand::Const(Value::Num(f64::NAN))),
+            Just(Operand::Const(OBSTACLE)),
+            Just(Operand::Const(Value::Action(Action::GoFwd))),
+        ]
+    }
+
+    fn regs() -> impl Strategy<Value = Vec<Reg>> {
+        prop::collection::vec((0u32..6).prop_map(Reg), 0..4)
+    }
+
+    fn leaf_op() -> impl Strategy<Value = Op> {
+        let op = prop_oneof![
+            Just(CmpOp::Lt),
+            Just(CmpOp::Le),
+            Just(CmpOp::Eq),
+            Just(CmpOp::Ne)
+        ];
+        let builtin = (0..Builtin::ALL.len()).prop_map(|i| Builtin::ALL[i]);
+        let args = || prop::collection::vec(operand(), 0..3);
+        prop_oneof![
+            (builtin, args(), regs()).prop_map(|(builtin, inputs, outputs)| Op::CallBuiltin {
+                builtin,
+                inputs,
+                outputs
+            }),
+            (operand(), 0u32..6).prop_map(|(state, o)| Op::ForEachLandmark { state, out: Reg(o) }),
+            (0u32..3, args(), regs()).prop_map(|(p, inputs, outputs)| Op::CallPred {
+                pred: PredId(p),
+                inputs,
+                outputs
+            }),
+            (0u32..3, args(), 0u32..6).prop_map(|(c, args, o)| Op::EvalConcept {
+                concept: ConceptId(c),
+                args,
+                out: Reg(o)
+            }),
+            (0u32..3, args(), 0u32..6).prop_map(|(t, args, o)| Op::EvalTrp {
+                trp: TrpId(t),
+                args,
+                out: Reg(o)
+            }),
+            (operand(), op, operand()).prop_map(|(lhs, op, rhs)| Op::Compare { lhs, op, rhs }),
+            (0u32..6, operand()).prop_map(|(d, src)| Op::Move { dst: Reg(d), src }),
+            (0u32..3, regs()).prop_map(|(m, outputs)| Op::Memo {
+                slot: MemoId(m),
+                outputs
+            }),
+        ]
+    }
+
+    fn cond() -> impl Strategy<Value = Cond> {
+        leaf_op()
+            .prop_recursive(3, 24, 4, |inner| {
+                prop_oneof![
+                    4 => inner.clone(),
+                    1 => prop::collection::vec(inner, 0..4).prop_map(|ops| Op::Not(Cond { ops })),
+                ]
+            })
+            .prop_map(|op| vec![op])
+            .prop_flat_map(|first| {
+                prop::collection::vec(leaf_op(), 0..4).prop_map(move |mut rest| {
+                    rest.insert(0, first[0].clone());
+                    Cond { ops: rest }
+                })
+            })
+    }
+
+    fn rule_kind() -> impl Strategy<Value = RuleKind> {
+        prop_oneof![
+            Just(RuleKind::Goal),
+            Just(act(Action::TurnLeft)),
+            (0u32..3, prop::collection::vec(operand(), 0..3)).prop_map(|(t, args)| {
+                RuleKind::Action(ActionTarget::Trp {
+                    trp: TrpId(t),
+                    args,
+                })
+            }),
+        ]
+    }
+
+    fn program() -> impl Strategy<Value = Program> {
+        let rules = prop::collection::vec(
+            (rule_kind(), cond()).prop_map(|(kind, cond)| Rule {
+                kind,
+                cond,
+                source: src(1, "r"),
+            }),
+            0..4,
+        );
+        let trps = prop::collection::vec((rules, 0u32..8), 1..3).prop_map(|ts| {
+            ts.into_iter()
+                .enumerate()
+                .map(|(i, (rules, num_regs))| Trp {
+                    num_regs,
+                    ..trp(&format!("t{i}"), 0, rules)
+                })
+                .collect::<Vec<_>>()
+        });
+        let concepts = prop::collection::vec((cond(), operand(), 0u32..8), 0..3).prop_map(|cs| {
+            cs.into_iter()
+                .map(|(cond, value, num_regs)| Concept {
+                    name: "c".into(),
+                    params: state_param(),
+                    result: Type::Real,
+                    num_regs,
+                    rules: vec![ConceptRule {
+                        value,
+                        cond,
+                        source: src(1, "c"),
+                    }],
+                    source: src(1, "c"),
+                })
+                .collect::<Vec<_>>()
+        });
+        let preds =
+            prop::collection::vec((cond(), regs(), operand(), 0u32..8), 0..3).prop_map(|ps| {
+                ps.into_iter()
+                    .map(|(body, inputs, out, num_regs)| Pred {
+                        name: "p".into(),
+                        params: vec![],
+                        result: None,
+                        clauses: vec![PredClause {
+                            num_regs,
+                            inputs,
+                            body,
+                            outputs: vec![out],
+                            source: src(1, "p"),
+                        }],
+                        source: src(1, "p"),
+                    })
+                    .collect::<Vec<_>>()
+            });
+        (trps, concepts, preds, any::<bool>()).prop_map(|(trps, concepts, preds, memoize)| {
+            let mut p = Program {
+                trps,
+                concepts,
+                preds,
+                ..Program::default()
+            };
+            if memoize {
+                p.memoize();
+            }
+            p
+        })
+    }
+
+    #[test]
+    fn random_ir_never_panics() {
+        let config = Config {
+            cases: 300,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[3; 32]);
+        let mut runner = TestRunner::new_with_rng(config, rng);
+        let s = state_with(vec![lm(0.3, -1.6), lm(f64::NAN, 0.5), lm(2.0, 0.1)]);
+        runner
+            .run(&program(), |p| {
+                let mut interp = Interpreter::new(Arc::new(p), TrpId(0)).expect("t0 takes a state");
+                let first = interp.tick(&s);
+                // Ticks are pure: the same state gives the same decision.
+                prop_assert_eq!(interp.tick(&s), first.clone());
+                if first.no_rule {
+                    prop_assert_eq!(first.action, Action::Stop);
+                }
+                Ok(())
+            })
+            .expect("the interpreter survives any IR");
+    }
 }
