@@ -3,6 +3,21 @@
 //! Parsing never fails: [`parse`] returns a [`ast::Module`] and a list of syntax errors,
 //! recovering so that one typo gives one error. Printing is canonical:
 //! `parse(&print(m)).module.without_spans() == m.without_spans()` for every error-free module.
+//!
+//! ```
+//! let parsed = trp_grammar::parse("enum Zone{obstacle,obstacle_free}\ntrp w(S:State)->Action{go_fwd.}");
+//! assert!(parsed.errors.is_empty());
+//! assert_eq!(
+//!     trp_grammar::print(&parsed.module),
+//!     "enum Zone { obstacle, obstacle_free }\n\ntrp w(S: State) -> Action {\n    go_fwd.\n}\n"
+//! );
+//!
+//! let broken = trp_grammar::parse("enum Zone { obstacle obstacle_free }");
+//! assert_eq!(broken.errors[0].code, "E0001");
+//! assert_eq!(broken.errors[0].message, "expected `}` or `,`, found `obstacle_free`");
+//! ```
+//!
+//! The grammar, comment attachment and layout rules are in `book/src/reference/syntax.md`.
 
 pub mod ast;
 mod comments;

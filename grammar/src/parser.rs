@@ -60,11 +60,8 @@ pub fn parse(source: &str) -> Parsed {
 
     let mut recovered: Vec<ErrorRecovery<usize, Token<'_>, LexError>> = Vec::new();
     let mut reported: Vec<SyntaxError> = Vec::new();
-    let block_opens: Vec<usize> = tokens
-        .iter()
-        .filter(|t| t.1 == Token::LBrace)
-        .map(|t| t.0)
-        .collect();
+    let braces = Braces::new(&tokens);
+    let block_opens: Vec<usize> = braces.opens.iter().map(|b| b.0).collect();
     let result = grammar::ModuleParser::new().parse(
         &mut recovered,
         &mut reported,
@@ -75,13 +72,23 @@ pub fn parse(source: &str) -> Parsed {
         // Recovery at item level accepts anything, so this is only reached if recovery
         // itself gives up; keep what we know and report the error.
         Err(err) => {
-            push_parse_error(source, err, &suppress_at, &mut errors);
+            let context = ErrorContext {
+                source,
+                suppress_at: &suppress_at,
+                braces: &braces,
+            };
+            context.push(err, &mut errors);
             empty_module(source)
         }
     };
     module.span = Span::new(0, source.len());
+    let context = ErrorContext {
+        source,
+        suppress_at: &suppress_at,
+        braces: &braces,
+    };
     for rec in recovered {
-        push_parse_error(source, rec.error, &suppress_at, &mut errors);
+        context.push(rec.error, &mut errors);
     }
     errors.extend(reported);
     comments::attach(&mut module, comment_toks, &block_opens);
@@ -186,76 +193,158 @@ fn bound_depth<'s>(
     kept
 }
 
-fn push_parse_error(
-    source: &str,
-    err: ParseError<usize, Token<'_>, LexError>,
-    suppress_at: &[usize],
-    errors: &mut Vec<SyntaxError>,
-) {
-    let suppressed = |pos: usize| suppress_at.binary_search(&pos).is_ok();
-    let followed_drop = |pos: usize| {
-        // The last dropped region ending at or before `pos` with only whitespace/comments
-        // between it and `pos`.
-        let idx = suppress_at.partition_point(|&p| p <= pos);
-        idx > 0
-            && source
-                .get(suppress_at[idx - 1]..pos)
-                .is_some_and(|gap| gap.trim().is_empty())
-    };
-    match err {
-        ParseError::UnrecognizedToken {
-            token: (start, token, end),
-            expected,
-        } => {
-            if suppressed(start) || followed_drop(start) {
-                return;
+/// Every `{` with its matching `}` (if any) and its enclosing `{`, to point at the block a
+/// missing `}` leaves open.
+struct Braces {
+    /// `(position of the '{', position of its '}' or usize::MAX, index of the parent)`.
+    opens: Vec<(usize, usize, Option<usize>)>,
+}
+
+impl Braces {
+    fn new(tokens: &[Spanned<'_>]) -> Self {
+        let mut opens: Vec<(usize, usize, Option<usize>)> = Vec::new();
+        let mut stack: Vec<usize> = Vec::new();
+        for (start, token, _) in tokens {
+            match token {
+                Token::LBrace => {
+                    opens.push((*start, usize::MAX, stack.last().copied()));
+                    stack.push(opens.len() - 1);
+                }
+                Token::RBrace => {
+                    if let Some(open) = stack.pop().and_then(|i| opens.get_mut(i)) {
+                        open.1 = *start;
+                    }
+                }
+                _ => {}
             }
-            let expected = describe_expected(&expected);
-            let found = describe_token(&token, source.get(start..end).unwrap_or(""));
-            let mut e = SyntaxError::new(
-                error::UNEXPECTED_TOKEN,
-                format!("expected {}, found {found}", join_expected(&expected)),
-                Span::new(start, end),
-            );
-            e.help = help_for(&expected, &token);
-            e.expected = expected;
-            errors.push(e);
         }
-        ParseError::UnrecognizedEof { location, expected } => {
-            if suppress_at.last().is_some_and(|&p| p >= location) || followed_drop(location) {
-                return;
+        Braces { opens }
+    }
+
+    /// The innermost `{` before `pos` that is still open at `pos`. Walks up the parents, at
+    /// most the nesting limit.
+    fn unclosed_at(&self, pos: usize) -> Option<usize> {
+        let mut idx = self.opens.partition_point(|o| o.0 < pos).checked_sub(1);
+        while let Some(i) = idx {
+            let (open, close, parent) = *self.opens.get(i)?;
+            if close > pos {
+                return Some(open);
             }
-            let expected = describe_expected(&expected);
-            let mut e = SyntaxError::new(
+            idx = parent;
+        }
+        None
+    }
+}
+
+/// What converting a parser error needs to know about the file.
+struct ErrorContext<'a> {
+    source: &'a str,
+    /// Positions right after dropped tokens, sorted.
+    suppress_at: &'a [usize],
+    braces: &'a Braces,
+}
+
+impl ErrorContext<'_> {
+    /// The last dropped region ends at or before `pos` with only whitespace between: the
+    /// error at `pos` is a consequence of the drop, already reported.
+    fn follows_dropped(&self, pos: usize) -> bool {
+        let idx = self.suppress_at.partition_point(|&p| p <= pos);
+        idx > 0
+            && self
+                .suppress_at
+                .get(idx - 1)
+                .and_then(|&p| self.source.get(p..pos))
+                .is_some_and(|gap| gap.trim().is_empty())
+    }
+
+    /// Points at the block that a missing `}` leaves open.
+    fn label_unclosed(&self, e: &mut SyntaxError, pos: usize) {
+        if e.expected.iter().any(|x| x == "`}`") {
+            if let Some(open) = self.braces.unclosed_at(pos) {
+                e.labels.push((
+                    Span::new(open, open + 1),
+                    "this block is not closed".to_string(),
+                ));
+            }
+        }
+    }
+
+    fn push(&self, err: ParseError<usize, Token<'_>, LexError>, errors: &mut Vec<SyntaxError>) {
+        let source = self.source;
+        match err {
+            ParseError::UnrecognizedToken {
+                token: (start, token, end),
+                expected,
+            } => {
+                if self.follows_dropped(start) {
+                    return;
+                }
+                let expected = describe_expected(&expected);
+                let found = describe_token(&token, source.get(start..end).unwrap_or(""));
+                let mut e = SyntaxError::new(
+                    error::UNEXPECTED_TOKEN,
+                    format!("expected {}, found {found}", join_expected(&expected)),
+                    Span::new(start, end),
+                );
+                e.help = help_for(&expected, &token);
+                e.expected = expected;
+                if starts_item(&token) {
+                    self.label_unclosed(&mut e, start);
+                }
+                errors.push(e);
+            }
+            ParseError::UnrecognizedEof { location, expected } => {
+                if self.suppress_at.last().is_some_and(|&p| p >= location)
+                    || self.follows_dropped(location)
+                {
+                    return;
+                }
+                let expected = describe_expected(&expected);
+                let mut e = SyntaxError::new(
+                    error::UNEXPECTED_TOKEN,
+                    format!(
+                        "expected {}, found the end of the file",
+                        join_expected(&expected)
+                    ),
+                    Span::new(location, location),
+                );
+                e.help = help_for(&expected, &Token::RBrace);
+                e.expected = expected;
+                self.label_unclosed(&mut e, location);
+                errors.push(e);
+            }
+            ParseError::InvalidToken { location } => errors.push(SyntaxError::new(
+                error::INVALID_CHARACTER,
+                "invalid token",
+                Span::new(location, location + 1),
+            )),
+            ParseError::ExtraToken {
+                token: (start, token, end),
+            } => errors.push(SyntaxError::new(
                 error::UNEXPECTED_TOKEN,
                 format!(
-                    "expected {}, found the end of the file",
-                    join_expected(&expected)
+                    "unexpected {}",
+                    describe_token(&token, source.get(start..end).unwrap_or(""))
                 ),
-                Span::new(location, location),
-            );
-            e.help = help_for(&expected, &Token::RBrace);
-            e.expected = expected;
-            errors.push(e);
+                Span::new(start, end),
+            )),
+            // The token stream never yields errors: lexical errors were reported and dropped.
+            ParseError::User { .. } => {}
         }
-        ParseError::InvalidToken { location } => errors.push(SyntaxError::new(
-            error::INVALID_CHARACTER,
-            "invalid token",
-            Span::new(location, location + 1),
-        )),
-        ParseError::ExtraToken {
-            token: (start, token, end),
-        } => errors.push(SyntaxError::new(
-            error::UNEXPECTED_TOKEN,
-            format!(
-                "unexpected {}",
-                describe_token(&token, source.get(start..end).unwrap_or(""))
-            ),
-            Span::new(start, end),
-        )),
-        // The token stream never yields errors: lexical errors were reported and dropped.
-        ParseError::User { .. } => {}
     }
+}
+
+fn starts_item(token: &Token<'_>) -> bool {
+    matches!(
+        token,
+        Token::Use
+            | Token::Enum
+            | Token::Pred
+            | Token::Extern
+            | Token::Concept
+            | Token::Trp
+            | Token::Learn
+    )
 }
 
 /// lalrpop lists terminals as quoted grammar strings; show them as a reader would.
@@ -329,17 +418,7 @@ fn is_keyword(token: &Token<'_>) -> bool {
 
 fn help_for(expected: &[String], found: &Token<'_>) -> Option<String> {
     let has = |s: &str| expected.iter().any(|e| e == s);
-    let starts_item = matches!(
-        found,
-        Token::Use
-            | Token::Enum
-            | Token::Pred
-            | Token::Extern
-            | Token::Concept
-            | Token::Trp
-            | Token::Learn
-    );
-    if starts_item && has("`}`") {
+    if starts_item(found) && has("`}`") {
         return Some("the block before this item is missing its closing `}`".to_string());
     }
     if matches!(found, Token::Eq) && has("a number") {
