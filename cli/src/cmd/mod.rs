@@ -8,5 +8,6 @@ pub mod fmt;
 pub mod record;
 pub mod render;
 pub mod sim;
+pub mod simargs;
 pub mod teleop;
 pub mod tick;

@@ -1,10 +1,154 @@
-//! `trp sim` (being written).
+//! `trp sim`: run a TRP (through the interpreter) or a demonstrator in the simulator, from a
+//! given or random start to a given or random reachable goal; optionally draw the episode as
+//! SVG (map, path, collisions, goal) and write its raw trace. Ends with a one-line JSON
+//! summary on stdout.
 
+use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style};
+use anyhow::{bail, Context};
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use trp_compiler::interp::Interpreter;
+use trp_compiler::MessageFormat;
+use trp_learn::trace::RawTraceWriter;
+use trp_runtime::{Point, Pose};
+use trp_sim::demo::{demonstrator, Skill, WanderStyle};
+use trp_sim::episode::{self, Driver, RunOptions, Summary};
+use trp_sim::{rng, Perception, Sim, World};
 
 #[derive(clap::Args)]
-pub struct Args {}
+#[command(group(clap::ArgGroup::new("driver").required(true).args(["program", "demo"])))]
+pub struct Args {
+    /// A world file (YAML) or a ROS map_server YAML.
+    #[arg(long, value_name = "FILE")]
+    pub world: PathBuf,
+    /// The .trp program to run.
+    #[arg(long, value_name = "FILE.trp", requires = "trp")]
+    pub program: Option<PathBuf>,
+    /// The TRP of the program to run.
+    #[arg(long, value_name = "NAME")]
+    pub trp: Option<String>,
+    /// Run a demonstrator instead of a program.
+    #[arg(long, value_name = "SKILL", value_parser = parse_skill)]
+    pub demo: Option<Skill>,
+    /// wander's style for --demo wander.
+    #[arg(long, default_value = "cautious", value_parser = parse_style)]
+    pub style: WanderStyle,
+    /// The task that decides success and how the episode starts: wander, orient, leave_trap,
+    /// follow or goto. Defaults to the demonstrated skill, or the TRP's name when it is a
+    /// skill, else goto.
+    #[arg(long, value_parser = parse_skill)]
+    pub task: Option<Skill>,
+    /// Start pose `X,Y,THETA` (metres, radians) instead of a random free one.
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
+    pub start: Option<Pose>,
+    /// Goal `X,Y` (metres) instead of a random reachable one.
+    #[arg(long, value_parser = parse_goal, allow_hyphen_values = true)]
+    pub goal: Option<Point>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Maximum ticks (10 per second); the task's default when not given.
+    #[arg(long)]
+    pub ticks: Option<u64>,
+    /// Draw the episode as SVG.
+    #[arg(long, value_name = "OUT.svg")]
+    pub svg: Option<PathBuf>,
+    /// Write the raw trace of the episode.
+    #[arg(long, value_name = "OUT.jsonl")]
+    pub trace: Option<PathBuf>,
+    /// End the episode at the first collision.
+    #[arg(long)]
+    pub stop_on_collision: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`trp sim` is not available in this build yet")
+#[derive(Serialize)]
+struct Line<'a> {
+    #[serde(flatten)]
+    summary: &'a Summary,
+    driver: String,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let world = Arc::new(World::load(&args.world)?);
+    let task = args
+        .task
+        .or(args.demo)
+        .or_else(|| args.trp.as_deref().and_then(Skill::from_name))
+        .unwrap_or(Skill::Goto);
+    let mut rng = rng::episode_rng(args.seed, 0);
+    let (start, goal) = episode::setup(&world, task, args.start, args.goal, &mut rng)?;
+    let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+    let options = RunOptions {
+        skill: task,
+        max_ticks: args.ticks.unwrap_or(task.default_ticks()),
+        stop_on_collision: args.stop_on_collision,
+    };
+    let mut writer = match &args.trace {
+        Some(p) => Some(
+            RawTraceWriter::create(p).with_context(|| format!("{}: cannot create", p.display()))?,
+        ),
+        None => None,
+    };
+    let sink = |r: &trp_runtime::trace::RawRecord| match writer.as_mut() {
+        Some(w) => w.write(r),
+        None => Ok(()),
+    };
+    let (summary, driver) = match (&args.program, &args.demo) {
+        (Some(program_path), _) => {
+            let name = args.trp.clone().unwrap_or_default();
+            let compilation = trp_compiler::compile_files(std::slice::from_ref(program_path));
+            eprint!(
+                "{}",
+                compilation.render(std::io::stderr().is_terminal(), MessageFormat::Human)
+            );
+            let Some(program) = compilation.program else {
+                return Ok(ExitCode::from(1));
+            };
+            let Some(top) = program.trp_by_name(&name) else {
+                let names: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
+                bail!(
+                    "{}: no TRP named `{name}` (the program has: {})",
+                    program_path.display(),
+                    names.join(", ")
+                );
+            };
+            let mut interp = Interpreter::new(Arc::new(program), top)?;
+            let s = episode::run(
+                &mut sim,
+                &mut Driver::Program(&mut interp),
+                &mut Perception::with_landmarks(),
+                &options,
+                0,
+                sink,
+            )?;
+            (s, format!("trp {name}"))
+        }
+        (None, Some(skill)) => {
+            let mut teacher = demonstrator(*skill, args.style, rng::split(&mut rng));
+            let s = episode::run(
+                &mut sim,
+                &mut Driver::Teacher(teacher.as_mut()),
+                &mut Perception::without_landmarks(),
+                &options,
+                0,
+                sink,
+            )?;
+            (s, format!("demo {}", skill.name()))
+        }
+        (None, None) => bail!("give --program and --trp, or --demo"),
+    };
+    if let Some(svg) = &args.svg {
+        std::fs::write(svg, trp_sim::svg::render(&world, &sim))
+            .with_context(|| format!("{}: cannot write", svg.display()))?;
+    }
+    println!(
+        "{}",
+        serde_json::to_string(&Line {
+            summary: &summary,
+            driver
+        })?
+    );
+    Ok(ExitCode::SUCCESS)
 }
