@@ -1,1 +1,329 @@
-//! End-to-end tests: perception (being written).
+//! End-to-end tests of perception and traces: `trp abstract` and `trp render` on the corrupted
+//! input corpus (tests/data/perception), on traces written by the streaming writer, and on the
+//! real CARMEN logs.
+
+use crate::support::{real_data, trp};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use trp_learn::trace::{JsonlRecord, RawTraceWriter};
+use trp_runtime::trace::{Odom, RawRecord, TraceRecord};
+use trp_runtime::{Action, LandmarkKind, Pose, Scan};
+
+fn corpus(name: &str) -> String {
+    format!("tests/data/perception/{name}")
+}
+
+fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Every corrupted input gives a clear error naming file, line and field, and exit 1.
+#[test]
+fn each_corrupted_input_is_a_clear_error() {
+    let cases: &[(&str, &str)] = &[
+        (
+            "cut_short.log.gz",
+            "cut_short.log.gz: the compressed stream is cut short (truncated .gz file)",
+        ),
+        ("empty.jsonl", "empty.jsonl: the file is empty"),
+        ("empty.log", "empty.log: the file is empty"),
+        (
+            "nan_inf.jsonl",
+            "nan_inf.jsonl:2: field 'scan.ranges[1]': expected a number, found \"NaN\"",
+        ),
+        (
+            "non_numeric.jsonl",
+            "non_numeric.jsonl:2: field 'scan.ranges[17]': invalid type: string \"abc\", expected a number",
+        ),
+        (
+            "non_numeric.log",
+            "non_numeric.log:2: field 'FLASER.ranges[17]': expected a number, found \"abc\"",
+        ),
+        ("non_utf8.jsonl", "non_utf8.jsonl:2: not valid UTF-8"),
+        ("non_utf8.log", "non_utf8.log:2: not valid UTF-8"),
+        (
+            "truncated_last_line.jsonl",
+            "truncated_last_line.jsonl:3: field 'scan.ranges': truncated last line",
+        ),
+        (
+            "truncated_middle_line.jsonl",
+            "truncated_middle_line.jsonl:2: field 'scan.ranges': the record ends early",
+        ),
+        (
+            "wrong_beam_count.log",
+            "wrong_beam_count.log:2: field 'FLASER.num_readings': says 180 readings, so the line should have 190 fields",
+        ),
+    ];
+    for (file, want) in cases {
+        let out = trp(&["abstract", &corpus(file), "-o", "-"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{file}: {err}");
+        assert!(err.contains(want), "{file}: want {want:?} in\n{err}");
+        assert!(!err.contains("panicked"), "{file}: {err}");
+    }
+}
+
+/// With `--skip-bad` the bad records are skipped and counted, the good ones kept.
+#[test]
+fn skip_bad_counts_what_it_skips() {
+    let cases: &[(&str, u64, u64)] = &[
+        ("nan_inf.jsonl", 1, 2),
+        ("non_numeric.jsonl", 2, 1),
+        ("non_numeric.log", 2, 2),
+        ("non_utf8.jsonl", 1, 1),
+        ("non_utf8.log", 2, 1),
+        ("truncated_last_line.jsonl", 2, 1),
+        ("truncated_middle_line.jsonl", 2, 1),
+        ("wrong_beam_count.log", 2, 2),
+    ];
+    for &(file, records, skipped) in cases {
+        let out = trp(&["abstract", &corpus(file), "-o", "-", "--skip-bad"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(0), "{file}: {err}");
+        let unit = if skipped == 1 { "record" } else { "records" };
+        assert!(
+            err.contains(&format!("warning: skipped {skipped} bad {unit}")),
+            "{file}: {err}"
+        );
+        let written = String::from_utf8_lossy(&out.stdout).lines().count() as u64;
+        assert_eq!(written, records, "{file}: {err}");
+    }
+}
+
+/// Readings that are NaN/inf in a CARMEN log, or null in a raw trace, are invalid readings,
+/// not bad records.
+#[test]
+fn invalid_readings_are_not_errors() {
+    for (file, records) in [("nan_inf.log", 3), ("null_readings.jsonl", 2)] {
+        let out = trp(&["abstract", &corpus(file), "-o", "-"]);
+        assert_eq!(out.status.code(), Some(0), "{file}: {}", stderr(&out));
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout).lines().count(),
+            records
+        );
+    }
+}
+
+/// A file of one enormous line is reported, not read into memory; the next line is still read.
+#[test]
+fn an_enormous_line_is_reported_and_skipped() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("huge.log");
+    let mut file = std::io::BufWriter::new(std::fs::File::create(&path).expect("create"));
+    file.write_all(b"FLASER 180 ").expect("write");
+    let chunk = "1.5 ".repeat(1 << 16);
+    // 65 MiB: just over the 64 MiB cap.
+    for _ in 0..(65 << 20) / chunk.len() {
+        file.write_all(chunk.as_bytes()).expect("write");
+    }
+    file.write_all(b"\n").expect("write");
+    let ranges = vec!["1.5"; 180].join(" ");
+    writeln!(file, "FLASER 180 {ranges} 0 0 0 0 0 0 1.0 h 1.0").expect("write");
+    drop(file);
+    let path = path.to_string_lossy().into_owned();
+    let out = trp(&["abstract", &path, "-o", "-"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("huge.log:1: line of "), "{err}");
+    assert!(err.contains("bytes is longer than the limit"), "{err}");
+    let out = trp(&["abstract", &path, "-o", "-", "--skip-bad"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1);
+}
+
+/// A corridor-like raw trace written with the streaming writer: two walls 1 m either side.
+fn write_corridor_trace(path: &Path, ticks: usize, action: Option<Action>) {
+    let mut w = RawTraceWriter::create(path).expect("create trace");
+    for i in 0..ticks {
+        let ranges = (0..181)
+            .map(|b| {
+                let a = (-90.0 + b as f64).to_radians();
+                let s = a.sin().abs();
+                if s < 1e-9 {
+                    f64::INFINITY
+                } else {
+                    (1.0 / s).min(8.0)
+                }
+            })
+            .collect();
+        w.write(&RawRecord {
+            t: i as f64 * 0.1,
+            pose: Pose {
+                x: 0.05 * i as f64,
+                y: 0.0,
+                theta: 0.0,
+            },
+            odom: Odom { v: 0.5, w: 0.0 },
+            scan: Scan {
+                angle_min: -std::f64::consts::FRAC_PI_2,
+                angle_increment: 1f64.to_radians(),
+                range_min: 0.02,
+                range_max: 8.0,
+                ranges,
+            },
+            sonar: Some(vec![3.0; 8]),
+            goal: None,
+            action,
+        })
+        .expect("write record");
+    }
+}
+
+fn high_level(stdout: &[u8]) -> Vec<TraceRecord> {
+    String::from_utf8_lossy(stdout)
+        .lines()
+        .map(|l| TraceRecord::parse_line(l).expect("a high-level record"))
+        .collect()
+}
+
+#[test]
+fn a_written_raw_trace_abstracts_to_walls_and_labels() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("corridor.jsonl");
+    write_corridor_trace(&path, 30, Some(Action::TurnLeft));
+    let p = path.to_string_lossy();
+    let out = trp(&["abstract", &p, "-o", "-", "--goal", "5,-1.5"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let records = high_level(&out.stdout);
+    assert_eq!(records.len(), 30);
+    for r in &records {
+        // The recorded action wins; the two side walls are found, 1 m away.
+        assert_eq!(r.action, Action::TurnLeft);
+        assert_eq!(r.state.goal.map(|g| (g.x, g.y)), Some((5.0, -1.5)));
+        assert!(!r.state.rear);
+        let walls: Vec<_> = r
+            .state
+            .landmarks
+            .iter()
+            .filter(|l| l.kind == LandmarkKind::Wall)
+            .collect();
+        assert_eq!(walls.len(), 2, "{:?}", r.state.landmarks);
+        assert!(
+            walls.iter().all(|w| (w.dist - 1.0).abs() < 0.05),
+            "{walls:?}"
+        );
+    }
+    let out = trp(&["abstract", &p, "-o", "-", "--relabel"]);
+    assert!(high_level(&out.stdout)
+        .iter()
+        .all(|r| r.action == Action::GoFwd));
+    let out = trp(&[
+        "abstract",
+        &p,
+        "-o",
+        "-",
+        "--relabel",
+        "--v-threshold",
+        "0.6",
+    ]);
+    assert!(high_level(&out.stdout)
+        .iter()
+        .all(|r| r.action == Action::Stop));
+}
+
+#[test]
+fn bad_options_are_refused() {
+    let good = corpus("good.jsonl");
+    for (args, want) in [
+        (vec!["--window=-1"], "--window must be a finite number >= 0"),
+        (
+            vec!["--v-threshold", "NaN"],
+            "--v-threshold must be a finite number",
+        ),
+        (vec!["--goal", "1;2"], "expected X,Y"),
+    ] {
+        let mut all = vec!["abstract", good.as_str(), "-o", "-"];
+        all.extend(args);
+        let out = trp(&all);
+        assert_ne!(out.status.code(), Some(0));
+        assert!(stderr(&out).contains(want), "{}", stderr(&out));
+    }
+}
+
+#[test]
+fn render_draws_a_tick_and_a_path() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let raw = dir.path().join("corridor.jsonl");
+    write_corridor_trace(&raw, 30, None);
+    let raw = raw.to_string_lossy().into_owned();
+    let tick = dir.path().join("tick.svg").to_string_lossy().into_owned();
+    let out = trp(&["render", &raw, "--tick", "3", "-o", &tick]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(&tick).expect("svg");
+    assert!(svg.starts_with("<svg xmlns=\"http://www.w3.org/2000/svg\""));
+    assert!(svg.contains("tick 3, t = 0.30 s"), "{svg}");
+    for label in [
+        "left discontinuity",
+        "right discontinuity",
+        "corner",
+        "wall",
+    ] {
+        assert!(svg.contains(label), "legend lacks {label}");
+    }
+    // One dot per beam that returns (range under 8 m), plus the legend's dot.
+    let returns = (0..181)
+        .filter(|b| (-90.0 + *b as f64).to_radians().sin().abs() > 1.0 / 8.0)
+        .count();
+    assert_eq!(svg.matches(r##"fill="#9e9e9e""##).count(), returns + 1);
+
+    let out = trp(&["render", &raw, "--tick", "30", "-o", &tick]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("no tick 30: the trace has 30 ticks (0 to 29)"));
+
+    // The high-level trace draws the path with its landmarks.
+    let hl = dir.path().join("hl.jsonl").to_string_lossy().into_owned();
+    let out = trp(&["abstract", &raw, "-o", &hl]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let out = trp(&["render", &hl, "--every", "5", "-o", "-"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let svg = String::from_utf8_lossy(&out.stdout);
+    assert!(svg.contains("<polyline"), "{svg}");
+    assert!(svg.contains("30 ticks over 2.9 s"), "{svg}");
+}
+
+fn real_log(name: &str) -> Option<PathBuf> {
+    Some(real_data()?.join("logs").join(name))
+}
+
+#[test]
+fn the_real_logs_abstract_without_error() {
+    for (name, scans) in [
+        ("freiburg-079-corrected.log.gz", 4791),
+        ("intel-corrected.log.gz", 910),
+        ("aces-corrected.log.gz", 440),
+        ("csail-robotlaser1.log.gz", 686),
+    ] {
+        let Some(log) = real_log(name) else {
+            return;
+        };
+        let out = trp(&["abstract", &log.to_string_lossy(), "-o", "-"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(0), "{name}: {err}");
+        assert!(err.contains(&format!("{scans} records")), "{name}: {err}");
+        let records = high_level(&out.stdout);
+        assert_eq!(records.len(), scans);
+        assert!(records.iter().all(|r| !r.state.landmarks.is_empty()));
+    }
+}
+
+#[test]
+fn freiburg_079_renders_as_a_building() {
+    let Some(log) = real_log("freiburg-079-corrected.log.gz") else {
+        return;
+    };
+    let out = trp(&[
+        "render",
+        &log.to_string_lossy(),
+        "--every",
+        "100",
+        "-o",
+        "-",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let svg = String::from_utf8_lossy(&out.stdout);
+    assert!(svg.contains("4791 ticks over 1061"));
+    assert!(
+        svg.matches("<polygon").count() > 1000,
+        "landmarks are drawn"
+    );
+}

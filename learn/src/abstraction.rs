@@ -285,16 +285,15 @@ impl Summary {
 
 impl std::fmt::Display for Summary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} records", self.records)?;
+        write!(f, "{}", plural(self.records, "record"))?;
         if self.skipped > 0 {
             write!(f, ", {} skipped", self.skipped)?;
         }
-        writeln!(f)?;
         for (i, action) in Action::ALL.iter().enumerate() {
             if self.actions[i] > 0 {
-                writeln!(
+                write!(
                     f,
-                    "  {:<12} {:>7} {:>5.1}%",
+                    "\n  {:<12} {:>7} {:>5.1}%",
                     action.name(),
                     self.actions[i],
                     100.0 * self.share(*action)
@@ -302,9 +301,18 @@ impl std::fmt::Display for Summary {
             }
         }
         if let Some((median, max)) = self.landmarks_per_scan() {
-            write!(f, "landmarks per scan: median {median}, max {max}")?;
+            write!(f, "\nlandmarks per scan: median {median}, max {max}")?;
         }
         Ok(())
+    }
+}
+
+/// `n thing` or `n things`.
+pub fn plural(n: u64, thing: &str) -> String {
+    if n == 1 {
+        format!("1 {thing}")
+    } else {
+        format!("{n} {thing}s")
     }
 }
 

@@ -161,7 +161,7 @@ impl<R: BufRead> CarmenReader<R> {
             Err(e) => {
                 let err = self.bad(FieldError {
                     field: None,
-                    message: format!("not valid UTF-8 (column {})", e.valid_up_to() + 1),
+                    message: format!("not valid UTF-8 (byte {} of the line)", e.valid_up_to() + 1),
                 });
                 self.ready.push_back(Err(err));
                 return;

@@ -78,8 +78,20 @@ fn parse_json<T: DeserializeOwned>(line: &str) -> Result<T, FieldError> {
     let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
+        let at = inner.column().saturating_sub(1);
+        let rest = line.get(at..).unwrap_or("");
         let message = if inner.is_eof() {
             "the record ends early (truncated line?)".to_string()
+        } else if ["NaN", "Infinity", "-Infinity", "inf", "nan"]
+            .iter()
+            .any(|w| rest.starts_with(w))
+        {
+            format!(
+                "expected a number, found {:?}: JSON has no NaN or infinity; \
+                 write null for a reading with no return (column {})",
+                rest.split([',', ']', '}']).next().unwrap_or(rest),
+                inner.column()
+            )
         } else {
             // serde's "expected f64" reads better as "expected a number" to a robot engineer.
             let text = inner.to_string();
@@ -264,7 +276,7 @@ impl<R: BufRead, T: JsonlRecord> Iterator for JsonlReader<R, T> {
                     let at = e.valid_up_to() + 1;
                     return Some(Err(self.bad(FieldError {
                         field: None,
-                        message: format!("not valid UTF-8 (column {at})"),
+                        message: format!("not valid UTF-8 (byte {at} of the line)"),
                     })));
                 }
             };

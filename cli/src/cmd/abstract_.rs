@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
-use trp_learn::abstraction::{AbstractOptions, Abstractor, Summary};
+use trp_learn::abstraction::{plural, AbstractOptions, Abstractor, Summary};
 use trp_learn::carmen::CarmenOptions;
 use trp_learn::source::{self, Format};
 use trp_learn::trace::TraceWriter;
@@ -172,13 +172,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
     eprintln!("{}: {summary}", args.input.display());
     if summary.skipped > 0 {
-        eprintln!("warning: skipped {} bad records", summary.skipped);
+        eprintln!("warning: skipped {}", plural(summary.skipped, "bad record"));
     }
     if summary.records == 0 {
-        eprintln!(
-            "error: {}: no records (is the file empty?)",
-            args.input.display()
-        );
+        let why = if input_len == 0 {
+            "the file is empty"
+        } else {
+            "no records found"
+        };
+        eprintln!("error: {}: {why}", args.input.display());
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
