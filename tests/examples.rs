@@ -635,3 +635,84 @@ fn trp_tick_rejects_an_unknown_trp_and_a_broken_program() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("nonsense"));
     assert!(out.stdout.is_empty());
 }
+
+#[test]
+fn the_checker_declares_exactly_the_runtime_builtins() {
+    // One table, two views: the embedded nav.trp the checker reads and the runtime's Builtin.
+    let nav = trp_compiler::load::NAV_SOURCE;
+    let declared: Vec<&str> = nav
+        .lines()
+        .map(str::trim)
+        .filter(|l| l.starts_with("extern pred "))
+        .collect();
+    let table: Vec<String> = trp_runtime::nav::Builtin::ALL
+        .iter()
+        .map(|b| b.declaration())
+        .collect();
+    assert_eq!(declared, table);
+}
+
+#[test]
+fn trp_tick_output_format() {
+    let states = [
+        state(&[(3.0, 0.0)], Some((0.2, 0.1)), false),
+        state(&[(0.3, 0.1)], Some((-5.0, 0.0)), false),
+    ];
+    let jsonl: String = states
+        .iter()
+        .map(|s| format!("{}\n", serde_json::to_string(s).expect("json")))
+        .collect();
+    let file = write_temp(&jsonl);
+    let out = trp(&[
+        "tick",
+        "examples/nav/goto.trp",
+        "--trp",
+        "goto",
+        "--states",
+        file.path().to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success());
+    insta::assert_snapshot!(String::from_utf8_lossy(&out.stdout), @r#"
+    {"index":0,"action":"nil","chain":[{"trp":"goto","rule":0,"file":"examples/nav/goto.trp","line":10,"text":"goal in_goal(S)."}],"no_rule":false}
+    {"index":1,"action":"turn_right","chain":[{"trp":"goto","rule":3,"file":"examples/nav/goto.trp","line":15,"text":"wander."},{"trp":"wander","rule":2,"file":"examples/nav/wander.trp","line":21,"text":"turn_right :- front_zone(S) = obstacle."}],"no_rule":false}
+    "#);
+}
+
+#[test]
+fn paper_wander_on_a_real_laser_log() {
+    let Some(data) = crate::support::real_data() else {
+        return;
+    };
+    let log = data.join("logs/freiburg-079-corrected.log.gz");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let trace = dir.path().join("fr079.jsonl");
+    let trace = trace.to_str().expect("utf-8");
+    let out = trp(&["abstract", log.to_str().expect("utf-8"), "-o", trace]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let wander = example_path("wander");
+    let out = trp(&[
+        "tick",
+        wander.to_str().expect("utf-8"),
+        "--trp",
+        "wander",
+        "--states",
+        trace,
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let lines = json_lines(&out.stdout);
+    // Every scan of the log is decided, by a rule, with the recorded action beside it.
+    assert_eq!(lines.len(), 4791);
+    assert!(lines
+        .iter()
+        .all(|l| l["no_rule"] == false && l["agrees"].is_boolean()));
+    let agreed = lines.iter().filter(|l| l["agrees"] == true).count();
+    assert!(
+        stderr.contains(&format!("agreement: {agreed}/4791 (")),
+        "{stderr}"
+    );
+}
