@@ -27,7 +27,8 @@ pub struct AbstractOptions {
     pub window: f64,
     /// The goal of every state, overriding the records' goals.
     pub goal: Option<Point>,
-    /// An obstacle behind the robot nearer than this sets `rear`, metres. Default 0.5.
+    /// An obstacle behind the robot nearer than this to its centre sets `rear`, metres.
+    /// Default 0.55 (the simulator's: 0.3 m from the surface of a robot 0.25 m in radius).
     pub rear_distance: f64,
     /// Label from odometry even when the records hold the demonstrator's action.
     pub relabel: bool,
@@ -41,7 +42,7 @@ impl Default for AbstractOptions {
             w_threshold: 5f64.to_radians(),
             window: 1.0,
             goal: None,
-            rear_distance: 0.5,
+            rear_distance: 0.55,
             relabel: false,
             landmarks: LandmarkParams::default(),
         }
@@ -67,20 +68,29 @@ pub fn label(v: f64, w: f64, options: &AbstractOptions) -> Action {
     }
 }
 
-/// Whether an obstacle is close behind the robot. The sonar ring, when there is one, is taken
-/// as `n` transducers evenly spaced counter-clockwise from straight ahead (transducer `i` at
-/// bearing `2 pi i / n`); the rear-facing ones are those within 45 degrees of straight behind.
-/// Without sonar the laser is used where it covers that sector (360-degree scans), else false.
+/// Whether an obstacle is close behind the robot.
+///
+/// The sonar ring of a raw trace covers the back half of the robot, as the simulator's does:
+/// transducer `i` of `n` faces `pi/2 + pi * i / (n - 1)` (from the left side round the back to
+/// the right side; a single one faces straight back). The rear-facing ones are those less than
+/// 45 degrees from straight back (the diagonal ones see the side walls of a corridor). Without
+/// sonar the laser is used where it covers that sector (360-degree scans), else false.
+/// Distances are from the robot's centre.
 pub fn rear_obstacle(scan: &Scan, sonar: Option<&[f64]>, options: &AbstractOptions) -> bool {
-    let behind =
-        |bearing: f64| crate::carmen::wrap_angle(bearing).abs() >= 0.75 * std::f64::consts::PI;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let behind = |bearing: f64| PI - crate::carmen::wrap_angle(bearing).abs() < FRAC_PI_4 - 1e-9;
     let near = |r: f64| r.is_finite() && r > 0.0 && r < options.rear_distance;
     match sonar {
         Some(ring) if !ring.is_empty() => {
-            let step = 2.0 * std::f64::consts::PI / ring.len() as f64;
-            ring.iter()
-                .enumerate()
-                .any(|(i, &r)| behind(i as f64 * step) && near(r))
+            let n = ring.len();
+            ring.iter().enumerate().any(|(i, &r)| {
+                let bearing = if n > 1 {
+                    FRAC_PI_2 + PI * i as f64 / (n - 1) as f64
+                } else {
+                    PI
+                };
+                behind(bearing) && near(r)
+            })
         }
         _ => (0..scan.ranges.len()).any(|i| {
             scan.is_valid(i)
@@ -394,14 +404,16 @@ mod tests {
     #[test]
     fn rear_comes_from_sonar_else_from_a_full_circle_laser() {
         let o = AbstractOptions::default();
-        // Eight sonars, index 4 points straight behind.
-        let mut ring = vec![3.0; 8];
+        // Five sonars over the back half: 90, 135, 180, 225, 270 degrees.
+        let mut ring = vec![3.0; 5];
         assert!(!rear_obstacle(&Scan::default(), Some(&ring), &o));
-        ring[4] = 0.3;
+        ring[2] = 0.3;
         assert!(rear_obstacle(&Scan::default(), Some(&ring), &o));
-        ring[4] = 3.0;
-        ring[0] = 0.1; // in front: not rear
+        ring[2] = 3.0;
+        ring[1] = 0.1; // diagonal: a corridor's side wall, not behind
+        ring[0] = 0.1; // the left side
         assert!(!rear_obstacle(&Scan::default(), Some(&ring), &o));
+        assert!(rear_obstacle(&Scan::default(), Some(&[0.2]), &o));
         let full = Scan {
             angle_min: -std::f64::consts::PI,
             angle_increment: std::f64::consts::PI / 180.0,

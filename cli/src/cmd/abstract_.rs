@@ -54,8 +54,8 @@ pub struct Args {
     /// Label every tick from odometry, even where the trace records the demonstrator's action.
     #[arg(long)]
     pub relabel: bool,
-    /// An obstacle behind the robot nearer than this sets `rear`, metres.
-    #[arg(long, default_value_t = 0.5)]
+    /// An obstacle behind the robot nearer than this to its centre sets `rear`, metres.
+    #[arg(long, default_value_t = 0.55)]
     pub rear_distance: f64,
     /// The no-return range of CARMEN FLASER scans, metres (default: the log's
     /// `robot_front_laser_max`, else 50).
