@@ -1,10 +1,345 @@
-//! `trp teleop` (being written).
+//! `trp teleop`: drive the simulated robot from the keyboard in a terminal view of the world
+//! around it and its laser, recording a raw trace as it goes (one record per tick, flushed),
+//! so a person can demonstrate a skill.
+//!
+//! Keys: arrows choose go_fwd / go_backward / turn_left / turn_right and the robot keeps
+//! doing it until another key; space stops; q or Esc quits. The terminal part is a thin shell
+//! around [`Session`], which holds the simulator and the recorder and is tested without a
+//! terminal.
 
+use super::simargs::{parse_goal, parse_pose};
+use anyhow::Context;
+use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
+use ratatui::layout::{Constraint, Layout};
+use ratatui::style::Color;
+use ratatui::symbols::Marker;
+use ratatui::text::Line;
+use ratatui::widgets::canvas::{Canvas, Circle, Line as Segment, Points};
+use ratatui::widgets::{Block, Paragraph};
+use ratatui::Frame;
+use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use trp_learn::trace::RawTraceWriter;
+use trp_runtime::{Action, Point, Pose};
+use trp_sim::demo::Skill;
+use trp_sim::{episode, rng, Sim, World};
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// A world file (YAML) or a ROS map_server YAML.
+    #[arg(long, value_name = "FILE")]
+    pub world: PathBuf,
+    /// The raw trace to write.
+    #[arg(short = 'o', long = "out", value_name = "TRACE.jsonl")]
+    pub out: PathBuf,
+    /// Start pose `X,Y,THETA` (metres, radians) instead of a random free one.
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
+    pub start: Option<Pose>,
+    /// A goal `X,Y` to record in the trace (for demonstrating orient or goto).
+    #[arg(long, value_parser = parse_goal, allow_hyphen_values = true)]
+    pub goal: Option<Point>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Stop recording after this many ticks (10 per second).
+    #[arg(long)]
+    pub ticks: Option<u64>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`trp teleop` is not available in this build yet")
+/// What a key press asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Drive(Action),
+    Quit,
+}
+
+/// The key bindings.
+pub fn command_of(key: KeyCode) -> Option<Command> {
+    match key {
+        KeyCode::Up => Some(Command::Drive(Action::GoFwd)),
+        KeyCode::Down => Some(Command::Drive(Action::GoBackward)),
+        KeyCode::Left => Some(Command::Drive(Action::TurnLeft)),
+        KeyCode::Right => Some(Command::Drive(Action::TurnRight)),
+        KeyCode::Char(' ') => Some(Command::Drive(Action::Stop)),
+        KeyCode::Char('q') | KeyCode::Esc => Some(Command::Quit),
+        _ => None,
+    }
+}
+
+/// A teleoperation session: the simulator, the action being held, and the trace being written.
+pub struct Session<W: Write> {
+    pub sim: Sim,
+    pub action: Action,
+    writer: RawTraceWriter<W>,
+}
+
+impl<W: Write> Session<W> {
+    pub fn new(sim: Sim, out: W) -> Self {
+        Session {
+            sim,
+            action: Action::Stop,
+            writer: RawTraceWriter::new(out),
+        }
+    }
+
+    /// Record the current tick with the held action, then carry it out.
+    pub fn tick(&mut self) -> std::io::Result<()> {
+        self.writer.write(&self.sim.record(Some(self.action)))?;
+        self.sim.step(self.action);
+        Ok(())
+    }
+
+    pub fn into_writer(self) -> W {
+        self.writer.into_inner()
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let world = Arc::new(World::load(&args.world)?);
+    let mut rng = rng::episode_rng(args.seed, 0);
+    let (start, _) = episode::setup(&world, Skill::Wander, args.start, None, &mut rng)?;
+    let sim = Sim::new(Arc::clone(&world), start, args.goal, &mut rng);
+    let file = std::fs::File::create(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    let mut session = Session::new(sim, std::io::BufWriter::new(file));
+    let mut terminal = ratatui::try_init().context("cannot take over the terminal")?;
+    let result = drive(&mut terminal, &mut session, args.ticks);
+    ratatui::restore();
+    result?;
+    let (ticks, collisions) = (session.sim.tick(), session.sim.collisions().len());
+    session
+        .into_writer()
+        .flush()
+        .with_context(|| format!("{}: cannot write", args.out.display()))?;
+    eprintln!(
+        "recorded {ticks} ticks ({collisions} collisions) to {}",
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn drive<W: Write>(
+    terminal: &mut ratatui::DefaultTerminal,
+    session: &mut Session<W>,
+    max_ticks: Option<u64>,
+) -> anyhow::Result<()> {
+    let period = Duration::from_millis(100);
+    let mut next = Instant::now() + period;
+    loop {
+        terminal.draw(|f| draw(f, session))?;
+        // Read keys until the tick is due: the last one wins.
+        loop {
+            let now = Instant::now();
+            if now >= next {
+                break;
+            }
+            if event::poll(next - now)? {
+                if let Event::Key(key) = event::read()? {
+                    if key.kind == KeyEventKind::Release {
+                        continue;
+                    }
+                    match command_of(key.code) {
+                        Some(Command::Quit) => return Ok(()),
+                        Some(Command::Drive(a)) => session.action = a,
+                        None => {}
+                    }
+                }
+            }
+        }
+        next += period;
+        session.tick()?;
+        if max_ticks.is_some_and(|m| session.sim.tick() >= m) {
+            return Ok(());
+        }
+    }
+}
+
+/// Metres shown each side of the robot.
+const VIEW: f64 = 6.0;
+
+fn draw<W: Write>(frame: &mut Frame, session: &Session<W>) {
+    let [map_area, side] =
+        Layout::horizontal([Constraint::Min(20), Constraint::Length(30)]).areas(frame.area());
+    let sim = &session.sim;
+    let world = sim.world();
+    let p = sim.pose();
+    let (x0, x1, y0, y1) = (p.x - VIEW, p.x + VIEW, p.y - VIEW, p.y + VIEW);
+    let mut cells = Vec::new();
+    if let Some(g) = &world.grid {
+        // Sample the map every 0.1 m (or cell) in view.
+        let step = g.resolution.max(0.1);
+        let mut y = y0;
+        while y <= y1 {
+            let mut x = x0;
+            while x <= x1 {
+                if g.blocked_at(Point { x, y }) {
+                    cells.push((x, y));
+                }
+                x += step;
+            }
+            y += step;
+        }
+    }
+    let scan = sim.scan();
+    let hits: Vec<(f64, f64)> = (0..scan.ranges.len())
+        .filter(|&i| scan.is_valid(i))
+        .map(|i| {
+            let a = p.theta + scan.angle(i);
+            (
+                p.x + scan.ranges[i] * a.cos(),
+                p.y + scan.ranges[i] * a.sin(),
+            )
+        })
+        .collect();
+    let canvas = Canvas::default()
+        .block(Block::bordered().title(format!(" {} ", world.name)))
+        .marker(Marker::Braille)
+        .x_bounds([x0, x1])
+        .y_bounds([y0, y1])
+        .paint(|ctx| {
+            ctx.draw(&Points {
+                coords: &cells,
+                color: Color::DarkGray,
+            });
+            for s in world.walls.segments() {
+                ctx.draw(&Segment {
+                    x1: s.a.x,
+                    y1: s.a.y,
+                    x2: s.b.x,
+                    y2: s.b.y,
+                    color: Color::White,
+                });
+            }
+            ctx.draw(&Points {
+                coords: &hits,
+                color: Color::Red,
+            });
+            for m in sim.movers().iter().chain(sim.leader()) {
+                ctx.draw(&Circle {
+                    x: m.pos.x,
+                    y: m.pos.y,
+                    radius: m.spec.radius,
+                    color: Color::Magenta,
+                });
+            }
+            if let Some(g) = sim.goal() {
+                ctx.draw(&Circle {
+                    x: g.x,
+                    y: g.y,
+                    radius: 0.3,
+                    color: Color::Green,
+                });
+            }
+            ctx.draw(&Circle {
+                x: p.x,
+                y: p.y,
+                radius: trp_sim::robot::RADIUS,
+                color: Color::Cyan,
+            });
+            ctx.draw(&Segment {
+                x1: p.x,
+                y1: p.y,
+                x2: p.x + 0.5 * p.theta.cos(),
+                y2: p.y + 0.5 * p.theta.sin(),
+                color: Color::Cyan,
+            });
+        });
+    frame.render_widget(canvas, map_area);
+    let text = vec![
+        Line::from(format!("tick {}  t {:.1} s", sim.tick(), sim.time())),
+        Line::from(format!("x {:.2}  y {:.2}", p.x, p.y)),
+        Line::from(format!("theta {:.0} deg", p.theta.to_degrees())),
+        Line::from(format!("action {}", session.action)),
+        Line::from(format!("collisions {}", sim.collisions().len())),
+        Line::from(format!(
+            "rear {}",
+            if sim.rear() { "blocked" } else { "clear" }
+        )),
+        Line::from(""),
+        Line::from("up     go_fwd"),
+        Line::from("down   go_backward"),
+        Line::from("left   turn_left"),
+        Line::from("right  turn_right"),
+        Line::from("space  stop"),
+        Line::from("q      quit"),
+    ];
+    frame.render_widget(
+        Paragraph::new(text).block(Block::bordered().title(" teleop ")),
+        side,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arrows_space_and_q_map_to_the_primitive_actions() {
+        assert_eq!(command_of(KeyCode::Up), Some(Command::Drive(Action::GoFwd)));
+        assert_eq!(
+            command_of(KeyCode::Down),
+            Some(Command::Drive(Action::GoBackward))
+        );
+        assert_eq!(
+            command_of(KeyCode::Left),
+            Some(Command::Drive(Action::TurnLeft))
+        );
+        assert_eq!(
+            command_of(KeyCode::Right),
+            Some(Command::Drive(Action::TurnRight))
+        );
+        assert_eq!(
+            command_of(KeyCode::Char(' ')),
+            Some(Command::Drive(Action::Stop))
+        );
+        assert_eq!(command_of(KeyCode::Char('q')), Some(Command::Quit));
+        assert_eq!(command_of(KeyCode::Char('x')), None);
+    }
+
+    #[test]
+    fn a_session_records_one_line_per_tick_with_the_held_action() {
+        let world = Arc::new(
+            World::load(
+                &PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                    .join("../examples/worlds/cluttered.yaml"),
+            )
+            .unwrap(),
+        );
+        let start = Pose {
+            x: 1.0,
+            y: 6.0,
+            theta: 0.0,
+        };
+        let sim = Sim::new(world, start, None, &mut rng::episode_rng(0, 0));
+        let mut session = Session::new(sim, Vec::new());
+        session.action = Action::GoFwd;
+        session.tick().unwrap();
+        session.tick().unwrap();
+        session.action = Action::TurnLeft;
+        session.tick().unwrap();
+        let x_after = session.sim.pose().x;
+        let text = String::from_utf8(session.into_writer()).unwrap();
+        let records: Vec<trp_runtime::trace::RawRecord> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let actions: Vec<_> = records.iter().map(|r| r.action).collect();
+        assert_eq!(
+            actions,
+            [
+                Some(Action::GoFwd),
+                Some(Action::GoFwd),
+                Some(Action::TurnLeft)
+            ]
+        );
+        assert_eq!(records[0].t, 0.0);
+        assert!(
+            (records[2].pose.x - 1.08).abs() < 1e-9,
+            "{}",
+            records[2].pose.x
+        );
+        assert!((x_after - 1.08).abs() < 1e-9);
+    }
 }
