@@ -1,1 +1,134 @@
-//! End-to-end tests: hostile (being written).
+//! Hostile inputs through the real `trp check` binary: each must exit exactly 1 with a clear
+//! message, never crash ("panicked", a signal) or hang (a watchdog kills it after a generous
+//! timeout and fails the test).
+
+use crate::support::root;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
+
+/// Generous: a debug build on a busy 2-core machine.
+const TIMEOUT: Duration = Duration::from_secs(60);
+
+fn check_with_timeout(args: &[&str]) -> Output {
+    let child = Command::new(env!("CARGO_BIN_EXE_trp"))
+        .arg("check")
+        .args(args)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn trp");
+    let id = child.id();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(TIMEOUT) {
+        Ok(out) => out.expect("trp ran"),
+        Err(_) => {
+            // Kill only the child we started, by its id.
+            let _ = Command::new("kill").arg("-9").arg(id.to_string()).status();
+            panic!("trp check {args:?} did not finish within {TIMEOUT:?}");
+        }
+    }
+}
+
+/// Write `bytes` to a fresh file and check it: exit exactly 1, no panic, and stderr says `what`.
+fn assert_rejected(name: &str, bytes: &[u8], what: &str) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join(name);
+    std::fs::write(&path, bytes).expect("write");
+    assert_rejected_path(&path, what);
+}
+
+fn assert_rejected_path(path: &Path, what: &str) {
+    let arg = path.display().to_string();
+    let out = check_with_timeout(&[&arg]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{arg}: exit {:?}\n{stderr}", out.status);
+    assert!(!stderr.contains("panicked"), "{arg} panicked:\n{stderr}");
+    assert!(stderr.contains(what), "{arg}: expected {what:?} in\n{stderr}");
+    assert!(stderr.contains("checked "), "{arg}: no summary line\n{stderr}");
+}
+
+#[test]
+fn one_megabyte_single_line() {
+    let mut text = String::from("use nav::{State}; trp w(S: State) -> Action { ");
+    while text.len() < 1 << 20 {
+        text.push_str("go_fwd :- x(S). ");
+    }
+    text.push('}');
+    assert_rejected("long.trp", text.as_bytes(), "error[E0131]");
+}
+
+#[test]
+fn hundred_thousand_deep_nesting() {
+    let depth = 100_000;
+    let text = format!(
+        "use nav::{{State, rear}};\ntrp w(S: State) -> Action {{\n    stop :- {}rear(S){}.\n    go_fwd.\n}}\n",
+        "not (".repeat(depth),
+        ")".repeat(depth)
+    );
+    assert_rejected("deep.trp", text.as_bytes(), "error[E0006]");
+}
+
+#[test]
+fn nul_bytes() {
+    assert_rejected("nul.trp", b"use nav::{State};\x00\x00\ntrp w(S: State) -> Action { go_fwd. }\n", "error[E0003]");
+}
+
+#[test]
+fn invalid_utf8() {
+    assert_rejected("latin1.trp", b"// caf\xe9\ntrp w(S: State) -> Action { go_fwd. }\n", "error[E0007]");
+}
+
+#[test]
+fn trojan_source_bidi_characters() {
+    let text = "use nav::{State};\ntrp w(S: State) -> Action {\n    go_fwd. // \u{202E} } \u{2066}\n}\n";
+    assert_rejected("bidi.trp", text.as_bytes(), "error[E0004]");
+}
+
+#[test]
+fn empty_file() {
+    // An empty module is valid but defines nothing to run; `trp check` says so.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("empty.trp");
+    std::fs::write(&path, b"").expect("write");
+    let arg = path.display().to_string();
+    let out = check_with_timeout(&[&arg]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("empty"), "{stderr}");
+}
+
+#[test]
+fn a_directory_instead_of_a_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    assert_rejected_path(dir.path(), "error[E0101]");
+}
+
+#[test]
+fn a_missing_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    assert_rejected_path(&dir.path().join("nope.trp"), "error[E0100]");
+}
+
+#[test]
+fn random_garbage_files() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+    for i in 0..8 {
+        let len = rng.gen_range(1..4096);
+        let bytes: Vec<u8> = (0..len).map(|_| rng.gen()).collect();
+        let dir = tempfile::tempdir().expect("tempdir");
+        let path = dir.path().join(format!("garbage{i}.trp"));
+        std::fs::write(&path, &bytes).expect("write");
+        let arg = path.display().to_string();
+        let out = check_with_timeout(&[&arg]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}

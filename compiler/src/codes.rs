@@ -43,6 +43,8 @@ pub const CLAUSE_HEAD_MISMATCH: &str = "E0126";
 pub const MISSING_RESULT: &str = "E0127";
 pub const BAD_PARAM_MODE: &str = "E0128";
 pub const UNKNOWN_EXTERN: &str = "E0129";
+pub const EMPTY_MODULE: &str = "E0130";
+pub const TOO_MANY_DIAGNOSTICS: &str = "E0131";
 /// Re-exported from the grammar so the loader can use it for unreadable imports.
 pub const INVALID_UTF8: &str = trp_grammar::error::INVALID_UTF8;
 
@@ -203,6 +205,16 @@ pub const CODES: &[CodeInfo] = &[
         code: UNKNOWN_EXTERN,
         title: "`extern pred` the runtime does not provide",
         explanation: "`extern pred` declares a predicate implemented by the runtime. Only the standard library `nav` declares them; the runtime provides no other.\n\n```trp\nextern pred sonar_left(+S: State) -> Meters;   // error\n```\n\nFix: define it with clauses over the built-ins (`pred ... { ... }`), or import the built-in you meant from `nav`.",
+    },
+    CodeInfo {
+        code: EMPTY_MODULE,
+        title: "file defines nothing",
+        explanation: "A file named for checking is empty or holds only comments. That is almost always a mistake: a truncated write, the wrong path, or a file saved before its content.\n\n```trp\n// wander.trp, saved empty\n```\n\nFix: check the path, or write the module's items (`trp wander(S: State) -> Action { go_fwd. }`).",
+    },
+    CodeInfo {
+        code: TOO_MANY_DIAGNOSTICS,
+        title: "too many diagnostics",
+        explanation: "A file produced more than 100 diagnostics; the rest are counted, not shown. This usually means the file is not a `.trp` program (generated garbage, a binary) or one early mistake repeats everywhere.\n\n```trp\ngo_fwd :- x(S). go_fwd :- x(S). go_fwd :- x(S).   // ... 10,000 times, `x` unknown\n```\n\nFix: fix the first diagnostics and check again.",
     },
     CodeInfo {
         code: SHADOWED_RULE,

@@ -229,6 +229,12 @@ fn render_human(diagnostics: &[Diagnostic], files: &SourceFiles, color: bool) ->
         ..term::Config::default()
     };
     for d in diagnostics {
+        // codespan prints whole source lines: a label on a huge line (a minified or generated
+        // file) would print megabytes per diagnostic, so such diagnostics get one plain line.
+        if d.primary.iter().chain(&d.secondary).any(|l| on_long_line(files, l)) {
+            write_plain(&mut buffer, d, files);
+            continue;
+        }
         let cs_diag = to_codespan(d, files);
         if term::emit(&mut buffer, &config, files.inner(), &cs_diag).is_err() {
             // A label codespan cannot place: still say what the problem is.
@@ -238,20 +244,38 @@ fn render_human(diagnostics: &[Diagnostic], files: &SourceFiles, color: bool) ->
     String::from_utf8_lossy(buffer.as_slice()).into_owned()
 }
 
+/// Source lines longer than this are not shown in snippets.
+const MAX_SNIPPET_LINE: usize = 500;
+
+fn on_long_line(files: &SourceFiles, label: &Label) -> bool {
+    let source = files.source(label.file);
+    let at = clamp_to_boundary(source, label.span.start as usize);
+    let start = source[..at].rfind('\n').map_or(0, |i| i + 1);
+    let end = source[at..].find('\n').map_or(source.len(), |i| at + i);
+    end - start > MAX_SNIPPET_LINE
+}
+
 fn write_plain(out: &mut impl WriteColor, d: &Diagnostic, files: &SourceFiles) {
-    let place = d
-        .primary
-        .as_ref()
-        .map(|l| {
-            let (line, col) = files.line_col(l.file, l.span.start as usize);
-            format!(" at {}:{line}:{col}", files.name(l.file))
-        })
-        .unwrap_or_default();
     let sev = match d.severity {
         Severity::Error => "error",
         Severity::Warning => "warning",
     };
-    let _ = writeln!(out, "{sev}[{}]: {}{place}", d.code, d.message);
+    let _ = writeln!(out, "{sev}[{}]: {}", d.code, d.message);
+    if let Some(l) = &d.primary {
+        let (line, col) = files.line_col(l.file, l.span.start as usize);
+        let _ = writeln!(out, "  --> {}:{line}:{col}: {} (line too long to show)", files.name(l.file), l.message);
+    }
+    for l in &d.secondary {
+        let (line, col) = files.line_col(l.file, l.span.start as usize);
+        let _ = writeln!(out, "  --> {}:{line}:{col}: {}", files.name(l.file), l.message);
+    }
+    for n in &d.notes {
+        let _ = writeln!(out, "  = note: {n}");
+    }
+    if let Some(h) = &d.help {
+        let _ = writeln!(out, "  = help: {h}");
+    }
+    let _ = writeln!(out);
 }
 
 fn clamp_span(files: &SourceFiles, label: &Label) -> std::ops::Range<usize> {

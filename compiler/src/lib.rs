@@ -94,12 +94,22 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     hierarchy::check(&loaded, &symbols, &res, &mut diagnostics);
     learn::check(&loaded, &symbols, &mut res, &mut diagnostics);
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
-    // Lints on a program with errors would mostly repeat them in other words.
-    if !has_errors {
-        lints::run(&loaded, &symbols, &res, &mut diagnostics);
-    }
+    // Lints in a file with errors would mostly repeat them in other words.
+    let broken_files: std::collections::HashSet<usize> = diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .filter_map(|d| d.primary.as_ref().map(|l| l.file))
+        .collect();
+    let mut lint_diags = Vec::new();
+    lints::run(&loaded, &symbols, &res, &mut lint_diags);
+    diagnostics.extend(
+        lint_diags
+            .into_iter()
+            .filter(|d| d.primary.as_ref().is_none_or(|l| !broken_files.contains(&l.file))),
+    );
     let program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
     sort_diagnostics(&mut diagnostics);
+    let diagnostics = cap_per_file(diagnostics);
     Compilation {
         files,
         checked_modules: loaded
@@ -110,6 +120,40 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
         diagnostics,
         program,
     }
+}
+
+/// Most diagnostics kept per file: past that, one more says how many were left out (a file
+/// with thousands of errors is not a program with a typo, and printing them all helps nobody).
+pub const MAX_DIAGNOSTICS_PER_FILE: usize = 100;
+
+fn cap_per_file(diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let mut per_file: std::collections::HashMap<Option<usize>, usize> = Default::default();
+    let mut out = Vec::new();
+    let mut dropped: std::collections::BTreeMap<Option<usize>, (usize, bool)> = Default::default();
+    for d in diagnostics {
+        let file = d.primary.as_ref().map(|l| l.file);
+        let n = per_file.entry(file).or_insert(0);
+        *n += 1;
+        if *n <= MAX_DIAGNOSTICS_PER_FILE {
+            out.push(d);
+        } else {
+            let e = dropped.entry(file).or_insert((0, false));
+            e.0 += 1;
+            e.1 |= d.is_error();
+        }
+    }
+    for (file, (count, any_error)) in dropped {
+        let mut d = if any_error {
+            Diagnostic::error(codes::TOO_MANY_DIAGNOSTICS, format!("{count} more diagnostics in this file are not shown"))
+        } else {
+            Diagnostic::warning(codes::TOO_MANY_DIAGNOSTICS, format!("{count} more warnings in this file are not shown"))
+        };
+        if let Some(f) = file {
+            d = d.at(f, trp_grammar::ast::Span::new(0, 0), "in this file");
+        }
+        out.push(d.note(format!("only the first {MAX_DIAGNOSTICS_PER_FILE} diagnostics of a file are shown; fix those first")));
+    }
+    out
 }
 
 /// By file, then position, errors before warnings at the same place; stable otherwise.

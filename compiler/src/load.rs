@@ -162,6 +162,14 @@ pub fn load(
             Root::Source { name, text } => (normalize(Path::new(name)), text.to_string()),
         };
         let id = add_module(&mut loaded, files, diags, path.clone(), text, ModuleKind::Root);
+        let m = &loaded.modules[id];
+        if m.ast.items.is_empty() && m.syntax_errors.is_empty() {
+            diags.push(
+                Diagnostic::error(codes::EMPTY_MODULE, format!("`{}` is empty: it defines nothing", path.display()))
+                    .at(m.file, Span::new(0, 0), "no items in this file")
+                    .note("an empty file is usually a truncated write or the wrong path"),
+            );
+        }
         by_path.insert(path, id);
         queue.push(id);
     }

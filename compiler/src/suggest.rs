@@ -1,10 +1,16 @@
 //! "Did you mean" suggestions by edit distance.
 
 /// The candidate closest to `name` by Damerau-Levenshtein distance, if it is close enough to be
-/// a likely typo: at most a third of the name's length (at least one edit), and not `name`
-/// itself. Ties go to the first candidate in sorted order, so suggestions are stable.
+/// a likely typo: at most a third of the name's length (at least one edit for names of three
+/// characters or more; names as short as `S` or `L` get no suggestion, since every other short
+/// name is one edit away), and not `name` itself. Ties go to the first candidate in sorted
+/// order, so suggestions are stable.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = (name.chars().count() / 3).max(1);
+    let len = name.chars().count();
+    if len < 3 {
+        return None;
+    }
+    let limit = (len / 3).max(1);
     let mut best: Option<(usize, &'a str)> = None;
     for c in candidates {
         if c == name {
@@ -33,5 +39,6 @@ mod tests {
         assert_eq!(closest("landmrak", names), Some("landmark"));
         assert_eq!(closest("wander", names), None);
         assert_eq!(closest("dist", names), None);
+        assert_eq!(closest("L", ["S", "D"]), None);
     }
 }

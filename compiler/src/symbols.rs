@@ -301,10 +301,10 @@ impl Symbols {
                 );
                 let mut d = Diagnostic::error(codes::UNKNOWN_TYPE, format!("unknown type `{name}`"))
                     .at(file, ty.name.span, "not a built-in type or an enum in scope");
-                if let Some(s) = suggest::closest(name, candidates.iter().map(String::as_str)) {
+                if name == "LandmarkKind" {
+                    d = d.help("it is in the standard library: add `use nav::{LandmarkKind};`");
+                } else if let Some(s) = suggest::closest(name, candidates.iter().map(String::as_str)) {
                     d = d.help(format!("a type with a similar name exists: `{s}`"));
-                } else if name == "LandmarkKind" {
-                    d = d.help("import it: `use nav::{LandmarkKind};`");
                 }
                 diags.push(d);
                 Type::Error
@@ -353,7 +353,6 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                         None => "define it with clauses: `pred name(...) { ... }`".to_string(),
                     }),
                 );
-                continue;
             }
             if BUILTIN_TYPES.iter().any(|(n, _)| *n == name.name) {
                 diags.push(
@@ -372,7 +371,7 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                         codes::DUPLICATE_DEFINITION,
                         format!("`{}` is a primitive action and cannot name a TRP", name.name),
                     )
-                    .at(module.file, name.span, "a rule `go_fwd.` would be ambiguous")
+                    .at(module.file, name.span, format!("a rule `{}.` would be ambiguous", name.name))
                     .help("choose another name"),
                 );
                 continue;
@@ -537,16 +536,23 @@ fn import_name(
             format!("module `{path}` has no definition `{}`", name.name),
         )
         .at(file, name.span, format!("not defined in `{path}`"));
-        if let Some(b) = symbols.scopes[target].names.get(&name.name) {
-            if let Some(imp) = b.import {
-                let from = &loaded.modules[symbols.def(b.def).module];
-                let _ = imp;
-                d = d.note(format!(
-                    "`{path}` imports `{}` itself; names are exported only by the module that defines them",
+        // Imports of the target may not be resolved yet: look at its `use` declarations.
+        let reimport = loaded.modules[target].ast.items.iter().find_map(|it| match &it.kind {
+            ItemKind::Use(u) => match &u.names {
+                UseNames::Names(ns) if ns.iter().any(|n| n.name == name.name) => Some(
+                    u.path.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join("::"),
+                ),
+                _ => None,
+            },
+            _ => None,
+        });
+        if let Some(from) = reimport {
+            d = d
+                .note(format!(
+                    "`{path}` imports `{}` from `{from}` itself; names are exported only by the module that defines them",
                     name.name
                 ))
-                .help(format!("import it from where it is defined: `{}`", from.path.display()));
-            }
+                .help(format!("import it from where it is defined: `use {from}::{{{}}};`", name.name));
         } else {
             let names: Vec<String> = symbols.locals(target).map(|(n, _)| n.to_string()).collect();
             if let Some(s) = suggest::closest(&name.name, names.iter().map(String::as_str)) {
