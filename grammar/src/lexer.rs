@@ -202,7 +202,8 @@ pub type Spanned<'s> = (usize, Token<'s>, usize);
 
 /// Lexes the whole source: the tokens (comments included) and the lexical errors.
 pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
-    let mut tokens = Vec::with_capacity(source.len() / 4);
+    // Real files have about one token per 3 to 4 bytes; one growth at most.
+    let mut tokens = Vec::with_capacity(source.len() / 3 + 16);
     let mut errors: Vec<SyntaxError> = Vec::new();
     let mut lexer = Token::lexer(source);
     while let Some(result) = lexer.next() {

@@ -48,14 +48,17 @@ pub fn parse(source: &str) -> Parsed {
     let mut suppress_at: Vec<usize> = errors.iter().map(|e| e.span.end as usize).collect();
 
     let mut comment_toks: Vec<(Span, CommentTok<'_>)> = Vec::new();
-    let mut tokens: Vec<Spanned<'_>> = Vec::with_capacity(all_tokens.len());
-    for (start, token, end) in all_tokens {
-        match token {
-            Token::Comment(c) => comment_toks.push((Span::new(start, end), c)),
-            other => tokens.push((start, other, end)),
-        }
-    }
-    let tokens = bound_depth(tokens, &mut errors, &mut suppress_at);
+    let capacity = all_tokens.len();
+    let code_tokens = all_tokens
+        .into_iter()
+        .filter_map(|(start, token, end)| match token {
+            Token::Comment(c) => {
+                comment_toks.push((Span::new(start, end), c));
+                None
+            }
+            other => Some((start, other, end)),
+        });
+    let tokens = bound_depth(code_tokens, capacity, &mut errors, &mut suppress_at);
     suppress_at.sort_unstable();
 
     let mut recovered: Vec<ErrorRecovery<usize, Token<'_>, LexError>> = Vec::new();
@@ -120,11 +123,12 @@ fn empty_module(source: &str) -> Module {
 /// matching close, and over-deep `not`s. Depth counts open brackets plus the run of `not`s
 /// just before (so `not not not p` and `not (not (p))` both count).
 fn bound_depth<'s>(
-    tokens: Vec<Spanned<'s>>,
+    tokens: impl Iterator<Item = Spanned<'s>>,
+    capacity: usize,
     errors: &mut Vec<SyntaxError>,
     suppress_at: &mut Vec<usize>,
 ) -> Vec<Spanned<'s>> {
-    let mut kept = Vec::with_capacity(tokens.len());
+    let mut kept = Vec::with_capacity(capacity);
     let mut depth = 0usize;
     let mut not_run = 0usize;
     // While skipping an over-deep bracket: the depth to come back to, and where it started.
