@@ -90,6 +90,11 @@ struct Segment {
 /// nothing. Create one per thread with [`Scratch::default`] and keep it.
 #[derive(Debug, Default, Clone)]
 pub struct Scratch {
+    /// `(sin, cos)` of every beam's bearing, kept while the scan geometry stays the same:
+    /// the trigonometry would otherwise be most of the cost of an extraction.
+    beam_dirs: Vec<(f64, f64)>,
+    /// The `(angle_min, angle_increment)` bits `beam_dirs` was computed for.
+    beam_key: (u64, u64),
     points: Vec<ScanPoint>,
     /// Pending `(first, last)` point ranges of the split phase.
     stack: Vec<(usize, usize)>,
@@ -106,7 +111,7 @@ pub fn extract_into(
     out: &mut Vec<Landmark>,
 ) {
     out.clear();
-    collect_points(scan, &mut scratch.points);
+    collect_points(scan, scratch);
     discontinuities(&scratch.points, params, out);
     fit_walls(scratch, params);
     for seg in &scratch.segments {
@@ -128,23 +133,34 @@ pub fn extract(scan: &Scan, params: &LandmarkParams) -> Vec<Landmark> {
     out
 }
 
-/// The valid readings of `scan` as points, in beam order.
-fn collect_points(scan: &Scan, points: &mut Vec<ScanPoint>) {
+/// The valid readings of `scan` as points, in beam order, into `scratch.points`.
+fn collect_points(scan: &Scan, scratch: &mut Scratch) {
+    let points = &mut scratch.points;
     points.clear();
     if !(scan.angle_min.is_finite() && scan.angle_increment.is_finite()) {
         return;
     }
-    for (i, &range) in scan.ranges.iter().enumerate() {
+    let key = (scan.angle_min.to_bits(), scan.angle_increment.to_bits());
+    let dirs = &mut scratch.beam_dirs;
+    if scratch.beam_key != key {
+        dirs.clear();
+        scratch.beam_key = key;
+    }
+    // Extend the table to this scan's beam count (a longer scan of the same geometry only adds
+    // entries).
+    for i in dirs.len()..scan.ranges.len() {
+        dirs.push(scan.angle(i).sin_cos());
+    }
+    for ((i, &range), &(sin, cos)) in scan.ranges.iter().enumerate().zip(dirs.iter()) {
         // `range > 0` also rejects a negative or zero `range_min` letting junk through.
         if !(range.is_finite() && range > 0.0 && range >= scan.range_min && range < scan.range_max)
         {
             continue;
         }
-        let angle = scan.angle(i);
         points.push(ScanPoint {
             range,
-            angle,
-            p: Vector2::new(range * angle.cos(), range * angle.sin()),
+            angle: scan.angle(i),
+            p: Vector2::new(range * cos, range * sin),
         });
     }
 }
@@ -180,6 +196,7 @@ fn fit_walls(scratch: &mut Scratch, params: &LandmarkParams) {
         points,
         stack,
         segments,
+        ..
     } = scratch;
     segments.clear();
     let min_points = params.min_wall_points.max(2);

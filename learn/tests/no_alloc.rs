@@ -1,0 +1,70 @@
+//! Landmark extraction allocates nothing once its scratch buffers and output have grown: run
+//! over every scan of the Freiburg 079 log twice and count allocations in the second pass.
+//! (The only test of this binary, so no other thread allocates while it counts.)
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use trp_learn::carmen::{CarmenOptions, CarmenReader};
+use trp_learn::input;
+use trp_runtime::landmarks::{extract_into, LandmarkParams, Scratch};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System.alloc` with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steady_state_extraction_does_not_allocate() {
+    let dir = std::env::var_os("TRP_REAL_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
+    if !dir.is_dir() {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "real data missing at {} (CI=true)",
+            dir.display()
+        );
+        eprintln!("skipping: real data missing at {}", dir.display());
+        return;
+    }
+    let path = dir.join("logs/freiburg-079-corrected.log.gz");
+    let file = input::open(&path, None).expect("open FR079");
+    let scans: Vec<_> = CarmenReader::new(file, "fr079", CarmenOptions::default())
+        .map(|r| r.expect("FR079 parses").1.scan)
+        .collect();
+    let params = LandmarkParams::default();
+    let mut scratch = Scratch::default();
+    let mut out = Vec::new();
+    let mut total = 0;
+    for scan in &scans {
+        extract_into(scan, &params, &mut scratch, &mut out);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for scan in &scans {
+        extract_into(scan, &params, &mut scratch, &mut out);
+        total += out.len();
+    }
+    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert!(total > scans.len(), "landmarks were found");
+    assert_eq!(allocations, 0, "allocations in the second pass");
+}
