@@ -9,7 +9,7 @@
 //! Without the data the benchmarks print a note and measure nothing.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use trp_learn::abstraction::{AbstractOptions, Abstractor};
 use trp_learn::carmen::{CarmenOptions, CarmenReader};
 use trp_learn::input;
@@ -29,7 +29,7 @@ fn fr079() -> Option<PathBuf> {
     }
 }
 
-fn scans(path: &PathBuf) -> Vec<Scan> {
+fn scans(path: &Path) -> Vec<Scan> {
     let file = input::open(path, None).expect("open FR079");
     CarmenReader::new(file, "fr079", CarmenOptions::default())
         .filter_map(|r| r.ok().map(|(_, rec)| rec.scan))
@@ -81,12 +81,11 @@ fn abstraction(c: &mut Criterion) {
             let mut abstractor = Abstractor::new(AbstractOptions::default());
             let mut out = Vec::new();
             let mut count = 0usize;
-            for item in CarmenReader::new(file, "fr079", CarmenOptions::default()) {
-                if let Ok((_, raw)) = item {
-                    abstractor.push(&raw, &mut out);
-                    count += out.len();
-                    out.clear();
-                }
+            let reader = CarmenReader::new(file, "fr079", CarmenOptions::default());
+            for (_, raw) in reader.flatten() {
+                abstractor.push(&raw, &mut out);
+                count += out.len();
+                out.clear();
             }
             abstractor.finish(&mut out);
             black_box(count + out.len())
