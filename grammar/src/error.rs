@@ -68,6 +68,7 @@ pub const INVALID_UTF8: &str = "E0007";
 pub const UNKNOWN_UNIT: &str = "E0008";
 pub const USE_WITHOUT_NAMES: &str = "E0009";
 pub const TOO_MANY_ERRORS: &str = "E0010";
+pub const FILE_TOO_LARGE: &str = "E0011";
 
 /// `(code, one-line title, long explanation in markdown with an example)` for every syntax
 /// error code, in code order.
@@ -140,6 +141,13 @@ closest_obst(S, _, D, _), D > 50 cm.   // write `0.5 m`\n```",
         "too many syntax errors",
         "The file has so many syntax errors that the rest were not reported; usually it is \
 not a `.trp` file at all. Fix the first errors and parse again.",
+    ),
+    (
+        FILE_TOO_LARGE,
+        "file too large",
+        "Source files are limited to 4 GiB (4,294,967,295 bytes), because positions in the \
+file are stored as 32-bit byte offsets. A `.trp` program is never that large: the file is \
+probably not a program. Split generated programs into modules (`use a::b::*;`).",
     ),
 ];
 

@@ -206,6 +206,10 @@ pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
     let mut tokens = Vec::with_capacity(source.len() / 3 + 16);
     let mut errors: Vec<SyntaxError> = Vec::new();
     let mut lexer = Token::lexer(source);
+    // Editors on Windows may start a UTF-8 file with a byte-order mark: it is not text.
+    if source.starts_with('\u{FEFF}') {
+        lexer.bump('\u{FEFF}'.len_utf8());
+    }
     while let Some(result) = lexer.next() {
         let range = lexer.span();
         match result {
@@ -436,6 +440,14 @@ mod tests {
     fn overflowing_number() {
         assert_eq!(codes("X > 1e999 m"), vec![("E0005", 4, 9)]);
         assert_eq!(kinds("1e308"), vec![Token::Number(1e308)]);
+    }
+
+    #[test]
+    fn leading_byte_order_mark_is_skipped() {
+        let (tokens, errors) = lex("\u{FEFF}enum");
+        assert!(errors.is_empty());
+        assert_eq!(tokens, vec![(3, Token::Enum, 7)]);
+        assert_eq!(codes("enum \u{FEFF}"), vec![("E0002", 5, 8)]);
     }
 
     #[test]

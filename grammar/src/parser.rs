@@ -43,6 +43,17 @@ impl Parsed {
 /// error inside a rule, clause or learning entry, just that part); each error is in `errors`,
 /// sorted by position.
 pub fn parse(source: &str) -> Parsed {
+    if u32::try_from(source.len()).is_err() {
+        // Spans are u32 byte offsets; refuse rather than report wrong positions.
+        return Parsed {
+            module: empty_module(""),
+            errors: vec![SyntaxError::new(
+                error::FILE_TOO_LARGE,
+                format!("the file is {} bytes; the limit is 4 GiB", source.len()),
+                Span::default(),
+            )],
+        };
+    }
     let (all_tokens, mut errors) = lexer::lex(source);
     // Positions right after a dropped bad token: a parser error there is a consequence.
     let mut suppress_at: Vec<usize> = errors.iter().map(|e| e.span.end as usize).collect();
