@@ -6,6 +6,11 @@
 //! their own line before the node they were attached to; numbers shortest-round-trip (`0.49`,
 //! `5`, `-1.51`, never `-0`, `1e-7` for very small or large magnitudes). Printing is
 //! idempotent and `parse(print(m))` gives back `m` (spans aside).
+//!
+//! `print` trusts the tree to be one the parser could have built: names that lex as the right
+//! kind of name and are not keywords, comment text without newlines, a non-empty `use` path,
+//! `not` with a non-empty body. Learners that build trees by hand must keep to that (the
+//! round-trip property test generates exactly such trees).
 
 use std::fmt::Write as _;
 
