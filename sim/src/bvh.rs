@@ -201,7 +201,7 @@ mod tests {
         #[test]
         fn bvh_agrees_with_brute_force(
             coords in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64), 0..60),
-            ox in -5.0..5.0f64, oy in -5.0..5.0f64, angle in -3.2..3.2f64,
+            ox in -5.0..5.0f64, oy in -5.0..5.0f64, angle in -4.0..4.0f64,
         ) {
             let segs = random_segments(&coords);
             let bvh = Bvh::new(segs.clone());

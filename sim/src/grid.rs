@@ -267,41 +267,43 @@ impl Grid {
         true
     }
 
-    /// Ray marching on the distance transform: step by the free distance the transform
-    /// guarantees, then bisect the last step to place the hit within 1/32 of a cell.
+    /// Ray marching on the distance transform: jump by the free distance the transform
+    /// guarantees; where that is under a cell (next to walls), walk cell by cell to the exit
+    /// of the current cell instead, so thin walls and corners are never stepped over and the
+    /// hit lands on the boundary of the first blocked cell, as the exact walk's does.
     pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
         let res = self.resolution;
         let margin = std::f64::consts::SQRT_2 * res;
-        let min_step = 0.5 * res;
         let mut t = 0.0;
-        let mut t_free = 0.0;
         while t < max {
             let (x, y) = (origin.x + t * dir.x, origin.y + t * dir.y);
-            let free = match self.index(x, y) {
-                Some(k) if !self.blocked[k] => Some(f64::from(self.dist[k])),
-                _ => None,
+            let d = match self.index(x, y) {
+                Some(k) if !self.blocked[k] => f64::from(self.dist[k]),
+                _ => return Some(t),
             };
-            match free {
-                Some(d) => {
-                    t_free = t;
-                    t += (d - margin).max(min_step);
-                }
-                None => {
-                    if t == 0.0 {
-                        return Some(0.0);
-                    }
-                    let (mut lo, mut hi) = (t_free, t);
-                    for _ in 0..5 {
-                        let mid = 0.5 * (lo + hi);
-                        if self.blocked_at(pt(origin.x + mid * dir.x, origin.y + mid * dir.y)) {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
-                    return (hi < max).then_some(hi);
-                }
+            let jump = d - margin;
+            if jump >= res {
+                t += jump;
+                continue;
             }
+            let gx = (x - self.origin.x) * self.inv_res;
+            let gy = (y - self.origin.y) * self.inv_res;
+            let to_x = if dir.x > 0.0 {
+                (gx.floor() + 1.0 - gx) * res / dir.x
+            } else if dir.x < 0.0 {
+                (gx - gx.floor()) * res / -dir.x
+            } else {
+                f64::INFINITY
+            };
+            let to_y = if dir.y > 0.0 {
+                (gy.floor() + 1.0 - gy) * res / dir.y
+            } else if dir.y < 0.0 {
+                (gy - gy.floor()) * res / -dir.y
+            } else {
+                f64::INFINITY
+            };
+            // A hair past the boundary so the next lookup is in the next cell.
+            t += to_x.min(to_y) + 1e-9;
         }
         None
     }
@@ -395,7 +397,7 @@ mod tests {
         let g = room();
         // From the centre to the inner face of the east wall at x = 9.9.
         let t = g.cast(pt(5.0, 5.0), pt(1.0, 0.0), 20.0).unwrap();
-        assert!((t - 4.9).abs() < 0.1 / 16.0, "{t}");
+        assert!((t - 4.9).abs() < 1e-6, "{t}");
         let dda = g.cast_dda(pt(5.0, 5.0), pt(1.0, 0.0), 20.0).unwrap();
         assert!((dda - 4.9).abs() < 1e-9, "{dda}");
     }
@@ -409,7 +411,7 @@ mod tests {
             let o = pt(3.3, 6.1);
             let m = g.cast(o, dir, 20.0).unwrap();
             let d = g.cast_dda(o, dir, 20.0).unwrap();
-            assert!((m - d).abs() < 0.01, "angle {k}: march {m} dda {d}");
+            assert!((m - d).abs() < 1e-6, "angle {k}: march {m} dda {d}");
         }
     }
 
