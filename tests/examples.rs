@@ -716,3 +716,14 @@ fn paper_wander_on_a_real_laser_log() {
         "{stderr}"
     );
 }
+
+#[test]
+fn lowered_examples_meet_the_ir_contract() {
+    for name in EXAMPLES {
+        let program = compile(name);
+        if let Err(errors) = program.validate() {
+            let text: Vec<String> = errors.iter().map(ToString::to_string).collect();
+            panic!("{name}.trp lowers to invalid IR:\n{}", text.join("\n"));
+        }
+    }
+}

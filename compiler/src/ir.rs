@@ -22,9 +22,12 @@
 //! it, so TRP and concept outputs over the state can be computed once per tick and shared
 //! ([`Op::Memo`], [`MemoSlot`], [`Program::memoize`]).
 
+mod validate;
+
 pub use trp_grammar::ast::CmpOp;
 use trp_runtime::nav::Builtin;
 use trp_runtime::{Action, Landmark, LandmarkKind, Point, Pose};
+pub use validate::IrError;
 
 /// Index of a TRP in [`Program::trps`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -691,10 +691,79 @@ fn malformed_ir_fails_the_tick_instead_of_panicking() {
             trps: vec![trp("bad", 1, vec![rule(act(Action::GoFwd), ops.clone())])],
             ..Program::default()
         };
+        // Validation is structural; a value of the wrong kind (a state where a landmark is
+        // due) is the checker's business and only shows at run time.
+        let ill_typed = matches!(
+            ops.as_slice(),
+            [Op::CallBuiltin {
+                builtin: Builtin::Dist,
+                ..
+            }]
+        );
+        assert_eq!(
+            program.validate().is_err(),
+            !ill_typed,
+            "validate on {ops:?}"
+        );
         let (d, interp) = run(program, &state_with(vec![lm(1.0, 0.0)]));
         assert!(d.no_rule, "{ops:?}");
         assert_eq!(interp.fault(), Some(Fault::MalformedIr), "{ops:?}");
     }
+}
+
+#[test]
+fn hand_built_programs_meet_the_ir_contract() {
+    let mut programs = vec![wander_program(), goal_then_wander()];
+    let mut shared = wander_program();
+    shared.memoize();
+    programs.push(shared);
+    programs.push(Program {
+        trps: vec![trp(
+            "t",
+            4,
+            vec![rule(
+                act(Action::GoFwd),
+                vec![Op::Not(Cond {
+                    ops: near_left_rule(),
+                })],
+            )],
+        )],
+        preds: vec![near_pred()],
+        ..Program::default()
+    });
+    for p in programs {
+        assert_eq!(p.validate(), Ok(()));
+    }
+    // Read before write, and a binding made inside `not` used after it.
+    let unbound = Program {
+        trps: vec![trp(
+            "t",
+            3,
+            vec![rule(
+                act(Action::GoFwd),
+                vec![
+                    cmp(r(1), CmpOp::Lt, num(1.0)),
+                    Op::Not(Cond {
+                        ops: vec![Op::Move {
+                            dst: Reg(2),
+                            src: num(0.0),
+                        }],
+                    }),
+                    cmp(r(2), CmpOp::Lt, num(1.0)),
+                ],
+            )],
+        )],
+        ..Program::default()
+    };
+    let errors = unbound.validate().unwrap_err();
+    let text: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    assert_eq!(
+        text,
+        [
+            "trp t, rule 0, op 0: register 1 is read before it is written",
+            "trp t, rule 0, op 2: register 2 is read before it is written",
+        ]
+    );
 }
 
 #[test]
@@ -900,12 +969,17 @@ mod hostile {
         let s = state_with(vec![lm(0.3, -1.6), lm(f64::NAN, 0.5), lm(2.0, 0.1)]);
         runner
             .run(&program(), |p| {
+                let valid = p.validate().is_ok();
                 let mut interp = Interpreter::new(Arc::new(p), TrpId(0)).expect("t0 takes a state");
                 let first = interp.tick(&s);
                 // Ticks are pure: the same state gives the same decision.
                 prop_assert_eq!(interp.tick(&s), first.clone());
                 if first.no_rule {
                     prop_assert_eq!(first.action, Action::Stop);
+                }
+                // Valid IR never trips the interpreter's own contract checks.
+                if valid {
+                    prop_assert_ne!(interp.fault(), Some(Fault::MalformedIr));
                 }
                 Ok(())
             })
