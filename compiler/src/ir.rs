@@ -21,6 +21,25 @@
 //! There is exactly one `State` per tick: the one being decided on. [`Value::State`] stands for
 //! it, so TRP and concept outputs over the state can be computed once per tick and shared
 //! ([`Op::Memo`], [`MemoSlot`], [`Program::memoize`]).
+//!
+//! [`Program::validate`] checks this contract; lowering's output passes it.
+//!
+//! How a code generator reads a rule, e.g. wander's
+//! `turn_left :- front_zone(S) = obstacle, closest_obst(S, _, _, A), A <= -1.51 rad.`
+//! (memoised) — each op a statement, a generator a `for` whose body is the rest:
+//!
+//! ```text
+//! Memo { slot: 1, outputs: [r1] }        let Some(r1) = memo1(s) else { next rule };
+//! Compare { r1 = Enum(Zone, 0) }         if r1 != Zone::Obstacle { next rule }
+//! Memo { slot: 0, outputs: [r2, r3, r4]} let Some((r2, r3, r4)) = memo0(s) else { next rule };
+//! Compare { r4 <= -1.51 }                if !(r4 <= -1.51) { next rule }
+//!                                        fire: return TurnLeft
+//! ```
+//!
+//! With `ForEachLandmark { out: r1 }` first, the rest becomes the body of
+//! `for r1 in &s.landmarks { ...; fire }` where a failing test `continue`s; a `CallPred` becomes
+//! a loop over the predicate's clauses and, inside, the clause body's own loops, the caller's
+//! rest nested innermost (or a closure / callback per solution).
 
 mod validate;
 
