@@ -3,6 +3,8 @@
 //! The grammar never sees comments, so it stays small and no comment can cause a syntax
 //! error. Each comment goes to the first node of its block that ends after it:
 //!
+//! * at the end of a node's last line (`go_fwd. // why`): that node's `comments`, since an
+//!   end-of-line comment is about its own line (the printer puts it on the line above);
 //! * before a node: a `///` doc comment becomes that node's `docs` (items, enum variants,
 //!   clauses and rules have docs), a `//` comment its `comments`;
 //! * inside a node that has no block of its own (a rule, a `use`, an item's header): that
@@ -38,9 +40,22 @@ struct Slot<'a> {
     comments: &'a mut Vec<Comment>,
 }
 
+/// True when nothing but spaces and punctuation (no line break) separates the end of a node
+/// from the comment at `pos`: the comment ends the node's line.
+fn ends_line_of(source: &str, node_end: Span, pos: u32) -> bool {
+    source
+        .get(node_end.end as usize..pos as usize)
+        .is_some_and(|gap| !gap.contains('\n'))
+}
+
 /// Attaches `comments` (in source order) to `module`. `block_opens` are the positions of all
 /// `{` tokens, sorted: they tell an item's header from its block.
-pub fn attach(module: &mut Module, comments: Vec<(Span, CommentTok<'_>)>, block_opens: &[usize]) {
+pub fn attach(
+    module: &mut Module,
+    source: &str,
+    comments: Vec<(Span, CommentTok<'_>)>,
+    block_opens: &[usize],
+) {
     let pending = comments.into_iter().map(|(span, c)| Pending {
         kind: c.kind,
         text: c.text.to_string(),
@@ -48,9 +63,21 @@ pub fn attach(module: &mut Module, comments: Vec<(Span, CommentTok<'_>)>, block_
     });
     let mut inside: Vec<Vec<Pending>> = Vec::new();
     inside.resize_with(module.items.len(), Vec::new);
+    let mut end_of_line: Vec<Vec<Pending>> = Vec::new();
+    end_of_line.resize_with(module.items.len(), Vec::new);
     for c in pending {
         let pos = c.span.start;
         let idx = module.items.partition_point(|it| it.span.end <= pos);
+        let before = idx.checked_sub(1);
+        if let Some(prev) = before.and_then(|b| module.items.get(b)) {
+            let within_next = module.items.get(idx).is_some_and(|it| pos >= it.span.start);
+            if !within_next && ends_line_of(source, prev.span, pos) {
+                if let Some(list) = before.and_then(|b| end_of_line.get_mut(b)) {
+                    list.push(c);
+                }
+                continue;
+            }
+        }
         let Some(item) = module.items.get_mut(idx) else {
             if c.kind == CommentKind::ModuleDoc && module.items.is_empty() {
                 module.docs.push(c.text);
@@ -71,14 +98,21 @@ pub fn attach(module: &mut Module, comments: Vec<(Span, CommentTok<'_>)>, block_
             _ => item.comments.push(c.into_comment()),
         }
     }
-    for (item, comments) in module.items.iter_mut().zip(inside) {
+    for ((item, comments), eol) in module.items.iter_mut().zip(inside).zip(end_of_line) {
         if !comments.is_empty() {
-            attach_inside_item(item, comments, block_opens);
+            attach_inside_item(item, source, comments, block_opens);
         }
+        item.comments
+            .extend(eol.into_iter().map(Pending::into_comment));
     }
 }
 
-fn attach_inside_item(item: &mut Item, comments: Vec<Pending>, block_opens: &[usize]) {
+fn attach_inside_item(
+    item: &mut Item,
+    source: &str,
+    comments: Vec<Pending>,
+    block_opens: &[usize],
+) {
     let open_idx = block_opens.partition_point(|&p| p < item.span.start as usize);
     let block_open = block_opens
         .get(open_idx)
@@ -162,6 +196,13 @@ fn attach_inside_item(item: &mut Item, comments: Vec<Pending>, block_opens: &[us
     for c in body {
         let pos = c.span.start;
         let idx = slots.partition_point(|s| s.span.end <= pos);
+        let within_next = slots.get(idx).is_some_and(|s| pos >= s.span.start);
+        if let Some(prev) = idx.checked_sub(1).and_then(|i| slots.get_mut(i)) {
+            if !within_next && ends_line_of(source, prev.span, pos) {
+                prev.comments.push(c.into_comment());
+                continue;
+            }
+        }
         match slots.get_mut(idx) {
             None => trailing.push(c.into_comment()),
             Some(slot) => match (&mut slot.docs, c.kind) {

@@ -105,7 +105,7 @@ pub fn parse(source: &str) -> Parsed {
         context.push(rec.error, &mut errors);
     }
     errors.extend(reported);
-    comments::attach(&mut module, comment_toks, &block_opens);
+    comments::attach(&mut module, source, comment_toks, &block_opens);
 
     errors.sort_by_key(|e| (e.span.start, e.span.end));
     if errors.len() > MAX_ERRORS {

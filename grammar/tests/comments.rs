@@ -40,11 +40,36 @@ trp wander(S: State) -> Action {
     assert_eq!(texts(&m.items[0].comments), ["about wander"]);
     let t = trp(&m, 0);
     assert_eq!(t.rules[0].docs, ["go forward"]);
-    assert_eq!(texts(&t.rules[0].comments), ["first"]);
-    // An end-of-line comment belongs to the next rule.
-    assert_eq!(texts(&t.rules[1].comments), ["after go_fwd"]);
+    // An end-of-line comment belongs to the node whose line it ends.
+    assert_eq!(texts(&t.rules[0].comments), ["first", "after go_fwd"]);
+    assert!(t.rules[1].comments.is_empty());
     assert_eq!(texts(&t.trailing_comments), ["at the end"]);
     assert_eq!(texts(&m.trailing_comments), ["file end"]);
+}
+
+#[test]
+fn end_of_line_comments_stay_with_their_line() {
+    let m = ok("use nav::*; // the standard library
+enum Zone {
+    obstacle, // in front
+    obstacle_free,
+} // zones
+trp wander(S: State) -> Action {
+    go_fwd.
+    stop. // last resort
+}
+");
+    assert_eq!(texts(&m.items[0].comments), ["the standard library"]);
+    let ItemKind::Enum(e) = &m.items[1].kind else {
+        panic!("not enum")
+    };
+    assert_eq!(texts(&e.variants[0].comments), ["in front"]);
+    assert!(e.variants[1].comments.is_empty());
+    assert_eq!(texts(&m.items[1].comments), ["zones"]);
+    assert!(m.items[2].comments.is_empty());
+    let t = trp(&m, 2);
+    assert_eq!(texts(&t.rules[1].comments), ["last resort"]);
+    assert!(t.trailing_comments.is_empty());
 }
 
 #[test]

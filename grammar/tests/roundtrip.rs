@@ -388,7 +388,9 @@ proptest! {
         at.dedup();
         let mut text = printed.clone();
         for (n, &pos) in at.iter().enumerate().rev() {
-            text.insert_str(pos, &format!("\n// zq{n}\n"));
+            // Alternate own-line and end-of-line comments.
+            let comment = if n % 2 == 0 { format!("\n// zq{n}\n") } else { format!(" // zq{n}\n") };
+            text.insert_str(pos, &comment);
         }
         let parsed = parse(&text);
         prop_assert!(parsed.errors.is_empty(), "{:?}\n{}", parsed.errors, text);

@@ -230,7 +230,8 @@ extern pred dist(L: Landmark)->Meters;
 trp wander(S:State)->Action{goal at_goal(S).
 go_fwd:-front_zone(S)=obstacle_free,not(blocked(S),D>1e-7m),not not free(S).
 turn_left :- front_zone(S) = obstacle, closest_obst(S, _, _, A), A <= -1.51 rad, A >= -3.14 rad, dist(L) > 0 m.
-orient(S). stop .}
+orient(S). // explicit arguments
+    stop .}
 learn wander{head wander(+State)->#Action;
   // settings for Aleph
 set noise=0.050,minpos=5.0;compare Meters,Radians;}
