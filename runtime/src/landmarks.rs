@@ -426,6 +426,11 @@ mod tests {
         let lms = extract(&scan, &LandmarkParams::default());
         let walls = of_kind(&lms, LandmarkKind::Wall);
         assert_eq!(walls.len(), 1, "{lms:?}");
+        eprintln!(
+            "wall 2 m ahead, 4 m long: distance error {:.4} m, length error {:.4} m",
+            walls[0].dist - 2.0,
+            walls[0].attr - 4.0
+        );
         assert!((walls[0].dist - 2.0).abs() < 0.05, "{:?}", walls[0]);
         assert!(walls[0].angle.abs() < 0.05, "{:?}", walls[0]);
         // The outermost beams that hit are within one beam (0.5 deg) of the wall's ends.
@@ -463,6 +468,11 @@ mod tests {
         // left of the jump: a `left` discontinuity; its left edge a `right` one.
         let right_edge = (-0.4f64).atan2(1.5);
         let left_edge = 0.4f64.atan2(1.5);
+        eprintln!(
+            "box edges: left discontinuity {:.3} beams off, right {:.3} beams off",
+            (left[0].angle - right_edge).abs() / beam,
+            (right[0].angle - left_edge).abs() / beam
+        );
         assert!((left[0].angle - right_edge).abs() <= beam, "{left:?}");
         assert!((right[0].angle - left_edge).abs() <= beam, "{right:?}");
         for d in [left[0], right[0]] {
@@ -485,6 +495,10 @@ mod tests {
         assert_eq!(corners.len(), 1, "{lms:?}");
         let c = corners[0];
         let at = Vector2::new(c.dist * c.angle.cos(), c.dist * c.angle.sin());
+        eprintln!(
+            "room corner: {:.4} m from the true corner",
+            (at - Vector2::new(3.0, 2.0)).norm()
+        );
         assert!((at - Vector2::new(3.0, 2.0)).norm() < 0.10, "{c:?}");
         assert_eq!(c.attr, 0.0);
         assert_eq!(of_kind(&lms, LandmarkKind::Wall).len(), 2, "{lms:?}");
