@@ -60,3 +60,136 @@ fn reference_example_prints_back_to_itself() {
     let printed = trp_grammar::print(&ok(src));
     assert_eq!(printed, src);
 }
+
+#[test]
+fn spans_cover_exactly_the_node_text() {
+    let src = include_str!("fixtures/wander.trp");
+    let m = ok(src);
+    let text = |span: Span| &src[span.range()];
+    assert_eq!(m.span, Span::new(0, src.len()));
+    assert!(text(m.items[1].span) == "enum Zone { obstacle, obstacle_free }");
+    let ItemKind::Enum(e) = &m.items[1].kind else {
+        panic!()
+    };
+    assert_eq!(text(e.variants[1].span), "obstacle_free");
+
+    let ItemKind::Concept(c) = &m.items[2].kind else {
+        panic!()
+    };
+    assert_eq!(text(c.params[0].span), "S: State");
+    assert_eq!(text(c.rules[1].span), "obstacle_free.");
+
+    let ItemKind::Trp(t) = &m.items[3].kind else {
+        panic!()
+    };
+    assert!(text(m.items[3].span).starts_with("trp wander(S: State)"));
+    assert!(text(m.items[3].span).ends_with('}'));
+    let rule = &t.rules[1];
+    assert_eq!(
+        text(rule.span),
+        "turn_left :- front_zone(S) = obstacle, closest_obst(S, _, _, A), A <= -1.51 rad."
+    );
+    let TrpRuleKind::Action { action, condition } = &rule.kind else {
+        panic!()
+    };
+    assert_eq!(text(action.span), "turn_left");
+    assert_eq!(text(condition[0].span()), "front_zone(S) = obstacle");
+    assert_eq!(text(condition[1].span()), "closest_obst(S, _, _, A)");
+    let Literal::Compare { lhs, rhs, .. } = &condition[2] else {
+        panic!()
+    };
+    assert_eq!(text(lhs.span()), "A");
+    assert_eq!(text(rhs.span()), "-1.51 rad");
+    let Literal::Call { args, .. } = &condition[1] else {
+        panic!()
+    };
+    assert_eq!(text(args[1].span()), "_");
+
+    let ItemKind::Learn(l) = &m.items[4].kind else {
+        panic!()
+    };
+    assert_eq!(text(l.entries[0].span), "head wander(+State) -> #Action;");
+    let LearnEntryKind::Head(head) = &l.entries[0].kind else {
+        panic!()
+    };
+    assert_eq!(text(head.args[0].span), "+State");
+    let LearnEntryKind::Set(settings) = &l.entries[4].kind else {
+        panic!()
+    };
+    assert_eq!(text(settings[0].span), "noise = 0.05");
+}
+
+#[test]
+fn every_item_kind_and_form() {
+    let m = ok("use nav::*;
+use a::b::c;
+use nav::State;
+extern pred dist(L: Landmark) -> Meters;
+pred near(+S: State, -L: Landmark) {
+    near(S, L) :- landmark(S, L), dist(L) <= 1.0 m.
+    far(S) = X :- not (near(S, _), X > 30 deg).
+    fact().
+}
+trp orient(S: State) -> Action {
+    goal heading_ok(S).
+    wander.
+    orient(S, 1e-3).
+    stop().
+}
+");
+    let ItemKind::Use(glob) = &m.items[0].kind else {
+        panic!()
+    };
+    assert!(matches!(glob.names, UseNames::Glob(_)));
+    let ItemKind::Use(nested) = &m.items[1].kind else {
+        panic!()
+    };
+    assert_eq!(
+        nested
+            .path
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect::<Vec<_>>(),
+        ["a", "b"]
+    );
+    assert!(matches!(&nested.names, UseNames::Names(n) if n[0].name == "c"));
+    let ItemKind::Pred(ext) = &m.items[3].kind else {
+        panic!()
+    };
+    assert!(matches!(ext.body, PredBody::Extern));
+    assert_eq!(
+        ext.result.as_ref().map(|t| t.name.name.as_str()),
+        Some("Meters")
+    );
+    let ItemKind::Pred(near) = &m.items[4].kind else {
+        panic!()
+    };
+    assert_eq!(near.params[0].mode, Some(Mode::In));
+    assert_eq!(near.params[1].mode, Some(Mode::Out));
+    let PredBody::Clauses { clauses, .. } = &near.body else {
+        panic!()
+    };
+    assert_eq!(clauses.len(), 3);
+    assert!(matches!(clauses[1].result, Some(Term::Var(_))));
+    let Literal::Not { body, .. } = &clauses[1].body[0] else {
+        panic!()
+    };
+    assert_eq!(body.len(), 2);
+    assert!(matches!(
+        body[1],
+        Literal::Compare { rhs: Term::Number { value, unit: Some(Unit::Deg), .. }, .. } if value == 30.0
+    ));
+    assert!(clauses[2].args.is_empty() && clauses[2].body.is_empty());
+    let ItemKind::Trp(t) = &m.items[5].kind else {
+        panic!()
+    };
+    assert!(matches!(t.rules[0].kind, TrpRuleKind::Goal { .. }));
+    let actions: Vec<Option<usize>> = t.rules[1..]
+        .iter()
+        .map(|r| match &r.kind {
+            TrpRuleKind::Action { action, .. } => action.args.as_ref().map(Vec::len),
+            TrpRuleKind::Goal { .. } => panic!("goal"),
+        })
+        .collect();
+    assert_eq!(actions, [None, Some(2), Some(0)]);
+}
