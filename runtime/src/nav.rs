@@ -352,8 +352,11 @@ impl Builtin {
         if solution > 0 && !self.is_generator() {
             return Ok(false);
         }
+        // The arity check above makes `values` exactly as long as `outputs`.
         let mut put = |values: &[NavValue]| {
-            outputs.copy_from_slice(values);
+            for (slot, v) in outputs.iter_mut().zip(values) {
+                *slot = *v;
+            }
             true
         };
         Ok(match self {
@@ -580,6 +583,42 @@ mod tests {
             Builtin::InGoal.call(&s, &[NavValue::State], 0, &mut []),
             Ok(false)
         );
+    }
+
+    #[test]
+    fn every_builtin_accepts_its_own_signature() {
+        // Goal within tolerance and an obstacle behind, so every test built-in holds.
+        let mut s = state(
+            vec![lm(0.3, -1.6, LandmarkKind::Wall)],
+            Some(Point { x: 1.2, y: 1.1 }),
+        );
+        s.rear = true;
+        for b in Builtin::ALL {
+            let sig = b.signature();
+            let inputs: Vec<NavValue> = sig
+                .params
+                .iter()
+                .filter(|p| p.mode == NavMode::In)
+                .map(|p| match p.ty {
+                    NavType::State => NavValue::State,
+                    NavType::Landmark => NavValue::Landmark(s.landmarks[0]),
+                    NavType::Meters | NavType::Radians => NavValue::Num(1.5),
+                    NavType::LandmarkKind => NavValue::Kind(LandmarkKind::Wall),
+                })
+                .collect();
+            let mut outputs = vec![NavValue::State; sig.output_count()];
+            assert_eq!(
+                b.call(&s, &inputs, 0, &mut outputs),
+                Ok(true),
+                "{}",
+                b.name()
+            );
+            assert!(
+                outputs.iter().all(|o| *o != NavValue::State),
+                "{} binds its outputs",
+                b.name()
+            );
+        }
     }
 
     #[test]
