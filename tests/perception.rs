@@ -2,7 +2,7 @@
 //! input corpus (tests/data/perception), on traces written by the streaming writer, and on the
 //! real CARMEN logs.
 
-use crate::support::{real_data, trp};
+use crate::support::{real_data, root, trp};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use trp_learn::trace::{JsonlRecord, RawTraceWriter};
@@ -238,6 +238,20 @@ fn bad_options_are_refused() {
         assert_ne!(out.status.code(), Some(0));
         assert!(stderr(&out).contains(want), "{}", stderr(&out));
     }
+}
+
+/// Writing the output over the input would destroy it: refused, the input left alone.
+#[test]
+fn the_output_cannot_be_the_input() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("t.jsonl");
+    std::fs::copy(root().join(corpus("good.jsonl")), &path).expect("copy");
+    let before = std::fs::read(&path).expect("read");
+    let p = path.to_string_lossy();
+    let out = trp(&["abstract", &p, "-o", &p]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("is the input"), "{}", stderr(&out));
+    assert_eq!(std::fs::read(&path).expect("read"), before);
 }
 
 #[test]

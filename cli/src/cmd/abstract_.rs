@@ -110,6 +110,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         InputFormat::Carmen => Format::Carmen,
         InputFormat::Auto => Format::Auto,
     };
+    // Creating the output first would truncate the input if they are the same file.
+    if let (Ok(input), Ok(output)) = (args.input.canonicalize(), args.output.canonicalize()) {
+        if input == output {
+            anyhow::bail!(
+                "the output {} is the input; write the high-level trace elsewhere",
+                args.output.display()
+            );
+        }
+    }
     let input_len = std::fs::metadata(&args.input).map(|m| m.len()).unwrap_or(0);
     let read_bytes = Arc::new(AtomicU64::new(0));
     let records = source::open(&args.input, format, carmen, Some(read_bytes.clone()))?;

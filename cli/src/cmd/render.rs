@@ -44,7 +44,12 @@ struct Frame {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let every = args.every.max(1);
     let wanted = args.tick.map_or(usize::MAX, |n| n.saturating_add(1));
-    let frames = match read_frames(&args.trace, wanted) {
+    // Only the ticks that are drawn keep their scan points.
+    let keeps_scan = |i: usize| match args.tick {
+        Some(n) => i == n,
+        None => i % every == 0,
+    };
+    let frames = match read_frames(&args.trace, wanted, keeps_scan) {
         Ok(frames) => frames,
         Err(err) if err.is_bad_record() => {
             eprintln!("error: {err}");
@@ -104,8 +109,12 @@ fn is_high_level(path: &Path) -> Result<bool, TraceError> {
     Ok(false)
 }
 
-/// Read at most `limit` frames.
-fn read_frames(path: &Path, limit: usize) -> Result<Vec<Frame>, TraceError> {
+/// Read at most `limit` frames; frame `i` keeps its scan points if `keeps_scan(i)`.
+fn read_frames(
+    path: &Path,
+    limit: usize,
+    keeps_scan: impl Fn(usize) -> bool,
+) -> Result<Vec<Frame>, TraceError> {
     let mut frames = Vec::new();
     if is_high_level(path)? {
         for item in read_trace(path)?.take(limit) {
@@ -127,7 +136,12 @@ fn read_frames(path: &Path, limit: usize) -> Result<Vec<Frame>, TraceError> {
         let (_, raw) = item?;
         let mut lms = Vec::new();
         landmarks::extract_into(&raw.scan, &params, &mut scratch, &mut lms);
-        let scan = (0..raw.scan.ranges.len())
+        let beams = if keeps_scan(frames.len()) {
+            raw.scan.ranges.len()
+        } else {
+            0
+        };
+        let scan = (0..beams)
             .filter(|&i| raw.scan.is_valid(i) && raw.scan.ranges.get(i).is_some_and(|&r| r > 0.0))
             .filter_map(|i| {
                 let r = *raw.scan.ranges.get(i)?;
