@@ -958,6 +958,49 @@ mod hostile {
     }
 
     #[test]
+    fn memoizing_never_changes_a_decision() {
+        let config = Config {
+            cases: 300,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[5; 32]);
+        let mut runner = TestRunner::new_with_rng(config, rng);
+        let states = [
+            state_with(vec![lm(0.3, -1.6), lm(2.0, 0.1)]),
+            state_with(vec![]),
+            state_with(vec![lm(0.7, 0.4)]),
+        ];
+        // How many decisions of programs with memo slots were compared, so the property cannot
+        // hold vacuously.
+        let compared = std::cell::Cell::new(0u32);
+        runner
+            .run(&program(), |plain| {
+                let mut shared = plain.clone();
+                shared.memoize();
+                let mut a = Interpreter::new(Arc::new(plain), TrpId(0)).expect("tickable");
+                let mut b = Interpreter::new(Arc::new(shared), TrpId(0)).expect("tickable");
+                for s in &states {
+                    let (da, db) = (a.tick(s), b.tick(s));
+                    // A faulty program may fault differently (a memo cycle instead of depth).
+                    if a.fault().is_none() && b.fault().is_none() {
+                        prop_assert_eq!(da, db);
+                        if !b.program().memo_slots.is_empty() {
+                            compared.set(compared.get() + 1);
+                        }
+                    }
+                }
+                Ok(())
+            })
+            .expect("memoize preserves decisions");
+        assert!(
+            compared.get() > 300,
+            "only {} decisions compared",
+            compared.get()
+        );
+    }
+
+    #[test]
     fn random_ir_never_panics() {
         let config = Config {
             cases: 300,
