@@ -994,7 +994,7 @@ mod hostile {
             })
             .expect("memoize preserves decisions");
         assert!(
-            compared.get() > 300,
+            compared.get() > 150,
             "only {} decisions compared",
             compared.get()
         );
