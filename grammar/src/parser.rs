@@ -75,6 +75,8 @@ pub fn parse(source: &str) -> Parsed {
     let mut recovered: Vec<ErrorRecovery<usize, Token<'_>, LexError>> = Vec::new();
     let mut reported: Vec<SyntaxError> = Vec::new();
     let braces = Braces::new(&tokens);
+    // Where each token ends, to point right after the token before an error.
+    let token_ends: Vec<u32> = tokens.iter().map(|t| t.2 as u32).collect();
     let block_opens: Vec<usize> = braces.opens.iter().map(|b| b.0).collect();
     let result = grammar::ModuleParser::new().parse(
         &mut recovered,
@@ -90,6 +92,7 @@ pub fn parse(source: &str) -> Parsed {
                 source,
                 suppress_at: &suppress_at,
                 braces: &braces,
+                token_ends: &token_ends,
             };
             context.push(err, &mut errors);
             empty_module(source)
@@ -100,6 +103,7 @@ pub fn parse(source: &str) -> Parsed {
         source,
         suppress_at: &suppress_at,
         braces: &braces,
+        token_ends: &token_ends,
     };
     for rec in recovered {
         context.push(rec.error, &mut errors);
@@ -257,6 +261,8 @@ struct ErrorContext<'a> {
     /// Positions right after dropped tokens, sorted.
     suppress_at: &'a [usize],
     braces: &'a Braces,
+    /// The end of every token the parser saw, in order.
+    token_ends: &'a [u32],
 }
 
 impl ErrorContext<'_> {
@@ -270,6 +276,33 @@ impl ErrorContext<'_> {
                 .get(idx - 1)
                 .and_then(|&p| self.source.get(p..pos))
                 .is_some_and(|gap| gap.trim().is_empty())
+    }
+
+    /// A `.` or `;` forgotten at the end of a line: point right after the line's last token.
+    fn label_missing_terminator(&self, e: &mut SyntaxError, pos: usize) {
+        let Some(terminator) = ["`.`", "`;`"]
+            .into_iter()
+            .find(|t| e.expected.iter().any(|x| x == t))
+        else {
+            return;
+        };
+        let idx = self
+            .token_ends
+            .partition_point(|&end| (end as usize) <= pos);
+        let Some(prev_end) = idx.checked_sub(1).and_then(|i| self.token_ends.get(i)) else {
+            return;
+        };
+        let prev_end = *prev_end as usize;
+        let on_later_line = self
+            .source
+            .get(prev_end..pos)
+            .is_some_and(|gap| gap.contains('\n'));
+        if on_later_line {
+            e.labels.push((
+                Span::new(prev_end, prev_end),
+                format!("{terminator} expected after this"),
+            ));
+        }
     }
 
     /// Points at the block that a missing `}` leaves open.
@@ -306,6 +339,7 @@ impl ErrorContext<'_> {
                 if starts_item(&token) {
                     self.label_unclosed(&mut e, start);
                 }
+                self.label_missing_terminator(&mut e, start);
                 errors.push(e);
             }
             ParseError::UnrecognizedEof { location, expected } => {

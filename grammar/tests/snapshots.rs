@@ -93,6 +93,19 @@ typo!(
 );
 
 typo!(
+    missing_dot_on_last_rule,
+    "trp wander(S: State) -> Action {
+    go_fwd :- front_zone(S) = obstacle_free.
+    turn_right :- front_zone(S) = obstacle
+}
+
+learn wander {
+    compare Meters, Radians
+}
+"
+);
+
+typo!(
     missing_closing_brace,
     "concept front_zone(S: State) -> Zone {
     obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.
