@@ -154,34 +154,67 @@ impl Counts {
 
 /// A literal as canonical text, ignoring spans (`deg` converted, so `90 deg` = `1.5707.. rad`).
 fn lit_key(l: &Literal) -> String {
+    let mut out = String::new();
+    write_lit(&mut out, l);
+    out
+}
+
+fn write_lit(out: &mut String, l: &Literal) {
     match l {
-        Literal::Call { name, args, .. } => format!("{}({})", name.name, terms_key(args)),
+        Literal::Call { name, args, .. } => write_call(out, &name.name, args),
         Literal::Compare { lhs, op, rhs, .. } => {
-            format!("{} {} {}", term_key(lhs), op.symbol(), term_key(rhs))
+            write_term(out, lhs);
+            out.push(' ');
+            out.push_str(op.symbol());
+            out.push(' ');
+            write_term(out, rhs);
         }
         Literal::Not { body, .. } => {
-            let inner: Vec<String> = body.iter().map(lit_key).collect();
-            format!("not ({})", inner.join(", "))
+            out.push_str("not (");
+            for (i, l) in body.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                write_lit(out, l);
+            }
+            out.push(')');
         }
     }
 }
 
-fn terms_key(ts: &[Term]) -> String {
-    ts.iter().map(term_key).collect::<Vec<_>>().join(", ")
+fn write_call(out: &mut String, name: &str, args: &[Term]) {
+    out.push_str(name);
+    out.push('(');
+    for (i, a) in args.iter().enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        write_term(out, a);
+    }
+    out.push(')');
+}
+
+fn write_term(out: &mut String, t: &Term) {
+    use std::fmt::Write as _;
+    match t {
+        Term::Var(v) => out.push_str(&v.name),
+        Term::Wildcard(_) => out.push('_'),
+        Term::Number { value, unit, .. } => {
+            let _ = match unit {
+                Some(Unit::Deg) => write!(out, "{} rad", value.to_radians()),
+                Some(u) => write!(out, "{value} {}", u.symbol()),
+                None => write!(out, "{value}"),
+            };
+        }
+        Term::Symbol(s) => out.push_str(&s.name),
+        Term::Call { name, args, .. } => write_call(out, &name.name, args),
+    }
 }
 
 fn term_key(t: &Term) -> String {
-    match t {
-        Term::Var(v) => v.name.clone(),
-        Term::Wildcard(_) => "_".to_string(),
-        Term::Number { value, unit, .. } => match unit {
-            Some(Unit::Deg) => format!("{} rad", value.to_radians()),
-            Some(u) => format!("{value} {}", u.symbol()),
-            None => format!("{value}"),
-        },
-        Term::Symbol(s) => s.name.clone(),
-        Term::Call { name, args, .. } => format!("{}({})", name.name, terms_key(args)),
-    }
+    let mut out = String::new();
+    write_term(&mut out, t);
+    out
 }
 
 /// `T op c` as (T's key, the interval of values it allows).
@@ -242,30 +275,48 @@ impl Interval {
     }
 }
 
-/// Does literal `later` imply literal `earlier`?
-fn implies(later: &Literal, earlier: &Literal) -> bool {
-    if lit_key(later) == lit_key(earlier) {
-        return true;
+/// A literal prepared for implication tests: its key and, for a threshold, its term and
+/// interval (computed once per literal, not once per pair of rules).
+struct Prepared {
+    key: String,
+    threshold: Option<(String, Interval)>,
+}
+
+impl Prepared {
+    fn new(l: &Literal) -> Self {
+        Prepared {
+            key: lit_key(l),
+            threshold: threshold(l),
+        }
     }
-    match (threshold(later), threshold(earlier)) {
-        (Some((t1, i1)), Some((t2, i2))) => t1 == t2 && i1.within(i2),
-        _ => false,
+
+    /// Does this (later) literal imply `earlier`?
+    fn implies(&self, earlier: &Prepared) -> bool {
+        if self.key == earlier.key {
+            return true;
+        }
+        match (&self.threshold, &earlier.threshold) {
+            (Some((t1, i1)), Some((t2, i2))) => t1 == t2 && i1.within(*i2),
+            _ => false,
+        }
     }
 }
 
-/// Report each rule whose condition implies an earlier rule's condition.
+/// Report each rule whose condition implies an earlier rule's condition. Quadratic in the
+/// rules of one TRP or concept (learned ones have a few dozen), linear in the program.
 fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnostic>) {
-    // Rules are few per TRP in practice, but a generated file may have thousands: compare
-    // only against earlier rules whose literals all occur (by key) or are thresholds.
-    let keys: Vec<Vec<String>> = rules
+    let prepared: Vec<Vec<Prepared>> = rules
         .iter()
-        .map(|(lits, _)| lits.iter().map(lit_key).collect())
+        .map(|(lits, _)| lits.iter().map(Prepared::new).collect())
         .collect();
-    for (j, (later, later_span)) in rules.iter().enumerate() {
-        let later_keys: HashSet<&String> = keys[j].iter().collect();
-        for (i, (earlier, earlier_span)) in rules.iter().enumerate().take(j) {
-            let all = earlier.iter().zip(&keys[i]).all(|(e, k)| {
-                later_keys.contains(k) || (threshold(e).is_some() && later.iter().any(|l| implies(l, e)))
+    for (j, (_, later_span)) in rules.iter().enumerate() {
+        let later = &prepared[j];
+        let later_keys: HashSet<&str> = later.iter().map(|p| p.key.as_str()).collect();
+        for (i, (_, earlier_span)) in rules.iter().enumerate().take(j) {
+            let earlier = &prepared[i];
+            let all = earlier.iter().all(|e| {
+                later_keys.contains(e.key.as_str())
+                    || (e.threshold.is_some() && later.iter().any(|l| l.implies(e)))
             });
             if all {
                 let why = if earlier.is_empty() {

@@ -44,7 +44,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
                         TrpRuleKind::Action { action, condition } => {
                             cx.body(condition);
                             for a in action.args.iter().flatten() {
-                                cx.input(a, "an argument of the action");
+                                cx.input(a, Role::ActionArgument);
                             }
                         }
                     }
@@ -54,7 +54,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
                 for rule in &c.rules {
                     cx.start(&params);
                     cx.body(&rule.body);
-                    cx.input(&rule.value, "the concept's value");
+                    cx.input(&rule.value, Role::ConceptValue);
                 }
             }
             ItemKind::Pred(p) => {
@@ -79,6 +79,30 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
                 }
             }
             _ => {}
+        }
+    }
+}
+
+/// Where a read variable stands, for the message (built only when there is an error).
+#[derive(Clone, Copy)]
+enum Role<'a> {
+    Input(&'a str),
+    ComparisonSide,
+    ActionArgument,
+    ConceptValue,
+    Argument,
+    OutputExpression,
+}
+
+impl std::fmt::Display for Role<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Role::Input(name) => write!(f, "input `{name}`"),
+            Role::ComparisonSide => f.write_str("a side of a comparison"),
+            Role::ActionArgument => f.write_str("an argument of the action"),
+            Role::ConceptValue => f.write_str("the concept's value"),
+            Role::Argument => f.write_str("an argument"),
+            Role::OutputExpression => f.write_str("an output expression"),
         }
     }
 }
@@ -132,8 +156,8 @@ impl Cx<'_, '_> {
                         }
                     }
                 }
-                self.input(lhs, "a side of a comparison");
-                self.input(rhs, "a side of a comparison");
+                self.input(lhs, Role::ComparisonSide);
+                self.input(rhs, Role::ComparisonSide);
             }
             Literal::Not { body, span } => {
                 let before = self.bound.clone();
@@ -155,7 +179,7 @@ impl Cx<'_, '_> {
         // Inputs are read before the call binds its outputs.
         for (a, p) in args.iter().zip(&sig.params) {
             match p.mode {
-                Mode::In => self.input(a, &format!("input `{}`", p.name)),
+                Mode::In => self.input(a, Role::Input(&p.name)),
                 Mode::Const => self.constant(a, &p.name),
                 Mode::Out => {}
             }
@@ -171,7 +195,7 @@ impl Cx<'_, '_> {
     fn output(&mut self, t: &Term) {
         match t {
             Term::Var(v) => self.bind(&v.name, v.span),
-            Term::Call { .. } => self.input(t, "an argument"),
+            Term::Call { .. } => self.input(t, Role::Argument),
             _ => {}
         }
     }
@@ -205,7 +229,7 @@ impl Cx<'_, '_> {
     }
 
     /// A term that is read: every variable in it must be bound.
-    fn input(&mut self, t: &Term, role: &str) {
+    fn input(&mut self, t: &Term, role: Role<'_>) {
         match t {
             Term::Var(v) => {
                 if !self.bound.contains(&v.name) {
@@ -225,7 +249,7 @@ impl Cx<'_, '_> {
         }
     }
 
-    fn unbound(&mut self, name: &str, span: Span, role: &str) {
+    fn unbound(&mut self, name: &str, span: Span, role: Role<'_>) {
         let mut d = Diagnostic::error(codes::UNBOUND_VARIABLE, format!("variable `{name}` is unbound here"))
             .at(self.file, span, format!("{role} must have a value"));
         if let Some(not_span) = self.not_local.get(name) {
@@ -278,7 +302,7 @@ impl Cx<'_, '_> {
                     .at(self.file, *span, "`_` gives no value")
                     .help("name a variable and bind it in the body, or write a constant"),
             ),
-            Term::Call { .. } => self.input(t, "an output expression"),
+            Term::Call { .. } => self.input(t, Role::OutputExpression),
             _ => {}
         }
     }
