@@ -13,7 +13,7 @@
 use std::collections::VecDeque;
 use trp_runtime::landmarks::{self, LandmarkParams, Scratch};
 use trp_runtime::trace::{RawRecord, TraceRecord};
-use trp_runtime::{Action, Point, Scan, State};
+use trp_runtime::{Action, LandmarkKind, Point, Scan, State};
 
 /// Options of the abstraction, with the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
@@ -256,6 +256,8 @@ pub struct Summary {
     pub skipped: u64,
     /// Records per action, in [`Action::ALL`] order.
     pub actions: [u64; Action::ALL.len()],
+    /// Landmarks of all records per kind, in [`LandmarkKind::ALL`] order.
+    pub kinds: [u64; LandmarkKind::ALL.len()],
     landmark_counts: Vec<u32>,
 }
 
@@ -267,6 +269,11 @@ impl Summary {
         }
         self.landmark_counts
             .push(u32::try_from(record.state.landmarks.len()).unwrap_or(u32::MAX));
+        for l in &record.state.landmarks {
+            if let Some(i) = LandmarkKind::ALL.iter().position(|&k| k == l.kind) {
+                self.kinds[i] += 1;
+            }
+        }
     }
 
     /// Median and maximum number of landmarks per record (`None` without records).
@@ -311,7 +318,11 @@ impl std::fmt::Display for Summary {
             }
         }
         if let Some((median, max)) = self.landmarks_per_scan() {
-            write!(f, "\nlandmarks per scan: median {median}, max {max}")?;
+            write!(f, "\nlandmarks per scan: median {median}, max {max}; mean")?;
+            let n = self.records.max(1) as f64;
+            for (i, kind) in LandmarkKind::ALL.iter().enumerate() {
+                write!(f, " {} {:.1}", kind.name(), self.kinds[i] as f64 / n)?;
+            }
         }
         Ok(())
     }
