@@ -600,6 +600,12 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 512,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x3079),
+            ..ProptestConfig::default()
+        })]
+
         #[test]
         fn never_panics_and_gives_finite_landmarks(
             ranges in proptest::collection::vec(
