@@ -15,7 +15,10 @@ fn visible(text: &str) -> String {
     text.chars()
         .map(|c| match c {
             '\n' | '\t' => c.to_string(),
-            c if c.is_control() || ('\u{202a}'..='\u{202e}').contains(&c) || ('\u{2066}'..='\u{2069}').contains(&c) => {
+            c if c.is_control()
+                || ('\u{202a}'..='\u{202e}').contains(&c)
+                || ('\u{2066}'..='\u{2069}').contains(&c) =>
+            {
                 format!("<U+{:04X}>", c as u32)
             }
             c => c.to_string(),
@@ -45,13 +48,21 @@ fn expected_code(name: &str) -> String {
 fn corpus_is_large_and_covers_every_checker_code() {
     let names = corpus();
     assert!(names.len() >= 45, "only {} corpus files", names.len());
-    let covered: std::collections::HashSet<String> = names.iter().map(|n| expected_code(n)).collect();
+    let covered: std::collections::HashSet<String> =
+        names.iter().map(|n| expected_code(n)).collect();
     for info in trp_compiler::codes::CODES {
         // An unreadable file and a flood of diagnostics cannot live in a corpus file;
         // tests/hostile.rs covers both.
-        let elsewhere = [trp_compiler::codes::UNREADABLE_FILE, trp_compiler::codes::TOO_MANY_DIAGNOSTICS];
+        let elsewhere = [
+            trp_compiler::codes::UNREADABLE_FILE,
+            trp_compiler::codes::TOO_MANY_DIAGNOSTICS,
+        ];
         if !elsewhere.contains(&info.code) {
-            assert!(covered.contains(info.code), "no corpus file for {}", info.code);
+            assert!(
+                covered.contains(info.code),
+                "no corpus file for {}",
+                info.code
+            );
         }
     }
 }
@@ -64,12 +75,22 @@ fn corpus_diagnostics_match_snapshots() {
         let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
         let code = out.status.code();
         let warn_only = name.starts_with("warn_");
-        assert_eq!(code, Some(if warn_only { 0 } else { 1 }), "{name}: exit {code:?}\n{stderr}");
+        assert_eq!(
+            code,
+            Some(if warn_only { 0 } else { 1 }),
+            "{name}: exit {code:?}\n{stderr}"
+        );
         assert!(!stderr.contains("panicked"), "{name} panicked:\n{stderr}");
         let expected = expected_code(&name);
         let kind = if warn_only { "warning" } else { "error" };
-        assert!(stderr.contains(&format!("{kind}[{expected}]")), "{name}: no {expected}\n{stderr}");
-        assert!(names_place(&stderr), "{name}: stderr does not name file:line:col\n{stderr}");
+        assert!(
+            stderr.contains(&format!("{kind}[{expected}]")),
+            "{name}: no {expected}\n{stderr}"
+        );
+        assert!(
+            names_place(&stderr),
+            "{name}: stderr does not name file:line:col\n{stderr}"
+        );
         let source = std::fs::read(root().join(&rel)).expect("corpus file");
         let snapshot = format!(
             "----- SOURCE CODE\n{}\n----- DIAGNOSTICS (exit {})\n{}",
@@ -95,16 +116,25 @@ fn names_place(text: &str) -> bool {
         let Some(rest) = line.trim_start().strip_prefix("--> tests/diagnostics/") else {
             return false;
         };
-        let Some(i) = rest.find(".trp:") else { return false };
+        let Some(i) = rest.find(".trp:") else {
+            return false;
+        };
         let mut numbers = rest[i + 5..].split(':');
-        let is_number = |s: Option<&str>| s.is_some_and(|s| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit()));
+        let is_number = |s: Option<&str>| {
+            s.is_some_and(|s| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit()))
+        };
         is_number(numbers.next()) && is_number(numbers.next())
     })
 }
 
 #[test]
 fn json_format_prints_one_object_per_diagnostic() {
-    let out = trp(&["check", "--message-format", "json", "tests/diagnostics/warn_w0005_singleton.trp"]);
+    let out = trp(&[
+        "check",
+        "--message-format",
+        "json",
+        "tests/diagnostics/warn_w0005_singleton.trp",
+    ]);
     assert_eq!(out.status.code(), Some(0));
     let stdout = String::from_utf8_lossy(&out.stdout);
     let objects: Vec<serde_json::Value> = stdout
@@ -122,12 +152,19 @@ fn json_format_prints_one_object_per_diagnostic() {
     assert!(first["help"].as_str().is_some_and(|h| h.contains("`_L`")));
     assert!(first["labels"].is_array() && first["notes"].is_array());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("checked 1 file: 0 errors, 2 warnings"), "{stderr}");
+    assert!(
+        stderr.contains("checked 1 file: 0 errors, 2 warnings"),
+        "{stderr}"
+    );
 }
 
 #[test]
 fn deny_warnings_fails_on_warnings() {
-    let out = trp(&["check", "--deny-warnings", "tests/diagnostics/warn_w0004_unused_import.trp"]);
+    let out = trp(&[
+        "check",
+        "--deny-warnings",
+        "tests/diagnostics/warn_w0004_unused_import.trp",
+    ]);
     assert_eq!(out.status.code(), Some(1));
 }
 
@@ -140,7 +177,10 @@ fn summary_counts_files_errors_and_warnings() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("checked 2 files: 1 error, 2 warnings"), "{stderr}");
+    assert!(
+        stderr.contains("checked 2 files: 1 error, 2 warnings"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -161,8 +201,14 @@ fn explain_of_an_unknown_code_lists_the_codes() {
     let out = trp(&["explain", "E9999"]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("unknown diagnostic code `E9999`"), "{stderr}");
-    assert!(stderr.contains("E0102") && stderr.contains("W0005"), "{stderr}");
+    assert!(
+        stderr.contains("unknown diagnostic code `E9999`"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("E0102") && stderr.contains("W0005"),
+        "{stderr}"
+    );
 }
 
 const UNFORMATTED: &str = "use nav::{State};\ntrp w(S: State) -> Action {\n  go_fwd.\n}\n";
@@ -180,7 +226,10 @@ fn fmt_check_prints_a_diff_and_leaves_the_file() {
     let out = trp(&["fmt", "--check", &path]);
     assert_eq!(out.status.code(), Some(1));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("-  go_fwd.") && stdout.contains("+    go_fwd."), "{stdout}");
+    assert!(
+        stdout.contains("-  go_fwd.") && stdout.contains("+    go_fwd."),
+        "{stdout}"
+    );
     assert_eq!(std::fs::read_to_string(&path).expect("read"), UNFORMATTED);
 }
 
@@ -207,7 +256,10 @@ fn fmt_leaves_a_file_with_syntax_errors_untouched() {
     let out = trp(&["fmt", &path]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("error[E0001]") && stderr.contains("unchanged"), "{stderr}");
+    assert!(
+        stderr.contains("error[E0001]") && stderr.contains("unchanged"),
+        "{stderr}"
+    );
     assert_eq!(std::fs::read(&path).expect("read"), broken);
 }
 

@@ -46,10 +46,21 @@ fn assert_rejected_path(path: &Path, what: &str) {
     let arg = path.display().to_string();
     let out = check_with_timeout(&[&arg]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{arg}: exit {:?}\n{stderr}", out.status);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{arg}: exit {:?}\n{stderr}",
+        out.status
+    );
     assert!(!stderr.contains("panicked"), "{arg} panicked:\n{stderr}");
-    assert!(stderr.contains(what), "{arg}: expected {what:?} in\n{stderr}");
-    assert!(stderr.contains("checked "), "{arg}: no summary line\n{stderr}");
+    assert!(
+        stderr.contains(what),
+        "{arg}: expected {what:?} in\n{stderr}"
+    );
+    assert!(
+        stderr.contains("checked "),
+        "{arg}: no summary line\n{stderr}"
+    );
 }
 
 #[test]
@@ -75,17 +86,26 @@ fn hundred_thousand_deep_nesting() {
 
 #[test]
 fn nul_bytes() {
-    assert_rejected("nul.trp", b"use nav::{State};\x00\x00\ntrp w(S: State) -> Action { go_fwd. }\n", "error[E0003]");
+    assert_rejected(
+        "nul.trp",
+        b"use nav::{State};\x00\x00\ntrp w(S: State) -> Action { go_fwd. }\n",
+        "error[E0003]",
+    );
 }
 
 #[test]
 fn invalid_utf8() {
-    assert_rejected("latin1.trp", b"// caf\xe9\ntrp w(S: State) -> Action { go_fwd. }\n", "error[E0007]");
+    assert_rejected(
+        "latin1.trp",
+        b"// caf\xe9\ntrp w(S: State) -> Action { go_fwd. }\n",
+        "error[E0007]",
+    );
 }
 
 #[test]
 fn trojan_source_bidi_characters() {
-    let text = "use nav::{State};\ntrp w(S: State) -> Action {\n    go_fwd. // \u{202E} } \u{2066}\n}\n";
+    let text =
+        "use nav::{State};\ntrp w(S: State) -> Action {\n    go_fwd. // \u{202E} } \u{2066}\n}\n";
     assert_rejected("bidi.trp", text.as_bytes(), "error[E0004]");
 }
 

@@ -44,7 +44,11 @@ fn program(rules: usize) -> String {
 fn bench(c: &mut Criterion) {
     let text = program(10_000);
     let check = trp_compiler::compile_source("bench.trp", &text);
-    assert!(!check.has_errors(), "{}", check.render(false, trp_compiler::MessageFormat::Human));
+    assert!(
+        !check.has_errors(),
+        "{}",
+        check.render(false, trp_compiler::MessageFormat::Human)
+    );
     let mut group = c.benchmark_group("check_10k_rules");
     group.sample_size(20);
     group.bench_function("parse_only", |b| b.iter(|| trp_grammar::parse(&text)));

@@ -259,7 +259,9 @@ pub fn all() -> Vec<CodeInfo> {
 /// The entry for a code, case-insensitively (`e0102` works).
 pub fn lookup(code: &str) -> Option<CodeInfo> {
     let code = code.trim();
-    all().into_iter().find(|c| c.code.eq_ignore_ascii_case(code))
+    all()
+        .into_iter()
+        .find(|c| c.code.eq_ignore_ascii_case(code))
 }
 
 /// The diagnostics index of the book, generated from [`all`].
@@ -268,7 +270,12 @@ pub fn book_page() -> String {
         "# Diagnostics\n\n<!-- Generated from compiler/src/codes.rs by `UPDATE_DIAGNOSTICS=1 cargo test -p trp-compiler --test codes`; do not edit. -->\n\nEvery diagnostic has a code; `trp explain CODE` prints the section below. E0001..E0099 are syntax errors, E0100.. are errors of the checker, W0001.. are warnings (lints); `trp check --deny-warnings` turns warnings into a failing exit code.\n\n",
     );
     for c in all() {
-        out.push_str(&format!("## {}: {}\n\n{}\n\n", c.code, c.title, c.explanation.trim_end()));
+        out.push_str(&format!(
+            "## {}: {}\n\n{}\n\n",
+            c.code,
+            c.title,
+            c.explanation.trim_end()
+        ));
     }
     out
 }
@@ -281,10 +288,19 @@ mod tests {
     fn codes_are_unique_sorted_and_explained() {
         let all = all();
         for pair in all.windows(2) {
-            assert!(pair[0].code < pair[1].code, "{} before {}", pair[0].code, pair[1].code);
+            assert!(
+                pair[0].code < pair[1].code,
+                "{} before {}",
+                pair[0].code,
+                pair[1].code
+            );
         }
         for c in &all {
-            assert!(!c.title.is_empty() && c.explanation.len() > 40, "{}", c.code);
+            assert!(
+                !c.title.is_empty() && c.explanation.len() > 40,
+                "{}",
+                c.code
+            );
         }
         for c in CODES {
             assert!(c.explanation.contains("```"), "{} has no example", c.code);

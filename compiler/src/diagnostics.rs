@@ -51,11 +51,17 @@ impl SourceFiles {
     }
 
     pub fn name(&self, file: FileId) -> &str {
-        self.files.get(file).map(|f| f.name().as_str()).unwrap_or("<unknown>")
+        self.files
+            .get(file)
+            .map(|f| f.name().as_str())
+            .unwrap_or("<unknown>")
     }
 
     pub fn source(&self, file: FileId) -> &str {
-        self.files.get(file).map(|f| f.source().as_str()).unwrap_or("")
+        self.files
+            .get(file)
+            .map(|f| f.source().as_str())
+            .unwrap_or("")
     }
 
     /// 1-based line and column (in characters) of a byte offset; offsets past the end or
@@ -231,7 +237,11 @@ fn render_human(diagnostics: &[Diagnostic], files: &SourceFiles, color: bool) ->
     for d in diagnostics {
         // codespan prints whole source lines: a label on a huge line (a minified or generated
         // file) would print megabytes per diagnostic, so such diagnostics get one plain line.
-        if d.primary.iter().chain(&d.secondary).any(|l| on_long_line(files, l)) {
+        if d.primary
+            .iter()
+            .chain(&d.secondary)
+            .any(|l| on_long_line(files, l))
+        {
             write_plain(&mut buffer, d, files);
             continue;
         }
@@ -263,11 +273,21 @@ fn write_plain(out: &mut impl WriteColor, d: &Diagnostic, files: &SourceFiles) {
     let _ = writeln!(out, "{sev}[{}]: {}", d.code, d.message);
     if let Some(l) = &d.primary {
         let (line, col) = files.line_col(l.file, l.span.start as usize);
-        let _ = writeln!(out, "  --> {}:{line}:{col}: {} (line too long to show)", files.name(l.file), l.message);
+        let _ = writeln!(
+            out,
+            "  --> {}:{line}:{col}: {} (line too long to show)",
+            files.name(l.file),
+            l.message
+        );
     }
     for l in &d.secondary {
         let (line, col) = files.line_col(l.file, l.span.start as usize);
-        let _ = writeln!(out, "  --> {}:{line}:{col}: {}", files.name(l.file), l.message);
+        let _ = writeln!(
+            out,
+            "  --> {}:{line}:{col}: {}",
+            files.name(l.file),
+            l.message
+        );
     }
     for n in &d.notes {
         let _ = writeln!(out, "  = note: {n}");
@@ -376,7 +396,10 @@ mod tests {
 
     fn sample() -> (SourceFiles, Vec<Diagnostic>) {
         let mut files = SourceFiles::new();
-        let f = files.add("w.trp", "trp w(S: State) -> Action {\n    go_fwd :- clsest_obst(S).\n}\n");
+        let f = files.add(
+            "w.trp",
+            "trp w(S: State) -> Action {\n    go_fwd :- clsest_obst(S).\n}\n",
+        );
         let d = Diagnostic::error("E0102", "unknown predicate `clsest_obst`")
             .at(f, Span::new(42, 53), "not defined")
             .help("a predicate with a similar name exists: `closest_obst`");
@@ -387,9 +410,15 @@ mod tests {
     fn human_rendering_names_code_file_line_and_column() {
         let (files, diags) = sample();
         let text = render(&diags, &files, false, MessageFormat::Human);
-        assert!(text.contains("error[E0102]: unknown predicate `clsest_obst`"), "{text}");
+        assert!(
+            text.contains("error[E0102]: unknown predicate `clsest_obst`"),
+            "{text}"
+        );
         assert!(text.contains("--> w.trp:2:15"), "{text}");
-        assert!(text.contains("help: a predicate with a similar name"), "{text}");
+        assert!(
+            text.contains("help: a predicate with a similar name"),
+            "{text}"
+        );
     }
 
     #[test]
@@ -412,7 +441,7 @@ mod tests {
         let mut files = SourceFiles::new();
         let f = files.add("u.trp", "é");
         let d = Diagnostic::error("E0100", "x").at(f, Span::new(1, 900), "here");
-        let text = render(&[d.clone()], &files, false, MessageFormat::Human);
+        let text = render(std::slice::from_ref(&d), &files, false, MessageFormat::Human);
         assert!(text.contains("error[E0100]"));
         let json = render(&[d], &files, false, MessageFormat::Json);
         assert!(json.contains("\"line\":1"));

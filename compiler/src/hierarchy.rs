@@ -21,10 +21,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
         }
     }
     for cycle in graph.cycles() {
-        let defs: Vec<_> = cycle
-            .iter()
-            .map(|&i| &symbols.defs[i])
-            .collect();
+        let defs: Vec<_> = cycle.iter().map(|&i| &symbols.defs[i]).collect();
         let through_trp = defs.iter().any(|d| d.kind == DefKind::Trp);
         let mut edges = Vec::new();
         for (i, &from) in cycle.iter().enumerate() {
@@ -36,14 +33,20 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
             {
                 let file = loaded.modules[symbols.defs[from].module].file;
                 let verb = if r.as_action { "delegates to" } else { "uses" };
-                edges.push((file, r.span, format!(
-                    "`{}` {verb} `{}`",
-                    symbols.defs[from].name, symbols.defs[to].name
-                )));
+                edges.push((
+                    file,
+                    r.span,
+                    format!(
+                        "`{}` {verb} `{}`",
+                        symbols.defs[from].name, symbols.defs[to].name
+                    ),
+                ));
             }
         }
         let mut edges = edges.into_iter();
-        let Some((file, span, first)) = edges.next() else { continue };
+        let Some((file, span, first)) = edges.next() else {
+            continue;
+        };
         let names: Vec<String> = defs
             .iter()
             .chain(defs.first())

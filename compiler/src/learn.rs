@@ -7,13 +7,18 @@
 
 use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
-use crate::load::{LoadedModule, Loaded, ModuleId, ModuleKind};
+use crate::load::{Loaded, LoadedModule, ModuleId, ModuleKind};
 use crate::suggest;
 use crate::symbols::{DefKind, Lookup, Signature, Symbols, Type};
 use crate::types::Resolutions;
 use trp_grammar::ast::{ItemKind, LearnDecl, LearnEntryKind, Mode, ModeArg, ModeDecl};
 
-pub fn check(loaded: &Loaded, symbols: &Symbols, res: &mut Resolutions, diags: &mut Vec<Diagnostic>) {
+pub fn check(
+    loaded: &Loaded,
+    symbols: &Symbols,
+    res: &mut Resolutions,
+    diags: &mut Vec<Diagnostic>,
+) {
     for (mid, module) in loaded.modules.iter().enumerate() {
         if module.kind == ModuleKind::Nav {
             continue;
@@ -78,7 +83,9 @@ fn check_block(
             .at(file, l.target.span, "no TRP or concept of this name")
             .help("declare the TRP or concept (rules may be empty until learned)");
             if let Some(s) = suggest::closest(&l.target.name, names.iter().map(String::as_str)) {
-                d = d.help(format!("a TRP or concept with a similar name exists: `{s}`"));
+                d = d.help(format!(
+                    "a TRP or concept with a similar name exists: `{s}`"
+                ));
             }
             diags.push(d);
             None
@@ -117,9 +124,14 @@ fn check_block(
                         .filter(|(_, d)| symbols.def(*d).kind != DefKind::Enum)
                         .map(|(n, _)| n)
                         .collect();
-                    let mut d = Diagnostic::error(codes::UNKNOWN_PREDICATE, format!("unknown predicate `{}`", m.name.name))
-                        .at(file, m.name.span, "not defined or imported here");
-                    if let Some(s) = suggest::closest(&m.name.name, names.iter().map(String::as_str)) {
+                    let mut d = Diagnostic::error(
+                        codes::UNKNOWN_PREDICATE,
+                        format!("unknown predicate `{}`", m.name.name),
+                    )
+                    .at(file, m.name.span, "not defined or imported here");
+                    if let Some(s) =
+                        suggest::closest(&m.name.name, names.iter().map(String::as_str))
+                    {
                         d = d.help(format!("a predicate with a similar name exists: `{s}`"));
                     }
                     diags.push(d);
@@ -165,7 +177,11 @@ fn match_modes(
                     m.args.len()
                 ),
             )
-            .at(file, m.name.span, "the declaration does not match the signature"),
+            .at(
+                file,
+                m.name.span,
+                "the declaration does not match the signature",
+            ),
         );
         return;
     }
@@ -180,21 +196,55 @@ fn match_modes(
             Mode::Out => "`-`",
             Mode::Const => "`#`",
         };
-        check_arg(mid, file, arg, p.ty, ok_mode, &format!("parameter `{}` of `{}`", p.name, m.name.name), want, symbols, diags);
+        check_arg(
+            mid,
+            file,
+            arg,
+            p.ty,
+            ok_mode,
+            &format!("parameter `{}` of `{}`", p.name, m.name.name),
+            want,
+            symbols,
+            diags,
+        );
     }
     match (&m.result, sig.result) {
         (Some(arg), Some(t)) => {
             let ok = matches!(arg.mode, Mode::Out | Mode::Const);
-            check_arg(mid, file, arg, t, ok, &format!("the result of `{}`", m.name.name), "`-` or `#`", symbols, diags);
+            check_arg(
+                mid,
+                file,
+                arg,
+                t,
+                ok,
+                &format!("the result of `{}`", m.name.name),
+                "`-` or `#`",
+                symbols,
+                diags,
+            );
         }
         (Some(arg), None) => diags.push(
-            Diagnostic::error(codes::LEARN_MODE_MISMATCH, format!("`{}` has no result", m.name.name))
-                .at(file, arg.span, "remove `-> ...`"),
+            Diagnostic::error(
+                codes::LEARN_MODE_MISMATCH,
+                format!("`{}` has no result", m.name.name),
+            )
+            .at(file, arg.span, "remove `-> ...`"),
         ),
         (None, Some(t)) => diags.push(
-            Diagnostic::error(codes::LEARN_MODE_MISMATCH, format!("`{}` has a result of type `{}`", m.name.name, t.display(symbols)))
-                .at(file, m.name.span, "the declaration leaves it out")
-                .help(format!("add `-> #{}` (the learner puts a constant) or `-> -{}`", t.display(symbols), t.display(symbols))),
+            Diagnostic::error(
+                codes::LEARN_MODE_MISMATCH,
+                format!(
+                    "`{}` has a result of type `{}`",
+                    m.name.name,
+                    t.display(symbols)
+                ),
+            )
+            .at(file, m.name.span, "the declaration leaves it out")
+            .help(format!(
+                "add `-> #{}` (the learner puts a constant) or `-> -{}`",
+                t.display(symbols),
+                t.display(symbols)
+            )),
         ),
         (None, None) => {}
     }
@@ -217,7 +267,11 @@ fn check_arg(
         diags.push(
             Diagnostic::error(
                 codes::LEARN_MODE_MISMATCH,
-                format!("{what} is `{}`, not `{}`", expected.display(symbols), ty.display(symbols)),
+                format!(
+                    "{what} is `{}`, not `{}`",
+                    expected.display(symbols),
+                    ty.display(symbols)
+                ),
             )
             .at(file, arg.span, "the type does not match the signature"),
         );

@@ -102,11 +102,11 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
         .collect();
     let mut lint_diags = Vec::new();
     lints::run(&loaded, &symbols, &res, &mut lint_diags);
-    diagnostics.extend(
-        lint_diags
-            .into_iter()
-            .filter(|d| d.primary.as_ref().is_none_or(|l| !broken_files.contains(&l.file))),
-    );
+    diagnostics.extend(lint_diags.into_iter().filter(|d| {
+        d.primary
+            .as_ref()
+            .is_none_or(|l| !broken_files.contains(&l.file))
+    }));
     let program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
     sort_diagnostics(&mut diagnostics);
     let diagnostics = cap_per_file(diagnostics);
@@ -144,9 +144,15 @@ fn cap_per_file(diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
     }
     for (file, (count, any_error)) in dropped {
         let mut d = if any_error {
-            Diagnostic::error(codes::TOO_MANY_DIAGNOSTICS, format!("{count} more diagnostics in this file are not shown"))
+            Diagnostic::error(
+                codes::TOO_MANY_DIAGNOSTICS,
+                format!("{count} more diagnostics in this file are not shown"),
+            )
         } else {
-            Diagnostic::warning(codes::TOO_MANY_DIAGNOSTICS, format!("{count} more warnings in this file are not shown"))
+            Diagnostic::warning(
+                codes::TOO_MANY_DIAGNOSTICS,
+                format!("{count} more warnings in this file are not shown"),
+            )
         };
         if let Some(f) = file {
             d = d.at(f, trp_grammar::ast::Span::new(0, 0), "in this file");

@@ -24,9 +24,16 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
     for &id in &ids {
         let def = symbols.def(id);
         let module = &loaded.modules[def.module];
-        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let Some(item) = module.ast.items.get(def.item) else {
+            continue;
+        };
         let file = module.file;
-        let params: HashSet<&str> = symbols.sig(id).params.iter().map(|p| p.name.as_str()).collect();
+        let params: HashSet<&str> = symbols
+            .sig(id)
+            .params
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect();
         match &item.kind {
             ItemKind::Trp(t) => {
                 let rules: Vec<(&[Literal], Span)> = t
@@ -44,7 +51,11 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
                             codes::NO_RULE_MAY_APPLY,
                             format!("TRP `{}` may find no rule that applies", t.name.name),
                         )
-                        .at(file, t.name.span, "no rule applies when every condition fails")
+                        .at(
+                            file,
+                            t.name.span,
+                            "no rule applies when every condition fails",
+                        )
                         .note("then the tick answers `stop` and flags `no_rule`")
                         .help("end the TRP with an unconditional rule, e.g. `stop.`"),
                     );
@@ -62,8 +73,11 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
                 }
             }
             ItemKind::Concept(c) => {
-                let rules: Vec<(&[Literal], Span)> =
-                    c.rules.iter().map(|r| (r.body.as_slice(), r.span)).collect();
+                let rules: Vec<(&[Literal], Span)> = c
+                    .rules
+                    .iter()
+                    .map(|r| (r.body.as_slice(), r.span))
+                    .collect();
                 shadowed(file, &rules, diags);
                 if may_find_no_rule(def.module, symbols, res, &rules) {
                     diags.push(
@@ -71,7 +85,11 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
                             codes::NO_RULE_MAY_APPLY,
                             format!("concept `{}` may have no value", c.name.name),
                         )
-                        .at(file, c.name.span, "no rule applies when every condition fails")
+                        .at(
+                            file,
+                            c.name.span,
+                            "no rule applies when every condition fails",
+                        )
                         .note("then every condition that reads the concept fails")
                         .help("end the concept with an unconditional rule, e.g. `obstacle_free.`"),
                     );
@@ -143,9 +161,14 @@ impl Counts {
             }
             if let Some(&(1, span)) = self.seen.get(name) {
                 diags.push(
-                    Diagnostic::warning(codes::SINGLETON, format!("variable `{name}` is used only once"))
-                        .at(file, span, "singleton variable")
-                        .help(format!("if no other literal needs it, write `_` or `_{name}`")),
+                    Diagnostic::warning(
+                        codes::SINGLETON,
+                        format!("variable `{name}` is used only once"),
+                    )
+                    .at(file, span, "singleton variable")
+                    .help(format!(
+                        "if no other literal needs it, write `_` or `_{name}`"
+                    )),
                 );
             }
         }
@@ -219,7 +242,9 @@ fn term_key(t: &Term) -> String {
 
 /// `T op c` as (T's key, the interval of values it allows).
 fn threshold(l: &Literal) -> Option<(String, Interval)> {
-    let Literal::Compare { lhs, op, rhs, .. } = l else { return None };
+    let Literal::Compare { lhs, op, rhs, .. } = l else {
+        return None;
+    };
     let number = |t: &Term| match t {
         Term::Number { value, unit, .. } => Some(match unit {
             Some(Unit::Deg) => value.to_radians(),
@@ -258,19 +283,46 @@ impl Interval {
     fn of(op: CmpOp, c: f64) -> Option<Interval> {
         let inf = f64::INFINITY;
         Some(match op {
-            CmpOp::Lt => Interval { lo: -inf, lo_closed: false, hi: c, hi_closed: false },
-            CmpOp::Le => Interval { lo: -inf, lo_closed: false, hi: c, hi_closed: true },
-            CmpOp::Gt => Interval { lo: c, lo_closed: false, hi: inf, hi_closed: false },
-            CmpOp::Ge => Interval { lo: c, lo_closed: true, hi: inf, hi_closed: false },
-            CmpOp::Eq => Interval { lo: c, lo_closed: true, hi: c, hi_closed: true },
+            CmpOp::Lt => Interval {
+                lo: -inf,
+                lo_closed: false,
+                hi: c,
+                hi_closed: false,
+            },
+            CmpOp::Le => Interval {
+                lo: -inf,
+                lo_closed: false,
+                hi: c,
+                hi_closed: true,
+            },
+            CmpOp::Gt => Interval {
+                lo: c,
+                lo_closed: false,
+                hi: inf,
+                hi_closed: false,
+            },
+            CmpOp::Ge => Interval {
+                lo: c,
+                lo_closed: true,
+                hi: inf,
+                hi_closed: false,
+            },
+            CmpOp::Eq => Interval {
+                lo: c,
+                lo_closed: true,
+                hi: c,
+                hi_closed: true,
+            },
             CmpOp::Ne => return None,
         })
     }
 
     /// Every value of `self` is in `other`.
     fn within(self, other: Interval) -> bool {
-        let lo_ok = self.lo > other.lo || (self.lo == other.lo && (other.lo_closed || !self.lo_closed));
-        let hi_ok = self.hi < other.hi || (self.hi == other.hi && (other.hi_closed || !self.hi_closed));
+        let lo_ok =
+            self.lo > other.lo || (self.lo == other.lo && (other.lo_closed || !self.lo_closed));
+        let hi_ok =
+            self.hi < other.hi || (self.hi == other.hi && (other.hi_closed || !self.hi_closed));
         lo_ok && hi_ok
     }
 }
@@ -329,7 +381,9 @@ fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnost
                         .at(file, *later_span, "never reached")
                         .label(file, *earlier_span, why)
                         .note("rules are tried top-down and the first whose condition holds fires")
-                        .help("move the more specific rule above the more general one, or remove it"),
+                        .help(
+                            "move the more specific rule above the more general one, or remove it",
+                        ),
                 );
                 break;
             }
@@ -350,20 +404,34 @@ fn may_find_no_rule(
     // One function of an enum (or Bool) type compared with each of its values covers all.
     let mut covered: HashMap<String, (usize, HashSet<String>)> = HashMap::new();
     for (cond, _) in rules {
-        let [Literal::Compare { lhs, op: CmpOp::Eq, rhs, .. }] = cond else { continue };
+        let [Literal::Compare {
+            lhs,
+            op: CmpOp::Eq,
+            rhs,
+            ..
+        }] = cond
+        else {
+            continue;
+        };
         let (call, value) = match (lhs, rhs) {
             (Term::Call { .. }, Term::Symbol(v)) => (lhs, v),
             (Term::Symbol(v), Term::Call { .. }) => (rhs, v),
             _ => continue,
         };
-        let Term::Call { name, .. } = call else { continue };
-        let Some(def) = res.def(module, name.span) else { continue };
+        let Term::Call { name, .. } = call else {
+            continue;
+        };
+        let Some(def) = res.def(module, name.span) else {
+            continue;
+        };
         let total = match symbols.sig(def).result {
             Some(Type::Enum(e)) => symbols.variants[e.index()].len(),
             Some(Type::Bool) => 2,
             _ => continue,
         };
-        let entry = covered.entry(term_key(call)).or_insert((total, HashSet::new()));
+        let entry = covered
+            .entry(term_key(call))
+            .or_insert((total, HashSet::new()));
         entry.1.insert(value.name.clone());
     }
     !covered.values().any(|(total, seen)| seen.len() >= *total)
@@ -397,7 +465,8 @@ fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mu
         if module.kind == ModuleKind::Nav || used.contains(&id) || def.broken {
             continue;
         }
-        let entry_point = module.kind == ModuleKind::Root && matches!(def.kind, DefKind::Trp | DefKind::Concept);
+        let entry_point =
+            module.kind == ModuleKind::Root && matches!(def.kind, DefKind::Trp | DefKind::Concept);
         if entry_point {
             continue;
         }
@@ -412,11 +481,17 @@ fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mu
     }
 }
 
-fn unused_imports(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
+fn unused_imports(
+    loaded: &Loaded,
+    symbols: &Symbols,
+    res: &Resolutions,
+    diags: &mut Vec<Diagnostic>,
+) {
     let type_uses = symbols.used_type_imports.borrow();
     for (i, imp) in symbols.imports.iter().enumerate() {
         let module = &loaded.modules[imp.module];
-        if module.kind == ModuleKind::Nav || res.used_imports.contains(&i) || type_uses.contains(&i) {
+        if module.kind == ModuleKind::Nav || res.used_imports.contains(&i) || type_uses.contains(&i)
+        {
             continue;
         }
         let what = match imp.kind {

@@ -161,13 +161,23 @@ pub fn load(
             }
             Root::Source { name, text } => (normalize(Path::new(name)), text.to_string()),
         };
-        let id = add_module(&mut loaded, files, diags, path.clone(), text, ModuleKind::Root);
+        let id = add_module(
+            &mut loaded,
+            files,
+            diags,
+            path.clone(),
+            text,
+            ModuleKind::Root,
+        );
         let m = &loaded.modules[id];
         if m.ast.items.is_empty() && m.syntax_errors.is_empty() {
             diags.push(
-                Diagnostic::error(codes::EMPTY_MODULE, format!("`{}` is empty: it defines nothing", path.display()))
-                    .at(m.file, Span::new(0, 0), "no items in this file")
-                    .note("an empty file is usually a truncated write or the wrong path"),
+                Diagnostic::error(
+                    codes::EMPTY_MODULE,
+                    format!("`{}` is empty: it defines nothing", path.display()),
+                )
+                .at(m.file, Span::new(0, 0), "no items in this file")
+                .note("an empty file is usually a truncated write or the wrong path"),
             );
         }
         by_path.insert(path, id);
@@ -229,19 +239,20 @@ pub fn load(
                     } else {
                         format!("cannot read module `{}`", segments.join("::"))
                     };
-                    let mut d = Diagnostic::error(why.code, what)
-                        .at(file, span, format!("`{}`: {}", target.display(), why.message));
+                    let mut d = Diagnostic::error(why.code, what).at(
+                        file,
+                        span,
+                        format!("`{}`: {}", target.display(), why.message),
+                    );
                     if let Some((text, bad, detail)) = why.bad_text {
                         let bad_file = files.add(target.display().to_string(), text);
                         d = d.label(bad_file, bad, detail);
                     }
-                    diags.push(
-                        d.note(format!(
-                                "`use {}` reads `{}` relative to this file; `nav` is the standard library",
-                                segments.join("::"),
-                                target.display()
-                            )),
-                    );
+                    diags.push(d.note(format!(
+                        "`use {}` reads `{}` relative to this file; `nav` is the standard library",
+                        segments.join("::"),
+                        target.display()
+                    )));
                     loaded.modules[id].imports.insert(index, None);
                 }
             }
@@ -281,7 +292,11 @@ fn read_source(loader: &dyn FileLoader, path: &Path) -> Result<String, ReadError
         Err(e) => Err(ReadError {
             code: e.code,
             message: "the file is not valid UTF-8".to_string(),
-            bad_text: Some((String::from_utf8_lossy(&bytes).into_owned(), e.span, e.message)),
+            bad_text: Some((
+                String::from_utf8_lossy(&bytes).into_owned(),
+                e.span,
+                e.message,
+            )),
         }),
     }
 }
@@ -359,7 +374,11 @@ fn report_cycles(loaded: &Loaded, diags: &mut Vec<Diagnostic>) {
             if let Some(&(_, item)) = edges[from].iter().find(|&&(t, _)| t == to) {
                 let m = &loaded.modules[from];
                 if let Some(it) = m.ast.items.get(item) {
-                    labels.push((m.file, it.span, loaded.modules[to].path.display().to_string()));
+                    labels.push((
+                        m.file,
+                        it.span,
+                        loaded.modules[to].path.display().to_string(),
+                    ));
                 }
             }
         }
@@ -371,8 +390,11 @@ fn report_cycles(loaded: &Loaded, diags: &mut Vec<Diagnostic>) {
             .chain(cycle.first())
             .map(|&m| format!("`{}`", loaded.modules[m].path.display()))
             .collect();
-        let mut d = Diagnostic::error(codes::IMPORT_CYCLE, "cycle of `use` between modules")
-            .at(file, span, format!("imports `{to}`"));
+        let mut d = Diagnostic::error(codes::IMPORT_CYCLE, "cycle of `use` between modules").at(
+            file,
+            span,
+            format!("imports `{to}`"),
+        );
         for (file, span, to) in labels.into_iter().skip(1) {
             d = d.label(file, span, format!("which imports `{to}`"));
         }
@@ -389,7 +411,10 @@ mod tests {
 
     #[test]
     fn normalize_removes_dots() {
-        assert_eq!(normalize(Path::new("a/./b/../c.trp")), PathBuf::from("a/c.trp"));
+        assert_eq!(
+            normalize(Path::new("a/./b/../c.trp")),
+            PathBuf::from("a/c.trp")
+        );
         assert_eq!(normalize(Path::new("../x.trp")), PathBuf::from("../x.trp"));
     }
 }

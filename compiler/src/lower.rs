@@ -12,14 +12,16 @@
 
 use crate::diagnostics::SourceFiles;
 use crate::ir::{
-    self, ActionTarget, Cond, ConceptId, ConceptRule, EnumId, Op, Operand, PredClause, PredId,
+    self, ActionTarget, ConceptId, ConceptRule, Cond, EnumId, Op, Operand, PredClause, PredId,
     PredMode, PredParam, Program, Reg, RuleKind, TrpId, Value,
 };
 use crate::load::{Loaded, ModuleId, ModuleKind};
 use crate::symbols::{DefId, DefKind, Signature, Symbols, Type};
 use crate::types::{Res, Resolutions};
 use std::collections::HashMap;
-use trp_grammar::ast::{ActionRef, CmpOp, ItemKind, Literal, Mode, PredBody, Span, Term, TrpRuleKind, Unit};
+use trp_grammar::ast::{
+    ActionRef, CmpOp, ItemKind, Literal, Mode, PredBody, Span, Term, TrpRuleKind, Unit,
+};
 use trp_runtime::nav::Builtin;
 use trp_runtime::LandmarkKind;
 
@@ -34,7 +36,12 @@ enum Target {
     LandmarkKind,
 }
 
-pub fn lower(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, files: &SourceFiles) -> Program {
+pub fn lower(
+    loaded: &Loaded,
+    symbols: &Symbols,
+    res: &Resolutions,
+    files: &SourceFiles,
+) -> Program {
     let mut targets: HashMap<DefId, Target> = HashMap::new();
     let mut counts = [0u32; 4];
     for id in symbols.ids() {
@@ -64,12 +71,17 @@ pub fn lower(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, files: &Sour
     for id in symbols.ids() {
         let def = symbols.def(id);
         let module = &loaded.modules[def.module];
-        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let Some(item) = module.ast.items.get(def.item) else {
+            continue;
+        };
         let sig = symbols.sig(id);
         match (&item.kind, lw.targets.get(&id)) {
             (ItemKind::Enum(_), Some(Target::Enum(_))) => program.enums.push(ir::Enum {
                 name: def.name.clone(),
-                variants: symbols.variants[id.index()].iter().map(|(n, _)| n.clone()).collect(),
+                variants: symbols.variants[id.index()]
+                    .iter()
+                    .map(|(n, _)| n.clone())
+                    .collect(),
             }),
             (ItemKind::Trp(t), Some(Target::Trp(_))) => {
                 let mut frame_max = sig.params.len() as u32;
@@ -98,7 +110,7 @@ pub fn lower(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, files: &Sour
                     params: lw.params(sig),
                     num_regs: frame_max,
                     rules,
-                    source: lw.header(def.module, item.span, t.rules.first().map(|r| r.span)),
+                    source: lw.header(def.module, item.span),
                 });
             }
             (ItemKind::Concept(c), Some(Target::Concept(_))) => {
@@ -121,11 +133,13 @@ pub fn lower(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, files: &Sour
                     result: lw.ty(sig.result.unwrap_or(Type::Real)),
                     num_regs: frame_max,
                     rules,
-                    source: lw.header(def.module, item.span, c.rules.first().map(|r| r.span)),
+                    source: lw.header(def.module, item.span),
                 });
             }
             (ItemKind::Pred(p), Some(Target::Pred(_))) => {
-                let PredBody::Clauses { clauses, .. } = &p.body else { continue };
+                let PredBody::Clauses { clauses, .. } = &p.body else {
+                    continue;
+                };
                 let mut out = Vec::new();
                 for clause in clauses {
                     out.push(lw.clause(def.module, sig, clause));
@@ -137,13 +151,17 @@ pub fn lower(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, files: &Sour
                         .iter()
                         .map(|p| PredParam {
                             name: p.name.clone(),
-                            mode: if p.mode == Mode::Out { PredMode::Out } else { PredMode::In },
+                            mode: if p.mode == Mode::Out {
+                                PredMode::Out
+                            } else {
+                                PredMode::In
+                            },
                             ty: lw.ty(p.ty),
                         })
                         .collect(),
                     result: sig.result.map(|t| lw.ty(t)),
                     clauses: out,
-                    source: lw.header(def.module, item.span, clauses.first().map(|c| c.span)),
+                    source: lw.header(def.module, item.span),
                 });
             }
             _ => {}
@@ -246,12 +264,11 @@ impl Lowerer<'_> {
     }
 
     /// A definition's header: its text up to the opening brace.
-    fn header(&self, module: ModuleId, item: Span, first_rule: Option<Span>) -> ir::Source {
+    fn header(&self, module: ModuleId, item: Span) -> ir::Source {
         let mut s = self.source(module, item);
         let m = &self.loaded.modules[module];
         let full = self.files.source(m.file).get(item.range()).unwrap_or("");
         let cut = full.find('{').unwrap_or(full.len());
-        let _ = first_rule;
         s.text = full[..cut].split_whitespace().collect::<Vec<_>>().join(" ");
         s
     }
@@ -290,7 +307,11 @@ impl Lowerer<'_> {
                 }
                 let l = self.operand(f, lhs, ops);
                 let r = self.operand(f, rhs, ops);
-                ops.push(Op::Compare { lhs: l, op: *op, rhs: r });
+                ops.push(Op::Compare {
+                    lhs: l,
+                    op: *op,
+                    rhs: r,
+                });
             }
             Literal::Not { body, .. } => {
                 let saved = f.vars.clone();
@@ -302,7 +323,14 @@ impl Lowerer<'_> {
     }
 
     /// Emit a call; returns the register of its result when `want_result`.
-    fn call(&self, f: &mut Frame, def: DefId, args: &[Term], ops: &mut Vec<Op>, want_result: bool) -> Option<Reg> {
+    fn call(
+        &self,
+        f: &mut Frame,
+        def: DefId,
+        args: &[Term],
+        ops: &mut Vec<Op>,
+        want_result: bool,
+    ) -> Option<Reg> {
         let sig = self.symbols.sig(def);
         let mut inputs = Vec::new();
         let mut out_terms: Vec<&Term> = Vec::new();
@@ -420,10 +448,11 @@ impl Lowerer<'_> {
                 Some(Res::Bool(b)) => Value::Bool(b),
                 Some(Res::Variant(e, i)) => match self.targets.get(&e) {
                     Some(Target::Enum(id)) => Value::Enum(*id, i),
-                    _ => LandmarkKind::ALL
+                    // The nav enum `LandmarkKind`: by name, so the order in nav.trp is free.
+                    _ => self.symbols.variants[e.index()]
                         .get(i as usize)
-                        .map(|k| Value::Kind(*k))
-                        .unwrap_or(Value::Bool(false)),
+                        .and_then(|(name, _)| LandmarkKind::from_name(name))
+                        .map_or(Value::Bool(false), Value::Kind),
                 },
                 _ => Value::Bool(false),
             },
@@ -431,7 +460,13 @@ impl Lowerer<'_> {
         }
     }
 
-    fn action(&self, f: &mut Frame, action: &ActionRef, own: &Signature, cond: &mut Cond) -> ActionTarget {
+    fn action(
+        &self,
+        f: &mut Frame,
+        action: &ActionRef,
+        own: &Signature,
+        cond: &mut Cond,
+    ) -> ActionTarget {
         match self.res.get(f.module, action.name.span) {
             Some(Res::Action(a)) => ActionTarget::Primitive(a),
             Some(Res::Def(def)) => {
@@ -439,8 +474,13 @@ impl Lowerer<'_> {
                     return ActionTarget::Primitive(trp_runtime::Action::Stop);
                 };
                 let args = match &action.args {
-                    Some(args) => args.iter().map(|a| self.operand(f, a, &mut cond.ops)).collect(),
-                    None => (0..own.params.len() as u32).map(|i| Operand::Reg(Reg(i))).collect(),
+                    Some(args) => args
+                        .iter()
+                        .map(|a| self.operand(f, a, &mut cond.ops))
+                        .collect(),
+                    None => (0..own.params.len() as u32)
+                        .map(|i| Operand::Reg(Reg(i)))
+                        .collect(),
                 };
                 ActionTarget::Trp { trp, args }
             }
@@ -448,7 +488,12 @@ impl Lowerer<'_> {
         }
     }
 
-    fn clause(&self, module: ModuleId, sig: &Signature, clause: &trp_grammar::ast::Clause) -> PredClause {
+    fn clause(
+        &self,
+        module: ModuleId,
+        sig: &Signature,
+        clause: &trp_grammar::ast::Clause,
+    ) -> PredClause {
         let mut f = Frame {
             module,
             vars: HashMap::new(),

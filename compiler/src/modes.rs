@@ -22,7 +22,9 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
     for id in ids {
         let def = symbols.def(id);
         let module = &loaded.modules[def.module];
-        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let Some(item) = module.ast.items.get(def.item) else {
+            continue;
+        };
         let sig = symbols.sig(id);
         let params: Vec<String> = sig.params.iter().map(|p| p.name.clone()).collect();
         let mut cx = Cx {
@@ -58,7 +60,9 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
                 }
             }
             ItemKind::Pred(p) => {
-                let PredBody::Clauses { clauses, .. } = &p.body else { continue };
+                let PredBody::Clauses { clauses, .. } = &p.body else {
+                    continue;
+                };
                 for clause in clauses {
                     cx.start(&[]);
                     let modes: Vec<Mode> = sig.params.iter().map(|p| p.mode).collect();
@@ -70,11 +74,19 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
                     cx.body(&clause.body);
                     for ((arg, mode), param) in clause.args.iter().zip(&modes).zip(&sig.params) {
                         if *mode == Mode::Out {
-                            cx.output_bound(arg, &format!("output `{}` of `{}`", param.name, p.name.name), clause.span);
+                            cx.output_bound(
+                                arg,
+                                &format!("output `{}` of `{}`", param.name, p.name.name),
+                                clause.span,
+                            );
                         }
                     }
                     if let Some(r) = &clause.result {
-                        cx.output_bound(r, &format!("the result of `{}`", p.name.name), clause.span);
+                        cx.output_bound(
+                            r,
+                            &format!("the result of `{}`", p.name.name),
+                            clause.span,
+                        );
                     }
                 }
             }
@@ -204,9 +216,12 @@ impl Cx<'_, '_> {
         match t {
             Term::Number { .. } | Term::Symbol(_) => {}
             other => self.diags.push(
-                Diagnostic::error(codes::CONSTANT_EXPECTED, format!("`{param}` must be a constant"))
-                    .at(self.file, other.span(), "not a number or a named value")
-                    .note("a `#` parameter takes a constant written in the source"),
+                Diagnostic::error(
+                    codes::CONSTANT_EXPECTED,
+                    format!("`{param}` must be a constant"),
+                )
+                .at(self.file, other.span(), "not a number or a named value")
+                .note("a `#` parameter takes a constant written in the source"),
             ),
         }
     }
@@ -250,14 +265,23 @@ impl Cx<'_, '_> {
     }
 
     fn unbound(&mut self, name: &str, span: Span, role: Role<'_>) {
-        let mut d = Diagnostic::error(codes::UNBOUND_VARIABLE, format!("variable `{name}` is unbound here"))
-            .at(self.file, span, format!("{role} must have a value"));
+        let mut d = Diagnostic::error(
+            codes::UNBOUND_VARIABLE,
+            format!("variable `{name}` is unbound here"),
+        )
+        .at(self.file, span, format!("{role} must have a value"));
         if let Some(not_span) = self.not_local.get(name) {
             d = d
-                .label(self.file, *not_span, format!("`{name}` is bound only inside this `not`"))
+                .label(
+                    self.file,
+                    *not_span,
+                    format!("`{name}` is bound only inside this `not`"),
+                )
                 .note("variables bound under `not` do not keep their value after it");
         } else if let Some(s) = suggest::closest(name, self.bound.iter().map(String::as_str)) {
-            d = d.help(format!("a bound variable with a similar name exists: `{s}`"));
+            d = d.help(format!(
+                "a bound variable with a similar name exists: `{s}`"
+            ));
         } else {
             d = d.note("a variable gets its value from a `-` argument of an earlier literal or from `X = value`");
         }
@@ -270,8 +294,15 @@ impl Cx<'_, '_> {
     fn bind(&mut self, name: &str, span: Span) {
         if let Some(index) = self.pending.remove(name) {
             if let Some(d) = self.diags.get_mut(index) {
-                d.secondary.push(crate::diagnostics::Label::new(self.file, span, format!("`{name}` is bound here, later")));
-                d.help = Some("literals run left to right: move the use after the literal that binds it".to_string());
+                d.secondary.push(crate::diagnostics::Label::new(
+                    self.file,
+                    span,
+                    format!("`{name}` is bound here, later"),
+                ));
+                d.help = Some(
+                    "literals run left to right: move the use after the literal that binds it"
+                        .to_string(),
+                );
             }
         }
         self.bound.insert(name.to_string());
@@ -293,9 +324,16 @@ impl Cx<'_, '_> {
         match t {
             Term::Var(v) if !self.bound.contains(&v.name) => self.diags.push(
                 Diagnostic::error(codes::OUTPUT_UNBOUND, format!("{what} is never bound"))
-                    .at(self.file, v.span, format!("`{}` has no value at the end of the clause", v.name))
+                    .at(
+                        self.file,
+                        v.span,
+                        format!("`{}` has no value at the end of the clause", v.name),
+                    )
                     .label(self.file, clause, "in this clause")
-                    .help(format!("bind `{}` in the body, e.g. with a `-` argument or `{} = ...`", v.name, v.name)),
+                    .help(format!(
+                        "bind `{}` in the body, e.g. with a `-` argument or `{} = ...`",
+                        v.name, v.name
+                    )),
             ),
             Term::Wildcard(span) => self.diags.push(
                 Diagnostic::error(codes::OUTPUT_UNBOUND, format!("{what} is never bound"))

@@ -54,7 +54,10 @@ pub const BUILTIN_TYPES: [(&str, Type); 9] = [
 
 impl Type {
     pub fn is_numeric(self) -> bool {
-        matches!(self, Type::Meters | Type::Radians | Type::Real | Type::Error)
+        matches!(
+            self,
+            Type::Meters | Type::Radians | Type::Real | Type::Error
+        )
     }
 
     /// Two types agree (the error type agrees with everything).
@@ -252,8 +255,11 @@ impl Symbols {
         let Some(scope) = self.scopes.get(module) else {
             return Vec::new();
         };
-        let mut out: Vec<(String, DefId)> =
-            scope.names.iter().map(|(n, b)| (n.clone(), b.def)).collect();
+        let mut out: Vec<(String, DefId)> = scope
+            .names
+            .iter()
+            .map(|(n, b)| (n.clone(), b.def))
+            .collect();
         for &g in &scope.globs {
             if let ImportKind::Glob(target) = self.imports[g].kind {
                 out.extend(self.locals(target).map(|(n, d)| (n.to_string(), d)));
@@ -276,7 +282,10 @@ impl Symbols {
             return *t;
         }
         let found = self.lookup(module, name);
-        if let Lookup::Found(Binding { import: Some(i), .. }) = found {
+        if let Lookup::Found(Binding {
+            import: Some(i), ..
+        }) = found
+        {
             self.used_type_imports.borrow_mut().insert(i);
         }
         match found {
@@ -284,8 +293,11 @@ impl Symbols {
             Lookup::Found(b) => {
                 let d = self.def(b.def);
                 diags.push(
-                    Diagnostic::error(codes::UNKNOWN_TYPE, format!("`{name}` is not a type"))
-                        .at(file, ty.name.span, format!("this is a {}", d.kind.describe())),
+                    Diagnostic::error(codes::UNKNOWN_TYPE, format!("`{name}` is not a type")).at(
+                        file,
+                        ty.name.span,
+                        format!("this is a {}", d.kind.describe()),
+                    ),
                 );
                 Type::Error
             }
@@ -299,11 +311,17 @@ impl Symbols {
                         .filter(|(_, d)| self.def(*d).kind == DefKind::Enum)
                         .map(|(n, _)| n),
                 );
-                let mut d = Diagnostic::error(codes::UNKNOWN_TYPE, format!("unknown type `{name}`"))
-                    .at(file, ty.name.span, "not a built-in type or an enum in scope");
+                let mut d =
+                    Diagnostic::error(codes::UNKNOWN_TYPE, format!("unknown type `{name}`")).at(
+                        file,
+                        ty.name.span,
+                        "not a built-in type or an enum in scope",
+                    );
                 if name == "LandmarkKind" {
                     d = d.help("it is in the standard library: add `use nav::{LandmarkKind};`");
-                } else if let Some(s) = suggest::closest(name, candidates.iter().map(String::as_str)) {
+                } else if let Some(s) =
+                    suggest::closest(name, candidates.iter().map(String::as_str))
+                {
                     d = d.help(format!("a type with a similar name exists: `{s}`"));
                 }
                 diags.push(d);
@@ -314,7 +332,14 @@ impl Symbols {
 }
 
 /// Primitive actions: the values of type `Action`.
-pub const PRIMITIVE_ACTIONS: [&str; 6] = ["go_fwd", "go_backward", "turn_left", "turn_right", "stop", "nil"];
+pub const PRIMITIVE_ACTIONS: [&str; 6] = [
+    "go_fwd",
+    "go_backward",
+    "turn_left",
+    "turn_right",
+    "stop",
+    "nil",
+];
 
 /// Collect definitions, resolve imports, compute signatures.
 pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
@@ -347,11 +372,19 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                         codes::UNKNOWN_EXTERN,
                         format!("`extern pred {}` is not provided by the runtime", name.name),
                     )
-                    .at(module.file, name.span, "only the standard library `nav` declares extern predicates")
-                    .help(match trp_runtime::nav::Builtin::from_name(&name.name) {
-                        Some(_) => format!("import the built-in: `use nav::{{{}}};`", name.name),
-                        None => "define it with clauses: `pred name(...) { ... }`".to_string(),
-                    }),
+                    .at(
+                        module.file,
+                        name.span,
+                        "only the standard library `nav` declares extern predicates",
+                    )
+                    .help(
+                        match trp_runtime::nav::Builtin::from_name(&name.name) {
+                            Some(_) => {
+                                format!("import the built-in: `use nav::{{{}}};`", name.name)
+                            }
+                            None => "define it with clauses: `pred name(...) { ... }`".to_string(),
+                        },
+                    ),
                 );
             }
             if BUILTIN_TYPES.iter().any(|(n, _)| *n == name.name) {
@@ -369,9 +402,16 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                 diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE_DEFINITION,
-                        format!("`{}` is a primitive action and cannot name a TRP", name.name),
+                        format!(
+                            "`{}` is a primitive action and cannot name a TRP",
+                            name.name
+                        ),
                     )
-                    .at(module.file, name.span, format!("a rule `{}.` would be ambiguous", name.name))
+                    .at(
+                        module.file,
+                        name.span,
+                        format!("a rule `{}.` would be ambiguous", name.name),
+                    )
                     .help("choose another name"),
                 );
                 continue;
@@ -384,7 +424,11 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                         format!("`{}` is defined twice", name.name),
                     )
                     .at(module.file, name.span, "defined again here")
-                    .label(module.file, p.span, format!("first defined here as a {}", p.kind.describe()))
+                    .label(
+                        module.file,
+                        p.span,
+                        format!("first defined here as a {}", p.kind.describe()),
+                    )
                     .help("rename or remove one of them"),
                 );
                 continue;
@@ -404,17 +448,28 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                 _ => Vec::new(),
             };
             symbols.variants.push(variants);
-            symbols.scopes[mid]
-                .names
-                .insert(name.name.clone(), Binding { def: id, import: None });
+            symbols.scopes[mid].names.insert(
+                name.name.clone(),
+                Binding {
+                    def: id,
+                    import: None,
+                },
+            );
         }
     }
     // 2. Imports.
     for (mid, module) in loaded.modules.iter().enumerate() {
         for (index, item) in module.ast.items.iter().enumerate() {
-            let ItemKind::Use(u) = &item.kind else { continue };
+            let ItemKind::Use(u) = &item.kind else {
+                continue;
+            };
             let target = module.imports.get(&index).copied().flatten();
-            let path = u.path.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join("::");
+            let path = u
+                .path
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+                .join("::");
             match &u.names {
                 UseNames::Glob(span) => match target {
                     Some(t) => {
@@ -445,7 +500,9 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
     for id in symbols.ids().collect::<Vec<_>>() {
         let def = symbols.def(id).clone();
         let module = &loaded.modules[def.module];
-        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let Some(item) = module.ast.items.get(def.item) else {
+            continue;
+        };
         let (params, result, kind_word) = match &item.kind {
             ItemKind::Pred(p) => (&p.params, p.result.as_ref(), None),
             ItemKind::Concept(c) => (&c.params, Some(&c.result), Some("concept")),
@@ -463,7 +520,10 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                             format!("the parameters of a {word} are inputs"),
                         )
                         .at(module.file, p.span, "not an input")
-                        .help(format!("write `+{}: ...` or leave the mode out", p.name.name)),
+                        .help(format!(
+                            "write `+{}: ...` or leave the mode out",
+                            p.name.name
+                        )),
                     );
                 }
             }
@@ -480,9 +540,16 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
             if let (Some(r), Some(t)) = (result, sig.result) {
                 if !t.agrees(Type::Action) {
                     diags.push(
-                        Diagnostic::error(codes::TRP_RESULT_NOT_ACTION, "the result of a TRP is `Action`")
-                            .at(module.file, r.name.span, format!("found `{}`", t.display(&symbols)))
-                            .help("write `-> Action`; a function with another result is a `concept`"),
+                        Diagnostic::error(
+                            codes::TRP_RESULT_NOT_ACTION,
+                            "the result of a TRP is `Action`",
+                        )
+                        .at(
+                            module.file,
+                            r.name.span,
+                            format!("found `{}`", t.display(&symbols)),
+                        )
+                        .help("write `-> Action`; a function with another result is a `concept`"),
                     );
                 }
             }
@@ -503,7 +570,10 @@ fn enum_variants(
             diags.push(
                 Diagnostic::error(
                     codes::DUPLICATE_DEFINITION,
-                    format!("enum value `{}` is listed twice in `{}`", v.name.name, e.name.name),
+                    format!(
+                        "enum value `{}` is listed twice in `{}`",
+                        v.name.name, e.name.name
+                    ),
                 )
                 .at(file, v.name.span, "listed again here")
                 .label(file, *first, "first listed here"),
@@ -537,15 +607,23 @@ fn import_name(
         )
         .at(file, name.span, format!("not defined in `{path}`"));
         // Imports of the target may not be resolved yet: look at its `use` declarations.
-        let reimport = loaded.modules[target].ast.items.iter().find_map(|it| match &it.kind {
-            ItemKind::Use(u) => match &u.names {
-                UseNames::Names(ns) if ns.iter().any(|n| n.name == name.name) => Some(
-                    u.path.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join("::"),
-                ),
+        let reimport = loaded.modules[target]
+            .ast
+            .items
+            .iter()
+            .find_map(|it| match &it.kind {
+                ItemKind::Use(u) => match &u.names {
+                    UseNames::Names(ns) if ns.iter().any(|n| n.name == name.name) => Some(
+                        u.path
+                            .iter()
+                            .map(|p| p.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join("::"),
+                    ),
+                    _ => None,
+                },
                 _ => None,
-            },
-            _ => None,
-        });
+            });
         if let Some(from) = reimport {
             d = d
                 .note(format!(
@@ -585,13 +663,20 @@ fn import_name(
                 )
                 .at(file, name.span, format!("imported from `{path}` here"))
                 .label(file, span, what)
-                .help(format!("remove the import or rename one of the definitions of `{}`", name.name)),
+                .help(format!(
+                    "remove the import or rename one of the definitions of `{}`",
+                    name.name
+                )),
             );
         }
         None => {
-            symbols.scopes[mid]
-                .names
-                .insert(name.name.clone(), Binding { def, import: Some(id) });
+            symbols.scopes[mid].names.insert(
+                name.name.clone(),
+                Binding {
+                    def,
+                    import: Some(id),
+                },
+            );
         }
     }
 }

@@ -72,7 +72,9 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
         if module.kind == ModuleKind::Nav || def.broken {
             continue;
         }
-        let Some(item) = module.ast.items.get(def.item) else { continue };
+        let Some(item) = module.ast.items.get(def.item) else {
+            continue;
+        };
         res.checked.insert(id);
         let mut cx = Cx {
             loaded,
@@ -133,9 +135,16 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
                                         p.name.name, p.name.name
                                     ),
                                 )
-                                .at(cx.file, clause.head.span, format!("`{}` here", clause.head.name))
+                                .at(
+                                    cx.file,
+                                    clause.head.span,
+                                    format!("`{}` here", clause.head.name),
+                                )
                                 .label(cx.file, p.name.span, "in this predicate")
-                                .help(format!("write `{}(...)`, or define `{}` as its own `pred`", p.name.name, clause.head.name)),
+                                .help(format!(
+                                    "write `{}(...)`, or define `{}` as its own `pred`",
+                                    p.name.name, clause.head.name
+                                )),
                             );
                         }
                         cx.args(&clause.head, &clause.args, clause.span, sig);
@@ -144,17 +153,27 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
                             (Some(r), None) => cx.diags.push(
                                 Diagnostic::error(
                                     codes::NOT_A_FUNCTION,
-                                    format!("`{}` has no result, so its clauses cannot give one", p.name.name),
+                                    format!(
+                                        "`{}` has no result, so its clauses cannot give one",
+                                        p.name.name
+                                    ),
                                 )
                                 .at(cx.file, r.span(), "a result here")
-                                .help(format!("declare one: `pred {}(...) -> Type`, or remove `= ...`", p.name.name)),
+                                .help(format!(
+                                    "declare one: `pred {}(...) -> Type`, or remove `= ...`",
+                                    p.name.name
+                                )),
                             ),
                             (None, Some(t)) => cx.diags.push(
                                 Diagnostic::error(
                                     codes::MISSING_RESULT,
                                     format!("a clause of `{}` must give its result", p.name.name),
                                 )
-                                .at(cx.file, clause.head.span, format!("`{}` returns `{}`", p.name.name, t.display(symbols)))
+                                .at(
+                                    cx.file,
+                                    clause.head.span,
+                                    format!("`{}` returns `{}`", p.name.name, t.display(symbols)),
+                                )
                                 .help(format!("write `{}(...) = Value :- ...`", p.name.name)),
                             ),
                             (None, None) => {}
@@ -237,8 +256,13 @@ impl Cx<'_, '_> {
                 }
                 if let Some(result) = sig.result {
                     let (what, example) = match d.kind {
-                        DefKind::Trp => ("the action of TRP", format!("{}(...) = go_fwd", name.name)),
-                        DefKind::Concept => ("the value of concept", format!("{}(...) = value", name.name)),
+                        DefKind::Trp => {
+                            ("the action of TRP", format!("{}(...) = go_fwd", name.name))
+                        }
+                        DefKind::Concept => (
+                            "the value of concept",
+                            format!("{}(...) = value", name.name),
+                        ),
                         _ => ("the result of", format!("{}(...) <= ...", name.name)),
                     };
                     self.diags.push(
@@ -246,7 +270,14 @@ impl Cx<'_, '_> {
                             codes::RESULT_IGNORED,
                             format!("{what} `{}` is not used", name.name),
                         )
-                        .at(self.file, *span, format!("gives a `{}` that must be compared", result.display(self.symbols)))
+                        .at(
+                            self.file,
+                            *span,
+                            format!(
+                                "gives a `{}` that must be compared",
+                                result.display(self.symbols)
+                            ),
+                        )
                         .help(format!("compare it, e.g. `{example}`")),
                     );
                 }
@@ -282,7 +313,15 @@ impl Cx<'_, '_> {
                         if args.len() == 1 { "was" } else { "were" }
                     ),
                 )
-                .at(self.file, span, format!("{} argument{}", args.len(), if args.len() == 1 { "" } else { "s" }))
+                .at(
+                    self.file,
+                    span,
+                    format!(
+                        "{} argument{}",
+                        args.len(),
+                        if args.len() == 1 { "" } else { "s" }
+                    ),
+                )
                 .note(format!("`{}({})`", name.name, expected.join(", "))),
             );
             for a in args {
@@ -302,15 +341,15 @@ impl Cx<'_, '_> {
                 if let Some(i) = b.import {
                     self.res.used_imports.insert(i);
                 }
-                self.res.names.insert((self.module, name.span), Res::Def(b.def));
-                if b.def != self.owner || self.symbols.def(b.def).kind != DefKind::Enum {
-                    self.res.refs.push(Ref {
-                        from: self.owner,
-                        to: b.def,
-                        span: name.span,
-                        as_action: false,
-                    });
-                }
+                self.res
+                    .names
+                    .insert((self.module, name.span), Res::Def(b.def));
+                self.res.refs.push(Ref {
+                    from: self.owner,
+                    to: b.def,
+                    span: name.span,
+                    as_action: false,
+                });
                 Some(b.def)
             }
             Lookup::Ambiguous(found) => {
@@ -318,7 +357,11 @@ impl Cx<'_, '_> {
                     codes::AMBIGUOUS_NAME,
                     format!("`{}` is ambiguous", name.name),
                 )
-                .at(self.file, name.span, "provided by more than one `use ...::*`");
+                .at(
+                    self.file,
+                    name.span,
+                    "provided by more than one `use ...::*`",
+                );
                 for (def, imp) in found {
                     let m = &self.loaded.modules[self.symbols.def(def).module];
                     d = d.label(
@@ -327,7 +370,10 @@ impl Cx<'_, '_> {
                         format!("`{}` comes from `{}` here", name.name, m.path.display()),
                     );
                 }
-                self.diags.push(d.help(format!("import it by name: `use module::{{{}}};`", name.name)));
+                self.diags.push(d.help(format!(
+                    "import it by name: `use module::{{{}}};`",
+                    name.name
+                )));
                 None
             }
             Lookup::Poisoned => None,
@@ -359,9 +405,18 @@ impl Cx<'_, '_> {
             ));
         } else if let Some(s) = suggest::closest(
             &name.name,
-            visible.iter().map(String::as_str).chain(nav.iter().copied()),
+            visible
+                .iter()
+                .map(String::as_str)
+                .chain(nav.iter().copied()),
         ) {
-            d = d.help(format!("a predicate with a similar name exists: `{s}`"));
+            if visible.iter().any(|v| v == s) {
+                d = d.help(format!("a predicate with a similar name exists: `{s}`"));
+            } else {
+                d = d.help(format!(
+                    "did you mean `{s}`? It is in the standard library: add `use {NAV_MODULE}::{{{s}}};`"
+                ));
+            }
         }
         self.diags.push(d);
     }
@@ -413,10 +468,17 @@ impl Cx<'_, '_> {
                 self.diags.push(
                     Diagnostic::error(
                         codes::NOT_A_FUNCTION,
-                        format!("`{}` has no value: it is a {} that holds or fails", name.name, d.kind.describe()),
+                        format!(
+                            "`{}` has no value: it is a {} that holds or fails",
+                            name.name,
+                            d.kind.describe()
+                        ),
                     )
                     .at(self.file, span, "used as a value here")
-                    .help(format!("use it as a condition of its own: `{}(...)`", name.name)),
+                    .help(format!(
+                        "use it as a condition of its own: `{}(...)`",
+                        name.name
+                    )),
                 );
                 Type::Error
             }
@@ -436,7 +498,9 @@ impl Cx<'_, '_> {
         }
         let owners = self.enums_with_variant(&s.name);
         if let [(def, idx)] = owners[..] {
-            self.res.names.insert((self.module, s.span), Res::Variant(def, idx));
+            self.res
+                .names
+                .insert((self.module, s.span), Res::Variant(def, idx));
             return Some(Type::Enum(def));
         }
         None
@@ -466,7 +530,11 @@ impl Cx<'_, '_> {
                     let unit = found.is_numeric() && expected.is_numeric();
                     self.diags.push(
                         Diagnostic::error(
-                            if unit { codes::UNIT_MISMATCH } else { codes::TYPE_MISMATCH },
+                            if unit {
+                                codes::UNIT_MISMATCH
+                            } else {
+                                codes::TYPE_MISMATCH
+                            },
                             format!(
                                 "`{}` is `{}` but `{}` is expected here",
                                 v.name,
@@ -474,8 +542,20 @@ impl Cx<'_, '_> {
                                 expected.display(self.symbols)
                             ),
                         )
-                        .at(self.file, v.span, format!("expected `{}`", expected.display(self.symbols)))
-                        .label(self.file, first, format!("`{}` is `{}` from here", v.name, found.display(self.symbols))),
+                        .at(
+                            self.file,
+                            v.span,
+                            format!("expected `{}`", expected.display(self.symbols)),
+                        )
+                        .label(
+                            self.file,
+                            first,
+                            format!(
+                                "`{}` is `{}` from here",
+                                v.name,
+                                found.display(self.symbols)
+                            ),
+                        ),
                     );
                 }
                 Some(_) => {}
@@ -496,7 +576,8 @@ impl Cx<'_, '_> {
                     return;
                 }
                 if expected.is_numeric() {
-                    self.diags.push(self.unit_error(*value, *unit, *span, expected, None));
+                    self.diags
+                        .push(self.unit_error(*value, *unit, *span, expected, None));
                 } else {
                     self.mismatch(*span, found, expected);
                 }
@@ -516,7 +597,11 @@ impl Cx<'_, '_> {
                                     expected.display(self.symbols)
                                 ),
                             )
-                            .at(self.file, *span, format!("this is `{}`", found.display(self.symbols))),
+                            .at(
+                                self.file,
+                                *span,
+                                format!("this is `{}`", found.display(self.symbols)),
+                            ),
                         );
                     } else {
                         self.mismatch(*span, found, expected);
@@ -536,7 +621,11 @@ impl Cx<'_, '_> {
                     found.display(self.symbols)
                 ),
             )
-            .at(self.file, span, format!("this is `{}`", found.display(self.symbols))),
+            .at(
+                self.file,
+                span,
+                format!("this is `{}`", found.display(self.symbols)),
+            ),
         );
     }
 
@@ -558,9 +647,16 @@ impl Cx<'_, '_> {
             Type::Radians => {
                 let deg = (value.to_degrees() * 10.0).round() / 10.0;
                 if value.abs() > std::f64::consts::TAU {
-                    format!("write `{} deg` (or convert it to radians)", format_number(value))
+                    format!(
+                        "write `{} deg` (or convert it to radians)",
+                        format_number(value)
+                    )
                 } else {
-                    format!("write `{} rad` or `{} deg`", format_number(value), format_number(deg))
+                    format!(
+                        "write `{} rad` or `{} deg`",
+                        format_number(value),
+                        format_number(deg)
+                    )
                 }
             }
             Type::Meters => format!("write `{} m`", format_number(value)),
@@ -574,10 +670,14 @@ impl Cx<'_, '_> {
                 expected.display(self.symbols)
             ),
         )
-        .at(self.file, span, match unit {
-            None => "a number without a unit".to_string(),
-            Some(_) => format!("this is `{}`", found.display(self.symbols)),
-        });
+        .at(
+            self.file,
+            span,
+            match unit {
+                None => "a number without a unit".to_string(),
+                Some(_) => format!("this is `{}`", found.display(self.symbols)),
+            },
+        );
         if let Some((s, what)) = other_side {
             d = d.label(self.file, s, what);
         }
@@ -645,17 +745,30 @@ impl Cx<'_, '_> {
                 d = d.label(m.file, *vspan, format!("declared in `{}` here", o.name));
             }
         } else if Action::from_name(&s.name).is_some() || bool_value(&s.name).is_some() {
-            let found = if bool_value(&s.name).is_some() { "Bool" } else { "Action" };
-            d = Diagnostic::error(codes::TYPE_MISMATCH, format!("expected `{exp}`, found `{found}`"))
-                .at(self.file, s.span, format!("`{}` is `{found}`", s.name));
+            let found = if bool_value(&s.name).is_some() {
+                "Bool"
+            } else {
+                "Action"
+            };
+            d = Diagnostic::error(
+                codes::TYPE_MISMATCH,
+                format!("expected `{exp}`, found `{found}`"),
+            )
+            .at(self.file, s.span, format!("`{}` is `{found}`", s.name));
         } else {
-            d = Diagnostic::error(codes::UNKNOWN_VALUE, format!("unknown value `{}`", s.name))
-                .at(self.file, s.span, format!("not a value of `{exp}`"));
+            d = Diagnostic::error(codes::UNKNOWN_VALUE, format!("unknown value `{}`", s.name)).at(
+                self.file,
+                s.span,
+                format!("not a value of `{exp}`"),
+            );
         }
         if let Some(best) = suggest::closest(&s.name, candidates.iter().copied()) {
             d = d.help(format!("did you mean `{best}`?"));
         } else if !candidates.is_empty() {
-            d = d.note(format!("the values of `{exp}` are: {}", candidates.join(", ")));
+            d = d.note(format!(
+                "the values of `{exp}` are: {}",
+                candidates.join(", ")
+            ));
         }
         self.diags.push(d);
     }
@@ -689,7 +802,11 @@ impl Cx<'_, '_> {
             self.diags.push(
                 Diagnostic::error(
                     codes::NOT_ORDERED,
-                    format!("`{}` compares numbers, not `{}` values", op.symbol(), ty.display(self.symbols)),
+                    format!(
+                        "`{}` compares numbers, not `{}` values",
+                        op.symbol(),
+                        ty.display(self.symbols)
+                    ),
                 )
                 .at(self.file, span, "an ordering comparison")
                 .help("use `=` or `!=` for enum values, actions and other non-numbers"),
@@ -726,7 +843,9 @@ impl Cx<'_, '_> {
             if !found.agrees(ty) && ty.is_numeric() {
                 let what = match other {
                     Term::Var(v) => format!("`{}` is `{}`", v.name, ty.display(self.symbols)),
-                    Term::Call { name, .. } => format!("`{}` gives `{}`", name.name, ty.display(self.symbols)),
+                    Term::Call { name, .. } => {
+                        format!("`{}` gives `{}`", name.name, ty.display(self.symbols))
+                    }
                     _ => format!("this is `{}`", ty.display(self.symbols)),
                 };
                 let d = self.unit_error(*value, *unit, *span, ty, Some((other.span(), what)));
@@ -749,14 +868,20 @@ impl Cx<'_, '_> {
                 );
                 return;
             }
-            self.res.names.insert((self.module, name.span), Res::Action(a));
+            self.res
+                .names
+                .insert((self.module, name.span), Res::Action(a));
             if let Some(args) = &action.args {
                 self.diags.push(
                     Diagnostic::error(
                         codes::WRONG_ARITY,
                         format!("the primitive action `{}` takes no arguments", name.name),
                     )
-                    .at(self.file, action.span, format!("{} argument(s)", args.len()))
+                    .at(
+                        self.file,
+                        action.span,
+                        format!("{} argument(s)", args.len()),
+                    )
                     .help(format!("write `{}`", name.name)),
                 );
             }
@@ -767,7 +892,9 @@ impl Cx<'_, '_> {
                 if let Some(i) = b.import {
                     self.res.used_imports.insert(i);
                 }
-                self.res.names.insert((self.module, name.span), Res::Def(b.def));
+                self.res
+                    .names
+                    .insert((self.module, name.span), Res::Def(b.def));
                 self.res.refs.push(Ref {
                     from: self.owner,
                     to: b.def,
@@ -779,15 +906,26 @@ impl Cx<'_, '_> {
                     Some(args) => self.args(name, args, action.span, sig),
                     None => {
                         let same = sig.params.len() == own.params.len()
-                            && sig.params.iter().zip(&own.params).all(|(a, b)| a.ty.agrees(b.ty));
+                            && sig
+                                .params
+                                .iter()
+                                .zip(&own.params)
+                                .all(|(a, b)| a.ty.agrees(b.ty));
                         if !same {
                             self.diags.push(
                                 Diagnostic::error(
                                     codes::WRONG_ARITY,
-                                    format!("`{}` cannot be called with this TRP's own parameters", name.name),
+                                    format!(
+                                        "`{}` cannot be called with this TRP's own parameters",
+                                        name.name
+                                    ),
                                 )
                                 .at(self.file, name.span, "no arguments given")
-                                .label(self.file, self.symbols.def(b.def).span, "its parameters differ")
+                                .label(
+                                    self.file,
+                                    self.symbols.def(b.def).span,
+                                    "its parameters differ",
+                                )
                                 .help(format!("pass the arguments: `{}(...)`", name.name)),
                             );
                         }
@@ -817,8 +955,13 @@ impl Cx<'_, '_> {
                     .filter(|(_, d)| self.symbols.def(*d).kind == DefKind::Trp)
                     .map(|(n, _)| n)
                     .collect();
-                let mut d = Diagnostic::error(codes::BAD_ACTION, format!("unknown action `{}`", name.name))
-                    .at(self.file, name.span, "not a primitive action or a TRP in scope");
+                let mut d =
+                    Diagnostic::error(codes::BAD_ACTION, format!("unknown action `{}`", name.name))
+                        .at(
+                            self.file,
+                            name.span,
+                            "not a primitive action or a TRP in scope",
+                        );
                 if let Some(s) = suggest::closest(
                     &name.name,
                     PRIMITIVE_ACTIONS
@@ -829,7 +972,9 @@ impl Cx<'_, '_> {
                 ) {
                     d = d.help(format!("did you mean `{s}`?"));
                 } else {
-                    d = d.note("an action is go_fwd, go_backward, turn_left, turn_right, stop or a TRP");
+                    d = d.note(
+                        "an action is go_fwd, go_backward, turn_left, turn_right, stop or a TRP",
+                    );
                 }
                 self.diags.push(d);
             }

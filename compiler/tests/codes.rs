@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 #[test]
 fn the_book_diagnostics_index_is_up_to_date() {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../book/src/reference/diagnostics.md");
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../book/src/reference/diagnostics.md");
     let expected = trp_compiler::codes::book_page();
     if std::env::var_os("UPDATE_DIAGNOSTICS").is_some() {
         std::fs::write(&path, &expected).expect("write the diagnostics index");
@@ -24,6 +25,10 @@ fn the_book_diagnostics_index_is_up_to_date() {
 fn every_code_has_a_section() {
     let page = trp_compiler::codes::book_page();
     for info in trp_compiler::codes::all() {
-        assert!(page.contains(&format!("## {}: {}", info.code, info.title)), "{}", info.code);
+        assert!(
+            page.contains(&format!("## {}: {}", info.code, info.title)),
+            "{}",
+            info.code
+        );
     }
 }

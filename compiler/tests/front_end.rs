@@ -59,7 +59,15 @@ fn the_papers_wander_checks_and_lowers() {
     let closest: Vec<_> = p
         .memo_slots
         .iter()
-        .filter(|s| matches!(s.call, MemoCall::Builtin { builtin: Builtin::ClosestObst, .. }))
+        .filter(|s| {
+            matches!(
+                s.call,
+                MemoCall::Builtin {
+                    builtin: Builtin::ClosestObst,
+                    ..
+                }
+            )
+        })
         .collect();
     assert_eq!(closest.len(), 1, "{:#?}", p.memo_slots);
 }
@@ -101,11 +109,18 @@ fn modules_load_through_the_loader_relative_to_the_importer() {
         .with("robot/main.trp", "use nav::{State};\nuse lib::zones::{near};\n\ntrp main(S: State) -> Action {\n    stop :- near(S).\n    go_fwd.\n}\n")
         .with("robot/lib/zones.trp", "use nav::{State, goal_dist};\n\npred near(+S: State) {\n    near(S) :- goal_dist(S) <= 1 m.\n}\n");
     let c = compile_paths_with(&[PathBuf::from("robot/main.trp")], &loader);
-    assert!(c.diagnostics.is_empty(), "{}", c.render(false, MessageFormat::Human));
+    assert!(
+        c.diagnostics.is_empty(),
+        "{}",
+        c.render(false, MessageFormat::Human)
+    );
     assert_eq!(c.checked_modules, 2);
     let p = c.program.expect("program");
     assert_eq!(p.preds.len(), 1);
-    assert!(matches!(p.trps[0].rules[0].cond.ops[0], Op::CallPred { .. }));
+    assert!(matches!(
+        p.trps[0].rules[0].cond.ops[0],
+        Op::CallPred { .. }
+    ));
 }
 
 #[test]
@@ -129,17 +144,36 @@ fn generators_outputs_into_bound_variables_and_goals_lower_as_documented() {
     let rules = &p.trps[0].rules;
     assert_eq!(rules[0].kind, RuleKind::Goal);
     let ops = &rules[1].cond.ops;
-    assert!(ops.iter().any(|o| matches!(o, Op::ForEachLandmark { .. })), "{ops:#?}");
+    assert!(
+        ops.iter().any(|o| matches!(o, Op::ForEachLandmark { .. })),
+        "{ops:#?}"
+    );
     // `landmark(S, L)` with L already bound: a fresh register, then L = it.
     assert!(
-        ops.iter().any(|o| matches!(o, Op::Compare { op: trp_compiler::ir::CmpOp::Eq, lhs: Operand::Reg(_), rhs: Operand::Reg(_) })),
+        ops.iter().any(|o| matches!(
+            o,
+            Op::Compare {
+                op: trp_compiler::ir::CmpOp::Eq,
+                lhs: Operand::Reg(_),
+                rhs: Operand::Reg(_)
+            }
+        )),
         "{ops:#?}"
     );
     assert!(
-        ops.iter().any(|o| matches!(o, Op::Compare { rhs: Operand::Const(Value::Kind(LandmarkKind::Corner)), .. })),
+        ops.iter().any(|o| matches!(
+            o,
+            Op::Compare {
+                rhs: Operand::Const(Value::Kind(LandmarkKind::Corner)),
+                ..
+            }
+        )),
         "{ops:#?}"
     );
-    assert!(matches!(rules[3].kind, RuleKind::Action(ActionTarget::Primitive(Action::GoFwd))));
+    assert!(matches!(
+        rules[3].kind,
+        RuleKind::Action(ActionTarget::Primitive(Action::GoFwd))
+    ));
 }
 
 #[test]
@@ -180,7 +214,11 @@ fn errors_in_one_item_do_not_cascade_into_others() {
     let cs = codes(&c);
     assert!(cs.contains(&"E0001"), "{cs:?}");
     assert!(cs.contains(&"E0102"), "{cs:?}");
-    assert!(!c.render(false, MessageFormat::Human).contains("`zzz`"), "{}", c.render(false, MessageFormat::Human));
+    assert!(
+        !c.render(false, MessageFormat::Human).contains("`zzz`"),
+        "{}",
+        c.render(false, MessageFormat::Human)
+    );
 }
 
 #[test]
@@ -195,10 +233,19 @@ fn warnings_do_not_block_the_program() {
 
 #[test]
 fn json_and_human_renderings_agree_on_places() {
-    let c = compile_source("j.trp", "use nav::{State};\ntrp j(S: State) -> Action {\n    go_fwd :- clsest_obst(S).\n}\n");
+    let c = compile_source(
+        "j.trp",
+        "use nav::{State};\ntrp j(S: State) -> Action {\n    go_fwd :- clsest_obst(S).\n}\n",
+    );
     let human = c.render(false, MessageFormat::Human);
     let json = c.render(false, MessageFormat::Json);
-    let v: serde_json::Value = serde_json::from_str(json.lines().next().expect("a line")).expect("json");
-    let place = format!("{}:{}:{}", v["file"].as_str().expect("file"), v["line"], v["column"]);
+    let v: serde_json::Value =
+        serde_json::from_str(json.lines().next().expect("a line")).expect("json");
+    let place = format!(
+        "{}:{}:{}",
+        v["file"].as_str().expect("file"),
+        v["line"],
+        v["column"]
+    );
     assert!(human.contains(&place), "{place} not in\n{human}");
 }

@@ -11,11 +11,19 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match trp_compiler::codes::lookup(&args.code) {
         Some(info) => {
-            println!("{}: {}\n\n{}", info.code, info.title, info.explanation.trim_end());
+            println!(
+                "{}: {}\n\n{}",
+                info.code,
+                info.title,
+                info.explanation.trim_end()
+            );
             Ok(ExitCode::SUCCESS)
         }
         None => {
-            eprintln!("error: unknown diagnostic code `{}`; the codes are:", args.code);
+            eprintln!(
+                "error: unknown diagnostic code `{}`; the codes are:",
+                args.code
+            );
             for info in trp_compiler::codes::all() {
                 eprintln!("  {}  {}", info.code, info.title);
             }

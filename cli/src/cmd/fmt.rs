@@ -72,7 +72,10 @@ fn formatted(name: &str, bytes: &[u8]) -> Option<(String, String)> {
         Err(errors) => {
             let mut files = SourceFiles::new();
             let file = files.add(name, text);
-            let diags: Vec<Diagnostic> = errors.iter().map(|e| Diagnostic::from_syntax(e, file)).collect();
+            let diags: Vec<Diagnostic> = errors
+                .iter()
+                .map(|e| Diagnostic::from_syntax(e, file))
+                .collect();
             report(&files, &diags);
             eprintln!("{name}: not formatted (syntax errors); the file is unchanged");
             None
