@@ -48,20 +48,27 @@ impl Bvh {
     /// The distance along the ray from `origin` in unit direction `dir` to the first segment,
     /// if one is closer than `max`.
     pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
-        if self.nodes.is_empty() {
+        let Some(root) = self.nodes.first() else {
             return None;
-        }
+        };
         let inv = pt(1.0 / dir.x, 1.0 / dir.y);
         let mut best = max;
         let mut hit = false;
-        let mut stack = [0u32; 64];
+        // Each entry carries the distance at which the ray enters the node's box, computed
+        // once when it was pushed; a node entered beyond the best hit so far is skipped.
+        let mut stack = [(0u32, 0.0f64); 64];
+        let Some(entry) = root.bounds.ray_entry(origin, inv, best) else {
+            return None;
+        };
+        stack[0] = (0, entry);
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if node.bounds.ray_entry(origin, inv, best).is_none() {
+            let (index, entry) = stack[top];
+            if entry > best {
                 continue;
             }
+            let node = &self.nodes[index as usize];
             if node.count > 0 {
                 let run = node.first as usize..(node.first + node.count) as usize;
                 for seg in &self.segments[run] {
@@ -72,26 +79,31 @@ impl Bvh {
                         }
                     }
                 }
-            } else if top + 2 <= stack.len() {
-                // Visit the nearer child first so `best` shrinks early.
-                let left = node.first;
-                let (l, r) = (&self.nodes[left as usize], &self.nodes[left as usize + 1]);
-                let dl = l
-                    .bounds
-                    .ray_entry(origin, inv, best)
-                    .unwrap_or(f64::INFINITY);
-                let dr = r
-                    .bounds
-                    .ray_entry(origin, inv, best)
-                    .unwrap_or(f64::INFINITY);
-                let (near, far) = if dl <= dr {
-                    (left, left + 1)
-                } else {
-                    (left + 1, left)
-                };
-                stack[top] = far;
-                stack[top + 1] = near;
-                top += 2;
+                continue;
+            }
+            let left = node.first;
+            let dl = self.nodes[left as usize]
+                .bounds
+                .ray_entry(origin, inv, best);
+            let dr = self.nodes[left as usize + 1]
+                .bounds
+                .ray_entry(origin, inv, best);
+            // Push the farther child first so the nearer one is visited first and `best`
+            // shrinks early. The depth is log2(n), far below the stack's 64.
+            let mut push = |i: u32, d: Option<f64>| {
+                if let Some(d) = d {
+                    if top < stack.len() {
+                        stack[top] = (i, d);
+                        top += 1;
+                    }
+                }
+            };
+            if dl.unwrap_or(f64::INFINITY) <= dr.unwrap_or(f64::INFINITY) {
+                push(left + 1, dr);
+                push(left, dl);
+            } else {
+                push(left, dl);
+                push(left + 1, dr);
             }
         }
         hit.then_some(best)

@@ -56,7 +56,8 @@ pub struct Grid {
     padded_width: usize,
     padded_height: usize,
     blocked: Vec<bool>,
-    /// Distance in metres from each (padded) cell centre to the nearest blocked cell centre.
+    /// Distance in cells from each (padded) cell centre to the nearest blocked cell centre
+    /// (0 exactly for blocked cells).
     dist: Vec<f32>,
     inv_res: f64,
 }
@@ -79,7 +80,7 @@ impl Grid {
         }
         let dist = squared_edt(&blocked, pw, ph)
             .into_iter()
-            .map(|d2| (d2.sqrt() * resolution) as f32)
+            .map(|d2| d2.sqrt() as f32)
             .collect();
         Grid {
             width,
@@ -225,9 +226,10 @@ impl Grid {
     /// A lower bound on the distance from `p` to the nearest blocked cell, metres.
     pub fn clearance(&self, p: Point) -> f64 {
         match self.index(p.x, p.y) {
-            Some(k) if !self.blocked[k] => (f64::from(self.dist[k])
-                - std::f64::consts::FRAC_1_SQRT_2 * self.resolution)
-                .max(0.0),
+            Some(k) if !self.blocked[k] => {
+                ((f64::from(self.dist[k]) - std::f64::consts::FRAC_1_SQRT_2) * self.resolution)
+                    .max(0.0)
+            }
             _ => 0.0,
         }
     }
@@ -241,7 +243,7 @@ impl Grid {
             return false;
         }
         // Far from every blocked cell: no need to look at squares.
-        if f64::from(self.dist[k]) - std::f64::consts::SQRT_2 * self.resolution >= radius {
+        if (f64::from(self.dist[k]) - std::f64::consts::SQRT_2) * self.resolution >= radius {
             return true;
         }
         let res = self.resolution;
@@ -268,44 +270,87 @@ impl Grid {
     }
 
     /// Ray marching on the distance transform: jump by the free distance the transform
-    /// guarantees; where that is under a cell (next to walls), walk cell by cell to the exit
-    /// of the current cell instead, so thin walls and corners are never stepped over and the
-    /// hit lands on the boundary of the first blocked cell, as the exact walk's does.
+    /// guarantees; where that is short (next to walls), walk cell by cell (an incremental DDA)
+    /// until a blocked cell or open space again, so thin walls and corners are never stepped
+    /// over and the hit lands on the boundary of the first blocked cell, as the exact walk's
+    /// does. Works in cell units on the padded grid.
     pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
-        let res = self.resolution;
-        let margin = std::f64::consts::SQRT_2 * res;
+        let pw = self.padded_width as isize;
+        let ph = self.padded_height as isize;
+        let gx0 = (origin.x - self.origin.x) * self.inv_res + 1.0;
+        let gy0 = (origin.y - self.origin.y) * self.inv_res + 1.0;
+        let max_c = max * self.inv_res;
+        let (step_i, step_j) = (
+            if dir.x >= 0.0 { 1 } else { -1 },
+            if dir.y >= 0.0 { 1 } else { -1 },
+        );
+        let delta_x = if dir.x != 0.0 {
+            1.0 / dir.x.abs()
+        } else {
+            f64::INFINITY
+        };
+        let delta_y = if dir.y != 0.0 {
+            1.0 / dir.y.abs()
+        } else {
+            f64::INFINITY
+        };
         let mut t = 0.0;
-        while t < max {
-            let (x, y) = (origin.x + t * dir.x, origin.y + t * dir.y);
-            let d = match self.index(x, y) {
-                Some(k) if !self.blocked[k] => f64::from(self.dist[k]),
-                _ => return Some(t),
-            };
-            let jump = d - margin;
-            if jump >= res {
+        loop {
+            if t >= max_c {
+                return None;
+            }
+            let gx = gx0 + t * dir.x;
+            let gy = gy0 + t * dir.y;
+            if !(gx >= 0.0 && gy >= 0.0 && gx < pw as f64 && gy < ph as f64) {
+                return Some(t * self.resolution);
+            }
+            let (mut i, mut j) = (gx as isize, gy as isize);
+            let d = self.dist[(j * pw + i) as usize];
+            if d == 0.0 {
+                return Some(t * self.resolution);
+            }
+            let jump = f64::from(d) - std::f64::consts::SQRT_2;
+            if jump >= 1.0 {
                 t += jump;
                 continue;
             }
-            let gx = (x - self.origin.x) * self.inv_res;
-            let gy = (y - self.origin.y) * self.inv_res;
-            let to_x = if dir.x > 0.0 {
-                (gx.floor() + 1.0 - gx) * res / dir.x
-            } else if dir.x < 0.0 {
-                (gx - gx.floor()) * res / -dir.x
+            let mut next_x = t + if dir.x >= 0.0 {
+                (i as f64 + 1.0 - gx) * delta_x
             } else {
-                f64::INFINITY
+                (gx - i as f64) * delta_x
             };
-            let to_y = if dir.y > 0.0 {
-                (gy.floor() + 1.0 - gy) * res / dir.y
-            } else if dir.y < 0.0 {
-                (gy - gy.floor()) * res / -dir.y
+            let mut next_y = t + if dir.y >= 0.0 {
+                (j as f64 + 1.0 - gy) * delta_y
             } else {
-                f64::INFINITY
+                (gy - j as f64) * delta_y
             };
-            // A hair past the boundary so the next lookup is in the next cell.
-            t += to_x.min(to_y) + 1e-9;
+            loop {
+                if next_x < next_y {
+                    t = next_x;
+                    next_x += delta_x;
+                    i += step_i;
+                } else {
+                    t = next_y;
+                    next_y += delta_y;
+                    j += step_j;
+                }
+                if t >= max_c {
+                    return None;
+                }
+                if i < 0 || j < 0 || i >= pw || j >= ph {
+                    return Some(t * self.resolution);
+                }
+                let d = self.dist[(j * pw + i) as usize];
+                if d == 0.0 {
+                    return Some(t * self.resolution);
+                }
+                if d >= 4.0 {
+                    // Open space again: back to jumping, from just inside this cell.
+                    t += 1e-9;
+                    break;
+                }
+            }
         }
-        None
     }
 
     /// The reference caster: an exact cell walk (Amanatides & Woo's DDA) to the boundary of
@@ -413,6 +458,14 @@ mod tests {
             let d = g.cast_dda(o, dir, 20.0).unwrap();
             assert!((m - d).abs() < 1e-6, "angle {k}: march {m} dda {d}");
         }
+    }
+
+    #[test]
+    fn clearance_is_a_lower_bound_in_metres() {
+        let g = room();
+        // The inner face of the west wall is at x = 0.1.
+        let c = g.clearance(pt(1.05, 5.05));
+        assert!(c <= 0.95 && c > 0.95 - 0.1, "{c}");
     }
 
     #[test]

@@ -115,11 +115,15 @@ fn goto_on_willow_reaches_a_goal_ten_metres_away() {
                 x: p.x + 10.0 * a.cos(),
                 y: p.y + 10.0 * a.sin(),
             };
-            if world.disc_is_free(g, 0.45)
-                && trp_sim::planner::Planner::new(&world, 0.1)
-                    .plan(p, g, 0.4, 0.26, &[])
-                    .is_some()
-            {
+            // Reachable through the building (a route at most 1.5 times the straight line),
+            // not only the long way round.
+            let route = trp_sim::planner::Planner::new(&world, 0.1).plan(p, g, 0.4, 0.26, &[]);
+            let length = route.map(|r| {
+                r.windows(2)
+                    .map(|w| (w[0].x - w[1].x).hypot(w[0].y - w[1].y))
+                    .sum::<f64>()
+            });
+            if world.disc_is_free(g, 0.45) && length.is_some_and(|l| l <= 15.0) {
                 break (
                     Pose {
                         x: p.x,
@@ -151,6 +155,13 @@ fn goto_on_willow_reaches_a_goal_ten_metres_away() {
             "willow goto {k}: {:?} in {} ticks, {} m, {} collisions",
             s.outcome, s.ticks, s.distance, s.collisions
         );
+        if let Some(dir) = std::env::var_os("TRP_SIM_SVG_DIR") {
+            let svg = trp_sim::svg::render(&world, &sim);
+            let _ = std::fs::write(
+                std::path::Path::new(&dir).join(format!("willow-goto-{k}.svg")),
+                svg,
+            );
+        }
         reached += usize::from(s.outcome == Outcome::Goal && s.collisions == 0);
     }
     assert_eq!(reached, tries as usize);

@@ -143,7 +143,7 @@ impl Teacher for Goto {
                 let bearing = normalize_angle((m.pos.y - p.y).atan2(m.pos.x - p.x) - p.theta);
                 d < m.spec.radius + RADIUS + 0.9 && bearing.abs() < 0.9
             });
-        if person_ahead || front_gap(sim.scan(), 0.0) < 0.15 {
+        if person_ahead {
             self.waited += 1;
             if self.waited > PATIENCE {
                 let avoid: Vec<Disc> = sim.movers().iter().map(|m| m.disc()).collect();
@@ -152,6 +152,17 @@ impl Teacher for Goto {
                 self.detour = 40;
             }
             self.decided = Action::Stop;
+            return;
+        }
+        // About to touch something the route did not expect: edge away towards the target
+        // side on the spot, and plan again from here.
+        if front_gap(sim.scan(), 0.0) < 0.05 {
+            self.replan(sim, &[]);
+            self.decided = if err >= 0.0 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            };
             return;
         }
         self.waited = 0;
