@@ -48,18 +48,14 @@ impl Bvh {
     /// The distance along the ray from `origin` in unit direction `dir` to the first segment,
     /// if one is closer than `max`.
     pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
-        let Some(root) = self.nodes.first() else {
-            return None;
-        };
+        let root = self.nodes.first()?;
         let inv = pt(1.0 / dir.x, 1.0 / dir.y);
         let mut best = max;
         let mut hit = false;
         // Each entry carries the distance at which the ray enters the node's box, computed
         // once when it was pushed; a node entered beyond the best hit so far is skipped.
         let mut stack = [(0u32, 0.0f64); 64];
-        let Some(entry) = root.bounds.ray_entry(origin, inv, best) else {
-            return None;
-        };
+        let entry = root.bounds.ray_entry(origin, inv, best)?;
         stack[0] = (0, entry);
         let mut top = 1;
         while top > 0 {
