@@ -92,6 +92,10 @@ pub struct LoadedModule {
     pub syntax_errors: Vec<Span>,
     /// For each item index that is a `use`, the module it names (`None`: it failed to load).
     pub imports: HashMap<usize, Option<ModuleId>>,
+    /// In a file with syntax errors, the names after `enum`/`pred`/`concept`/`trp` in the
+    /// text: a definition the parser had to drop may be among them, so unknown-name errors
+    /// for these names would only cascade from the syntax error.
+    pub maybe_lost_names: Vec<String>,
 }
 
 impl LoadedModule {
@@ -316,6 +320,11 @@ fn add_module(
         syntax_errors.push(e.span);
         diags.push(Diagnostic::from_syntax(e, file));
     }
+    let maybe_lost_names = if syntax_errors.is_empty() {
+        Vec::new()
+    } else {
+        defined_names_in_text(files.source(file))
+    };
     loaded.modules.push(LoadedModule {
         file,
         path,
@@ -323,8 +332,31 @@ fn add_module(
         ast: parsed.module,
         syntax_errors,
         imports: HashMap::new(),
+        maybe_lost_names,
     });
     loaded.modules.len() - 1
+}
+
+/// Names that follow a defining keyword anywhere in `text` (a cheap scan, no parsing).
+fn defined_names_in_text(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for kw in ["enum ", "pred ", "concept ", "trp "] {
+        for (at, _) in text.match_indices(kw) {
+            let before_ok = text[..at]
+                .chars()
+                .next_back()
+                .is_none_or(|c| !c.is_alphanumeric() && c != '_');
+            let name: String = text[at + kw.len()..]
+                .trim_start()
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if before_ok && !name.is_empty() {
+                out.push(name);
+            }
+        }
+    }
+    out
 }
 
 /// Lexical normalisation (`a/./b/../c` is `a/c`), so one file is loaded once however named.
@@ -408,6 +440,12 @@ fn report_cycles(loaded: &Loaded, diags: &mut Vec<Diagnostic>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn defining_keywords_are_found_in_text() {
+        let names = defined_names_in_text("concept front_zone(S: State\n xtrp no\ntrp  w(");
+        assert_eq!(names, ["front_zone", "w"]);
+    }
 
     #[test]
     fn normalize_removes_dots() {

@@ -457,6 +457,12 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
             );
         }
     }
+    // Names a syntax error may have swallowed are not reported as unknown.
+    for (mid, module) in loaded.modules.iter().enumerate() {
+        symbols.scopes[mid]
+            .poisoned
+            .extend(module.maybe_lost_names.iter().cloned());
+    }
     // 2. Imports.
     for (mid, module) in loaded.modules.iter().enumerate() {
         for (index, item) in module.ast.items.iter().enumerate() {
