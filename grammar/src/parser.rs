@@ -83,28 +83,22 @@ pub fn parse(source: &str) -> Parsed {
         &mut reported,
         tokens.into_iter().map(Ok::<_, LexError>),
     );
-    let mut module = match result {
-        Ok(module) => *module,
-        // Recovery at item level accepts anything, so this is only reached if recovery
-        // itself gives up; keep what we know and report the error.
-        Err(err) => {
-            let context = ErrorContext {
-                source,
-                suppress_at: &suppress_at,
-                braces: &braces,
-                token_ends: &token_ends,
-            };
-            context.push(err, &mut errors);
-            empty_module(source)
-        }
-    };
-    module.span = Span::new(0, source.len());
     let context = ErrorContext {
         source,
         suppress_at: &suppress_at,
         braces: &braces,
         token_ends: &token_ends,
     };
+    let mut module = match result {
+        Ok(module) => *module,
+        // Recovery at item level accepts any input up to the end of the file, so this is only
+        // reached if recovery itself gives up; report the error rather than fail.
+        Err(err) => {
+            context.push(err, &mut errors);
+            empty_module(source)
+        }
+    };
+    module.span = Span::new(0, source.len());
     for rec in recovered {
         context.push(rec.error, &mut errors);
     }
@@ -169,7 +163,7 @@ fn bound_depth<'s>(
         if let Some((target, _)) = skipping {
             match token {
                 Token::LParen | Token::LBrace => depth += 1,
-                Token::RParen | Token::RBrace => depth -= 1,
+                Token::RParen | Token::RBrace => depth = depth.saturating_sub(1),
                 _ => {}
             }
             if depth == target {
