@@ -403,9 +403,9 @@ proptest! {
         prop_assert_eq!(print(&parse(&formatted).module), formatted);
     }
 
-    /// Deleting one token of a valid file gives a small number of errors, never a cascade.
+    /// Deleting one token of a valid file gives at most one error, never a cascade.
     #[test]
-    fn one_deleted_token_gives_few_errors(m in module(), pick in any::<prop::sample::Index>()) {
+    fn one_deleted_token_gives_at_most_one_error(m in module(), pick in any::<prop::sample::Index>()) {
         let printed = print(&m);
         let tokens: Vec<(usize, usize)> = trp_grammar::lexer::lex(&printed)
             .0
