@@ -249,3 +249,32 @@ fn json_and_human_renderings_agree_on_places() {
     );
     assert!(human.contains(&place), "{place} not in\n{human}");
 }
+
+#[test]
+fn enum_valued_conditions_that_cover_every_value_need_no_default_rule() {
+    let c = compile_source(
+        "cover.trp",
+        "use nav::{State, closest_obst};\n\nenum Zone { obstacle, obstacle_free }\n\n\
+         concept front_zone(S: State) -> Zone {\n    obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.\n    obstacle_free.\n}\n\n\
+         trp wander(S: State) -> Action {\n    go_fwd :- front_zone(S) = obstacle_free.\n    turn_left :- front_zone(S) = obstacle.\n}\n",
+    );
+    assert!(
+        c.diagnostics.is_empty(),
+        "{}",
+        c.render(false, MessageFormat::Human)
+    );
+    // Drop one value and the TRP may find no rule.
+    let c = compile_source(
+        "partial.trp",
+        "use nav::{State};\n\nenum Zone { obstacle, obstacle_free }\n\n\
+         concept front_zone(S: State) -> Zone {\n    obstacle_free.\n}\n\n\
+         trp wander(S: State) -> Action {\n    go_fwd :- front_zone(S) = obstacle_free.\n}\n",
+    );
+    assert_eq!(codes(&c), ["W0002"]);
+}
+
+#[test]
+fn lowered_wander_matches_the_golden_ir() {
+    let c = clean("wander.trp", WANDER);
+    insta::assert_debug_snapshot!("wander_ir", c.program.expect("program"));
+}
