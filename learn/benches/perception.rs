@@ -4,7 +4,8 @@
 //!   against `baseline/sum_valid`: one plain pass over the same scans that only sums the valid
 //!   ranges (the least any extractor must do).
 //! * `abstract/fr079`: the whole log through the CARMEN reader and the abstraction (landmarks,
-//!   rear, smoothed labels), from the compressed file to high-level records, in scans/s.
+//!   rear, smoothed labels), from the compressed file to high-level records, in scans/s,
+//!   against `read/fr079`: decompressing and parsing the log alone.
 //!
 //! Without the data the benchmarks print a note and measure nothing.
 
@@ -75,6 +76,19 @@ fn abstraction(c: &mut Criterion) {
     let mut group = c.benchmark_group("perception");
     group.sample_size(10);
     group.throughput(Throughput::Elements(n));
+    // Baseline: only decompress and parse the log, the part abstraction cannot avoid.
+    group.bench_function("read/fr079", |b| {
+        b.iter(|| {
+            let file = input::open(&path, None).expect("open FR079");
+            let reader = CarmenReader::new(file, "fr079", CarmenOptions::default());
+            black_box(
+                reader
+                    .flatten()
+                    .map(|(_, raw)| raw.scan.ranges.len())
+                    .sum::<usize>(),
+            )
+        })
+    });
     group.bench_function("abstract/fr079", |b| {
         b.iter(|| {
             let file = input::open(&path, None).expect("open FR079");
