@@ -43,6 +43,12 @@ impl Flag {
     }
 }
 
+/// The marcher jumps only when the distance transform guarantees at least this many free
+/// cells ahead; nearer to walls it walks cell by cell.
+const JUMP_MIN: f64 = 3.0;
+/// A walk goes back to jumping once it reaches a cell this many cells from any wall.
+const WALK_UNTIL: f32 = 8.0;
+
 /// An occupancy grid with its distance transform.
 #[derive(Debug, Clone)]
 pub struct Grid {
@@ -310,7 +316,8 @@ impl Grid {
                 return Some(t * self.resolution);
             }
             let jump = f64::from(d) - std::f64::consts::SQRT_2;
-            if jump >= 1.0 {
+            // A short jump costs more than the cell steps it saves: walk instead.
+            if jump >= JUMP_MIN {
                 t += jump;
                 continue;
             }
@@ -344,7 +351,7 @@ impl Grid {
                 if d == 0.0 {
                     return Some(t * self.resolution);
                 }
-                if d >= 4.0 {
+                if d >= WALK_UNTIL {
                     // Open space again: back to jumping, from just inside this cell.
                     t += 1e-9;
                     break;

@@ -26,6 +26,31 @@ pub fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// Standard normal samples drawn in pairs (both outputs of Box–Muller), for the sensors' many
+/// draws per tick.
+pub struct Normal {
+    pub rng: ChaCha8Rng,
+    spare: Option<f64>,
+}
+
+impl Normal {
+    pub fn new(rng: ChaCha8Rng) -> Normal {
+        Normal { rng, spare: None }
+    }
+
+    pub fn sample(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let u1: f64 = 1.0 - self.rng.gen::<f64>();
+        let u2: f64 = self.rng.gen();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -39,6 +64,18 @@ mod tests {
             episode_rng(7, 3).gen::<u64>(),
             episode_rng(7, 4).gen::<u64>()
         );
+    }
+
+    #[test]
+    fn paired_normals_have_zero_mean_unit_variance_and_no_correlation() {
+        let mut n = Normal::new(episode_rng(2, 0));
+        let xs: Vec<f64> = (0..20_000).map(|_| n.sample()).collect();
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        let lag1 = xs.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (xs.len() - 1) as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        assert!((var - 1.0).abs() < 0.05, "{var}");
+        assert!(lag1.abs() < 0.03, "{lag1}");
     }
 
     #[test]

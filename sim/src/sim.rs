@@ -7,7 +7,7 @@
 //! positions; on contact it stays at its last free sub-step and a collision is recorded.
 
 use crate::geometry::{dist, pt, Disc};
-use crate::rng::{gaussian, split};
+use crate::rng::{split, Normal};
 use crate::robot::{self, RADIUS, TICK};
 use crate::world::{Motion, MoverSpec, World};
 use rand::Rng;
@@ -46,7 +46,7 @@ pub struct Sim {
     goal: Option<Point>,
     movers: Vec<Mover>,
     leader: Option<Mover>,
-    sensor_rng: ChaCha8Rng,
+    noise: Normal,
     world_rng: ChaCha8Rng,
     tick: u64,
     odom: Odom,
@@ -64,9 +64,8 @@ pub struct Sim {
 impl Sim {
     /// Start an episode at `start`; `rng` is the episode's generator (see [`crate::rng`]).
     pub fn new(world: Arc<World>, start: Pose, goal: Option<Point>, rng: &mut ChaCha8Rng) -> Sim {
-        let mut sensor_rng = split(rng);
+        let noise = Normal::new(split(rng));
         let mut world_rng = split(rng);
-        let _ = &mut sensor_rng;
         let movers = world
             .movers
             .iter()
@@ -110,7 +109,7 @@ impl Sim {
             goal,
             movers,
             leader,
-            sensor_rng,
+            noise,
             world_rng,
             tick: 0,
             odom: Odom::default(),
@@ -214,7 +213,7 @@ impl Sim {
             let dir = pt(c * bc - s * bs, s * bc + c * bs);
             let mut r = self.cast(origin, dir, max);
             if r < max && sigma > 0.0 {
-                r = (r + sigma * gaussian(&mut self.sensor_rng)).clamp(0.0, max - 1e-3);
+                r = (r + sigma * self.noise.sample()).clamp(0.0, max - 1e-3);
             }
             // Millimetre resolution, like the LMS200's; keeps traces short and exact.
             self.scan.ranges[k] = (r * 1000.0).round() / 1000.0;
@@ -229,7 +228,7 @@ impl Sim {
                 r = r.min(self.cast(origin, pt(a.cos(), a.sin()), sonar_max));
             }
             if r < sonar_max && sonar_sigma > 0.0 {
-                r = (r + sonar_sigma * gaussian(&mut self.sensor_rng)).clamp(0.0, sonar_max);
+                r = (r + sonar_sigma * self.noise.sample()).clamp(0.0, sonar_max);
             }
             self.sonar[k] = (r * 1000.0).round() / 1000.0;
         }
@@ -283,8 +282,8 @@ impl Sim {
         let noise = self.world.odometry.noise;
         let (mut ov, mut ow) = (moved.copysign(v) / TICK, turned / TICK);
         if noise > 0.0 {
-            ov *= 1.0 + noise * gaussian(&mut self.sensor_rng);
-            ow *= 1.0 + noise * gaussian(&mut self.sensor_rng);
+            ov *= 1.0 + noise * self.noise.sample();
+            ow *= 1.0 + noise * self.noise.sample();
         }
         self.odom = Odom { v: ov, w: ow };
         self.distance += moved;
