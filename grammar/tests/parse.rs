@@ -193,3 +193,19 @@ trp orient(S: State) -> Action {
         .collect();
     assert_eq!(actions, [None, Some(2), Some(0)]);
 }
+
+/// Every `trp` code block of the language reference parses and is in canonical layout, so the
+/// reference cannot drift from the parser.
+#[test]
+fn language_reference_examples_are_canonical() {
+    let doc = include_str!("../../book/src/reference/language.md");
+    let blocks: Vec<&str> = doc
+        .split("```trp\n")
+        .skip(1)
+        .filter_map(|rest| rest.split("```").next())
+        .collect();
+    assert!(!blocks.is_empty(), "no ```trp block in language.md");
+    for block in blocks {
+        assert_eq!(trp_grammar::format(block).as_deref(), Ok(block));
+    }
+}
