@@ -14,8 +14,8 @@
 //!   record of scan k carries the motion that followed it (the action being executed while it
 //!   was sensed); the last scan repeats the previous motion. The logs' `tv`/`rv` fields are not
 //!   used (they are 0 in the CSAIL log).
-//! * **Echoed ODOM.** An `ODOM` line right after a scan repeats the scan's pose with a junk
-//!   timestamp and is skipped.
+//! * **Echoed ODOM.** An `ODOM` line right after a scan that repeats the scan's pose (with a
+//!   junk timestamp) is skipped.
 //! * **Backward timestamps.** Times are the messages' IPC timestamps relative to the first
 //!   scan; a scan whose time is not after the previous one's keeps the previous time (the
 //!   record stays in order) and its interval reuses the previous motion. Backward `ODOM`
@@ -214,7 +214,13 @@ impl<R: BufRead> CarmenReader<R> {
             theta: f.finite(2, "theta")?,
         };
         self.stats.odom_lines += 1;
-        if std::mem::take(&mut self.after_scan) {
+        // The echo repeats the scan's pose; a log without echoes keeps its first ODOM.
+        let repeats_scan = self.pending.as_ref().is_some_and(|scan| {
+            (scan.pose.x - pose.x).abs() < 1e-9
+                && (scan.pose.y - pose.y).abs() < 1e-9
+                && (scan.pose.theta - pose.theta).abs() < 1e-9
+        });
+        if std::mem::take(&mut self.after_scan) && repeats_scan {
             self.stats.echoed_odom_skipped += 1;
         } else {
             self.odom_since_scan = Some(pose);
