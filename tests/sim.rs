@@ -1,1 +1,264 @@
-//! End-to-end tests: sim (being written).
+//! End-to-end tests of `trp record`, `trp sim` and the example worlds: recordings replay byte
+//! for byte, summaries are one JSON line, bad input is a clear error, and every example
+//! world (and the real maps) loads and runs.
+
+use crate::support::{real_data, root, trp};
+
+fn stdout(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn two_recordings_with_the_same_seed_are_byte_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for out in [&a, &b] {
+        let o = trp(&[
+            "record",
+            "--world",
+            "examples/worlds/people_hall.yaml",
+            "--demo",
+            "wander",
+            "--episodes",
+            "2",
+            "--seed",
+            "7",
+            "--ticks",
+            "150",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let lines: Vec<&str> = std::str::from_utf8(&o.stdout).unwrap().lines().collect();
+        assert_eq!(lines.len(), 2, "one summary per episode");
+        for line in lines {
+            let v: serde_json::Value = serde_json::from_str(line).unwrap();
+            assert_eq!(v["skill"], "wander");
+            assert!(v["ticks"].as_u64().unwrap() <= 150);
+        }
+    }
+    for name in ["episode-000.jsonl", "episode-001.jsonl"] {
+        let x = std::fs::read(a.join(name)).unwrap();
+        let y = std::fs::read(b.join(name)).unwrap();
+        assert!(!x.is_empty());
+        assert_eq!(x, y, "{name} differs between two runs with the same seed");
+    }
+    assert_ne!(
+        std::fs::read(a.join("episode-000.jsonl")).unwrap(),
+        std::fs::read(a.join("episode-001.jsonl")).unwrap()
+    );
+}
+
+#[test]
+fn recorded_traces_are_raw_records_with_the_demonstrators_actions() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = trp(&[
+        "record",
+        "--world",
+        "examples/worlds/rooms_doors.yaml",
+        "--demo",
+        "goto",
+        "--episodes",
+        "1",
+        "--seed",
+        "1",
+        "-o",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(summary["outcome"], "goal");
+    let text = std::fs::read_to_string(dir.path().join("episode-000.jsonl")).unwrap();
+    let records: Vec<trp_runtime::trace::RawRecord> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(records.len() as u64, summary["ticks"].as_u64().unwrap() + 1);
+    assert!(records
+        .iter()
+        .all(|r| r.action.is_some() && r.scan.ranges.len() == 361 && r.goal.is_some()));
+    assert!(records
+        .iter()
+        .any(|r| r.action == Some(trp_runtime::Action::GoFwd)));
+}
+
+#[test]
+fn sim_runs_a_trp_and_prints_a_one_line_summary_and_an_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("run.svg");
+    let o = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/cluttered.yaml",
+        "--program",
+        "examples/nav/wander.trp",
+        "--trp",
+        "wander",
+        "--seed",
+        "3",
+        "--ticks",
+        "200",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(out.lines().count(), 1, "{out}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for key in ["outcome", "ticks", "collisions", "distance"] {
+        assert!(v.get(key).is_some(), "summary lacks {key}: {out}");
+    }
+    assert!(
+        ["completed", "collision", "no_rule"].contains(&v["outcome"].as_str().unwrap()),
+        "{out}"
+    );
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        picture.starts_with("<svg") && picture.contains("<polyline"),
+        "not an SVG path picture"
+    );
+}
+
+#[test]
+fn sim_with_given_start_and_goal_reaches_it_with_the_goto_teacher() {
+    let o = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/corridor_l.yaml",
+        "--demo",
+        "goto",
+        "--start",
+        "2,2,0",
+        "--goal",
+        "12,10",
+        "--seed",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["outcome"], "goal", "{v}");
+    assert_eq!(v["collisions"], 0);
+    assert!(v["distance"].as_f64().unwrap() > 15.0);
+}
+
+#[test]
+fn bad_worlds_and_arguments_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.yaml");
+    std::fs::write(
+        &bad,
+        "walls:\n  - {from: [0, 0], to: [5, 0]}\n  - {from: [0, 0], too: [0, 5]}\n",
+    )
+    .unwrap();
+    let o = trp(&["sim", "--world", bad.to_str().unwrap(), "--demo", "wander"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("bad.yaml") && e.contains("walls[1]") && e.contains("too"),
+        "{e}"
+    );
+
+    let radius = dir.path().join("radius.yaml");
+    std::fs::write(&radius, "walls: [{from: [0, 0], to: [5, 0]}, {from: [0, 0], to: [0, 5]}]\nmovers: [{radius: -1, path: [[1, 1]]}]\n").unwrap();
+    let e = stderr(&trp(&[
+        "sim",
+        "--world",
+        radius.to_str().unwrap(),
+        "--demo",
+        "wander",
+    ]));
+    assert!(e.contains("movers[0].radius"), "{e}");
+
+    // A closed box too small for the robot: no free cell is an error, not a hang.
+    let tiny = dir.path().join("tiny.yaml");
+    std::fs::write(&tiny, "walls: [{from: [0, 0], to: [0.4, 0]}, {from: [0.4, 0], to: [0.4, 0.4]}, {from: [0.4, 0.4], to: [0, 0.4]}, {from: [0, 0.4], to: [0, 0]}]\n").unwrap();
+    let o = trp(&["sim", "--world", tiny.to_str().unwrap(), "--demo", "goto"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("no free place"), "{}", stderr(&o));
+
+    let o = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--demo",
+        "goto",
+        "--start",
+        "1,2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("X,Y,THETA"), "{}", stderr(&o));
+
+    let o = trp(&[
+        "record",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--demo",
+        "fly",
+        "-o",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown skill `fly`"), "{}", stderr(&o));
+
+    let o = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/nowhere.yaml",
+        "--demo",
+        "wander",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("nowhere.yaml"), "{}", stderr(&o));
+}
+
+#[test]
+fn every_example_world_in_the_manifest_loads_and_runs() {
+    let text = std::fs::read_to_string(root().join("examples/worlds/manifest.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let worlds = manifest["worlds"].as_array().unwrap();
+    assert!(worlds.len() >= 10);
+    let splits: Vec<&str> = worlds
+        .iter()
+        .map(|w| w["split"].as_str().unwrap())
+        .collect();
+    assert!(splits.contains(&"train") && splits.contains(&"test"));
+    for w in worlds {
+        if w["real_data"] == true && real_data().is_none() {
+            continue;
+        }
+        let file = format!("examples/worlds/{}", w["file"].as_str().unwrap());
+        let skill = w["skills"][0].as_str().unwrap();
+        let o = trp(&[
+            "sim", "--world", &file, "--demo", skill, "--seed", "5", "--ticks", "100",
+        ]);
+        assert!(o.status.success(), "{file}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        assert_eq!(v["collisions"], 0, "{file}: {v}");
+    }
+}
+
+#[test]
+fn the_real_maps_load_and_run() {
+    let Some(data) = real_data() else { return };
+    for map in ["willow-full.yaml", "stage_autolab.yaml", "stage_cave.yaml"] {
+        let path = data.join("maps").join(map);
+        let o = trp(&[
+            "sim",
+            "--world",
+            path.to_str().unwrap(),
+            "--demo",
+            "wander",
+            "--seed",
+            "2",
+            "--ticks",
+            "100",
+        ]);
+        assert!(o.status.success(), "{map}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        assert_eq!(v["outcome"], "completed", "{map}: {v}");
+    }
+}
