@@ -340,7 +340,11 @@ fn fired_rules_carry_their_source() {
     let mut interp = interpreter("wander", "wander");
     let d = interp.tick(&state(&[(0.3, -1.6)], None, false));
     let firing = d.chain.first().expect("a rule fired");
-    let rule = &interp.program().trps[firing.trp as usize].rules[firing.rule as usize];
+    let (trp, rule) = interp
+        .program()
+        .fired(*firing)
+        .expect("the firing names a rule");
+    assert_eq!(trp.name, "wander");
     assert!(
         rule.source.file.ends_with("wander.trp"),
         "{}",

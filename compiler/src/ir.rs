@@ -368,6 +368,12 @@ impl Program {
             .map(TrpId)
     }
 
+    /// The TRP and rule a [`trp_runtime::Firing`] names, for explaining a decision.
+    pub fn fired(&self, firing: trp_runtime::Firing) -> Option<(&Trp, &Rule)> {
+        let trp = self.trps.get(firing.trp as usize)?;
+        Some((trp, trp.rules.get(firing.rule as usize)?))
+    }
+
     pub fn concept(&self, id: ConceptId) -> Option<&Concept> {
         self.concepts.get(id.0 as usize)
     }

@@ -193,8 +193,7 @@ fn print_decision(
         .chain
         .iter()
         .filter_map(|f| {
-            let trp = program.trps.get(f.trp as usize)?;
-            let rule = trp.rules.get(f.rule as usize)?;
+            let (trp, rule) = program.fired(*f)?;
             Some(FiredRule {
                 trp: &trp.name,
                 rule: f.rule,
