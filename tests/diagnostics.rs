@@ -151,11 +151,35 @@ fn json_format_prints_one_object_per_diagnostic() {
     assert_eq!(first["end"]["column"], 35);
     assert!(first["help"].as_str().is_some_and(|h| h.contains("`_L`")));
     assert!(first["labels"].is_array() && first["notes"].is_array());
+    assert_eq!(first["fix"]["replacement"], "_L");
+    assert_eq!(first["fix"]["column"], 34);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("checked 1 file: 0 errors, 2 warnings"),
         "{stderr}"
     );
+}
+
+#[test]
+fn json_unit_errors_carry_the_literal_to_write() {
+    let out = trp(&[
+        "check",
+        "--message-format",
+        "json",
+        "tests/diagnostics/e0112_angle_vs_bare_number.trp",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value =
+        serde_json::from_str(stdout.lines().next().unwrap_or("")).expect("json");
+    assert_eq!(v["code"], "E0112");
+    assert_eq!(v["help"], "write `-1.51 rad` or `-86.5 deg`");
+    assert_eq!(v["fix"]["replacement"], "-1.51 rad");
+    assert_eq!(
+        (v["fix"]["line"].as_u64(), v["fix"]["column"].as_u64()),
+        (Some(4), Some(49))
+    );
+    assert_eq!(v["fix"]["end_column"], 54);
 }
 
 #[test]

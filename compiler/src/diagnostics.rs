@@ -127,6 +127,16 @@ pub struct Diagnostic {
     pub notes: Vec<String>,
     /// A suggested fix, shown as `= help: ...`.
     pub help: Option<String>,
+    /// A machine-applicable edit for the help, for editors and `--message-format json`.
+    pub fix: Option<Fix>,
+}
+
+/// Replace the text at `span` of `file` with `replacement`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Fix {
+    pub file: FileId,
+    pub span: Span,
+    pub replacement: String,
 }
 
 impl Diagnostic {
@@ -147,6 +157,7 @@ impl Diagnostic {
             secondary: Vec::new(),
             notes: Vec::new(),
             help: None,
+            fix: None,
         }
     }
 
@@ -167,6 +178,16 @@ impl Diagnostic {
 
     pub fn help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
+        self
+    }
+
+    /// Attach a machine-applicable edit.
+    pub fn fix(mut self, file: FileId, span: Span, replacement: impl Into<String>) -> Self {
+        self.fix = Some(Fix {
+            file,
+            span,
+            replacement: replacement.into(),
+        });
         self
     }
 
@@ -339,6 +360,16 @@ struct JsonLabel<'a> {
 }
 
 #[derive(Serialize)]
+struct JsonFix<'a> {
+    file: &'a str,
+    line: usize,
+    column: usize,
+    end_line: usize,
+    end_column: usize,
+    replacement: &'a str,
+}
+
+#[derive(Serialize)]
 struct JsonPos {
     line: usize,
     column: usize,
@@ -356,6 +387,7 @@ struct JsonDiagnostic<'a> {
     labels: Vec<JsonLabel<'a>>,
     notes: &'a [String],
     help: Option<&'a str>,
+    fix: Option<JsonFix<'a>>,
 }
 
 fn json_label<'a>(l: &'a Label, files: &'a SourceFiles) -> JsonLabel<'a> {
@@ -387,6 +419,18 @@ fn to_json<'a>(d: &'a Diagnostic, files: &'a SourceFiles) -> JsonDiagnostic<'a> 
         labels: d.secondary.iter().map(|l| json_label(l, files)).collect(),
         notes: &d.notes,
         help: d.help.as_deref(),
+        fix: d.fix.as_ref().map(|f| {
+            let (line, column) = files.line_col(f.file, f.span.start as usize);
+            let (end_line, end_column) = files.line_col(f.file, f.span.end as usize);
+            JsonFix {
+                file: files.name(f.file),
+                line,
+                column,
+                end_line,
+                end_column,
+                replacement: &f.replacement,
+            }
+        }),
     }
 }
 
@@ -441,7 +485,12 @@ mod tests {
         let mut files = SourceFiles::new();
         let f = files.add("u.trp", "é");
         let d = Diagnostic::error("E0100", "x").at(f, Span::new(1, 900), "here");
-        let text = render(std::slice::from_ref(&d), &files, false, MessageFormat::Human);
+        let text = render(
+            std::slice::from_ref(&d),
+            &files,
+            false,
+            MessageFormat::Human,
+        );
         assert!(text.contains("error[E0100]"));
         let json = render(&[d], &files, false, MessageFormat::Json);
         assert!(json.contains("\"line\":1"));

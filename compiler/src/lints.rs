@@ -168,7 +168,8 @@ impl Counts {
                     .at(file, span, "singleton variable")
                     .help(format!(
                         "if no other literal needs it, write `_` or `_{name}`"
-                    )),
+                    ))
+                    .fix(file, span, format!("_{name}")),
                 );
             }
         }

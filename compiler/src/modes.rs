@@ -279,9 +279,11 @@ impl Cx<'_, '_> {
                 )
                 .note("variables bound under `not` do not keep their value after it");
         } else if let Some(s) = suggest::closest(name, self.bound.iter().map(String::as_str)) {
-            d = d.help(format!(
-                "a bound variable with a similar name exists: `{s}`"
-            ));
+            d = d
+                .help(format!(
+                    "a bound variable with a similar name exists: `{s}`"
+                ))
+                .fix(self.file, span, s);
         } else {
             d = d.note("a variable gets its value from a `-` argument of an earlier literal or from `X = value`");
         }

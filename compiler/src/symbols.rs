@@ -322,7 +322,9 @@ impl Symbols {
                 } else if let Some(s) =
                     suggest::closest(name, candidates.iter().map(String::as_str))
                 {
-                    d = d.help(format!("a type with a similar name exists: `{s}`"));
+                    d = d
+                        .help(format!("a type with a similar name exists: `{s}`"))
+                        .fix(file, ty.name.span, s);
                 }
                 diags.push(d);
                 Type::Error

@@ -410,6 +410,7 @@ impl Cx<'_, '_> {
                 .map(String::as_str)
                 .chain(nav.iter().copied()),
         ) {
+            d = d.fix(self.file, name.span, s);
             if visible.iter().any(|v| v == s) {
                 d = d.help(format!("a predicate with a similar name exists: `{s}`"));
             } else {
@@ -643,24 +644,22 @@ impl Cx<'_, '_> {
             None => format_number(value),
         };
         let found = literal_type(unit);
-        let fix = match expected {
+        let v = format_number(value);
+        // A magnitude beyond a full turn was surely meant in degrees.
+        let (fix, replacement) = match expected {
+            Type::Radians if value.abs() > std::f64::consts::TAU => (
+                format!("write `{v} deg` (or convert it to radians)"),
+                format!("{v} deg"),
+            ),
             Type::Radians => {
-                let deg = (value.to_degrees() * 10.0).round() / 10.0;
-                if value.abs() > std::f64::consts::TAU {
-                    format!(
-                        "write `{} deg` (or convert it to radians)",
-                        format_number(value)
-                    )
-                } else {
-                    format!(
-                        "write `{} rad` or `{} deg`",
-                        format_number(value),
-                        format_number(deg)
-                    )
-                }
+                let deg = format_number((value.to_degrees() * 10.0).round() / 10.0);
+                (
+                    format!("write `{v} rad` or `{deg} deg`"),
+                    format!("{v} rad"),
+                )
             }
-            Type::Meters => format!("write `{} m`", format_number(value)),
-            _ => format!("write `{}` without a unit", format_number(value)),
+            Type::Meters => (format!("write `{v} m`"), format!("{v} m")),
+            _ => (format!("write `{v}` without a unit"), v.clone()),
         };
         let mut d = Diagnostic::error(
             codes::UNIT_MISMATCH,
@@ -681,7 +680,7 @@ impl Cx<'_, '_> {
         if let Some((s, what)) = other_side {
             d = d.label(self.file, s, what);
         }
-        d.help(fix)
+        d.help(fix).fix(self.file, span, replacement)
     }
 
     fn check_symbol(&mut self, s: &Ident, expected: Type) {
@@ -763,7 +762,9 @@ impl Cx<'_, '_> {
             );
         }
         if let Some(best) = suggest::closest(&s.name, candidates.iter().copied()) {
-            d = d.help(format!("did you mean `{best}`?"));
+            d = d
+                .help(format!("did you mean `{best}`?"))
+                .fix(self.file, s.span, best);
         } else if !candidates.is_empty() {
             d = d.note(format!(
                 "the values of `{exp}` are: {}",
@@ -970,7 +971,9 @@ impl Cx<'_, '_> {
                         .filter(|a| *a != "nil")
                         .chain(trps.iter().map(String::as_str)),
                 ) {
-                    d = d.help(format!("did you mean `{s}`?"));
+                    d = d
+                        .help(format!("did you mean `{s}`?"))
+                        .fix(self.file, name.span, s);
                 } else {
                     d = d.note(
                         "an action is go_fwd, go_backward, turn_left, turn_right, stop or a TRP",
