@@ -511,6 +511,16 @@ mod tests {
     }
 
     #[test]
+    fn an_odom_after_a_scan_that_moved_on_is_not_an_echo() {
+        let mut log = flaser(180, "1.5", (0.0, 0.0, 0.0), 1.0);
+        log += "ODOM 0.5 0 0 0 0 0 2.0 h 2.0\n";
+        log += &flaser(180, "1.5", (0.7, 0.0, 0.0), 2.0);
+        let got = read(&log);
+        let (_, first) = got[0].clone().unwrap();
+        assert!((first.odom.v - 0.5).abs() < 1e-9, "{:?}", first.odom);
+    }
+
+    #[test]
     fn robotlaser1_lines_give_their_own_geometry() {
         let ranges = vec!["2.0"; 361].join(" ");
         let log = format!(

@@ -58,6 +58,10 @@ fn all_four_logs_parse_without_error() {
             records.windows(2).all(|p| p[0].t <= p[1].t),
             "{name}: time goes back"
         );
+        if stats.odom_lines > 0 {
+            // The "-corrected" logs echo one ODOM after every scan.
+            assert_eq!(stats.echoed_odom_skipped, stats.scans, "{name}");
+        }
         eprintln!("{name}: {stats:?}");
     }
 }
