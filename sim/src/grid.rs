@@ -105,13 +105,16 @@ impl Grid {
     pub fn load(yaml_path: &Path) -> Result<Grid> {
         let text = std::fs::read_to_string(yaml_path).map_err(|source| SimError::Io {
             path: yaml_path.to_path_buf(),
-            source,
+            cause: source,
         })?;
         let de = serde_norway::Deserializer::from_str(&text);
-        let yaml: MapYaml = serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
-            path: yaml_path.to_path_buf(),
-            field: field_name(e.path()),
-            message: e.inner().to_string(),
+        let yaml: MapYaml = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = field_name(e.path());
+            SimError::Parse {
+                path: yaml_path.to_path_buf(),
+                message: parse_message(&field, e.inner().to_string()),
+                field,
+            }
         })?;
         Self::from_yaml(yaml_path, &yaml)
     }
@@ -166,12 +169,12 @@ impl Grid {
         let img = image::ImageReader::open(&image_path)
             .map_err(|source| SimError::Io {
                 path: image_path.clone(),
-                source,
+                cause: source,
             })?
             .with_guessed_format()
             .map_err(|source| SimError::Io {
                 path: image_path.clone(),
-                source,
+                cause: source,
             })?
             .decode()
             .map_err(|e| SimError::Image {
@@ -418,6 +421,15 @@ impl Grid {
             }
         }
         None
+    }
+}
+
+/// The parser's message without the field path it may repeat at its start (serde_norway
+/// writes `walls[1]: unknown field ...`; we name the field once, ourselves).
+pub(crate) fn parse_message(field: &str, message: String) -> String {
+    match message.split_once(": ") {
+        Some((path, rest)) if !path.is_empty() && field.starts_with(path) => rest.to_string(),
+        _ => message,
     }
 }
 

@@ -5,7 +5,7 @@
 use crate::bvh::Bvh;
 use crate::error::{invalid, Result, SimError};
 use crate::geometry::{pt, Aabb, Segment};
-use crate::grid::{field_name, Grid};
+use crate::grid::{field_name, parse_message, Grid};
 use crate::world_file::{LaserFile, MoverFile, OdometryFile, RegionKind, SonarFile, WorldFile, XY};
 use std::path::{Path, PathBuf};
 use trp_runtime::{Point, Pose};
@@ -63,7 +63,7 @@ impl World {
     pub fn load(path: &Path) -> Result<World> {
         let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         })?;
         let value: serde_norway::Value =
             serde_norway::from_str(&text).map_err(|e| SimError::Parse {
@@ -76,12 +76,14 @@ impl World {
             return Ok(World::from_grid(path, grid));
         }
         let de = serde_norway::Deserializer::from_str(&text);
-        let file: WorldFile =
-            serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
+        let file: WorldFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = field_name(e.path());
+            SimError::Parse {
                 path: path.to_path_buf(),
-                field: field_name(e.path()),
-                message: e.inner().to_string(),
-            })?;
+                message: parse_message(&field, e.inner().to_string()),
+                field,
+            }
+        })?;
         World::from_file(path, &file)
     }
 
