@@ -521,6 +521,10 @@ fn trp_tick_prints_decisions_and_agreement_for_a_trace() {
         .starts_with("turn_left :- "));
     assert!(first["chain"][0]["line"].as_u64().unwrap_or(0) > 0);
     assert!(stderr.contains("agreement: 3/4 (75.0%)"), "{stderr}");
+    assert!(
+        stderr.contains("recorded turn_left        2:  50.0% agree (decided instead: go_fwd 1)"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -69,8 +69,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 TickInput::State(s) => (s, None),
                 TickInput::Record(r) => (r.state, Some(r.action)),
             };
-            let agrees = print_decision(&mut out, &mut interp, index, &state, recorded)?;
-            agreement.count(agrees);
+            let decided = print_decision(&mut out, &mut interp, index, &state, recorded)?;
+            agreement.count(recorded, decided);
         }
         out.flush()?;
         if let Some(summary) = agreement.summary() {
@@ -179,14 +179,15 @@ struct DecisionLine<'a> {
     agrees: Option<bool>,
 }
 
-/// Tick once and print the decision; returns whether it agrees with `recorded`, if given.
+/// Tick once and print the decision (with whether it agrees with `recorded`, if given);
+/// returns the decided action.
 fn print_decision(
     out: &mut impl Write,
     interp: &mut Interpreter,
     index: usize,
     state: &State,
     recorded: Option<Action>,
-) -> anyhow::Result<Option<bool>> {
+) -> anyhow::Result<Action> {
     let decision = interp.tick(state);
     let program = interp.program();
     let chain = decision
@@ -215,33 +216,74 @@ fn print_decision(
     };
     serde_json::to_writer(&mut *out, &line)?;
     writeln!(out)?;
-    Ok(agrees)
+    Ok(decision.action)
 }
 
-/// How many decisions matched the recorded actions.
+/// How the decisions compare with the recorded actions: a confusion table, recorded action by
+/// decided action, indexed in the order of [`Action::ALL`].
 #[derive(Default)]
 struct Agreement {
-    compared: u64,
-    agreed: u64,
+    table: [[u64; Action::ALL.len()]; Action::ALL.len()],
+}
+
+fn action_index(a: Action) -> usize {
+    Action::ALL.iter().position(|&b| b == a).unwrap_or(0)
 }
 
 impl Agreement {
-    fn count(&mut self, agrees: Option<bool>) {
-        if let Some(a) = agrees {
-            self.compared += 1;
-            self.agreed += u64::from(a);
+    fn count(&mut self, recorded: Option<Action>, decided: Action) {
+        if let Some(r) = recorded {
+            if let Some(cell) = self
+                .table
+                .get_mut(action_index(r))
+                .and_then(|row| row.get_mut(action_index(decided)))
+            {
+                *cell += 1;
+            }
         }
     }
 
+    /// The overall agreement, then one line per recorded action with what was decided instead.
     fn summary(&self) -> Option<String> {
-        (self.compared > 0).then(|| {
-            format!(
-                "agreement: {}/{} ({:.1}%) decisions match the recorded actions",
-                self.agreed,
-                self.compared,
-                100.0 * self.agreed as f64 / self.compared as f64
-            )
-        })
+        let compared: u64 = self.table.iter().flatten().sum();
+        if compared == 0 {
+            return None;
+        }
+        let diagonal = |i: usize, row: &[u64]| row.get(i).copied().unwrap_or(0);
+        let agreed: u64 = self
+            .table
+            .iter()
+            .enumerate()
+            .map(|(i, row)| diagonal(i, row))
+            .sum();
+        let percent = |n: u64, of: u64| 100.0 * n as f64 / of as f64;
+        let mut out = format!(
+            "agreement: {agreed}/{compared} ({:.1}%) decisions match the recorded actions",
+            percent(agreed, compared)
+        );
+        for (i, row) in self.table.iter().enumerate() {
+            let total: u64 = row.iter().sum();
+            if total == 0 {
+                continue;
+            }
+            let others: Vec<String> = row
+                .iter()
+                .enumerate()
+                .filter(|&(j, &n)| j != i && n > 0)
+                .filter_map(|(j, n)| Action::ALL.get(j).map(|a| format!("{a} {n}")))
+                .collect();
+            out.push_str(&format!(
+                "\n  recorded {:<11} {total:>6}: {:5.1}% agree{}",
+                Action::ALL.get(i).map_or("?", |a| a.name()),
+                percent(diagonal(i, row), total),
+                if others.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (decided instead: {})", others.join(", "))
+                }
+            ));
+        }
+        Some(out)
     }
 }
 
