@@ -6,7 +6,8 @@
 //! * **Discontinuities**: consecutive valid readings whose ranges differ by more than
 //!   [`LandmarkParams::jump`]. The nearer reading is the landmark; its kind says on which side
 //!   of the jump it lies: nearer reading on the left (larger bearing) => [`LandmarkKind::Left`],
-//!   on the right => [`LandmarkKind::Right`]. `attr` is the depth `|r1 - r2|`.
+//!   on the right => [`LandmarkKind::Right`]. `attr` is the depth `|r1 - r2|`. A full-circle
+//!   scan is also checked across its seam (last and first valid readings).
 //! * **Walls**: split-and-merge line fitting over runs of neighbouring points, each segment
 //!   refined by total least squares (orthogonal regression). `attr` is the length; `dist` and
 //!   `angle` are those of the segment's point nearest to the robot.
@@ -112,7 +113,14 @@ pub fn extract_into(
 ) {
     out.clear();
     collect_points(scan, scratch);
-    discontinuities(&scratch.points, params, out);
+    let counter_clockwise = scan.angle_increment >= 0.0;
+    discontinuities(
+        &scratch.points,
+        params,
+        counter_clockwise,
+        is_full_circle(scan),
+        out,
+    );
     fit_walls(scratch, params);
     for seg in &scratch.segments {
         let nearest = nearest_point_on_segment(seg.start, seg.end);
@@ -165,17 +173,33 @@ fn collect_points(scan: &Scan, scratch: &mut Scratch) {
     }
 }
 
-fn discontinuities(points: &[ScanPoint], params: &LandmarkParams, out: &mut Vec<Landmark>) {
-    for pair in points.windows(2) {
-        let (a, b) = (&pair[0], &pair[1]);
-        let depth = (a.range - b.range).abs();
+/// Whether the scan goes once round the full circle, so that its last beam neighbours its first.
+fn is_full_circle(scan: &Scan) -> bool {
+    let step = scan.angle_increment.abs();
+    let n = scan.ranges.len();
+    n >= 3 && step > 0.0 && (n as f64 * step - std::f64::consts::TAU).abs() < 0.5 * step
+}
+
+/// Discontinuities between consecutive valid points; with `wraps`, also between the last and
+/// the first (a full-circle scan's seam).
+fn discontinuities(
+    points: &[ScanPoint],
+    params: &LandmarkParams,
+    counter_clockwise: bool,
+    wraps: bool,
+    out: &mut Vec<Landmark>,
+) {
+    // `earlier` comes before `later` in the sweep; the landmark is the nearer of the two.
+    let mut check = |earlier: &ScanPoint, later: &ScanPoint| {
+        let depth = (earlier.range - later.range).abs();
         if depth <= params.jump {
-            continue;
+            return;
         }
-        let (near, far) = if a.range < b.range { (a, b) } else { (b, a) };
-        // Compare bearings rather than beam order, so a clockwise scan (negative increment)
-        // gets the same convention.
-        let kind = if near.angle > far.angle {
+        let near_is_later = later.range < earlier.range;
+        let near = if near_is_later { later } else { earlier };
+        // The later reading of a counter-clockwise sweep lies to the left of the jump (and to
+        // the right in a clockwise one).
+        let kind = if near_is_later == counter_clockwise {
             LandmarkKind::Left
         } else {
             LandmarkKind::Right
@@ -186,6 +210,14 @@ fn discontinuities(points: &[ScanPoint], params: &LandmarkParams, out: &mut Vec<
             attr: depth,
             kind,
         });
+    };
+    for pair in points.windows(2) {
+        check(&pair[0], &pair[1]);
+    }
+    if let (true, Some(last), Some(first)) = (wraps, points.last(), points.first()) {
+        if points.len() >= 2 {
+            check(last, first);
+        }
     }
 }
 
@@ -479,6 +511,58 @@ mod tests {
             assert!((d.attr - (4.0 / d.angle.cos() - 1.5 / d.angle.cos())).abs() < 0.05);
             assert!((d.dist - 1.5 / d.angle.cos()).abs() < 0.01);
         }
+    }
+
+    #[test]
+    fn a_full_circle_scan_finds_a_discontinuity_across_its_seam() {
+        // 360 beams of 1 degree from -180: the last beam (179 deg) neighbours the first.
+        // Behind the robot, a wall 4 m away (4 m long) and a box 1.5 m away whose edge lies
+        // between those two beams.
+        let mut scan = cast(&[], 360, 2.0 * PI * 359.0 / 360.0, 8.0);
+        scan.angle_min = -PI;
+        scan.ranges = (0..360)
+            .map(|i| {
+                let a = -PI + (i as f64).to_radians();
+                let (dx, dy) = (a.cos(), a.sin());
+                let box_t = -1.5 / dx;
+                let y = box_t * dy;
+                if dx < 0.0 && (0.013..=0.8).contains(&y) {
+                    box_t
+                } else if dx < 0.0 && (-4.0 / dx * dy).abs() <= 2.0 {
+                    -4.0 / dx
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        let lms = extract(&scan, &LandmarkParams::default());
+        let right = of_kind(&lms, LandmarkKind::Right);
+        let left = of_kind(&lms, LandmarkKind::Left);
+        assert_eq!((left.len(), right.len()), (1, 1), "{lms:?}");
+        // The seam: the nearer reading (179 deg) is the earlier one of the sweep => right.
+        assert!(
+            (right[0].angle - 179f64.to_radians()).abs() < 1e-9,
+            "{right:?}"
+        );
+        assert!((left[0].angle - (PI - 0.8f64.atan2(1.5))).abs() < 1f64.to_radians());
+    }
+
+    #[test]
+    fn a_clockwise_scan_keeps_the_left_right_convention() {
+        let mut scan = cast(
+            &[((4.0, -6.0), (4.0, 6.0)), ((1.5, -0.4), (1.5, 0.4))],
+            361,
+            PI,
+            8.0,
+        );
+        scan.ranges.reverse();
+        scan.angle_min = PI / 2.0;
+        scan.angle_increment = -scan.angle_increment;
+        let lms = extract(&scan, &LandmarkParams::default());
+        let left = of_kind(&lms, LandmarkKind::Left);
+        let right = of_kind(&lms, LandmarkKind::Right);
+        assert_eq!((left.len(), right.len()), (1, 1), "{lms:?}");
+        assert!(left[0].angle < 0.0 && right[0].angle > 0.0, "{lms:?}");
     }
 
     #[test]
