@@ -7,7 +7,7 @@ use rand::Rng;
 use std::path::PathBuf;
 use std::sync::Arc;
 use trp_runtime::{Action, Point, Pose};
-use trp_sim::bvh::cast_brute_force;
+use trp_sim::bvh::{cast_brute_force, Fan};
 use trp_sim::geometry::pt;
 use trp_sim::{rng, Sim, World};
 
@@ -82,6 +82,42 @@ fn vector_rays(c: &mut Criterion) {
                 .sum::<f64>()
         })
     });
+    // The same number of rays as 361-beam scans from the rays' origins (the simulator's way).
+    let fans: Vec<(Point, f64)> = rays
+        .iter()
+        .step_by(361)
+        .map(|&(o, d)| (o, d.y.atan2(d.x)))
+        .collect();
+    let step = std::f64::consts::PI / 360.0;
+    let mut dirs = Vec::with_capacity(361);
+    let mut out = vec![8.0; 361];
+    let mut scratch = Vec::new();
+    g.throughput(Throughput::Elements((fans.len() * 361) as u64));
+    g.bench_function(BenchmarkId::new("bvh-fan-361", fans.len() * 361), |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for &(o, heading) in &fans {
+                let first = heading - std::f64::consts::FRAC_PI_2;
+                dirs.clear();
+                dirs.extend((0..361).map(|k| {
+                    let a = first + k as f64 * step;
+                    pt(a.cos(), a.sin())
+                }));
+                out.fill(8.0);
+                let fan = Fan {
+                    origin: o,
+                    dirs: &dirs,
+                    first,
+                    step,
+                    max: 8.0,
+                };
+                world.walls.cast_fan(&fan, &mut out, &mut scratch);
+                sum += out.iter().sum::<f64>();
+            }
+            sum
+        })
+    });
+    g.throughput(Throughput::Elements(rays.len() as u64));
     g.bench_function(BenchmarkId::new("all-segments-baseline", rays.len()), |b| {
         b.iter(|| {
             rays.iter()

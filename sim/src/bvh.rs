@@ -19,6 +19,17 @@ struct Node {
     count: u32,
 }
 
+/// Rays from one origin at evenly spaced angles: `dirs[k]` is the unit direction at world
+/// angle `first + k * step`; ranges are wanted up to `max`.
+#[derive(Debug, Clone, Copy)]
+pub struct Fan<'a> {
+    pub origin: Point,
+    pub dirs: &'a [Point],
+    pub first: f64,
+    pub step: f64,
+    pub max: f64,
+}
+
 /// The hierarchy; segments are reordered so each leaf owns a contiguous run.
 #[derive(Debug, Clone, Default)]
 pub struct Bvh {
@@ -103,6 +114,77 @@ impl Bvh {
             }
         }
         hit.then_some(best)
+    }
+
+    /// Cast a fan of rays from one origin (a laser scan) at once: `dirs[k]` is the unit
+    /// direction of ray `k`, at world angle `first + k * step`. Each `out[k]` is lowered to
+    /// the nearest hit. The hierarchy culls segments beyond `max`; each remaining segment is
+    /// tested only against the rays inside the angle it subtends, so a scan costs about
+    /// (rays x segments in view) intersection tests instead of a traversal per ray. Exact: the
+    /// same intersection test as [`Bvh::cast`], over a one-ray margin each side.
+    pub fn cast_fan(&self, fan: &Fan<'_>, out: &mut [f64], scratch: &mut Vec<u32>) {
+        use std::f64::consts::{PI, TAU};
+        let Fan {
+            origin,
+            dirs,
+            first,
+            step,
+            max,
+        } = *fan;
+        scratch.clear();
+        self.near(origin, max, scratch);
+        let n = dirs.len().min(out.len());
+        if n == 0 || step <= 0.0 {
+            return;
+        }
+        let span = step * (n - 1) as f64;
+        for &si in scratch.iter() {
+            let seg = &self.segments[si as usize];
+            let a0 = ((seg.a.y - origin.y).atan2(seg.a.x - origin.x) - first).rem_euclid(TAU);
+            let a1 = ((seg.b.y - origin.y).atan2(seg.b.x - origin.x) - first).rem_euclid(TAU);
+            // A segment not through the origin subtends less than half a turn: the short arc.
+            let d = (a1 - a0).rem_euclid(TAU);
+            let (lo, width) = if d <= PI { (a0, d) } else { (a1, TAU - d) };
+            // The arc may also be reached going round once (it starts "behind" the fan).
+            for lo in [lo, lo - TAU] {
+                let hi = lo + width;
+                if hi < -step || lo > span + step {
+                    continue;
+                }
+                let k0 = ((lo / step).floor() - 1.0).max(0.0) as usize;
+                let k1 = (((hi / step).ceil() + 1.0).max(0.0) as usize).min(n - 1);
+                for k in k0..=k1 {
+                    if let Some(t) = seg.ray_hit(origin, dirs[k]) {
+                        if t < out[k] {
+                            out[k] = t;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Indices of the segments whose leaf box is nearer than `max` to `p`.
+    fn near(&self, p: Point, max: f64, found: &mut Vec<u32>) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            if node.bounds.distance_to(p) >= max {
+                continue;
+            }
+            if node.count > 0 {
+                found.extend(node.first..node.first + node.count);
+            } else if top + 2 <= stack.len() {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
     }
 
     /// The distance from `p` to the nearest segment, or `limit` when none is nearer.
@@ -218,6 +300,15 @@ mod tests {
             prop_assert_eq!(bvh.cast(o, dir, 30.0), cast_brute_force(&segs, o, dir, 30.0));
             let brute = segs.iter().map(|s| s.distance_to(o)).fold(30.0f64, f64::min);
             prop_assert_eq!(bvh.distance(o, 30.0), brute);
+            // A 181-ray fan over half a turn agrees ray by ray with single casts.
+            let first = angle - std::f64::consts::FRAC_PI_2;
+            let step = std::f64::consts::PI / 180.0;
+            let dirs: Vec<Point> = (0..181).map(|k| { let a = first + k as f64 * step; pt(a.cos(), a.sin()) }).collect();
+            let mut out = vec![8.0; 181];
+            bvh.cast_fan(&Fan { origin: o, dirs: &dirs, first, step, max: 8.0 }, &mut out, &mut Vec::new());
+            for (k, d) in dirs.iter().enumerate() {
+                prop_assert_eq!(out[k], bvh.cast(o, *d, 8.0).unwrap_or(8.0), "ray {}", k);
+            }
         }
     }
 }

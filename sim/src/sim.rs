@@ -6,6 +6,7 @@
 //! longer than [`robot::MAX_SUBSTEP`], checked against walls, map cells and the movers' new
 //! positions; on contact it stays at its last free sub-step and a collision is recorded.
 
+use crate::bvh::Fan;
 use crate::geometry::{dist, pt, Disc};
 use crate::rng::{split, Normal};
 use crate::robot::{self, RADIUS, TICK};
@@ -56,6 +57,9 @@ pub struct Sim {
     path: Vec<Point>,
     /// cos and sin of each beam's bearing in the robot frame.
     beams: Vec<(f64, f64)>,
+    /// This tick's world-frame beam directions, and the fan caster's scratch.
+    dirs: Vec<Point>,
+    fan_scratch: Vec<u32>,
     scan: Scan,
     sonar_angles: Vec<f64>,
     sonar: Vec<f64>,
@@ -104,6 +108,8 @@ impl Sim {
         };
         let mut sim = Sim {
             beams: beams.collect(),
+            dirs: Vec::new(),
+            fan_scratch: Vec::new(),
             world,
             pose: start,
             goal,
@@ -209,15 +215,47 @@ impl Sim {
         let origin = pt(self.pose.x, self.pose.y);
         let max = self.world.laser.max_range;
         let sigma = self.world.laser.noise_sigma;
-        for (k, &(bc, bs)) in self.beams.iter().enumerate() {
-            let dir = pt(c * bc - s * bs, s * bc + c * bs);
-            let mut r = self.cast(origin, dir, max);
-            if r < max && sigma > 0.0 {
-                r = (r + sigma * self.noise.sample()).clamp(0.0, max - 1e-3);
+        // Static geometry first: the grid ray by ray, the walls as one fan; then the movers.
+        self.dirs.clear();
+        self.dirs.extend(
+            self.beams
+                .iter()
+                .map(|&(bc, bs)| pt(c * bc - s * bs, s * bc + c * bs)),
+        );
+        let mut ranges = std::mem::take(&mut self.scan.ranges);
+        match &self.world.grid {
+            Some(g) => {
+                for (r, d) in ranges.iter_mut().zip(&self.dirs) {
+                    *r = g.cast(origin, *d, max).unwrap_or(max);
+                }
+            }
+            None => ranges.fill(max),
+        }
+        let first = self.pose.theta + self.scan.angle_min;
+        let fan = Fan {
+            origin,
+            dirs: &self.dirs,
+            first,
+            step: self.scan.angle_increment,
+            max,
+        };
+        self.world
+            .walls
+            .cast_fan(&fan, &mut ranges, &mut self.fan_scratch);
+        let discs: Vec<Disc> = self.discs().collect();
+        for (r, d) in ranges.iter_mut().zip(&self.dirs) {
+            for disc in &discs {
+                if let Some(t) = disc.ray_hit(origin, *d) {
+                    *r = r.min(t);
+                }
+            }
+            if *r < max && sigma > 0.0 {
+                *r = (*r + sigma * self.noise.sample()).clamp(0.0, max - 1e-3);
             }
             // Millimetre resolution, like the LMS200's; keeps traces short and exact.
-            self.scan.ranges[k] = (r * 1000.0).round() / 1000.0;
+            *r = (*r * 1000.0).round() / 1000.0;
         }
+        self.scan.ranges = ranges;
         let sonar_max = self.world.sonar.max_range;
         let sonar_sigma = self.world.sonar.noise_sigma;
         for k in 0..self.sonar_angles.len() {
