@@ -47,7 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // Only the ticks that are drawn keep their scan points.
     let keeps_scan = |i: usize| match args.tick {
         Some(n) => i == n,
-        None => i % every == 0,
+        None => i.checked_rem(every) == Some(0),
     };
     let frames = match read_frames(&args.trace, wanted, keeps_scan) {
         Ok(frames) => frames,
