@@ -735,3 +735,33 @@ fn lowered_examples_meet_the_ir_contract() {
         }
     }
 }
+
+#[test]
+fn wander_lowers_to_the_expected_ir() {
+    // The whole decision IR of the paper's wander, memoised: closest_obst(S) and front_zone(S)
+    // are each one shared slot.
+    let listing = compile("wander").to_string();
+    let listing = listing.replace(&root().display().to_string(), "<root>");
+    insta::assert_snapshot!(listing, @r#"
+    enum 0 Zone { obstacle, obstacle_free }
+    memo 0 = front_zone(state)
+    memo 1 = closest_obst(state)
+    concept 0 front_zone(S: State) -> Zone, 4 regs  (<root>/examples/nav/wander.trp:11)
+      rule 0 => Zone::obstacle  (line 12)
+        memo 1 -> r1, r2, r3
+        r2 <= 0.49
+      rule 1 => Zone::obstacle_free  (line 13)
+    trp 0 wander(S: State), 5 regs  (<root>/examples/nav/wander.trp:17)
+      rule 0 go_fwd  (line 18)
+        memo 0 -> r1
+        r1 = Zone::obstacle_free
+      rule 1 turn_left  (line 20)
+        memo 0 -> r1
+        r1 = Zone::obstacle
+        memo 1 -> r2, r3, r4
+        r4 <= -1.51
+      rule 2 turn_right  (line 21)
+        memo 0 -> r1
+        r1 = Zone::obstacle
+    "#);
+}

@@ -22,7 +22,8 @@
 //! it, so TRP and concept outputs over the state can be computed once per tick and shared
 //! ([`Op::Memo`], [`MemoSlot`], [`Program::memoize`]).
 //!
-//! [`Program::validate`] checks this contract; lowering's output passes it.
+//! [`Program::validate`] checks this contract; lowering's output passes it. `Display` prints a
+//! readable listing.
 //!
 //! How a code generator reads a rule, e.g. wander's
 //! `turn_left :- front_zone(S) = obstacle, closest_obst(S, _, _, A), A <= -1.51 rad.`
@@ -41,6 +42,7 @@
 //! a loop over the predicate's clauses and, inside, the clause body's own loops, the caller's
 //! rest nested innermost (or a closure / callback per solution).
 
+mod display;
 mod validate;
 
 pub use trp_grammar::ast::CmpOp;

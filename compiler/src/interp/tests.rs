@@ -1013,6 +1013,8 @@ mod hostile {
         runner
             .run(&program(), |p| {
                 let valid = p.validate().is_ok();
+                // The listing names whatever it can and never panics on bad indices.
+                prop_assert!(p.to_string().contains("trp 0 t0(S: State)"));
                 let mut interp = Interpreter::new(Arc::new(p), TrpId(0)).expect("t0 takes a state");
                 let first = interp.tick(&s);
                 // Ticks are pure: the same state gives the same decision.
