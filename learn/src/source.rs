@@ -1,7 +1,7 @@
 //! Opening any input that holds raw records: a raw JSON Lines trace or a CARMEN log, plain or
 //! gzip, told apart by content (a JSON trace's first non-blank byte is `{`).
 
-use crate::carmen::{CarmenOptions, CarmenReader};
+use crate::carmen::{CarmenOptions, CarmenReader, CarmenStats};
 use crate::input;
 use crate::trace::{RawTraceReader, TraceError};
 use std::io::{self, BufRead};
@@ -21,8 +21,34 @@ pub enum Format {
     Auto,
 }
 
+type Input = Box<dyn BufRead + Send>;
+
 /// Raw records with the line each came from, or errors; see [`TraceError::is_bad_record`].
-pub type RawRecords = Box<dyn Iterator<Item = Result<(u64, RawRecord), TraceError>> + Send>;
+pub enum RawRecords {
+    Raw(RawTraceReader<Input>),
+    Carmen(CarmenReader<Input>),
+}
+
+impl RawRecords {
+    /// The quirks met so far, for a CARMEN log.
+    pub fn carmen_stats(&self) -> Option<CarmenStats> {
+        match self {
+            Self::Raw(_) => None,
+            Self::Carmen(reader) => Some(reader.stats()),
+        }
+    }
+}
+
+impl Iterator for RawRecords {
+    type Item = Result<(u64, RawRecord), TraceError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self {
+            Self::Raw(reader) => reader.next(),
+            Self::Carmen(reader) => reader.next(),
+        }
+    }
+}
 
 /// Look at the start of `input` (without consuming it) to tell a raw trace from a CARMEN log.
 /// An empty input counts as a raw trace (it holds no records either way).
@@ -49,8 +75,8 @@ pub fn open(
         other => other,
     };
     Ok(match format {
-        Format::Carmen => Box::new(CarmenReader::new(reader, name, carmen)),
-        Format::Raw | Format::Auto => Box::new(RawTraceReader::new(reader, name)),
+        Format::Carmen => RawRecords::Carmen(CarmenReader::new(reader, name, carmen)),
+        Format::Raw | Format::Auto => RawRecords::Raw(RawTraceReader::new(reader, name)),
     })
 }
 

@@ -121,7 +121,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let input_len = std::fs::metadata(&args.input).map(|m| m.len()).unwrap_or(0);
     let read_bytes = Arc::new(AtomicU64::new(0));
-    let records = source::open(&args.input, format, carmen, Some(read_bytes.clone()))?;
+    let mut records = source::open(&args.input, format, carmen, Some(read_bytes.clone()))?;
 
     let out: Box<dyn Write> = if args.output.as_os_str() == "-" {
         Box::new(std::io::stdout().lock())
@@ -150,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Ok(())
     };
-    for item in records {
+    for item in records.by_ref() {
         match item {
             Ok((_, raw)) => abstractor.push(&raw, &mut ready),
             Err(err) if err.is_bad_record() && args.skip_bad => {
@@ -180,6 +180,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     progress.finish_and_clear();
 
     eprintln!("{}: {summary}", args.input.display());
+    if let Some(stats) = records.carmen_stats() {
+        eprintln!(
+            "CARMEN: {} scans, {} ODOM lines ({} echoes skipped), {} other lines ignored",
+            stats.scans, stats.odom_lines, stats.echoed_odom_skipped, stats.ignored_lines
+        );
+        if stats.backward_scan_times > 0 {
+            eprintln!(
+                "note: {} kept the previous time (their timestamps went backwards)",
+                plural(stats.backward_scan_times, "scan")
+            );
+        }
+    }
     if summary.skipped > 0 {
         eprintln!("warning: skipped {}", plural(summary.skipped, "bad record"));
     }
