@@ -176,36 +176,7 @@ impl Counts {
     }
 }
 
-/// A literal as canonical text, ignoring spans (`deg` converted, so `90 deg` = `1.5707.. rad`).
-fn lit_key(l: &Literal) -> String {
-    let mut out = String::new();
-    write_lit(&mut out, l);
-    out
-}
-
-fn write_lit(out: &mut String, l: &Literal) {
-    match l {
-        Literal::Call { name, args, .. } => write_call(out, &name.name, args),
-        Literal::Compare { lhs, op, rhs, .. } => {
-            write_term(out, lhs);
-            out.push(' ');
-            out.push_str(op.symbol());
-            out.push(' ');
-            write_term(out, rhs);
-        }
-        Literal::Not { body, .. } => {
-            out.push_str("not (");
-            for (i, l) in body.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                write_lit(out, l);
-            }
-            out.push(')');
-        }
-    }
-}
-
+/// Terms as canonical text, ignoring spans (`deg` converted to radians), as map keys.
 fn write_call(out: &mut String, name: &str, args: &[Term]) {
     out.push_str(name);
     out.push('(');
@@ -242,7 +213,7 @@ fn term_key(t: &Term) -> String {
 }
 
 /// `T op c` as (T's key, the interval of values it allows).
-fn threshold(l: &Literal) -> Option<(String, Interval)> {
+fn threshold(l: &Literal) -> Option<(&Term, Interval)> {
     let Literal::Compare { lhs, op, rhs, .. } = l else {
         return None;
     };
@@ -258,7 +229,81 @@ fn threshold(l: &Literal) -> Option<(String, Interval)> {
         (Some(c), None) => (rhs, flip(*op), c),
         _ => return None,
     };
-    Interval::of(op, c).map(|i| (term_key(term), i))
+    Interval::of(op, c).map(|i| (term, i))
+}
+
+/// A number in a canonical unit class: degrees become radians, so `90 deg` = `1.57.. rad`.
+fn canonical(value: f64, unit: Option<Unit>) -> (f64, u8) {
+    match unit {
+        None => (value, 0),
+        Some(Unit::M) => (value, 1),
+        Some(Unit::Rad) => (value, 2),
+        Some(Unit::Deg) => (value.to_radians(), 2),
+    }
+}
+
+/// Literals equal as written, ignoring spans.
+fn same_lit(a: &Literal, b: &Literal) -> bool {
+    match (a, b) {
+        (
+            Literal::Call {
+                name: n1, args: a1, ..
+            },
+            Literal::Call {
+                name: n2, args: a2, ..
+            },
+        ) => n1.name == n2.name && same_terms(a1, a2),
+        (
+            Literal::Compare {
+                lhs: l1,
+                op: o1,
+                rhs: r1,
+                ..
+            },
+            Literal::Compare {
+                lhs: l2,
+                op: o2,
+                rhs: r2,
+                ..
+            },
+        ) => o1 == o2 && same_term(l1, l2) && same_term(r1, r2),
+        (Literal::Not { body: b1, .. }, Literal::Not { body: b2, .. }) => {
+            b1.len() == b2.len() && b1.iter().zip(b2).all(|(x, y)| same_lit(x, y))
+        }
+        _ => false,
+    }
+}
+
+fn same_terms(a: &[Term], b: &[Term]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| same_term(x, y))
+}
+
+fn same_term(a: &Term, b: &Term) -> bool {
+    match (a, b) {
+        (Term::Var(x), Term::Var(y)) | (Term::Symbol(x), Term::Symbol(y)) => x.name == y.name,
+        (Term::Wildcard(_), Term::Wildcard(_)) => true,
+        (
+            Term::Number {
+                value: v1,
+                unit: u1,
+                ..
+            },
+            Term::Number {
+                value: v2,
+                unit: u2,
+                ..
+            },
+        ) => canonical(*v1, *u1) == canonical(*v2, *u2),
+        (
+            Term::Call {
+                name: n1, args: a1, ..
+            },
+            Term::Call {
+                name: n2, args: a2, ..
+            },
+        ) => n1.name == n2.name && same_terms(a1, a2),
+        _ => false,
+    }
 }
 
 fn flip(op: CmpOp) -> CmpOp {
@@ -328,29 +373,28 @@ impl Interval {
     }
 }
 
-/// A literal prepared for implication tests: its key and, for a threshold, its term and
-/// interval (computed once per literal, not once per pair of rules).
-struct Prepared {
-    key: String,
-    threshold: Option<(String, Interval)>,
+/// A literal prepared for implication tests: for a threshold, its term and interval
+/// (computed once per literal, not once per pair of rules).
+struct Prepared<'a> {
+    lit: &'a Literal,
+    threshold: Option<(&'a Term, Interval)>,
 }
 
-impl Prepared {
-    fn new(l: &Literal) -> Self {
+impl<'a> Prepared<'a> {
+    fn new(lit: &'a Literal) -> Self {
         Prepared {
-            key: lit_key(l),
-            threshold: threshold(l),
+            lit,
+            threshold: threshold(lit),
         }
     }
 
     /// Does this (later) literal imply `earlier`?
-    fn implies(&self, earlier: &Prepared) -> bool {
-        if self.key == earlier.key {
-            return true;
-        }
+    fn implies(&self, earlier: &Prepared<'_>) -> bool {
         match (&self.threshold, &earlier.threshold) {
-            (Some((t1, i1)), Some((t2, i2))) => t1 == t2 && i1.within(*i2),
-            _ => false,
+            (Some((t1, i1)), Some((t2, i2))) => {
+                (same_term(t1, t2) && i1.within(*i2)) || same_lit(self.lit, earlier.lit)
+            }
+            _ => same_lit(self.lit, earlier.lit),
         }
     }
 }
@@ -364,13 +408,9 @@ fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnost
         .collect();
     for (j, (_, later_span)) in rules.iter().enumerate() {
         let later = &prepared[j];
-        let later_keys: HashSet<&str> = later.iter().map(|p| p.key.as_str()).collect();
         for (i, (_, earlier_span)) in rules.iter().enumerate().take(j) {
             let earlier = &prepared[i];
-            let all = earlier.iter().all(|e| {
-                later_keys.contains(e.key.as_str())
-                    || (e.threshold.is_some() && later.iter().any(|l| l.implies(e)))
-            });
+            let all = earlier.iter().all(|e| later.iter().any(|l| l.implies(e)));
             if all {
                 let why = if earlier.is_empty() {
                     "this rule has no condition, so it always fires".to_string()

@@ -171,6 +171,18 @@ pub fn lower(
     program
 }
 
+/// `text` with every run of whitespace collapsed to one space, trimmed.
+fn one_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for word in text.split_whitespace() {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        out.push_str(word);
+    }
+    out
+}
+
 fn bump(n: &mut u32) -> u32 {
     let v = *n;
     *n += 1;
@@ -259,18 +271,17 @@ impl Lowerer<'_> {
         ir::Source {
             file: self.files.name(m.file).to_string(),
             line: self.files.line_col(m.file, span.start as usize).0 as u32,
-            text: text.split_whitespace().collect::<Vec<_>>().join(" "),
+            text: one_line(text),
         }
     }
 
     /// A definition's header: its text up to the opening brace.
     fn header(&self, module: ModuleId, item: Span) -> ir::Source {
-        let mut s = self.source(module, item);
         let m = &self.loaded.modules[module];
         let full = self.files.source(m.file).get(item.range()).unwrap_or("");
         let cut = full.find('{').unwrap_or(full.len());
-        s.text = full[..cut].split_whitespace().collect::<Vec<_>>().join(" ");
-        s
+        let head = Span::new(item.start as usize, item.start as usize + cut);
+        self.source(module, head)
     }
 
     fn cond(&self, f: &mut Frame, body: &[Literal]) -> Cond {

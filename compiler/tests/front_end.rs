@@ -278,3 +278,16 @@ fn lowered_wander_matches_the_golden_ir() {
     let c = clean("wander.trp", WANDER);
     insta::assert_debug_snapshot!("wander_ir", c.program.expect("program"));
 }
+
+#[test]
+fn sources_name_the_header_and_rule_without_doc_comments() {
+    let c = clean(
+        "doc.trp",
+        "use nav::{State};\n\n/// Wander.\n/// More.\ntrp wander(S: State) -> Action {\n    /// Always.\n    go_fwd.\n}\n",
+    );
+    let p = c.program.expect("program");
+    assert_eq!(p.trps[0].source.text, "trp wander(S: State) -> Action");
+    assert_eq!(p.trps[0].source.line, 5);
+    assert_eq!(p.trps[0].rules[0].source.text, "go_fwd.");
+    assert_eq!(p.trps[0].rules[0].source.line, 7);
+}
