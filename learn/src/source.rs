@@ -26,7 +26,7 @@ type Input = Box<dyn BufRead + Send>;
 /// Raw records with the line each came from, or errors; see [`TraceError::is_bad_record`].
 pub enum RawRecords {
     Raw(RawTraceReader<Input>),
-    Carmen(CarmenReader<Input>),
+    Carmen(Box<CarmenReader<Input>>),
 }
 
 impl RawRecords {
@@ -75,7 +75,7 @@ pub fn open(
         other => other,
     };
     Ok(match format {
-        Format::Carmen => RawRecords::Carmen(CarmenReader::new(reader, name, carmen)),
+        Format::Carmen => RawRecords::Carmen(Box::new(CarmenReader::new(reader, name, carmen))),
         Format::Raw | Format::Auto => RawRecords::Raw(RawTraceReader::new(reader, name)),
     })
 }
