@@ -765,3 +765,27 @@ fn wander_lowers_to_the_expected_ir() {
         r1 = Zone::obstacle
     "#);
 }
+
+#[test]
+fn trp_tick_ir_lists_the_decision_ir() {
+    let out = trp(&["tick", "examples/nav/goto.trp", "--trp", "goto", "--ir"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let listing = String::from_utf8_lossy(&out.stdout);
+    // goto's conditions read orient's and wander's outputs, each computed once per tick.
+    for line in [
+        "memo 1 = trp orient(state)",
+        "memo 2 = trp wander(state)",
+        "  rule 1 wander(r0)  (line 12)",
+        "  rule 2 orient(r0)  (line 14)",
+        "    r1 = go_fwd",
+    ] {
+        assert!(
+            listing.lines().any(|l| l == line),
+            "missing {line:?} in:\n{listing}"
+        );
+    }
+}

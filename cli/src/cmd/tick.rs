@@ -20,7 +20,7 @@ use trp_runtime::trace::TraceRecord;
 use trp_runtime::{Action, Controller, State};
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("input").required(true).args(["state", "states"])))]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["state", "states", "ir"])))]
 pub struct Args {
     /// The .trp file that defines (or imports) the TRP.
     pub program: PathBuf,
@@ -33,6 +33,9 @@ pub struct Args {
     /// States as JSON Lines, bare or as trace records (`-` for stdin).
     #[arg(long, value_name = "FILE.jsonl")]
     pub states: Option<PathBuf>,
+    /// Print the decision IR the program compiles to (rules as ops) instead of ticking.
+    #[arg(long)]
+    pub ir: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -52,6 +55,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         );
     };
+    if args.ir {
+        print!("{program}");
+        return Ok(ExitCode::SUCCESS);
+    }
     let mut interp = Interpreter::new(Arc::new(program), top)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
@@ -306,13 +313,23 @@ fn open(path: &Path) -> anyhow::Result<(String, Box<dyn BufRead>)> {
 
 /// Read a whole (small) input: one state.
 fn read_all(path: &Path) -> anyhow::Result<(String, String)> {
-    let (name, mut input) = open(path)?;
+    let (name, input) = open(path)?;
     let mut text = String::new();
     input
+        .take(MAX_STATE_BYTES + 1)
         .read_to_string(&mut text)
         .with_context(|| format!("cannot read {name} (is it UTF-8 text?)"))?;
+    if text.len() as u64 > MAX_STATE_BYTES {
+        bail!(
+            "{name}: larger than {} MiB; one state is far smaller (use --states for a trace)",
+            MAX_STATE_BYTES >> 20
+        );
+    }
     Ok((name, text))
 }
+
+/// The most `--state` reads: a state with thousands of landmarks is well under a megabyte.
+const MAX_STATE_BYTES: u64 = 16 << 20;
 
 /// Check and lower the program, printing its diagnostics on stderr; `None` when it has
 /// errors (the caller exits 1).
