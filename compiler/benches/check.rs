@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 fn program(rules: usize) -> String {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut s = String::from(
-        "use nav::{State, closest_obst, goal_dist, goal_angle, in_goal, landmark, dist, kind, LandmarkKind};\n\n\
+        "use nav::{State, closest_obst, goal_dist, goal_angle, in_goal, landmark, dist, kind};\n\n\
          enum Zone { obstacle, obstacle_free }\n\n\
          concept front_zone(S: State) -> Zone {\n    obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.\n    obstacle_free.\n}\n\n",
     );
