@@ -190,6 +190,8 @@ pub struct Symbols {
     pub imports: Vec<Import>,
     /// Imports used by type names (recorded by [`Symbols::resolve_type`]).
     pub used_type_imports: std::cell::RefCell<HashSet<ImportId>>,
+    /// The standard library's module.
+    pub nav: Option<ModuleId>,
 }
 
 impl Symbols {
@@ -279,6 +281,16 @@ impl Symbols {
     ) -> Type {
         let name = ty.name.name.as_str();
         if let Some((_, t)) = BUILTIN_TYPES.iter().find(|(n, _)| *n == name) {
+            // Built-in types are in scope anyway, but they count as a use of `use nav::*`.
+            if let Some(scope) = self.scopes.get(module) {
+                if let Some(nav) = self.nav {
+                    for &g in &scope.globs {
+                        if self.imports[g].kind == ImportKind::Glob(nav) {
+                            self.used_type_imports.borrow_mut().insert(g);
+                        }
+                    }
+                }
+            }
             return *t;
         }
         let found = self.lookup(module, name);
@@ -347,6 +359,10 @@ pub const PRIMITIVE_ACTIONS: [&str; 6] = [
 pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
     let mut symbols = Symbols {
         scopes: vec![Scope::default(); loaded.modules.len()],
+        nav: loaded
+            .modules
+            .iter()
+            .position(|m| m.kind == ModuleKind::Nav),
         ..Symbols::default()
     };
     // 1. Own definitions.

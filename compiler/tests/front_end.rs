@@ -291,3 +291,21 @@ fn sources_name_the_header_and_rule_without_doc_comments() {
     assert_eq!(p.trps[0].rules[0].source.text, "go_fwd.");
     assert_eq!(p.trps[0].rules[0].source.line, 7);
 }
+
+#[test]
+fn a_nav_glob_used_only_for_types_is_used() {
+    let c = compile_source(
+        "g.trp",
+        "use nav::*;\n\ntrp idle(S: State) -> Action {\n    stop.\n}\n",
+    );
+    assert!(
+        c.diagnostics.is_empty(),
+        "{}",
+        c.render(false, MessageFormat::Human)
+    );
+    let c = compile_source(
+        "u.trp",
+        "use nav::*;\n\nenum Zone { a, b }\n\nconcept z(Z: Zone) -> Zone {\n    a.\n}\n",
+    );
+    assert_eq!(codes(&c), ["W0004"]);
+}
