@@ -725,6 +725,46 @@ impl Cx<'_, '_> {
         }
     }
 
+    /// A constant compared with an untyped variable: unknown, or a value of several enums.
+    fn unresolved_constant(&mut self, s: &Ident) {
+        let owners = self.enums_with_variant(&s.name);
+        if owners.len() > 1 {
+            let names: Vec<String> = owners
+                .iter()
+                .map(|(d, _)| format!("`{}`", self.symbols.def(*d).name))
+                .collect();
+            self.diags.push(
+                Diagnostic::error(codes::UNKNOWN_VALUE, format!("`{}` is ambiguous", s.name))
+                    .at(self.file, s.span, format!("a value of {}", names.join(" and ")))
+                    .help("compare it with a term of known type (a concept, or a variable bound by a typed argument)"),
+            );
+            return;
+        }
+        let mut values: Vec<String> = PRIMITIVE_ACTIONS.iter().map(|a| a.to_string()).collect();
+        values.extend(["true".to_string(), "false".to_string()]);
+        for d in self.symbols.ids() {
+            if self.symbols.def(d).kind == DefKind::Enum {
+                values.extend(
+                    self.symbols.variants[d.index()]
+                        .iter()
+                        .map(|(n, _)| n.clone()),
+                );
+            }
+        }
+        let mut d = Diagnostic::error(codes::UNKNOWN_VALUE, format!("unknown value `{}`", s.name))
+            .at(
+                self.file,
+                s.span,
+                "not an enum value, an action or a Boolean",
+            );
+        if let Some(best) = suggest::closest(&s.name, values.iter().map(String::as_str)) {
+            d = d
+                .help(format!("did you mean `{best}`?"))
+                .fix(self.file, s.span, best);
+        }
+        self.diags.push(d);
+    }
+
     fn unknown_value(&mut self, s: &Ident, expected: Type, candidates: Vec<&str>) {
         let exp = expected.display(self.symbols);
         let owners = self.enums_with_variant(&s.name);
@@ -796,7 +836,15 @@ impl Cx<'_, '_> {
                     self.check_term(anchor, t);
                     t
                 }
-                None => Type::Error,
+                None => {
+                    // Neither side says what type it is: a constant must then name one value.
+                    for side in [anchor, other] {
+                        if let Term::Symbol(sym) = side {
+                            self.unresolved_constant(sym);
+                        }
+                    }
+                    Type::Error
+                }
             },
         };
         if !matches!(op, CmpOp::Eq | CmpOp::Ne) && !ty.is_numeric() {
