@@ -341,3 +341,44 @@ fn freiburg_079_renders_as_a_building() {
         "landmarks are drawn"
     );
 }
+
+/// The synthetic corridor log (a 2 m corridor, a box ahead on the left, the corridor's end
+/// 6 m ahead) abstracted, one line per landmark: the golden that a reviewer reads.
+#[test]
+fn the_corridor_log_abstracts_to_the_expected_landmarks() {
+    let out = trp(&["abstract", &corpus("corridor.log"), "-o", "-"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let mut listing = String::new();
+    for r in high_level(&out.stdout) {
+        listing += &format!("t={:.2} {} rear={}\n", r.t, r.action, r.state.rear);
+        for l in &r.state.landmarks {
+            listing += &format!(
+                "  {:<6} {:5.2} m {:6.1} deg attr {:4.2}\n",
+                l.kind.name(),
+                l.dist,
+                l.angle.to_degrees(),
+                l.attr
+            );
+        }
+    }
+    insta::assert_snapshot!(listing, @r"
+    t=0.00 go_fwd rear=false
+      left    3.01 m    4.0 deg attr 3.00
+      right   3.06 m   11.0 deg attr 1.75
+      wall    1.00 m  -90.0 deg attr 3.27
+      wall    6.00 m    0.0 deg attr 1.26
+      wall    1.00 m   90.0 deg attr 3.27
+    t=0.25 go_fwd rear=false
+      left    2.88 m    4.0 deg attr 3.00
+      right   2.93 m   11.0 deg attr 1.88
+      wall    1.00 m  -90.0 deg attr 3.27
+      wall    5.88 m   -0.0 deg attr 1.24
+      wall    1.00 m   90.0 deg attr 3.27
+    t=0.50 go_fwd rear=false
+      left    2.87 m    4.0 deg attr 2.89
+      right   2.81 m   12.0 deg attr 1.63
+      wall    1.00 m  -90.0 deg attr 3.27
+      wall    5.75 m    0.0 deg attr 1.21
+      wall    1.00 m   90.0 deg attr 3.27
+    ");
+}

@@ -6,7 +6,9 @@
 //! * **Discontinuities**: consecutive valid readings whose ranges differ by more than
 //!   [`LandmarkParams::jump`]. The nearer reading is the landmark; its kind says on which side
 //!   of the jump it lies: nearer reading on the left (larger bearing) => [`LandmarkKind::Left`],
-//!   on the right => [`LandmarkKind::Right`]. `attr` is the depth `|r1 - r2|`. A full-circle
+//!   on the right => [`LandmarkKind::Right`]. `attr` is the depth `|r1 - r2|`. Jumps that a
+//!   wall seen nearly edge on would make are not discontinuities
+//!   ([`LandmarkParams::grazing_angle`]). A full-circle
 //!   scan is also checked across its seam (last and first valid readings).
 //! * **Walls**: split-and-merge line fitting over runs of neighbouring points, each segment
 //!   refined by total least squares (orthogonal regression). `attr` is the length; `dist` and
@@ -29,6 +31,12 @@ pub struct LandmarkParams {
     /// Range difference between consecutive valid readings that makes a discontinuity, metres.
     /// Default 0.20.
     pub jump: f64,
+    /// A jump is also required to be wider than a surface seen at this incidence angle would
+    /// make it (the adaptive breakpoint rule of Borges & Aldon): two points `dphi` apart whose
+    /// gap is under `r * sin(dphi) / sin(grazing_angle - dphi)` may lie on one wall seen edge
+    /// on, as a corridor's walls are far ahead, and make no discontinuity. Radians; default
+    /// 10 degrees; 0 keeps the paper's rule alone.
+    pub grazing_angle: f64,
     /// A point farther than this from the chord of a segment splits it, metres. Default 0.05.
     pub split_distance: f64,
     /// Fewest points a wall is fitted from. Default 9.
@@ -53,6 +61,7 @@ impl Default for LandmarkParams {
     fn default() -> Self {
         Self {
             jump: 0.20,
+            grazing_angle: 10f64.to_radians(),
             split_distance: 0.05,
             min_wall_points: 9,
             min_wall_length: 0.5,
@@ -173,6 +182,12 @@ fn collect_points(scan: &Scan, scratch: &mut Scratch) {
     }
 }
 
+/// The absolute difference of two bearings, wrapped into [0, pi].
+fn angle_between(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::TAU);
+    d.min(std::f64::consts::TAU - d)
+}
+
 /// Whether the scan goes once round the full circle, so that its last beam neighbours its first.
 fn is_full_circle(scan: &Scan) -> bool {
     let step = scan.angle_increment.abs();
@@ -197,6 +212,15 @@ fn discontinuities(
         }
         let near_is_later = later.range < earlier.range;
         let near = if near_is_later { later } else { earlier };
+        if params.grazing_angle > 0.0 {
+            let dphi = angle_between(earlier.angle, later.angle);
+            if dphi < params.grazing_angle {
+                let surface_gap = near.range * dphi.sin() / (params.grazing_angle - dphi).sin();
+                if (earlier.p - later.p).norm() <= surface_gap {
+                    return;
+                }
+            }
+        }
         // The later reading of a counter-clockwise sweep lies to the left of the jump (and to
         // the right in a clockwise one).
         let kind = if near_is_later == counter_clockwise {
@@ -563,6 +587,28 @@ mod tests {
         let right = of_kind(&lms, LandmarkKind::Right);
         assert_eq!((left.len(), right.len()), (1, 1), "{lms:?}");
         assert!(left[0].angle < 0.0 && right[0].angle > 0.0, "{lms:?}");
+    }
+
+    #[test]
+    fn a_corridor_seen_edge_on_gives_no_discontinuities() {
+        // Side walls 1 m either side: far ahead the readings along each wall jump by more than
+        // 0.20 m from beam to beam, but the surface is continuous. A 5 m range sees the walls
+        // at incidences down to 11.5 degrees, above the default grazing angle (below it the
+        // rule cannot tell a wall from a jump, a documented limit).
+        let corridor = [((-10.0, 1.0), (10.0, 1.0)), ((-10.0, -1.0), (10.0, -1.0))];
+        let scan = cast(&corridor, 181, PI, 5.0);
+        let count = |params: &LandmarkParams| {
+            let lms = extract(&scan, params);
+            lms.iter()
+                .filter(|l| matches!(l.kind, LandmarkKind::Left | LandmarkKind::Right))
+                .count()
+        };
+        assert_eq!(count(&LandmarkParams::default()), 0);
+        let papers_rule = LandmarkParams {
+            grazing_angle: 0.0,
+            ..LandmarkParams::default()
+        };
+        assert!(count(&papers_rule) > 4);
     }
 
     #[test]
