@@ -288,6 +288,19 @@ fn fmt_leaves_a_file_with_syntax_errors_untouched() {
 }
 
 #[test]
+fn fmt_of_a_missing_file_fails_clearly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("nope.trp").display().to_string();
+    let out = trp(&["fmt", &path]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cannot read") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn fmt_dash_reads_stdin_and_writes_stdout() {
     use std::io::Write;
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))

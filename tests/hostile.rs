@@ -130,6 +130,14 @@ fn a_directory_instead_of_a_file() {
 }
 
 #[test]
+fn a_device_that_never_ends() {
+    let zero = Path::new("/dev/zero");
+    if zero.exists() {
+        assert_rejected_path(zero, "not a regular file");
+    }
+}
+
+#[test]
 fn a_missing_file() {
     let dir = tempfile::tempdir().expect("tempdir");
     assert_rejected_path(&dir.path().join("nope.trp"), "error[E0100]");

@@ -27,10 +27,25 @@ pub trait FileLoader {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FsLoader;
 
+/// Largest source file read (a `.trp` program is kilobytes; this bounds memory and time on a
+/// wrong path such as a log file).
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
 impl FileLoader for FsLoader {
     fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        if path.is_dir() {
+        let meta = std::fs::metadata(path)?;
+        if meta.is_dir() {
             return Err(std::io::Error::other("is a directory, not a .trp file"));
+        }
+        // Devices and pipes (`/dev/zero`, a FIFO) could be read forever.
+        if !meta.is_file() {
+            return Err(std::io::Error::other("not a regular file"));
+        }
+        if meta.len() > MAX_FILE_BYTES {
+            return Err(std::io::Error::other(format!(
+                "{} bytes is too large for a .trp file (limit {MAX_FILE_BYTES})",
+                meta.len()
+            )));
         }
         std::fs::read(path)
     }

@@ -8,7 +8,7 @@
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use trp_compiler::{Diagnostic, MessageFormat, SourceFiles};
+use trp_compiler::{Diagnostic, FileLoader, MessageFormat, SourceFiles};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -110,11 +110,8 @@ fn format_stdin(check: bool) -> Outcome {
 
 fn format_file(path: &Path, check: bool) -> Outcome {
     let name = path.display().to_string();
-    if path.is_dir() {
-        eprintln!("error: `{name}` is a directory; name the .trp files in it");
-        return Outcome::Failed;
-    }
-    let bytes = match std::fs::read(path) {
+    // The checker's loader: refuses directories, devices and oversized files.
+    let bytes = match trp_compiler::FsLoader.read(path) {
         Ok(b) => b,
         Err(e) => {
             eprintln!("error: cannot read `{name}`: {e}");
