@@ -51,12 +51,8 @@ fn corpus_is_large_and_covers_every_checker_code() {
     let covered: std::collections::HashSet<String> =
         names.iter().map(|n| expected_code(n)).collect();
     for info in trp_compiler::codes::CODES {
-        // An unreadable file and a flood of diagnostics cannot live in a corpus file;
-        // tests/hostile.rs covers both.
-        let elsewhere = [
-            trp_compiler::codes::UNREADABLE_FILE,
-            trp_compiler::codes::TOO_MANY_DIAGNOSTICS,
-        ];
+        // A flood of diagnostics cannot live in a small corpus file; tests/hostile.rs has it.
+        let elsewhere = [trp_compiler::codes::TOO_MANY_DIAGNOSTICS];
         if !elsewhere.contains(&info.code) {
             assert!(
                 covered.contains(info.code),
