@@ -535,6 +535,17 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
         };
         let mut sig = Signature::default();
         for p in params {
+            if let Some(first) = sig.params.iter().find(|q| q.name == p.name.name) {
+                diags.push(
+                    Diagnostic::error(
+                        codes::DUPLICATE_DEFINITION,
+                        format!("parameter `{}` is declared twice", p.name.name),
+                    )
+                    .at(module.file, p.name.span, "declared again here")
+                    .label(module.file, first.span, "first declared here")
+                    .help("give each parameter its own name"),
+                );
+            }
             let mode = p.mode.unwrap_or(Mode::In);
             if let (Some(word), Some(m)) = (kind_word, p.mode) {
                 if m != Mode::In {
