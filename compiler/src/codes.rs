@@ -45,6 +45,7 @@ pub const BAD_PARAM_MODE: &str = "E0128";
 pub const UNKNOWN_EXTERN: &str = "E0129";
 pub const EMPTY_MODULE: &str = "E0130";
 pub const TOO_MANY_DIAGNOSTICS: &str = "E0131";
+pub const HEAD_EXPRESSION: &str = "E0132";
 /// Re-exported from the grammar so the loader can use it for unreadable imports.
 pub const INVALID_UTF8: &str = trp_grammar::error::INVALID_UTF8;
 
@@ -215,6 +216,11 @@ pub const CODES: &[CodeInfo] = &[
         code: TOO_MANY_DIAGNOSTICS,
         title: "too many diagnostics",
         explanation: "A file produced more than 100 diagnostics; the rest are counted, not shown. This usually means the file is not a `.trp` program (generated garbage, a binary) or one early mistake repeats everywhere.\n\n```trp\ngo_fwd :- x(S). go_fwd :- x(S). go_fwd :- x(S).   // ... 10,000 times, `x` unknown\n```\n\nFix: fix the first diagnostics and check again.",
+    },
+    CodeInfo {
+        code: HEAD_EXPRESSION,
+        title: "call in a clause head",
+        explanation: "The arguments in a clause head are matched against the caller's values, so they are variables or constants; a call there has nothing to compute from. (The result after `=` may be computed.)\n\n```trp\npred far(+D: Meters) {\n    far(dist(L)) :- dist(L) > 3 m.   // error\n}\n```\n\nFix: take the value as a parameter and compute in the body: `far(D) :- D > 3 m.`",
     },
     CodeInfo {
         code: SHADOWED_RULE,

@@ -148,6 +148,21 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
                             );
                         }
                         cx.args(&clause.head, &clause.args, clause.span, sig);
+                        for arg in &clause.args {
+                            if let Term::Call { name, span, .. } = arg {
+                                cx.diags.push(
+                                    Diagnostic::error(
+                                        codes::HEAD_EXPRESSION,
+                                        "a clause head takes variables and constants, not calls",
+                                    )
+                                    .at(cx.file, *span, format!("a call of `{}`", name.name))
+                                    .help(format!(
+                                        "name it with a variable and compute it in the body: `..., X = {}(...)`",
+                                        name.name
+                                    )),
+                                );
+                            }
+                        }
                         match (&clause.result, sig.result) {
                             (Some(r), Some(t)) => cx.check_term(r, t),
                             (Some(r), None) => cx.diags.push(
