@@ -122,11 +122,10 @@ pub fn extract_into(
 ) {
     out.clear();
     collect_points(scan, scratch);
-    let counter_clockwise = scan.angle_increment >= 0.0;
     discontinuities(
         &scratch.points,
         params,
-        counter_clockwise,
+        scan.angle_increment,
         is_full_circle(scan),
         out,
     );
@@ -196,14 +195,18 @@ fn is_full_circle(scan: &Scan) -> bool {
 }
 
 /// Discontinuities between consecutive valid points; with `wraps`, also between the last and
-/// the first (a full-circle scan's seam).
+/// the first (a full-circle scan's seam). `step` is the scan's angle increment; its sign gives the
+/// direction of the sweep.
 fn discontinuities(
     points: &[ScanPoint],
     params: &LandmarkParams,
-    counter_clockwise: bool,
+    step: f64,
     wraps: bool,
     out: &mut Vec<Landmark>,
 ) {
+    let counter_clockwise = step >= 0.0;
+    let step = step.abs();
+    let step_factor = step.sin() / (params.grazing_angle - step).sin();
     // `earlier` comes before `later` in the sweep; the landmark is the nearer of the two.
     let mut check = |earlier: &ScanPoint, later: &ScanPoint| {
         let depth = (earlier.range - later.range).abs();
@@ -215,7 +218,13 @@ fn discontinuities(
         if params.grazing_angle > 0.0 {
             let dphi = angle_between(earlier.angle, later.angle);
             if dphi < params.grazing_angle {
-                let surface_gap = near.range * dphi.sin() / (params.grazing_angle - dphi).sin();
+                // Neighbouring beams, the usual case, share one factor: no trigonometry.
+                let factor = if (dphi - step).abs() < 1e-12 {
+                    step_factor
+                } else {
+                    dphi.sin() / (params.grazing_angle - dphi).sin()
+                };
+                let surface_gap = near.range * factor;
                 if (earlier.p - later.p).norm() <= surface_gap {
                     return;
                 }
