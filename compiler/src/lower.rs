@@ -354,22 +354,17 @@ impl Lowerer<'_> {
         }
         // Outputs go to fresh registers; binding a variable that is already bound becomes a test.
         let mut outputs = Vec::new();
-        let mut tests = Vec::new();
+        // Constants and calls in output positions are compared after the call.
+        let mut tests: Vec<(Reg, &Term)> = Vec::new();
         for t in &out_terms {
             let r = f.fresh();
             outputs.push(r);
             match t {
-                Term::Var(v) => match f.vars.get(&v.name) {
-                    Some(&bound) => tests.push((r, Operand::Reg(bound))),
-                    None => {
-                        f.vars.insert(v.name.clone(), r);
-                    }
-                },
-                Term::Wildcard(_) => {}
-                other => {
-                    let c = self.constant(f.module, other);
-                    tests.push((r, Operand::Const(c)));
+                Term::Var(v) if !f.vars.contains_key(&v.name) => {
+                    f.vars.insert(v.name.clone(), r);
                 }
+                Term::Wildcard(_) => {}
+                other => tests.push((r, other)),
             }
         }
         let result = if want_result && sig.result.is_some() {
@@ -413,10 +408,11 @@ impl Lowerer<'_> {
             _ => ops.push(fail_op()),
         }
         for (r, expected) in tests {
+            let rhs = self.operand(f, expected, ops);
             ops.push(Op::Compare {
                 lhs: Operand::Reg(r),
                 op: CmpOp::Eq,
-                rhs: expected,
+                rhs,
             });
         }
         result

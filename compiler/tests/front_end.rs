@@ -309,3 +309,28 @@ fn a_nav_glob_used_only_for_types_is_used() {
     );
     assert_eq!(codes(&c), ["W0004"]);
 }
+
+#[test]
+fn constants_and_calls_in_output_positions_are_tests() {
+    let c = clean(
+        "out.trp",
+        "use nav::{State, closest_obst, goal_dist};\n\ntrp w(S: State) -> Action {\n    stop :- closest_obst(S, _, 1 m, _).\n    turn_left :- closest_obst(S, _, goal_dist(S), _).\n    go_fwd.\n}\n",
+    );
+    let program = Arc::new(c.program.expect("program"));
+    let mut interp = Interpreter::new(program, trp_compiler::ir::TrpId(0)).expect("interpreter");
+    let at = |dist: f64, goal: Option<trp_runtime::Point>| State {
+        landmarks: vec![Landmark {
+            dist,
+            angle: 0.0,
+            attr: 0.0,
+            kind: LandmarkKind::Corner,
+        }],
+        goal,
+        ..State::default()
+    };
+    assert_eq!(interp.tick(&at(1.0, None)).action, Action::Stop);
+    assert_eq!(interp.tick(&at(2.0, None)).action, Action::GoFwd);
+    let goal = Some(trp_runtime::Point { x: 2.0, y: 0.0 });
+    assert_eq!(interp.tick(&at(2.0, goal)).action, Action::TurnLeft);
+    assert_eq!(interp.fault(), None);
+}

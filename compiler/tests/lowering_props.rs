@@ -28,6 +28,9 @@ const LITERALS: &[&str] = &[
     "near(S, L), kind(L) != wall",
     "clearance(S) > {d} m",
     "helper(S) = go_fwd",
+    "closest_obst(S, _, goal_dist(S), _)",
+    "closest_obst(S, L, _, _), landmark(S, L)",
+    "closest_obst(S, _, {d} m, _)",
 ];
 
 const ACTIONS: &[&str] = &[
