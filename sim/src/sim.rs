@@ -17,6 +17,9 @@ use std::sync::Arc;
 use trp_runtime::trace::{Odom, RawRecord};
 use trp_runtime::{Action, Point, Pose, Scan};
 
+/// How close (metres, surface to surface) a mover comes to the robot before it waits.
+pub const PERSONAL_SPACE: f64 = 0.2;
+
 /// A moving obstacle (or the leader) during an episode.
 #[derive(Debug, Clone)]
 pub struct Mover {
@@ -436,8 +439,13 @@ fn step_mover(world: &World, m: &mut Mover, robot: Point, rng: &mut ChaCha8Rng) 
         m.pos.x + (m.target.x - m.pos.x) * f,
         m.pos.y + (m.target.y - m.pos.y) * f,
     );
-    // People and the leader wait rather than walk into the robot.
-    if dist(next, robot) < m.spec.radius + RADIUS + 0.05 {
+    // People and the leader wait rather than come within arm's length of the robot
+    // ([`PERSONAL_SPACE`]), so only the robot can cause a collision with them.
+    if dist(next, robot) < m.spec.radius + RADIUS + PERSONAL_SPACE {
+        // A person walking at random turns elsewhere; one on a path waits.
+        if matches!(m.spec.motion, Motion::RandomWalk { .. }) {
+            m.target = m.pos;
+        }
         return;
     }
     m.travelled += dist(m.pos, next);

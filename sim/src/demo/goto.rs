@@ -19,6 +19,9 @@ pub const INFLATE: f64 = RADIUS + 0.15;
 pub const LOOKAHEAD: f64 = 0.6;
 /// Heading error that starts a turn, radians; a turn goes on until within a third of it.
 pub const TURN_AT: f64 = 0.3;
+/// A free run ahead shorter than this (metres; 3 ticks of reaction at full speed plus a
+/// margin) makes it turn away at once.
+pub const EMERGENCY: f64 = 0.15;
 /// Ticks to wait for a person in the way before planning around them.
 pub const PATIENCE: u32 = 15;
 
@@ -137,12 +140,14 @@ impl Teacher for Goto {
             return;
         }
         self.detour = self.detour.saturating_sub(1);
-        let person_ahead = self.detour == 0
-            && sim.movers().iter().any(|m| {
-                let d = dist(m.pos, here);
-                let bearing = normalize_angle((m.pos.y - p.y).atan2(m.pos.x - p.x) - p.theta);
-                d < m.spec.radius + RADIUS + 0.9 && bearing.abs() < 0.9
-            });
+        // Someone in the way: a little ahead (ignored while detouring round them) or close by
+        // (while detouring, only straight ahead, so it can move off when they stand still).
+        let close_cone = if self.detour > 0 { 0.6 } else { 1.4 };
+        let person_ahead = sim.movers().iter().any(|m| {
+            let d = dist(m.pos, here) - m.spec.radius - RADIUS;
+            let bearing = normalize_angle((m.pos.y - p.y).atan2(m.pos.x - p.x) - p.theta).abs();
+            (self.detour == 0 && d < 0.9 && bearing < 0.9) || (d < 0.4 && bearing < close_cone)
+        });
         if person_ahead {
             self.waited += 1;
             if self.waited > PATIENCE {
@@ -154,9 +159,9 @@ impl Teacher for Goto {
             self.decided = Action::Stop;
             return;
         }
-        // About to touch something the route did not expect: edge away towards the target
-        // side on the spot, and plan again from here.
-        if front_gap(sim.scan(), 0.0) < 0.05 {
+        // About to touch something the route did not expect (closer than the robot travels
+        // in its reaction time): edge away towards the target side and plan again from here.
+        if front_gap(sim.scan(), 0.0) < EMERGENCY {
             self.replan(sim, &[]);
             self.decided = if err >= 0.0 {
                 Action::TurnLeft
