@@ -100,6 +100,10 @@ pub fn rear_obstacle(scan: &Scan, sonar: Option<&[f64]>, options: &AbstractOptio
     }
 }
 
+/// Most records held back for the window, and most kept behind for it: far more than any real
+/// window spans (10 s at 100 Hz), a bound on memory when timestamps do not advance.
+const MAX_HELD: usize = 1000;
+
 /// A record whose state is built and whose label waits for the window to fill.
 struct Held {
     record: TraceRecord,
@@ -175,7 +179,15 @@ impl Abstractor {
         {
             self.emit_next(out);
         }
+        // A trace whose clock stands still would otherwise be held whole in memory.
+        while self.window.len() - self.emitted > MAX_HELD {
+            self.emit_next(out);
+        }
         self.drop_old(half);
+        while self.window.len() > 2 * MAX_HELD && self.emitted > 0 {
+            self.window.pop_front();
+            self.emitted -= 1;
+        }
     }
 
     /// Label and release every held record.
@@ -395,6 +407,20 @@ mod tests {
             "{smooth:?}"
         );
         assert!(smooth.windows(2).all(|p| p[0].t < p[1].t));
+    }
+
+    #[test]
+    fn a_clock_that_stands_still_does_not_hold_the_whole_trace() {
+        let mut a = Abstractor::new(AbstractOptions::default());
+        let mut out = Vec::new();
+        for _ in 0..5000 {
+            a.push(&raw(0.0, 0.5, 0.0), &mut out);
+        }
+        assert!(out.len() >= 5000 - MAX_HELD, "{}", out.len());
+        assert!(a.window.len() <= 2 * MAX_HELD + 1);
+        a.finish(&mut out);
+        assert_eq!(out.len(), 5000);
+        assert!(out.iter().all(|r| r.action == Action::GoFwd));
     }
 
     #[test]
