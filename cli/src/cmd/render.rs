@@ -176,6 +176,9 @@ fn finite(p: (f64, f64)) -> bool {
     p.0.is_finite() && p.1.is_finite()
 }
 
+/// Width of the legend's column, pixels.
+const LEGEND_WIDTH: f64 = 200.0;
+
 const KIND_STYLE: [(LandmarkKind, &str, &str); 4] = [
     (LandmarkKind::Left, "#e07b00", "left discontinuity"),
     (LandmarkKind::Right, "#8e24aa", "right discontinuity"),
@@ -368,7 +371,8 @@ fn draw_tick(n: usize, frame: &Frame) -> String {
         .map(up);
     let view = View::fit(points, 800.0, 60.0);
     // Wide enough for the caption even when the scan is a narrow corridor.
-    let mut svg = Svg::new(view.width.max(720.0), view.height + 30.0);
+    // The legend gets a column of its own right of the drawing, so it hides nothing.
+    let mut svg = Svg::new((view.width + LEGEND_WIDTH).max(720.0), view.height + 30.0);
     // Range rings every metre help to read distances.
     let max_r = frame
         .scan
@@ -414,7 +418,7 @@ fn draw_tick(n: usize, frame: &Frame) -> String {
         };
         svg.text((p.0 + 8.0, p.1 - 6.0), 10.0, &label);
     }
-    svg.legend((8.0, 8.0), &[("#9e9e9e", "laser reading")]);
+    svg.legend((view.width + 4.0, 8.0), &[("#9e9e9e", "laser reading")]);
     let action = frame
         .action
         .map_or("-".to_string(), |a| a.name().to_string());
@@ -443,7 +447,7 @@ fn draw_path(frames: &[Frame], every: usize) -> String {
         }))
         .chain(frames.iter().filter_map(|f| f.goal.map(|g| (g.x, g.y))));
     let view = View::fit(world_points, 1000.0, 40.0);
-    let mut svg = Svg::new(view.width, view.height + 30.0);
+    let mut svg = Svg::new(view.width + LEGEND_WIDTH, view.height + 30.0);
     for f in sampled() {
         for &p in &f.scan {
             let w = to_world(&f.pose, p);
@@ -476,7 +480,7 @@ fn draw_path(frames: &[Frame], every: usize) -> String {
         svg.circle(p, 7.0, r##"fill="none" stroke="#f9a825" stroke-width="3""##);
     }
     svg.legend(
-        (8.0, 8.0),
+        (view.width + 4.0, 8.0),
         &[
             ("#bdbdbd", "laser readings"),
             ("#c62828", "path"),
