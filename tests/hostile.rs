@@ -71,6 +71,18 @@ fn one_megabyte_single_line() {
     }
     text.push('}');
     assert_rejected("long.trp", text.as_bytes(), "error[E0131]");
+    // The summary counts every error, not only the ones shown.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("long.trp");
+    std::fs::write(&path, text.as_bytes()).expect("write");
+    let out = check_with_timeout(&[&path.display().to_string()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let rules = text.matches("go_fwd").count();
+    assert!(
+        stderr.contains(&format!("checked 1 file: {rules} errors")),
+        "{rules}: {}",
+        stderr.lines().last().unwrap_or("")
+    );
 }
 
 #[test]

@@ -38,16 +38,28 @@ pub struct Compilation {
     /// How many `.trp` modules were read and checked (roots and imports, not `nav`).
     pub checked_modules: usize,
     pub diagnostics: Vec<Diagnostic>,
+    /// Errors and warnings found but not kept (past [`MAX_DIAGNOSTICS_PER_FILE`] in a file).
+    pub hidden: (usize, usize),
     pub program: Option<ir::Program>,
 }
 
 impl Compilation {
+    /// Every error found, shown or hidden (the "too many diagnostics" note is not counted).
     pub fn error_count(&self) -> usize {
-        self.diagnostics.iter().filter(|d| d.is_error()).count()
+        self.diagnostics
+            .iter()
+            .filter(|d| d.is_error() && d.code != codes::TOO_MANY_DIAGNOSTICS)
+            .count()
+            + self.hidden.0
     }
 
+    /// Every warning found, shown or hidden.
     pub fn warning_count(&self) -> usize {
-        self.diagnostics.len() - self.error_count()
+        self.diagnostics
+            .iter()
+            .filter(|d| !d.is_error() && d.code != codes::TOO_MANY_DIAGNOSTICS)
+            .count()
+            + self.hidden.1
     }
 
     pub fn has_errors(&self) -> bool {
@@ -109,7 +121,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     }));
     let program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
     sort_diagnostics(&mut diagnostics);
-    let diagnostics = cap_per_file(diagnostics);
+    let (diagnostics, hidden) = cap_per_file(diagnostics);
     Compilation {
         files,
         checked_modules: loaded
@@ -118,6 +130,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
             .filter(|m| m.kind != load::ModuleKind::Nav)
             .count(),
         diagnostics,
+        hidden,
         program,
     }
 }
@@ -126,7 +139,9 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
 /// with thousands of errors is not a program with a typo, and printing them all helps nobody).
 pub const MAX_DIAGNOSTICS_PER_FILE: usize = 100;
 
-fn cap_per_file(diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
+/// The kept diagnostics and how many errors and warnings were left out.
+fn cap_per_file(diagnostics: Vec<Diagnostic>) -> (Vec<Diagnostic>, (usize, usize)) {
+    let mut hidden = (0, 0);
     let mut per_file: std::collections::HashMap<Option<usize>, usize> = Default::default();
     let mut out = Vec::new();
     let mut dropped: std::collections::BTreeMap<Option<usize>, (usize, bool)> = Default::default();
@@ -140,6 +155,11 @@ fn cap_per_file(diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
             let e = dropped.entry(file).or_insert((0, false));
             e.0 += 1;
             e.1 |= d.is_error();
+            if d.is_error() {
+                hidden.0 += 1;
+            } else {
+                hidden.1 += 1;
+            }
         }
     }
     for (file, (count, any_error)) in dropped {
@@ -159,7 +179,7 @@ fn cap_per_file(diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
         }
         out.push(d.note(format!("only the first {MAX_DIAGNOSTICS_PER_FILE} diagnostics of a file are shown; fix those first")));
     }
-    out
+    (out, hidden)
 }
 
 /// By file, then position, errors before warnings at the same place; stable otherwise.
