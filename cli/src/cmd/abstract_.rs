@@ -140,7 +140,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut abstractor = Abstractor::new(options);
     let mut summary = Summary::default();
     let mut ready = Vec::new();
-    let output_name = args.output.display().to_string();
+    let output_name = if args.output.as_os_str() == "-" {
+        "standard output".to_string()
+    } else {
+        args.output.display().to_string()
+    };
     let mut write_ready = |ready: &mut Vec<_>, summary: &mut Summary| -> anyhow::Result<()> {
         for record in ready.drain(..) {
             writer
