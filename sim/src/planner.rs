@@ -11,6 +11,9 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use trp_runtime::Point;
 
+/// The most cells a planner grid has (16 MB of clearances).
+pub const MAX_CELLS: usize = 4_000_000;
+
 /// Clearance beyond which a cell costs nothing extra, metres.
 const COMFORT: f64 = 0.9;
 
@@ -40,8 +43,11 @@ impl PartialOrd for Open {
 }
 
 impl Planner {
+    /// Sample `world` every `cell` metres, coarser if that would take more than
+    /// [`MAX_CELLS`] cells (a huge world must not exhaust memory).
     pub fn new(world: &World, cell: f64) -> Planner {
         let b = world.bounds;
+        let cell = cell.max((b.width() * b.height() / MAX_CELLS as f64).sqrt());
         let width = ((b.width() / cell).ceil() as usize).max(1);
         let height = ((b.height() / cell).ceil() as usize).max(1);
         let mut clearance = Vec::with_capacity(width * height);

@@ -139,6 +139,13 @@ impl World {
             let c = p(format!("boxes[{k}].center"), bx.center)?;
             let w = positive(format!("boxes[{k}].size"), bx.size[0])?;
             let h = positive(format!("boxes[{k}].size"), bx.size[1])?;
+            if !bx.angle_deg.is_finite() {
+                return Err(invalid(
+                    path,
+                    format!("boxes[{k}].angle_deg"),
+                    "must be a finite number",
+                ));
+            }
             let (s, co) = bx.angle_deg.to_radians().sin_cos();
             let corner = |dx: f64, dy: f64| pt(c.x + dx * co - dy * s, c.y + dx * s + dy * co);
             let pts = [
@@ -168,6 +175,13 @@ impl World {
         let mut regions = Vec::new();
         for (k, r) in file.regions.iter().enumerate() {
             let area = rect(path, &format!("regions[{k}]"), r.min, r.max)?;
+            if r.heading_deg.is_some_and(|h| !h.is_finite()) {
+                return Err(invalid(
+                    path,
+                    format!("regions[{k}].heading_deg"),
+                    "must be a finite number",
+                ));
+            }
             if r.kind == RegionKind::Trap && r.heading_deg.is_none() {
                 return Err(invalid(
                     path,
@@ -447,4 +461,85 @@ fn mover(path: &Path, field: &str, k: usize, m: &MoverFile) -> Result<MoverSpec>
         start,
         motion,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<World> {
+        let file: WorldFile = serde_norway::from_str(text).map_err(|e| SimError::Parse {
+            path: "t.yaml".into(),
+            field: "(file)".into(),
+            message: e.to_string(),
+        })?;
+        World::from_file(Path::new("t.yaml"), &file)
+    }
+
+    #[test]
+    fn doors_split_a_wall_into_its_solid_pieces() {
+        let w = parse("walls: [{from: [0, 0], to: [10, 0], doors: [{at: 2, width: 1}, {at: 6, width: 2}]}]\nbounds: {min: [0, -1], max: [10, 1]}\n").unwrap();
+        let mut pieces: Vec<(f64, f64)> = w
+            .walls
+            .segments()
+            .iter()
+            .map(|s| (s.a.x.min(s.b.x), s.a.x.max(s.b.x)))
+            .collect();
+        pieces.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(pieces, [(0.0, 1.5), (2.5, 5.0), (7.0, 10.0)]);
+        // The ray through the door gets out; the one beside it does not.
+        assert_eq!(w.walls.cast(pt(2.0, -0.5), pt(0.0, 1.0), 5.0), None);
+        assert_eq!(w.walls.cast(pt(1.0, -0.5), pt(0.0, 1.0), 5.0), Some(0.5));
+    }
+
+    #[test]
+    fn nonsense_values_name_their_field() {
+        let cases = [
+            (
+                "walls: [{from: [0, 0], to: [1, 0], doors: [{at: 0.9, width: 0.5}]}]",
+                "walls[0].doors[0]",
+            ),
+            ("walls: [{from: [0, 0], to: [0, 0]}]", "walls[0]"),
+            ("boxes: [{center: [1, 1], size: [0, 1]}]", "boxes[0].size"),
+            (
+                "boxes: [{center: [1, 1], size: [1, 1], angle_deg: .nan}]",
+                "boxes[0].angle_deg",
+            ),
+            (
+                "polygons: [{points: [[0, 0], [1, 1]]}]",
+                "polygons[0].points",
+            ),
+            (
+                "regions: [{name: t, kind: trap, min: [0, 0], max: [1, 1]}]",
+                "regions[0].heading_deg",
+            ),
+            (
+                "regions: [{name: t, kind: start, min: [1, 0], max: [0, 1]}]",
+                "regions[0]",
+            ),
+            ("movers: [{speed: 1, path: []}]", "movers[0]"),
+            (
+                "movers: [{path: [[0, 0]], random_walk: {min: [0, 0], max: [1, 1]}}]",
+                "movers[0]",
+            ),
+            (
+                "leader: {random_walk: {min: [0, 0], max: [1, 1]}}",
+                "leader.path",
+            ),
+            ("laser: {beams: 1}", "laser.beams"),
+            ("laser: {noise_sigma: -0.1}", "laser.noise_sigma"),
+            ("robot: {start: [0, 0, .inf]}", "robot.start"),
+            ("goal: [.nan, 0]", "goal"),
+        ];
+        for (extra, field) in cases {
+            let text = format!("bounds: {{min: [-5, -5], max: [5, 5]}}\n{extra}\n");
+            match parse(&text) {
+                Err(SimError::Invalid { field: f, .. }) => assert_eq!(f, field, "{extra}"),
+                other => panic!("{extra}: expected an error on {field}, got {other:?}"),
+            }
+        }
+        assert!(
+            matches!(parse("name: empty\n"), Err(SimError::Invalid { field, .. }) if field == "bounds")
+        );
+    }
 }
