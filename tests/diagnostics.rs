@@ -268,6 +268,26 @@ fn fmt_rewrites_then_check_passes_and_is_idempotent() {
     assert_eq!(leftovers.len(), 1);
 }
 
+#[cfg(unix)]
+#[test]
+fn fmt_through_a_symlink_rewrites_the_target_and_keeps_the_link() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let target = temp_file(dir.path(), "real.trp", UNFORMATTED.as_bytes());
+    let link = dir.path().join("link.trp");
+    std::os::unix::fs::symlink(&target, &link).expect("symlink");
+    assert_eq!(
+        trp(&["fmt", &link.display().to_string()]).status.code(),
+        Some(0)
+    );
+    assert!(std::fs::symlink_metadata(&link)
+        .expect("link")
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::read_to_string(&target)
+        .expect("read")
+        .contains("\n    go_fwd.\n"));
+}
+
 #[test]
 fn fmt_leaves_a_file_with_syntax_errors_untouched() {
     let dir = tempfile::tempdir().expect("tempdir");

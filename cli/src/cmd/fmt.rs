@@ -150,8 +150,11 @@ fn print_diff(name: &str, old: &str, new: &str) {
     let _ = std::io::stdout().write_all(text.as_bytes());
 }
 
-/// Write next to the file, keep its permissions, then rename over it.
+/// Write next to the file, keep its permissions, then rename over it. A symbolic link is
+/// followed, so the link stays a link and its target is what changes.
 fn write_atomically(path: &Path, contents: &str) -> anyhow::Result<()> {
+    let real = std::fs::canonicalize(path)?;
+    let path = real.as_path();
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
