@@ -25,6 +25,10 @@ fn each_corrupted_input_is_a_clear_error() {
             "cut_short.log.gz",
             "cut_short.log.gz: the compressed stream is cut short (truncated .gz file)",
         ),
+        (
+            "corrupt.log.gz",
+            "corrupt.log.gz: the compressed stream is corrupt",
+        ),
         ("empty.jsonl", "empty.jsonl: the file is empty"),
         ("empty.log", "empty.log: the file is empty"),
         (
@@ -237,6 +241,20 @@ fn bad_options_are_refused() {
         let out = trp(&all);
         assert_ne!(out.status.code(), Some(0));
         assert!(stderr(&out).contains(want), "{}", stderr(&out));
+    }
+}
+
+/// Devices and directories are refused, not read forever.
+#[test]
+fn only_regular_files_are_read() {
+    for path in ["/dev/zero", "tests/data/perception"] {
+        let out = trp(&["abstract", path, "-o", "-"]);
+        assert_eq!(out.status.code(), Some(1), "{path}");
+        assert!(
+            stderr(&out).contains("not a regular file"),
+            "{}",
+            stderr(&out)
+        );
     }
 }
 

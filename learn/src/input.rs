@@ -97,8 +97,16 @@ impl<R: Read> Read for CountingReader<R> {
 /// Open `path` for line reading, decompressing gzip when the file starts with the gzip magic.
 /// When `progress` is given, it counts the bytes read from the file itself (compressed bytes
 /// for gzip), to compare with the file's length.
+///
+/// Only regular files are read: a device such as `/dev/zero` or a pipe could stream forever.
 pub fn open(path: &Path, progress: Option<Arc<AtomicU64>>) -> io::Result<Box<dyn BufRead + Send>> {
     let file = File::open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(io::Error::new(
+            io::ErrorKind::Unsupported,
+            "not a regular file (directories, devices and pipes are not read)",
+        ));
+    }
     let counted = CountingReader {
         inner: file,
         count: progress.unwrap_or_default(),
