@@ -201,28 +201,13 @@ pub fn setup(
 ) -> Result<(Pose, Option<Point>)> {
     let needs_goal = matches!(skill, Skill::Goto | Skill::Orient);
     let goal = goal.or(if needs_goal { world.goal } else { None });
-    let start = match start.or(world.robot_start) {
+    let given = start.or(world.robot_start);
+    let mut start = match given {
         Some(s) => s,
         None => match skill {
             Skill::LeaveTrap => trap_start(world, rng)?,
             Skill::Follow => follow_start(world)?,
-            _ => {
-                let starts: Vec<_> = world
-                    .regions_of(RegionKind::Start)
-                    .map(|r| r.area)
-                    .collect();
-                let p = free_point(world, &starts, rng).ok_or_else(|| {
-                    SimError::NoRoom(format!(
-                        "{}: no free place for the robot (it needs {RADIUS} m all round)",
-                        world.source.display()
-                    ))
-                })?;
-                Pose {
-                    x: p.x,
-                    y: p.y,
-                    theta: rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI),
-                }
-            }
+            _ => random_start(world, rng)?,
         },
     };
     if !world.disc_is_free(pt(start.x, start.y), RADIUS) {
@@ -236,26 +221,53 @@ pub fn setup(
     if !needs_goal || goal.is_some() {
         return Ok((start, goal));
     }
+    // Goals are drawn among the places reachable from the start (a map may have islands of
+    // free space); a random start with none far enough away is drawn again.
     let planner = Planner::new(world, 0.1);
     let goals: Vec<_> = world.regions_of(RegionKind::Goal).map(|r| r.area).collect();
-    let from = pt(start.x, start.y);
     let min_dist = if skill == Skill::Goto { 3.0 } else { 2.0 };
-    for _ in 0..200 {
-        let Some(g) = free_point(world, &goals, rng) else {
-            break;
-        };
-        if dist(g, from) >= min_dist
-            && planner
-                .plan(from, g, RADIUS + 0.1, RADIUS + 0.01, &[])
-                .is_some()
-        {
+    for _ in 0..20 {
+        let from = pt(start.x, start.y);
+        let candidates: Vec<Point> = planner
+            .reachable(from, RADIUS + 0.1, RADIUS + 0.01)
+            .into_iter()
+            .filter(|&p| {
+                dist(p, from) >= min_dist
+                    && (goals.is_empty() || goals.iter().any(|g| g.contains(p)))
+                    && world.disc_is_free(p, RADIUS + 0.15)
+            })
+            .collect();
+        if !candidates.is_empty() {
+            let g = candidates[rng.gen_range(0..candidates.len())];
             return Ok((start, Some(g)));
         }
+        if given.is_some() {
+            break;
+        }
+        start = random_start(world, rng)?;
     }
     Err(SimError::NoRoom(format!(
         "{}: no reachable goal at least {min_dist} m from the start",
         world.source.display()
     )))
+}
+
+fn random_start(world: &World, rng: &mut ChaCha8Rng) -> Result<Pose> {
+    let starts: Vec<_> = world
+        .regions_of(RegionKind::Start)
+        .map(|r| r.area)
+        .collect();
+    let p = free_point(world, &starts, rng).ok_or_else(|| {
+        SimError::NoRoom(format!(
+            "{}: no free place for the robot (it needs {RADIUS} m all round)",
+            world.source.display()
+        ))
+    })?;
+    Ok(Pose {
+        x: p.x,
+        y: p.y,
+        theta: rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI),
+    })
 }
 
 /// A random point with room for the robot (and a margin), inside one of `areas` or, without

@@ -89,6 +89,55 @@ impl Planner {
             .map_or(0.0, |k| f64::from(self.clearance[k]))
     }
 
+    /// The centres of every cell reachable from `from` through cells at least `inflate` from
+    /// obstacles (within 0.6 m of `from`, `fit` suffices), 8-connected, without corner cutting.
+    pub fn reachable(&self, from: Point, inflate: f64, fit: f64) -> Vec<Point> {
+        let Some(start) = self.cell_of(from) else {
+            return Vec::new();
+        };
+        let passable = |k: usize| {
+            let c = f64::from(self.clearance[k]);
+            c >= inflate || (c >= fit && dist(self.centre(k), from) < 0.6)
+        };
+        let mut seen = vec![false; self.width * self.height];
+        let mut queue = std::collections::VecDeque::from([start]);
+        seen[start] = true;
+        let mut out = Vec::new();
+        while let Some(k) = queue.pop_front() {
+            out.push(self.centre(k));
+            let (i, j) = ((k % self.width) as i64, (k / self.width) as i64);
+            for (di, dj) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (ni, nj) = (i + di, j + dj);
+                if ni < 0 || nj < 0 || ni >= self.width as i64 || nj >= self.height as i64 {
+                    continue;
+                }
+                let nk = nj as usize * self.width + ni as usize;
+                if seen[nk] || !passable(nk) {
+                    continue;
+                }
+                if di != 0 && dj != 0 {
+                    let a = j as usize * self.width + ni as usize;
+                    let b = nj as usize * self.width + i as usize;
+                    if !passable(a) || !passable(b) {
+                        continue;
+                    }
+                }
+                seen[nk] = true;
+                queue.push_back(nk);
+            }
+        }
+        out
+    }
+
     /// A route from `from` to `to` through cells at least `inflate` from static obstacles and
     /// from the `avoid` discs, as waypoints from `from` to `to`; `None` when there is none.
     /// Cells within 0.6 m of `from` only need to fit the robot, so a start beside a wall works.

@@ -31,7 +31,7 @@ pub fn render(world: &World, sim: &Sim) -> String {
     );
     if let Some(g) = &world.grid {
         // One rectangle per horizontal run of blocked cells keeps big maps small.
-        let _ = writeln!(out, r##"<g fill="#404040">"##);
+        let _ = writeln!(out, r##"<g fill="#404040" shape-rendering="crispEdges">"##);
         let r = g.resolution;
         for j in 0..g.height {
             let mut i = 0;
