@@ -97,6 +97,17 @@ fn hundred_thousand_deep_nesting() {
 }
 
 #[test]
+fn an_enum_with_a_hundred_thousand_values_listed_twice() {
+    // Duplicate detection and value lookup must not be quadratic in the number of values.
+    let values: Vec<String> = (0..100_000).map(|i| format!("v{}", i % 50_000)).collect();
+    let text = format!(
+        "use nav::{{State}};\nenum Z {{ {} }}\nconcept z(S: State) -> Z {{\n    v49999.\n}}\n",
+        values.join(", ")
+    );
+    assert_rejected("wide.trp", text.as_bytes(), "error[E0106]");
+}
+
+#[test]
 fn nul_bytes() {
     assert_rejected(
         "nul.trp",

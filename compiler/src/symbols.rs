@@ -192,6 +192,8 @@ pub struct Symbols {
     pub used_type_imports: std::cell::RefCell<HashSet<ImportId>>,
     /// The standard library's module.
     pub nav: Option<ModuleId>,
+    /// Every enum value name: the enums that have it, with its index in each.
+    pub variant_index: HashMap<String, Vec<(DefId, u32)>>,
 }
 
 impl Symbols {
@@ -475,6 +477,15 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
             );
         }
     }
+    for id in symbols.ids().collect::<Vec<_>>() {
+        for (i, (name, _)) in symbols.variants[id.index()].iter().enumerate() {
+            symbols
+                .variant_index
+                .entry(name.clone())
+                .or_default()
+                .push((id, i as u32));
+        }
+    }
     // Names a syntax error may have swallowed are not reported as unknown.
     for (mid, module) in loaded.modules.iter().enumerate() {
         symbols.scopes[mid]
@@ -600,8 +611,9 @@ fn enum_variants(
     diags: &mut Vec<Diagnostic>,
 ) -> Vec<(String, Span)> {
     let mut out: Vec<(String, Span)> = Vec::new();
+    let mut seen: HashMap<&str, Span> = HashMap::new();
     for v in &e.variants {
-        if let Some((_, first)) = out.iter().find(|(n, _)| *n == v.name.name) {
+        if let Some(first) = seen.get(v.name.name.as_str()) {
             diags.push(
                 Diagnostic::error(
                     codes::DUPLICATE_DEFINITION,
@@ -615,6 +627,7 @@ fn enum_variants(
             );
             continue;
         }
+        seen.insert(&v.name.name, v.name.span);
         out.push((v.name.name.clone(), v.name.span));
     }
     out

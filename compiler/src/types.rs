@@ -526,15 +526,10 @@ impl Cx<'_, '_> {
     /// that have a variant `name`.
     fn enums_with_variant(&self, name: &str) -> Vec<(DefId, u32)> {
         self.symbols
-            .ids()
-            .filter(|d| self.symbols.def(*d).kind == DefKind::Enum)
-            .filter_map(|d| {
-                self.symbols.variants[d.index()]
-                    .iter()
-                    .position(|(n, _)| n == name)
-                    .map(|i| (d, i as u32))
-            })
-            .collect()
+            .variant_index
+            .get(name)
+            .cloned()
+            .unwrap_or_default()
     }
 
     /// Check a term against the type its position expects.
@@ -718,7 +713,13 @@ impl Cx<'_, '_> {
             },
             Type::Enum(def) => {
                 let variants = &self.symbols.variants[def.index()];
-                match variants.iter().position(|(n, _)| n == name) {
+                let position = self
+                    .symbols
+                    .variant_index
+                    .get(name)
+                    .and_then(|v| v.iter().find(|(d, _)| *d == def))
+                    .map(|(_, i)| *i as usize);
+                match position {
                     Some(i) => {
                         self.res
                             .names
