@@ -261,4 +261,20 @@ fn the_real_maps_load_and_run() {
         let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
         assert_eq!(v["outcome"], "completed", "{map}: {v}");
     }
+    // A random start and a random reachable goal on a real map with islands of free space.
+    let willow = data.join("maps/willow-full.yaml");
+    for seed in ["1", "2"] {
+        let o = trp(&[
+            "sim",
+            "--world",
+            willow.to_str().unwrap(),
+            "--demo",
+            "goto",
+            "--seed",
+            seed,
+        ]);
+        assert!(o.status.success(), "seed {seed}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        assert_eq!(v["outcome"], "goal", "seed {seed}: {v}");
+    }
 }
