@@ -108,6 +108,22 @@ fn an_enum_with_a_hundred_thousand_values_listed_twice() {
 }
 
 #[test]
+fn rules_with_twenty_thousand_literals_and_a_hundred_thousand_parameters() {
+    // The shadowed-rule lint and parameter checks must not be quadratic in literals or
+    // parameters. The program is valid apart from one unknown predicate at the end.
+    let lits: Vec<String> = (0..20_000)
+        .map(|i| format!("goal_dist(S) > {i} m"))
+        .collect();
+    let params: Vec<String> = (0..100_000).map(|i| format!("P{i}: State")).collect();
+    let text = format!(
+        "use nav::{{State, goal_dist}};\ntrp w(S: State) -> Action {{\n    stop :- {0}.\n    go_fwd :- {0}.\n    go_fwd.\n}}\ntrp v({1}) -> Action {{\n    stop :- nope(P0).\n}}\n",
+        lits.join(", "),
+        params.join(", ")
+    );
+    assert_rejected("long_rules.trp", text.as_bytes(), "error[E0102]");
+}
+
+#[test]
 fn nul_bytes() {
     assert_rejected(
         "nul.trp",

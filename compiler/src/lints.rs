@@ -16,6 +16,7 @@ use crate::load::{Loaded, ModuleKind};
 use crate::symbols::{DefId, DefKind, ImportKind, Symbols, Type};
 use crate::types::{Res, Resolutions};
 use std::collections::{HashMap, HashSet};
+use std::hash::{Hash, Hasher};
 use trp_grammar::ast::{CmpOp, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit};
 
 pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
@@ -373,44 +374,115 @@ impl Interval {
     }
 }
 
-/// A literal prepared for implication tests: for a threshold, its term and interval
-/// (computed once per literal, not once per pair of rules).
+/// A literal prepared for implication tests, once per literal: a structural hash (spans
+/// ignored) and, for a threshold, its term's hash and interval.
 struct Prepared<'a> {
     lit: &'a Literal,
-    threshold: Option<(&'a Term, Interval)>,
+    hash: u64,
+    threshold: Option<(&'a Term, u64, Interval)>,
 }
 
 impl<'a> Prepared<'a> {
     fn new(lit: &'a Literal) -> Self {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        hash_lit(lit, &mut h);
         Prepared {
             lit,
-            threshold: threshold(lit),
-        }
-    }
-
-    /// Does this (later) literal imply `earlier`?
-    fn implies(&self, earlier: &Prepared<'_>) -> bool {
-        match (&self.threshold, &earlier.threshold) {
-            (Some((t1, i1)), Some((t2, i2))) => {
-                (same_term(t1, t2) && i1.within(*i2)) || same_lit(self.lit, earlier.lit)
-            }
-            _ => same_lit(self.lit, earlier.lit),
+            hash: h.finish(),
+            threshold: threshold(lit).map(|(t, i)| {
+                let mut h = std::collections::hash_map::DefaultHasher::new();
+                hash_term(t, &mut h);
+                (t, h.finish(), i)
+            }),
         }
     }
 }
 
+fn hash_lit(l: &Literal, h: &mut impl Hasher) {
+    match l {
+        Literal::Call { name, args, .. } => {
+            0u8.hash(h);
+            name.name.hash(h);
+            args.iter().for_each(|a| hash_term(a, h));
+        }
+        Literal::Compare { lhs, op, rhs, .. } => {
+            1u8.hash(h);
+            hash_term(lhs, h);
+            op.hash(h);
+            hash_term(rhs, h);
+        }
+        Literal::Not { body, .. } => {
+            2u8.hash(h);
+            body.iter().for_each(|l| hash_lit(l, h));
+        }
+    }
+}
+
+fn hash_term(t: &Term, h: &mut impl Hasher) {
+    match t {
+        Term::Var(v) => (0u8, &v.name).hash(h),
+        Term::Wildcard(_) => 1u8.hash(h),
+        Term::Number { value, unit, .. } => {
+            let (v, class) = canonical(*value, *unit);
+            (2u8, v.to_bits(), class).hash(h);
+        }
+        Term::Symbol(s) => (3u8, &s.name).hash(h),
+        Term::Call { name, args, .. } => {
+            (4u8, &name.name, args.len()).hash(h);
+            args.iter().for_each(|a| hash_term(a, h));
+        }
+    }
+}
+
+/// The literals of a later rule, indexed so that "is this earlier literal implied?" costs
+/// a lookup, not a scan.
+struct LaterIndex<'p, 'a> {
+    exact: HashMap<u64, Vec<&'p Prepared<'a>>>,
+    thresholds: HashMap<u64, Vec<&'p Prepared<'a>>>,
+}
+
+impl<'p, 'a> LaterIndex<'p, 'a> {
+    fn new(lits: &'p [Prepared<'a>]) -> Self {
+        let mut exact: HashMap<u64, Vec<&Prepared>> = HashMap::new();
+        let mut thresholds: HashMap<u64, Vec<&Prepared>> = HashMap::new();
+        for p in lits {
+            exact.entry(p.hash).or_default().push(p);
+            if let Some((_, th, _)) = p.threshold {
+                thresholds.entry(th).or_default().push(p);
+            }
+        }
+        LaterIndex { exact, thresholds }
+    }
+
+    /// Does some literal of the later rule imply `earlier`?
+    fn implies(&self, earlier: &Prepared<'_>) -> bool {
+        let same = self
+            .exact
+            .get(&earlier.hash)
+            .is_some_and(|c| c.iter().any(|l| same_lit(l.lit, earlier.lit)));
+        same || earlier.threshold.is_some_and(|(t, th, interval)| {
+            self.thresholds.get(&th).is_some_and(|c| {
+                c.iter().any(|l| {
+                    l.threshold
+                        .is_some_and(|(lt, _, li)| same_term(lt, t) && li.within(interval))
+                })
+            })
+        })
+    }
+}
+
 /// Report each rule whose condition implies an earlier rule's condition. Quadratic in the
-/// rules of one TRP or concept (learned ones have a few dozen), linear in the program.
+/// rules of one TRP or concept (learned ones have a few dozen), linear in their literals.
 fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnostic>) {
     let prepared: Vec<Vec<Prepared>> = rules
         .iter()
         .map(|(lits, _)| lits.iter().map(Prepared::new).collect())
         .collect();
     for (j, (_, later_span)) in rules.iter().enumerate() {
-        let later = &prepared[j];
+        let later = LaterIndex::new(&prepared[j]);
         for (i, (_, earlier_span)) in rules.iter().enumerate().take(j) {
             let earlier = &prepared[i];
-            let all = earlier.iter().all(|e| later.iter().any(|l| l.implies(e)));
+            let all = earlier.iter().all(|e| later.implies(e));
             if all {
                 let why = if earlier.is_empty() {
                     "this rule has no condition, so it always fires".to_string()
