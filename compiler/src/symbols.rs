@@ -545,15 +545,16 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
             _ => continue,
         };
         let mut sig = Signature::default();
+        let mut seen: HashMap<&str, Span> = HashMap::new();
         for p in params {
-            if let Some(first) = sig.params.iter().find(|q| q.name == p.name.name) {
+            if let Some(first) = seen.insert(&p.name.name, p.span) {
                 diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE_DEFINITION,
                         format!("parameter `{}` is declared twice", p.name.name),
                     )
                     .at(module.file, p.name.span, "declared again here")
-                    .label(module.file, first.span, "first declared here")
+                    .label(module.file, first, "first declared here")
                     .help("give each parameter its own name"),
                 );
             }
