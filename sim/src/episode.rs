@@ -314,7 +314,7 @@ fn trap_start(world: &World, rng: &mut ChaCha8Rng) -> Result<Pose> {
             rng.gen_range(a.min.x..=a.max.x),
             rng.gen_range(a.min.y..=a.max.y),
         );
-        if world.disc_is_free(p, RADIUS + 0.03) {
+        if world.disc_is_free(p, RADIUS + 0.08) {
             let theta = trap.heading.unwrap_or(0.0) + rng.gen_range(-0.2..0.2);
             return Ok(Pose {
                 x: p.x,

@@ -20,6 +20,8 @@ pub const NARROW: f64 = 0.75;
 pub const CLEAR_AHEAD: f64 = 1.2;
 /// Heading error from the dead end's axis that makes it square up before backing on, radians.
 pub const SQUARE_UP: f64 = 0.05;
+/// Ticks to wait after each squaring-up nudge (longer than the longest reaction delay).
+pub const SETTLE_TICKS: u32 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
@@ -31,6 +33,8 @@ enum Phase {
 pub struct LeaveTrap {
     human: Human,
     phase: Phase,
+    /// Ticks left to wait after a squaring-up nudge.
+    settle: u32,
     decided: Action,
 }
 
@@ -39,6 +43,7 @@ impl LeaveTrap {
         LeaveTrap {
             human: Human::new(rng),
             phase: Phase::Backing,
+            settle: 0,
             decided: Action::Stop,
         }
     }
@@ -63,24 +68,37 @@ impl Teacher for LeaveTrap {
                 });
             }
         }
+        let p = sim.pose();
+        let axis = sim
+            .world()
+            .regions_of(RegionKind::Trap)
+            .find(|r| r.area.distance_to(pt(p.x, p.y)) < 0.6)
+            .and_then(|r| r.heading);
+        let off_axis = axis.map_or(0.0, |h| normalize_angle(h - p.theta));
         if let Phase::Turning(_) = self.phase {
-            if gap >= self.human.about(CLEAR_AHEAD) {
+            // Done turning when the way ahead is clear and it no longer faces into the trap.
+            let facing_out = axis.is_none() || off_axis.abs() > FRAC_PI_2;
+            if facing_out && gap >= self.human.about(CLEAR_AHEAD) {
                 self.phase = Phase::Leaving;
             }
         }
         if self.phase == Phase::Leaving && gap < RADIUS {
             self.phase = Phase::Turning(Action::TurnLeft);
         }
-        let p = sim.pose();
-        let axis = sim
-            .world()
-            .regions_of(RegionKind::Trap)
-            .find(|r| r.area.distance_to(pt(p.x, p.y)) < 0.3)
-            .and_then(|r| r.heading);
-        let off_axis = axis.map_or(0.0, |h| normalize_angle(h - p.theta));
+        // Squaring up is done a nudge at a time, waiting to see each nudge's effect (a person
+        // reacts late; turning on and on would overshoot).
+        let settling = self.settle > 0;
+        self.settle = self.settle.saturating_sub(1);
         self.decided = match self.phase {
-            Phase::Backing if off_axis > SQUARE_UP => Action::TurnLeft,
-            Phase::Backing if off_axis < -SQUARE_UP => Action::TurnRight,
+            Phase::Backing if settling => Action::Stop,
+            Phase::Backing if off_axis.abs() > SQUARE_UP => {
+                self.settle = SETTLE_TICKS;
+                if off_axis > 0.0 {
+                    Action::TurnLeft
+                } else {
+                    Action::TurnRight
+                }
+            }
             Phase::Backing => Action::GoBackward,
             Phase::Turning(turn) => turn,
             Phase::Leaving => Action::GoFwd,
@@ -105,5 +123,6 @@ impl Controller for LeaveTrap {
     fn reset(&mut self) {
         self.human.reset();
         self.phase = Phase::Backing;
+        self.settle = 0;
     }
 }
