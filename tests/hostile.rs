@@ -124,6 +124,19 @@ fn rules_with_twenty_thousand_literals_and_a_hundred_thousand_parameters() {
 }
 
 #[test]
+fn thousands_of_definitions_with_thousands_of_unknown_names() {
+    // "Did you mean" scans every visible name; it must not run for every one of thousands
+    // of errors that are never shown.
+    let mut text = String::from("use nav::{State};\n");
+    for i in 0..3000 {
+        text.push_str(&format!(
+            "trp t{i}(S: State) -> Action {{\n    go_fwd :- unknown{i}(S).\n    stop.\n}}\n"
+        ));
+    }
+    assert_rejected("many_unknown.trp", text.as_bytes(), "error[E0102]");
+}
+
+#[test]
 fn nul_bytes() {
     assert_rejected(
         "nul.trp",

@@ -48,6 +48,20 @@ pub struct Resolutions {
     pub checked: HashSet<DefId>,
     /// Definitions named outside any definition (`learn` blocks).
     pub other_uses: HashSet<DefId>,
+    /// "Did you mean" searches done so far: past [`SUGGESTION_BUDGET`] they are skipped, since
+    /// only the first diagnostics of a file are shown and each search scans every name.
+    suggestions: usize,
+}
+
+/// Most "did you mean" searches per compilation.
+pub const SUGGESTION_BUDGET: usize = 300;
+
+impl Resolutions {
+    /// May one more "did you mean" search run?
+    fn take_suggestion(&mut self) -> bool {
+        self.suggestions += 1;
+        self.suggestions <= SUGGESTION_BUDGET
+    }
 }
 
 impl Resolutions {
@@ -405,6 +419,20 @@ impl Cx<'_, '_> {
             format!("unknown predicate `{}`", name.name),
         )
         .at(self.file, name.span, "not defined or imported here");
+        let search = self.res.take_suggestion();
+        let nav = self.nav_exports();
+        if nav.iter().any(|n| *n == name.name) {
+            d = d.help(format!(
+                "`{0}` is in the standard library: add `use {NAV_MODULE}::{{{0}}};`",
+                name.name
+            ));
+            self.diags.push(d);
+            return;
+        }
+        if !search {
+            self.diags.push(d);
+            return;
+        }
         let visible: Vec<String> = self
             .symbols
             .visible_names(self.module)
@@ -412,13 +440,7 @@ impl Cx<'_, '_> {
             .filter(|(_, def)| self.symbols.def(*def).kind != DefKind::Enum)
             .map(|(n, _)| n)
             .collect();
-        let nav = self.nav_exports();
-        if nav.iter().any(|n| *n == name.name) {
-            d = d.help(format!(
-                "`{0}` is in the standard library: add `use {NAV_MODULE}::{{{0}}};`",
-                name.name
-            ));
-        } else if let Some(s) = suggest::closest(
+        if let Some(s) = suggest::closest(
             &name.name,
             visible
                 .iter()
@@ -756,6 +778,16 @@ impl Cx<'_, '_> {
             );
             return;
         }
+        if !self.res.take_suggestion() {
+            self.diags.push(
+                Diagnostic::error(codes::UNKNOWN_VALUE, format!("unknown value `{}`", s.name)).at(
+                    self.file,
+                    s.span,
+                    "not an enum value, an action or a Boolean",
+                ),
+            );
+            return;
+        }
         let mut values: Vec<String> = PRIMITIVE_ACTIONS.iter().map(|a| a.to_string()).collect();
         values.extend(["true".to_string(), "false".to_string()]);
         for d in self.symbols.ids() {
@@ -1013,13 +1045,17 @@ impl Cx<'_, '_> {
                 self.callee(name);
             }
             Lookup::NotFound => {
-                let trps: Vec<String> = self
-                    .symbols
-                    .visible_names(self.module)
-                    .into_iter()
-                    .filter(|(_, d)| self.symbols.def(*d).kind == DefKind::Trp)
-                    .map(|(n, _)| n)
-                    .collect();
+                let search = self.res.take_suggestion();
+                let trps: Vec<String> = if !search {
+                    Vec::new()
+                } else {
+                    self.symbols
+                        .visible_names(self.module)
+                        .into_iter()
+                        .filter(|(_, d)| self.symbols.def(*d).kind == DefKind::Trp)
+                        .map(|(n, _)| n)
+                        .collect()
+                };
                 let mut d =
                     Diagnostic::error(codes::BAD_ACTION, format!("unknown action `{}`", name.name))
                         .at(
