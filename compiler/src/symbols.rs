@@ -192,6 +192,8 @@ pub struct Symbols {
     pub used_type_imports: std::cell::RefCell<HashSet<ImportId>>,
     /// The standard library's module.
     pub nav: Option<ModuleId>,
+    /// "Did you mean" searches for types so far (see [`crate::types::SUGGESTION_BUDGET`]).
+    pub type_suggestions: std::cell::Cell<usize>,
     /// Every enum value name: the enums that have it, with its index in each.
     pub variant_index: HashMap<String, Vec<(DefId, u32)>>,
 }
@@ -319,12 +321,17 @@ impl Symbols {
             Lookup::Ambiguous(_) | Lookup::NotFound => {
                 let mut candidates: Vec<String> =
                     BUILTIN_TYPES.iter().map(|(n, _)| n.to_string()).collect();
-                candidates.extend(
-                    self.visible_names(module)
-                        .into_iter()
-                        .filter(|(_, d)| self.def(*d).kind == DefKind::Enum)
-                        .map(|(n, _)| n),
-                );
+                // Each search scans every visible name: only the first few errors (the ones
+                // shown) get one.
+                self.type_suggestions.set(self.type_suggestions.get() + 1);
+                if self.type_suggestions.get() <= crate::types::SUGGESTION_BUDGET {
+                    candidates.extend(
+                        self.visible_names(module)
+                            .into_iter()
+                            .filter(|(_, d)| self.def(*d).kind == DefKind::Enum)
+                            .map(|(n, _)| n),
+                    );
+                }
                 let mut d =
                     Diagnostic::error(codes::UNKNOWN_TYPE, format!("unknown type `{name}`")).at(
                         file,
