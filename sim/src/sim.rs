@@ -20,6 +20,9 @@ use trp_runtime::{Action, Point, Pose, Scan};
 /// How close (metres, surface to surface) a mover comes to the robot before it waits.
 pub const PERSONAL_SPACE: f64 = 0.2;
 
+/// Ticks a mover on a path waits for the robot before turning back.
+pub const PATIENCE: u32 = 30;
+
 /// A moving obstacle (or the leader) during an episode.
 #[derive(Debug, Clone)]
 pub struct Mover {
@@ -30,6 +33,8 @@ pub struct Mover {
     /// Index of `target` in a path; the walking direction along a non-looping path.
     next: usize,
     forward: bool,
+    /// Ticks it has waited for the robot in a row.
+    blocked: u32,
     /// Metres walked so far.
     pub travelled: f64,
 }
@@ -355,6 +360,7 @@ fn start_mover(world: &World, spec: &MoverSpec, rng: &mut ChaCha8Rng) -> Mover {
         target: spec.start,
         next: 0,
         forward: true,
+        blocked: 0,
         travelled: 0.0,
     };
     match &spec.motion {
@@ -406,7 +412,8 @@ fn step_mover(world: &World, m: &mut Mover, robot: Point, rng: &mut ChaCha8Rng) 
                 }
                 let last = points.len() - 1;
                 m.next = match (*looped, m.forward) {
-                    (true, _) => (m.next + 1) % points.len(),
+                    (true, true) => (m.next + 1) % points.len(),
+                    (true, false) => (m.next + last) % points.len(),
                     (false, true) if m.next == last => {
                         m.forward = false;
                         last - 1
@@ -442,12 +449,29 @@ fn step_mover(world: &World, m: &mut Mover, robot: Point, rng: &mut ChaCha8Rng) 
     // People and the leader wait rather than come within arm's length of the robot
     // ([`PERSONAL_SPACE`]), so only the robot can cause a collision with them.
     if dist(next, robot) < m.spec.radius + RADIUS + PERSONAL_SPACE {
-        // A person walking at random turns elsewhere; one on a path waits.
-        if matches!(m.spec.motion, Motion::RandomWalk { .. }) {
-            m.target = m.pos;
+        // A person walking at random turns elsewhere; one on a path waits, and after
+        // [`PATIENCE`] ticks turns back the way it came.
+        m.blocked += 1;
+        match &m.spec.motion {
+            Motion::RandomWalk { .. } => m.target = m.pos,
+            Motion::Path { points, looped } if m.blocked > PATIENCE && points.len() >= 2 => {
+                m.blocked = 0;
+                m.forward = !m.forward;
+                let len = points.len();
+                m.next = match (*looped, m.forward) {
+                    (true, true) => (m.next + 1) % len,
+                    (true, false) => (m.next + len - 1) % len,
+                    // Walking back towards the waypoint it last passed.
+                    (false, true) => (m.next + 1).min(len - 1),
+                    (false, false) => m.next.saturating_sub(1),
+                };
+                m.target = points[m.next];
+            }
+            Motion::Path { .. } => {}
         }
         return;
     }
+    m.blocked = 0;
     m.travelled += dist(m.pos, next);
     m.pos = if f >= 1.0 { m.target } else { next };
 }

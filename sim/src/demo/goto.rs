@@ -64,6 +64,8 @@ impl Goto {
         self.route = planner
             .plan(here, goal, INFLATE, RADIUS + 0.01, avoid)
             .or_else(|| planner.plan(here, goal, RADIUS + 0.05, RADIUS + 0.01, avoid))
+            // People blocking every way: keep the route through them and wait for them to go.
+            .or_else(|| planner.plan(here, goal, INFLATE, RADIUS + 0.01, &[]))
             .unwrap_or_default();
         self.progress = 0;
         self.planned_for = Some(goal);
