@@ -9,6 +9,24 @@
 //! (binding order) → [`hierarchy`] (TRP cycles, recursion) → [`learn`] (learning bias) →
 //! [`lints`] (warnings) → [`lower`] (IR, only without errors). The core is pure: all reading
 //! goes through a [`FileLoader`], so [`compile_source`] with a [`MemoryLoader`] does no I/O.
+//!
+//! ```
+//! use trp_compiler::{compile_source, MessageFormat};
+//!
+//! let c = compile_source(
+//!     "wander.trp",
+//!     "use nav::{State, closest_obst};\n\
+//!      trp wander(S: State) -> Action {\n\
+//!          turn_left :- closest_obst(S, _, _, A), A <= -1.51.\n\
+//!          go_fwd.\n\
+//!      }\n",
+//! );
+//! assert!(c.program.is_none());
+//! let text = c.render(false, MessageFormat::Human);
+//! assert!(text.contains("error[E0112]"));
+//! assert!(text.contains("--> wander.trp:3:"));
+//! assert!(text.contains("write `-1.51 rad` or `-86.5 deg`"));
+//! ```
 
 pub mod codes;
 pub mod diagnostics;
