@@ -165,7 +165,12 @@ fn draw<W: Write>(frame: &mut Frame, session: &Session<W>) {
     let sim = &session.sim;
     let world = sim.world();
     let p = sim.pose();
-    let (x0, x1, y0, y1) = (p.x - VIEW, p.x + VIEW, p.y - VIEW, p.y + VIEW);
+    // Braille dots are about square (2 x 4 per cell, cells twice as tall as wide), so the
+    // x span follows the area's shape to keep metres equal both ways.
+    let inner_w = f64::from(map_area.width.saturating_sub(2).max(1)) * 2.0;
+    let inner_h = f64::from(map_area.height.saturating_sub(2).max(1)) * 4.0;
+    let half_x = VIEW * inner_w / inner_h;
+    let (x0, x1, y0, y1) = (p.x - half_x, p.x + half_x, p.y - VIEW, p.y + VIEW);
     let mut cells = Vec::new();
     if let Some(g) = &world.grid {
         // Sample the map every 0.1 m (or cell) in view.
@@ -204,13 +209,16 @@ fn draw<W: Write>(frame: &mut Frame, session: &Session<W>) {
                 color: Color::DarkGray,
             });
             for s in world.walls.segments() {
-                ctx.draw(&Segment {
-                    x1: s.a.x,
-                    y1: s.a.y,
-                    x2: s.b.x,
-                    y2: s.b.y,
-                    color: Color::White,
-                });
+                // Clip to the view ourselves: the canvas drops lines that leave it.
+                if let Some((a, b)) = clip(s.a, s.b, (x0, x1, y0, y1)) {
+                    ctx.draw(&Segment {
+                        x1: a.x,
+                        y1: a.y,
+                        x2: b.x,
+                        y2: b.y,
+                        color: Color::White,
+                    });
+                }
             }
             ctx.draw(&Points {
                 coords: &hits,
@@ -271,6 +279,36 @@ fn draw<W: Write>(frame: &mut Frame, session: &Session<W>) {
     );
 }
 
+/// The part of segment `a`-`b` inside the box `(x0, x1, y0, y1)` (Liang–Barsky).
+fn clip(a: Point, b: Point, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> Option<(Point, Point)> {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, a.x - x0),
+        (dx, x1 - a.x),
+        (-dy, a.y - y0),
+        (dy, y1 - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    let at = |t: f64| Point {
+        x: a.x + t * dx,
+        y: a.y + t * dy,
+    };
+    (t0 <= t1).then(|| (at(t0), at(t1)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,6 +334,21 @@ mod tests {
         );
         assert_eq!(command_of(KeyCode::Char('q')), Some(Command::Quit));
         assert_eq!(command_of(KeyCode::Char('x')), None);
+    }
+
+    #[test]
+    fn walls_are_clipped_to_the_view() {
+        let p = |x, y| Point { x, y };
+        let view = (0.0, 10.0, 0.0, 10.0);
+        assert_eq!(
+            clip(p(-5.0, 5.0), p(15.0, 5.0), view),
+            Some((p(0.0, 5.0), p(10.0, 5.0)))
+        );
+        assert_eq!(
+            clip(p(2.0, 2.0), p(3.0, 3.0), view),
+            Some((p(2.0, 2.0), p(3.0, 3.0)))
+        );
+        assert_eq!(clip(p(-5.0, -1.0), p(15.0, -1.0), view), None);
     }
 
     #[test]
