@@ -434,40 +434,59 @@ fn hash_term(t: &Term, h: &mut impl Hasher) {
     }
 }
 
-/// The literals of a later rule, indexed so that "is this earlier literal implied?" costs
-/// a lookup, not a scan.
+/// The literals of a later rule, indexed (when there are many) so that "is this earlier
+/// literal implied?" costs a lookup, not a scan.
 struct LaterIndex<'p, 'a> {
+    lits: &'p [Prepared<'a>],
+    /// `None` for short rules, where a scan is cheaper than building maps.
+    maps: Option<LaterMaps<'p, 'a>>,
+}
+
+struct LaterMaps<'p, 'a> {
     exact: HashMap<u64, Vec<&'p Prepared<'a>>>,
     thresholds: HashMap<u64, Vec<&'p Prepared<'a>>>,
 }
 
+/// Rules with more literals than this are indexed.
+const SCAN_LIMIT: usize = 16;
+
 impl<'p, 'a> LaterIndex<'p, 'a> {
     fn new(lits: &'p [Prepared<'a>]) -> Self {
-        let mut exact: HashMap<u64, Vec<&Prepared>> = HashMap::new();
-        let mut thresholds: HashMap<u64, Vec<&Prepared>> = HashMap::new();
-        for p in lits {
-            exact.entry(p.hash).or_default().push(p);
-            if let Some((_, th, _)) = p.threshold {
-                thresholds.entry(th).or_default().push(p);
+        let maps = (lits.len() > SCAN_LIMIT).then(|| {
+            let mut exact: HashMap<u64, Vec<&Prepared>> = HashMap::new();
+            let mut thresholds: HashMap<u64, Vec<&Prepared>> = HashMap::new();
+            for p in lits {
+                exact.entry(p.hash).or_default().push(p);
+                if let Some((_, th, _)) = p.threshold {
+                    thresholds.entry(th).or_default().push(p);
+                }
             }
-        }
-        LaterIndex { exact, thresholds }
+            LaterMaps { exact, thresholds }
+        });
+        LaterIndex { lits, maps }
     }
 
     /// Does some literal of the later rule imply `earlier`?
     fn implies(&self, earlier: &Prepared<'_>) -> bool {
-        let same = self
-            .exact
-            .get(&earlier.hash)
-            .is_some_and(|c| c.iter().any(|l| same_lit(l.lit, earlier.lit)));
-        same || earlier.threshold.is_some_and(|(t, th, interval)| {
-            self.thresholds.get(&th).is_some_and(|c| {
-                c.iter().any(|l| {
-                    l.threshold
-                        .is_some_and(|(lt, _, li)| same_term(lt, t) && li.within(interval))
-                })
-            })
-        })
+        let implies_one = |l: &Prepared<'_>| {
+            (l.hash == earlier.hash && same_lit(l.lit, earlier.lit))
+                || match (l.threshold, earlier.threshold) {
+                    (Some((lt, lh, li)), Some((et, eh, ei))) => {
+                        lh == eh && same_term(lt, et) && li.within(ei)
+                    }
+                    _ => false,
+                }
+        };
+        let Some(maps) = &self.maps else {
+            return self.lits.iter().any(implies_one);
+        };
+        let candidates = maps.exact.get(&earlier.hash).into_iter().flatten();
+        let thresholds = earlier
+            .threshold
+            .and_then(|(_, th, _)| maps.thresholds.get(&th))
+            .into_iter()
+            .flatten();
+        candidates.chain(thresholds).any(|l| implies_one(l))
     }
 }
 

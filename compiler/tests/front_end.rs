@@ -30,6 +30,7 @@ fn codes(c: &Compilation) -> Vec<&'static str> {
     c.diagnostics.iter().map(|d| d.code).collect()
 }
 
+/// Compile a program that must have no diagnostics; its IR must pass the IR's own check.
 fn clean(name: &str, text: &str) -> Compilation {
     let c = compile_source(name, text);
     assert!(
@@ -37,6 +38,9 @@ fn clean(name: &str, text: &str) -> Compilation {
         "{}",
         c.render(false, MessageFormat::Human)
     );
+    if let Some(p) = &c.program {
+        assert_eq!(p.validate(), Ok(()), "lowered IR breaks the contract");
+    }
     c
 }
 

@@ -140,7 +140,11 @@ proptest! {
         let text = format!("{PRELUDE}\ntrp top(S: State) -> Action {{\n    goal in_goal(S).\n{body}    stop.\n}}\n");
         let c = compile_source("random.trp", &text);
         prop_assert!(!c.has_errors(), "{}\n{}", text, c.render(false, MessageFormat::Human));
-        let program = Arc::new(c.program.expect("program without errors"));
+        let program = c.program.expect("program without errors");
+        // The IR's own contract check: indices, frames, arities, read-before-write.
+        let valid = program.validate();
+        prop_assert!(valid.is_ok(), "{:?}\n{}", valid, text);
+        let program = Arc::new(program);
         let top = program.trp_by_name("top").expect("top");
         let mut interp = Interpreter::new(program, top).expect("interpreter");
         for s in &states {

@@ -180,6 +180,8 @@ proptest! {
         let _ = c.render(false, MessageFormat::Json);
         prop_assert_eq!(c.program.is_some(), !c.has_errors());
         if let Some(program) = c.program {
+            let valid = program.validate();
+            prop_assert!(valid.is_ok(), "{:?}\n{}", valid, text);
             let program = Arc::new(program);
             for name in ["t", "u"] {
                 let Some(top) = program.trp_by_name(name) else { continue };
