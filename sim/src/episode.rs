@@ -2,7 +2,7 @@
 //! that drives a controller through the simulator and writes the raw trace, and the summary
 //! an episode leaves (outcome, ticks, collisions, distance).
 
-use crate::demo::{in_safe_zone, Demonstrator, Skill};
+use crate::demo::{Demonstrator, Skill};
 use crate::error::{Result, SimError};
 use crate::geometry::{dist, pt};
 use crate::observe::Perception;
@@ -22,8 +22,8 @@ use trp_runtime::{Action, Controller, Decision, Point, Pose, State};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
-    /// The task was achieved (goto: within the goal tolerance; orient: facing the goal and
-    /// stopped; leave_trap: the robot's disc a radius clear of the trap region; follow: the leader walked 10 m).
+    /// The task was achieved (goto: within the goal tolerance; orient: facing the goal within
+    /// [`FACING_TOLERANCE`] and stopped (or answering `nil`); leave_trap: the robot's disc a radius clear of the trap region; follow: the leader walked 10 m).
     Goal,
     /// The robot hit something (only ends the episode when asked to).
     Collision,
@@ -31,6 +31,8 @@ pub enum Outcome {
     Timeout,
     /// The controller found no applicable rule.
     NoRule,
+    /// The controller answered `nil` (its own goal holds) but the task is not achieved.
+    Nil,
     /// follow: the leader got more than [`LOST_AT`] away.
     Lost,
     /// wander: the full time was driven (success when without collision).
@@ -124,6 +126,9 @@ pub fn run(
         if achieved(options.skill, sim, d.action, trap) {
             break Outcome::Goal;
         }
+        if d.action == Action::Nil {
+            break Outcome::Nil;
+        }
         if options.skill == Skill::Follow {
             if let Some(l) = sim.leader() {
                 if dist(l.pos, pt(sim.pose().x, sim.pose().y)) > LOST_AT {
@@ -181,9 +186,7 @@ fn achieved(
         Skill::Goto => sim.goal().is_some_and(|g| dist(g, here) <= GOAL_TOLERANCE),
         Skill::Orient => sim.goal().is_some_and(|g| {
             let err = normalize_angle((g.y - p.y).atan2(g.x - p.x) - p.theta);
-            err.abs() <= FACING_TOLERANCE
-                && matches!(action, Action::Stop | Action::Nil)
-                && in_safe_zone(sim)
+            err.abs() <= FACING_TOLERANCE && matches!(action, Action::Stop | Action::Nil)
         }),
         Skill::LeaveTrap => trap.is_some_and(|(area, _)| area.distance_to(here) > 2.0 * RADIUS),
         Skill::Follow => sim.leader().is_some_and(|l| l.travelled >= FOLLOW_DISTANCE),
