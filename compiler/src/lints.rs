@@ -374,28 +374,40 @@ impl Interval {
     }
 }
 
-/// A literal prepared for implication tests, once per literal: a structural hash (spans
-/// ignored) and, for a threshold, its term's hash and interval.
+/// A literal prepared for implication tests, once per literal: for a threshold, its term
+/// and interval.
 struct Prepared<'a> {
     lit: &'a Literal,
-    hash: u64,
-    threshold: Option<(&'a Term, u64, Interval)>,
+    threshold: Option<(&'a Term, Interval)>,
 }
 
 impl<'a> Prepared<'a> {
     fn new(lit: &'a Literal) -> Self {
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        hash_lit(lit, &mut h);
         Prepared {
             lit,
-            hash: h.finish(),
-            threshold: threshold(lit).map(|(t, i)| {
-                let mut h = std::collections::hash_map::DefaultHasher::new();
-                hash_term(t, &mut h);
-                (t, h.finish(), i)
-            }),
+            threshold: threshold(lit),
         }
     }
+
+    /// Does this (later) literal imply `earlier`?
+    fn implies(&self, earlier: &Prepared<'_>) -> bool {
+        match (self.threshold, earlier.threshold) {
+            (Some((lt, li)), Some((et, ei))) if same_term(lt, et) && li.within(ei) => true,
+            _ => same_lit(self.lit, earlier.lit),
+        }
+    }
+}
+
+fn lit_hash(l: &Literal) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    hash_lit(l, &mut h);
+    h.finish()
+}
+
+fn term_hash(t: &Term) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    hash_term(t, &mut h);
+    h.finish()
 }
 
 fn hash_lit(l: &Literal, h: &mut impl Hasher) {
@@ -434,11 +446,11 @@ fn hash_term(t: &Term, h: &mut impl Hasher) {
     }
 }
 
-/// The literals of a later rule, indexed (when there are many) so that "is this earlier
-/// literal implied?" costs a lookup, not a scan.
+/// The literals of a later rule, indexed by structural hash when there are many, so that
+/// "is this earlier literal implied?" costs a lookup, not a scan.
 struct LaterIndex<'p, 'a> {
     lits: &'p [Prepared<'a>],
-    /// `None` for short rules, where a scan is cheaper than building maps.
+    /// `None` for short rules, where a scan is cheaper than hashing.
     maps: Option<LaterMaps<'p, 'a>>,
 }
 
@@ -456,9 +468,9 @@ impl<'p, 'a> LaterIndex<'p, 'a> {
             let mut exact: HashMap<u64, Vec<&Prepared>> = HashMap::new();
             let mut thresholds: HashMap<u64, Vec<&Prepared>> = HashMap::new();
             for p in lits {
-                exact.entry(p.hash).or_default().push(p);
-                if let Some((_, th, _)) = p.threshold {
-                    thresholds.entry(th).or_default().push(p);
+                exact.entry(lit_hash(p.lit)).or_default().push(p);
+                if let Some((t, _)) = p.threshold {
+                    thresholds.entry(term_hash(t)).or_default().push(p);
                 }
             }
             LaterMaps { exact, thresholds }
@@ -468,25 +480,16 @@ impl<'p, 'a> LaterIndex<'p, 'a> {
 
     /// Does some literal of the later rule imply `earlier`?
     fn implies(&self, earlier: &Prepared<'_>) -> bool {
-        let implies_one = |l: &Prepared<'_>| {
-            (l.hash == earlier.hash && same_lit(l.lit, earlier.lit))
-                || match (l.threshold, earlier.threshold) {
-                    (Some((lt, lh, li)), Some((et, eh, ei))) => {
-                        lh == eh && same_term(lt, et) && li.within(ei)
-                    }
-                    _ => false,
-                }
-        };
         let Some(maps) = &self.maps else {
-            return self.lits.iter().any(implies_one);
+            return self.lits.iter().any(|l| l.implies(earlier));
         };
-        let candidates = maps.exact.get(&earlier.hash).into_iter().flatten();
+        let exact = maps.exact.get(&lit_hash(earlier.lit)).into_iter().flatten();
         let thresholds = earlier
             .threshold
-            .and_then(|(_, th, _)| maps.thresholds.get(&th))
+            .and_then(|(t, _)| maps.thresholds.get(&term_hash(t)))
             .into_iter()
             .flatten();
-        candidates.chain(thresholds).any(|l| implies_one(l))
+        exact.chain(thresholds).any(|l| l.implies(earlier))
     }
 }
 

@@ -190,19 +190,20 @@ fn bump(n: &mut u32) -> u32 {
 }
 
 /// Registers of one rule or clause.
-struct Frame {
+struct Frame<'a> {
     module: ModuleId,
-    vars: HashMap<String, Reg>,
+    /// Variables by name, borrowed from the syntax tree (no allocation per variable).
+    vars: HashMap<&'a str, Reg>,
     next: u32,
 }
 
-impl Frame {
-    fn new(module: ModuleId, sig: &Signature) -> Self {
+impl<'a> Frame<'a> {
+    fn new(module: ModuleId, sig: &'a Signature) -> Self {
         let vars = sig
             .params
             .iter()
             .enumerate()
-            .map(|(i, p)| (p.name.clone(), Reg(i as u32)))
+            .map(|(i, p)| (p.name.as_str(), Reg(i as u32)))
             .collect();
         Frame {
             module,
@@ -235,7 +236,7 @@ fn fail_op() -> Op {
     }
 }
 
-impl Lowerer<'_> {
+impl<'a> Lowerer<'a> {
     fn ty(&self, t: Type) -> ir::Type {
         match t {
             Type::State => ir::Type::State,
@@ -284,7 +285,7 @@ impl Lowerer<'_> {
         self.source(module, head)
     }
 
-    fn cond(&self, f: &mut Frame, body: &[Literal]) -> Cond {
+    fn cond(&self, f: &mut Frame<'a>, body: &'a [Literal]) -> Cond {
         let mut ops = Vec::new();
         for lit in body {
             self.literal(f, lit, &mut ops);
@@ -292,7 +293,7 @@ impl Lowerer<'_> {
         Cond { ops }
     }
 
-    fn literal(&self, f: &mut Frame, lit: &Literal, ops: &mut Vec<Op>) {
+    fn literal(&self, f: &mut Frame<'a>, lit: &'a Literal, ops: &mut Vec<Op>) {
         match lit {
             Literal::Call { name, args, .. } => {
                 let Some(def) = self.res.def(f.module, name.span) else {
@@ -306,10 +307,10 @@ impl Lowerer<'_> {
                 if *op == CmpOp::Eq {
                     for (var, other) in [(lhs, rhs), (rhs, lhs)] {
                         if let Term::Var(v) = var {
-                            if !f.vars.contains_key(&v.name) {
+                            if !f.vars.contains_key(v.name.as_str()) {
                                 let src = self.operand(f, other, ops);
                                 let dst = f.fresh();
-                                f.vars.insert(v.name.clone(), dst);
+                                f.vars.insert(&v.name, dst);
                                 ops.push(Op::Move { dst, src });
                                 return;
                             }
@@ -336,9 +337,9 @@ impl Lowerer<'_> {
     /// Emit a call; returns the register of its result when `want_result`.
     fn call(
         &self,
-        f: &mut Frame,
+        f: &mut Frame<'a>,
         def: DefId,
-        args: &[Term],
+        args: &'a [Term],
         ops: &mut Vec<Op>,
         want_result: bool,
     ) -> Option<Reg> {
@@ -360,8 +361,8 @@ impl Lowerer<'_> {
             let r = f.fresh();
             outputs.push(r);
             match t {
-                Term::Var(v) if !f.vars.contains_key(&v.name) => {
-                    f.vars.insert(v.name.clone(), r);
+                Term::Var(v) if !f.vars.contains_key(v.name.as_str()) => {
+                    f.vars.insert(&v.name, r);
                 }
                 Term::Wildcard(_) => {}
                 other => tests.push((r, other)),
@@ -419,13 +420,13 @@ impl Lowerer<'_> {
     }
 
     /// A term that is read: a register or a constant (calls are emitted first).
-    fn operand(&self, f: &mut Frame, t: &Term, ops: &mut Vec<Op>) -> Operand {
+    fn operand(&self, f: &mut Frame<'a>, t: &'a Term, ops: &mut Vec<Op>) -> Operand {
         match t {
-            Term::Var(v) => match f.vars.get(&v.name) {
+            Term::Var(v) => match f.vars.get(v.name.as_str()) {
                 Some(r) => Operand::Reg(*r),
                 None => {
                     let r = f.fresh();
-                    f.vars.insert(v.name.clone(), r);
+                    f.vars.insert(&v.name, r);
                     Operand::Reg(r)
                 }
             },
@@ -469,8 +470,8 @@ impl Lowerer<'_> {
 
     fn action(
         &self,
-        f: &mut Frame,
-        action: &ActionRef,
+        f: &mut Frame<'a>,
+        action: &'a ActionRef,
         own: &Signature,
         cond: &mut Cond,
     ) -> ActionTarget {
@@ -498,8 +499,8 @@ impl Lowerer<'_> {
     fn clause(
         &self,
         module: ModuleId,
-        sig: &Signature,
-        clause: &trp_grammar::ast::Clause,
+        sig: &'a Signature,
+        clause: &'a trp_grammar::ast::Clause,
     ) -> PredClause {
         let mut f = Frame {
             module,
@@ -515,14 +516,14 @@ impl Lowerer<'_> {
             let r = f.fresh();
             inputs.push(r);
             match arg {
-                Term::Var(v) => match f.vars.get(&v.name) {
+                Term::Var(v) => match f.vars.get(v.name.as_str()) {
                     Some(&prev) => prologue.push(Op::Compare {
                         lhs: Operand::Reg(r),
                         op: CmpOp::Eq,
                         rhs: Operand::Reg(prev),
                     }),
                     None => {
-                        f.vars.insert(v.name.clone(), r);
+                        f.vars.insert(&v.name, r);
                     }
                 },
                 Term::Wildcard(_) => {}
