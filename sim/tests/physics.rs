@@ -234,3 +234,57 @@ fn disc_queries_agree_with_the_walls() {
     assert!(!world.disc_is_free(pt(0.2, 3.0), RADIUS));
     assert!((world.clearance(pt(1.0, 3.0), 5.0) - 1.0).abs() < 1e-12);
 }
+
+mod never_inside {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn action(k: u8) -> Action {
+        [
+            Action::GoFwd,
+            Action::GoFwd,
+            Action::GoFwd,
+            Action::GoBackward,
+            Action::TurnLeft,
+            Action::TurnRight,
+            Action::Stop,
+        ][k as usize % 7]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Whatever it is told to do among random walls and a person, the robot's disc never
+        /// overlaps a wall or the person: collisions stop it outside.
+        #[test]
+        fn the_robot_never_ends_a_tick_inside_anything(
+            walls in prop::collection::vec((0.5..9.5f64, 0.5..5.5f64, -3.2..3.2f64, 0.2..4.0f64), 1..12),
+            actions in prop::collection::vec(0u8..7, 50..300),
+            seed in 0u64..1000,
+        ) {
+            let mut extra = String::from("walls:\n");
+            for (x, y, a, len) in &walls {
+                extra += &format!("  - {{from: [{x}, {y}], to: [{}, {}]}}\n", x + len * a.cos(), y + len * a.sin());
+            }
+            extra += "movers:\n  - {name: p, radius: 0.3, speed: 0.5, random_walk: {min: [0.5, 0.5], max: [9.5, 5.5]}}\n";
+            let text = format!(
+                "{}{}",
+                "walls:\n  - {from: [0, 0], to: [10, 0]}\n  - {from: [10, 0], to: [10, 6]}\n  - {from: [10, 6], to: [0, 6]}\n  - {from: [0, 6], to: [0, 0]}\n",
+                extra.trim_start_matches("walls:\n")
+            );
+            let file: WorldFile = serde_norway::from_str(&text).unwrap();
+            let world = Arc::new(World::from_file(Path::new("random.yaml"), &file).unwrap());
+            let mut r = rng::episode_rng(seed, 0);
+            let Some(p) = trp_sim::episode::free_point(&world, &[], &mut r) else { return Ok(()) };
+            let mut sim = Sim::new(Arc::clone(&world), Pose { x: p.x, y: p.y, theta: 0.0 }, None, &mut r);
+            for k in actions {
+                sim.step(action(k));
+                let here = sim.pose();
+                let c = pt(here.x, here.y);
+                prop_assert!(world.walls.distance(c, 1.0) >= RADIUS - 1e-9, "inside a wall at {:?}", here);
+                for d in sim.discs() {
+                    prop_assert!(trp_sim::geometry::dist(d.center, c) >= d.radius + RADIUS - 1e-9, "inside a person at {:?}", here);
+                }
+            }
+        }
+    }
+}
