@@ -81,12 +81,12 @@ impl Sim {
         let movers = world
             .movers
             .iter()
-            .map(|m| start_mover(&world, m, &mut world_rng))
+            .map(|m| start_mover(&world, m, start, &mut world_rng))
             .collect();
         let leader = world
             .leader
             .as_ref()
-            .map(|m| start_mover(&world, m, &mut world_rng));
+            .map(|m| start_mover(&world, m, start, &mut world_rng));
         let laser = &world.laser;
         let fov = laser.fov_deg.to_radians();
         let increment = fov / (laser.beams - 1) as f64;
@@ -353,7 +353,7 @@ impl Sim {
     }
 }
 
-fn start_mover(world: &World, spec: &MoverSpec, rng: &mut ChaCha8Rng) -> Mover {
+fn start_mover(world: &World, spec: &MoverSpec, robot: Pose, rng: &mut ChaCha8Rng) -> Mover {
     let mut m = Mover {
         spec: spec.clone(),
         pos: spec.start,
@@ -369,7 +369,12 @@ fn start_mover(world: &World, spec: &MoverSpec, rng: &mut ChaCha8Rng) -> Mover {
             m.target = points[m.next];
         }
         Motion::RandomWalk { area } => {
-            if let Some(p) = random_free_point(world, area, spec.radius, rng) {
+            // Somewhere free, and not on top of the robot.
+            let room = spec.radius + RADIUS + PERSONAL_SPACE;
+            let robot = pt(robot.x, robot.y);
+            if let Some(p) = (0..10).find_map(|_| {
+                random_free_point(world, area, spec.radius, rng).filter(|&p| dist(p, robot) >= room)
+            }) {
                 m.pos = p;
             }
             m.target = m.pos;
