@@ -65,8 +65,14 @@ impl World {
             path: path.to_path_buf(),
             cause: source,
         })?;
+        Self::from_text(path, &text)
+    }
+
+    /// Load a world from its text; `path` names it in errors and locates the files it refers
+    /// to (a map_server YAML's image, a vector world's `map`).
+    pub fn from_text(path: &Path, text: &str) -> Result<World> {
         let value: serde_norway::Value =
-            serde_norway::from_str(&text).map_err(|e| SimError::Parse {
+            serde_norway::from_str(text).map_err(|e| SimError::Parse {
                 path: path.to_path_buf(),
                 field: "(file)".into(),
                 message: e.to_string(),
@@ -75,7 +81,7 @@ impl World {
             let grid = Grid::load(path)?;
             return Ok(World::from_grid(path, grid));
         }
-        let de = serde_norway::Deserializer::from_str(&text);
+        let de = serde_norway::Deserializer::from_str(text);
         let file: WorldFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = field_name(e.path());
             SimError::Parse {

@@ -4,21 +4,40 @@
 //! 1. Check the paper's hand-written programs (embedded copies of `examples/nav/*.trp`).
 //! 2. Tick `wander` and `goto` over an embedded high-level trace, printing each decision and
 //!    the chain of rules that fired, and how often they agree with the recorded actions.
+//! 3. Record a goto demonstration in a training world (the scripted teacher drives), abstract
+//!    its raw trace into high-level states (landmarks, action labels), and measure how often
+//!    the hand-written `goto` would have done what the teacher did.
+//! 4. Run the `wander` program closed-loop in a test world the teacher never saw.
+//!
+//! With `--out DIR` the demonstration's raw and high-level traces and SVG pictures of both
+//! episodes are written there.
 
 use anyhow::{bail, Context};
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
 use trp_compiler::ir::Program;
 use trp_compiler::{MemoryLoader, MessageFormat};
-use trp_learn::trace::JsonlRecord;
+use trp_learn::abstraction::{self, AbstractOptions, Abstractor};
+use trp_learn::trace::{JsonlRecord, RawTraceWriter, TraceWriter};
 use trp_runtime::trace::TraceRecord;
+use trp_runtime::Action;
 use trp_runtime::Controller;
+use trp_sim::demo::{demonstrator, Skill, WanderStyle};
+use trp_sim::episode::{self, Driver, RunOptions};
+use trp_sim::{rng, Perception, Sim, World};
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Write the traces and SVG pictures of the simulated episodes into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Seed of the simulated episodes.
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+}
 
 /// The example programs, embedded so the demo runs from any directory.
 const EXAMPLES: &[(&str, &str)] = &[
@@ -44,10 +63,20 @@ const EXAMPLES: &[(&str, &str)] = &[
     ),
 ];
 
+/// The demonstration world (training set) and the evaluation world (test set).
+const TRAIN_WORLD: (&str, &str) = (
+    "examples/worlds/rooms_doors.yaml",
+    include_str!("../../../examples/worlds/rooms_doors.yaml"),
+);
+const TEST_WORLD: (&str, &str) = (
+    "examples/worlds/office.yaml",
+    include_str!("../../../examples/worlds/office.yaml"),
+);
+
 /// A short hand-made high-level trace: a corridor, a box ahead, turns, then on to the goal.
 const TRACE: &str = include_str!("../demo/trace.jsonl");
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let color = std::io::stderr().is_terminal();
@@ -83,7 +112,141 @@ pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
     for name in ["wander", "goto"] {
         tick_trace(&mut out, &program, name, &records)?;
     }
+
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the directory", dir.display()))?;
+    }
+    writeln!(out, "\n== 3. record a goto demonstration and abstract it")?;
+    demonstrate(&mut out, &program, &args)?;
+    writeln!(out, "\n== 4. run wander in a world it has never seen")?;
+    run_program(&mut out, &program, &args)?;
     Ok(ExitCode::SUCCESS)
+}
+
+fn embedded_world((name, text): (&str, &str)) -> anyhow::Result<Arc<World>> {
+    Ok(Arc::new(World::from_text(Path::new(name), text)?))
+}
+
+/// Stage 3: the teacher drives, the trace is abstracted, the program is compared with it.
+fn demonstrate(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> anyhow::Result<()> {
+    let world = embedded_world(TRAIN_WORLD)?;
+    let mut rng = rng::episode_rng(args.seed, 0);
+    let (start, goal) = episode::setup(&world, Skill::Goto, None, None, &mut rng)?;
+    let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+    let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
+    let options = RunOptions {
+        skill: Skill::Goto,
+        max_ticks: Skill::Goto.default_ticks(),
+        stop_on_collision: true,
+    };
+    let mut raw = Vec::new();
+    let summary = episode::run(
+        &mut sim,
+        &mut Driver::Teacher(teacher.as_mut()),
+        &mut Perception::without_landmarks(),
+        &options,
+        0,
+        |r| {
+            raw.push(r.clone());
+            Ok(())
+        },
+    )?;
+    writeln!(
+        out,
+        "teacher in {}: {} after {} ticks, {} collisions, {:.1} m driven",
+        world.name,
+        serde_json::to_string(&summary.outcome)?,
+        summary.ticks,
+        summary.collisions,
+        summary.distance
+    )?;
+
+    let mut abstractor = Abstractor::new(AbstractOptions::default());
+    let mut high = Vec::with_capacity(raw.len());
+    for r in &raw {
+        abstractor.push(r, &mut high);
+    }
+    abstractor.finish(&mut high);
+    let mut stats = abstraction::Summary::default();
+    high.iter().for_each(|r| stats.add(r));
+    let shares: Vec<String> = Action::ALL
+        .iter()
+        .filter(|&&a| stats.share(a) > 0.0)
+        .map(|&a| format!("{} {:.1}%", a.name(), 100.0 * stats.share(a)))
+        .collect();
+    let (median, max) = stats.landmarks_per_scan().unwrap_or((0.0, 0));
+    writeln!(
+        out,
+        "abstracted {} scans: actions {}; landmarks per scan median {median}, max {max}",
+        stats.records,
+        shares.join(", ")
+    )?;
+
+    let top = program
+        .trp_by_name("goto")
+        .context("the examples define no TRP `goto`")?;
+    let mut interp = Interpreter::new(Arc::clone(program), top)?;
+    let agreed = high
+        .iter()
+        .filter(|r| interp.tick(&r.state).action == r.action)
+        .count();
+    writeln!(
+        out,
+        "the hand-written goto agrees with the teacher on {agreed}/{} ticks ({:.1}%)",
+        high.len(),
+        100.0 * agreed as f64 / high.len().max(1) as f64
+    )?;
+
+    if let Some(dir) = &args.out {
+        let mut w = RawTraceWriter::create(&dir.join("demonstration.raw.jsonl"))?;
+        raw.iter().try_for_each(|r| w.write(r))?;
+        let mut w = TraceWriter::create(&dir.join("demonstration.jsonl"))?;
+        high.iter().try_for_each(|r| w.write(r))?;
+        write_svg(&dir.join("demonstration.svg"), &world, &sim)?;
+        writeln!(
+            out,
+            "wrote {}/demonstration.{{raw.jsonl,jsonl,svg}}",
+            dir.display()
+        )?;
+    }
+    Ok(())
+}
+
+/// Stage 4: the program drives in a test world.
+fn run_program(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> anyhow::Result<()> {
+    let world = embedded_world(TEST_WORLD)?;
+    let mut rng = rng::episode_rng(args.seed, 1);
+    let (start, goal) = episode::setup(&world, Skill::Wander, None, None, &mut rng)?;
+    let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+    let top = program
+        .trp_by_name("wander")
+        .context("the examples define no TRP `wander`")?;
+    let mut interp = Interpreter::new(Arc::clone(program), top)?;
+    let options = RunOptions {
+        skill: Skill::Wander,
+        max_ticks: Skill::Wander.default_ticks(),
+        stop_on_collision: false,
+    };
+    let summary = episode::run(
+        &mut sim,
+        &mut Driver::Program(&mut interp),
+        &mut Perception::with_landmarks(),
+        &options,
+        0,
+        |_| Ok(()),
+    )?;
+    writeln!(out, "{}", serde_json::to_string(&summary)?)?;
+    if let Some(dir) = &args.out {
+        write_svg(&dir.join("wander.svg"), &world, &sim)?;
+        writeln!(out, "wrote {}/wander.svg", dir.display())?;
+    }
+    Ok(())
+}
+
+fn write_svg(path: &Path, world: &World, sim: &Sim) -> anyhow::Result<()> {
+    std::fs::write(path, trp_sim::svg::render(world, sim))
+        .with_context(|| format!("{}: cannot write", path.display()))
 }
 
 /// Tick `name` over `records`, printing one line per decision with the rules that fired.
