@@ -26,7 +26,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
             continue;
         };
         let sig = symbols.sig(id);
-        let params: Vec<String> = sig.params.iter().map(|p| p.name.clone()).collect();
+        let params: Vec<&str> = sig.params.iter().map(|p| p.name.as_str()).collect();
         let mut cx = Cx {
             symbols,
             res,
@@ -124,29 +124,29 @@ struct Cx<'a, 'd> {
     res: &'a Resolutions,
     module: ModuleId,
     file: FileId,
-    bound: HashSet<String>,
+    bound: HashSet<&'a str>,
     /// Variables bound only under a `not`, with the span of that `not`.
-    not_local: HashMap<String, Span>,
+    not_local: HashMap<&'a str, Span>,
     /// Unbound uses already reported, by variable: index of the diagnostic, to add the place
     /// where the variable is bound later.
-    pending: HashMap<String, usize>,
+    pending: HashMap<&'a str, usize>,
     diags: &'d mut Vec<Diagnostic>,
 }
 
-impl Cx<'_, '_> {
-    fn start(&mut self, params: &[String]) {
-        self.bound = params.iter().cloned().collect();
+impl<'a> Cx<'a, '_> {
+    fn start(&mut self, params: &[&'a str]) {
+        self.bound = params.iter().copied().collect();
         self.not_local.clear();
         self.pending.clear();
     }
 
-    fn body(&mut self, body: &[Literal]) {
+    fn body(&mut self, body: &'a [Literal]) {
         for lit in body {
             self.literal(lit);
         }
     }
 
-    fn literal(&mut self, lit: &Literal) {
+    fn literal(&mut self, lit: &'a Literal) {
         match lit {
             Literal::Call { name, args, .. } => match self.res.def(self.module, name.span) {
                 Some(def) => self.call_args(def, args),
@@ -156,13 +156,13 @@ impl Cx<'_, '_> {
             Literal::Compare { lhs, op, rhs, .. } => {
                 if *op == CmpOp::Eq {
                     if let Term::Var(v) = lhs {
-                        if !self.bound.contains(&v.name) && self.is_bound(rhs) {
+                        if !self.bound.contains(v.name.as_str()) && self.is_bound(rhs) {
                             self.bind(&v.name, v.span);
                             return;
                         }
                     }
                     if let Term::Var(v) = rhs {
-                        if !self.bound.contains(&v.name) && self.is_bound(lhs) {
+                        if !self.bound.contains(v.name.as_str()) && self.is_bound(lhs) {
                             self.bind(&v.name, v.span);
                             return;
                         }
@@ -175,14 +175,14 @@ impl Cx<'_, '_> {
                 let before = self.bound.clone();
                 self.body(body);
                 for v in self.bound.difference(&before) {
-                    self.not_local.entry(v.clone()).or_insert(*span);
+                    self.not_local.entry(*v).or_insert(*span);
                 }
                 self.bound = before;
             }
         }
     }
 
-    fn call_args(&mut self, def: DefId, args: &[Term]) {
+    fn call_args(&mut self, def: DefId, args: &'a [Term]) {
         let sig = self.symbols.sig(def);
         if sig.params.len() != args.len() {
             args.iter().for_each(|a| self.bind_all(a));
@@ -204,7 +204,7 @@ impl Cx<'_, '_> {
     }
 
     /// A term in an output position: its variables become bound; calls inside read inputs.
-    fn output(&mut self, t: &Term) {
+    fn output(&mut self, t: &'a Term) {
         match t {
             Term::Var(v) => self.bind(&v.name, v.span),
             Term::Call { .. } => self.input(t, Role::Argument),
@@ -228,7 +228,7 @@ impl Cx<'_, '_> {
 
     fn is_bound(&self, t: &Term) -> bool {
         match t {
-            Term::Var(v) => self.bound.contains(&v.name),
+            Term::Var(v) => self.bound.contains(v.name.as_str()),
             Term::Wildcard(_) => false,
             Term::Number { .. } | Term::Symbol(_) => true,
             Term::Call { name, args, .. } => match self.res.def(self.module, name.span) {
@@ -244,10 +244,10 @@ impl Cx<'_, '_> {
     }
 
     /// A term that is read: every variable in it must be bound.
-    fn input(&mut self, t: &Term, role: Role<'_>) {
+    fn input(&mut self, t: &'a Term, role: Role<'_>) {
         match t {
             Term::Var(v) => {
-                if !self.bound.contains(&v.name) {
+                if !self.bound.contains(v.name.as_str()) {
                     self.unbound(&v.name, v.span, role);
                 }
             }
@@ -264,7 +264,7 @@ impl Cx<'_, '_> {
         }
     }
 
-    fn unbound(&mut self, name: &str, span: Span, role: Role<'_>) {
+    fn unbound(&mut self, name: &'a str, span: Span, role: Role<'_>) {
         let mut d = Diagnostic::error(
             codes::UNBOUND_VARIABLE,
             format!("variable `{name}` is unbound here"),
@@ -278,7 +278,7 @@ impl Cx<'_, '_> {
                     format!("`{name}` is bound only inside this `not`"),
                 )
                 .note("variables bound under `not` do not keep their value after it");
-        } else if let Some(s) = suggest::closest(name, self.bound.iter().map(String::as_str)) {
+        } else if let Some(s) = suggest::closest(name, self.bound.iter().copied()) {
             d = d
                 .help(format!(
                     "a bound variable with a similar name exists: `{s}`"
@@ -287,13 +287,13 @@ impl Cx<'_, '_> {
         } else {
             d = d.note("a variable gets its value from a `-` argument of an earlier literal or from `X = value`");
         }
-        self.pending.insert(name.to_string(), self.diags.len());
+        self.pending.insert(name, self.diags.len());
         self.diags.push(d);
         // Report each variable once per rule.
-        self.bound.insert(name.to_string());
+        self.bound.insert(name);
     }
 
-    fn bind(&mut self, name: &str, span: Span) {
+    fn bind(&mut self, name: &'a str, span: Span) {
         if let Some(index) = self.pending.remove(name) {
             if let Some(d) = self.diags.get_mut(index) {
                 d.secondary.push(crate::diagnostics::Label::new(
@@ -307,14 +307,14 @@ impl Cx<'_, '_> {
                 );
             }
         }
-        self.bound.insert(name.to_string());
+        self.bound.insert(name);
     }
 
     /// Bind every variable in a term (head inputs; arguments of calls already reported).
-    fn bind_all(&mut self, t: &Term) {
+    fn bind_all(&mut self, t: &'a Term) {
         match t {
             Term::Var(v) => {
-                self.bound.insert(v.name.clone());
+                self.bound.insert(&v.name);
             }
             Term::Call { args, .. } => args.iter().for_each(|a| self.bind_all(a)),
             _ => {}
@@ -322,9 +322,9 @@ impl Cx<'_, '_> {
     }
 
     /// At the end of a clause, an output head argument must be bound.
-    fn output_bound(&mut self, t: &Term, what: &str, clause: Span) {
+    fn output_bound(&mut self, t: &'a Term, what: &str, clause: Span) {
         match t {
-            Term::Var(v) if !self.bound.contains(&v.name) => self.diags.push(
+            Term::Var(v) if !self.bound.contains(v.name.as_str()) => self.diags.push(
                 Diagnostic::error(codes::OUTPUT_UNBOUND, format!("{what} is never bound"))
                     .at(
                         self.file,
