@@ -229,7 +229,8 @@ struct Cx<'a, 'd> {
     module: ModuleId,
     file: FileId,
     owner: DefId,
-    vars: HashMap<String, VarInfo>,
+    /// Variables by name, borrowed from the syntax tree.
+    vars: HashMap<&'a str, VarInfo>,
     res: &'a mut Resolutions,
     diags: &'d mut Vec<Diagnostic>,
 }
@@ -248,13 +249,13 @@ pub fn format_number(v: f64) -> String {
     format!("{v}")
 }
 
-impl Cx<'_, '_> {
+impl<'a> Cx<'a, '_> {
     /// A fresh rule: the owner's parameters are the known variables.
-    fn start(&mut self, sig: &Signature) {
+    fn start(&mut self, sig: &'a Signature) {
         self.vars.clear();
         for p in &sig.params {
             self.vars.insert(
-                p.name.clone(),
+                &p.name,
                 VarInfo {
                     ty: p.ty,
                     span: p.span,
@@ -263,13 +264,13 @@ impl Cx<'_, '_> {
         }
     }
 
-    fn body(&mut self, body: &[Literal]) {
+    fn body(&mut self, body: &'a [Literal]) {
         for lit in body {
             self.literal(lit);
         }
     }
 
-    fn literal(&mut self, lit: &Literal) {
+    fn literal(&mut self, lit: &'a Literal) {
         match lit {
             Literal::Call { name, args, span } => {
                 let Some(def) = self.callee(name) else {
@@ -315,7 +316,7 @@ impl Cx<'_, '_> {
             Literal::Compare { lhs, op, rhs, span } => self.compare(lhs, *op, rhs, *span),
             Literal::Not { body, .. } => {
                 // Variables first seen under `not` are local to it; their types are too.
-                let outer: HashSet<String> = self.vars.keys().cloned().collect();
+                let outer: HashSet<&str> = self.vars.keys().copied().collect();
                 self.body(body);
                 self.vars.retain(|k, _| outer.contains(k));
             }
@@ -323,7 +324,7 @@ impl Cx<'_, '_> {
     }
 
     /// Check call arguments against a signature.
-    fn args(&mut self, name: &Ident, args: &[Term], span: Span, sig: &Signature) {
+    fn args(&mut self, name: &Ident, args: &'a [Term], span: Span, sig: &Signature) {
         if args.len() != sig.params.len() {
             let expected: Vec<String> = sig
                 .params
@@ -479,9 +480,9 @@ impl Cx<'_, '_> {
     }
 
     /// The type of a term if it can be known without context.
-    fn synth(&mut self, t: &Term) -> Option<Type> {
+    fn synth(&mut self, t: &'a Term) -> Option<Type> {
         match t {
-            Term::Var(v) => self.vars.get(&v.name).map(|i| i.ty),
+            Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
             Term::Wildcard(_) => None,
             Term::Number { unit, .. } => Some(literal_type(*unit)),
             Term::Symbol(s) => self.symbol_any(s),
@@ -490,7 +491,7 @@ impl Cx<'_, '_> {
     }
 
     /// The value of a function call in a term.
-    fn call_term(&mut self, name: &Ident, args: &[Term], span: Span) -> Type {
+    fn call_term(&mut self, name: &Ident, args: &'a [Term], span: Span) -> Type {
         let Some(def) = self.callee(name) else {
             for a in args {
                 self.synth(a);
@@ -555,9 +556,9 @@ impl Cx<'_, '_> {
     }
 
     /// Check a term against the type its position expects.
-    fn check_term(&mut self, t: &Term, expected: Type) {
+    fn check_term(&mut self, t: &'a Term, expected: Type) {
         match t {
-            Term::Var(v) => match self.vars.get(&v.name) {
+            Term::Var(v) => match self.vars.get(v.name.as_str()) {
                 Some(info) if !info.ty.agrees(expected) => {
                     let (found, first) = (info.ty, info.span);
                     let unit = found.is_numeric() && expected.is_numeric();
@@ -594,7 +595,7 @@ impl Cx<'_, '_> {
                 Some(_) => {}
                 None => {
                     self.vars.insert(
-                        v.name.clone(),
+                        &v.name,
                         VarInfo {
                             ty: expected,
                             span: v.span,
@@ -862,7 +863,7 @@ impl Cx<'_, '_> {
         self.diags.push(d);
     }
 
-    fn compare(&mut self, lhs: &Term, op: CmpOp, rhs: &Term, span: Span) {
+    fn compare(&mut self, lhs: &'a Term, op: CmpOp, rhs: &'a Term, span: Span) {
         // The side whose type is known sets what the other side must be. A literal is checked
         // against a variable or call (not the other way round), so a unit fix names the literal.
         let lt = self.synth_quiet(lhs);
@@ -914,7 +915,7 @@ impl Cx<'_, '_> {
     /// The type of a term without reporting anything (calls are resolved later, once).
     fn synth_quiet(&self, t: &Term) -> Option<Type> {
         match t {
-            Term::Var(v) => self.vars.get(&v.name).map(|i| i.ty),
+            Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
             Term::Number { unit, .. } => Some(literal_type(*unit)),
             Term::Call { name, .. } => match self.symbols.lookup(self.module, &name.name) {
                 Lookup::Found(b) => Some(self.symbols.sig(b.def).result.unwrap_or(Type::Error)),
@@ -934,7 +935,7 @@ impl Cx<'_, '_> {
     }
 
     /// Check one side of a comparison against the other side's type.
-    fn compare_side(&mut self, side: &Term, ty: Type, other: &Term) {
+    fn compare_side(&mut self, side: &'a Term, ty: Type, other: &'a Term) {
         if let Term::Number { value, unit, span } = side {
             let found = literal_type(*unit);
             if !found.agrees(ty) && ty.is_numeric() {
@@ -954,7 +955,7 @@ impl Cx<'_, '_> {
     }
 
     /// A TRP rule's action: a primitive, or a TRP called with explicit or implicit arguments.
-    fn action(&mut self, action: &ActionRef, own: &Signature) {
+    fn action(&mut self, action: &'a ActionRef, own: &Signature) {
         let name = &action.name;
         if let Some(a) = Action::from_name(&name.name) {
             if a == Action::Nil {
