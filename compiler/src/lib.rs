@@ -53,7 +53,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone)]
 pub struct Compilation {
     pub files: SourceFiles,
-    /// How many `.trp` modules were read and checked (roots and imports, not `nav`).
+    /// How many `.trp` files were checked: modules read (roots and imports, not `nav`) and
+    /// roots that could not be read.
     pub checked_modules: usize,
     pub diagnostics: Vec<Diagnostic>,
     /// Errors and warnings found but not kept (past [`MAX_DIAGNOSTICS_PER_FILE`] in a file).
@@ -146,7 +147,8 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
             .modules
             .iter()
             .filter(|m| m.kind != load::ModuleKind::Nav)
-            .count(),
+            .count()
+            + loaded.unreadable_roots,
         diagnostics,
         hidden,
         program,

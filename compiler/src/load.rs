@@ -126,6 +126,9 @@ impl LoadedModule {
 #[derive(Debug, Clone, Default)]
 pub struct Loaded {
     pub modules: Vec<LoadedModule>,
+    /// Root files that could not be read (missing, a directory, not UTF-8): counted as
+    /// checked files in summaries, since they were named and judged.
+    pub unreadable_roots: usize,
 }
 
 /// A root given to [`load`]: a path to read, or a name with its text already in hand.
@@ -174,6 +177,7 @@ pub fn load(
                             d = d.note("trp check takes paths of .trp files");
                         }
                         diags.push(d);
+                        loaded.unreadable_roots += 1;
                         continue;
                     }
                 }
