@@ -11,8 +11,8 @@
 //! The crate does no I/O and depends on nothing of ours, so a compiled controller links only this.
 
 pub mod controller;
-pub mod nav;
 pub mod landmarks;
+pub mod nav;
 pub mod scan;
 pub mod state;
 pub mod trace;

@@ -148,7 +148,10 @@ mod tests {
     fn action_names_round_trip() {
         for a in Action::ALL {
             assert_eq!(Action::from_name(a.name()), Some(a));
-            assert_eq!(serde_json::to_string(&a).unwrap(), format!("\"{}\"", a.name()));
+            assert_eq!(
+                serde_json::to_string(&a).unwrap(),
+                format!("\"{}\"", a.name())
+            );
         }
     }
 }
