@@ -24,6 +24,9 @@ pub enum SimError {
         field: String,
         message: String,
     },
+    /// A file that cannot be read as a world or map: not a regular file, too large, not text.
+    #[error("{}: {message}", path.display())]
+    File { path: PathBuf, message: String },
     #[error("{}: cannot decode image: {message}", path.display())]
     Image { path: PathBuf, message: String },
     /// The world has no place for the robot or no reachable goal.

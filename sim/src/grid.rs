@@ -8,6 +8,7 @@
 use crate::edt::squared_edt;
 use crate::error::{invalid, Result, SimError};
 use crate::geometry::pt;
+use crate::world::open_regular;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use trp_runtime::Point;
@@ -42,6 +43,9 @@ impl Flag {
         matches!(self, Flag::Int(i) if i != 0) || matches!(self, Flag::Bool(true))
     }
 }
+
+/// The largest map image file read, bytes.
+pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 
 /// The marcher jumps only when the distance transform guarantees at least this many free
 /// cells ahead; nearer to walls it walks cell by cell.
@@ -103,10 +107,7 @@ impl Grid {
 
     /// Load a map_server YAML file and its image (path relative to the YAML's folder).
     pub fn load(yaml_path: &Path) -> Result<Grid> {
-        let text = std::fs::read_to_string(yaml_path).map_err(|source| SimError::Io {
-            path: yaml_path.to_path_buf(),
-            cause: source,
-        })?;
+        let text = crate::world::read_text(yaml_path)?;
         let de = serde_norway::Deserializer::from_str(&text);
         let yaml: MapYaml = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = field_name(e.path());
@@ -166,11 +167,8 @@ impl Grid {
             .parent()
             .unwrap_or(Path::new("."))
             .join(&yaml.image);
-        let img = image::ImageReader::open(&image_path)
-            .map_err(|source| SimError::Io {
-                path: image_path.clone(),
-                cause: source,
-            })?
+        let file = open_regular(&image_path, MAX_IMAGE_BYTES, "a map image")?;
+        let img = image::ImageReader::new(std::io::BufReader::new(file))
             .with_guessed_format()
             .map_err(|source| SimError::Io {
                 path: image_path.clone(),

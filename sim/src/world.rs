@@ -60,11 +60,9 @@ pub struct World {
 
 impl World {
     /// Load a vector world file or a ROS map_server YAML (told apart by its `image` key).
+    /// Only regular files of at most [`MAX_WORLD_BYTES`] are read (not pipes or devices).
     pub fn load(path: &Path) -> Result<World> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            path: path.to_path_buf(),
-            cause: source,
-        })?;
+        let text = read_text(path)?;
         Self::from_text(path, &text)
     }
 
@@ -327,6 +325,98 @@ impl World {
     pub fn regions_of(&self, kind: RegionKind) -> impl Iterator<Item = &Region> {
         self.regions.iter().filter(move |r| r.kind == kind)
     }
+}
+
+/// The largest world or map YAML file read, bytes (64 MiB; real ones are a few kB).
+pub const MAX_WORLD_BYTES: u64 = 64 << 20;
+
+/// Open `path` for reading if it is a regular file of at most `max` bytes: a FIFO, a device
+/// or a directory is refused before it is opened (opening a FIFO would block).
+pub(crate) fn open_regular(path: &Path, max: u64, what: &str) -> Result<std::fs::File> {
+    let io = |cause| SimError::Io {
+        path: path.to_path_buf(),
+        cause,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    check_regular(path, &meta, max, what)?;
+    let file = std::fs::File::open(path).map_err(io)?;
+    // Checked again on the open file, in case the path changed in between.
+    check_regular(path, &file.metadata().map_err(io)?, max, what)?;
+    Ok(file)
+}
+
+fn check_regular(path: &Path, meta: &std::fs::Metadata, max: u64, what: &str) -> Result<()> {
+    let file_error = |message: String| SimError::File {
+        path: path.to_path_buf(),
+        message,
+    };
+    let kind = meta.file_type();
+    if !kind.is_file() {
+        let name = if kind.is_dir() {
+            "a directory"
+        } else {
+            special_kind(&kind)
+        };
+        return Err(file_error(format!(
+            "is {name}, not a regular file; {what} is read from regular files only"
+        )));
+    }
+    if meta.len() > max {
+        return Err(file_error(format!(
+            "is {} bytes, more than the {} MiB limit for {what}",
+            meta.len(),
+            max >> 20
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn special_kind(kind: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if kind.is_fifo() {
+        "a named pipe (FIFO)"
+    } else if kind.is_char_device() || kind.is_block_device() {
+        "a device"
+    } else if kind.is_socket() {
+        "a socket"
+    } else {
+        "a special file"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::FileType) -> &'static str {
+    "a special file"
+}
+
+/// The text of a world or map YAML file: a regular file of at most [`MAX_WORLD_BYTES`], UTF-8.
+pub(crate) fn read_text(path: &Path) -> Result<String> {
+    use std::io::Read;
+    let file = open_regular(path, MAX_WORLD_BYTES, "a world or map file")?;
+    let mut bytes = Vec::new();
+    file.take(MAX_WORLD_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|cause| SimError::Io {
+            path: path.to_path_buf(),
+            cause,
+        })?;
+    if bytes.len() as u64 > MAX_WORLD_BYTES {
+        return Err(SimError::File {
+            path: path.to_path_buf(),
+            message: format!(
+                "is more than the {} MiB limit for a world or map file",
+                MAX_WORLD_BYTES >> 20
+            ),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| SimError::File {
+        path: path.to_path_buf(),
+        message: format!(
+            "is not UTF-8 text (byte {}): give a YAML world or map file",
+            e.utf8_error().valid_up_to()
+        ),
+    })
 }
 
 fn stem(path: &Path) -> String {

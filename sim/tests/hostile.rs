@@ -1,0 +1,57 @@
+//! Hostile world and map files (the red-team findings): each is a fast, clear error naming the
+//! file and what is wrong, never a hang, an abort or a run on nonsense.
+
+use std::path::PathBuf;
+use trp_sim::World;
+
+/// A fresh folder under the system temp dir for one test.
+fn folder(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("trp-sim-hostile-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn load_err(path: &std::path::Path) -> String {
+    match World::load(path) {
+        Ok(_) => panic!("{} loaded", path.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn only_regular_files_of_bounded_size_are_read() {
+    let dir = folder("files");
+    // A device: refused, not read until memory runs out.
+    let e = load_err(std::path::Path::new("/dev/zero"));
+    assert!(
+        e.contains("/dev/zero") && e.contains("not a regular file"),
+        "{e}"
+    );
+    // A directory.
+    let e = load_err(&dir);
+    assert!(e.contains("is a directory"), "{e}");
+    // A FIFO with no writer: refused at once, not blocked on.
+    let fifo = dir.join("pipe.yaml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let e = load_err(&fifo);
+        assert!(e.contains("named pipe") && e.contains("pipe.yaml"), "{e}");
+    }
+    // A 5 GB sparse file: refused by its size.
+    let big = dir.join("big.yaml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(5 << 30)
+        .unwrap();
+    let e = load_err(&big);
+    assert!(e.contains("big.yaml") && e.contains("64 MiB limit"), "{e}");
+    // A map image that is a device.
+    let map = dir.join("m.yaml");
+    std::fs::write(&map, "image: /dev/zero\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+    let e = load_err(&map);
+    assert!(
+        e.contains("/dev/zero") && e.contains("not a regular file"),
+        "{e}"
+    );
+}
