@@ -94,6 +94,31 @@ fn skip_bad_counts_what_it_skips() {
     }
 }
 
+/// A UTF-8 byte order mark at the start of a raw trace or a CARMEN log is dropped: the input
+/// reads as the same file without it (not as a CARMEN log of unknown lines).
+#[test]
+fn a_byte_order_mark_is_ignored() {
+    for (bom, plain) in [("bom.jsonl", "good.jsonl"), ("bom.log", "good.log")] {
+        let with = trp(&["abstract", &corpus(bom), "-o", "-"]);
+        assert_eq!(with.status.code(), Some(0), "{bom}: {}", stderr(&with));
+        let without = trp(&["abstract", &corpus(plain), "-o", "-"]);
+        assert_eq!(
+            without.status.code(),
+            Some(0),
+            "{plain}: {}",
+            stderr(&without)
+        );
+        assert_eq!(
+            String::from_utf8_lossy(&with.stdout),
+            String::from_utf8_lossy(&without.stdout),
+            "{bom}"
+        );
+        assert_eq!(String::from_utf8_lossy(&with.stdout).lines().count(), 3);
+    }
+    let out = trp(&["render", &corpus("bom.jsonl"), "-o", "-"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
 /// Readings that are NaN/inf in a CARMEN log, or null in a raw trace, are invalid readings,
 /// not bad records.
 #[test]

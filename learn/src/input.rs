@@ -1,6 +1,8 @@
 //! Reading text inputs line by line, safely: plain or gzip (detected by its magic bytes, not the
 //! file name), with a cap on the length of one line so that a file holding a single enormous
 //! line is reported instead of being read into memory, and a byte counter for progress bars.
+//! A UTF-8 byte order mark at the start of the input is dropped (editors on Windows write one),
+//! and the rest of the input is read as it is.
 
 use flate2::read::MultiGzDecoder;
 use std::fs::File;
@@ -12,6 +14,12 @@ use std::sync::Arc;
 /// Longest line accepted by default: 64 MiB. A CARMEN line of 1,000 beams is about 10 KiB and a
 /// raw JSON record of 10,000 beams about 100 KiB, so only a broken file comes near this.
 pub const DEFAULT_MAX_LINE: usize = 64 << 20;
+
+/// The UTF-8 encoding of U+FEFF, the byte order mark some editors put at the start of a file.
+pub const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// The first two bytes of every gzip member.
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 
 /// What [`LineReader::read_line`] found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -25,18 +33,32 @@ pub enum Line {
 }
 
 /// Splits a byte stream into lines of at most `max_line` bytes without ever holding more.
+/// A UTF-8 byte order mark at the start of the first line is dropped.
 pub struct LineReader<R> {
     inner: R,
     max_line: usize,
+    first_line: bool,
 }
 
 impl<R: BufRead> LineReader<R> {
     pub fn new(inner: R, max_line: usize) -> Self {
-        Self { inner, max_line }
+        Self {
+            inner,
+            max_line,
+            first_line: true,
+        }
     }
 
     /// Read the next line into `buf` (cleared first). `Ok(None)` at the end of the input.
     pub fn read_line(&mut self, buf: &mut Vec<u8>) -> io::Result<Option<Line>> {
+        let line = self.read_raw_line(buf)?;
+        if std::mem::take(&mut self.first_line) && buf.starts_with(UTF8_BOM) {
+            buf.drain(..UTF8_BOM.len());
+        }
+        Ok(line)
+    }
+
+    fn read_raw_line(&mut self, buf: &mut Vec<u8>) -> io::Result<Option<Line>> {
         buf.clear();
         let mut len = 0usize;
         let mut too_long = false;
@@ -112,12 +134,11 @@ pub fn open(path: &Path, progress: Option<Arc<AtomicU64>>) -> io::Result<Box<dyn
         count: progress.unwrap_or_default(),
     };
     let mut raw = BufReader::with_capacity(1 << 16, counted);
-    let is_gzip = raw.fill_buf()?.starts_with(&[0x1f, 0x8b]);
-    Ok(if is_gzip {
-        Box::new(BufReader::with_capacity(1 << 16, MultiGzDecoder::new(raw)))
-    } else {
-        Box::new(raw)
-    })
+    let is_gzip = raw.fill_buf()?.starts_with(&GZIP_MAGIC);
+    if !is_gzip {
+        return Ok(Box::new(raw));
+    }
+    Ok(Box::new(BufReader::with_capacity(1 << 16, MultiGzDecoder::new(raw))))
 }
 
 /// Describe an I/O error met while reading, naming gzip damage plainly.
@@ -175,5 +196,20 @@ mod tests {
     #[test]
     fn empty_input_has_no_lines() {
         assert!(lines(b"", 5).is_empty());
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_dropped_from_the_first_line_only() {
+        assert_eq!(
+            lines(b"\xEF\xBB\xBF{\"t\":0}\n\xEF\xBB\xBFx", 100),
+            vec![
+                (Line::Complete, b"{\"t\":0}".to_vec()),
+                (Line::Unterminated, b"\xEF\xBB\xBFx".to_vec()),
+            ]
+        );
+        assert_eq!(
+            lines(b"\xEF\xBB\xBF", 100),
+            vec![(Line::Unterminated, vec![])]
+        );
     }
 }

@@ -1,5 +1,6 @@
 //! Opening any input that holds raw records: a raw JSON Lines trace or a CARMEN log, plain or
-//! gzip, told apart by content (a JSON trace's first non-blank byte is `{`).
+//! gzip, told apart by content (a JSON trace's first non-blank byte is `{`, after a byte order
+//! mark if there is one).
 
 use crate::carmen::{CarmenOptions, CarmenReader, CarmenStats};
 use crate::input;
@@ -54,6 +55,7 @@ impl Iterator for RawRecords {
 /// An empty input counts as a raw trace (it holds no records either way).
 pub fn detect(input: &mut dyn BufRead) -> io::Result<Format> {
     let head = input.fill_buf()?;
+    let head = head.strip_prefix(input::UTF8_BOM).unwrap_or(head);
     let first = head.iter().find(|b| !b.is_ascii_whitespace());
     Ok(match first {
         Some(b'{') | None => Format::Raw,
@@ -92,5 +94,9 @@ mod tests {
         assert_eq!(detect(&mut log).unwrap(), Format::Carmen);
         let mut empty: &[u8] = b"";
         assert_eq!(detect(&mut empty).unwrap(), Format::Raw);
+        let mut bom_json: &[u8] = b"\xEF\xBB\xBF{\"t\":0}";
+        assert_eq!(detect(&mut bom_json).unwrap(), Format::Raw);
+        let mut bom_log: &[u8] = b"\xEF\xBB\xBFFLASER 0";
+        assert_eq!(detect(&mut bom_log).unwrap(), Format::Carmen);
     }
 }
