@@ -29,6 +29,10 @@ fn each_corrupted_input_is_a_clear_error() {
             "corrupt.log.gz",
             "corrupt.log.gz: the compressed stream is corrupt",
         ),
+        (
+            "gzip_twice.log.gz",
+            "gzip_twice.log.gz: the file is compressed twice",
+        ),
         ("empty.jsonl", "empty.jsonl: the file is empty"),
         ("empty.log", "empty.log: the file is empty"),
         (

@@ -2,11 +2,11 @@
 //! file name), with a cap on the length of one line so that a file holding a single enormous
 //! line is reported instead of being read into memory, and a byte counter for progress bars.
 //! A UTF-8 byte order mark at the start of the input is dropped (editors on Windows write one),
-//! and the rest of the input is read as it is.
+//! and a file compressed twice is named as such rather than read as garbage.
 
 use flate2::read::MultiGzDecoder;
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, Read};
+use std::io::{self, BufRead, BufReader, Cursor, Read};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
@@ -121,6 +121,8 @@ impl<R: Read> Read for CountingReader<R> {
 /// for gzip), to compare with the file's length.
 ///
 /// Only regular files are read: a device such as `/dev/zero` or a pipe could stream forever.
+/// A gzip file whose content is gzip again is refused (`ErrorKind::Unsupported`, "compressed
+/// twice"): its decompressed bytes are not text.
 pub fn open(path: &Path, progress: Option<Arc<AtomicU64>>) -> io::Result<Box<dyn BufRead + Send>> {
     let file = File::open(path)?;
     if !file.metadata()?.is_file() {
@@ -138,7 +140,36 @@ pub fn open(path: &Path, progress: Option<Arc<AtomicU64>>) -> io::Result<Box<dyn
     if !is_gzip {
         return Ok(Box::new(raw));
     }
-    Ok(Box::new(BufReader::with_capacity(1 << 16, MultiGzDecoder::new(raw))))
+    let mut decoder = MultiGzDecoder::new(raw);
+    // Peek at the decompressed start (put back in front of the rest) for a second gzip layer.
+    let head = read_prefix(&mut decoder, GZIP_MAGIC.len())?;
+    if head == GZIP_MAGIC {
+        return Err(io::Error::new(
+            io::ErrorKind::Unsupported,
+            "the file is compressed twice (its decompressed content starts with the gzip \
+             magic bytes again); decompress it once with `gunzip` and read the result",
+        ));
+    }
+    Ok(Box::new(BufReader::with_capacity(
+        1 << 16,
+        Cursor::new(head).chain(decoder),
+    )))
+}
+
+/// Read up to `n` bytes (fewer only at the end of the input).
+fn read_prefix(input: &mut impl Read, n: usize) -> io::Result<Vec<u8>> {
+    let mut head = vec![0; n];
+    let mut len = 0;
+    while len < n {
+        match input.read(&mut head[len..]) {
+            Ok(0) => break,
+            Ok(k) => len += k,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    head.truncate(len);
+    Ok(head)
 }
 
 /// Describe an I/O error met while reading, naming gzip damage plainly.
@@ -211,5 +242,39 @@ mod tests {
             lines(b"\xEF\xBB\xBF", 100),
             vec![(Line::Unterminated, vec![])]
         );
+    }
+
+    fn gzip(bytes: &[u8]) -> Vec<u8> {
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        std::io::Write::write_all(&mut enc, bytes).unwrap();
+        enc.finish().unwrap()
+    }
+
+    #[test]
+    fn gzip_is_read_and_gzip_in_gzip_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let once = dir.path().join("once.log.gz");
+        std::fs::write(&once, gzip(b"FLASER 0\nODOM 1\n")).unwrap();
+        let mut text = String::new();
+        open(&once, None)
+            .unwrap()
+            .read_to_string(&mut text)
+            .unwrap();
+        assert_eq!(text, "FLASER 0\nODOM 1\n");
+
+        let twice = dir.path().join("twice.log.gz");
+        std::fs::write(&twice, gzip(&gzip(b"FLASER 0\n"))).unwrap();
+        let err = open(&twice, None).err().expect("an error");
+        assert!(err.to_string().contains("compressed twice"), "{err}");
+        assert!(describe_read_error(&err).contains("compressed twice"));
+
+        let empty = dir.path().join("empty.log.gz");
+        std::fs::write(&empty, gzip(b"")).unwrap();
+        let mut text = String::new();
+        open(&empty, None)
+            .unwrap()
+            .read_to_string(&mut text)
+            .unwrap();
+        assert!(text.is_empty());
     }
 }
