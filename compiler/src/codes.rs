@@ -46,6 +46,7 @@ pub const UNKNOWN_EXTERN: &str = "E0129";
 pub const EMPTY_MODULE: &str = "E0130";
 pub const TOO_MANY_DIAGNOSTICS: &str = "E0131";
 pub const HEAD_EXPRESSION: &str = "E0132";
+pub const TOO_DEEP: &str = "E0133";
 /// Re-exported from the grammar so the loader can use it for unreadable imports.
 pub const INVALID_UTF8: &str = trp_grammar::error::INVALID_UTF8;
 
@@ -221,6 +222,11 @@ pub const CODES: &[CodeInfo] = &[
         code: HEAD_EXPRESSION,
         title: "call in a clause head",
         explanation: "The arguments in a clause head are matched against the caller's values, so they are variables or constants; a call there has nothing to compute from. (The result after `=` may be computed.)\n\n```trp\npred far(+D: Meters) {\n    far(dist(L)) :- dist(L) > 3 m.   // error\n}\n```\n\nFix: take the value as a parameter and compute in the body: `far(D) :- D > 3 m.`",
+    },
+    CodeInfo {
+        code: TOO_DEEP,
+        title: "calls nested too deeply",
+        explanation: "The interpreter allows 128 levels of nesting in one tick: every call of a TRP, concept or predicate, every `not` and every generator (`landmark(S, L)`) is one level, and a predicate call or generator stays open while the rest of its condition runs (later literals are tried for each of its solutions). The program is not recursive, so the checker computes the deepest nesting of each TRP and rejects one that would exceed the limit, instead of letting every tick fail at run time.\n\n```trp\npred p0(X: State) { p0(X) :- p1(X). }\npred p1(X: State) { p1(X) :- p2(X). }\n// ... p2 to p299 likewise ...\npred p300(X: State) { p300(_). }\ntrp a(S: State) -> Action { stop :- p0(S). go_fwd. }   // error: 302 levels\n```\n\nFix: flatten the chain: let one predicate test several literals instead of calling the next, or split a long condition into concepts.",
     },
     CodeInfo {
         code: SHADOWED_RULE,

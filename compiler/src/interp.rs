@@ -50,12 +50,19 @@ pub enum Fault {
 
 impl std::fmt::Display for Fault {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Fault::TooDeep => "calls nested too deeply (is the program recursive?)",
-            Fault::TooManySteps => "too much work in one tick",
-            Fault::MemoCycle => "a shared subterm depends on itself",
-            Fault::MalformedIr => "malformed IR (a compiler bug)",
-        })
+        match self {
+            Fault::TooDeep => write!(
+                f,
+                "calls nested deeper than the interpreter's limit of {MAX_DEPTH} levels"
+            ),
+            Fault::TooManySteps => write!(
+                f,
+                "more than {MAX_STEPS} steps in one tick (the interpreter's limit): a condition \
+                 tries too many combinations, e.g. nested generators over many landmarks"
+            ),
+            Fault::MemoCycle => f.write_str("a shared subterm depends on itself"),
+            Fault::MalformedIr => f.write_str("malformed IR (a compiler bug)"),
+        }
     }
 }
 

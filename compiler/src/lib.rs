@@ -7,7 +7,8 @@
 //! The pipeline, one module per step: [`load`] (files and `use`) → [`symbols`] (definitions,
 //! scopes, imports, signatures) → [`types`] (names, arity, types, units in bodies) → [`modes`]
 //! (binding order) → [`hierarchy`] (TRP cycles, recursion) → [`learn`] (learning bias) →
-//! [`lints`] (warnings) → [`lower`] (IR, only without errors). The core is pure: all reading
+//! [`lints`] (warnings) → [`lower`] (IR, only without errors) → [`depth`] (nesting within
+//! the interpreter's limit). The core is pure: all reading
 //! goes through a [`FileLoader`], so [`compile_source`] with a [`MemoryLoader`] does no I/O.
 //!
 //! ```
@@ -29,6 +30,7 @@
 //! ```
 
 pub mod codes;
+pub mod depth;
 pub mod diagnostics;
 mod graph;
 pub mod hierarchy;
@@ -138,7 +140,13 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
             .as_ref()
             .is_none_or(|l| !broken_files.contains(&l.file))
     }));
-    let program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
+    let mut program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
+    // Nesting the interpreter would refuse at run time is an error now (see `depth`).
+    if let Some(p) = &program {
+        if depth::check(&loaded, &symbols, p, &mut diagnostics) {
+            program = None;
+        }
+    }
     sort_diagnostics(&mut diagnostics);
     let (diagnostics, hidden) = cap_per_file(diagnostics);
     Compilation {
