@@ -108,6 +108,7 @@ impl Grid {
     /// Load a map_server YAML file and its image (path relative to the YAML's folder).
     pub fn load(yaml_path: &Path) -> Result<Grid> {
         let text = crate::world::read_text(yaml_path)?;
+        crate::world::check_nesting(yaml_path, &text)?;
         let de = serde_norway::Deserializer::from_str(&text);
         let yaml: MapYaml = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = field_name(e.path());

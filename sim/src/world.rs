@@ -69,6 +69,7 @@ impl World {
     /// Load a world from its text; `path` names it in errors and locates the files it refers
     /// to (a map_server YAML's image, a vector world's `map`).
     pub fn from_text(path: &Path, text: &str) -> Result<World> {
+        check_nesting(path, text)?;
         let value: serde_norway::Value =
             serde_norway::from_str(text).map_err(|e| SimError::Parse {
                 path: path.to_path_buf(),
@@ -417,6 +418,109 @@ pub(crate) fn read_text(path: &Path) -> Result<String> {
             e.utf8_error().valid_up_to()
         ),
     })
+}
+
+/// The deepest nesting of YAML collections accepted; a world file needs five or six levels.
+pub const MAX_NESTING: usize = 64;
+
+/// Reject YAML nested deeper than [`MAX_NESTING`] before the parser sees it (the parser
+/// takes time quadratic in the depth before it reports its own recursion limit). Counts flow
+/// brackets `[` `{` outside quotes and comments, and block levels by indentation and `- `
+/// markers; block scalars (`|`, `>`) are skipped.
+pub(crate) fn check_nesting(path: &Path, text: &str) -> Result<()> {
+    let too_deep = |line: usize| {
+        SimError::Parse {
+        path: path.to_path_buf(),
+        field: "(file)".into(),
+        message: format!(
+            "line {line}: collections nested more than {MAX_NESTING} levels deep (a world file needs only a few)"
+        ),
+    }
+    };
+    let mut flow = 0usize;
+    // The open quote (' or ") carried over from an earlier line.
+    let mut quote: Option<char> = None;
+    // Columns of the open block levels.
+    let mut indents: Vec<usize> = Vec::new();
+    // A block scalar's header indentation: lines indented more belong to it.
+    let mut scalar: Option<usize> = None;
+    for (n, line) in text.lines().enumerate() {
+        let line_no = n + 1;
+        let indent = line.len() - line.trim_start_matches(' ').len();
+        let rest = &line[indent..];
+        if let Some(col) = scalar {
+            if rest.trim().is_empty() || indent > col {
+                continue;
+            }
+            scalar = None;
+        }
+        if flow == 0 && quote.is_none() {
+            if rest.trim().is_empty() || rest.starts_with('#') {
+                continue;
+            }
+            while indents.last().is_some_and(|&c| c >= indent) {
+                indents.pop();
+            }
+            indents.push(indent);
+            // `- - - x`: each marker opens a level.
+            let mut r = rest;
+            let mut col = indent;
+            while let Some(after) = r.strip_prefix("- ").or_else(|| r.strip_prefix("? ")) {
+                let skipped = r.len() - after.trim_start_matches(' ').len();
+                col += skipped;
+                r = &r[skipped..];
+                indents.push(col);
+            }
+            if indents.len() > MAX_NESTING {
+                return Err(too_deep(line_no));
+            }
+        }
+        let mut prev = ' ';
+        let mut chars = line.char_indices().peekable();
+        while let Some((i, c)) = chars.next() {
+            match quote {
+                Some('"') => {
+                    if c == '\\' {
+                        chars.next();
+                    } else if c == '"' {
+                        quote = None;
+                    }
+                }
+                Some(_) => {
+                    if c == '\'' {
+                        if chars.peek().is_some_and(|&(_, d)| d == '\'') {
+                            chars.next();
+                        } else {
+                            quote = None;
+                        }
+                    }
+                }
+                None => match c {
+                    '#' if prev.is_whitespace() || i == 0 => break,
+                    '\'' | '"' if " \t[{,:-?".contains(prev) || i == 0 => quote = Some(c),
+                    '[' | '{' => {
+                        flow += 1;
+                        if flow + indents.len() > MAX_NESTING {
+                            return Err(too_deep(line_no));
+                        }
+                    }
+                    ']' | '}' => flow = flow.saturating_sub(1),
+                    _ => {}
+                },
+            }
+            prev = c;
+        }
+        if flow == 0 && quote.is_none() {
+            let end = line.split(" #").next().unwrap_or("").trim_end();
+            let header = end.trim_end_matches(|c: char| c.is_ascii_digit() || c == '+' || c == '-');
+            if (header.ends_with('|') || header.ends_with('>'))
+                && (header.len() == 1 || header[..header.len() - 1].ends_with([' ', ':', '-']))
+            {
+                scalar = Some(indent);
+            }
+        }
+    }
+    Ok(())
 }
 
 fn stem(path: &Path) -> String {

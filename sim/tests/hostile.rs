@@ -55,3 +55,60 @@ fn only_regular_files_of_bounded_size_are_read() {
         "{e}"
     );
 }
+
+#[test]
+fn deep_nesting_is_rejected_at_once() {
+    let dir = folder("deep");
+    let deep = dir.join("deep.yaml");
+    let n = 100_000;
+    std::fs::write(
+        &deep,
+        format!("walls: {}{}\n", "[".repeat(n), "]".repeat(n)),
+    )
+    .unwrap();
+    let started = std::time::Instant::now();
+    let e = load_err(&deep);
+    assert!(
+        started.elapsed().as_secs_f64() < 2.0,
+        "took {:?}",
+        started.elapsed()
+    );
+    assert!(
+        e.contains("deep.yaml") && e.contains("line 1") && e.contains("nested more than 64"),
+        "{e}"
+    );
+    // Deep block nesting (indentation and `- ` markers) too.
+    let block = dir.join("block.yaml");
+    let mut text = String::from("walls:\n");
+    for k in 0..80 {
+        text.push_str(&" ".repeat(2 * k + 2));
+        text.push_str("-\n");
+    }
+    std::fs::write(&block, text).unwrap();
+    let e = load_err(&block);
+    assert!(
+        e.contains("block.yaml") && e.contains("nested more than 64"),
+        "{e}"
+    );
+    let dashes = dir.join("dashes.yaml");
+    std::fs::write(&dashes, format!("walls:\n{}x\n", "- ".repeat(80))).unwrap();
+    assert!(load_err(&dashes).contains("nested more than 64"));
+    // Brackets in quoted strings, comments and block scalars are not nesting.
+    let fine = dir.join("fine.yaml");
+    std::fs::write(
+        &fine,
+        format!(
+            "name: \"{b}\" # {b}\nwalls: [{{from: [0, 0], to: [4, 0]}}, {{from: [0, 0], to: [0, 4]}}] # {b}\nboxes:\n  - center: [2, 2]\n    size: [1, 1]\n",
+            b = "[{".repeat(100)
+        ),
+    )
+    .unwrap();
+    World::load(&fine).unwrap_or_else(|e| panic!("{e}"));
+    let scalar = dir.join("scalar.yaml");
+    std::fs::write(
+        &scalar,
+        format!("name: |\n  {}\nwalls: [{{from: [0, 0], to: [4, 0]}}]\nbounds: {{min: [0, -1], max: [4, 4]}}\n", "[".repeat(100)),
+    )
+    .unwrap();
+    World::load(&scalar).unwrap_or_else(|e| panic!("{e}"));
+}
