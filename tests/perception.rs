@@ -123,6 +123,34 @@ fn a_byte_order_mark_is_ignored() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
 }
 
+/// A high-level trace given to `trp abstract` is named as such at its first record, not
+/// reported as a raw record missing `pose`, and reading stops there (with `--skip-bad` too).
+#[test]
+fn a_high_level_trace_is_already_abstracted() {
+    for extra in [None, Some("--skip-bad")] {
+        let mut args = vec![
+            "abstract",
+            "tests/data/perception/high_level.jsonl",
+            "-o",
+            "-",
+        ];
+        args.extend(extra);
+        let out = trp(&args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(
+                "high_level.jsonl:1: this is a high-level trace (records with `state`), \
+                 already abstracted"
+            ),
+            "{err}"
+        );
+        assert!(!err.contains("missing field"), "{err}");
+        assert!(!err.contains("--skip-bad"), "{err}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
 /// Readings that are NaN/inf in a CARMEN log, or null in a raw trace, are invalid readings,
 /// not bad records.
 #[test]

@@ -35,6 +35,14 @@ pub enum TraceError {
     /// The input cannot be read further (missing file, I/O error, damaged compression).
     #[error("{file}: {message}")]
     Io { file: String, message: String },
+    /// The input is a trace of the other kind (a high-level trace where a raw one is read, or
+    /// the reverse), seen at its first record; reading stops.
+    #[error("{file}:{line}: {message}")]
+    WrongKind {
+        file: String,
+        line: u64,
+        message: String,
+    },
 }
 
 impl TraceError {
@@ -70,6 +78,20 @@ impl FieldError {
 /// A record type of a JSON Lines trace: how one line is parsed and checked.
 pub trait JsonlRecord: Sized {
     fn parse_line(line: &str) -> Result<Self, FieldError>;
+
+    /// Called when the first record of an input does not parse: if the line is a record of
+    /// another kind of trace, say so (the whole input is then of that kind, not one bad line).
+    fn other_kind(_line: &str) -> Option<String> {
+        None
+    }
+}
+
+/// Whether `line` is a JSON object with each of `with` and none of `without` as keys.
+fn has_keys(line: &str, with: &[&str], without: &[&str]) -> bool {
+    let Ok(serde_json::Value::Object(map)) = serde_json::from_str::<serde_json::Value>(line) else {
+        return false;
+    };
+    with.iter().all(|k| map.contains_key(*k)) && !without.iter().any(|k| map.contains_key(*k))
 }
 
 /// Parse JSON into `T`, naming the failing field's path.
@@ -194,6 +216,14 @@ impl JsonlRecord for RawRecord {
             action: w.action,
         })
     }
+
+    fn other_kind(line: &str) -> Option<String> {
+        has_keys(line, &["state"], &["pose", "scan"]).then(|| {
+            "this is a high-level trace (records with `state`), already abstracted; a raw trace \
+             has `pose`, `odom` and `scan` in each record"
+                .to_string()
+        })
+    }
 }
 
 impl JsonlRecord for TraceRecord {
@@ -205,6 +235,14 @@ impl JsonlRecord for TraceRecord {
         finite("state.robot.theta", r.state.robot.theta)?;
         Ok(r)
     }
+
+    fn other_kind(line: &str) -> Option<String> {
+        has_keys(line, &["pose", "scan"], &["state"]).then(|| {
+            "this is a raw trace (records with `pose` and `scan`), not a high-level one; \
+             `trp abstract` turns it into one"
+                .to_string()
+        })
+    }
 }
 
 /// Reads records of type `T`, one per line; see the module docs.
@@ -214,6 +252,8 @@ pub struct JsonlReader<R, T> {
     line: u64,
     buf: Vec<u8>,
     finished: bool,
+    /// Whether a non-blank line was read (the first one is checked for the wrong kind).
+    seen_record: bool,
     _record: PhantomData<fn() -> T>,
 }
 
@@ -233,6 +273,7 @@ impl<R: BufRead, T: JsonlRecord> JsonlReader<R, T> {
             line: 0,
             buf: Vec::new(),
             finished: false,
+            seen_record: false,
             _record: PhantomData,
         }
     }
@@ -244,6 +285,18 @@ impl<R: BufRead, T: JsonlRecord> JsonlReader<R, T> {
             field: err.field,
             message: err.message,
         }
+    }
+
+    /// The bad record `err` of a line of `kind`, noting a truncated last line.
+    fn unterminated(&self, kind: Line, mut err: FieldError) -> TraceError {
+        if kind == Line::Unterminated {
+            err.message = format!(
+                "truncated last line (no newline at the end of the file; \
+                 was the writer interrupted?): {}",
+                err.message
+            );
+        }
+        self.bad(err)
     }
 }
 
@@ -283,17 +336,21 @@ impl<R: BufRead, T: JsonlRecord> Iterator for JsonlReader<R, T> {
             if text.trim().is_empty() {
                 continue;
             }
+            let first = !std::mem::replace(&mut self.seen_record, true);
             return Some(match T::parse_line(text) {
                 Ok(record) => Ok((self.line, record)),
-                Err(mut err) if kind == Line::Unterminated => {
-                    err.message = format!(
-                        "truncated last line (no newline at the end of the file; \
-                         was the writer interrupted?): {}",
-                        err.message
-                    );
-                    Err(self.bad(err))
-                }
-                Err(err) => Err(self.bad(err)),
+                Err(err) if first => match T::other_kind(text) {
+                    Some(message) => {
+                        self.finished = true;
+                        Err(TraceError::WrongKind {
+                            file: self.file.clone(),
+                            line: self.line,
+                            message,
+                        })
+                    }
+                    None => Err(self.unterminated(kind, err)),
+                },
+                Err(err) => Err(self.unterminated(kind, err)),
             });
         }
         None
@@ -450,6 +507,37 @@ mod tests {
             let err = got[0].clone().unwrap_err();
             assert!(err.contains(want), "{line}\n{err}");
         }
+    }
+
+    #[test]
+    fn a_trace_of_the_other_kind_is_named_at_its_first_record() {
+        let raw_line = serde_json::to_string(&raw(0.0)).unwrap();
+        let high_line = r#"{"t":0.0,"state":{"robot":{"x":0.0,"y":0.0,"theta":0.0},"rear":false,"goal":null,"landmarks":[]},"action":"stop"}"#;
+        let text = format!("\n{high_line}\n{high_line}\n");
+        let got = read_all::<RawRecord>(text.as_bytes());
+        assert_eq!(got.len(), 1, "reading stops: {got:?}");
+        let err = got[0].clone().unwrap_err();
+        assert!(
+            err.starts_with(
+                "t.jsonl:2: this is a high-level trace (records with `state`), already abstracted"
+            ),
+            "{err}"
+        );
+        let text = format!("{raw_line}\n{raw_line}\n");
+        let got = read_all::<TraceRecord>(text.as_bytes());
+        assert_eq!(got.len(), 1, "reading stops: {got:?}");
+        let err = got[0].clone().unwrap_err();
+        assert!(err.starts_with("t.jsonl:1: this is a raw trace"), "{err}");
+        // Past the first record, a line of the other kind is one bad record among good ones.
+        let text = format!("{raw_line}\n{high_line}\n{raw_line}\n");
+        let got = read_all::<RawRecord>(text.as_bytes());
+        assert_eq!(got.len(), 3);
+        assert!(got[1].clone().unwrap_err().contains("missing field `pose`"));
+        // A first record that is merely broken is a bad record, and reading goes on.
+        let broken = raw_line.replace("\"pose\"", "\"pos\"");
+        let got = read_all::<RawRecord>(format!("{broken}\n{raw_line}\n").as_bytes());
+        assert_eq!(got.len(), 2);
+        assert!(got[1].is_ok());
     }
 
     #[test]
