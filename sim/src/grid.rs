@@ -47,6 +47,11 @@ impl Flag {
 /// The largest map image file read, bytes.
 pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 
+/// The most cells a map image may have (25 M, e.g. 5000 x 5000: 500 m square at 0.1 m);
+/// larger maps are refused before decoding, as the grid and its distance transform need
+/// about 15 bytes a cell.
+pub const MAX_MAP_CELLS: usize = 25_000_000;
+
 /// The marcher jumps only when the distance transform guarantees at least this many free
 /// cells ahead; nearer to walls it walks cell by cell.
 const JUMP_MIN: f64 = 3.0;
@@ -169,13 +174,29 @@ impl Grid {
             .unwrap_or(Path::new("."))
             .join(&yaml.image);
         let file = open_regular(&image_path, MAX_IMAGE_BYTES, "a map image")?;
-        let img = image::ImageReader::new(std::io::BufReader::new(file))
+        let decoder = image::ImageReader::new(std::io::BufReader::new(file))
             .with_guessed_format()
             .map_err(|source| SimError::Io {
                 path: image_path.clone(),
                 cause: source,
             })?
-            .decode()
+            .into_decoder()
+            .map_err(|e| SimError::Image {
+                path: image_path.clone(),
+                message: e.to_string(),
+            })?;
+        // The size the header declares, checked before any pixel is decoded.
+        let (dw, dh) = image::ImageDecoder::dimensions(&decoder);
+        let cells = u64::from(dw) * u64::from(dh);
+        if cells > MAX_MAP_CELLS as u64 {
+            return Err(SimError::Image {
+                path: image_path,
+                message: format!(
+                    "the image is {dw} x {dh} = {cells} cells, more than the {MAX_MAP_CELLS} a map may have (the simulator keeps about 15 bytes a cell)"
+                ),
+            });
+        }
+        let img = image::DynamicImage::from_decoder(decoder)
             .map_err(|e| SimError::Image {
                 path: image_path.clone(),
                 message: e.to_string(),

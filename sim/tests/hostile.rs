@@ -112,3 +112,20 @@ fn deep_nesting_is_rejected_at_once() {
     .unwrap();
     World::load(&scalar).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn maps_with_too_many_cells_are_refused_before_decoding() {
+    let dir = folder("cells");
+    // 6000 x 5000 = 30 M cells, declared by the header (the pixels are not even there).
+    std::fs::write(dir.join("big.pgm"), b"P5\n6000 5000\n255\n").unwrap();
+    std::fs::write(
+        dir.join("big.yaml"),
+        "image: big.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let e = load_err(&dir.join("big.yaml"));
+    assert!(
+        e.contains("big.pgm") && e.contains("6000 x 5000") && e.contains("more than the 25000000"),
+        "{e}"
+    );
+}
