@@ -174,7 +174,9 @@ pub fn load(
                             let file = files.add(path.display().to_string(), text);
                             d = d.at(file, span, detail);
                         } else {
-                            d = d.note("trp check takes paths of .trp files");
+                            d = d.note(
+                                "give the path of a `.trp` file, e.g. `examples/nav/wander.trp`",
+                            );
                         }
                         diags.push(d);
                         loaded.unreadable_roots += 1;
