@@ -789,3 +789,197 @@ fn trp_tick_ir_lists_the_decision_ir() {
         );
     }
 }
+
+/// `trp tick PROGRAM --trp TRP --state FILE` on a file holding `contents`.
+fn tick_state_file(program: &str, top: &str, contents: &[u8]) -> std::process::Output {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("state.json");
+    std::fs::write(&path, contents).expect("write");
+    trp(&[
+        "tick",
+        program,
+        "--trp",
+        top,
+        "--state",
+        path.to_str().expect("utf-8"),
+    ])
+}
+
+#[test]
+fn trp_tick_state_file_errors_are_clear() {
+    let wander = example_path("wander");
+    let wander = wander.to_str().expect("utf-8");
+    let good = serde_json::to_string(&state(&[(1.0, 0.0)], None, false)).expect("json");
+    // A UTF-8 byte order mark is dropped.
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(good.as_bytes());
+    let out = tick_state_file(wander, "wander", &bom);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cases: [(&[u8], &str); 4] = [
+        (b"", "is empty: expected a JSON state"),
+        (b"  \n", "is empty: expected a JSON state"),
+        (
+            br#"{"robot":{"x":NaN,"y":0,"theta":0},"rear":false,"goal":null,"landmarks":[]}"#,
+            "field 'robot.x': expected a number, found \"NaN\": JSON has no NaN or infinity",
+        ),
+        (
+            br#"{"robot":{"x":0,"y":0,"theta":0},"raer":true,"goal":null,"landmarks":[]}"#,
+            "unknown field `raer`",
+        ),
+    ];
+    for (contents, what) in cases {
+        let out = tick_state_file(wander, "wander", contents);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains(what), "expected {what:?} in {stderr}");
+        assert!(stderr.contains("state.json"), "{stderr}");
+    }
+}
+
+#[test]
+fn trp_tick_refuses_devices_and_pipes_without_blocking() {
+    let wander = example_path("wander");
+    let wander = wander.to_str().expect("utf-8");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fifo = dir.path().join("fifo");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut inputs = vec!["/dev/zero".to_string()];
+    if made {
+        inputs.push(fifo.display().to_string());
+    }
+    for input in &inputs {
+        for flag in ["--state", "--states"] {
+            let out = trp(&["tick", wander, "--trp", "wander", flag, input]);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(1), "{flag} {input}: {stderr}");
+            assert!(stderr.contains("not a regular file"), "{stderr}");
+        }
+    }
+}
+
+#[test]
+fn trp_tick_does_not_say_skipped_when_it_stops_at_an_overlong_line() {
+    let wander = example_path("wander");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("long.jsonl");
+    let mut line = vec![b' '; trp_learn::input::DEFAULT_MAX_LINE + 10];
+    line.push(b'\n');
+    std::fs::write(&path, &line).expect("write");
+    let out = trp(&[
+        "tick",
+        wander.to_str().expect("utf-8"),
+        "--trp",
+        "wander",
+        "--states",
+        path.to_str().expect("utf-8"),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("longer than the limit"), "{stderr}");
+    assert!(!stderr.contains("skipped"), "{stderr}");
+    assert!(stderr.contains("stops"), "{stderr}");
+}
+
+#[test]
+fn trp_tick_exits_1_when_a_tick_faults() {
+    // Four nested generators over 40 landmarks: 2.56 million combinations, past the step limit.
+    let program = write_temp(
+        "use nav::{State, landmark, dist};\n\
+         trp all(S: State) -> Action {\n    \
+         stop :- landmark(S, A), landmark(S, B), landmark(S, C), landmark(S, D), dist(A) < 0 m.\n    \
+         go_fwd.\n}\n",
+    );
+    let landmarks: Vec<(f64, f64)> = (0..40).map(|i| (1.0 + f64::from(i) * 0.1, 0.0)).collect();
+    let s = serde_json::to_string(&state(&landmarks, None, false)).expect("json");
+    let states = write_temp(&format!("{s}\n{s}\n"));
+    let out = trp(&[
+        "tick",
+        program.path().to_str().expect("utf-8"),
+        "--trp",
+        "all",
+        "--states",
+        states.path().to_str().expect("utf-8"),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    // The decisions are still printed, each with its fault...
+    let lines = json_lines(&out.stdout);
+    assert_eq!(lines.len(), 2);
+    assert!(lines[0]["fault"]
+        .as_str()
+        .is_some_and(|f| f.contains("more than 1000000 steps")));
+    // ...and the run says so.
+    assert!(
+        stderr.contains("2 of 2 ticks faulted") && stderr.contains("steps in one tick"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_program_nested_past_the_interpreter_limit_is_rejected_before_ticking() {
+    let mut src = String::from("use nav::State;\n");
+    for i in 0..300 {
+        src.push_str(&format!(
+            "pred p{i}(X: State) {{ p{i}(X) :- p{}(X). }}\n",
+            i + 1
+        ));
+    }
+    src.push_str("pred p300(X: State) { p300(_). }\n");
+    src.push_str("trp a(S: State) -> Action { stop :- p0(S). go_fwd. }\n");
+    let program = write_temp(&src);
+    let s = serde_json::to_string(&state(&[(1.0, 0.0)], None, false)).expect("json");
+    let out = tick_state_file(program.path().to_str().expect("utf-8"), "a", s.as_bytes());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("error[E0133]"), "{stderr}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn a_missing_program_is_reported_without_naming_another_command() {
+    let s = serde_json::to_string(&state(&[(1.0, 0.0)], None, false)).expect("json");
+    let out = tick_state_file("no/such/program.trp", "a", s.as_bytes());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("cannot read `no/such/program.trp`"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("trp check"), "{stderr}");
+    let out = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--program",
+        "no/such/program.trp",
+        "--trp",
+        "a",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("trp check"), "{stderr}");
+}
+
+#[test]
+fn trp_tick_reports_a_failed_write_to_stdout() {
+    let Ok(full) = std::fs::File::create("/dev/full") else {
+        return;
+    };
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args(["tick", "examples/nav/goto.trp", "--trp", "goto", "--ir"])
+        .current_dir(root())
+        .stdout(full)
+        .output()
+        .expect("run trp");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("cannot write standard output"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -15,7 +15,7 @@ use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
 use trp_compiler::ir::Program;
 use trp_compiler::MessageFormat;
-use trp_learn::trace::{FieldError, JsonlReader, JsonlRecord};
+use trp_learn::trace::{FieldError, JsonlReader, JsonlRecord, TraceError};
 use trp_runtime::trace::TraceRecord;
 use trp_runtime::{Action, Controller, State};
 
@@ -55,37 +55,106 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         );
     };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
     if args.ir {
-        print!("{program}");
+        write!(out, "{program}")
+            .and_then(|()| out.flush())
+            .map_err(stdout_error)?;
         return Ok(ExitCode::SUCCESS);
     }
     let mut interp = Interpreter::new(Arc::new(program), top)?;
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut faults = Faults::default();
 
     if let Some(path) = &args.state {
         let (name, text) = read_all(path)?;
-        let state = parse_state(&text).map_err(|e| anyhow::anyhow!("{}", located(&name, e)))?;
-        print_decision(&mut out, &mut interp, 0, &state, None)?;
+        let state = parse_whole_state(&name, &text)?;
+        print_decision(&mut out, &mut interp, 0, &state, None, &mut faults)?;
     } else if let Some(path) = &args.states {
         let (name, input) = open(path)?;
         let mut agreement = Agreement::default();
         for (index, item) in JsonlReader::<_, TickInput>::new(input, name).enumerate() {
-            let (_, record) = item?;
+            let (_, record) = match item {
+                Ok(r) => r,
+                Err(e) => {
+                    // Say what was decided before the bad line, then stop.
+                    out.flush().map_err(stdout_error)?;
+                    bail!("{}", stops_here(e));
+                }
+            };
             let (state, recorded) = match record {
                 TickInput::State(s) => (s, None),
                 TickInput::Record(r) => (r.state, Some(r.action)),
             };
-            let decided = print_decision(&mut out, &mut interp, index, &state, recorded)?;
+            let decided =
+                print_decision(&mut out, &mut interp, index, &state, recorded, &mut faults)?;
             agreement.count(recorded, decided);
         }
-        out.flush()?;
+        out.flush().map_err(stdout_error)?;
         if let Some(summary) = agreement.summary() {
             eprintln!("{summary}");
         }
     }
-    out.flush()?;
+    out.flush().map_err(stdout_error)?;
+    if let Some(report) = faults.report() {
+        eprintln!("error: {report}");
+        return Ok(ExitCode::from(1));
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    anyhow::anyhow!("cannot write standard output: {e}")
+}
+
+/// A bad line ends the run: the reader's "skipped" (meant for readers that go on) would be
+/// wrong here.
+fn stops_here(e: TraceError) -> String {
+    match e {
+        TraceError::BadRecord {
+            file,
+            line,
+            field,
+            message,
+        } => {
+            let field = field.map(|f| format!("field '{f}': ")).unwrap_or_default();
+            let message = message
+                .strip_suffix("; skipped")
+                .map(|m| format!("{m}; tick stops at the first bad line"))
+                .unwrap_or(message);
+            format!("{file}:{line}: {field}{message}")
+        }
+        other => other.to_string(),
+    }
+}
+
+/// Ticks the interpreter abandoned (see [`trp_compiler::interp::Fault`]): a fault is an error
+/// of the run, never only a field in the output.
+#[derive(Default)]
+struct Faults {
+    count: u64,
+    ticks: u64,
+    first: Option<(usize, String)>,
+}
+
+impl Faults {
+    fn record(&mut self, index: usize, fault: Option<&str>) {
+        self.ticks += 1;
+        if let Some(f) = fault {
+            self.count += 1;
+            self.first.get_or_insert_with(|| (index, f.to_string()));
+        }
+    }
+
+    fn report(&self) -> Option<String> {
+        let (index, fault) = self.first.as_ref()?;
+        Some(format!(
+            "{} of {} tick{} faulted and answered `stop` (first at index {index}: {fault})",
+            self.count,
+            self.ticks,
+            if self.ticks == 1 { "" } else { "s" }
+        ))
+    }
 }
 
 /// One line of input: a bare state or a trace record.
@@ -96,6 +165,7 @@ enum TickInput {
 
 impl JsonlRecord for TickInput {
     fn parse_line(line: &str) -> Result<Self, FieldError> {
+        let line = line.strip_prefix(BOM).unwrap_or(line);
         // A trace record is the object with a `state` field; anything else must be a state.
         let is_record = serde_json::from_str::<serde_json::Value>(line)
             .ok()
@@ -129,19 +199,41 @@ impl From<StateError> for FieldError {
     }
 }
 
+/// The UTF-8 byte order mark some editors put at the start of a file.
+const BOM: char = '\u{feff}';
+
 fn parse_state(text: &str) -> Result<State, StateError> {
     let mut de = serde_json::Deserializer::from_str(text);
     let state: State = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let text = inner.to_string();
-        // serde_json appends " at line L column C"; we say where ourselves.
-        let message = text.split(" at line ").next().unwrap_or(&text);
+        let (line, column) = (inner.line(), inner.column());
+        let rest = text
+            .lines()
+            .nth(line.saturating_sub(1))
+            .and_then(|l| l.get(column.saturating_sub(1)..))
+            .unwrap_or("");
+        let message = if inner.is_eof() {
+            "the state ends early (truncated?)".to_string()
+        } else if ["NaN", "Infinity", "-Infinity", "inf", "-inf", "nan"]
+            .iter()
+            .any(|w| rest.starts_with(w))
+        {
+            format!(
+                "expected a number, found {:?}: JSON has no NaN or infinity",
+                rest.split([',', ']', '}', ' ']).next().unwrap_or(rest)
+            )
+        } else {
+            let text = inner.to_string();
+            // serde_json appends " at line L column C"; we say where ourselves.
+            let message = text.split(" at line ").next().unwrap_or(&text);
+            message.replace("expected f64", "expected a number")
+        };
         StateError {
             field: (path != "." && !path.is_empty()).then_some(path),
-            message: message.replace("expected f64", "expected a number"),
-            line: inner.line(),
-            column: inner.column(),
+            message,
+            line,
+            column,
         }
     })?;
     de.end().map_err(|e| StateError {
@@ -151,6 +243,15 @@ fn parse_state(text: &str) -> Result<State, StateError> {
         column: e.column(),
     })?;
     Ok(state)
+}
+
+/// A whole `--state` file: a BOM is dropped, an empty file said to be one.
+fn parse_whole_state(name: &str, text: &str) -> anyhow::Result<State> {
+    let text = text.strip_prefix(BOM).unwrap_or(text);
+    if text.trim().is_empty() {
+        bail!("{name} is empty: expected a JSON state (one object with robot, rear, goal and landmarks)");
+    }
+    parse_state(text).map_err(|e| anyhow::anyhow!("{}", located(name, e)))
 }
 
 /// `file:line:column: field 'f': message`, for a state read from a whole file.
@@ -194,8 +295,11 @@ fn print_decision(
     index: usize,
     state: &State,
     recorded: Option<Action>,
+    faults: &mut Faults,
 ) -> anyhow::Result<Action> {
     let decision = interp.tick(state);
+    let fault = interp.fault().map(|f| f.to_string());
+    faults.record(index, fault.as_deref());
     let program = interp.program();
     let chain = decision
         .chain
@@ -217,12 +321,15 @@ fn print_decision(
         action: decision.action,
         chain,
         no_rule: decision.no_rule,
-        fault: interp.fault().map(|f| f.to_string()),
+        fault,
         recorded,
         agrees,
     };
-    serde_json::to_writer(&mut *out, &line)?;
-    writeln!(out)?;
+    serde_json::to_writer(&mut *out, &line).map_err(|e| match e.io_error_kind() {
+        Some(_) => stdout_error(e.into()),
+        None => e.into(),
+    })?;
+    writeln!(out).map_err(stdout_error)?;
     Ok(decision.action)
 }
 
@@ -302,29 +409,46 @@ fn display_name(path: &Path) -> String {
     }
 }
 
+/// Stdin for `-`, else a regular file (plain or gzip): a device such as `/dev/zero` or a pipe
+/// could stream forever or block, so they are refused like the other commands do.
 fn open(path: &Path) -> anyhow::Result<(String, Box<dyn BufRead>)> {
     let name = display_name(path);
     if path == Path::new("-") {
         return Ok((name, Box::new(BufReader::new(std::io::stdin()))));
     }
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open {name}"))?;
-    Ok((name, Box::new(BufReader::new(file))))
+    // Before opening: opening a FIFO blocks until someone writes to it.
+    let meta = std::fs::metadata(path).map_err(|e| anyhow::anyhow!("cannot open {name}: {e}"))?;
+    if !meta.is_file() {
+        bail!(
+            "cannot open {name}: not a regular file (directories, devices and pipes are not \
+             read; use `-` for stdin)"
+        );
+    }
+    let input = trp_learn::input::open(path, None)
+        .map_err(|e| anyhow::anyhow!("cannot open {name}: {e}"))?;
+    Ok((name, input))
 }
 
 /// Read a whole (small) input: one state.
 fn read_all(path: &Path) -> anyhow::Result<(String, String)> {
     let (name, input) = open(path)?;
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     input
         .take(MAX_STATE_BYTES + 1)
-        .read_to_string(&mut text)
-        .with_context(|| format!("cannot read {name} (is it UTF-8 text?)"))?;
-    if text.len() as u64 > MAX_STATE_BYTES {
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {name}"))?;
+    if bytes.len() as u64 > MAX_STATE_BYTES {
         bail!(
             "{name}: larger than {} MiB; one state is far smaller (use --states for a trace)",
             MAX_STATE_BYTES >> 20
         );
     }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{name}: not valid UTF-8 (byte {} of the file)",
+            e.utf8_error().valid_up_to() + 1
+        )
+    })?;
     Ok((name, text))
 }
 
