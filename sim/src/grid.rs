@@ -8,7 +8,7 @@
 use crate::edt::squared_edt;
 use crate::error::{invalid, Result, SimError};
 use crate::geometry::pt;
-use crate::world::open_regular;
+use crate::world::{open_regular, sane, MAX_COORD};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use trp_runtime::Point;
@@ -43,6 +43,9 @@ impl Flag {
         matches!(self, Flag::Int(i) if i != 0) || matches!(self, Flag::Bool(true))
     }
 }
+
+/// The finest map resolution accepted, metres per cell.
+pub const MIN_RESOLUTION: f64 = 1e-4;
 
 /// The largest map image file read, bytes.
 pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
@@ -127,18 +130,23 @@ impl Grid {
     }
 
     fn from_yaml(yaml_path: &Path, yaml: &MapYaml) -> Result<Grid> {
-        if !(yaml.resolution.is_finite() && yaml.resolution > 0.0) {
+        if !(yaml.resolution.is_finite() && (MIN_RESOLUTION..=MAX_COORD).contains(&yaml.resolution))
+        {
             return Err(invalid(
                 yaml_path,
                 "resolution",
-                "must be a positive number of metres per cell",
+                format!("must be a positive number of metres per cell, from {MIN_RESOLUTION} to {MAX_COORD:e}"),
             ));
         }
         let [ox, oy, yaw] = yaml.origin[..] else {
             return Err(invalid(yaml_path, "origin", "must be [x, y, yaw]"));
         };
-        if !(ox.is_finite() && oy.is_finite()) {
-            return Err(invalid(yaml_path, "origin", "x and y must be finite"));
+        if !(sane(ox) && sane(oy)) {
+            return Err(invalid(
+                yaml_path,
+                "origin",
+                format!("x and y must be finite, within ±{MAX_COORD:e} m"),
+            ));
         }
         if yaw.abs() > 1e-9 {
             return Err(invalid(
@@ -208,6 +216,20 @@ impl Grid {
                 path: image_path,
                 message: "the image is empty".into(),
             });
+        }
+        let (ex, ey) = (
+            ox + w as f64 * yaml.resolution,
+            oy + h as f64 * yaml.resolution,
+        );
+        if !(sane(ex) && sane(ey)) {
+            return Err(invalid(
+                yaml_path,
+                "resolution",
+                format!(
+                    "the map ({w} x {h} cells of {} m from the origin) reaches beyond ±{MAX_COORD:e} m",
+                    yaml.resolution
+                ),
+            ));
         }
         let negate = yaml.negate.is_set();
         let mut cells = vec![true; w * h];

@@ -115,17 +115,21 @@ impl World {
     /// Build a world from a parsed file; `path` locates relative paths and names errors.
     pub fn from_file(path: &Path, file: &WorldFile) -> Result<World> {
         let p = |field: String, xy: XY| -> Result<Point> {
-            if xy.iter().all(|v| v.is_finite()) {
+            if xy.iter().all(|&v| sane(v)) {
                 Ok(pt(xy[0], xy[1]))
             } else {
-                Err(invalid(path, field, "coordinates must be finite numbers"))
+                Err(invalid(path, field, COORDINATES))
             }
         };
         let positive = |field: String, v: f64| -> Result<f64> {
-            if v.is_finite() && v > 0.0 {
+            if v.is_finite() && v > 0.0 && v <= MAX_COORD {
                 Ok(v)
             } else {
-                Err(invalid(path, field, "must be a positive number"))
+                Err(invalid(
+                    path,
+                    field,
+                    format!("must be a positive number of at most {MAX_COORD:e} m"),
+                ))
             }
         };
         let grid = match &file.map {
@@ -218,7 +222,7 @@ impl World {
             None => None,
         };
         let robot_start = match file.robot.as_ref().and_then(|r| r.start) {
-            Some([x, y, deg]) if [x, y, deg].iter().all(|v| v.is_finite()) => Some(Pose {
+            Some([x, y, deg]) if sane(x) && sane(y) && deg.is_finite() => Some(Pose {
                 x,
                 y,
                 theta: deg.to_radians(),
@@ -227,7 +231,9 @@ impl World {
                 return Err(invalid(
                     path,
                     "robot.start",
-                    "must be [x, y, theta_deg] of finite numbers",
+                    format!(
+                    "must be [x, y, theta_deg] of finite numbers, x and y within ±{MAX_COORD:e} m"
+                ),
                 ))
             }
             None => None,
@@ -239,15 +245,20 @@ impl World {
         }
         positive("laser.max_range".into(), laser.max_range)?;
         positive("laser.fov_deg".into(), laser.fov_deg)?;
-        for (field, v) in [
-            ("laser.noise_sigma", laser.noise_sigma),
-            ("laser.range_min", laser.range_min),
-            ("sonar.noise_sigma", file.sonar.noise_sigma),
-            ("odometry.noise", file.odometry.noise),
-            ("sonar.rear_threshold", file.sonar.rear_threshold),
+        // Noise beyond these would only turn readings into infinities.
+        for (field, v, max) in [
+            ("laser.noise_sigma", laser.noise_sigma, 100.0),
+            ("laser.range_min", laser.range_min, MAX_COORD),
+            ("sonar.noise_sigma", file.sonar.noise_sigma, 100.0),
+            ("odometry.noise", file.odometry.noise, 100.0),
+            ("sonar.rear_threshold", file.sonar.rear_threshold, MAX_COORD),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(path, field, "must be a non-negative number"));
+            if !(v.is_finite() && v >= 0.0 && v <= max) {
+                return Err(invalid(
+                    path,
+                    field,
+                    format!("must be a non-negative number of at most {max:e}"),
+                ));
             }
         }
         positive("sonar.max_range".into(), file.sonar.max_range)?;
@@ -326,6 +337,17 @@ impl World {
     pub fn regions_of(&self, kind: RegionKind) -> impl Iterator<Item = &Region> {
         self.regions.iter().filter(move |r| r.kind == kind)
     }
+}
+
+/// The largest coordinate (and size) a world may use, metres: far beyond any building, and
+/// small enough that 0.1 mm steps still change a coordinate (at 1e17 `x + 0.1 == x`).
+pub const MAX_COORD: f64 = 1e6;
+
+const COORDINATES: &str = "coordinates must be finite numbers within ±1e6 m";
+
+/// A finite coordinate within ±[`MAX_COORD`].
+pub(crate) fn sane(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_COORD
 }
 
 /// The largest world or map YAML file read, bytes (64 MiB; real ones are a few kB).
@@ -530,9 +552,12 @@ fn stem(path: &Path) -> String {
 }
 
 fn rect(path: &Path, field: &str, min: XY, max: XY) -> Result<Aabb> {
-    if !(min.iter().chain(max.iter()).all(|v| v.is_finite()) && min[0] < max[0] && min[1] < max[1])
-    {
-        return Err(invalid(path, field, "needs finite min < max in x and y"));
+    if !(min.iter().chain(max.iter()).all(|&v| sane(v)) && min[0] < max[0] && min[1] < max[1]) {
+        return Err(invalid(
+            path,
+            field,
+            format!("needs finite min < max in x and y, within ±{MAX_COORD:e} m"),
+        ));
     }
     Ok(Aabb {
         min: pt(min[0], min[1]),
@@ -612,14 +637,10 @@ fn mover(path: &Path, field: &str, k: usize, m: &MoverFile) -> Result<MoverSpec>
         .iter()
         .enumerate()
         .map(|(i, xy)| {
-            if xy.iter().all(|v| v.is_finite()) {
+            if xy.iter().all(|&v| sane(v)) {
                 Ok(pt(xy[0], xy[1]))
             } else {
-                Err(invalid(
-                    path,
-                    format!("{field}.path[{i}]"),
-                    "coordinates must be finite",
-                ))
+                Err(invalid(path, format!("{field}.path[{i}]"), COORDINATES))
             }
         })
         .collect::<Result<Vec<_>>>()?;

@@ -129,3 +129,74 @@ fn maps_with_too_many_cells_are_refused_before_decoding() {
         "{e}"
     );
 }
+
+fn world_err(name: &str, text: &str) -> String {
+    let dir = folder(name);
+    let path = dir.join(format!("{name}.yaml"));
+    std::fs::write(&path, text).unwrap();
+    load_err(&path)
+}
+
+#[test]
+fn far_out_coordinates_and_sizes_are_rejected_at_load() {
+    let room = "bounds: {min: [0, 0], max: [10, 10]}\n";
+    for (name, extra, field) in [
+        (
+            "wall",
+            "walls: [{from: [0, 0], to: [1e17, 0]}]\n",
+            "walls[0].to",
+        ),
+        (
+            "box",
+            "boxes: [{center: [1e7, 1], size: [1, 1]}]\n",
+            "boxes[0].center",
+        ),
+        (
+            "boxsize",
+            "boxes: [{center: [1, 1], size: [1e300, 1]}]\n",
+            "boxes[0].size",
+        ),
+        (
+            "poly",
+            "polygons: [{points: [[0, 0], [1, 0], [0, -1e9]]}]\n",
+            "polygons[0].points[2]",
+        ),
+        (
+            "region",
+            "regions: [{name: s, kind: start, min: [0, 0], max: [1e300, 1]}]\n",
+            "regions[0]",
+        ),
+        (
+            "mover",
+            "movers: [{path: [[1, 1], [1e17, 1]]}]\n",
+            "movers[0].path[1]",
+        ),
+        ("goal", "goal: [1e17, 1]\n", "goal"),
+        ("start", "robot: {start: [-1e17, 1, 0]}\n", "robot.start"),
+        ("range", "laser: {max_range: 1e300}\n", "laser.max_range"),
+        ("odom", "odometry: {noise: 1e308}\n", "odometry.noise"),
+    ] {
+        let e = world_err(name, &format!("{room}{extra}"));
+        assert!(e.contains(&format!("{name}.yaml: {field}:")), "{name}: {e}");
+    }
+    let e = world_err(
+        "bounds",
+        "bounds: {min: [-1e300, -1e300], max: [1e300, 1e300]}\n",
+    );
+    assert!(e.contains("bounds:") && e.contains("1e6"), "{e}");
+    // Maps: far origins, absurd resolutions and a map that reaches beyond the limit.
+    let dir = folder("maporigin");
+    std::fs::write(dir.join("m.pgm"), b"P5\n3 2\n255\n\xff\xff\xff\xff\xff\xff").unwrap();
+    for (name, origin, resolution, field) in [
+        ("o17", "[1e17, 0, 0]", "0.1", "origin"),
+        ("o308", "[1e308, 1e308, 0]", "0.1", "origin"),
+        ("rhuge", "[0, 0, 0]", "1e300", "resolution"),
+        ("rtiny", "[0, 0, 0]", "1e-300", "resolution"),
+        ("reach", "[999999, 0, 0]", "1", "resolution"),
+    ] {
+        let path = dir.join(format!("{name}.yaml"));
+        std::fs::write(&path, format!("image: m.pgm\nresolution: {resolution}\norigin: {origin}\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")).unwrap();
+        let e = load_err(&path);
+        assert!(e.contains(&format!("{name}.yaml: {field}:")), "{name}: {e}");
+    }
+}
