@@ -278,3 +278,47 @@ fn the_real_maps_load_and_run() {
         assert_eq!(v["outcome"], "goal", "seed {seed}: {v}");
     }
 }
+
+#[test]
+fn huge_start_poses_are_usage_errors_and_never_give_nan() {
+    for start in ["2,2,1e308", "1e300,1,0"] {
+        let o = trp(&[
+            "sim",
+            "--world",
+            "examples/worlds/office.yaml",
+            "--demo",
+            "goto",
+            "--start",
+            start,
+            "--ticks",
+            "20",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{start}: {}", stderr(&o));
+        assert!(stderr(&o).contains("too large"), "{}", stderr(&o));
+        // A short message, not a 300-digit number.
+        assert!(stderr(&o).len() < 600, "{}", stderr(&o));
+    }
+    // A large but sane heading is normalised: the summary and trace hold numbers only.
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.jsonl");
+    let o = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--demo",
+        "wander",
+        "--start",
+        "2,2,100000",
+        "--ticks",
+        "20",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    for out in [stdout(&o).as_str(), text.as_str()] {
+        for field in ["x", "y", "theta", "distance", "v", "w"] {
+            assert!(!out.contains(&format!("\"{field}\":null")), "{field}: {out}");
+        }
+    }
+}

@@ -75,7 +75,12 @@ pub struct Sim {
 
 impl Sim {
     /// Start an episode at `start`; `rng` is the episode's generator (see [`crate::rng`]).
+    /// The start heading is normalised to (-pi, pi] (a huge one would overflow to NaN poses).
     pub fn new(world: Arc<World>, start: Pose, goal: Option<Point>, rng: &mut ChaCha8Rng) -> Sim {
+        let start = Pose {
+            theta: trp_runtime::nav::normalize_angle(start.theta),
+            ..start
+        };
         let noise = Normal::new(split(rng));
         let mut world_rng = split(rng);
         let movers = world

@@ -222,10 +222,10 @@ impl World {
             None => None,
         };
         let robot_start = match file.robot.as_ref().and_then(|r| r.start) {
-            Some([x, y, deg]) if sane(x) && sane(y) && deg.is_finite() => Some(Pose {
+            Some([x, y, deg]) if sane(x) && sane(y) && sane(deg) => Some(Pose {
                 x,
                 y,
-                theta: deg.to_radians(),
+                theta: trp_runtime::nav::normalize_angle(deg.to_radians()),
             }),
             Some(_) => {
                 return Err(invalid(

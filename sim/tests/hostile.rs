@@ -200,3 +200,47 @@ fn far_out_coordinates_and_sizes_are_rejected_at_load() {
         assert!(e.contains(&format!("{name}.yaml: {field}:")), "{name}: {e}");
     }
 }
+
+#[test]
+fn a_huge_start_heading_never_gives_nan_poses() {
+    use std::sync::Arc;
+    use trp_runtime::{Action, Pose};
+    let dir = folder("heading");
+    let path = dir.join("w.yaml");
+    std::fs::write(&path, "bounds: {min: [0, 0], max: [10, 10]}\n").unwrap();
+    let world = Arc::new(World::load(&path).unwrap());
+    let mut rng = trp_sim::rng::episode_rng(0, 0);
+    let start = Pose {
+        x: 5.0,
+        y: 5.0,
+        theta: 1e308,
+    };
+    let mut sim = trp_sim::Sim::new(world, start, None, &mut rng);
+    for a in [
+        Action::GoFwd,
+        Action::TurnLeft,
+        Action::GoFwd,
+        Action::TurnRight,
+    ] {
+        sim.step(a);
+        let p = sim.pose();
+        assert!(
+            p.x.is_finite() && p.y.is_finite() && p.theta.is_finite(),
+            "{p:?}"
+        );
+        assert!(p.theta > -std::f64::consts::PI && p.theta <= std::f64::consts::PI);
+    }
+    // The world file's start: its heading is normalised; a huge one is an error.
+    std::fs::write(
+        &path,
+        "bounds: {min: [0, 0], max: [10, 10]}\nrobot: {start: [5, 5, 540]}\n",
+    )
+    .unwrap();
+    let theta = World::load(&path).unwrap().robot_start.unwrap().theta;
+    assert!((theta - std::f64::consts::PI).abs() < 1e-12, "{theta}");
+    let e = world_err(
+        "theta",
+        "bounds: {min: [0, 0], max: [10, 10]}\nrobot: {start: [5, 5, 1e308]}\n",
+    );
+    assert!(e.contains("theta.yaml: robot.start:"), "{e}");
+}
