@@ -2,12 +2,16 @@
 //!
 //! Each subcommand lives in its own module under `cmd/` with an `Args` struct (clap derive) and
 //! a `run` function returning the process exit code. Exit codes: 0 success, 1 the input had
-//! errors (diagnostics, bad records), 2 the command line itself was wrong (clap).
+//! errors (diagnostics, bad records), 2 the command line itself was wrong (clap), 141 the
+//! reader of standard output went away (a broken pipe, as for a Unix tool killed by SIGPIPE;
+//! nothing is printed). Output goes through `output`, so a failed write is an error, never a
+//! panic.
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cmd;
+mod output;
 
 #[derive(Parser)]
 #[command(
@@ -61,6 +65,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        Err(err) if output::is_stdout_broken_pipe(&err) => ExitCode::from(output::BROKEN_PIPE_EXIT),
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::from(1)

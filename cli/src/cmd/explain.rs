@@ -11,12 +11,12 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match trp_compiler::codes::lookup(&args.code) {
         Some(info) => {
-            println!(
-                "{}: {}\n\n{}",
+            crate::output::print(format_args!(
+                "{}: {}\n\n{}\n",
                 info.code,
                 info.title,
                 info.explanation.trim_end()
-            );
+            ))?;
             Ok(ExitCode::SUCCESS)
         }
         None => {
