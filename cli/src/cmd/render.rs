@@ -4,8 +4,9 @@
 //! and the landmarks every `--every` ticks). Accepts raw traces, CARMEN logs and high-level
 //! traces (these have no scan points). All the drawing is in this module.
 
-use anyhow::Context;
+use crate::output::{self, Output};
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use trp_learn::carmen::CarmenOptions;
@@ -18,6 +19,7 @@ use trp_runtime::{Action, Landmark, LandmarkKind, Point, Pose};
 #[derive(clap::Args)]
 pub struct Args {
     /// A raw trace, a high-level trace (.jsonl) or a CARMEN log, plain or gzip.
+    #[arg(value_parser = output::input_file)]
     pub trace: PathBuf,
     /// Draw only this tick (0-based), in the robot's frame.
     #[arg(long)]
@@ -25,7 +27,8 @@ pub struct Args {
     /// In the whole-trace picture, draw the scan and landmarks every N ticks.
     #[arg(long, default_value_t = 10)]
     pub every: usize,
-    /// The SVG file to write; `-` for standard output.
+    /// The SVG file to write; `-` for standard output. It is replaced only when the drawing
+    /// succeeds, and may not be the trace itself.
     #[arg(short, long)]
     pub output: PathBuf,
 }
@@ -42,6 +45,7 @@ struct Frame {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    output::refuse_same_file(&args.output, "-o", &[("the trace", &args.trace)])?;
     let every = args.every.max(1);
     let wanted = args.tick.map_or(usize::MAX, |n| n.saturating_add(1));
     // Only the ticks that are drawn keep their scan points.
@@ -78,12 +82,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             draw_path(&frames, every)
         }
     };
-    if args.output.as_os_str() == "-" {
-        print!("{svg}");
-    } else {
-        std::fs::write(&args.output, svg)
-            .with_context(|| format!("cannot write {}", args.output.display()))?;
-    }
+    let mut out = Output::create(&args.output)?;
+    out.write_all(svg.as_bytes())?;
+    out.commit()?;
     Ok(ExitCode::SUCCESS)
 }
 
