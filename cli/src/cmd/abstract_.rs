@@ -2,8 +2,7 @@
 //! tick), with a summary on stderr. Bad records stop the run (exit 1) or, with `--skip-bad`,
 //! are skipped and counted.
 
-use anyhow::Context;
-use std::io::Write;
+use crate::output::{self, Output};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -30,20 +29,22 @@ pub enum InputFormat {
 #[derive(clap::Args)]
 pub struct Args {
     /// The raw trace (.jsonl) or CARMEN log (.log), plain or gzip.
+    #[arg(value_parser = output::input_file)]
     pub input: PathBuf,
-    /// Where to write the high-level trace; `-` for standard output.
+    /// Where to write the high-level trace; `-` for standard output. A file is replaced only
+    /// when the run succeeds, and may not be the input.
     #[arg(short, long)]
     pub output: PathBuf,
     #[arg(long, value_enum, default_value = "auto")]
     pub format: InputFormat,
     /// Forward speed from which a tick is go_fwd / go_backward, m/s.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub v_threshold: f64,
     /// Turn rate from which a tick is turn_left / turn_right, degrees per second.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub w_threshold_deg: f64,
     /// Width of the centred window over which odometry is averaged before labelling, seconds.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub window: f64,
     /// Skip bad records (counted in a warning) instead of stopping at the first.
     #[arg(long)]
@@ -55,11 +56,11 @@ pub struct Args {
     #[arg(long)]
     pub relabel: bool,
     /// An obstacle behind the robot nearer than this to its centre sets `rear`, metres.
-    #[arg(long, default_value_t = 0.55)]
+    #[arg(long, default_value_t = 0.55, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub rear_distance: f64,
     /// The no-return range of CARMEN FLASER scans, metres (default: the log's
-    /// `robot_front_laser_max`, else 50).
-    #[arg(long)]
+    /// `robot_front_laser_max`, else 50); more than the minimum range, 0.02 m.
+    #[arg(long, value_parser = ABOVE_RANGE_MIN, allow_hyphen_values = true)]
     pub flaser_range_max: Option<f64>,
 }
 
@@ -80,29 +81,67 @@ fn parse_point(text: &str) -> Result<Point, String> {
     })
 }
 
-fn check_option(name: &str, value: f64, min: f64) -> anyhow::Result<f64> {
-    if value.is_finite() && value >= min {
-        Ok(value)
-    } else {
-        anyhow::bail!("--{name} must be a finite number >= {min}, not {value}")
+/// A clap value parser for a finite number at least (or, `strict`, above) `min`: a bad value
+/// is a usage error (exit 2) naming the option.
+#[derive(Clone, Copy)]
+struct Number {
+    min: f64,
+    strict: bool,
+}
+
+const AT_LEAST_0: Number = Number {
+    min: 0.0,
+    strict: false,
+};
+
+/// CARMEN scans have a minimum range of `CarmenOptions::range_min`, 0.02 m.
+const ABOVE_RANGE_MIN: Number = Number {
+    min: 0.02,
+    strict: true,
+};
+
+impl clap::builder::TypedValueParser for Number {
+    type Value = f64;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<f64, clap::Error> {
+        let text = value.to_string_lossy();
+        let ok = |v: &f64| v.is_finite() && (*v > self.min || (!self.strict && *v == self.min));
+        if let Some(v) = text.trim().parse::<f64>().ok().filter(ok) {
+            return Ok(v);
+        }
+        let name = arg
+            .and_then(clap::Arg::get_long)
+            .map_or_else(|| "the value".to_string(), |l| format!("--{l}"));
+        let relation = if self.strict { ">" } else { ">=" };
+        let mut err = clap::Error::raw(
+            clap::error::ErrorKind::ValueValidation,
+            format!(
+                "{name} must be a finite number {relation} {}, not {text:?}\n",
+                self.min
+            ),
+        );
+        err = err.with_cmd(cmd);
+        Err(err)
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let options = AbstractOptions {
-        v_threshold: check_option("v-threshold", args.v_threshold, 0.0)?,
-        w_threshold: check_option("w-threshold-deg", args.w_threshold_deg, 0.0)?.to_radians(),
-        window: check_option("window", args.window, 0.0)?,
+        v_threshold: args.v_threshold,
+        w_threshold: args.w_threshold_deg.to_radians(),
+        window: args.window,
         goal: args.goal,
-        rear_distance: check_option("rear-distance", args.rear_distance, 0.0)?,
+        rear_distance: args.rear_distance,
         relabel: args.relabel,
         ..AbstractOptions::default()
     };
     let carmen = CarmenOptions {
-        flaser_range_max: args
-            .flaser_range_max
-            .map(|v| check_option("flaser-range-max", v, 0.0))
-            .transpose()?,
+        flaser_range_max: args.flaser_range_max,
         ..CarmenOptions::default()
     };
     let format = match args.format {
@@ -110,27 +149,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         InputFormat::Carmen => Format::Carmen,
         InputFormat::Auto => Format::Auto,
     };
-    // Creating the output first would truncate the input if they are the same file.
-    if let (Ok(input), Ok(output)) = (args.input.canonicalize(), args.output.canonicalize()) {
-        if input == output {
-            anyhow::bail!(
-                "the output {} is the input; write the high-level trace elsewhere",
-                args.output.display()
-            );
-        }
-    }
+    output::refuse_same_file(&args.output, "-o", &[("INPUT", &args.input)])?;
     let input_len = std::fs::metadata(&args.input).map(|m| m.len()).unwrap_or(0);
     let read_bytes = Arc::new(AtomicU64::new(0));
     let mut records = source::open(&args.input, format, carmen, Some(read_bytes.clone()))?;
 
-    let out: Box<dyn Write> = if args.output.as_os_str() == "-" {
-        Box::new(std::io::stdout().lock())
-    } else {
-        let file = std::fs::File::create(&args.output)
-            .with_context(|| format!("cannot create {}", args.output.display()))?;
-        Box::new(std::io::BufWriter::new(file))
-    };
-    let mut writer = TraceWriter::new(out);
+    // Written to a temporary file, put in place only when the run succeeds.
+    let mut writer = TraceWriter::new(Output::create(&args.output)?);
     let progress = indicatif::ProgressBar::new(input_len);
     progress.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {bytes}/{total_bytes} {msg}")
@@ -140,16 +165,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut abstractor = Abstractor::new(options);
     let mut summary = Summary::default();
     let mut ready = Vec::new();
-    let output_name = if args.output.as_os_str() == "-" {
-        "standard output".to_string()
-    } else {
-        args.output.display().to_string()
-    };
+    // The writer's errors name the output.
     let mut write_ready = |ready: &mut Vec<_>, summary: &mut Summary| -> anyhow::Result<()> {
         for record in ready.drain(..) {
-            writer
-                .write(&record)
-                .with_context(|| format!("cannot write {output_name}"))?;
+            writer.write(&record)?;
             summary.add(&record);
         }
         Ok(())
@@ -208,5 +227,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprintln!("error: {}: {why}", args.input.display());
         return Ok(ExitCode::from(1));
     }
+    writer.into_inner().commit()?;
     Ok(ExitCode::SUCCESS)
 }
