@@ -1,8 +1,13 @@
 //! `trp record`: let a demonstrator drive the simulated robot for a number of episodes and
 //! write one raw trace per episode (`DIR/episode-000.jsonl`, one record per tick, each line
 //! flushed), with a one-line JSON summary per episode on stdout.
+//!
+//! Each trace is flushed record by record into a temporary file next to it
+//! (`DIR/.episode-000.jsonl.XXXXXX.tmp`) and renamed into place when its episode ends: a
+//! crash leaves the records so far in that file, and an existing trace is never cut short.
 
 use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style};
+use crate::output::{self, Output};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -66,8 +71,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
         let mut teacher = demonstrator(args.demo, args.style, rng::split(&mut rng));
         let path = args.out.join(format!("episode-{e:03}.jsonl"));
-        let mut writer = RawTraceWriter::create(&path)
-            .with_context(|| format!("{}: cannot create", path.display()))?;
+        output::refuse_same_file(&path, "-o", &[("--world", &args.world)])?;
+        let mut writer = RawTraceWriter::new(Output::file(&path)?);
         let options = RunOptions {
             skill: args.demo,
             max_ticks,
@@ -80,10 +85,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             &options,
             e,
             |record| writer.write(record),
-        )
-        .with_context(|| format!("{}: cannot write", path.display()))?;
+        )?;
+        writer.into_inner().commit()?;
         successes += usize::from(summary.success);
-        bar.suspend(|| println!("{}", serde_json::to_string(&summary).unwrap_or_default()));
+        let line = serde_json::to_string(&summary)?;
+        bar.suspend(|| output::print(format_args!("{line}\n")))?;
         bar.set_message(format!("{successes} succeeded"));
         bar.inc(1);
     }

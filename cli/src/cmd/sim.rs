@@ -2,9 +2,14 @@
 //! given or random start to a given or random reachable goal; optionally draw the episode as
 //! SVG (map, path, collisions, goal) and write its raw trace. Ends with a one-line JSON
 //! summary on stdout.
+//!
+//! The trace and the SVG are written to temporary files next to them and put in place when the
+//! episode is over (a crash leaves the records so far in `.NAME.XXXXXX.tmp`), and only once the
+//! program has compiled and its TRP is found; neither may be the world or the program.
 
 use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style};
-use anyhow::{bail, Context};
+use crate::output::{self, Output};
+use anyhow::bail;
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -71,6 +76,15 @@ struct Line<'a> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut inputs = vec![("--world", args.world.as_path())];
+    if let Some(program) = &args.program {
+        inputs.push(("--program", program.as_path()));
+    }
+    for (flag, out) in [("--trace", &args.trace), ("--svg", &args.svg)] {
+        if let Some(out) = out {
+            output::refuse_same_file(out, flag, &inputs)?;
+        }
+    }
     let world = Arc::new(World::load(&args.world)?);
     let task = args
         .task
@@ -85,17 +99,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_ticks: args.ticks.unwrap_or(task.default_ticks()),
         stop_on_collision: args.stop_on_collision,
     };
-    let mut writer = match &args.trace {
-        Some(p) => Some(
-            RawTraceWriter::create(p).with_context(|| format!("{}: cannot create", p.display()))?,
-        ),
-        None => None,
-    };
-    let sink = |r: &trp_runtime::trace::RawRecord| match writer.as_mut() {
-        Some(w) => w.write(r),
-        None => Ok(()),
-    };
-    let (summary, driver) = match (&args.program, &args.demo) {
+    let mut interp;
+    let mut teacher;
+    let (mut driver, mut perception, driver_name) = match (&args.program, &args.demo) {
         (Some(program_path), _) => {
             let name = args.trp.clone().unwrap_or_default();
             let compilation = trp_compiler::compile_files(std::slice::from_ref(program_path));
@@ -114,41 +120,43 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     names.join(", ")
                 );
             };
-            let mut interp = Interpreter::new(Arc::new(program), top)?;
-            let s = episode::run(
-                &mut sim,
-                &mut Driver::Program(&mut interp),
-                &mut Perception::with_landmarks(),
-                &options,
-                0,
-                sink,
-            )?;
-            (s, format!("trp {name}"))
+            interp = Interpreter::new(Arc::new(program), top)?;
+            (
+                Driver::Program(&mut interp),
+                Perception::with_landmarks(),
+                format!("trp {name}"),
+            )
         }
         (None, Some(skill)) => {
-            let mut teacher = demonstrator(*skill, args.style, rng::split(&mut rng));
-            let s = episode::run(
-                &mut sim,
-                &mut Driver::Teacher(teacher.as_mut()),
-                &mut Perception::without_landmarks(),
-                &options,
-                0,
-                sink,
-            )?;
-            (s, format!("demo {}", skill.name()))
+            teacher = demonstrator(*skill, args.style, rng::split(&mut rng));
+            (
+                Driver::Teacher(teacher.as_mut()),
+                Perception::without_landmarks(),
+                format!("demo {}", skill.name()),
+            )
         }
         (None, None) => bail!("give --program and --trp, or --demo"),
     };
-    if let Some(svg) = &args.svg {
-        std::fs::write(svg, trp_sim::svg::render(&world, &sim))
-            .with_context(|| format!("{}: cannot write", svg.display()))?;
+    // Only now that the program is known good is the trace started; its errors name it.
+    let mut writer = match &args.trace {
+        Some(p) => Some(RawTraceWriter::new(Output::file(p)?)),
+        None => None,
+    };
+    let sink = |r: &trp_runtime::trace::RawRecord| match writer.as_mut() {
+        Some(w) => w.write(r),
+        None => Ok(()),
+    };
+    let summary = episode::run(&mut sim, &mut driver, &mut perception, &options, 0, sink)?;
+    if let Some(w) = writer {
+        w.into_inner().commit()?;
     }
-    println!(
-        "{}",
-        serde_json::to_string(&Line {
-            summary: &summary,
-            driver
-        })?
-    );
+    if let Some(svg) = &args.svg {
+        output::write_file(svg, trp_sim::svg::render(&world, &sim))?;
+    }
+    let line = serde_json::to_string(&Line {
+        summary: &summary,
+        driver: driver_name,
+    })?;
+    output::print(format_args!("{line}\n"))?;
     Ok(ExitCode::SUCCESS)
 }
