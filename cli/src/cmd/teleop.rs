@@ -6,8 +6,14 @@
 //! doing it until another key; space stops; q or Esc quits. The terminal part is a thin shell
 //! around [`Session`], which holds the simulator and the recorder and is tested without a
 //! terminal.
+//!
+//! The trace is flushed tick by tick into a temporary file next to `-o`
+//! (`.NAME.XXXXXX.tmp`) and renamed over it when the session ends, so an existing file is
+//! never cut short; a crash leaves the ticks so far in the temporary file. Without an
+//! interactive terminal teleop stops before it touches `-o`.
 
 use super::simargs::{parse_goal, parse_pose};
+use crate::output::{self, Output};
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
 use ratatui::layout::{Constraint, Layout};
@@ -96,23 +102,51 @@ impl<W: Write> Session<W> {
     }
 }
 
+/// Whether there is a terminal to draw on and to read keys from (crossterm reads them from
+/// standard input when it is a terminal, else from `/dev/tty`).
+fn has_terminal() -> bool {
+    use std::io::IsTerminal;
+    std::io::stdout().is_terminal()
+        && (std::io::stdin().is_terminal()
+            || std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .open("/dev/tty")
+                .is_ok())
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    output::refuse_same_file(&args.out, "-o", &[("--world", &args.world)])?;
+    if !has_terminal() {
+        anyhow::bail!(
+            "trp teleop needs an interactive terminal: it draws the world and reads the arrow keys there (standard output is not a terminal, or there is no keyboard); {} is untouched",
+            args.out.display()
+        );
+    }
     let world = Arc::new(World::load(&args.world)?);
     let mut rng = rng::episode_rng(args.seed, 0);
     let (start, _) = episode::setup(&world, Skill::Wander, args.start, None, &mut rng)?;
     let sim = Sim::new(Arc::clone(&world), start, args.goal, &mut rng);
-    let file = std::fs::File::create(&args.out)
-        .with_context(|| format!("{}: cannot create", args.out.display()))?;
-    let mut session = Session::new(sim, std::io::BufWriter::new(file));
+    let mut session = Session::new(sim, Output::file(&args.out)?);
     let mut terminal = ratatui::try_init().context("cannot take over the terminal")?;
     let result = drive(&mut terminal, &mut session, args.ticks);
     ratatui::restore();
-    result?;
     let (ticks, collisions) = (session.sim.tick(), session.sim.collisions().len());
-    session
-        .into_writer()
-        .flush()
-        .with_context(|| format!("{}: cannot write", args.out.display()))?;
+    if let Err(err) = result {
+        // Keep what was recorded, without replacing the target.
+        if ticks == 0 {
+            return Err(err);
+        }
+        return Err(match session.into_writer().keep_partial() {
+            Some(kept) => err.context(format!(
+                "the {ticks} ticks recorded are kept in {}; {} is unchanged",
+                kept.display(),
+                args.out.display()
+            )),
+            _ => err,
+        });
+    }
+    session.into_writer().commit()?;
     eprintln!(
         "recorded {ticks} ticks ({collisions} collisions) to {}",
         args.out.display()
