@@ -5,6 +5,7 @@ mod demo;
 mod diagnostics;
 mod examples;
 mod hostile;
+mod output;
 mod perception;
 mod sim;
 mod support;
