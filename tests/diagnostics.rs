@@ -336,3 +336,77 @@ fn fmt_dash_reads_stdin_and_writes_stdout() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("\n    go_fwd.\n"), "{stdout}");
 }
+
+#[test]
+fn fmt_check_of_a_huge_diff_is_fast_and_summarised() {
+    // 40 000 one-line predicates that each become four lines: the unbounded diff was quadratic
+    // (over 30 s in a release build).
+    let mut src = String::from("use nav::State;\npred p0(X: State) { p0(_). }\n");
+    for i in 1..40_000 {
+        src.push_str(&format!(
+            "pred p{i}(X: State) {{ p{i}(X) :- p{}(X). }}\n",
+            i - 1
+        ));
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = temp_file(dir.path(), "chain.trp", src.as_bytes());
+    let start = std::time::Instant::now();
+    let out = trp(&["fmt", "--check", &path]);
+    let took = start.elapsed();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("lines differ"),
+        "{}",
+        &stdout[..stdout.len().min(500)]
+    );
+    assert!(stdout.len() < 10_000, "{} bytes of diff", stdout.len());
+    assert!(took < std::time::Duration::from_secs(60), "took {took:?}");
+    // A small change still shows as a diff.
+    let small = temp_file(dir.path(), "small.trp", UNFORMATTED.as_bytes());
+    let out = trp(&["fmt", "--check", &small]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("+    go_fwd."));
+}
+
+/// Run trp with stdin from `input` and stdout on /dev/full.
+fn to_dev_full(args: &[&str], input: &[u8]) -> Option<std::process::Output> {
+    use std::io::Write;
+    let full = std::fs::File::create("/dev/full").ok()?;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args(args)
+        .current_dir(root())
+        .stdin(std::process::Stdio::piped())
+        .stdout(full)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn trp");
+    // `check` does not read stdin and may be gone before this write.
+    let _ = child.stdin.take().expect("stdin").write_all(input);
+    Some(child.wait_with_output().expect("wait"))
+}
+
+#[test]
+fn fmt_and_check_fail_when_stdout_cannot_be_written() {
+    let runs: [(&[&str], &[u8]); 3] = [
+        (&["fmt", "-"], UNFORMATTED.as_bytes()),
+        (&["fmt", "--check", "-"], UNFORMATTED.as_bytes()),
+        (
+            &[
+                "check",
+                "--message-format",
+                "json",
+                "tests/diagnostics/e0102_unknown_predicate.trp",
+            ],
+            b"",
+        ),
+    ];
+    for (args, input) in runs {
+        let Some(out) = to_dev_full(args, input) else {
+            return;
+        };
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains("cannot write standard output"), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}

@@ -52,7 +52,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Format::Json => {
             let text = compilation.render(false, MessageFormat::Json);
-            let _ = std::io::stdout().write_all(text.as_bytes());
+            let mut out = std::io::stdout().lock();
+            if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+                // The diagnostics are the output: losing them is not a success.
+                eprintln!("error: cannot write standard output: {e}");
+                return Ok(ExitCode::from(1));
+            }
         }
     }
     let errors = compilation.error_count();

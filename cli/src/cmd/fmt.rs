@@ -101,10 +101,14 @@ fn format_stdin(check: bool) -> Outcome {
         if text == out {
             return Outcome::Unchanged;
         }
-        print_diff("<stdin>", &text, &out);
+        if !print_diff("<stdin>", &text, &out) {
+            return Outcome::Failed;
+        }
         return Outcome::Changed;
     }
-    let _ = std::io::stdout().write_all(out.as_bytes());
+    if !write_stdout(out.as_bytes()) {
+        return Outcome::Failed;
+    }
     Outcome::Unchanged
 }
 
@@ -125,7 +129,9 @@ fn format_file(path: &Path, check: bool) -> Outcome {
         return Outcome::Unchanged;
     }
     if check {
-        print_diff(&name, &text, &out);
+        if !print_diff(&name, &text, &out) {
+            return Outcome::Failed;
+        }
         return Outcome::Changed;
     }
     match write_atomically(path, &out) {
@@ -140,14 +146,57 @@ fn format_file(path: &Path, check: bool) -> Outcome {
     }
 }
 
-fn print_diff(name: &str, old: &str, new: &str) {
-    let diff = similar::TextDiff::from_lines(old, new);
-    let text = diff
-        .unified_diff()
+/// Longest time spent finding a minimal diff; past it the diff is coarser, never slower.
+const DIFF_TIMEOUT: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// Most changed lines shown; a larger diff is summarised (nobody reads 40 000 lines of diff).
+const MAX_DIFF_LINES: usize = 2000;
+
+/// The unified diff of `old` and `new`, in time near-linear in their size (see
+/// [`DIFF_TIMEOUT`]), or a one-line summary when more than [`MAX_DIFF_LINES`] lines change.
+fn diff_text(name: &str, old: &str, new: &str) -> String {
+    let diff = similar::TextDiff::configure()
+        .timeout(DIFF_TIMEOUT)
+        .diff_lines(old, new);
+    let changed = diff
+        .ops()
+        .iter()
+        .map(|op| match op.tag() {
+            similar::DiffTag::Equal => 0,
+            _ => op.old_range().len().max(op.new_range().len()),
+        })
+        .sum::<usize>();
+    if changed > MAX_DIFF_LINES {
+        return format!(
+            "--- {name}\n+++ {name} (formatted)\n@@ {changed} lines differ (of {} before \
+             formatting, {} after); too many to show: run `trp fmt` on the file to see the \
+             result @@\n",
+            old.lines().count(),
+            new.lines().count()
+        );
+    }
+    diff.unified_diff()
         .context_radius(3)
         .header(name, &format!("{name} (formatted)"))
-        .to_string();
-    let _ = std::io::stdout().write_all(text.as_bytes());
+        .to_string()
+}
+
+/// Print the diff on stdout; false (with a message) when stdout cannot be written.
+fn print_diff(name: &str, old: &str, new: &str) -> bool {
+    write_stdout(diff_text(name, old, new).as_bytes())
+}
+
+/// Write all of `bytes` to stdout; false (with a message) when that fails, so the caller
+/// exits 1 instead of reporting success with nothing written.
+fn write_stdout(bytes: &[u8]) -> bool {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!("error: cannot write standard output: {e}");
+            false
+        }
+    }
 }
 
 /// Write next to the file, keep its permissions, then rename over it. A symbolic link is
