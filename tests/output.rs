@@ -342,3 +342,20 @@ fn standard_input_is_not_an_input_file() {
         );
     }
 }
+
+/// `trp fmt` on one name of a hard-linked file changes the text every name sees.
+#[cfg(unix)]
+#[test]
+fn fmt_keeps_hard_links() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let h1 = dir.path().join("h1.trp");
+    let h2 = dir.path().join("h2.trp");
+    fs::write(&h1, "trp a(S: State) -> Action {   stop. }\n").expect("write");
+    fs::hard_link(&h1, &h2).expect("hard link");
+    let out = trp(&["fmt", path(&h2)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = fs::read_to_string(&h1).expect("read");
+    assert_eq!(text, fs::read_to_string(&h2).expect("read"));
+    assert!(text.contains("\n    stop.\n"), "{text}");
+    assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 2);
+}

@@ -200,23 +200,9 @@ fn write_stdout(bytes: &[u8]) -> bool {
 }
 
 /// Write next to the file, keep its permissions, then rename over it. A symbolic link is
-/// followed, so the link stays a link and its target is what changes.
+/// followed, so the link stays a link and its target is what changes; a file with other hard
+/// links is rewritten in place once the new text is complete, so every name sees it (see
+/// `crate::output`).
 fn write_atomically(path: &Path, contents: &str) -> anyhow::Result<()> {
-    let real = std::fs::canonicalize(path)?;
-    let path = real.as_path();
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".trp-fmt-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    tmp.write_all(contents.as_bytes())?;
-    tmp.as_file().sync_all()?;
-    if let Ok(meta) = std::fs::metadata(path) {
-        let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
-    }
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    crate::output::write_file(path, contents)
 }
