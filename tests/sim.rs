@@ -318,7 +318,29 @@ fn huge_start_poses_are_usage_errors_and_never_give_nan() {
     let text = std::fs::read_to_string(&trace).unwrap();
     for out in [stdout(&o).as_str(), text.as_str()] {
         for field in ["x", "y", "theta", "distance", "v", "w"] {
-            assert!(!out.contains(&format!("\"{field}\":null")), "{field}: {out}");
+            assert!(
+                !out.contains(&format!("\"{field}\":null")),
+                "{field}: {out}"
+            );
         }
     }
+}
+
+#[test]
+fn a_start_inside_a_desk_box_names_the_obstacle() {
+    let o = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--demo",
+        "goto",
+        "--start",
+        "8,1.5,0",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("office.yaml") && e.contains("the start (8, 1.5) is inside an obstacle (boxes["),
+        "{e}"
+    );
 }

@@ -4,7 +4,7 @@
 
 use crate::demo::{Demonstrator, Skill};
 use crate::error::{Result, SimError};
-use crate::geometry::{dist, pt};
+use crate::geometry::{dist, pt, show};
 use crate::observe::Perception;
 use crate::planner::Planner;
 use crate::robot::RADIUS;
@@ -213,14 +213,7 @@ pub fn setup(
             _ => random_start(world, rng)?,
         },
     };
-    if !world.disc_is_free(pt(start.x, start.y), RADIUS) {
-        return Err(SimError::NoRoom(format!(
-            "{}: the start ({:.2}, {:.2}) is inside or touching an obstacle",
-            world.source.display(),
-            start.x,
-            start.y
-        )));
-    }
+    check_start(world, start)?;
     if !needs_goal || goal.is_some() {
         return Ok((start, goal));
     }
@@ -237,7 +230,7 @@ pub fn setup(
             .filter(|&p| {
                 dist(p, from) >= min_dist
                     && (goals.is_empty() || goals.iter().any(|g| g.contains(p)))
-                    && world.disc_is_free(p, RADIUS + 0.15)
+                    && world.place_is_free(p, RADIUS + 0.15)
             })
             .collect();
         if !candidates.is_empty() {
@@ -253,6 +246,41 @@ pub fn setup(
         "{}: no reachable goal at least {min_dist} m from the start",
         world.source.display()
     )))
+}
+
+/// A start is a finite pose with room for the robot, outside every obstacle (a box's inside
+/// is not free space even though its walls are far).
+fn check_start(world: &World, start: Pose) -> Result<()> {
+    let here = pt(start.x, start.y);
+    let fail = |why: String| {
+        Err(SimError::NoRoom(format!(
+            "{}: the start {} {why}",
+            world.source.display(),
+            show(here)
+        )))
+    };
+    if ![start.x, start.y, start.theta]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return fail("is not a finite pose".into());
+    }
+    if let Some(what) = world.obstacle_at(here) {
+        return match what.strip_prefix("outside") {
+            Some(_) => fail(format!(
+                "is outside the world (bounds {} to {})",
+                show(world.bounds.min),
+                show(world.bounds.max)
+            )),
+            None => fail(format!("is inside an obstacle ({what})")),
+        };
+    }
+    if !world.disc_is_free(here, RADIUS) {
+        return fail(format!(
+            "is touching an obstacle (the robot needs {RADIUS} m all round)"
+        ));
+    }
+    Ok(())
 }
 
 fn random_start(world: &World, rng: &mut ChaCha8Rng) -> Result<Pose> {
@@ -295,7 +323,7 @@ pub fn free_point(
             .movers
             .iter()
             .all(|m| dist(m.start, p) > m.radius + RADIUS + 0.5);
-        if clear_of_movers && world.disc_is_free(p, RADIUS + 0.15) {
+        if clear_of_movers && world.place_is_free(p, RADIUS + 0.15) {
             return Some(p);
         }
     }
@@ -317,7 +345,7 @@ fn trap_start(world: &World, rng: &mut ChaCha8Rng) -> Result<Pose> {
             rng.gen_range(a.min.x..=a.max.x),
             rng.gen_range(a.min.y..=a.max.y),
         );
-        if world.disc_is_free(p, RADIUS + 0.08) {
+        if world.place_is_free(p, RADIUS + 0.08) {
             let theta = trap.heading.unwrap_or(0.0) + rng.gen_range(-0.2..0.2);
             return Ok(Pose {
                 x: p.x,

@@ -28,6 +28,22 @@ pub fn pt(x: f64, y: f64) -> Point {
     Point { x, y }
 }
 
+/// A length or coordinate for messages: rounded to the millimetre and written short (`8`,
+/// `1.5`, `-0.125`); very large values in exponent form, never hundreds of digits.
+pub fn metres(v: f64) -> String {
+    if !v.is_finite() || v.abs() >= 1e7 {
+        return format!("{v:e}");
+    }
+    let r = (v * 1000.0).round() / 1000.0;
+    // No "-0".
+    format!("{}", if r == 0.0 { 0.0 } else { r })
+}
+
+/// A point for messages: `(8, 1.5)`.
+pub fn show(p: Point) -> String {
+    format!("({}, {})", metres(p.x), metres(p.y))
+}
+
 pub fn dist(a: Point, b: Point) -> f64 {
     (a.x - b.x).hypot(a.y - b.y)
 }

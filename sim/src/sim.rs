@@ -399,7 +399,7 @@ fn random_free_point(
             rng.gen_range(area.min.x..=area.max.x),
             rng.gen_range(area.min.y..=area.max.y),
         );
-        world.disc_is_free(p, radius + 0.05).then_some(p)
+        world.place_is_free(p, radius + 0.05).then_some(p)
     })
 }
 

@@ -40,6 +40,45 @@ pub type LaserParams = LaserFile;
 pub type SonarParams = SonarFile;
 pub type OdometryParams = OdometryFile;
 
+/// A closed obstacle, a box or a polygon: its inside is solid, not free space (the walls
+/// alone would leave a hollow room inside it).
+#[derive(Debug, Clone)]
+pub struct Solid {
+    /// Where it comes from in the world file: `boxes[2]`, `polygons[0]`.
+    pub name: String,
+    pub points: Vec<Point>,
+    pub bounds: Aabb,
+}
+
+impl Solid {
+    fn new(name: String, points: Vec<Point>) -> Solid {
+        let bounds = points
+            .iter()
+            .fold(Aabb::EMPTY, |acc, &p| acc.union(&Aabb { min: p, max: p }));
+        Solid {
+            name,
+            points,
+            bounds,
+        }
+    }
+
+    /// Whether `p` lies inside (the even-odd rule).
+    pub fn contains(&self, p: Point) -> bool {
+        if !self.bounds.contains(p) {
+            return false;
+        }
+        let n = self.points.len();
+        let mut inside = false;
+        for i in 0..n {
+            let (a, b) = (self.points[i], self.points[(i + n - 1) % n]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct World {
     pub name: String,
@@ -47,6 +86,8 @@ pub struct World {
     pub source: PathBuf,
     pub grid: Option<Grid>,
     pub walls: Bvh,
+    /// The boxes and polygons, whose insides are solid.
+    pub solids: Vec<Solid>,
     pub bounds: Aabb,
     pub regions: Vec<Region>,
     pub movers: Vec<MoverSpec>,
@@ -100,6 +141,7 @@ impl World {
             source: path.to_path_buf(),
             grid: Some(grid),
             walls: Bvh::default(),
+            solids: Vec::new(),
             bounds: Aabb { min, max },
             regions: Vec::new(),
             movers: Vec::new(),
@@ -139,6 +181,7 @@ impl World {
             None => None,
         };
         let mut segments = Vec::new();
+        let mut solids = Vec::new();
         for (k, wall) in file.walls.iter().enumerate() {
             let a = p(format!("walls[{k}].from"), wall.from)?;
             let b = p(format!("walls[{k}].to"), wall.to)?;
@@ -164,6 +207,7 @@ impl World {
                 corner(-w / 2., h / 2.),
             ];
             segments.extend(closed(&pts));
+            solids.push(Solid::new(format!("boxes[{k}]"), pts.to_vec()));
         }
         for (k, poly) in file.polygons.iter().enumerate() {
             if poly.points.len() < 3 {
@@ -180,6 +224,7 @@ impl World {
                 .map(|(i, &xy)| p(format!("polygons[{k}].points[{i}]"), xy))
                 .collect::<Result<Vec<_>>>()?;
             segments.extend(closed(&pts));
+            solids.push(Solid::new(format!("polygons[{k}]"), pts));
         }
         let mut regions = Vec::new();
         for (k, r) in file.regions.iter().enumerate() {
@@ -287,6 +332,7 @@ impl World {
             source: path.to_path_buf(),
             grid,
             walls: Bvh::new(segments),
+            solids,
             bounds,
             regions,
             movers,
@@ -317,6 +363,27 @@ impl World {
         inside
             && self.grid.as_ref().is_none_or(|g| g.disc_is_free(p, radius))
             && self.walls.distance(p, radius) >= radius
+    }
+
+    /// The static obstacle `p` lies in, if any: a box or polygon (named as in the world file),
+    /// a blocked map cell, or the outside of the world.
+    pub fn obstacle_at(&self, p: Point) -> Option<String> {
+        if !self.bounds.contains(p) {
+            return Some("outside the world's bounds".into());
+        }
+        if let Some(s) = self.solids.iter().find(|s| s.contains(p)) {
+            return Some(s.name.clone());
+        }
+        if self.grid.as_ref().is_some_and(|g| g.blocked_at(p)) {
+            return Some("a blocked or unknown map cell".into());
+        }
+        None
+    }
+
+    /// [`World::disc_is_free`], and not inside a box or polygon: a place the robot (or a
+    /// mover) can be put down.
+    pub fn place_is_free(&self, p: Point, radius: f64) -> bool {
+        self.disc_is_free(p, radius) && !self.solids.iter().any(|s| s.contains(p))
     }
 
     /// A lower bound on the distance from `p` to the nearest static obstacle, capped at `limit`.

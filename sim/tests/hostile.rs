@@ -244,3 +244,62 @@ fn a_huge_start_heading_never_gives_nan_poses() {
     );
     assert!(e.contains("theta.yaml: robot.start:"), "{e}");
 }
+
+#[test]
+fn starts_inside_boxes_and_polygons_are_errors_and_never_drawn() {
+    use trp_sim::demo::Skill;
+    use trp_sim::episode;
+    let dir = folder("solids");
+    let path = dir.join("box.yaml");
+    std::fs::write(
+        &path,
+        "bounds: {min: [0, 0], max: [10, 10]}\nboxes: [{center: [5, 5], size: [4, 4]}]\nrobot: {start: [5, 5, 0]}\n",
+    )
+    .unwrap();
+    let world = World::load(&path).unwrap();
+    let mut rng = trp_sim::rng::episode_rng(0, 0);
+    let e = episode::setup(&world, Skill::Wander, None, None, &mut rng)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("box.yaml") && e.contains("the start (5, 5) is inside an obstacle (boxes[0])"),
+        "{e}"
+    );
+    // A polygon too, given by the caller.
+    std::fs::write(
+        &path,
+        "bounds: {min: [0, 0], max: [10, 10]}\npolygons: [{points: [[1, 1], [9, 1], [5, 9]]}]\n",
+    )
+    .unwrap();
+    let world = World::load(&path).unwrap();
+    let start = trp_runtime::Pose {
+        x: 5.0,
+        y: 3.0,
+        theta: 0.0,
+    };
+    let e = episode::setup(&world, Skill::Wander, Some(start), None, &mut rng)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("(5, 3) is inside an obstacle (polygons[0])"),
+        "{e}"
+    );
+    // Random starts are drawn outside: many seeds, never inside the triangle.
+    for seed in 0..40 {
+        let mut rng = trp_sim::rng::episode_rng(seed, 0);
+        let (s, _) = episode::setup(&world, Skill::Wander, None, None, &mut rng).unwrap();
+        let p = trp_sim::geometry::pt(s.x, s.y);
+        assert!(world.obstacle_at(p).is_none(), "seed {seed}: start {s:?}");
+    }
+    // A box over the whole world leaves no room at all.
+    std::fs::write(
+        &path,
+        "bounds: {min: [0, 0], max: [10, 10]}\nboxes: [{center: [5, 5], size: [30, 30]}]\n",
+    )
+    .unwrap();
+    let world = World::load(&path).unwrap();
+    let e = episode::setup(&world, Skill::Goto, None, None, &mut rng)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no free place"), "{e}");
+}
