@@ -69,6 +69,7 @@ pub const UNKNOWN_UNIT: &str = "E0008";
 pub const USE_WITHOUT_NAMES: &str = "E0009";
 pub const TOO_MANY_ERRORS: &str = "E0010";
 pub const FILE_TOO_LARGE: &str = "E0011";
+pub const CR_LINE_ENDING: &str = "E0012";
 
 /// `(code, one-line title, long explanation in markdown with an example)` for every syntax
 /// error code, in code order.
@@ -148,6 +149,16 @@ not a `.trp` file at all. Fix the first errors and parse again.",
         "Source files are limited to 4 GiB (4,294,967,295 bytes), because positions in the \
 file are stored as 32-bit byte offsets. A `.trp` program is never that large: the file is \
 probably not a program. Split generated programs into modules (`use a::b::*;`).",
+    ),
+    (
+        CR_LINE_ENDING,
+        "carriage return without line feed",
+        "Lines end with LF (Unix) or CR LF (Windows). A carriage return (CR) not followed by \
+LF is an error: files with old Mac line endings (CR only) would otherwise read as one line, so \
+that a first `//` comment swallowed the whole program and line numbers were wrong. The error \
+points at the first such CR; the file is not checked or formatted further until it is \
+converted.\n\nFix: convert the line endings, e.g. `tr '\\r' '\\n' < old.trp > new.trp`, or \
+save the file with LF line endings.",
     ),
 ];
 

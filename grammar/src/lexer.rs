@@ -11,6 +11,9 @@
 //!   character (anywhere, comments included) or a number that overflows becomes a
 //!   [`SyntaxError`] and the offending text is dropped. Runs of adjacent bad characters give
 //!   one error.
+//! * Lines end with LF or CR LF. A CR not followed by LF (old Mac line endings) is one error
+//!   (E0012) at the first such CR, since the file would otherwise read as one long line; the
+//!   rest is lexed as usual (a lone CR is whitespace).
 
 use logos::Logos;
 
@@ -210,6 +213,9 @@ pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
     if source.starts_with('\u{FEFF}') {
         lexer.bump('\u{FEFF}'.len_utf8());
     }
+    if let Some(e) = lone_carriage_return(source) {
+        errors.push(e);
+    }
     while let Some(result) = lexer.next() {
         let range = lexer.span();
         match result {
@@ -231,6 +237,26 @@ pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
         }
     }
     (tokens, errors)
+}
+
+/// The first carriage return not followed by a line feed, as an error.
+fn lone_carriage_return(source: &str) -> Option<SyntaxError> {
+    let bytes = source.as_bytes();
+    let at = bytes
+        .iter()
+        .enumerate()
+        .find(|&(i, &b)| b == b'\r' && bytes.get(i + 1) != Some(&b'\n'))
+        .map(|(i, _)| i)?;
+    let message = if bytes.contains(&b'\n') {
+        format!("carriage return (CR) without a line feed at byte offset {at}")
+    } else {
+        "the file uses CR (old Mac) line endings".to_string()
+    };
+    Some(
+        SyntaxError::new(error::CR_LINE_ENDING, message, Span::new(at, at + 1)).with_help(
+            "lines must end with LF or CR LF; convert the file, e.g. `tr '\\r' '\\n' < old.trp > new.trp`",
+        ),
+    )
 }
 
 fn classify(source: &str, start: usize, end: usize, err: LexError) -> SyntaxError {
@@ -297,6 +323,25 @@ fn char_help(c: char) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_lone_carriage_return_is_one_error_and_crlf_is_fine() {
+        let (_, errors) = lex("//! doc\rtrp a(S: State) -> Action {\r    stop.\r}\r");
+        assert_eq!(errors.len(), 1, "{errors:?}");
+        assert_eq!(errors[0].code, error::CR_LINE_ENDING);
+        assert_eq!(errors[0].message, "the file uses CR (old Mac) line endings");
+        assert_eq!(errors[0].span, Span::new(7, 8));
+        let (_, errors) = lex("// a\r\ntrp a(S: State) -> Action { stop. }\r\n");
+        assert!(errors.is_empty(), "{errors:?}");
+        let (tokens, errors) = lex("trp\n a \r b\n");
+        assert_eq!(errors.len(), 1);
+        assert!(
+            errors[0].message.contains("byte offset 7"),
+            "{}",
+            errors[0].message
+        );
+        assert_eq!(tokens.len(), 3);
+    }
 
     fn kinds(src: &str) -> Vec<Token<'_>> {
         let (tokens, errors) = lex(src);
