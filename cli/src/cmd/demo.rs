@@ -77,8 +77,8 @@ const TEST_WORLD: (&str, &str) = (
 const TRACE: &str = include_str!("../demo/trace.jsonl");
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    // Locked and buffered; a failed write says `cannot write standard output` (see output.rs).
+    let mut out = crate::output::stdout();
     let color = std::io::stderr().is_terminal();
 
     writeln!(out, "== 1. check the paper's programs")?;
@@ -121,6 +121,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     demonstrate(&mut out, &program, &args)?;
     writeln!(out, "\n== 4. run wander in a world it has never seen")?;
     run_program(&mut out, &program, &args)?;
+    out.flush()?;
     Ok(ExitCode::SUCCESS)
 }
 
