@@ -33,6 +33,16 @@ fn each_corrupted_input_is_a_clear_error() {
             "gzip_twice.log.gz",
             "gzip_twice.log.gz: the file is compressed twice",
         ),
+        (
+            "bad_time.log",
+            "bad_time.log:5: field 'FLASER.ipc_timestamp': 1e308 s is out of line with the scans \
+             before and after it (line 4: 10.5 s; line 6: 11 s)",
+        ),
+        (
+            "bad_param.log",
+            "bad_param.log:2: field 'PARAM.robot_front_laser_max': expected the no-return range \
+             of FLASER scans, a number of metres above 0.02, found \"abc\"",
+        ),
         ("empty.jsonl", "empty.jsonl: the file is empty"),
         ("empty.log", "empty.log: the file is empty"),
         (
@@ -83,6 +93,8 @@ fn skip_bad_counts_what_it_skips() {
         ("truncated_last_line.jsonl", 2, 1),
         ("truncated_middle_line.jsonl", 2, 1),
         ("wrong_beam_count.log", 2, 2),
+        ("bad_time.log", 7, 1),
+        ("bad_param.log", 2, 1),
     ];
     for &(file, records, skipped) in cases {
         let out = trp(&["abstract", &corpus(file), "-o", "-", "--skip-bad"]);
@@ -149,6 +161,28 @@ fn a_high_level_trace_is_already_abstracted() {
         assert!(!err.contains("--skip-bad"), "{err}");
         assert!(out.stdout.is_empty());
     }
+}
+
+/// One corrupted scan timestamp (1e308) costs that scan, not the labels of the whole log: the
+/// other scans keep their times and their motion (0.4 m/s, so go_fwd).
+#[test]
+fn one_bad_timestamp_does_not_relabel_the_log() {
+    let out = trp(&["abstract", &corpus("bad_time.log"), "-o", "-", "--skip-bad"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("bad_time.log:5: field 'FLASER.ipc_timestamp'"),
+        "{err}"
+    );
+    assert!(!err.contains("kept the previous time"), "{err}");
+    let records = high_level(&out.stdout);
+    let times: Vec<f64> = records.iter().map(|r| r.t).collect();
+    assert_eq!(times, [0.0, 0.25, 0.5, 1.0, 1.25, 1.5, 1.75]);
+    assert!(
+        records.iter().all(|r| r.action == Action::GoFwd),
+        "{:?}",
+        records.iter().map(|r| r.action).collect::<Vec<_>>()
+    );
 }
 
 /// Readings that are NaN/inf in a CARMEN log, or null in a raw trace, are invalid readings,

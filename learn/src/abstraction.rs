@@ -8,7 +8,9 @@
 //! `window / 2` seconds either side, then go_fwd / go_backward at `|v| >= v_threshold`, else
 //! turn_left / turn_right at `|w| >= w_threshold`, else stop. The window needs records from
 //! the future, so [`Abstractor`] holds back records for half a window and [`Abstractor::finish`]
-//! releases the rest.
+//! releases the rest. A record whose time goes back (a new episode, or a bad timestamp) or is
+//! not finite ends the window: the records before it are labelled among themselves, so one odd
+//! time cannot drag the labels of the records around it.
 
 use std::collections::VecDeque;
 use trp_runtime::landmarks::{self, LandmarkParams, Scratch};
@@ -123,6 +125,8 @@ pub struct Abstractor {
     window: VecDeque<Held>,
     /// How many records at the front of `window` were already emitted.
     emitted: usize,
+    /// The time of the last record pushed.
+    last_t: Option<f64>,
 }
 
 impl Abstractor {
@@ -132,6 +136,7 @@ impl Abstractor {
             scratch: Scratch::default(),
             window: VecDeque::new(),
             emitted: 0,
+            last_t: None,
         }
     }
 
@@ -158,6 +163,12 @@ impl Abstractor {
 
     /// Add the next raw record; high-level records that are now labelled go to `out`.
     pub fn push(&mut self, raw: &RawRecord, out: &mut Vec<TraceRecord>) {
+        // Time going back (or NaN, before or now) starts a new window.
+        let goes_on = |last: f64| raw.t.partial_cmp(&last).is_some_and(|o| o.is_ge());
+        if self.last_t.is_some_and(|last| !goes_on(last)) {
+            self.finish(out);
+        }
+        self.last_t = Some(raw.t);
         let state = self.state_of(raw);
         self.window.push_back(Held {
             record: TraceRecord {
@@ -197,6 +208,7 @@ impl Abstractor {
         }
         self.window.clear();
         self.emitted = 0;
+        self.last_t = None;
     }
 
     fn emit_next(&mut self, out: &mut Vec<TraceRecord>) {
@@ -210,10 +222,12 @@ impl Abstractor {
             _ => {
                 let half = self.options.window.max(0.0) / 2.0;
                 let (mut v, mut w, mut n) = (0.0, 0.0, 0usize);
-                for h in self
+                // The record itself counts even when its time is not finite.
+                for (_, h) in self
                     .window
                     .iter()
-                    .filter(|h| (h.record.t - t).abs() <= half)
+                    .enumerate()
+                    .filter(|(j, h)| *j == i || (h.record.t - t).abs() <= half)
                 {
                     if h.v.is_finite() && h.w.is_finite() {
                         v += h.v;
@@ -421,6 +435,28 @@ mod tests {
         a.finish(&mut out);
         assert_eq!(out.len(), 5000);
         assert!(out.iter().all(|r| r.action == Action::GoFwd));
+    }
+
+    #[test]
+    fn an_odd_time_does_not_change_the_labels_around_it() {
+        // 10 Hz forward motion; one record's time is absurd (1e308, then -5, then NaN).
+        for odd in [1e308, -5.0, f64::NAN] {
+            let mut records: Vec<_> = (0..40).map(|i| raw(i as f64 * 0.1, 0.5, 0.0)).collect();
+            records[20].t = odd;
+            let out = run(&records, AbstractOptions::default());
+            assert_eq!(out.len(), 40, "{odd}");
+            assert!(
+                out.iter().all(|r| r.action == Action::GoFwd),
+                "{odd}: {:?}",
+                out.iter().map(|r| r.action).collect::<Vec<_>>()
+            );
+        }
+        // A stop at the end of one episode is not averaged with the next episode's start.
+        let mut records: Vec<_> = (0..20).map(|i| raw(i as f64 * 0.1, 0.0, 0.0)).collect();
+        records.extend((0..20).map(|i| raw(i as f64 * 0.1, 0.5, 0.0)));
+        let out = run(&records, AbstractOptions::default());
+        assert!(out[..20].iter().all(|r| r.action == Action::Stop));
+        assert!(out[20..].iter().all(|r| r.action == Action::GoFwd));
     }
 
     #[test]

@@ -20,6 +20,15 @@
 //!   scan; a scan whose time is not after the previous one's keeps the previous time (the
 //!   record stays in order) and its interval reuses the previous motion. Backward `ODOM`
 //!   timestamps do not matter: only the order of `ODOM` lines is used.
+//! * **Absurd timestamps.** A scan whose time is more than [`MAX_FORWARD_JUMP`] after or
+//!   [`MAX_BACKWARD_JUMP`] before the previous scan's (`1e308`, `-1e308`, a corrupted digit)
+//!   is held until the next scan decides: if the next scan agrees with the previous one, the
+//!   odd one out is a bad record (the motion around it comes from its neighbours); if the next
+//!   scan agrees with it, the clock really jumped, and it is kept (a backward jump keeps the
+//!   previous time). When the first scan is the odd one out, it is the bad record. So one bad
+//!   time costs one record, never the labels of the rest of the log.
+//! * **Parameters.** A `PARAM robot_front_laser_max` that is not a number above `range_min`
+//!   is a bad record (unless `flaser_range_max` overrides it); the previous value stays.
 //! * **Angles.** `FLASER` carries none: 180/181 beams start at -pi/2 with a step of pi/180,
 //!   360/361 beams with pi/360; other counts spread over pi.
 //!
@@ -58,6 +67,29 @@ impl Default for CarmenOptions {
 
 const FLASER_DEFAULT_RANGE_MAX: f64 = 50.0;
 
+/// A scan more than this many seconds after the previous one is suspect (the real logs' longest
+/// gap is 38 s): it is kept only if the next scan agrees with it.
+pub const MAX_FORWARD_JUMP: f64 = 600.0;
+
+/// A scan more than this many seconds before the previous one is suspect (the Intel log's
+/// scan times go back by up to 0.86 s).
+pub const MAX_BACKWARD_JUMP: f64 = 10.0;
+
+/// Whether a scan at time `next` can follow one at `prev` without a jump of the clock.
+fn in_step(prev: f64, next: f64) -> bool {
+    let dt = next - prev;
+    (-MAX_BACKWARD_JUMP..=MAX_FORWARD_JUMP).contains(&dt)
+}
+
+/// A time for a message: plain for ordinary values, in scientific notation for absurd ones.
+fn seconds(t: f64) -> String {
+    if t != 0.0 && !(1e-3..1e12).contains(&t.abs()) {
+        format!("{t:e} s")
+    } else {
+        format!("{t} s")
+    }
+}
+
 /// Counts of the quirks met, for the summary.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct CarmenStats {
@@ -66,14 +98,33 @@ pub struct CarmenStats {
     pub echoed_odom_skipped: u64,
     pub backward_scan_times: u64,
     pub ignored_lines: u64,
+    /// Scans whose timestamps were out of line with their neighbours (reported as bad records).
+    pub bad_scan_times: u64,
+    /// Jumps of the clock confirmed by the scans after them (kept).
+    pub clock_jumps: u64,
 }
 
 /// A scan read but not yet emitted: its motion is known only when the next scan arrives.
 struct PendingScan {
     line: u64,
+    /// `FLASER` or `ROBOTLASER1`, for messages.
+    message: &'static str,
+    /// The time in the log (`t` is relative to the log's first scan).
+    raw_time: f64,
     t: f64,
     pose: Pose,
     scan: Scan,
+}
+
+/// A scan whose time jumped, held until the next scan says whether the clock jumped too.
+struct Suspect {
+    line: u64,
+    message: &'static str,
+    raw_time: f64,
+    pose: Pose,
+    scan: Scan,
+    /// The pose of the last `ODOM` between the previous scan and this one.
+    odom_before: Option<Pose>,
 }
 
 /// Iterator of `Result<(line, RawRecord), TraceError>` over a CARMEN log.
@@ -86,10 +137,13 @@ pub struct CarmenReader<R> {
     front_laser_max: Option<f64>,
     /// Whether the previous message was a scan (so an `ODOM` now is an echo).
     after_scan: bool,
-    /// The pose of the last non-echo `ODOM` since the pending scan.
+    /// The pose of the last non-echo `ODOM` since the pending scan (since the suspect, when
+    /// there is one).
     odom_since_scan: Option<Pose>,
+    /// The log time of relative time 0: the first scan's, unless the clock jumped back.
     first_time: Option<f64>,
     pending: Option<PendingScan>,
+    suspect: Option<Suspect>,
     last_odom: Odom,
     ready: VecDeque<Result<(u64, RawRecord), TraceError>>,
     finished: bool,
@@ -119,6 +173,7 @@ impl<R: BufRead> CarmenReader<R> {
             odom_since_scan: None,
             first_time: None,
             pending: None,
+            suspect: None,
             last_odom: Odom::default(),
             ready: VecDeque::new(),
             finished: false,
@@ -176,14 +231,7 @@ impl<R: BufRead> CarmenReader<R> {
             "FLASER" => self.parse_flaser(&fields).map(Some),
             "ROBOTLASER1" => self.parse_robotlaser(&fields).map(Some),
             "ODOM" => self.parse_odom(&fields).map(|()| None),
-            "PARAM" => {
-                if fields.get(0) == Some("robot_front_laser_max") {
-                    if let Ok(v) = fields.number(1, "value") {
-                        self.front_laser_max = (v.is_finite() && v > 0.0).then_some(v);
-                    }
-                }
-                Ok(None)
-            }
+            "PARAM" => self.parse_param(&fields).map(|()| None),
             _ if message.starts_with('#') => Ok(None),
             _ => {
                 self.stats.ignored_lines += 1;
@@ -191,7 +239,7 @@ impl<R: BufRead> CarmenReader<R> {
             }
         };
         match result {
-            Ok(Some((t, pose, scan))) => self.push_scan(t, pose, scan),
+            Ok(Some((t, pose, scan))) => self.scan_read(message_name(message), t, pose, scan),
             Ok(None) => {}
             Err(mut err) => {
                 if kind == Line::Unterminated {
@@ -207,6 +255,34 @@ impl<R: BufRead> CarmenReader<R> {
         }
     }
 
+    /// `PARAM name value ...`: only `robot_front_laser_max` is used.
+    fn parse_param(&mut self, f: &Fields) -> Result<(), FieldError> {
+        let name = "robot_front_laser_max";
+        if f.get(0) != Some(name) || self.options.flaser_range_max.is_some() {
+            return Ok(());
+        }
+        let field = format!("PARAM.{name}");
+        let text = f
+            .get(1)
+            .ok_or_else(|| FieldError::new(&field, "missing (the line ends early)"))?;
+        let min = self.options.range_min;
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > min => {
+                self.front_laser_max = Some(v);
+                Ok(())
+            }
+            _ => Err(FieldError::new(
+                field,
+                format!(
+                    "expected the no-return range of FLASER scans, a number of metres above \
+                     {min}, found {:?}; FLASER scans keep a range_max of {} m",
+                    shorten(text),
+                    self.front_laser_max.unwrap_or(FLASER_DEFAULT_RANGE_MAX)
+                ),
+            )),
+        }
+    }
+
     fn parse_odom(&mut self, f: &Fields) -> Result<(), FieldError> {
         let pose = Pose {
             x: f.finite(0, "x")?,
@@ -215,10 +291,15 @@ impl<R: BufRead> CarmenReader<R> {
         };
         self.stats.odom_lines += 1;
         // The echo repeats the scan's pose; a log without echoes keeps its first ODOM.
-        let repeats_scan = self.pending.as_ref().is_some_and(|scan| {
-            (scan.pose.x - pose.x).abs() < 1e-9
-                && (scan.pose.y - pose.y).abs() < 1e-9
-                && (scan.pose.theta - pose.theta).abs() < 1e-9
+        let last_scan = match (&self.suspect, &self.pending) {
+            (Some(suspect), _) => Some(suspect.pose),
+            (None, Some(pending)) => Some(pending.pose),
+            (None, None) => None,
+        };
+        let repeats_scan = last_scan.is_some_and(|scan| {
+            (scan.x - pose.x).abs() < 1e-9
+                && (scan.y - pose.y).abs() < 1e-9
+                && (scan.theta - pose.theta).abs() < 1e-9
         });
         if std::mem::take(&mut self.after_scan) && repeats_scan {
             self.stats.echoed_odom_skipped += 1;
@@ -283,10 +364,129 @@ impl<R: BufRead> CarmenReader<R> {
         Ok((t, pose, scan))
     }
 
-    fn push_scan(&mut self, raw_time: f64, pose: Pose, scan: Scan) {
-        self.stats.scans += 1;
+    /// A scan was read: check its time against the previous scan's (and the suspect's), then
+    /// keep it, hold it as the suspect, or report it.
+    fn scan_read(&mut self, message: &'static str, raw_time: f64, pose: Pose, scan: Scan) {
         self.after_scan = true;
-        let first = *self.first_time.get_or_insert(raw_time);
+        let line = self.line;
+        let prev_time = self.pending.as_ref().map(|p| p.raw_time);
+        let this = Suspect {
+            line,
+            message,
+            raw_time,
+            pose,
+            scan,
+            odom_before: None,
+        };
+        if let Some(suspect) = self.suspect.take() {
+            let prev = prev_time.unwrap_or(suspect.raw_time);
+            if in_step(prev, raw_time) {
+                // The suspect is the odd one out; this scan follows the previous one.
+                self.reject_suspect(suspect, Some((line, raw_time)));
+                self.keep(this);
+            } else if in_step(suspect.raw_time, raw_time) {
+                // This scan agrees with the suspect: the clock jumped (or, when the previous
+                // scan was the first, that first scan's time was the bad one).
+                if self.stats.scans == 1 {
+                    self.reject_first(&suspect, (line, raw_time));
+                } else {
+                    self.stats.clock_jumps += 1;
+                }
+                let odom_after = self.odom_since_scan.take();
+                self.odom_since_scan = suspect.odom_before;
+                self.keep(Suspect {
+                    odom_before: None,
+                    ..suspect
+                });
+                self.odom_since_scan = odom_after;
+                self.keep(this);
+            } else {
+                // Neither: the suspect is bad, and this scan is suspect in its turn.
+                self.reject_suspect(suspect, Some((line, raw_time)));
+                self.hold(this);
+            }
+            return;
+        }
+        match prev_time {
+            Some(prev) if !in_step(prev, raw_time) => self.hold(this),
+            _ => self.keep(this),
+        }
+    }
+
+    fn hold(&mut self, mut suspect: Suspect) {
+        suspect.odom_before = self.odom_since_scan.take();
+        self.suspect = Some(suspect);
+    }
+
+    /// Report the suspect as a bad record; the motion from the previous scan to the next goes
+    /// round it. `next` is the line and time of the scan that settled it (`None` at the end).
+    fn reject_suspect(&mut self, suspect: Suspect, next: Option<(u64, f64)>) {
+        self.stats.bad_scan_times += 1;
+        self.odom_since_scan = self.odom_since_scan.or(suspect.odom_before);
+        let prev = self
+            .pending
+            .as_ref()
+            .map(|p| format!("line {}: {}", p.line, seconds(p.raw_time)))
+            .unwrap_or_default();
+        let message = match next {
+            Some((line, t)) => format!(
+                "{} is out of line with the scans before and after it ({prev}; line {line}: {})",
+                seconds(suspect.raw_time),
+                seconds(t)
+            ),
+            None => format!(
+                "{} is out of line with the scan before it ({prev}), and no scan after it shows \
+                 that the clock jumped",
+                seconds(suspect.raw_time)
+            ),
+        };
+        self.report_time(suspect.line, suspect.message, message);
+    }
+
+    /// The first scan's time disagrees with the two scans after it: report and drop it.
+    fn reject_first(&mut self, second: &Suspect, (line, t): (u64, f64)) {
+        let Some(first) = self.pending.take() else {
+            return;
+        };
+        self.stats.scans -= 1;
+        self.stats.bad_scan_times += 1;
+        self.first_time = None;
+        let message = format!(
+            "{} is out of line with the scans after it (line {}: {}; line {line}: {})",
+            seconds(first.raw_time),
+            second.line,
+            seconds(second.raw_time),
+            seconds(t)
+        );
+        self.report_time(first.line, first.message, message);
+    }
+
+    fn report_time(&mut self, line: u64, message: &str, text: String) {
+        self.ready.push_back(Err(TraceError::BadRecord {
+            file: self.file.clone(),
+            line,
+            field: Some(format!("{message}.ipc_timestamp")),
+            message: text,
+        }));
+    }
+
+    /// Keep a scan whose time is accepted: the pending scan gets its motion and is emitted.
+    fn keep(&mut self, scan: Suspect) {
+        let line = std::mem::replace(&mut self.line, scan.line);
+        self.push_scan(scan.message, scan.raw_time, scan.pose, scan.scan);
+        self.line = line;
+    }
+
+    fn push_scan(&mut self, message: &'static str, raw_time: f64, pose: Pose, scan: Scan) {
+        self.stats.scans += 1;
+        let mut first = *self.first_time.get_or_insert(raw_time);
+        if let Some(prev) = &self.pending {
+            if raw_time - first < prev.t - MAX_BACKWARD_JUMP {
+                // A confirmed jump back of the clock: carry on from the previous time.
+                first = raw_time - prev.t;
+                self.first_time = Some(first);
+            }
+        }
         let mut t = raw_time - first;
         if let Some(prev) = self.pending.take() {
             let dt = t - prev.t;
@@ -307,6 +507,8 @@ impl<R: BufRead> CarmenReader<R> {
         self.odom_since_scan = None;
         self.pending = Some(PendingScan {
             line: self.line,
+            message,
+            raw_time,
             t,
             pose,
             scan,
@@ -345,6 +547,10 @@ impl<R: BufRead> Iterator for CarmenReader<R> {
                 }
                 Ok(None) => {
                     self.finished = true;
+                    if let Some(suspect) = self.suspect.take() {
+                        // No later scan can confirm a jump of the clock.
+                        self.reject_suspect(suspect, None);
+                    }
                     if let Some(last) = self.pending.take() {
                         self.emit(last);
                     }
@@ -355,6 +561,15 @@ impl<R: BufRead> Iterator for CarmenReader<R> {
                 }
             }
         }
+    }
+}
+
+/// The message name as a static string, for the scans' field names.
+fn message_name(message: &str) -> &'static str {
+    if message == "ROBOTLASER1" {
+        "ROBOTLASER1"
+    } else {
+        "FLASER"
     }
 }
 
@@ -471,7 +686,9 @@ fn shorten(text: &str) -> String {
 mod tests {
     use super::*;
 
-    fn read(log: &str) -> Vec<Result<(u64, RawRecord), String>> {
+    type Items = Vec<Result<(u64, RawRecord), String>>;
+
+    fn read(log: &str) -> Items {
         CarmenReader::new(log.as_bytes(), "x.log", CarmenOptions::default())
             .map(|r| r.map_err(|e| e.to_string()))
             .collect()
@@ -571,6 +788,151 @@ mod tests {
         let records: Vec<_> = got.iter().filter_map(|r| r.clone().ok()).collect();
         assert_eq!(records.len(), 2);
         assert!(records[1].1.scan.ranges.iter().all(|r| r.is_nan()));
+    }
+
+    fn read_with_stats(log: &str) -> (Items, CarmenStats) {
+        let mut reader = CarmenReader::new(log.as_bytes(), "x.log", CarmenOptions::default());
+        let got = reader
+            .by_ref()
+            .map(|r| r.map_err(|e| e.to_string()))
+            .collect();
+        (got, reader.stats())
+    }
+
+    /// Scans 0.25 s apart moving 0.1 m each (0.4 m/s), at the given log times.
+    fn steady_log(times: &[f64]) -> String {
+        times
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| flaser(180, "1.5", (0.1 * i as f64, 0.0, 0.0), t))
+            .collect()
+    }
+
+    fn split(got: &[Result<(u64, RawRecord), String>]) -> (Vec<(u64, RawRecord)>, Vec<String>) {
+        let records = got.iter().filter_map(|r| r.clone().ok()).collect();
+        let errors = got.iter().filter_map(|r| r.clone().err()).collect();
+        (records, errors)
+    }
+
+    #[test]
+    fn one_absurd_scan_time_is_a_bad_record_not_a_new_clock() {
+        for odd in [1e308, -1e308, 5000.0, 80.0] {
+            let mut times: Vec<f64> = (0..12).map(|i| 100.0 + 0.25 * i as f64).collect();
+            times[5] = odd;
+            let got = read(&steady_log(&times));
+            let (records, errors) = split(&got);
+            assert_eq!(errors.len(), 1, "{odd}: {errors:#?}");
+            assert!(
+                errors[0].starts_with("x.log:6: field 'FLASER.ipc_timestamp': "),
+                "{}",
+                errors[0]
+            );
+            assert!(
+                errors[0].contains("out of line with the scans before and after it (line 5: 101 s; line 7: 101.5 s)"),
+                "{}",
+                errors[0]
+            );
+            assert_eq!(records.len(), 11);
+            for (i, (_, r)) in records.iter().enumerate() {
+                let want_t = if i < 5 {
+                    0.25 * i as f64
+                } else {
+                    0.25 * (i + 1) as f64
+                };
+                assert!((r.t - want_t).abs() < 1e-9, "{odd}: record {i} at {}", r.t);
+                // The interval round the dropped scan is 0.5 s and 0.2 m: still 0.4 m/s.
+                assert!(
+                    (r.odom.v - 0.4).abs() < 1e-9,
+                    "{odd}: record {i}: {:?}",
+                    r.odom
+                );
+            }
+        }
+        let big = read(&steady_log(&[1.0, 1.25, 1e308, 1.75]));
+        let err = split(&big).1.remove(0);
+        assert!(err.contains("1e308 s is out of line"), "{err}");
+    }
+
+    #[test]
+    fn a_bad_first_or_last_scan_time_is_reported() {
+        let got = read(&steady_log(&[1e308, 10.0, 10.25, 10.5]));
+        let (records, errors) = split(&got);
+        assert_eq!(errors.len(), 1, "{errors:#?}");
+        assert!(
+            errors[0].starts_with("x.log:1: field 'FLASER.ipc_timestamp': 1e308 s is out of line with the scans after it"),
+            "{}",
+            errors[0]
+        );
+        let times: Vec<f64> = records.iter().map(|(_, r)| r.t).collect();
+        assert_eq!(times, [0.0, 0.25, 0.5]);
+        assert!(records.iter().all(|(_, r)| (r.odom.v - 0.4).abs() < 1e-9));
+
+        let got = read(&steady_log(&[10.0, 10.25, 10.5, -3e12]));
+        let (records, errors) = split(&got);
+        assert_eq!(errors.len(), 1, "{errors:#?}");
+        assert!(
+            errors[0].starts_with("x.log:4: field 'FLASER.ipc_timestamp': -3e12 s"),
+            "{}",
+            errors[0]
+        );
+        assert!(
+            errors[0].contains("no scan after it shows that the clock jumped"),
+            "{}",
+            errors[0]
+        );
+        assert_eq!(records.len(), 3);
+    }
+
+    #[test]
+    fn a_jump_of_the_clock_that_the_next_scans_confirm_is_kept() {
+        // A pause of an hour: kept as a gap.
+        let (got, stats) = read_with_stats(&steady_log(&[10.0, 10.25, 3610.25, 3610.5]));
+        let (records, errors) = split(&got);
+        assert!(errors.is_empty(), "{errors:#?}");
+        let times: Vec<f64> = records.iter().map(|(_, r)| r.t).collect();
+        assert_eq!(times, [0.0, 0.25, 3600.25, 3600.5]);
+        assert_eq!(stats.clock_jumps, 1);
+        // Two logs one after the other, the second's clock starting again: time carries on
+        // from where it was (the interval across the reset keeps the previous motion).
+        let (got, stats) = read_with_stats(&steady_log(&[500.0, 500.25, 500.5, 3.0, 3.25, 3.5]));
+        let (records, errors) = split(&got);
+        assert!(errors.is_empty(), "{errors:#?}");
+        let times: Vec<f64> = records.iter().map(|(_, r)| r.t).collect();
+        assert_eq!(times, [0.0, 0.25, 0.5, 0.5, 0.75, 1.0]);
+        assert!(records.iter().all(|(_, r)| (r.odom.v - 0.4).abs() < 1e-9));
+        assert_eq!(stats.clock_jumps, 1);
+        assert_eq!(stats.backward_scan_times, 1);
+    }
+
+    #[test]
+    fn a_bad_front_laser_max_is_a_bad_record() {
+        for value in ["abc", "nan", "-5", "0", "inf", ""] {
+            let mut log = format!("PARAM robot_front_laser_max {value}\n");
+            log += &flaser(180, "1.5", (0.0, 0.0, 0.0), 1.0);
+            let got = read(&log);
+            let (records, errors) = split(&got);
+            assert_eq!(errors.len(), 1, "{value:?}: {errors:#?}");
+            assert!(
+                errors[0].starts_with("x.log:1: field 'PARAM.robot_front_laser_max': "),
+                "{}",
+                errors[0]
+            );
+            assert_eq!(records.len(), 1);
+            assert_eq!(records[0].1.scan.range_max, FLASER_DEFAULT_RANGE_MAX);
+        }
+        // Given on the command line, the log's value is not used, so not checked.
+        let log = format!(
+            "PARAM robot_front_laser_max abc\n{}",
+            flaser(180, "1.5", (0.0, 0.0, 0.0), 1.0)
+        );
+        let options = CarmenOptions {
+            flaser_range_max: Some(30.0),
+            ..CarmenOptions::default()
+        };
+        let got: Vec<_> = CarmenReader::new(log.as_bytes(), "x.log", options).collect();
+        assert!(got.iter().all(|r| r.is_ok()));
+        // Other parameters are not read.
+        assert_eq!(split(&read("PARAM robot_timeout abc\n")).1.len(), 0);
     }
 
     #[test]
