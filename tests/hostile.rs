@@ -212,3 +212,22 @@ fn random_garbage_files() {
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
 }
+
+#[test]
+fn diagnostics_never_echo_terminal_controls() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // An ESC sequence in the code and in the file name, a bidi control in a comment.
+    let path = dir.path().join("a\u{1b}[2Jb.trp");
+    std::fs::write(
+        &path,
+        "trp a(S: State) -> Action { \u{1b}[31m stop. } // \u{202e} x\n",
+    )
+    .expect("write");
+    let out = check_with_timeout(&[&path.display().to_string()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains('\u{1b}'), "{stderr:?}");
+    assert!(!stderr.contains('\u{202e}'), "{stderr:?}");
+    assert!(stderr.contains("a\\u{1b}[2Jb.trp:1:29"), "{stderr}");
+    assert!(stderr.contains("{ ?[31m stop. }"), "{stderr}");
+}

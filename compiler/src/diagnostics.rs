@@ -245,7 +245,97 @@ pub fn render(
     }
 }
 
+/// Whether `c` must not reach a terminal raw: C0 controls (but tab and newline), DEL, C1
+/// controls and bidirectional controls. A raw ESC in a snippet could recolour or clear the
+/// terminal, a bidi control reorder what is shown.
+fn is_unsafe(c: char) -> bool {
+    (c.is_control() && c != '\n' && c != '\t') || trp_grammar::lexer::is_bidi(c)
+}
+
+/// `source` with every unsafe character replaced by a visible one of the same length in
+/// bytes, so every span stays valid: `?` for each byte of a control character, U+FFFD (three
+/// bytes, like every bidi control) for a bidi control. A CR before LF is a line ending, kept.
+fn visible_source(source: &str) -> String {
+    let mut out = String::with_capacity(source.len());
+    let mut chars = source.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '\r' && chars.peek() == Some(&'\n') {
+            out.push(c);
+        } else if !is_unsafe(c) {
+            out.push(c);
+        } else if c.len_utf8() == '\u{FFFD}'.len_utf8() {
+            out.push('\u{FFFD}');
+        } else {
+            out.extend(std::iter::repeat_n('?', c.len_utf8()));
+        }
+    }
+    out
+}
+
+/// `text` (a message, a file name) with the characters that could control a terminal
+/// (controls but tab and newline, bidi controls) escaped (`\u{1b}`).
+pub fn visible_text(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(is_unsafe) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    std::borrow::Cow::Owned(
+        text.chars()
+            .map(|c| {
+                if is_unsafe(c) {
+                    c.escape_unicode().to_string()
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect(),
+    )
+}
+
+/// The files as they may be shown on a terminal (see [`visible_source`]); `None` when every
+/// name and source already is.
+fn visible_files(files: &SourceFiles) -> Option<SourceFiles> {
+    let ids = 0..files.len();
+    // (A CRLF file is copied too; its line endings are kept.)
+    let unsafe_file = |id: usize| {
+        files.name(id).chars().any(is_unsafe) || files.source(id).chars().any(is_unsafe)
+    };
+    if !ids.clone().any(unsafe_file) {
+        return None;
+    }
+    let mut out = SourceFiles::new();
+    for id in ids {
+        out.add(
+            visible_text(files.name(id)).into_owned(),
+            visible_source(files.source(id)),
+        );
+    }
+    Some(out)
+}
+
+/// A diagnostic whose texts are safe to print (see [`visible_text`]).
+fn visible_diagnostic(d: &Diagnostic) -> Diagnostic {
+    let label = |l: &Label| Label {
+        message: visible_text(&l.message).into_owned(),
+        ..l.clone()
+    };
+    Diagnostic {
+        message: visible_text(&d.message).into_owned(),
+        primary: d.primary.as_ref().map(label),
+        secondary: d.secondary.iter().map(label).collect(),
+        notes: d
+            .notes
+            .iter()
+            .map(|n| visible_text(n).into_owned())
+            .collect(),
+        help: d.help.as_deref().map(|h| visible_text(h).into_owned()),
+        ..d.clone()
+    }
+}
+
 fn render_human(diagnostics: &[Diagnostic], files: &SourceFiles, color: bool) -> String {
+    // Source text, names and messages go to a terminal: nothing in them may control it.
+    let safe_files = visible_files(files);
+    let files = safe_files.as_ref().unwrap_or(files);
     let mut buffer = if color {
         Buffer::ansi()
     } else {
@@ -256,6 +346,7 @@ fn render_human(diagnostics: &[Diagnostic], files: &SourceFiles, color: bool) ->
         ..term::Config::default()
     };
     for d in diagnostics {
+        let d = &visible_diagnostic(d);
         // codespan prints whole source lines: a label on a huge line (a minified or generated
         // file) would print megabytes per diagnostic, so such diagnostics get one plain line.
         if d.primary
@@ -478,6 +569,26 @@ mod tests {
         assert_eq!(v["line"], 2);
         assert_eq!(v["column"], 15);
         assert_eq!(v["end"]["column"], 26);
+    }
+
+    #[test]
+    fn control_and_bidi_characters_never_reach_the_terminal_raw() {
+        let mut files = SourceFiles::new();
+        let src = "trp a(S: State) -> Action { \u{1b}[31m stop. } // \u{202e} x\u{7f}\u{9b}\n";
+        let f = files.add("a\u{1b}[2Jb.trp", src);
+        let esc = src.find('\u{1b}').unwrap();
+        let bidi = src.find('\u{202e}').unwrap();
+        let d = Diagnostic::error("E0002", "unexpected character")
+            .at(f, Span::new(esc, esc + 1), "here")
+            .label(f, Span::new(bidi, bidi + 3), "bidi \u{202e} here");
+        let text = render(&[d], &files, false, MessageFormat::Human);
+        for c in ['\u{1b}', '\u{202e}', '\u{7f}', '\u{9b}'] {
+            assert!(!text.contains(c), "{c:?} in {text}");
+        }
+        // Same byte length, so the labels still point at the right columns.
+        assert!(text.contains("{ ?[31m stop. } // \u{FFFD} x???"), "{text}");
+        assert!(text.contains("a\\u{1b}[2Jb.trp:1:29"), "{text}");
+        assert!(text.contains("bidi \\u{202e} here"), "{text}");
     }
 
     #[test]

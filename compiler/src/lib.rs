@@ -45,7 +45,9 @@ mod suggest;
 pub mod symbols;
 pub mod types;
 
-pub use diagnostics::{render, Diagnostic, Label, MessageFormat, Severity, SourceFiles};
+pub use diagnostics::{
+    render, visible_text, Diagnostic, Label, MessageFormat, Severity, SourceFiles,
+};
 pub use load::{FileLoader, FsLoader, MemoryLoader};
 
 use std::path::PathBuf;

@@ -113,7 +113,8 @@ fn format_stdin(check: bool) -> Outcome {
 }
 
 fn format_file(path: &Path, check: bool) -> Outcome {
-    let name = path.display().to_string();
+    // Printed in messages: a name with control characters must not control the terminal.
+    let name = trp_compiler::visible_text(&path.display().to_string()).into_owned();
     // The checker's loader: refuses directories, devices and oversized files.
     let bytes = match trp_compiler::FsLoader.read(path) {
         Ok(b) => b,

@@ -104,7 +104,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn stdout_error(e: std::io::Error) -> anyhow::Error {
-    anyhow::anyhow!("cannot write standard output: {e}")
+    // `cannot write standard output: ...`; on a broken pipe `main` exits 141 quietly.
+    crate::output::StdoutError(e).into()
 }
 
 /// A bad line ends the run: the reader's "skipped" (meant for readers that go on) would be
@@ -405,7 +406,7 @@ fn display_name(path: &Path) -> String {
     if path == Path::new("-") {
         "<stdin>".to_string()
     } else {
-        path.display().to_string()
+        trp_compiler::visible_text(&path.display().to_string()).into_owned()
     }
 }
 
