@@ -259,9 +259,8 @@ fn visible_source(source: &str) -> String {
     let mut out = String::with_capacity(source.len());
     let mut chars = source.chars().peekable();
     while let Some(c) = chars.next() {
-        if c == '\r' && chars.peek() == Some(&'\n') {
-            out.push(c);
-        } else if !is_unsafe(c) {
+        let line_ending = c == '\r' && chars.peek() == Some(&'\n');
+        if line_ending || !is_unsafe(c) {
             out.push(c);
         } else if c.len_utf8() == '\u{FFFD}'.len_utf8() {
             out.push('\u{FFFD}');
