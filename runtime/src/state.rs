@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// A point in the world frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Point {
     pub x: f64,
     pub y: f64,
@@ -14,6 +15,7 @@ pub struct Point {
 
 /// A robot pose in the world frame: position in metres, heading `theta` in radians.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Pose {
     pub x: f64,
     pub y: f64,
@@ -54,6 +56,7 @@ impl LandmarkKind {
 
 /// A natural landmark, the paper's `landmark(D, θ, A, T)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Landmark {
     /// Distance from the robot, metres.
     pub dist: f64,
@@ -67,6 +70,7 @@ pub struct Landmark {
 /// The high-level state of the robot at one tick, the paper's
 /// `[robot(X,Y,Theta), rear(n), goal(X,Y), landmark(...), ...]`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct State {
     pub robot: Pose,
     /// An obstacle close behind the robot (the rear sonar ring).
