@@ -360,3 +360,23 @@ fn fmt_keeps_hard_links() {
     assert!(text.contains("\n    stop.\n"), "{text}");
     assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 2);
 }
+
+/// tick over many states into a pipe whose reader is gone: quiet, 141.
+#[test]
+fn tick_into_a_broken_pipe_ends_quietly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let states = dir.path().join("states.jsonl");
+    let state = r#"{"robot":{"x":1.0,"y":2.0,"theta":0.0},"rear":false,"goal":{"x":5.0,"y":5.0},"landmarks":[]}"#;
+    fs::write(&states, format!("{state}\n").repeat(5000)).expect("write");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args(["tick", PROGRAM, "--trp", "goto", "--states", path(&states)])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn trp");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(141), "{}", stderr(&out));
+    assert_eq!(stderr(&out), "");
+}
