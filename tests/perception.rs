@@ -185,6 +185,30 @@ fn one_bad_timestamp_does_not_relabel_the_log() {
     );
 }
 
+/// A jump of the clock that the scans after it confirm (two logs run together) is kept, and
+/// noted.
+#[test]
+fn a_confirmed_jump_of_the_clock_is_kept_and_noted() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("two_runs.log");
+    let ranges = vec!["1.5"; 180].join(" ");
+    let mut text = String::new();
+    // Eight scans from t = 5000 s, then eight from t = 20 s (the second log's clock).
+    for (i, start) in [(0, 5000.0), (8, 20.0)]
+        .into_iter()
+        .flat_map(|(i0, t0)| (0..8).map(move |k| (i0 + k, t0 + 0.25 * k as f64)))
+    {
+        let x = 0.1 * i as f64;
+        text += &format!("FLASER 180 {ranges} {x} 0 0 {x} 0 0 {start} h {start}\n");
+    }
+    std::fs::write(&path, text).expect("write");
+    let out = trp(&["abstract", &path.to_string_lossy(), "-o", "-"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("note: the clock jumped 1 time"), "{err}");
+    assert_eq!(high_level(&out.stdout).len(), 16);
+}
+
 /// Readings that are NaN/inf in a CARMEN log, or null in a raw trace, are invalid readings,
 /// not bad records.
 #[test]

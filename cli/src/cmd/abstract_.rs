@@ -214,6 +214,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 plural(stats.backward_scan_times, "scan")
             );
         }
+        if stats.clock_jumps > 0 {
+            eprintln!(
+                "note: the clock jumped {} (more than {} s forward or {} s back, confirmed by \
+                 the scans after; kept)",
+                plural(stats.clock_jumps, "time"),
+                trp_learn::carmen::MAX_FORWARD_JUMP,
+                trp_learn::carmen::MAX_BACKWARD_JUMP
+            );
+        }
     }
     if summary.skipped > 0 {
         eprintln!("warning: skipped {}", plural(summary.skipped, "bad record"));
