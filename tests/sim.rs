@@ -344,3 +344,46 @@ fn a_start_inside_a_desk_box_names_the_obstacle() {
         "{e}"
     );
 }
+
+#[test]
+fn unreachable_goals_are_errors_at_once_not_idle_episodes() {
+    let started = std::time::Instant::now();
+    for (goal, why) in [
+        ("1000,1000", "the goal (1000, 1000) is outside the world"),
+        ("5,2", "the goal (5, 2) is"),
+    ] {
+        let o = trp(&[
+            "sim",
+            "--world",
+            "examples/worlds/office.yaml",
+            "--demo",
+            "goto",
+            "--goal",
+            goal,
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{goal}: {}", stdout(&o));
+        assert!(stderr(&o).contains(why), "{goal}: {}", stderr(&o));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let world = dir.path().join("enclosed.yaml");
+    std::fs::write(
+        &world,
+        "bounds: {min: [0,0], max: [10,10]}\nwalls:\n  - {from: [7,7], to: [9,7]}\n  - {from: [9,7], to: [9,9]}\n  - {from: [9,9], to: [7,9]}\n  - {from: [7,9], to: [7,7]}\ngoal: [8, 8]\nrobot: {start: [2, 2, 0]}\n",
+    )
+    .unwrap();
+    for cmd in ["sim", "record"] {
+        let out = dir.path().join("rec");
+        let mut args = vec![cmd, "--world", world.to_str().unwrap(), "--demo", "goto"];
+        if cmd == "record" {
+            args.extend(["--episodes", "1", "-o", out.to_str().unwrap()]);
+        }
+        let o = trp(&args);
+        assert_eq!(o.status.code(), Some(1), "{cmd}: {}", stdout(&o));
+        assert!(
+            stderr(&o).contains("the goal (8, 8) is not reachable from the start (2, 2)"),
+            "{cmd}: {}",
+            stderr(&o)
+        );
+    }
+    assert!(started.elapsed().as_secs() < 20, "{:?}", started.elapsed());
+}

@@ -214,12 +214,41 @@ pub fn setup(
         },
     };
     check_start(world, start)?;
-    if !needs_goal || goal.is_some() {
+    if !needs_goal {
         return Ok((start, goal));
+    }
+    if let Some(g) = goal {
+        if !(crate::world::sane(g.x) && crate::world::sane(g.y)) {
+            return Err(SimError::NoRoom(format!(
+                "{}: the goal ({:e}, {:e}) is not a finite point within ±1e6 m",
+                world.source.display(),
+                g.x,
+                g.y
+            )));
+        }
+        if skill != Skill::Goto {
+            // orient only faces the goal: it need not be reachable.
+            return Ok((start, goal));
+        }
     }
     // Goals are drawn among the places reachable from the start (a map may have islands of
     // free space); a random start with none far enough away is drawn again.
-    let planner = Planner::new(world, 0.1);
+    let planner = Planner::new(world, PLANNER_CELL);
+    if let Some(g) = goal {
+        // A given goal must be reachable, or the episode would idle for all its ticks.
+        for _ in 0..20 {
+            match check_goal(world, &planner, start, g) {
+                Ok(()) => return Ok((start, goal)),
+                Err((_, true)) if given.is_none() => start = random_start(world, rng)?,
+                Err((e, _)) => return Err(e),
+            }
+        }
+        return Err(SimError::NoRoom(format!(
+            "{}: the goal {} is not reachable from any random start tried",
+            world.source.display(),
+            show(g)
+        )));
+    }
     let goals: Vec<_> = world.regions_of(RegionKind::Goal).map(|r| r.area).collect();
     let min_dist = if skill == Skill::Goto { 3.0 } else { 2.0 };
     for _ in 0..20 {
@@ -246,6 +275,63 @@ pub fn setup(
         "{}: no reachable goal at least {min_dist} m from the start",
         world.source.display()
     )))
+}
+
+/// The cell size the goal checks and the goto teacher plan with, metres.
+const PLANNER_CELL: f64 = 0.1;
+
+/// Whether the goto teacher can plan from `start` to the given goal `g` (with its most
+/// lenient clearance); the error says why not, and whether another start might do (`true`:
+/// the goal is fine, only unreachable from this start).
+fn check_goal(
+    world: &World,
+    planner: &Planner,
+    start: Pose,
+    g: Point,
+) -> std::result::Result<(), (SimError, bool)> {
+    let from = pt(start.x, start.y);
+    let fail = |why: String, other_start: bool| {
+        Err((
+            SimError::NoRoom(format!(
+                "{}: the goal {} {why}",
+                world.source.display(),
+                show(g)
+            )),
+            other_start,
+        ))
+    };
+    if !world.bounds.contains(g) {
+        return fail(
+            format!(
+                "is outside the world (bounds {} to {})",
+                show(world.bounds.min),
+                show(world.bounds.max)
+            ),
+            false,
+        );
+    }
+    if let Some(what) = world.obstacle_at(g) {
+        return fail(format!("is inside an obstacle ({what})"), false);
+    }
+    let inflate = crate::demo::goto::LENIENT_INFLATE;
+    let clearance = planner.clearance_at(g);
+    if clearance < inflate {
+        return fail(
+            format!(
+                "is too close to an obstacle: routes keep {} m from walls, the goal has {}",
+                crate::geometry::metres(inflate),
+                crate::geometry::metres(clearance)
+            ),
+            false,
+        );
+    }
+    if planner.plan(from, g, inflate, RADIUS + 0.01, &[]).is_none() {
+        return fail(
+            format!("is not reachable from the start {}", show(from)),
+            true,
+        );
+    }
+    Ok(())
 }
 
 /// A start is a finite pose with room for the robot, outside every obstacle (a box's inside

@@ -69,6 +69,11 @@ impl Planner {
         }
     }
 
+    /// The cell size actually used, metres (coarser than asked for in a huge world).
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+
     fn cell_of(&self, p: Point) -> Option<usize> {
         let i = ((p.x - self.origin.x) / self.cell).floor();
         let j = ((p.y - self.origin.y) / self.cell).floor();

@@ -303,3 +303,67 @@ fn starts_inside_boxes_and_polygons_are_errors_and_never_drawn() {
         .to_string();
     assert!(e.contains("no free place"), "{e}");
 }
+
+#[test]
+fn an_unreachable_goal_is_an_error_before_the_episode_saying_why() {
+    use trp_sim::demo::Skill;
+    use trp_sim::episode;
+    let dir = folder("goals");
+    let path = dir.join("enclosed.yaml");
+    // A closed square of walls round (8, 8) and a desk box.
+    std::fs::write(
+        &path,
+        "bounds: {min: [0, 0], max: [10, 10]}\nwalls:\n  - {from: [7, 7], to: [9, 7]}\n  - {from: [9, 7], to: [9, 9]}\n  - {from: [9, 9], to: [7, 9]}\n  - {from: [7, 9], to: [7, 7]}\nboxes: [{center: [3, 7], size: [2, 1]}]\ngoal: [8, 8]\nrobot: {start: [2, 2, 0]}\n",
+    )
+    .unwrap();
+    let world = World::load(&path).unwrap();
+    let started = std::time::Instant::now();
+    let mut rng = trp_sim::rng::episode_rng(0, 0);
+    let e = episode::setup(&world, Skill::Goto, None, None, &mut rng)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("enclosed.yaml: the goal (8, 8) is not reachable from the start (2, 2)"),
+        "{e}"
+    );
+    let goal = |x: f64, y: f64| Some(trp_runtime::Point { x, y });
+    for (g, why) in [
+        (
+            goal(1000.0, 1000.0),
+            "the goal (1000, 1000) is outside the world (bounds (0, 0) to (10, 10))",
+        ),
+        (
+            goal(3.0, 7.0),
+            "the goal (3, 7) is inside an obstacle (boxes[0])",
+        ),
+        (
+            goal(8.0, 6.9),
+            "the goal (8, 6.9) is too close to an obstacle",
+        ),
+    ] {
+        let e = episode::setup(&world, Skill::Goto, None, g, &mut rng)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(why), "{e}");
+    }
+    // A reachable one is fine; orient needs only to face its goal.
+    episode::setup(&world, Skill::Goto, None, goal(5.0, 5.0), &mut rng).unwrap();
+    episode::setup(&world, Skill::Orient, None, None, &mut rng).unwrap();
+    // Random starts are redrawn until the given goal is reachable from one.
+    std::fs::write(
+        &path,
+        "bounds: {min: [0, 0], max: [10, 10]}\nwalls:\n  - {from: [5, 0], to: [5, 10]}\ngoal: [8, 5]\n",
+    )
+    .unwrap();
+    let world = World::load(&path).unwrap();
+    for seed in 0..10 {
+        let mut rng = trp_sim::rng::episode_rng(seed, 0);
+        let (s, _) = episode::setup(&world, Skill::Goto, None, None, &mut rng).unwrap();
+        assert!(s.x > 5.0, "seed {seed}: start {s:?} cannot reach the goal");
+    }
+    assert!(
+        started.elapsed().as_secs_f64() < 10.0,
+        "{:?}",
+        started.elapsed()
+    );
+}

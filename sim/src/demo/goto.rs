@@ -15,6 +15,9 @@ use trp_runtime::{Action, Controller, Decision, Point, State};
 
 /// Route clearance from static obstacles, metres from the robot's centre.
 pub const INFLATE: f64 = RADIUS + 0.15;
+/// The least route clearance it accepts when [`INFLATE`] finds no way (a narrow door);
+/// [`crate::episode::setup`] checks a given goal is reachable with it.
+pub const LENIENT_INFLATE: f64 = RADIUS + 0.05;
 /// How far along the route the steering point lies, metres.
 pub const LOOKAHEAD: f64 = 0.6;
 /// Heading error that starts a turn, radians; a turn goes on until within a third of it.
@@ -22,6 +25,8 @@ pub const TURN_AT: f64 = 0.3;
 /// A free run ahead shorter than this (metres; 3 ticks of reaction at full speed plus a
 /// margin) makes it turn away at once.
 pub const EMERGENCY: f64 = 0.15;
+/// Ticks between attempts to plan when no route is found.
+pub const RETRY: u32 = 20;
 /// Ticks to wait for a person in the way before planning around them.
 pub const PATIENCE: u32 = 15;
 
@@ -36,6 +41,8 @@ pub struct Goto {
     waited: u32,
     /// Ticks left of a detour around people, during which only a blocked front stops it.
     detour: u32,
+    /// Ticks until a failed plan is tried again.
+    retry: u32,
     decided: Action,
 }
 
@@ -50,6 +57,7 @@ impl Goto {
             turning: false,
             waited: 0,
             detour: 0,
+            retry: 0,
             decided: Action::Stop,
         }
     }
@@ -63,7 +71,7 @@ impl Goto {
         let Some(goal) = sim.goal() else { return };
         self.route = planner
             .plan(here, goal, INFLATE, RADIUS + 0.01, avoid)
-            .or_else(|| planner.plan(here, goal, RADIUS + 0.05, RADIUS + 0.01, avoid))
+            .or_else(|| planner.plan(here, goal, LENIENT_INFLATE, RADIUS + 0.01, avoid))
             // People blocking every way: keep the route through them and wait for them to go.
             .or_else(|| planner.plan(here, goal, INFLATE, RADIUS + 0.01, &[]))
             .unwrap_or_default();
@@ -107,9 +115,14 @@ impl Teacher for Goto {
         };
         let p = sim.pose();
         let here = pt(p.x, p.y);
-        if self.planned_for != Some(goal) || self.route.is_empty() {
+        if self.planned_for != Some(goal) || (self.route.is_empty() && self.retry == 0) {
             self.replan(sim, &[]);
+            if self.route.is_empty() {
+                // No way from here: try again a little later, not at every tick.
+                self.retry = RETRY;
+            }
         }
+        self.retry = self.retry.saturating_sub(1);
         if dist(here, goal) <= trp_runtime::nav::GOAL_TOLERANCE * 0.6 {
             self.decided = Action::Stop;
             return;
@@ -198,5 +211,6 @@ impl Controller for Goto {
         self.turning = false;
         self.waited = 0;
         self.detour = 0;
+        self.retry = 0;
     }
 }

@@ -8,7 +8,7 @@
 //! ticks late and its thresholds wobble from decision to decision.
 
 mod follow;
-mod goto;
+pub(crate) mod goto;
 mod leave_trap;
 mod orient;
 mod wander;
