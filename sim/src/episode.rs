@@ -234,6 +234,13 @@ pub fn setup(
     // Goals are drawn among the places reachable from the start (a map may have islands of
     // free space); a random start with none far enough away is drawn again.
     let planner = Planner::new(world, PLANNER_CELL);
+    if let Some(why) = planner.too_coarse(PLANNER_CELL) {
+        return Err(SimError::NoRoom(format!(
+            "{}: {why}; {} needs a smaller world",
+            world.source.display(),
+            skill.name()
+        )));
+    }
     if let Some(g) = goal {
         // A given goal must be reachable, or the episode would idle for all its ticks.
         for _ in 0..20 {

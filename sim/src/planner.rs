@@ -74,6 +74,20 @@ impl Planner {
         self.cell
     }
 
+    /// `Some(why)` when the world was too large for cells of `asked` metres within
+    /// [`MAX_CELLS`] and the grid had to be coarsened beyond the robot's radius, so that it
+    /// would miss walls and doors: no plan on it can be trusted.
+    pub fn too_coarse(&self, asked: f64) -> Option<String> {
+        (self.cell > asked.max(crate::robot::RADIUS)).then(|| {
+            format!(
+                "the world is too large to plan in: {} x {} m in the planner's {MAX_CELLS} cells makes them {} m wide, too coarse to find walls and doors (it needs {asked} m)",
+                crate::geometry::metres(self.width as f64 * self.cell),
+                crate::geometry::metres(self.height as f64 * self.cell),
+                crate::geometry::metres(self.cell),
+            )
+        })
+    }
+
     fn cell_of(&self, p: Point) -> Option<usize> {
         let i = ((p.x - self.origin.x) / self.cell).floor();
         let j = ((p.y - self.origin.y) / self.cell).floor();

@@ -367,3 +367,30 @@ fn an_unreachable_goal_is_an_error_before_the_episode_saying_why() {
         started.elapsed()
     );
 }
+
+#[test]
+fn a_world_too_large_to_plan_in_says_so() {
+    use trp_sim::demo::Skill;
+    use trp_sim::episode;
+    let e = world_err(
+        "probe",
+        "bounds: {min: [0, 0], max: [10, 10]}\nlaser: {beams: 1}\n",
+    );
+    assert!(e.contains("laser.beams"), "{e}");
+    let dir = folder("huge");
+    let path = dir.join("huge.yaml");
+    std::fs::write(
+        &path,
+        "bounds: {min: [-1e6, -1e6], max: [1e6, 1e6]}\nwalls: [{from: [0, 0], to: [1, 0]}]\nrobot: {start: [5, 5, 0]}\n",
+    )
+    .unwrap();
+    let world = World::load(&path).unwrap();
+    let mut rng = trp_sim::rng::episode_rng(0, 0);
+    let e = episode::setup(&world, Skill::Goto, None, None, &mut rng)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("too large to plan in") && e.contains("4000000 cells"),
+        "{e}"
+    );
+}
