@@ -71,6 +71,7 @@ pub struct Summary {
     pub collisions: usize,
     /// Metres driven.
     pub distance: f64,
+    /// Poses and the goal are rounded to the millimetre (and 0.1 mrad).
     pub start: Pose,
     pub goal: Option<Point>,
     /// Where the robot ended.
@@ -159,11 +160,25 @@ pub fn run(
         success,
         ticks: sim.tick(),
         collisions: sim.collisions().len(),
-        distance: (sim.distance() * 1000.0).round() / 1000.0,
-        start,
-        goal: sim.goal(),
-        end: sim.pose(),
+        distance: mm(sim.distance()),
+        start: rounded(start),
+        goal: sim.goal().map(|g| pt(mm(g.x), mm(g.y))),
+        end: rounded(sim.pose()),
     })
+}
+
+/// Rounded to the millimetre, for summaries.
+fn mm(v: f64) -> f64 {
+    (v * 1000.0).round() / 1000.0
+}
+
+/// A pose for the summary: millimetres and tenths of a milliradian.
+fn rounded(p: Pose) -> Pose {
+    Pose {
+        x: mm(p.x),
+        y: mm(p.y),
+        theta: (p.theta * 10_000.0).round() / 10_000.0,
+    }
 }
 
 fn trap_of(world: &World, p: Pose) -> Option<(crate::geometry::Aabb, f64)> {

@@ -394,3 +394,47 @@ fn a_world_too_large_to_plan_in_says_so() {
         "{e}"
     );
 }
+
+#[test]
+fn coordinates_in_messages_and_summaries_are_rounded_to_millimetres() {
+    use trp_sim::geometry::metres;
+    assert_eq!(metres(8.0), "8");
+    assert_eq!(metres(1.23456), "1.235");
+    assert_eq!(metres(-0.0001), "0");
+    assert_eq!(metres(1e300), "1e300");
+    assert!(metres(-123456789.0).len() < 20);
+    use std::sync::Arc;
+    use trp_sim::demo::{demonstrator, Skill, WanderStyle};
+    use trp_sim::episode::{self, Driver, RunOptions};
+    let dir = folder("summary");
+    let path = dir.join("w.yaml");
+    std::fs::write(&path, "bounds: {min: [0, 0], max: [10, 10]}\n").unwrap();
+    let world = Arc::new(World::load(&path).unwrap());
+    let mut rng = trp_sim::rng::episode_rng(3, 0);
+    let (start, goal) = episode::setup(&world, Skill::Goto, None, None, &mut rng).unwrap();
+    let mut sim = trp_sim::Sim::new(world, start, goal, &mut rng);
+    let mut teacher = demonstrator(
+        Skill::Goto,
+        WanderStyle::Cautious,
+        trp_sim::rng::split(&mut rng),
+    );
+    let options = RunOptions {
+        skill: Skill::Goto,
+        max_ticks: 30,
+        stop_on_collision: false,
+    };
+    let s = episode::run(
+        &mut sim,
+        &mut Driver::Teacher(teacher.as_mut()),
+        &mut trp_sim::Perception::without_landmarks(),
+        &options,
+        0,
+        |_| Ok(()),
+    )
+    .unwrap();
+    let g = s.goal.unwrap();
+    for v in [s.start.x, s.start.y, s.end.x, s.end.y, g.x, g.y] {
+        assert_eq!(v, (v * 1000.0).round() / 1000.0, "{s:?}");
+    }
+    assert_eq!(s.end.theta, (s.end.theta * 1e4).round() / 1e4, "{s:?}");
+}
