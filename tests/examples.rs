@@ -983,3 +983,32 @@ fn trp_tick_reports_a_failed_write_to_stdout() {
     assert!(stderr.contains("cannot write standard output"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn trp_sim_exits_1_when_a_tick_faults() {
+    // Eight nested generators: past the step limit with the landmarks the office shows.
+    let program = write_temp(
+        "use nav::{State, landmark, dist};\n\
+         trp all(S: State) -> Action {\n    \
+         stop :- landmark(S, A), landmark(S, B), landmark(S, C), landmark(S, D), \
+         landmark(S, E), landmark(S, F), landmark(S, G), landmark(S, H), dist(A) < 0 m.\n    \
+         go_fwd.\n}\n",
+    );
+    let out = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--program",
+        program.path().to_str().expect("utf-8"),
+        "--trp",
+        "all",
+        "--ticks",
+        "3",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("faulted") && stderr.contains("steps in one tick"),
+        "{stderr}"
+    );
+}

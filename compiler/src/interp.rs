@@ -97,6 +97,8 @@ pub struct Interpreter {
     /// The top TRP's arguments: the tick's state for each parameter.
     top_args: Vec<Value>,
     machine: Machine,
+    faulted_ticks: u64,
+    first_fault: Option<Fault>,
 }
 
 impl Interpreter {
@@ -117,6 +119,8 @@ impl Interpreter {
             top,
             top_args,
             machine,
+            faulted_ticks: 0,
+            first_fault: None,
         })
     }
 
@@ -133,6 +137,12 @@ impl Interpreter {
         self.machine.fault
     }
 
+    /// How many ticks were abandoned since the interpreter was built, and why the first was:
+    /// for callers that run many ticks (the simulator) and must not let a fault pass silently.
+    pub fn faults(&self) -> (u64, Option<Fault>) {
+        (self.faulted_ticks, self.first_fault)
+    }
+
     /// How many times a nav built-in has been called since the interpreter was built (each
     /// solution of a generator counts once). Memoised results are not counted again.
     pub fn builtin_calls(&self) -> u64 {
@@ -147,6 +157,10 @@ impl Controller for Interpreter {
         let args = Args::Values(&self.top_args);
         let outcome = m.run_trp(&self.program, state, self.top, args, true);
         let chain = std::mem::take(&mut m.chain);
+        if let Some(f) = m.fault {
+            self.faulted_ticks += 1;
+            self.first_fault.get_or_insert(f);
+        }
         match outcome {
             Some(action) if m.fault.is_none() => Decision {
                 action,

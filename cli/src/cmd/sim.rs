@@ -99,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_ticks: args.ticks.unwrap_or(task.default_ticks()),
         stop_on_collision: args.stop_on_collision,
     };
-    let mut interp;
+    let mut interp: Option<Interpreter> = None;
     let mut teacher;
     let (mut driver, mut perception, driver_name) = match (&args.program, &args.demo) {
         (Some(program_path), _) => {
@@ -120,9 +120,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     names.join(", ")
                 );
             };
-            interp = Interpreter::new(Arc::new(program), top)?;
+            let interp = interp.insert(Interpreter::new(Arc::new(program), top)?);
             (
-                Driver::Program(&mut interp),
+                Driver::Program(interp),
                 Perception::with_landmarks(),
                 format!("trp {name}"),
             )
@@ -158,5 +158,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         driver: driver_name,
     })?;
     output::print(format_args!("{line}\n"))?;
+    // A tick the interpreter abandoned answered `stop`: the run did not test the program.
+    if let Some((n, Some(fault))) = interp.as_ref().map(Interpreter::faults) {
+        eprintln!(
+            "error: {n} tick{} faulted and answered `stop` (first: {fault})",
+            if n == 1 { "" } else { "s" }
+        );
+        return Ok(ExitCode::from(1));
+    }
     Ok(ExitCode::SUCCESS)
 }
