@@ -340,7 +340,7 @@ fn check_goal(
     if clearance < inflate {
         return fail(
             format!(
-                "is too close to an obstacle: routes keep {} m from walls, the goal has {}",
+                "is too close to an obstacle: routes keep {} m from walls, the goal has only {} m",
                 crate::geometry::metres(inflate),
                 crate::geometry::metres(clearance)
             ),

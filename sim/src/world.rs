@@ -277,8 +277,8 @@ impl World {
                     path,
                     "robot.start",
                     format!(
-                    "must be [x, y, theta_deg] of finite numbers, x and y within ±{MAX_COORD:e} m"
-                ),
+                        "must be [x, y, theta_deg] of finite numbers, all within ±{MAX_COORD:e}"
+                    ),
                 ))
             }
             None => None,
