@@ -48,6 +48,8 @@ fn a_full_standard_output_is_an_error_not_a_panic() {
     let commands: Vec<Vec<&str>> = vec![
         vec!["explain", "E0001"],
         vec!["demo"],
+        vec!["--help"],
+        vec!["--version"],
         vec!["render", GOOD, "-o", "-"],
         vec!["abstract", GOOD, "-o", "-"],
         vec!["sim", "--world", WORLD, "--demo", "wander", "--ticks", "5"],

@@ -50,7 +50,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => return clap_exit(&err),
+    };
     let result = match cli.command {
         Command::Check(args) => cmd::check::run(args),
         Command::Fmt(args) => cmd::fmt::run(args),
@@ -68,6 +71,24 @@ fn main() -> ExitCode {
         Err(err) if output::is_stdout_broken_pipe(&err) => ExitCode::from(output::BROKEN_PIPE_EXIT),
         Err(err) => {
             eprintln!("error: {err:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Print clap's message (help and version on stdout, usage errors on stderr) and give its exit
+/// code (0 or 2); help that cannot be written is an error like any other output.
+fn clap_exit(err: &clap::Error) -> ExitCode {
+    let code = u8::try_from(err.exit_code()).unwrap_or(2);
+    match err.print() {
+        Ok(()) => ExitCode::from(code),
+        // Nowhere left to report a failed write to stderr.
+        Err(_) if err.use_stderr() => ExitCode::from(code),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::from(output::BROKEN_PIPE_EXIT)
+        }
+        Err(e) => {
+            eprintln!("error: {}", output::StdoutError(e));
             ExitCode::from(1)
         }
     }
