@@ -12,9 +12,9 @@
 //!   leaves an existing file as it was. Streaming outputs (raw traces flushed record by record)
 //!   flush into that temporary file: a crash leaves the records written so far there, and the
 //!   target untouched. A symbolic link is followed (the link stays a link), a file with other
-//!   hard links is rewritten in place once the new text is complete (so every name sees it),
-//!   and special files (`/dev/null`, FIFOs, terminals) are written directly. Every write error
-//!   names the file.
+//!   hard links (or in a folder where no file can be created) is rewritten in place once the
+//!   new text is complete (so every name sees it), and special files (`/dev/null`, FIFOs,
+//!   terminals) are written directly. Every write error names the file.
 //! * [`refuse_same_file`] refuses an output that is one of the inputs, by path, symbolic link
 //!   or hard link.
 
@@ -173,12 +173,26 @@ impl Output {
             }
             existing => {
                 let existing = existing.ok();
-                let temp = temp_next_to(&target, existing.as_ref())
-                    .with_context(|| format!("cannot create {name}"))?;
+                let mut in_place = existing.as_ref().is_some_and(has_other_links);
+                let temp = match temp_next_to(&target, existing.as_ref()) {
+                    Ok(temp) => temp,
+                    // A writable file in a folder we may not create files in: stage the
+                    // output elsewhere and copy it in place at the end.
+                    Err(e) if existing.is_some() && writable(&target) => {
+                        in_place = true;
+                        tempfile::Builder::new()
+                            .prefix(".trp-output-")
+                            .suffix(".tmp")
+                            .tempfile()
+                            .map_err(|_| e)
+                            .with_context(|| format!("cannot create {name}"))?
+                    }
+                    Err(e) => return Err(e).with_context(|| format!("cannot create {name}")),
+                };
                 Sink::Replace {
                     temp: BufWriter::new(temp),
                     target,
-                    in_place: existing.as_ref().is_some_and(has_other_links),
+                    in_place,
                 }
             }
         };
@@ -210,7 +224,7 @@ impl Output {
                             Err(_) => String::new(),
                         };
                         return Err(file_error(&name, e)).context(format!(
-                            "{name} has other hard links and was being rewritten in place; it may be incomplete{note}"
+                            "{name} was being rewritten in place (it has other hard links, or its folder is read-only); it may be incomplete{note}"
                         ));
                     }
                 } else {
@@ -315,6 +329,10 @@ fn temp_next_to(
         fs::set_permissions(temp.path(), meta.permissions())?;
     }
     Ok(temp)
+}
+
+fn writable(path: &Path) -> bool {
+    OpenOptions::new().append(true).open(path).is_ok()
 }
 
 #[cfg(unix)]
@@ -455,6 +473,24 @@ mod tests {
         std::os::unix::fs::symlink("made", &dangling).unwrap();
         write_file(&dangling, "made").unwrap();
         assert_eq!(fs::read_to_string(dir.path().join("made")).unwrap(), "made");
+    }
+
+    /// As root every folder is writable, so this only tests something for other users.
+    #[cfg(unix)]
+    #[test]
+    fn a_writable_file_in_a_read_only_folder_is_rewritten_in_place() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let sub = dir.path().join("ro");
+        fs::create_dir(&sub).unwrap();
+        let file = sub.join("out.txt");
+        fs::write(&file, "old").unwrap();
+        fs::set_permissions(&sub, fs::Permissions::from_mode(0o555)).unwrap();
+        let result = write_file(&file, "new");
+        fs::set_permissions(&sub, fs::Permissions::from_mode(0o755)).unwrap();
+        result.unwrap();
+        assert_eq!(fs::read_to_string(&file).unwrap(), "new");
+        assert_eq!(fs::read_dir(&sub).unwrap().count(), 1);
     }
 
     #[test]
