@@ -382,3 +382,27 @@ fn tick_into_a_broken_pipe_ends_quietly() {
     assert_eq!(out.status.code(), Some(141), "{}", stderr(&out));
     assert_eq!(stderr(&out), "");
 }
+
+#[test]
+fn a_closed_standard_error_is_not_a_panic() {
+    // std's eprintln! panics (exit 101) when stderr is a closed pipe; the CLI's messages must
+    // be dropped instead and the exit code must still say what happened.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bad = dir.path().join("bad.jsonl");
+    fs::write(&bad, "{\"t\":0}\n").expect("write input");
+    let out = dir.path().join("out.jsonl");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args(["abstract", path(&bad), "-o", path(&out)])
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run trp");
+    drop(child.stderr.take()); // the reader goes away before trp writes its error
+    let status = child.wait().expect("wait for trp");
+    assert_eq!(
+        status.code(),
+        Some(1),
+        "bad input with a closed stderr: {status:?}"
+    );
+}

@@ -10,6 +10,24 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// Messages to standard error that never panic. std's `eprintln!` panics when stderr is a
+/// closed pipe (`trp abstract ... 2>&1 | head -1`); a message nobody can read is dropped
+/// instead. Defined before the modules so it shadows std's macro in every command.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// As [`eprintln!`], without the newline.
+macro_rules! eprint {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod cmd;
 mod output;
 
