@@ -108,6 +108,40 @@ impl Planner {
             .map_or(0.0, |k| f64::from(self.clearance[k]))
     }
 
+    /// The passable 8-connected neighbours of cell `k`, each with whether the step is
+    /// diagonal; a diagonal step needs both cells it passes between to be passable too (no
+    /// corner cutting).
+    fn neighbours<'a>(
+        &'a self,
+        k: usize,
+        passable: &'a impl Fn(usize) -> bool,
+    ) -> impl Iterator<Item = (usize, bool)> + 'a {
+        const STEPS: [(i64, i64); 8] = [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ];
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (i, j) = ((k % self.width) as i64, (k / self.width) as i64);
+        let index = move |ci: i64, cj: i64| cj as usize * self.width + ci as usize;
+        STEPS.into_iter().filter_map(move |(di, dj)| {
+            let (ni, nj) = (i + di, j + dj);
+            if ni < 0 || nj < 0 || ni >= w || nj >= h || !passable(index(ni, nj)) {
+                return None;
+            }
+            let diagonal = di != 0 && dj != 0;
+            if diagonal && (!passable(index(ni, j)) || !passable(index(i, nj))) {
+                return None;
+            }
+            Some((index(ni, nj), diagonal))
+        })
+    }
+
     /// The centres of every cell reachable from `from` through cells at least `inflate` from
     /// obstacles (within 0.6 m of `from`, `fit` suffices), 8-connected, without corner cutting.
     pub fn reachable(&self, from: Point, inflate: f64, fit: f64) -> Vec<Point> {
@@ -124,34 +158,11 @@ impl Planner {
         let mut out = Vec::new();
         while let Some(k) = queue.pop_front() {
             out.push(self.centre(k));
-            let (i, j) = ((k % self.width) as i64, (k / self.width) as i64);
-            for (di, dj) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                let (ni, nj) = (i + di, j + dj);
-                if ni < 0 || nj < 0 || ni >= self.width as i64 || nj >= self.height as i64 {
-                    continue;
+            for (nk, _) in self.neighbours(k, &passable) {
+                if !seen[nk] {
+                    seen[nk] = true;
+                    queue.push_back(nk);
                 }
-                let nk = nj as usize * self.width + ni as usize;
-                if seen[nk] || !passable(nk) {
-                    continue;
-                }
-                if di != 0 && dj != 0 {
-                    let a = j as usize * self.width + ni as usize;
-                    let b = nj as usize * self.width + i as usize;
-                    if !passable(a) || !passable(b) {
-                        continue;
-                    }
-                }
-                seen[nk] = true;
-                queue.push_back(nk);
             }
         }
         out
@@ -204,34 +215,8 @@ impl Planner {
                 route.reverse();
                 return Some(route);
             }
-            let (i, j) = ((k % self.width) as i64, (k / self.width) as i64);
-            for (di, dj) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                let (ni, nj) = (i + di, j + dj);
-                if ni < 0 || nj < 0 || ni >= self.width as i64 || nj >= self.height as i64 {
-                    continue;
-                }
-                let nk = nj as usize * self.width + ni as usize;
-                if !passable(nk) {
-                    continue;
-                }
-                // No corner cutting between two blocked cells.
-                if di != 0 && dj != 0 {
-                    let a = j as usize * self.width + ni as usize;
-                    let b = nj as usize * self.width + i as usize;
-                    if !passable(a) || !passable(b) {
-                        continue;
-                    }
-                }
-                let step = if di != 0 && dj != 0 {
+            for (nk, diagonal) in self.neighbours(k, &passable) {
+                let step = if diagonal {
                     std::f64::consts::SQRT_2
                 } else {
                     1.0
