@@ -9,7 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use std::fmt::Write as _;
 
 /// 1,000 TRPs of 10 rules each (learned TRPs have a handful to a few dozen rules), thresholds
-/// drawn from a seeded generator; every TRP delegates to the previous one on its last rule.
+/// drawn from a seeded generator; on its last rule each TRP delegates to the previous one, in
+/// hierarchies ten deep (a deeper chain would be E0133: nested past the interpreter's limit).
 fn program(rules: usize) -> String {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut s = String::from(
@@ -31,7 +32,7 @@ fn program(rules: usize) -> String {
                 _ => writeln!(s, "    {action} :- landmark(S, L), kind(L) = corner, dist(L) < {d:.2} m."),
             };
         }
-        if t == 0 {
+        if t % 10 == 0 {
             let _ = writeln!(s, "    stop.");
         } else {
             let _ = writeln!(s, "    t{}.", t - 1);
