@@ -35,7 +35,7 @@ mod output;
 #[command(
     name = "trp",
     version,
-    about = "Learn, check, compile and run teleo-reactive programs for mobile robots",
+    about = "Teleo-reactive programs for mobile robots: check and run .trp programs, abstract robot logs, simulate",
     propagate_version = true
 )]
 struct Cli {
