@@ -11,7 +11,9 @@ use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleId, ModuleKind, NAV_MODULE};
 use crate::suggest;
-use crate::symbols::{DefId, DefKind, Lookup, Signature, Symbols, Type, PRIMITIVE_ACTIONS};
+use crate::symbols::{
+    Binding, DefId, DefKind, Lookup, Signature, Symbols, Type, PRIMITIVE_ACTIONS,
+};
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{
     ActionRef, CmpOp, Ident, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit,
@@ -364,22 +366,28 @@ impl<'a> Cx<'a, '_> {
         }
     }
 
+    /// Remember that `name` here refers to the definition `b` binds (for lowering, the
+    /// unused-import lint and the hierarchy), as a call or as a TRP rule's action.
+    fn record_use(&mut self, b: Binding, name: &Ident, as_action: bool) {
+        if let Some(i) = b.import {
+            self.res.used_imports.insert(i);
+        }
+        self.res
+            .names
+            .insert((self.module, name.span), Res::Def(b.def));
+        self.res.refs.push(Ref {
+            from: self.owner,
+            to: b.def,
+            span: name.span,
+            as_action,
+        });
+    }
+
     /// Resolve a called name, reporting unknown and ambiguous names.
     fn callee(&mut self, name: &Ident) -> Option<DefId> {
         match self.symbols.lookup(self.module, &name.name) {
             Lookup::Found(b) => {
-                if let Some(i) = b.import {
-                    self.res.used_imports.insert(i);
-                }
-                self.res
-                    .names
-                    .insert((self.module, name.span), Res::Def(b.def));
-                self.res.refs.push(Ref {
-                    from: self.owner,
-                    to: b.def,
-                    span: name.span,
-                    as_action: false,
-                });
+                self.record_use(b, name, false);
                 Some(b.def)
             }
             Lookup::Ambiguous(found) => {
@@ -987,18 +995,7 @@ impl<'a> Cx<'a, '_> {
         }
         match self.symbols.lookup(self.module, &name.name) {
             Lookup::Found(b) if self.symbols.def(b.def).kind == DefKind::Trp => {
-                if let Some(i) = b.import {
-                    self.res.used_imports.insert(i);
-                }
-                self.res
-                    .names
-                    .insert((self.module, name.span), Res::Def(b.def));
-                self.res.refs.push(Ref {
-                    from: self.owner,
-                    to: b.def,
-                    span: name.span,
-                    as_action: true,
-                });
+                self.record_use(b, name, true);
                 let sig = self.symbols.sig(b.def);
                 match &action.args {
                     Some(args) => self.args(name, args, action.span, sig),
