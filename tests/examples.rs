@@ -137,7 +137,8 @@ fn cases() -> Vec<Case> {
             GoFwd,
             &[("wander", 0)],
         ),
-        // orient: goal when facing it; turn towards it in free space; wander otherwise.
+        // orient: goal when facing it; turn towards it in a safe orientation zone (front zone free,
+        // nothing within 1.5 m on the goal's side); wander otherwise.
         c(
             "facing the goal",
             "orient",
@@ -161,6 +162,14 @@ fn cases() -> Vec<Case> {
             state(&[(3.0, 0.0)], Some((1.0, -5.0)), false),
             TurnRight,
             &[("orient", 2)],
+        ),
+        c(
+            "goal to the left, a wall on that side within 1.5 m",
+            "orient",
+            "orient",
+            state(&[(1.0, 0.8)], Some((0.0, 5.0)), false),
+            GoFwd,
+            &[("orient", 3), ("wander", 0)],
         ),
         c(
             "goal behind, blocked",
