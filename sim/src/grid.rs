@@ -52,14 +52,23 @@ pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 
 /// The most cells a map image may have (25 M, e.g. 5000 x 5000: 500 m square at 0.1 m);
 /// larger maps are refused before decoding, as the grid and its distance transform need
-/// about 15 bytes a cell.
+/// about 20 bytes a cell.
 pub const MAX_MAP_CELLS: usize = 25_000_000;
 
-/// The marcher jumps only when the distance transform guarantees at least this many free
-/// cells ahead; nearer to walls it walks cell by cell.
-const JUMP_MIN: f64 = 3.0;
-/// A walk goes back to jumping once it reaches a cell this many cells from any wall.
-const WALK_UNTIL: f32 = 8.0;
+/// The marcher jumps only from a cell whose reach is at least this (7 cells, encoded as in
+/// `Grid::reach`); nearer to walls it walks cell by cell. A jump is a dependent chain (a
+/// multiply-add, two conversions, a load) and a likely mispredicted branch, while the walk's
+/// steps pipeline well: measured on willow-full, jumps shorter than about 7 cells lose.
+const JUMP_MIN: u8 = 1 + 7 * REACH_STEPS;
+/// A walk goes back to jumping once it enters a cell with at least this reach (10 cells): a
+/// little above `JUMP_MIN`, so that a walk is not left for a jump that soon walks again.
+const JUMP_AGAIN: u8 = 1 + 10 * REACH_STEPS;
+/// `Grid::reach` counts in steps of `1 / REACH_STEPS` cell (so it saturates at 63.5 cells,
+/// which only shortens jumps).
+const REACH_STEPS: u8 = 4;
+/// The relative and absolute margin (cells) taken off every reach: far more than the rounding
+/// of the square root and of the crossing-time arithmetic, far less than a reach step.
+const REACH_MARGIN: f64 = 1e-5;
 
 /// An occupancy grid with its distance transform.
 #[derive(Debug, Clone)]
@@ -77,6 +86,12 @@ pub struct Grid {
     /// Distance in cells from each (padded) cell centre to the nearest blocked cell centre
     /// (0 exactly for blocked cells).
     dist: Vec<f32>,
+    /// How far a ray may go from any point of each (padded) cell without touching a blocked
+    /// cell, what [`Grid::cast`] jumps by: the distance to the nearest blocked centre less
+    /// `sqrt 2` (half a diagonal for the point's cell, half for the blocked one), less a
+    /// margin, rounded down to `1 / REACH_STEPS` cell. Stored as `1 +` that many steps in one
+    /// byte, so `0` means blocked: a byte a cell keeps the walk's loads in cache.
+    reach: Vec<u8>,
     inv_res: f64,
 }
 
@@ -96,9 +111,20 @@ impl Grid {
                 blocked[(j + 1) * pw + i + 1] = cells.get(j * width + i).copied().unwrap_or(true);
             }
         }
-        let dist = squared_edt(&blocked, pw, ph)
-            .into_iter()
-            .map(|d2| d2.sqrt() as f32)
+        let d2 = squared_edt(&blocked, pw, ph);
+        let dist = d2.iter().map(|&d2| d2.sqrt() as f32).collect();
+        let reach = d2
+            .iter()
+            .zip(&blocked)
+            .map(|(&d2, &b)| {
+                if b {
+                    0
+                } else {
+                    let r = (d2.sqrt() - std::f64::consts::SQRT_2) * (1.0 - REACH_MARGIN);
+                    let q = ((r - REACH_MARGIN) * f64::from(REACH_STEPS)).floor();
+                    1 + q.clamp(0.0, 254.0) as u8
+                }
+            })
             .collect();
         Grid {
             width,
@@ -109,6 +135,7 @@ impl Grid {
             padded_height: ph,
             blocked,
             dist,
+            reach,
             inv_res: 1.0 / resolution,
         }
     }
@@ -200,7 +227,7 @@ impl Grid {
             return Err(SimError::Image {
                 path: image_path,
                 message: format!(
-                    "the image is {dw} x {dh} = {cells} cells, more than the {MAX_MAP_CELLS} a map may have (the simulator keeps about 15 bytes a cell)"
+                    "the image is {dw} x {dh} = {cells} cells, more than the {MAX_MAP_CELLS} a map may have (the simulator keeps about 20 bytes a cell)"
                 ),
             });
         }
@@ -320,85 +347,105 @@ impl Grid {
         true
     }
 
-    /// Ray marching on the distance transform: jump by the free distance the transform
-    /// guarantees; where that is short (next to walls), walk cell by cell (an incremental DDA)
-    /// until a blocked cell or open space again, so thin walls and corners are never stepped
-    /// over and the hit lands on the boundary of the first blocked cell, as the exact walk's
-    /// does. Works in cell units on the padded grid.
+    /// Ray marching on the distance transform, exact: jump along the ray by the free distance
+    /// the transform guarantees (the cell's `reach`); where that is short (next to walls) walk
+    /// cell by cell (an incremental DDA) until a blocked cell, or until a cell far enough from
+    /// walls to jump again. Thin walls and corners are never stepped over, and the hit lands
+    /// on the boundary of the first blocked cell, as [`Grid::cast_dda`]'s does (to rounding:
+    /// a walk's crossing times are summed from its first boundary, the DDA's from the
+    /// origin's cell).
+    ///
+    /// Works in cell units on the padded grid, whose blocked ring stops every walk, so the
+    /// inner loops need no bounds tests. Why it is faster than the plain walk on willow-full,
+    /// where most free space is within a metre or two of a wall: `reach` is one byte a cell
+    /// (the cache footprint of the walk's own `Vec<bool>`), a walk step is one add, one
+    /// index step and one byte load, and jumps are only taken where they are long.
     pub fn cast(&self, origin: Point, dir: Point, max: f64) -> Option<f64> {
-        let pw = self.padded_width as isize;
-        let ph = self.padded_height as isize;
+        let pw = self.padded_width;
         let gx0 = (origin.x - self.origin.x) * self.inv_res + 1.0;
         let gy0 = (origin.y - self.origin.y) * self.inv_res + 1.0;
+        if !(gx0 >= 0.0 && gy0 >= 0.0 && gx0 < pw as f64 && gy0 < self.padded_height as f64) {
+            // Outside the padded grid: outside the map, which blocks.
+            return Some(0.0);
+        }
         let max_c = max * self.inv_res;
-        let (step_i, step_j) = (
-            if dir.x >= 0.0 { 1 } else { -1 },
-            if dir.y >= 0.0 { 1 } else { -1 },
-        );
-        let delta_x = if dir.x != 0.0 {
-            1.0 / dir.x.abs()
+        // Per-ray constants: the index step along each axis and the ray length per cell.
+        let step_kx = if dir.x >= 0.0 {
+            1
+        } else {
+            0usize.wrapping_sub(1)
+        };
+        let step_ky = if dir.y >= 0.0 {
+            pw
+        } else {
+            0usize.wrapping_sub(pw)
+        };
+        let inv_x = if dir.x != 0.0 {
+            1.0 / dir.x
         } else {
             f64::INFINITY
         };
-        let delta_y = if dir.y != 0.0 {
-            1.0 / dir.y.abs()
+        let inv_y = if dir.y != 0.0 {
+            1.0 / dir.y
         } else {
             f64::INFINITY
         };
+        let (delta_x, delta_y) = (inv_x.abs(), inv_y.abs());
+        // The boundary a cell is left by: its `+ 1` side going up, its own side going down.
+        // (A zero component goes "up": its next crossing is at `+ 1 - origin > 0` times +inf.)
+        let (exit_x, exit_y) = (f64::from(dir.x >= 0.0), f64::from(dir.y >= 0.0));
+        const STEP: f64 = 1.0 / REACH_STEPS as f64;
         let mut t = 0.0;
         loop {
-            if t >= max_c {
-                return None;
-            }
-            let gx = gx0 + t * dir.x;
-            let gy = gy0 + t * dir.y;
-            if !(gx >= 0.0 && gy >= 0.0 && gx < pw as f64 && gy < ph as f64) {
+            // Jump mode: the cell under the current point says how far is safe.
+            let (gx, gy) = (gx0 + t * dir.x, gy0 + t * dir.y);
+            // Truncation is `floor` here: jumps never leave the (non-negative) padded grid.
+            let (i, j) = (gx as usize, gy as usize);
+            let mut k = j * pw + i;
+            let r = self.reach[k];
+            if r == 0 {
+                // Only the origin can be in a blocked cell: jumps stop short of them.
                 return Some(t * self.resolution);
             }
-            let (mut i, mut j) = (gx as isize, gy as isize);
-            let d = self.dist[(j * pw + i) as usize];
-            if d == 0.0 {
-                return Some(t * self.resolution);
-            }
-            let jump = f64::from(d) - std::f64::consts::SQRT_2;
-            // A short jump costs more than the cell steps it saves: walk instead.
-            if jump >= JUMP_MIN {
-                t += jump;
+            if r >= JUMP_MIN {
+                t += f64::from(r - 1) * STEP;
+                if t >= max_c {
+                    return None;
+                }
                 continue;
             }
-            let mut next_x = t + if dir.x >= 0.0 {
-                (i as f64 + 1.0 - gx) * delta_x
-            } else {
-                (gx - i as f64) * delta_x
-            };
-            let mut next_y = t + if dir.y >= 0.0 {
-                (j as f64 + 1.0 - gy) * delta_y
-            } else {
-                (gy - j as f64) * delta_y
-            };
+            // Walk mode: when the ray crosses the next x and the next y cell boundary, from
+            // the boundaries themselves (not from the point at `t`, which is one dependent
+            // step shorter and makes where a walk starts irrelevant to its crossing times).
+            let mut next_x = (i as f64 + exit_x - gx0) * inv_x;
+            let mut next_y = (j as f64 + exit_y - gy0) * inv_y;
             loop {
+                // A branch, not selects: the predictor follows a ray's regular x/y pattern
+                // well enough that a branch-free step (a longer dependent chain) is slower.
                 if next_x < next_y {
                     t = next_x;
                     next_x += delta_x;
-                    i += step_i;
+                    k = k.wrapping_add(step_kx);
                 } else {
                     t = next_y;
                     next_y += delta_y;
-                    j += step_j;
+                    k = k.wrapping_add(step_ky);
                 }
                 if t >= max_c {
                     return None;
                 }
-                if i < 0 || j < 0 || i >= pw || j >= ph {
+                let r = self.reach[k];
+                if r == 0 {
                     return Some(t * self.resolution);
                 }
-                let d = self.dist[(j * pw + i) as usize];
-                if d == 0.0 {
-                    return Some(t * self.resolution);
-                }
-                if d >= WALK_UNTIL {
-                    // Open space again: back to jumping, from just inside this cell.
-                    t += 1e-9;
+                if r >= JUMP_AGAIN {
+                    // Open space again. The point at `t` is on this cell's boundary (to
+                    // rounding, which `reach`'s margin covers): jump from it by this cell's
+                    // reach, which also guarantees progress.
+                    t += f64::from(r - 1) * STEP;
+                    if t >= max_c {
+                        return None;
+                    }
                     break;
                 }
             }
