@@ -9,3 +9,4 @@ mod output;
 mod perception;
 mod sim;
 mod support;
+mod teleop;

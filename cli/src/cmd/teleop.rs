@@ -3,7 +3,9 @@
 //! so a person can demonstrate a skill.
 //!
 //! Keys: arrows choose go_fwd / go_backward / turn_left / turn_right and the robot keeps
-//! doing it until another key; space stops; q or Esc quits. The terminal part is a thin shell
+//! doing it until another key; space stops; q, Esc or Ctrl-C quits and saves. SIGINT, SIGTERM
+//! and SIGHUP from outside end the session the same way: the terminal is restored and the
+//! ticks recorded so far are saved to `-o`. The terminal part is a thin shell
 //! around [`Session`], which holds the simulator and the recorder and is tested without a
 //! terminal.
 //!
@@ -15,17 +17,19 @@
 use super::simargs::{parse_goal, parse_pose};
 use crate::output::{self, Output};
 use anyhow::Context;
-use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
-use ratatui::layout::{Constraint, Layout};
+use ratatui::crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Color;
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::canvas::{Canvas, Circle, Line as Segment, Points};
 use ratatui::widgets::{Block, Paragraph};
 use ratatui::Frame;
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use trp_learn::trace::RawTraceWriter;
@@ -61,9 +65,12 @@ pub enum Command {
     Quit,
 }
 
-/// The key bindings.
-pub fn command_of(key: KeyCode) -> Option<Command> {
-    match key {
+/// The key bindings. In raw mode the terminal sends Ctrl-C as a key, not as SIGINT.
+pub fn command_of(key: KeyEvent) -> Option<Command> {
+    if key.modifiers.contains(KeyModifiers::CONTROL) {
+        return matches!(key.code, KeyCode::Char('c' | 'd')).then_some(Command::Quit);
+    }
+    match key.code {
         KeyCode::Up => Some(Command::Drive(Action::GoFwd)),
         KeyCode::Down => Some(Command::Drive(Action::GoBackward)),
         KeyCode::Left => Some(Command::Drive(Action::TurnLeft)),
@@ -128,64 +135,107 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (start, _) = episode::setup(&world, Skill::Wander, args.start, None, &mut rng)?;
     let sim = Sim::new(Arc::clone(&world), start, args.goal, &mut rng);
     let mut session = Session::new(sim, Output::file(&args.out)?);
+    // Registered before the terminal is taken over, so a signal at any moment after this ends
+    // the session cleanly (restore, save) rather than killing the process in raw mode.
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [SIGINT, SIGTERM, SIGHUP] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize)
+            .context("cannot install the signal handlers")?;
+    }
     let mut terminal = ratatui::try_init().context("cannot take over the terminal")?;
-    let result = drive(&mut terminal, &mut session, args.ticks);
+    let result = drive(&mut terminal, &mut session, args.ticks, &signal);
     ratatui::restore();
     let (ticks, collisions) = (session.sim.tick(), session.sim.collisions().len());
-    if let Err(err) = result {
+    let ended_by = match result {
+        Ok(ended_by) => ended_by,
         // Keep what was recorded, without replacing the target.
-        if ticks == 0 {
-            return Err(err);
+        Err(err) => {
+            if ticks == 0 {
+                return Err(err);
+            }
+            return Err(match session.into_writer().keep_partial() {
+                Some(kept) => err.context(format!(
+                    "the {ticks} ticks recorded are kept in {}; {} is unchanged",
+                    kept.display(),
+                    args.out.display()
+                )),
+                _ => err,
+            });
         }
-        return Err(match session.into_writer().keep_partial() {
-            Some(kept) => err.context(format!(
-                "the {ticks} ticks recorded are kept in {}; {} is unchanged",
-                kept.display(),
-                args.out.display()
-            )),
-            _ => err,
-        });
-    }
+    };
     session.into_writer().commit()?;
     eprintln!(
         "recorded {ticks} ticks ({collisions} collisions) to {}",
         args.out.display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(match ended_by {
+        // As a shell reports a process ended by a signal: 128 + its number.
+        Some(sig) => {
+            eprintln!(
+                "interrupted by {}: the recording is saved",
+                signal_name(sig)
+            );
+            ExitCode::from(128u8.saturating_add(u8::try_from(sig).unwrap_or(0)))
+        }
+        None => ExitCode::SUCCESS,
+    })
 }
 
+fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        SIGINT => "SIGINT",
+        SIGTERM => "SIGTERM",
+        SIGHUP => "SIGHUP",
+        _ => "a signal",
+    }
+}
+
+/// Run the session until a quit key, the tick limit or a signal (`Ok(Some(signal))`).
 fn drive<W: Write>(
     terminal: &mut ratatui::DefaultTerminal,
     session: &mut Session<W>,
     max_ticks: Option<u64>,
-) -> anyhow::Result<()> {
+    signal: &AtomicUsize,
+) -> anyhow::Result<Option<i32>> {
     let period = Duration::from_millis(100);
     let mut next = Instant::now() + period;
+    let caught = || match signal.load(Ordering::Relaxed) {
+        0 => None,
+        sig => Some(i32::try_from(sig).unwrap_or(SIGTERM)),
+    };
     loop {
+        if let Some(sig) = caught() {
+            return Ok(Some(sig));
+        }
         terminal.draw(|f| draw(f, session))?;
-        // Read keys until the tick is due: the last one wins.
+        // Read keys until the tick is due: the last one wins. Keys pending are read even when
+        // drawing overran the tick (a slow terminal), so quitting is never starved.
         loop {
-            let now = Instant::now();
-            if now >= next {
+            if let Some(sig) = caught() {
+                return Ok(Some(sig));
+            }
+            if !event::poll(next.saturating_duration_since(Instant::now()))? {
                 break;
             }
-            if event::poll(next - now)? {
-                if let Event::Key(key) = event::read()? {
-                    if key.kind == KeyEventKind::Release {
-                        continue;
-                    }
-                    match command_of(key.code) {
-                        Some(Command::Quit) => return Ok(()),
+            if let Event::Key(key) = event::read()? {
+                if key.kind != KeyEventKind::Release {
+                    match command_of(key) {
+                        Some(Command::Quit) => return Ok(None),
                         Some(Command::Drive(a)) => session.action = a,
                         None => {}
                     }
                 }
             }
+            if Instant::now() >= next {
+                break;
+            }
         }
-        next += period;
+        // Behind schedule, the next tick is a period from now rather than a burst of catch-up
+        // ticks the operator never saw.
+        next = (next + period).max(Instant::now());
         session.tick()?;
         if max_ticks.is_some_and(|m| session.sim.tick() >= m) {
-            return Ok(());
+            return Ok(None);
         }
     }
 }
@@ -193,9 +243,24 @@ fn drive<W: Write>(
 /// Metres shown each side of the robot.
 const VIEW: f64 = 6.0;
 
+/// The largest view drawn, in terminal cells. Drawing and diffing a Braille canvas costs per
+/// cell: on a 3000-column terminal an uncapped frame took seconds, and keys waited behind it.
+const MAX_VIEW: (u16, u16) = (240, 80);
+
+/// The centred part of the terminal that the view uses.
+fn view_area(area: Rect) -> Rect {
+    let (w, h) = (area.width.min(MAX_VIEW.0), area.height.min(MAX_VIEW.1));
+    Rect {
+        x: area.x + (area.width - w) / 2,
+        y: area.y + (area.height - h) / 2,
+        width: w,
+        height: h,
+    }
+}
+
 fn draw<W: Write>(frame: &mut Frame, session: &Session<W>) {
-    let [map_area, side] =
-        Layout::horizontal([Constraint::Min(20), Constraint::Length(30)]).areas(frame.area());
+    let [map_area, side] = Layout::horizontal([Constraint::Min(20), Constraint::Length(30)])
+        .areas(view_area(frame.area()));
     let sim = &session.sim;
     let world = sim.world();
     let p = sim.pose();
@@ -305,7 +370,7 @@ fn draw<W: Write>(frame: &mut Frame, session: &Session<W>) {
         Line::from("left   turn_left"),
         Line::from("right  turn_right"),
         Line::from("space  stop"),
-        Line::from("q      quit"),
+        Line::from("q      quit and save"),
     ];
     frame.render_widget(
         Paragraph::new(text).block(Block::bordered().title(" teleop ")),
@@ -347,27 +412,59 @@ fn clip(a: Point, b: Point, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> Option<(P
 mod tests {
     use super::*;
 
+    fn key(code: KeyCode) -> KeyEvent {
+        KeyEvent::new(code, KeyModifiers::NONE)
+    }
+
+    #[test]
+    fn ctrl_c_and_ctrl_d_quit_other_control_keys_do_nothing() {
+        let ctrl = |c| KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL);
+        assert_eq!(command_of(ctrl('c')), Some(Command::Quit));
+        assert_eq!(command_of(ctrl('d')), Some(Command::Quit));
+        assert_eq!(command_of(ctrl('x')), None);
+        // Ctrl with an arrow is not a drive command either.
+        assert_eq!(
+            command_of(KeyEvent::new(KeyCode::Up, KeyModifiers::CONTROL)),
+            None
+        );
+    }
+
+    #[test]
+    fn the_view_is_capped_and_centred_on_huge_terminals() {
+        let v = view_area(Rect::new(0, 0, 3000, 1000));
+        assert_eq!((v.width, v.height), MAX_VIEW);
+        assert_eq!(
+            (v.x, v.y),
+            ((3000 - MAX_VIEW.0) / 2, (1000 - MAX_VIEW.1) / 2)
+        );
+        let small = Rect::new(0, 0, 80, 24);
+        assert_eq!(view_area(small), small);
+    }
+
     #[test]
     fn arrows_space_and_q_map_to_the_primitive_actions() {
-        assert_eq!(command_of(KeyCode::Up), Some(Command::Drive(Action::GoFwd)));
         assert_eq!(
-            command_of(KeyCode::Down),
+            command_of(key(KeyCode::Up)),
+            Some(Command::Drive(Action::GoFwd))
+        );
+        assert_eq!(
+            command_of(key(KeyCode::Down)),
             Some(Command::Drive(Action::GoBackward))
         );
         assert_eq!(
-            command_of(KeyCode::Left),
+            command_of(key(KeyCode::Left)),
             Some(Command::Drive(Action::TurnLeft))
         );
         assert_eq!(
-            command_of(KeyCode::Right),
+            command_of(key(KeyCode::Right)),
             Some(Command::Drive(Action::TurnRight))
         );
         assert_eq!(
-            command_of(KeyCode::Char(' ')),
+            command_of(key(KeyCode::Char(' '))),
             Some(Command::Drive(Action::Stop))
         );
-        assert_eq!(command_of(KeyCode::Char('q')), Some(Command::Quit));
-        assert_eq!(command_of(KeyCode::Char('x')), None);
+        assert_eq!(command_of(key(KeyCode::Char('q'))), Some(Command::Quit));
+        assert_eq!(command_of(key(KeyCode::Char('x'))), None);
     }
 
     #[test]
