@@ -13,7 +13,7 @@ fn demo_runs_every_stage_and_is_deterministic() {
     );
     for stage in [
         "== 1. check the paper's programs",
-        "checked 5 modules: 0 errors, 0 warnings",
+        "checked 5 files: 0 errors, 0 warnings",
         "== 2. tick wander and goto",
         "examples/nav/goto.trp:10  goal in_goal(S).",
         "== 3. record a goto demonstration",

@@ -235,9 +235,19 @@ fn every_example_world_in_the_manifest_loads_and_runs() {
         let o = trp(&[
             "sim", "--world", &file, "--demo", skill, "--seed", "5", "--ticks", "100",
         ]);
-        assert!(o.status.success(), "{file}: {}", stderr(&o));
+        // 100 ticks may end before the task does: exit 3 says the episode ran and failed.
+        assert!(
+            matches!(o.status.code(), Some(0 | 3)),
+            "{file}: {}",
+            stderr(&o)
+        );
         let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
         assert_eq!(v["collisions"], 0, "{file}: {v}");
+        assert_eq!(
+            o.status.code() == Some(0),
+            v["success"] == true,
+            "{file}: {v}"
+        );
     }
 }
 

@@ -404,6 +404,36 @@ pub fn refuse_same_file(output: &Path, flag: &str, inputs: &[(&str, &Path)]) -> 
     Ok(())
 }
 
+/// Refuse two outputs of one command that name the same file (`--svg X --trace X`): the one
+/// written last would silently replace the other. Files that do not exist yet are compared by
+/// their folder (resolved) and name; `-` is never a file.
+pub fn refuse_same_output(outputs: [(&str, &Path); 2]) -> anyhow::Result<()> {
+    let [(fa, a), (fb, b)] = outputs;
+    if a.as_os_str() == "-" || b.as_os_str() == "-" {
+        return Ok(());
+    }
+    let resolved = |p: &Path| {
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        fs::canonicalize(parent)
+            .ok()
+            .zip(p.file_name().map(|n| n.to_os_string()))
+    };
+    let same = a == b
+        || same_file(a, b)
+        || matches!((resolved(a), resolved(b)), (Some(x), Some(y)) if x == y);
+    if same {
+        anyhow::bail!(
+            "{fa} {} and {fb} {} name the same file: one would replace the other; give each its own",
+            a.display(),
+            b.display()
+        );
+    }
+    Ok(())
+}
+
 /// A clap value parser for input files: `-` (standard input) is not supported.
 pub fn input_file(text: &str) -> Result<PathBuf, String> {
     if text == "-" {
@@ -503,6 +533,22 @@ mod tests {
         assert!(err.to_string().contains("--world"), "{err}");
         assert!(refuse_same_file(Path::new("-"), "-o", &[("INPUT", &a)]).is_ok());
         assert!(refuse_same_file(&dir.path().join("new"), "-o", &[("INPUT", &a)]).is_ok());
+    }
+
+    #[test]
+    fn two_outputs_may_not_name_one_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("run.out");
+        let same = dir.path().join(".").join("run.out");
+        let err = refuse_same_output([("--svg", &a), ("--trace", &same)]).unwrap_err();
+        assert!(err.to_string().contains("name the same file"), "{err}");
+        fs::write(&a, "x").unwrap();
+        let link = dir.path().join("link");
+        fs::hard_link(&a, &link).unwrap();
+        assert!(refuse_same_output([("--svg", &a), ("--trace", &link)]).is_err());
+        let other = dir.path().join("other.svg");
+        assert!(refuse_same_output([("--svg", &other), ("--trace", &a)]).is_ok());
+        assert!(refuse_same_output([("--svg", Path::new("-")), ("--trace", &a)]).is_ok());
     }
 
     #[test]

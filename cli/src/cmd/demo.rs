@@ -31,8 +31,8 @@ use trp_sim::{rng, Perception, Sim, World};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Write the traces and SVG pictures of the simulated episodes into this directory.
-    #[arg(long, value_name = "DIR")]
+    /// Write the traces and SVG pictures of the simulated episodes into this folder.
+    #[arg(short = 'o', long = "output", alias = "out", value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Seed of the simulated episodes.
     #[arg(long, default_value_t = 7)]
@@ -90,7 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     eprint!("{}", compilation.render(color, MessageFormat::Human));
     writeln!(
         out,
-        "checked {} modules: {} errors, {} warnings",
+        "checked {} files: {} errors, {} warnings",
         compilation.checked_modules,
         compilation.error_count(),
         compilation.warning_count()
@@ -262,6 +262,11 @@ fn tick_trace(
         .with_context(|| format!("the examples define no TRP `{name}`"))?;
     let mut interp = Interpreter::new(Arc::clone(program), top)?;
     writeln!(out, "\n{name}:")?;
+    writeln!(
+        out,
+        "  {:>6}  {:<11}  {:<11}  rules that fired (file:line  rule), top TRP first",
+        "time", "decided", "demonstrated"
+    )?;
     let mut agreed = 0;
     for record in records {
         let decision = interp.tick(&record.state);
@@ -280,7 +285,7 @@ fn tick_trace(
             .collect();
         writeln!(
             out,
-            "  t={:>4.1}s  {:<11} (demonstrated {:<11})  {}",
+            "  {:>5.1}s  {:<11}  {:<11}  {}",
             record.t,
             decision.action.name(),
             record.action.name(),

@@ -5,11 +5,17 @@
 //! Each trace is flushed record by record into a temporary file next to it
 //! (`DIR/.episode-000.jsonl.XXXXXX.tmp`) and renamed into place when its episode ends: a
 //! crash leaves the records so far in that file, and an existing trace is never cut short.
+//! A folder that already holds episodes of an earlier run is refused unless `--force`, which
+//! removes them first, so a folder never mixes two runs. `-o -` writes the episodes back to
+//! back on standard output (each episode's `t` starts at 0) and the summaries on stderr.
 
-use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style};
+use super::simargs::{
+    parse_episodes, parse_goal, parse_pose, parse_skill, parse_style, parse_ticks,
+};
 use crate::output::{self, Output};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -27,21 +33,26 @@ pub struct Args {
     /// The skill to demonstrate: wander, orient, leave_trap, follow or goto.
     #[arg(long, value_name = "SKILL", value_parser = parse_skill)]
     pub demo: Skill,
-    /// wander's style: cautious (turns 0.8 m before obstacles) or daring (0.35 m).
-    #[arg(long, default_value = "cautious", value_parser = parse_style)]
-    pub style: WanderStyle,
-    #[arg(long, default_value_t = 10)]
+    /// wander's style: cautious (turns 0.8 m before obstacles; the default) or daring (0.35 m).
+    /// Only for --demo wander.
+    #[arg(long, value_parser = parse_style)]
+    pub style: Option<WanderStyle>,
+    /// How many episodes to record, each from its own random start (1 to 100000).
+    #[arg(long, default_value_t = 10, value_parser = parse_episodes)]
     pub episodes: u64,
     /// Seed of the run; episode k uses stream k of it, so any episode replays alone.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Output folder (created if missing).
-    #[arg(short = 'o', long = "out", value_name = "DIR")]
+    /// Output folder (created if missing), or `-` for all episodes on standard output.
+    #[arg(short = 'o', long = "output", alias = "out", value_name = "DIR")]
     pub out: PathBuf,
-    /// Ticks per episode (10 per second); the skill's default when not given.
+    /// Replace the episodes of an earlier run in the output folder.
     #[arg(long)]
+    pub force: bool,
+    /// Ticks per episode (10 per second, 1 to 1000000); the skill's default when not given.
+    #[arg(long, value_parser = parse_ticks)]
     pub ticks: Option<u64>,
-    /// Start pose `X,Y,THETA` (metres, radians) instead of a random one.
+    /// Start pose `X,Y,THETA` (metres, metres, degrees) instead of a random one.
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub start: Option<Pose>,
     /// Goal `X,Y` (metres) instead of a random reachable one.
@@ -52,10 +63,68 @@ pub struct Args {
     pub keep_going: bool,
 }
 
+/// Whether `name` is a trace `trp record` writes: `episode-NNN.jsonl`.
+fn is_episode_file(name: &str) -> bool {
+    name.strip_prefix("episode-")
+        .and_then(|n| n.strip_suffix(".jsonl"))
+        .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Make sure the output folder can take this run, before any episode is recorded: create it,
+/// or find the episodes of an earlier run in it (refused, or removed with `--force`).
+fn prepare_folder(dir: &std::path::Path, force: bool) -> anyhow::Result<()> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => anyhow::bail!(
+            "-o {}: is a file; trp record writes a folder of traces (episode-000.jsonl, ...)",
+            dir.display()
+        ),
+        Ok(_) => {}
+        Err(_) => {
+            return std::fs::create_dir_all(dir)
+                .with_context(|| format!("-o {}: cannot create the folder", dir.display()));
+        }
+    }
+    let listing = std::fs::read_dir(dir)
+        .with_context(|| format!("-o {}: cannot read the folder", dir.display()))?;
+    let mut earlier: Vec<PathBuf> = listing
+        .flatten()
+        .filter(|e| e.file_name().to_str().is_some_and(is_episode_file))
+        .map(|e| e.path())
+        .collect();
+    earlier.sort();
+    if earlier.is_empty() {
+        return Ok(());
+    }
+    if !force {
+        anyhow::bail!(
+            "-o {}: holds {} episode{} of an earlier run ({}...); give --force to replace them, or another folder",
+            dir.display(),
+            earlier.len(),
+            if earlier.len() == 1 { "" } else { "s" },
+            earlier[0].display()
+        );
+    }
+    for path in &earlier {
+        std::fs::remove_file(path)
+            .with_context(|| format!("{}: cannot remove the earlier episode", path.display()))?;
+    }
+    Ok(())
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let style = match (args.style, args.demo) {
+        (Some(_), skill) if skill != Skill::Wander => anyhow::bail!(
+            "--style is wander's (cautious or daring); --demo {} has no style",
+            skill.name()
+        ),
+        (style, _) => style.unwrap_or(WanderStyle::Cautious),
+    };
     let world = Arc::new(World::load(&args.world)?);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
+    let to_stdout = args.out.as_os_str() == "-";
+    if !to_stdout {
+        prepare_folder(&args.out, args.force)?;
+    }
+    let mut stream = to_stdout.then(|| RawTraceWriter::new(output::stdout()));
     let max_ticks = args.ticks.unwrap_or(args.demo.default_ticks());
     let bar = ProgressBar::new(args.episodes);
     bar.set_style(
@@ -69,10 +138,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let mut rng = rng::episode_rng(args.seed, e);
         let (start, goal) = episode::setup(&world, args.demo, args.start, args.goal, &mut rng)?;
         let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
-        let mut teacher = demonstrator(args.demo, args.style, rng::split(&mut rng));
-        let path = args.out.join(format!("episode-{e:03}.jsonl"));
-        output::refuse_same_file(&path, "-o", &[("--world", &args.world)])?;
-        let mut writer = RawTraceWriter::new(Output::file(&path)?);
+        let mut teacher = demonstrator(args.demo, style, rng::split(&mut rng));
+        let mut file = match &stream {
+            Some(_) => None,
+            None => {
+                let path = args.out.join(format!("episode-{e:03}.jsonl"));
+                output::refuse_same_file(&path, "-o", &[("--world", &args.world)])?;
+                Some(RawTraceWriter::new(Output::file(&path)?))
+            }
+        };
         let options = RunOptions {
             skill: args.demo,
             max_ticks,
@@ -84,20 +158,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             &mut Perception::without_landmarks(),
             &options,
             e,
-            |record| writer.write(record),
+            |record| match (&mut file, &mut stream) {
+                (Some(w), _) => w.write(record),
+                (None, Some(w)) => w.write(record),
+                (None, None) => Ok(()),
+            },
         )?;
-        writer.into_inner().commit()?;
+        if let Some(w) = file {
+            w.into_inner().commit()?;
+        }
         successes += usize::from(summary.success);
         let line = serde_json::to_string(&summary)?;
-        bar.suspend(|| output::print(format_args!("{line}\n")))?;
+        if stream.is_some() {
+            bar.suspend(|| eprintln!("{line}"));
+        } else {
+            bar.suspend(|| output::print(format_args!("{line}\n")))?;
+        }
         bar.set_message(format!("{successes} succeeded"));
         bar.inc(1);
     }
     bar.finish_and_clear();
+    if let Some(w) = stream {
+        w.into_inner().flush()?;
+    }
+    let place = if to_stdout {
+        "standard output".to_string()
+    } else {
+        args.out.display().to_string()
+    };
     eprintln!(
-        "{successes}/{} episodes succeeded; traces in {}",
-        args.episodes,
-        args.out.display()
+        "{successes}/{} episodes succeeded; traces in {place}",
+        args.episodes
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -5,9 +5,13 @@
 //!
 //! The trace and the SVG are written to temporary files next to them and put in place when the
 //! episode is over (a crash leaves the records so far in `.NAME.XXXXXX.tmp`), and only once the
-//! program has compiled and its TRP is found; neither may be the world or the program.
+//! program has compiled and its TRP is found; neither may be the world, the program or the
+//! other output. Either may be `-` (standard output; the summary then goes to stderr).
+//!
+//! Exit codes: 0 the episode succeeded, 3 it ran and failed its task (a scripted caller can
+//! tell the two apart), 1 an error (a bad world or program, a faulted tick), 2 usage.
 
-use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style};
+use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style, parse_ticks};
 use crate::output::{self, Output};
 use anyhow::bail;
 use serde::Serialize;
@@ -38,29 +42,30 @@ pub struct Args {
     /// Run a demonstrator instead of a program.
     #[arg(long, value_name = "SKILL", value_parser = parse_skill)]
     pub demo: Option<Skill>,
-    /// wander's style for --demo wander.
-    #[arg(long, default_value = "cautious", value_parser = parse_style)]
-    pub style: WanderStyle,
+    /// wander's style for --demo wander: cautious (the default) or daring.
+    #[arg(long, value_parser = parse_style)]
+    pub style: Option<WanderStyle>,
     /// The task that decides success and how the episode starts: wander, orient, leave_trap,
     /// follow or goto. Defaults to the demonstrated skill, or the TRP's name when it is a
     /// skill, else goto.
     #[arg(long, value_parser = parse_skill)]
     pub task: Option<Skill>,
-    /// Start pose `X,Y,THETA` (metres, radians) instead of a random free one.
+    /// Start pose `X,Y,THETA` (metres, metres, degrees) instead of a random free one.
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub start: Option<Pose>,
     /// Goal `X,Y` (metres) instead of a random reachable one.
     #[arg(long, value_parser = parse_goal, allow_hyphen_values = true)]
     pub goal: Option<Point>,
+    /// Seed of the episode's random numbers (start, goal, sensor noise, movers).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Maximum ticks (10 per second); the task's default when not given.
-    #[arg(long)]
+    /// Maximum ticks (10 per second, 1 to 1000000); the task's default when not given.
+    #[arg(long, value_parser = parse_ticks)]
     pub ticks: Option<u64>,
-    /// Draw the episode as SVG.
+    /// Draw the episode as SVG (`-` for standard output).
     #[arg(long, value_name = "OUT.svg")]
     pub svg: Option<PathBuf>,
-    /// Write the raw trace of the episode.
+    /// Write the raw trace of the episode (`-` for standard output).
     #[arg(long, value_name = "OUT.jsonl")]
     pub trace: Option<PathBuf>,
     /// End the episode at the first collision.
@@ -85,6 +90,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             output::refuse_same_file(out, flag, &inputs)?;
         }
     }
+    if let (Some(trace), Some(svg)) = (&args.trace, &args.svg) {
+        if trace.as_os_str() == "-" && svg.as_os_str() == "-" {
+            bail!("--trace - and --svg - would both write standard output: give one a file");
+        }
+        output::refuse_same_output([("--svg", svg.as_path()), ("--trace", trace.as_path())])?;
+    }
+    let summary_to_stderr = [&args.trace, &args.svg]
+        .into_iter()
+        .flatten()
+        .any(|p| p.as_os_str() == "-");
+    let style = match (args.style, args.demo) {
+        (Some(_), Some(skill)) if skill != Skill::Wander => bail!(
+            "--style is wander's (cautious or daring); --demo {} has no style",
+            skill.name()
+        ),
+        (Some(_), None) => bail!("--style is for --demo wander; a program has no style"),
+        (style, _) => style.unwrap_or(WanderStyle::Cautious),
+    };
     let world = Arc::new(World::load(&args.world)?);
     let task = args
         .task
@@ -128,7 +151,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             )
         }
         (None, Some(skill)) => {
-            teacher = demonstrator(*skill, args.style, rng::split(&mut rng));
+            teacher = demonstrator(*skill, style, rng::split(&mut rng));
             (
                 Driver::Teacher(teacher.as_mut()),
                 Perception::without_landmarks(),
@@ -139,7 +162,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     // Only now that the program is known good is the trace started; its errors name it.
     let mut writer = match &args.trace {
-        Some(p) => Some(RawTraceWriter::new(Output::file(p)?)),
+        Some(p) => Some(RawTraceWriter::new(Output::create(p)?)),
         None => None,
     };
     let sink = |r: &trp_runtime::trace::RawRecord| match writer.as_mut() {
@@ -151,13 +174,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         w.into_inner().commit()?;
     }
     if let Some(svg) = &args.svg {
-        output::write_file(svg, trp_sim::svg::render(&world, &sim))?;
+        let mut out = Output::create(svg)?;
+        std::io::Write::write_all(&mut out, trp_sim::svg::render(&world, &sim).as_bytes())?;
+        out.commit()?;
     }
     let line = serde_json::to_string(&Line {
         summary: &summary,
         driver: driver_name,
     })?;
-    output::print(format_args!("{line}\n"))?;
+    if summary_to_stderr {
+        eprintln!("{line}");
+    } else {
+        output::print(format_args!("{line}\n"))?;
+    }
     // A tick the interpreter abandoned answered `stop`: the run did not test the program.
     if let Some((n, Some(fault))) = interp.as_ref().map(Interpreter::faults) {
         eprintln!(
@@ -166,5 +195,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::from(1));
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(if summary.success {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EPISODE_FAILED)
+    })
 }
+
+/// The exit code of an episode that ran to its end and failed its task.
+pub const EPISODE_FAILED: u8 = 3;

@@ -14,7 +14,7 @@
 //! never cut short; a crash leaves the ticks so far in the temporary file. Without an
 //! interactive terminal teleop stops before it touches `-o`.
 
-use super::simargs::{parse_goal, parse_pose};
+use super::simargs::{parse_goal, parse_pose, parse_ticks};
 use crate::output::{self, Output};
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
@@ -42,19 +42,25 @@ pub struct Args {
     /// A world file (YAML) or a ROS map_server YAML.
     #[arg(long, value_name = "FILE")]
     pub world: PathBuf,
-    /// The raw trace to write.
-    #[arg(short = 'o', long = "out", value_name = "TRACE.jsonl")]
+    /// The raw trace to write (`.jsonl`).
+    #[arg(
+        short = 'o',
+        long = "output",
+        alias = "out",
+        value_name = "TRACE.jsonl"
+    )]
     pub out: PathBuf,
-    /// Start pose `X,Y,THETA` (metres, radians) instead of a random free one.
+    /// Start pose `X,Y,THETA` (metres, metres, degrees) instead of a random free one.
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub start: Option<Pose>,
     /// A goal `X,Y` to record in the trace (for demonstrating orient or goto).
     #[arg(long, value_parser = parse_goal, allow_hyphen_values = true)]
     pub goal: Option<Point>,
+    /// Seed of the random start (when --start is not given), sensor noise and movers.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Stop recording after this many ticks (10 per second).
-    #[arg(long)]
+    /// Stop recording after this many ticks (10 per second, 1 to 1000000).
+    #[arg(long, value_parser = parse_ticks)]
     pub ticks: Option<u64>,
 }
 
