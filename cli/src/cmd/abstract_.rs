@@ -35,6 +35,7 @@ pub struct Args {
     /// when the run succeeds, and may not be the input.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// What the input is; `auto` decides from its content, not its name.
     #[arg(long, value_enum, default_value = "auto")]
     pub format: InputFormat,
     /// Forward speed from which a tick is go_fwd / go_backward, m/s.
