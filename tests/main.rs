@@ -12,3 +12,4 @@ mod perception;
 mod sim;
 mod support;
 mod teleop;
+mod tutorial;
