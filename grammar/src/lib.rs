@@ -20,13 +20,19 @@
 //! The grammar, comment attachment and layout rules are in `book/src/reference/syntax.md`.
 
 pub mod ast;
+pub mod build;
 mod comments;
+pub mod equiv;
 pub mod error;
 pub mod lexer;
 mod parser;
 pub mod printer;
-mod strip_spans;
 
+pub use equiv::{Equivalence, Structural, Structurally};
 pub use error::{decode_source, SyntaxError, SYNTAX_CODES};
 pub use parser::{parse, Parsed, MAX_DEPTH, MAX_ERRORS};
-pub use printer::{format, print};
+pub use printer::{
+    format, number as print_number, print, print_clause, print_item, print_learn_entry,
+    print_literal, print_literals, print_mode, print_mode_decl, print_param, print_params,
+    print_quantity, print_term, print_trp_rule, print_value_rule, Print,
+};

@@ -1,4 +1,7 @@
-//! The one canonical layout of a `.trp` module: [`print`] and [`format`].
+//! The one canonical layout of `.trp` text: [`print`] and [`format`] for modules, and
+//! `print_item`, `print_clause`, `print_trp_rule`, `print_literal`, `print_term`,
+//! [`print_quantity`], ... (or the [`Print`] trait) for any one node, laid out exactly as
+//! inside a printed module, so that every tool writing `.trp` text writes it one way.
 //!
 //! Layout: 4-space indent; one blank line between items, except that consecutive `use` lines
 //! stay together; one rule per line, `head :- lit, lit.`, and when that is longer than
@@ -38,7 +41,7 @@ pub fn print(module: &Module) -> String {
         if (previous.is_some() && !grouped_use) || (previous.is_none() && !module.docs.is_empty()) {
             out.push('\n');
         }
-        print_item(&mut out, item);
+        write_item(&mut out, item);
         previous = Some(item);
     }
     if !module.trailing_comments.is_empty() && (!module.items.is_empty() || !module.docs.is_empty())
@@ -47,6 +50,145 @@ pub fn print(module: &Module) -> String {
     }
     comment_lines(&mut out, "", &module.trailing_comments);
     out
+}
+
+/// Prints one item (with its docs and comments) as it appears in a canonical module, ending
+/// in a newline: `enum Zone { obstacle, obstacle_free }\n`.
+pub fn print_item(item: &Item) -> String {
+    let mut out = String::new();
+    write_item(&mut out, item);
+    out
+}
+
+/// One clause of a predicate, as laid out inside its block (without indent, docs or
+/// comments): `near(S, L) :- landmark(S, L), dist(L) <= 1 m.` A rule too wide for
+/// [`MAX_WIDTH`] is broken one literal per line, the continuation lines indented 8.
+pub fn print_clause(c: &Clause) -> String {
+    clause(c)
+}
+
+/// One rule of a concept: `obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.`
+pub fn print_value_rule(r: &ValueRule) -> String {
+    rule(&term(&r.value), &r.body)
+}
+
+/// One rule of a TRP: `goal in_goal(S).`, `go_fwd :- front_zone(S) = obstacle_free.`
+pub fn print_trp_rule(r: &TrpRule) -> String {
+    trp_rule(r)
+}
+
+/// One entry of a `learn` block: `head wander(+State) -> #Action;`
+pub fn print_learn_entry(e: &LearnEntry) -> String {
+    learn_entry(&e.kind)
+}
+
+/// A mode declaration of a `learn` block: `closest_obst(+State, -Landmark, -Meters, -Radians)`.
+pub fn print_mode_decl(m: &ModeDecl) -> String {
+    mode_decl(m)
+}
+
+/// A parameter list without the parentheses: `+S: State, -D: Meters`.
+pub fn print_params(ps: &[Param]) -> String {
+    params(ps)
+}
+
+/// One parameter: `+S: State`.
+pub fn print_param(p: &Param) -> String {
+    params(std::slice::from_ref(p))
+}
+
+/// A literal: `closest_obst(S, _, D, _)`, `D <= 0.49 m`, `not (p(X), X > 1 m)`.
+pub fn print_literal(lit: &Literal) -> String {
+    literal(lit)
+}
+
+/// A conjunction on one line, comma-separated: `landmark(S, L), dist(L) <= 1 m`.
+pub fn print_literals(lits: &[Literal]) -> String {
+    literals(lits)
+}
+
+/// A term: `S`, `_`, `0.49 m`, `obstacle`, `front_zone(S)`.
+pub fn print_term(t: &Term) -> String {
+    term(t)
+}
+
+/// A number with its unit as a literal reads: `0.49 m`, `-90 deg`, `5`.
+pub fn print_quantity(value: f64, unit: Option<Unit>) -> String {
+    match unit {
+        Some(u) => format!("{} {}", number(value), u.symbol()),
+        None => number(value),
+    }
+}
+
+/// A mode sign: `+`, `-` or `#`.
+pub fn print_mode(m: Mode) -> &'static str {
+    mode(m)
+}
+
+/// Any node the printer can lay out, for code generic over node kinds. Each impl is the
+/// matching `print_*` function.
+pub trait Print {
+    fn print(&self) -> String;
+}
+
+impl Print for Module {
+    fn print(&self) -> String {
+        print(self)
+    }
+}
+
+impl Print for Item {
+    fn print(&self) -> String {
+        print_item(self)
+    }
+}
+
+impl Print for Clause {
+    fn print(&self) -> String {
+        print_clause(self)
+    }
+}
+
+impl Print for ValueRule {
+    fn print(&self) -> String {
+        print_value_rule(self)
+    }
+}
+
+impl Print for TrpRule {
+    fn print(&self) -> String {
+        print_trp_rule(self)
+    }
+}
+
+impl Print for LearnEntry {
+    fn print(&self) -> String {
+        print_learn_entry(self)
+    }
+}
+
+impl Print for ModeDecl {
+    fn print(&self) -> String {
+        print_mode_decl(self)
+    }
+}
+
+impl Print for Param {
+    fn print(&self) -> String {
+        print_param(self)
+    }
+}
+
+impl Print for Literal {
+    fn print(&self) -> String {
+        print_literal(self)
+    }
+}
+
+impl Print for Term {
+    fn print(&self) -> String {
+        print_term(self)
+    }
 }
 
 /// Parses and prints `source` canonically; refuses (returning the errors) when it has syntax
@@ -84,7 +226,7 @@ fn leading(out: &mut String, indent: &str, docs: &[String], comments: &[Comment]
     }
 }
 
-fn print_item(out: &mut String, item: &Item) {
+fn write_item(out: &mut String, item: &Item) {
     leading(out, "", &item.docs, &item.comments);
     match &item.kind {
         ItemKind::Use(u) => {
@@ -104,7 +246,7 @@ fn print_item(out: &mut String, item: &Item) {
             }
             out.push_str(";\n");
         }
-        ItemKind::Enum(e) => print_enum(out, e),
+        ItemKind::Enum(e) => write_enum(out, e),
         ItemKind::Pred(p) => {
             let mut header = String::new();
             if matches!(p.body, PredBody::Extern) {
@@ -200,7 +342,7 @@ fn block(
     out.push_str("}\n");
 }
 
-fn print_enum(out: &mut String, e: &EnumDecl) {
+fn write_enum(out: &mut String, e: &EnumDecl) {
     let names: Vec<String> = e.variants.iter().map(|v| v.name.name.clone()).collect();
     let one_line = if names.is_empty() {
         format!("enum {} {{}}", e.name.name)
@@ -363,10 +505,7 @@ fn term(t: &Term) -> String {
     match t {
         Term::Var(id) | Term::Symbol(id) => id.name.clone(),
         Term::Wildcard(_) => "_".to_string(),
-        Term::Number { value, unit, .. } => match unit {
-            Some(u) => format!("{} {}", number(*value), u.symbol()),
-            None => number(*value),
-        },
+        Term::Number { value, unit, .. } => print_quantity(*value, *unit),
         Term::Call { name, args, .. } => format!("{}({})", name.name, terms(args)),
     }
 }
@@ -387,7 +526,91 @@ pub fn number(value: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::number;
+    use super::*;
+
+    /// Each node printer gives exactly the text that node has inside the printed module.
+    #[test]
+    fn nodes_print_as_inside_their_module() {
+        let src = "\
+/// Near.
+pred near(+S: State, -L: Landmark) {
+    near(S, L) :- landmark(S, L), dist(L) <= 1 m.
+}
+
+concept zone(S: State) -> Zone {
+    obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.
+    free.
+}
+
+trp w(S: State) -> Action {
+    goal in_goal(S).
+    turn(S) :- not (p(S), q(S)), a(S) != -90 deg.
+}
+
+learn w {
+    head w(+State) -> #Action;
+    set noise = 0.05;
+}
+";
+        let parsed = crate::parse(src);
+        assert!(parsed.errors.is_empty(), "{:?}", parsed.errors);
+        assert_eq!(print(&parsed.module), src);
+        let items = &parsed.module.items;
+        assert_eq!(
+            print_item(&items[0]),
+            "/// Near.\npred near(+S: State, -L: Landmark) {\n    near(S, L) :- landmark(S, L), dist(L) <= 1 m.\n}\n"
+        );
+        let ItemKind::Pred(p) = &items[0].kind else {
+            panic!("not a pred")
+        };
+        assert_eq!(print_params(&p.params), "+S: State, -L: Landmark");
+        assert_eq!(p.params[1].print(), "-L: Landmark");
+        let PredBody::Clauses { clauses, .. } = &p.body else {
+            panic!("extern")
+        };
+        assert_eq!(
+            print_clause(&clauses[0]),
+            "near(S, L) :- landmark(S, L), dist(L) <= 1 m."
+        );
+        assert_eq!(
+            print_literals(&clauses[0].body),
+            "landmark(S, L), dist(L) <= 1 m"
+        );
+        let ItemKind::Concept(c) = &items[1].kind else {
+            panic!("not a concept")
+        };
+        assert_eq!(
+            c.rules[0].print(),
+            "obstacle :- closest_obst(S, _, D, _), D <= 0.49 m."
+        );
+        assert_eq!(print_value_rule(&c.rules[1]), "free.");
+        let ItemKind::Trp(t) = &items[2].kind else {
+            panic!("not a trp")
+        };
+        assert_eq!(print_trp_rule(&t.rules[0]), "goal in_goal(S).");
+        let TrpRuleKind::Action { condition, .. } = &t.rules[1].kind else {
+            panic!("goal")
+        };
+        assert_eq!(print_literal(&condition[0]), "not (p(S), q(S))");
+        let Literal::Compare { rhs, .. } = &condition[1] else {
+            panic!("not a comparison")
+        };
+        assert_eq!(print_term(rhs), "-90 deg");
+        let ItemKind::Learn(l) = &items[3].kind else {
+            panic!("not learn")
+        };
+        assert_eq!(
+            print_learn_entry(&l.entries[0]),
+            "head w(+State) -> #Action;"
+        );
+        let LearnEntryKind::Head(m) = &l.entries[0].kind else {
+            panic!("not head")
+        };
+        assert_eq!(print_mode_decl(m), "w(+State) -> #Action");
+        assert_eq!(print_quantity(-0.0, Some(Unit::M)), "0 m");
+        assert_eq!(print_quantity(1.5e-7, Some(Unit::Rad)), "1.5e-7 rad");
+        assert_eq!(print_quantity(5.0, None), "5");
+    }
 
     #[test]
     fn numbers_are_shortest_and_stable() {
