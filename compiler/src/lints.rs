@@ -16,8 +16,8 @@ use crate::load::{Loaded, ModuleKind};
 use crate::symbols::{DefId, DefKind, ImportKind, Symbols, Type};
 use crate::types::{Res, Resolutions};
 use std::collections::{HashMap, HashSet};
-use std::hash::{Hash, Hasher};
 use trp_grammar::ast::{CmpOp, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit};
+use trp_grammar::{Equivalence, Structurally};
 
 pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
     let mut ids: Vec<DefId> = res.checked.iter().copied().collect();
@@ -177,42 +177,6 @@ impl Counts {
     }
 }
 
-/// Terms as canonical text, ignoring spans (`deg` converted to radians), as map keys.
-fn write_call(out: &mut String, name: &str, args: &[Term]) {
-    out.push_str(name);
-    out.push('(');
-    for (i, a) in args.iter().enumerate() {
-        if i > 0 {
-            out.push_str(", ");
-        }
-        write_term(out, a);
-    }
-    out.push(')');
-}
-
-fn write_term(out: &mut String, t: &Term) {
-    use std::fmt::Write as _;
-    match t {
-        Term::Var(v) => out.push_str(&v.name),
-        Term::Wildcard(_) => out.push('_'),
-        Term::Number { value, unit, .. } => {
-            let _ = match unit {
-                Some(Unit::Deg) => write!(out, "{} rad", value.to_radians()),
-                Some(u) => write!(out, "{value} {}", u.symbol()),
-                None => write!(out, "{value}"),
-            };
-        }
-        Term::Symbol(s) => out.push_str(&s.name),
-        Term::Call { name, args, .. } => write_call(out, &name.name, args),
-    }
-}
-
-fn term_key(t: &Term) -> String {
-    let mut out = String::new();
-    write_term(&mut out, t);
-    out
-}
-
 /// `T op c` as (T's key, the interval of values it allows).
 fn threshold(l: &Literal) -> Option<(&Term, Interval)> {
     let Literal::Compare { lhs, op, rhs, .. } = l else {
@@ -233,78 +197,20 @@ fn threshold(l: &Literal) -> Option<(&Term, Interval)> {
     Interval::of(op, c).map(|i| (term, i))
 }
 
-/// A number in a canonical unit class: degrees become radians, so `90 deg` = `1.57.. rad`.
-fn canonical(value: f64, unit: Option<Unit>) -> (f64, u8) {
-    match unit {
-        None => (value, 0),
-        Some(Unit::M) => (value, 1),
-        Some(Unit::Rad) => (value, 2),
-        Some(Unit::Deg) => (value.to_radians(), 2),
-    }
-}
+/// How the lints compare literals and terms: as written but for spans, layout and comments,
+/// variables by name (the rules of one TRP share its parameters), and degrees as the
+/// radians they are (`90 deg` is `1.5707963267948966 rad`).
+const SAME: Equivalence = Equivalence {
+    angles_in_radians: true,
+    ..Equivalence::STRUCTURAL
+};
 
-/// Literals equal as written, ignoring spans.
 fn same_lit(a: &Literal, b: &Literal) -> bool {
-    match (a, b) {
-        (
-            Literal::Call {
-                name: n1, args: a1, ..
-            },
-            Literal::Call {
-                name: n2, args: a2, ..
-            },
-        ) => n1.name == n2.name && same_terms(a1, a2),
-        (
-            Literal::Compare {
-                lhs: l1,
-                op: o1,
-                rhs: r1,
-                ..
-            },
-            Literal::Compare {
-                lhs: l2,
-                op: o2,
-                rhs: r2,
-                ..
-            },
-        ) => o1 == o2 && same_term(l1, l2) && same_term(r1, r2),
-        (Literal::Not { body: b1, .. }, Literal::Not { body: b2, .. }) => {
-            b1.len() == b2.len() && b1.iter().zip(b2).all(|(x, y)| same_lit(x, y))
-        }
-        _ => false,
-    }
-}
-
-fn same_terms(a: &[Term], b: &[Term]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| same_term(x, y))
+    SAME.eq(a, b)
 }
 
 fn same_term(a: &Term, b: &Term) -> bool {
-    match (a, b) {
-        (Term::Var(x), Term::Var(y)) | (Term::Symbol(x), Term::Symbol(y)) => x.name == y.name,
-        (Term::Wildcard(_), Term::Wildcard(_)) => true,
-        (
-            Term::Number {
-                value: v1,
-                unit: u1,
-                ..
-            },
-            Term::Number {
-                value: v2,
-                unit: u2,
-                ..
-            },
-        ) => canonical(*v1, *u1) == canonical(*v2, *u2),
-        (
-            Term::Call {
-                name: n1, args: a1, ..
-            },
-            Term::Call {
-                name: n2, args: a2, ..
-            },
-        ) => n1.name == n2.name && same_terms(a1, a2),
-        _ => false,
-    }
+    SAME.eq(a, b)
 }
 
 fn flip(op: CmpOp) -> CmpOp {
@@ -399,51 +305,11 @@ impl<'a> Prepared<'a> {
 }
 
 fn lit_hash(l: &Literal) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    hash_lit(l, &mut h);
-    h.finish()
+    SAME.hash_u64(l)
 }
 
 fn term_hash(t: &Term) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    hash_term(t, &mut h);
-    h.finish()
-}
-
-fn hash_lit(l: &Literal, h: &mut impl Hasher) {
-    match l {
-        Literal::Call { name, args, .. } => {
-            0u8.hash(h);
-            name.name.hash(h);
-            args.iter().for_each(|a| hash_term(a, h));
-        }
-        Literal::Compare { lhs, op, rhs, .. } => {
-            1u8.hash(h);
-            hash_term(lhs, h);
-            op.hash(h);
-            hash_term(rhs, h);
-        }
-        Literal::Not { body, .. } => {
-            2u8.hash(h);
-            body.iter().for_each(|l| hash_lit(l, h));
-        }
-    }
-}
-
-fn hash_term(t: &Term, h: &mut impl Hasher) {
-    match t {
-        Term::Var(v) => (0u8, &v.name).hash(h),
-        Term::Wildcard(_) => 1u8.hash(h),
-        Term::Number { value, unit, .. } => {
-            let (v, class) = canonical(*value, *unit);
-            (2u8, v.to_bits(), class).hash(h);
-        }
-        Term::Symbol(s) => (3u8, &s.name).hash(h),
-        Term::Call { name, args, .. } => {
-            (4u8, &name.name, args.len()).hash(h);
-            args.iter().for_each(|a| hash_term(a, h));
-        }
-    }
+    SAME.hash_u64(t)
 }
 
 /// The literals of a later rule, indexed by structural hash when there are many, so that
@@ -537,7 +403,7 @@ fn may_find_no_rule(
         return !rules.iter().any(|(c, _)| c.is_empty());
     }
     // One function of an enum (or Bool) type compared with each of its values covers all.
-    let mut covered: HashMap<String, (usize, HashSet<String>)> = HashMap::new();
+    let mut covered: HashMap<Structurally<Term>, (usize, HashSet<String>)> = HashMap::new();
     for (cond, _) in rules {
         let [Literal::Compare {
             lhs,
@@ -565,7 +431,7 @@ fn may_find_no_rule(
             _ => continue,
         };
         let entry = covered
-            .entry(term_key(call))
+            .entry(Structurally(call, SAME))
             .or_insert((total, HashSet::new()));
         entry.1.insert(value.name.clone());
     }
