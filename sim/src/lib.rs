@@ -7,12 +7,14 @@
 //!   collisions), [`observe`] (sensors to the paper's State), [`episode`] (tasks, the loop,
 //!   summaries), [`rng`] (seeded, portable randomness).
 //! * Teachers: [`demo`] (wander, orient, leave_trap, follow, goto), [`planner`] (A*).
-//! * Pictures: [`svg`] (map, path, collisions and goal, like the paper's Fig. 4).
+//! * Pictures: [`draw`] (the one SVG writer: episodes with map, path, collisions and goal,
+//!   like the paper's Fig. 4; traces, one tick in the robot's frame or the whole path).
 //!
 //! The crate depends on `trp-runtime` alone: it drives any [`trp_runtime::Controller`].
 
 pub mod bvh;
 pub mod demo;
+pub mod draw;
 pub mod edt;
 pub mod episode;
 pub mod error;
@@ -23,7 +25,6 @@ pub mod planner;
 pub mod rng;
 pub mod robot;
 pub mod sim;
-pub mod svg;
 pub mod world;
 pub mod world_file;
 

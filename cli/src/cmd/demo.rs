@@ -246,7 +246,7 @@ fn run_program(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> any
 }
 
 fn write_svg(path: &Path, world: &World, sim: &Sim) -> anyhow::Result<()> {
-    std::fs::write(path, trp_sim::svg::render(world, sim))
+    std::fs::write(path, trp_sim::draw::draw_episode(world, sim))
         .with_context(|| format!("{}: cannot write", path.display()))
 }
 

@@ -151,7 +151,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         w.into_inner().commit()?;
     }
     if let Some(svg) = &args.svg {
-        output::write_file(svg, trp_sim::svg::render(&world, &sim))?;
+        output::write_file(svg, trp_sim::draw::draw_episode(&world, &sim))?;
     }
     let line = serde_json::to_string(&Line {
         summary: &summary,
