@@ -156,7 +156,7 @@ fn goto_on_willow_reaches_a_goal_ten_metres_away() {
             s.outcome, s.ticks, s.distance, s.collisions
         );
         if let Some(dir) = std::env::var_os("TRP_SIM_SVG_DIR") {
-            let svg = trp_sim::svg::render(&world, &sim);
+            let svg = trp_sim::draw::draw_episode(&world, &sim);
             let _ = std::fs::write(
                 std::path::Path::new(&dir).join(format!("willow-goto-{k}.svg")),
                 svg,
