@@ -5,11 +5,13 @@
 //! * [`scan`]: one raw laser scan.
 //! * [`trace`]: the record types of the raw and the high-level trace formats (serde only; the
 //!   readers and writers that do I/O live in `trp-learn`).
+//! * [`agreement`]: decisions against recorded actions (the confusion table and its summary).
 //! * [`controller`]: the [`Controller`] trait that the interpreter, the generated Rust code and
 //!   the simulator's demonstrators all implement.
 //!
 //! The crate does no I/O and depends on nothing of ours, so a compiled controller links only this.
 
+pub mod agreement;
 pub mod controller;
 pub mod landmarks;
 pub mod nav;

@@ -16,6 +16,7 @@ use trp_compiler::interp::Interpreter;
 use trp_compiler::ir::Program;
 use trp_compiler::MessageFormat;
 use trp_learn::trace::{FieldError, JsonlReader, JsonlRecord, TraceError};
+use trp_runtime::agreement::Agreement;
 use trp_runtime::trace::TraceRecord;
 use trp_runtime::{Action, Controller, State};
 
@@ -88,7 +89,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             };
             let decided =
                 print_decision(&mut out, &mut interp, index, &state, recorded, &mut faults)?;
-            agreement.count(recorded, decided);
+            if let Some(recorded) = recorded {
+                agreement.count(recorded, decided);
+            }
         }
         out.flush().map_err(stdout_error)?;
         if let Some(summary) = agreement.summary() {
@@ -332,74 +335,6 @@ fn print_decision(
     })?;
     writeln!(out).map_err(stdout_error)?;
     Ok(decision.action)
-}
-
-/// How the decisions compare with the recorded actions: a confusion table, recorded action by
-/// decided action, indexed in the order of [`Action::ALL`].
-#[derive(Default)]
-struct Agreement {
-    table: [[u64; Action::ALL.len()]; Action::ALL.len()],
-}
-
-fn action_index(a: Action) -> usize {
-    Action::ALL.iter().position(|&b| b == a).unwrap_or(0)
-}
-
-impl Agreement {
-    fn count(&mut self, recorded: Option<Action>, decided: Action) {
-        if let Some(r) = recorded {
-            if let Some(cell) = self
-                .table
-                .get_mut(action_index(r))
-                .and_then(|row| row.get_mut(action_index(decided)))
-            {
-                *cell += 1;
-            }
-        }
-    }
-
-    /// The overall agreement, then one line per recorded action with what was decided instead.
-    fn summary(&self) -> Option<String> {
-        let compared: u64 = self.table.iter().flatten().sum();
-        if compared == 0 {
-            return None;
-        }
-        let diagonal = |i: usize, row: &[u64]| row.get(i).copied().unwrap_or(0);
-        let agreed: u64 = self
-            .table
-            .iter()
-            .enumerate()
-            .map(|(i, row)| diagonal(i, row))
-            .sum();
-        let percent = |n: u64, of: u64| 100.0 * n as f64 / of as f64;
-        let mut out = format!(
-            "agreement: {agreed}/{compared} ({:.1}%) decisions match the recorded actions",
-            percent(agreed, compared)
-        );
-        for (i, row) in self.table.iter().enumerate() {
-            let total: u64 = row.iter().sum();
-            if total == 0 {
-                continue;
-            }
-            let others: Vec<String> = row
-                .iter()
-                .enumerate()
-                .filter(|&(j, &n)| j != i && n > 0)
-                .filter_map(|(j, n)| Action::ALL.get(j).map(|a| format!("{a} {n}")))
-                .collect();
-            out.push_str(&format!(
-                "\n  recorded {:<11} {total:>6}: {:5.1}% agree{}",
-                Action::ALL.get(i).map_or("?", |a| a.name()),
-                percent(diagonal(i, row), total),
-                if others.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (decided instead: {})", others.join(", "))
-                }
-            ));
-        }
-        Some(out)
-    }
 }
 
 fn display_name(path: &Path) -> String {
