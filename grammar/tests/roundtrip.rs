@@ -1,41 +1,45 @@
 //! Property tests of the printer: for arbitrary syntax trees (every item, rule, literal and
 //! term kind, units and negative numbers, nested `not`, docs and comments everywhere they
 //! can be), printing then parsing gives the same tree back, and printing is idempotent.
+//!
+//! The trees are made with `trp_grammar::build`; the generated names are valid by
+//! construction, so a refusal is a builder bug and fails the test. Where the grammar allows
+//! more than the builder makes (an empty `use` list, a TRP whose result is not `Action`, a
+//! block's trailing comments), the built node is edited.
 
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use trp_grammar::ast::*;
-use trp_grammar::{parse, print};
+use trp_grammar::build::{self, BuildResult};
+use trp_grammar::{parse, print, Equivalence};
 
 const KEYWORDS: &[&str] = &[
     "use", "enum", "pred", "extern", "concept", "trp", "goal", "learn", "head", "body", "compare",
     "set", "not",
 ];
 
-fn sp() -> Span {
-    Span::default()
+/// A built node; the generators only make valid names, so an error is the builder's.
+fn ok<T>(built: BuildResult<T>) -> T {
+    built.unwrap_or_else(|e| panic!("the builder refused a valid node: {e}"))
 }
 
 fn ident(name: String) -> Ident {
-    Ident { name, span: sp() }
+    Ident {
+        name,
+        span: Span::default(),
+    }
 }
 
-fn lower() -> impl Strategy<Value = Ident> {
-    "[a-z][a-z0-9_]{0,7}"
-        .prop_filter("keyword", |s| !KEYWORDS.contains(&s.as_str()))
-        .prop_map(ident)
+fn lower() -> impl Strategy<Value = String> {
+    "[a-z][a-z0-9_]{0,7}".prop_filter("keyword", |s| !KEYWORDS.contains(&s.as_str()))
 }
 
-fn upper() -> impl Strategy<Value = Ident> {
-    "[A-Z][A-Za-z0-9_]{0,6}".prop_map(ident)
+fn upper() -> impl Strategy<Value = String> {
+    "[A-Z][A-Za-z0-9_]{0,6}"
 }
 
-fn var() -> impl Strategy<Value = Ident> {
-    prop_oneof![upper(), "_[A-Za-z0-9][A-Za-z0-9_]{0,4}".prop_map(ident)]
-}
-
-fn ty() -> impl Strategy<Value = TypeRef> {
-    upper().prop_map(|name| TypeRef { name })
+fn var() -> impl Strategy<Value = String> {
+    prop_oneof![upper(), "_[A-Za-z0-9][A-Za-z0-9_]{0,4}"]
 }
 
 /// Comment and doc text as the lexer gives it back: no trailing whitespace, no newline.
@@ -46,12 +50,39 @@ fn text() -> impl Strategy<Value = String> {
     ]
 }
 
-fn docs() -> impl Strategy<Value = Docs> {
+fn docs() -> impl Strategy<Value = Vec<String>> {
     prop::collection::vec(text(), 0..3)
 }
 
-fn comments() -> impl Strategy<Value = Vec<Comment>> {
-    prop::collection::vec(text().prop_map(|text| Comment { text, span: sp() }), 0..3)
+fn comments() -> impl Strategy<Value = Vec<String>> {
+    prop::collection::vec(text(), 0..3)
+}
+
+fn comment_nodes(texts: Vec<String>) -> Vec<Comment> {
+    texts
+        .into_iter()
+        .map(|text| Comment {
+            text,
+            span: Span::default(),
+        })
+        .collect()
+}
+
+/// `node` with these doc lines and comments, through the builder's `with_docs` and
+/// `with_comment`.
+fn annotated<T>(
+    node: T,
+    docs: &[String],
+    comments: &[String],
+    with_docs: fn(T, &[&str]) -> BuildResult<T>,
+    with_comment: fn(T, &str) -> BuildResult<T>,
+) -> T {
+    let lines: Vec<&str> = docs.iter().map(String::as_str).collect();
+    let mut node = ok(with_docs(node, &lines));
+    for c in comments {
+        node = ok(with_comment(node, c));
+    }
+    node
 }
 
 fn number() -> impl Strategy<Value = f64> {
@@ -70,21 +101,14 @@ fn unit() -> impl Strategy<Value = Option<Unit>> {
 
 fn term() -> impl Strategy<Value = Term> {
     let leaf = prop_oneof![
-        var().prop_map(Term::Var),
-        Just(Term::Wildcard(sp())),
-        (number(), unit()).prop_map(|(value, unit)| Term::Number {
-            value,
-            unit,
-            span: sp()
-        }),
-        lower().prop_map(Term::Symbol),
+        var().prop_map(|v| ok(build::var(&v))),
+        Just(build::wildcard()),
+        (number(), unit()).prop_map(|(value, unit)| ok(build::quantity(value, unit))),
+        lower().prop_map(|s| ok(build::symbol(&s))),
     ];
     leaf.prop_recursive(3, 12, 3, |inner| {
-        (lower(), prop::collection::vec(inner, 0..3)).prop_map(|(name, args)| Term::Call {
-            name,
-            args,
-            span: sp(),
-        })
+        (lower(), prop::collection::vec(inner, 0..3))
+            .prop_map(|(name, args)| ok(build::apply(&name, args)))
     })
 }
 
@@ -101,20 +125,12 @@ fn cmp_op() -> impl Strategy<Value = CmpOp> {
 
 fn literal() -> impl Strategy<Value = Literal> {
     let leaf = prop_oneof![
-        (lower(), prop::collection::vec(term(), 0..4)).prop_map(|(name, args)| Literal::Call {
-            name,
-            args,
-            span: sp()
-        }),
-        (term(), cmp_op(), term()).prop_map(|(lhs, op, rhs)| Literal::Compare {
-            lhs,
-            op,
-            rhs,
-            span: sp()
-        }),
+        (lower(), prop::collection::vec(term(), 0..4))
+            .prop_map(|(name, args)| ok(build::call(&name, args))),
+        (term(), cmp_op(), term()).prop_map(|(lhs, op, rhs)| build::compare(lhs, op, rhs)),
     ];
     leaf.prop_recursive(3, 10, 3, |inner| {
-        prop::collection::vec(inner, 1..3).prop_map(|body| Literal::Not { body, span: sp() })
+        prop::collection::vec(inner, 1..3).prop_map(|body| ok(build::not(body)))
     })
 }
 
@@ -132,44 +148,56 @@ fn mode() -> impl Strategy<Value = Mode> {
 
 fn params() -> impl Strategy<Value = Vec<Param>> {
     prop::collection::vec(
-        (prop::option::of(mode()), upper(), ty()).prop_map(|(mode, name, ty)| Param {
-            mode,
-            name,
-            ty,
-            span: sp(),
-        }),
+        (prop::option::of(mode()), upper(), upper())
+            .prop_map(|(mode, name, ty)| ok(build::param(mode, &name, &ty))),
         0..4,
     )
 }
 
-fn use_decl() -> impl Strategy<Value = ItemKind> {
-    let names = prop_oneof![
-        Just(UseNames::Glob(sp())),
-        prop::collection::vec(prop_oneof![lower(), upper()], 0..4).prop_map(UseNames::Names),
-    ];
-    (prop::collection::vec(lower(), 1..4), names)
-        .prop_map(|(path, names)| ItemKind::Use(UseDecl { path, names }))
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
 }
 
-fn enum_decl() -> impl Strategy<Value = ItemKind> {
-    let variant = (docs(), comments(), lower()).prop_map(|(docs, comments, name)| Variant {
-        docs,
-        comments,
-        name,
-        span: sp(),
-    });
+fn use_decl() -> impl Strategy<Value = Item> {
+    let names = prop::option::of(prop::collection::vec(prop_oneof![lower(), upper()], 0..4));
+    (prop::collection::vec(lower(), 1..4), names).prop_map(|(path, names)| match names {
+        None => ok(build::use_glob(&strs(&path))),
+        Some(names) if names.is_empty() => {
+            // `use m::{};` parses (the checker refuses it); the builder does not make it.
+            let mut item = ok(build::use_names(&strs(&path), &["x"]));
+            if let ItemKind::Use(u) = &mut item.kind {
+                u.names = UseNames::Names(Vec::new());
+            }
+            item
+        }
+        Some(names) => ok(build::use_names(&strs(&path), &strs(&names))),
+    })
+}
+
+fn enum_decl() -> impl Strategy<Value = Item> {
+    let variant = (docs(), comments(), lower());
     (upper(), prop::collection::vec(variant, 0..5), comments()).prop_map(
-        |(name, variants, trailing_comments)| {
-            ItemKind::Enum(EnumDecl {
-                name,
-                variants,
-                trailing_comments,
-            })
+        |(name, variants, trailing)| {
+            let names: Vec<&str> = variants.iter().map(|(_, _, n)| n.as_str()).collect();
+            let mut item = ok(build::enumeration(&name, &names));
+            if let ItemKind::Enum(e) = &mut item.kind {
+                for (v, (docs, comments, _)) in e.variants.iter_mut().zip(&variants) {
+                    *v = annotated(
+                        v.clone(),
+                        docs,
+                        comments,
+                        Variant::with_docs,
+                        Variant::with_comment,
+                    );
+                }
+                e.trailing_comments = comment_nodes(trailing);
+            }
+            item
         },
     )
 }
 
-fn pred_decl() -> impl Strategy<Value = ItemKind> {
+fn pred_decl() -> impl Strategy<Value = Item> {
     let clause = (
         docs(),
         comments(),
@@ -178,146 +206,159 @@ fn pred_decl() -> impl Strategy<Value = ItemKind> {
         prop::option::of(term()),
         body(),
     )
-        .prop_map(|(docs, comments, head, args, result, body)| Clause {
-            docs,
-            comments,
-            head,
-            args,
-            result,
-            body,
-            span: sp(),
+        .prop_map(|(docs, comments, head, args, result, body)| {
+            let clause = match result {
+                Some(r) => ok(build::clause_with_result(&head, args, r, body)),
+                None => ok(build::clause(&head, args, body)),
+            };
+            annotated(
+                clause,
+                &docs,
+                &comments,
+                Clause::with_docs,
+                Clause::with_comment,
+            )
         });
-    let pred_body = prop_oneof![
-        Just(PredBody::Extern),
-        (prop::collection::vec(clause, 0..4), comments()).prop_map(
-            |(clauses, trailing_comments)| PredBody::Clauses {
-                clauses,
-                trailing_comments
+    let clauses = prop::option::of((prop::collection::vec(clause, 0..4), comments()));
+    (lower(), params(), prop::option::of(upper()), clauses).prop_map(
+        |(name, params, result, clauses)| match clauses {
+            None => ok(build::extern_pred(&name, params, result.as_deref())),
+            Some((clauses, trailing)) => {
+                let mut item = ok(build::pred(&name, params, result.as_deref(), clauses));
+                if let ItemKind::Pred(PredDecl {
+                    body:
+                        PredBody::Clauses {
+                            trailing_comments, ..
+                        },
+                    ..
+                }) = &mut item.kind
+                {
+                    *trailing_comments = comment_nodes(trailing);
+                }
+                item
             }
-        ),
-    ];
-    (lower(), params(), prop::option::of(ty()), pred_body).prop_map(
-        |(name, params, result, body)| {
-            ItemKind::Pred(PredDecl {
-                name,
-                params,
-                result,
-                body,
-            })
         },
     )
 }
 
-fn concept_decl() -> impl Strategy<Value = ItemKind> {
-    let rule =
-        (docs(), comments(), term(), body()).prop_map(|(docs, comments, value, body)| ValueRule {
-            docs,
-            comments,
-            value,
-            body,
-            span: sp(),
-        });
-    (
-        lower(),
-        params(),
-        ty(),
-        prop::collection::vec(rule, 0..4),
-        comments(),
-    )
-        .prop_map(|(name, params, result, rules, trailing_comments)| {
-            ItemKind::Concept(ConceptDecl {
-                name,
-                params,
-                result,
-                rules,
-                trailing_comments,
-            })
-        })
-}
-
-fn trp_decl() -> impl Strategy<Value = ItemKind> {
-    let action = (
-        lower(),
-        prop::option::of(prop::collection::vec(term(), 0..3)),
-    )
-        .prop_map(|(name, args)| ActionRef {
-            name,
-            args,
-            span: sp(),
-        });
-    let kind = prop_oneof![
-        nonempty_body().prop_map(|condition| TrpRuleKind::Goal { condition }),
-        (action, body()).prop_map(|(action, condition)| TrpRuleKind::Action { action, condition }),
-    ];
-    let rule = (docs(), comments(), kind).prop_map(|(docs, comments, kind)| TrpRule {
-        docs,
-        comments,
-        kind,
-        span: sp(),
+fn concept_decl() -> impl Strategy<Value = Item> {
+    let rule = (docs(), comments(), term(), body()).prop_map(|(docs, comments, value, body)| {
+        annotated(
+            build::value_rule(value, body),
+            &docs,
+            &comments,
+            ValueRule::with_docs,
+            ValueRule::with_comment,
+        )
     });
     (
         lower(),
         params(),
-        ty(),
-        prop::collection::vec(rule, 0..5),
+        upper(),
+        prop::collection::vec(rule, 0..4),
         comments(),
     )
-        .prop_map(|(name, params, result, rules, trailing_comments)| {
-            ItemKind::Trp(TrpDecl {
-                name,
-                params,
-                result,
-                rules,
-                trailing_comments,
-            })
+        .prop_map(|(name, params, result, rules, trailing)| {
+            let mut item = ok(build::concept(&name, params, &result, rules));
+            if let ItemKind::Concept(c) = &mut item.kind {
+                c.trailing_comments = comment_nodes(trailing);
+            }
+            item
         })
 }
 
-fn learn_decl() -> impl Strategy<Value = ItemKind> {
-    let mode_arg = || {
-        (mode(), ty()).prop_map(|(mode, ty)| ModeArg {
-            mode,
-            ty,
-            span: sp(),
+fn trp_decl() -> impl Strategy<Value = Item> {
+    let action_rule = (
+        lower(),
+        prop::option::of(prop::collection::vec(term(), 0..3)),
+        body(),
+    )
+        .prop_map(|(name, args, condition)| match args {
+            Some(args) => ok(build::action_with_args(&name, args, condition)),
+            None => ok(build::action(&name, condition)),
+        });
+    let rule = prop_oneof![nonempty_body().prop_map(build::goal), action_rule];
+    let rule = (docs(), comments(), rule).prop_map(|(docs, comments, rule)| {
+        annotated(
+            rule,
+            &docs,
+            &comments,
+            TrpRule::with_docs,
+            TrpRule::with_comment,
+        )
+    });
+    (
+        lower(),
+        params(),
+        upper(),
+        prop::collection::vec(rule, 0..5),
+        comments(),
+    )
+        .prop_map(|(name, params, result, rules, trailing)| {
+            let mut item = ok(build::trp(&name, params, rules));
+            if let ItemKind::Trp(t) = &mut item.kind {
+                // The grammar takes any result type (the checker wants `Action`).
+                t.result = TypeRef {
+                    name: ident(result),
+                };
+                t.trailing_comments = comment_nodes(trailing);
+            }
+            item
         })
-    };
+}
+
+fn learn_decl() -> impl Strategy<Value = Item> {
+    let mode_arg = || (mode(), upper());
     let mode_decl = || {
         (
+            any::<bool>(),
             lower(),
             prop::collection::vec(mode_arg(), 0..4),
             prop::option::of(mode_arg()),
         )
-            .prop_map(|(name, args, result)| ModeDecl { name, args, result })
-    };
-    let setting = (lower(), term()).prop_map(|(name, value)| Setting {
-        name,
-        value,
-        span: sp(),
-    });
-    let kind = prop_oneof![
-        mode_decl().prop_map(LearnEntryKind::Head),
-        mode_decl().prop_map(LearnEntryKind::Body),
-        prop::collection::vec(ty(), 1..4).prop_map(LearnEntryKind::Compare),
-        prop::collection::vec(setting, 1..4).prop_map(LearnEntryKind::Set),
-    ];
-    let entry = (comments(), kind).prop_map(|(comments, kind)| LearnEntry {
-        comments,
-        kind,
-        span: sp(),
-    });
-    (lower(), prop::collection::vec(entry, 0..5), comments()).prop_map(
-        |(target, entries, trailing_comments)| {
-            ItemKind::Learn(LearnDecl {
-                target,
-                entries,
-                trailing_comments,
+            .prop_map(|(head, name, args, result)| {
+                let args: Vec<(Mode, &str)> = args.iter().map(|(m, t)| (*m, t.as_str())).collect();
+                let result = result.as_ref().map(|(m, t)| (*m, t.as_str()));
+                if head {
+                    ok(build::head_mode(&name, &args, result))
+                } else {
+                    ok(build::body_mode(&name, &args, result))
+                }
             })
-        },
+    };
+    let kind = prop_oneof![
+        mode_decl(),
+        prop::collection::vec(upper(), 1..4)
+            .prop_map(|types| ok(build::compare_types(&strs(&types)))),
+        prop::collection::vec((lower(), term()), 1..4).prop_map(|settings| {
+            ok(build::settings(
+                settings
+                    .iter()
+                    .map(|(n, v)| (n.as_str(), v.clone()))
+                    .collect(),
+            ))
+        }),
+    ];
+    (
+        lower(),
+        prop::collection::vec((comments(), kind), 0..5),
+        comments(),
     )
+        .prop_map(|(target, entries, trailing)| {
+            let kinds = entries.iter().map(|(_, k)| k.clone()).collect();
+            let mut item = ok(build::learn(&target, kinds));
+            if let ItemKind::Learn(l) = &mut item.kind {
+                for (e, (comments, _)) in l.entries.iter_mut().zip(entries) {
+                    e.comments = comment_nodes(comments);
+                }
+                l.trailing_comments = comment_nodes(trailing);
+            }
+            item
+        })
 }
 
 fn item() -> impl Strategy<Value = Item> {
-    let kind = prop_oneof![
+    let item = prop_oneof![
         use_decl(),
         enum_decl(),
         pred_decl(),
@@ -325,23 +366,19 @@ fn item() -> impl Strategy<Value = Item> {
         trp_decl(),
         learn_decl()
     ];
-    (docs(), comments(), kind).prop_map(|(docs, comments, kind)| Item {
-        docs,
-        comments,
-        kind,
-        span: sp(),
+    (docs(), comments(), item).prop_map(|(docs, comments, item)| {
+        annotated(item, &docs, &comments, Item::with_docs, Item::with_comment)
     })
 }
 
 fn module() -> impl Strategy<Value = Module> {
-    (docs(), prop::collection::vec(item(), 0..6), comments()).prop_map(
-        |(docs, items, trailing_comments)| Module {
-            docs,
-            items,
-            trailing_comments,
-            span: sp(),
-        },
-    )
+    (docs(), prop::collection::vec(item(), 0..6), comments()).prop_map(|(docs, items, trailing)| {
+        let mut m = ok(build::module(items).with_docs(&strs(&docs)));
+        for c in &trailing {
+            m = ok(m.with_trailing_comment(c));
+        }
+        m
+    })
 }
 
 proptest! {
@@ -353,6 +390,11 @@ proptest! {
         let parsed = parse(&printed);
         prop_assert!(parsed.errors.is_empty(), "errors {:?} in\n{}", parsed.errors, printed);
         prop_assert_eq!(parsed.module.without_spans(), m.without_spans(), "printed:\n{}", printed);
+        // Structural equality agrees, in every mode, and hashes alike.
+        for mode in [Equivalence::WITH_COMMENTS, Equivalence::STRUCTURAL, Equivalence::UP_TO_RENAMING] {
+            prop_assert!(mode.eq(&parsed.module, &m), "{:?}", mode);
+            prop_assert_eq!(mode.hash_u64(&parsed.module), mode.hash_u64(&m));
+        }
         prop_assert_eq!(print(&parsed.module), printed);
     }
 }
