@@ -362,7 +362,16 @@ pub fn use_names(path: &[&str], names: &[&str]) -> BuildResult<Item> {
     let names = names
         .iter()
         .map(|n| {
-            lower("imported name", n).or_else(|_| checked("imported name", n, Spelling::Upper))
+            lower("imported name", n)
+                .or_else(|_| checked("imported name", n, Spelling::Upper))
+                .map_err(|_| {
+                    error(
+                        "imported name",
+                        n,
+                        "it must be a lower-case name that is not a keyword (a predicate, \
+                         concept or TRP) or an upper-case one (a type)",
+                    )
+                })
         })
         .collect::<BuildResult<Vec<_>>>()?;
     Ok(item(ItemKind::Use(UseDecl {
@@ -711,6 +720,11 @@ mod tests {
         assert!(enumeration("Zone", &["obstacle", "Free"]).is_err());
         assert!(use_names(&[], &["x"]).is_err());
         assert!(use_names(&["nav"], &["State", "closest_obst"]).is_ok());
+        assert!(use_names(&["nav"], &["not"])
+            .unwrap_err()
+            .reason
+            .contains("keyword"));
+        assert!(use_names(&["Nav"], &["x"]).is_err());
         assert!(not(vec![]).is_err());
         assert!(number(f64::NAN).is_err() && quantity(f64::INFINITY, Some(Unit::M)).is_err());
         assert!(symbol("go_fwd").is_ok());
