@@ -47,6 +47,8 @@ pub const EMPTY_MODULE: &str = "E0130";
 pub const TOO_MANY_DIAGNOSTICS: &str = "E0131";
 pub const HEAD_EXPRESSION: &str = "E0132";
 pub const TOO_DEEP: &str = "E0133";
+pub const UNKNOWN_SETTING: &str = "E0134";
+pub const BAD_SETTING: &str = "E0135";
 /// Re-exported from the grammar so the loader can use it for unreadable imports.
 pub const INVALID_UTF8: &str = trp_grammar::error::INVALID_UTF8;
 
@@ -227,6 +229,16 @@ pub const CODES: &[CodeInfo] = &[
         code: TOO_DEEP,
         title: "calls nested too deeply",
         explanation: "The interpreter allows 128 levels of nesting in one tick: every call of a TRP, concept or predicate, every `not` and every generator (`landmark(S, L)`) is one level, and a predicate call or generator stays open while the rest of its condition runs (later literals are tried for each of its solutions). The program is not recursive, so the checker computes the deepest nesting of each TRP and rejects one that would exceed the limit, instead of letting every tick fail at run time.\n\n```trp\npred p0(X: State) { p0(X) :- p1(X). }\npred p1(X: State) { p1(X) :- p2(X). }\n// ... p2 to p299 likewise ...\npred p300(X: State) { p300(_). }\ntrp a(S: State) -> Action { stop :- p0(S). go_fwd. }   // error: 302 levels\n```\n\nFix: flatten the chain: let one predicate test several literals instead of calling the next, or split a long condition into concepts.",
+    },
+    CodeInfo {
+        code: UNKNOWN_SETTING,
+        title: "unknown learning setting",
+        explanation: "A `set` entry of a `learn` block names a setting the learners do not have. The settings are Aleph's: `noise`, `minpos`, `minacc`, `evalfn`, `clauselength`, `nodes`, `i` and `recall` (see the language reference for their meanings and defaults). A misspelt name would otherwise leave the setting at its default without a word.\n\n```trp\nlearn wander {\n    head wander(+State) -> #Action;\n    set nosie = 0.05;   // error: did you mean `noise`?\n}\n```\n\nFix: `set noise = 0.05;`",
+    },
+    CodeInfo {
+        code: BAD_SETTING,
+        title: "bad value for a learning setting",
+        explanation: "A setting of a `learn` block has a value of the wrong kind or out of its range, or is set twice. `noise` and `minacc` take a number from 0 to 1; `minpos`, `clauselength`, `nodes` and `i` take a whole number within their range; `recall` a whole number or `all`; `evalfn` one of `coverage`, `compression`, `laplace`. None takes a unit.\n\n```trp\nlearn wander {\n    head wander(+State) -> #Action;\n    set noise = -5, minpos = abc, clauselength = 1e308;   // three errors\n}\n```\n\nFix: `set noise = 0.05, minpos = 5, clauselength = 4;`",
     },
     CodeInfo {
         code: SHADOWED_RULE,

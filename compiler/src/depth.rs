@@ -251,6 +251,37 @@ pub fn trp_depths(program: &Program) -> Vec<u64> {
     (0..program.trps.len()).map(|t| costs[t].peak).collect()
 }
 
+/// The longest chain of fired rules a tick of each TRP records (1 for a TRP that delegates to
+/// no other), by TRP index: the depth of the delegation hierarchy below it, never more than
+/// [`MAX_DEPTH`]. The interpreter sizes a [`trp_runtime::Decision`]'s chain from it, so a tick
+/// never grows the chain.
+pub fn chain_depths(program: &Program) -> Vec<u64> {
+    let nodes = Nodes {
+        program,
+        concepts: program.concepts.len(),
+        preds: program.preds.len(),
+    };
+    let trps = program.trps.len();
+    let mut depth = vec![0u64; trps];
+    // Callees first, so a delegate's depth is known before its delegators'. (A cycle, which
+    // the checker rejects, would only make a depth an underestimate: the chain then grows.)
+    for node in callees_first(&nodes).into_iter().filter(|&n| n < trps) {
+        let below = program.trps[node]
+            .rules
+            .iter()
+            .filter_map(|r| match &r.kind {
+                RuleKind::Action(ActionTarget::Trp { trp, .. }) => {
+                    depth.get(trp.0 as usize).copied()
+                }
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0);
+        depth[node] = below.saturating_add(1).min(u64::from(MAX_DEPTH));
+    }
+    depth
+}
+
 /// Names shown at most in a chain: the first and last few.
 const CHAIN_SHOWN: usize = 12;
 

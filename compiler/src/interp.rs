@@ -12,8 +12,10 @@
 //! that breaks the IR's contract (a register out of its frame, a wrong arity) fails. Any of
 //! these aborts the tick with `stop` and `no_rule = true`, and [`Interpreter::fault`] says why.
 //!
-//! Steady-state ticks do not allocate, apart from the returned [`Decision`]'s chain: the
-//! register file and the memo table are reused between ticks.
+//! Steady-state ticks through [`Controller::tick_into`] allocate nothing: the register file and
+//! the memo table are reused between ticks, and the chain of fired rules is written into the
+//! caller's [`Decision`], whose chain [`Controller::new_decision`] sizes from the program's
+//! static delegation depth ([`crate::depth::chain_depths`]).
 
 use crate::ir::{
     ActionTarget, CmpOp, ConceptId, MemoCall, MemoId, Op, Operand, Program, Reg, RuleKind, TrpId,
@@ -96,6 +98,8 @@ pub struct Interpreter {
     top: TrpId,
     /// The top TRP's arguments: the tick's state for each parameter.
     top_args: Vec<Value>,
+    /// The longest chain of fired rules a tick can record (see [`crate::depth::chain_depths`]).
+    chain_capacity: usize,
     machine: Machine,
     faulted_ticks: u64,
     first_fault: Option<Fault>,
@@ -114,10 +118,14 @@ impl Interpreter {
         }
         let top_args = vec![Value::State; trp.params.len()];
         let machine = Machine::new(&program);
+        let chain_capacity = crate::depth::chain_depths(&program)
+            .get(top.0 as usize)
+            .map_or(1, |&d| usize::try_from(d).unwrap_or(1));
         Ok(Interpreter {
             program,
             top,
             top_args,
+            chain_capacity,
             machine,
             faulted_ticks: 0,
             first_fault: None,
@@ -152,27 +160,35 @@ impl Interpreter {
 
 impl Controller for Interpreter {
     fn tick(&mut self, state: &State) -> Decision {
+        let mut decision = self.new_decision();
+        self.tick_into(state, &mut decision);
+        decision
+    }
+
+    fn tick_into(&mut self, state: &State, out: &mut Decision) {
         let m = &mut self.machine;
         m.start_tick();
+        out.chain.clear();
         let args = Args::Values(&self.top_args);
-        let outcome = m.run_trp(&self.program, state, self.top, args, true);
-        let chain = std::mem::take(&mut m.chain);
+        let outcome = m.run_trp(&self.program, state, self.top, args, Some(&mut out.chain));
         if let Some(f) = m.fault {
             self.faulted_ticks += 1;
             self.first_fault.get_or_insert(f);
         }
         match outcome {
-            Some(action) if m.fault.is_none() => Decision {
-                action,
-                chain,
-                no_rule: false,
-            },
-            _ => Decision {
-                action: Action::Stop,
-                chain,
-                no_rule: true,
-            },
+            Some(action) if m.fault.is_none() => {
+                out.action = action;
+                out.no_rule = false;
+            }
+            _ => {
+                out.action = Action::Stop;
+                out.no_rule = true;
+            }
         }
+    }
+
+    fn new_decision(&self) -> Decision {
+        Decision::with_chain_capacity(self.chain_capacity)
     }
 
     fn trp_name(&self, trp: u32) -> &str {
@@ -224,7 +240,6 @@ struct Machine {
     /// Outputs of memo slot `i` live at `memo_values[memo_offset[i]..]`.
     memo_offset: Vec<usize>,
     memo_values: Vec<Value>,
-    chain: Vec<Firing>,
     depth: u32,
     steps: u64,
     fault: Option<Fault>,
@@ -244,7 +259,6 @@ impl Machine {
             memo_state: vec![MemoState::Unset; program.memo_slots.len()],
             memo_offset,
             memo_values: vec![Value::Bool(false); total],
-            chain: Vec::new(),
             depth: 0,
             steps: 0,
             fault: None,
@@ -406,7 +420,7 @@ impl Machine {
                     }
                 }
                 Op::EvalTrp { trp, args, out } => {
-                    match self.run_trp(prog, state, *trp, Args::Operands(args, frame), false) {
+                    match self.run_trp(prog, state, *trp, Args::Operands(args, frame), None) {
                         Some(a) => self.write(frame, *out, Value::Action(a)),
                         None => false,
                     }
@@ -611,14 +625,14 @@ impl Machine {
     }
 
     /// Tick TRP `id`: the action it answers (following delegation), or `None` when no rule
-    /// applies (or the tick faulted). With `record`, fired rules are appended to the chain.
+    /// applies (or the tick faulted). With a `chain`, fired rules are appended to it.
     fn run_trp(
         &mut self,
         prog: &Program,
         state: &State,
         id: TrpId,
         args: Args<'_>,
-        record: bool,
+        mut chain: Option<&mut Vec<Firing>>,
     ) -> Option<Action> {
         let Some(trp) = prog.trp(id) else {
             self.fail(Fault::MalformedIr);
@@ -641,8 +655,8 @@ impl Machine {
                         }
                         continue;
                     }
-                    if record {
-                        self.chain.push(Firing {
+                    if let Some(chain) = chain.as_deref_mut() {
+                        chain.push(Firing {
                             trp: id.0,
                             rule: u32::try_from(index).unwrap_or(u32::MAX),
                         });
@@ -651,7 +665,7 @@ impl Machine {
                         RuleKind::Goal => Some(Action::Nil),
                         RuleKind::Action(ActionTarget::Primitive(a)) => Some(*a),
                         RuleKind::Action(ActionTarget::Trp { trp, args }) => {
-                            self.run_trp(prog, state, *trp, Args::Operands(args, frame), record)
+                            self.run_trp(prog, state, *trp, Args::Operands(args, frame), chain)
                         }
                     };
                     break;
@@ -762,7 +776,7 @@ impl Machine {
                 self.eval_concept(prog, state, *concept, Args::Values(args))
             }
             MemoCall::Trp { trp, args } => self
-                .run_trp(prog, state, *trp, Args::Values(args), false)
+                .run_trp(prog, state, *trp, Args::Values(args), None)
                 .map(Value::Action),
         };
         match (result, self.memo_values.get_mut(offset)) {

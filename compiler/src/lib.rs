@@ -29,6 +29,7 @@
 //! assert!(text.contains("write `-1.51 rad` or `-86.5 deg`"));
 //! ```
 
+pub mod bias;
 pub mod codes;
 pub mod depth;
 pub mod diagnostics;
@@ -64,6 +65,8 @@ pub struct Compilation {
     /// Errors and warnings found but not kept (past [`MAX_DIAGNOSTICS_PER_FILE`] in a file).
     pub hidden: (usize, usize),
     pub program: Option<ir::Program>,
+    /// The checked `learn` blocks (see [`bias`]), in module and item order.
+    pub biases: Vec<bias::Bias>,
 }
 
 impl Compilation {
@@ -127,7 +130,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     let mut res = types::check(&loaded, &symbols, &mut diagnostics);
     modes::check(&loaded, &symbols, &res, &mut diagnostics);
     hierarchy::check(&loaded, &symbols, &res, &mut diagnostics);
-    learn::check(&loaded, &symbols, &mut res, &mut diagnostics);
+    let biases = learn::check(&loaded, &symbols, &mut res, &mut diagnostics);
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
     // Lints in a file with errors would mostly repeat them in other words.
     let broken_files: std::collections::HashSet<usize> = diagnostics
@@ -162,6 +165,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
         diagnostics,
         hidden,
         program,
+        biases,
     }
 }
 

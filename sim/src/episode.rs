@@ -86,13 +86,22 @@ pub enum Driver<'a> {
 }
 
 impl Driver<'_> {
-    fn decide(&mut self, sim: &Sim, state: &State) -> Decision {
+    /// Decide into `out` (one `Decision` reused for the whole episode, so a TRP's ticks do
+    /// not allocate).
+    fn decide(&mut self, sim: &Sim, state: &State, out: &mut Decision) {
         match self {
-            Driver::Program(c) => c.tick(state),
+            Driver::Program(c) => c.tick_into(state, out),
             Driver::Teacher(d) => {
                 d.observe(sim);
-                d.tick(state)
+                d.tick_into(state, out)
             }
+        }
+    }
+
+    fn new_decision(&self) -> Decision {
+        match self {
+            Driver::Program(c) => c.new_decision(),
+            Driver::Teacher(d) => d.new_decision(),
         }
     }
 }
@@ -117,9 +126,10 @@ pub fn run(
 ) -> std::io::Result<Summary> {
     let start = sim.pose();
     let trap = trap_of(sim.world(), start);
+    let mut d = driver.new_decision();
     let outcome = loop {
         let state = perception.state(sim);
-        let d = driver.decide(sim, &state);
+        driver.decide(sim, &state, &mut d);
         sink(&sim.record(Some(d.action)))?;
         if d.no_rule {
             break Outcome::NoRule;

@@ -1,0 +1,67 @@
+//! A checked `learn` block is handed over as data: the `Bias` of examples/nav/wander.trp.
+
+use std::path::PathBuf;
+use trp_compiler::bias::{ArgMode, EvalFn, Recall, Settings};
+use trp_compiler::symbols::Type;
+
+#[test]
+fn wander_has_its_bias_as_data() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav/wander.trp");
+    let c = trp_compiler::compile_files(&[path]);
+    assert!(!c.has_errors());
+    let [bias] = c.biases.as_slice() else {
+        panic!("one learn block, got {:?}", c.biases);
+    };
+    assert_eq!(bias.target_name, "wander");
+    let head = bias.head.as_ref().expect("a head");
+    assert_eq!(head.name, "wander");
+    assert_eq!(head.args.len(), 1);
+    assert_eq!(head.args[0].mode, ArgMode::Input);
+    assert_eq!(head.args[0].ty, Type::State);
+    let result = head.result.expect("-> #Action");
+    assert_eq!((result.mode, result.ty), (ArgMode::Constant, Type::Action));
+    assert!(!bias.body.is_empty());
+    let closest = bias
+        .body
+        .iter()
+        .find(|m| m.name == "closest_obst")
+        .expect("closest_obst in the body");
+    let modes: Vec<char> = closest.args.iter().map(|a| a.mode.symbol()).collect();
+    assert_eq!(modes, ['+', '-', '-', '-']);
+    assert_eq!(closest.recall, Recall::All);
+    assert_eq!(bias.compare, [Type::Radians]);
+    let s = bias.settings;
+    assert_eq!((s.noise, s.minpos, s.clauselength), (0.05, 5, 4));
+    // The rest are Aleph's defaults.
+    let d = Settings::default();
+    assert_eq!(
+        (s.minacc, s.evalfn, s.nodes, s.i),
+        (d.minacc, EvalFn::Coverage, 5000, 2)
+    );
+    assert_eq!(bias.explicit, ["noise", "minpos", "clauselength"]);
+}
+
+#[test]
+fn recall_and_evalfn_settings_reach_the_bias() {
+    let c = trp_compiler::compile_source(
+        "b.trp",
+        "use nav::{State, Meters, closest_obst};\n\
+         trp w(S: State) -> Action { go_fwd. }\n\
+         learn w {\n\
+             head w(+State) -> #Action;\n\
+             body closest_obst(+State, -Landmark, -Meters, -Radians);\n\
+             set recall = 2, evalfn = laplace, nosie = 1;\n\
+         }\n",
+    );
+    // The misspelt setting is an error, but the block's other settings are still read.
+    assert_eq!(
+        c.error_count(),
+        1,
+        "{}",
+        c.render(false, Default::default())
+    );
+    assert_eq!(c.diagnostics[0].code, trp_compiler::codes::UNKNOWN_SETTING);
+    let bias = &c.biases[0];
+    assert_eq!(bias.settings.evalfn, EvalFn::Laplace);
+    assert_eq!(bias.body[0].recall, Recall::AtMost(2));
+}
