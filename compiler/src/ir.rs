@@ -43,7 +43,9 @@
 //! rest nested innermost (or a closure / callback per solution).
 
 mod display;
+mod typecheck;
 mod validate;
+pub mod visit;
 
 pub use trp_grammar::ast::CmpOp;
 use trp_runtime::nav::Builtin;
@@ -123,6 +125,31 @@ pub enum Value {
     Enum(EnumId, u32),
 }
 
+impl Value {
+    /// The static type of a constant: numbers are [`Type::Real`] whatever their unit (the unit
+    /// is the register's or parameter's type; a constant only carries SI magnitudes).
+    pub fn ty(&self) -> Type {
+        match self {
+            Value::Num(_) => Type::Real,
+            Value::Bool(_) => Type::Bool,
+            Value::Action(_) => Type::Action,
+            Value::Kind(_) => Type::LandmarkKind,
+            Value::Landmark(_) => Type::Landmark,
+            Value::Pose(_) => Type::Pose,
+            Value::Point(_) => Type::Point,
+            Value::State => Type::State,
+            Value::Enum(e, _) => Type::Enum(*e),
+        }
+    }
+}
+
+impl Type {
+    /// A number of some unit.
+    pub fn is_numeric(self) -> bool {
+        matches!(self, Type::Meters | Type::Radians | Type::Real)
+    }
+}
+
 /// What an op reads: a register of the current frame or a constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Operand {
@@ -168,6 +195,10 @@ pub struct Trp {
 pub struct Rule {
     pub kind: RuleKind,
     pub cond: Cond,
+    /// The static type of each register this rule uses (parameters first), from the checked
+    /// signatures; see [`Program::check_types`]. Rules of one TRP share the frame but not its
+    /// types: `r3` may be a `Landmark` in one rule and `Meters` in the next.
+    pub regs: Vec<Type>,
     pub source: Source,
 }
 
@@ -305,6 +336,8 @@ pub struct Concept {
 pub struct ConceptRule {
     pub value: Operand,
     pub cond: Cond,
+    /// The static type of each register the rule uses, as [`Rule::regs`].
+    pub regs: Vec<Type>,
     pub source: Source,
 }
 
@@ -347,6 +380,8 @@ pub struct PredClause {
     pub inputs: Vec<Reg>,
     pub body: Cond,
     pub outputs: Vec<Operand>,
+    /// The static type of each register of the clause's frame, as [`Rule::regs`].
+    pub regs: Vec<Type>,
     pub source: Source,
 }
 

@@ -7,8 +7,12 @@
 //! register plus an equality test. Parameter registers are never written, which is what
 //! [`Program::memoize`] relies on to share tick-invariant calls (run at the end).
 //!
-//! Lowering trusts the checker but never panics: a name it cannot resolve lowers to a
-//! condition that fails.
+//! Every register gets a static type ([`ir::Rule::regs`]) from the checked signatures: a
+//! parameter its declared type, a call's output the type of the parameter it binds, `X = t`
+//! the type of `t`.
+//!
+//! Lowering trusts the checker but never panics: a name it cannot resolve, or a register it
+//! cannot type (neither happens after a clean check), lowers to a condition that fails.
 
 use crate::diagnostics::SourceFiles;
 use crate::ir::{
@@ -87,8 +91,8 @@ pub fn lower(
                 let mut frame_max = sig.params.len() as u32;
                 let mut rules = Vec::new();
                 for rule in &t.rules {
-                    let mut f = Frame::new(def.module, sig);
-                    let (kind, cond) = match &rule.kind {
+                    let mut f = Frame::new(def.module, sig, lw.param_types(sig));
+                    let (kind, mut cond) = match &rule.kind {
                         TrpRuleKind::Goal { condition } => {
                             (RuleKind::Goal, lw.cond(&mut f, condition))
                         }
@@ -99,9 +103,11 @@ pub fn lower(
                         }
                     };
                     frame_max = frame_max.max(f.next);
+                    let regs = f.finish(&mut cond);
                     rules.push(ir::Rule {
                         kind,
                         cond,
+                        regs,
                         source: lw.source(def.module, rule.span),
                     });
                 }
@@ -116,14 +122,17 @@ pub fn lower(
             (ItemKind::Concept(c), Some(Target::Concept(_))) => {
                 let mut frame_max = sig.params.len() as u32;
                 let mut rules = Vec::new();
+                let result = sig.result.map(|t| lw.ty(t));
                 for rule in &c.rules {
-                    let mut f = Frame::new(def.module, sig);
+                    let mut f = Frame::new(def.module, sig, lw.param_types(sig));
                     let mut cond = lw.cond(&mut f, &rule.body);
-                    let value = lw.operand(&mut f, &rule.value, &mut cond.ops);
+                    let value = lw.operand(&mut f, &rule.value, &mut cond.ops, result);
                     frame_max = frame_max.max(f.next);
+                    let regs = f.finish(&mut cond);
                     rules.push(ConceptRule {
                         value,
                         cond,
+                        regs,
                         source: lw.source(def.module, rule.span),
                     });
                 }
@@ -195,10 +204,12 @@ struct Frame<'a> {
     /// Variables by name, borrowed from the syntax tree (no allocation per variable).
     vars: HashMap<&'a str, Reg>,
     next: u32,
+    /// The type of each register so far (`None`: lowering could not tell).
+    types: Vec<Option<ir::Type>>,
 }
 
 impl<'a> Frame<'a> {
-    fn new(module: ModuleId, sig: &'a Signature) -> Self {
+    fn new(module: ModuleId, sig: &'a Signature, params: Vec<ir::Type>) -> Self {
         let vars = sig
             .params
             .iter()
@@ -209,13 +220,38 @@ impl<'a> Frame<'a> {
             module,
             vars,
             next: sig.params.len() as u32,
+            types: params.into_iter().map(Some).collect(),
         }
     }
 
-    fn fresh(&mut self) -> Reg {
+    fn fresh(&mut self, ty: Option<ir::Type>) -> Reg {
         let r = Reg(self.next);
         self.next += 1;
+        self.types.push(ty);
         r
+    }
+
+    fn reg_ty(&self, r: Reg) -> Option<ir::Type> {
+        self.types.get(r.0 as usize).copied().flatten()
+    }
+
+    /// The type of what an operand reads.
+    fn operand_ty(&self, o: &Operand) -> Option<ir::Type> {
+        match o {
+            Operand::Reg(r) => self.reg_ty(*r),
+            Operand::Const(v) => Some(v.ty()),
+        }
+    }
+
+    /// The registers' types; a register without one makes `cond` fail (see the module docs).
+    fn finish(&self, cond: &mut Cond) -> Vec<ir::Type> {
+        if self.types.iter().any(Option::is_none) {
+            cond.ops.push(fail_op());
+        }
+        self.types
+            .iter()
+            .map(|t| t.unwrap_or(ir::Type::Bool))
+            .collect()
     }
 }
 
@@ -252,6 +288,22 @@ impl<'a> Lowerer<'a> {
                 Some(Target::Enum(e)) => ir::Type::Enum(*e),
                 _ => ir::Type::LandmarkKind,
             },
+        }
+    }
+
+    fn param_types(&self, sig: &Signature) -> Vec<ir::Type> {
+        sig.params.iter().map(|p| self.ty(p.ty)).collect()
+    }
+
+    /// The type of a value written as `t` (a number's unit is its type).
+    fn term_ty(&self, f: &Frame<'a>, t: &Term, read_as: &Operand) -> Option<ir::Type> {
+        match t {
+            Term::Number { unit, .. } => Some(match unit {
+                Some(Unit::M) => ir::Type::Meters,
+                Some(Unit::Rad | Unit::Deg) => ir::Type::Radians,
+                None => ir::Type::Real,
+            }),
+            _ => f.operand_ty(read_as),
         }
     }
 
@@ -308,8 +360,8 @@ impl<'a> Lowerer<'a> {
                     for (var, other) in [(lhs, rhs), (rhs, lhs)] {
                         if let Term::Var(v) = var {
                             if !f.vars.contains_key(v.name.as_str()) {
-                                let src = self.operand(f, other, ops);
-                                let dst = f.fresh();
+                                let src = self.operand(f, other, ops, None);
+                                let dst = f.fresh(self.term_ty(f, other, &src));
                                 f.vars.insert(&v.name, dst);
                                 ops.push(Op::Move { dst, src });
                                 return;
@@ -317,8 +369,9 @@ impl<'a> Lowerer<'a> {
                         }
                     }
                 }
-                let l = self.operand(f, lhs, ops);
-                let r = self.operand(f, rhs, ops);
+                let l = self.operand(f, lhs, ops, None);
+                let want = self.term_ty(f, lhs, &l);
+                let r = self.operand(f, rhs, ops, want);
                 ops.push(Op::Compare {
                     lhs: l,
                     op: *op,
@@ -345,20 +398,20 @@ impl<'a> Lowerer<'a> {
     ) -> Option<Reg> {
         let sig = self.symbols.sig(def);
         let mut inputs = Vec::new();
-        let mut out_terms: Vec<&Term> = Vec::new();
+        let mut out_terms: Vec<(&Term, ir::Type)> = Vec::new();
         for (a, p) in args.iter().zip(&sig.params) {
             if p.mode == Mode::Out {
-                out_terms.push(a);
+                out_terms.push((a, self.ty(p.ty)));
             } else {
-                inputs.push(self.operand(f, a, ops));
+                inputs.push(self.operand(f, a, ops, Some(self.ty(p.ty))));
             }
         }
         // Outputs go to fresh registers; binding a variable that is already bound becomes a test.
         let mut outputs = Vec::new();
         // Constants and calls in output positions are compared after the call.
         let mut tests: Vec<(Reg, &Term)> = Vec::new();
-        for t in &out_terms {
-            let r = f.fresh();
+        for &(t, ty) in &out_terms {
+            let r = f.fresh(Some(ty));
             outputs.push(r);
             match t {
                 Term::Var(v) if !f.vars.contains_key(v.name.as_str()) => {
@@ -368,12 +421,13 @@ impl<'a> Lowerer<'a> {
                 other => tests.push((r, other)),
             }
         }
-        let result = if want_result && sig.result.is_some() {
-            let r = f.fresh();
-            outputs.push(r);
-            Some(r)
-        } else {
-            None
+        let result = match sig.result {
+            Some(t) if want_result => {
+                let r = f.fresh(Some(self.ty(t)));
+                outputs.push(r);
+                Some(r)
+            }
+            _ => None,
         };
         match self.targets.get(&def) {
             Some(Target::Builtin(Builtin::Landmark)) => match (inputs.first(), outputs.first()) {
@@ -409,7 +463,7 @@ impl<'a> Lowerer<'a> {
             _ => ops.push(fail_op()),
         }
         for (r, expected) in tests {
-            let rhs = self.operand(f, expected, ops);
+            let rhs = self.operand(f, expected, ops, f.reg_ty(r));
             ops.push(Op::Compare {
                 lhs: Operand::Reg(r),
                 op: CmpOp::Eq,
@@ -419,27 +473,34 @@ impl<'a> Lowerer<'a> {
         result
     }
 
-    /// A term that is read: a register or a constant (calls are emitted first).
-    fn operand(&self, f: &mut Frame<'a>, t: &'a Term, ops: &mut Vec<Op>) -> Operand {
+    /// A term that is read: a register or a constant (calls are emitted first). `expected`
+    /// types a register the term cannot (an unbound variable, which checking rejects).
+    fn operand(
+        &self,
+        f: &mut Frame<'a>,
+        t: &'a Term,
+        ops: &mut Vec<Op>,
+        expected: Option<ir::Type>,
+    ) -> Operand {
         match t {
             Term::Var(v) => match f.vars.get(v.name.as_str()) {
                 Some(r) => Operand::Reg(*r),
                 None => {
-                    let r = f.fresh();
+                    let r = f.fresh(expected);
                     f.vars.insert(&v.name, r);
                     Operand::Reg(r)
                 }
             },
-            Term::Wildcard(_) => Operand::Reg(f.fresh()),
+            Term::Wildcard(_) => Operand::Reg(f.fresh(expected)),
             Term::Number { .. } | Term::Symbol(_) => Operand::Const(self.constant(f.module, t)),
             Term::Call { name, args, .. } => match self.res.def(f.module, name.span) {
                 Some(def) => match self.call(f, def, args, ops, true) {
                     Some(r) => Operand::Reg(r),
-                    None => Operand::Reg(f.fresh()),
+                    None => Operand::Reg(f.fresh(expected)),
                 },
                 None => {
                     ops.push(fail_op());
-                    Operand::Reg(f.fresh())
+                    Operand::Reg(f.fresh(expected))
                 }
             },
         }
@@ -481,10 +542,15 @@ impl<'a> Lowerer<'a> {
                 let Some(Target::Trp(trp)) = self.targets.get(&def).copied() else {
                     return ActionTarget::Primitive(trp_runtime::Action::Stop);
                 };
+                let callee = self.symbols.sig(def);
                 let args = match &action.args {
                     Some(args) => args
                         .iter()
-                        .map(|a| self.operand(f, a, &mut cond.ops))
+                        .enumerate()
+                        .map(|(i, a)| {
+                            let want = callee.params.get(i).map(|p| self.ty(p.ty));
+                            self.operand(f, a, &mut cond.ops, want)
+                        })
                         .collect(),
                     None => (0..own.params.len() as u32)
                         .map(|i| Operand::Reg(Reg(i)))
@@ -506,6 +572,7 @@ impl<'a> Lowerer<'a> {
             module,
             vars: HashMap::new(),
             next: 0,
+            types: Vec::new(),
         };
         let mut inputs = Vec::new();
         let mut prologue = Vec::new();
@@ -513,7 +580,7 @@ impl<'a> Lowerer<'a> {
             if p.mode == Mode::Out {
                 continue;
             }
-            let r = f.fresh();
+            let r = f.fresh(Some(self.ty(p.ty)));
             inputs.push(r);
             match arg {
                 Term::Var(v) => match f.vars.get(v.name.as_str()) {
@@ -543,17 +610,22 @@ impl<'a> Lowerer<'a> {
         let mut outputs = Vec::new();
         for (arg, p) in clause.args.iter().zip(&sig.params) {
             if p.mode == Mode::Out {
-                outputs.push(self.operand(&mut f, arg, &mut ops));
+                let want = Some(self.ty(p.ty));
+                outputs.push(self.operand(&mut f, arg, &mut ops, want));
             }
         }
         if let Some(r) = &clause.result {
-            outputs.push(self.operand(&mut f, r, &mut ops));
+            let want = sig.result.map(|t| self.ty(t));
+            outputs.push(self.operand(&mut f, r, &mut ops, want));
         }
+        let mut body = Cond { ops };
+        let regs = f.finish(&mut body);
         PredClause {
             num_regs: f.next,
             inputs,
-            body: Cond { ops },
+            body,
             outputs,
+            regs,
             source: self.source(module, clause.span),
         }
     }

@@ -3,6 +3,9 @@
 //! produced on random states without ever finding malformed IR (a register read before it is
 //! written, a wrong arity, a bad index): the checker's guarantees survive lowering.
 
+#[path = "support/typed.rs"]
+mod typed;
+
 use proptest::prelude::*;
 use std::sync::Arc;
 use trp_compiler::interp::{Fault, Interpreter};
@@ -144,6 +147,7 @@ proptest! {
         // The IR's own contract check: indices, frames, arities, read-before-write.
         let valid = program.validate();
         prop_assert!(valid.is_ok(), "{:?}\n{}", valid, text);
+        typed::assert_every_register_typed(&program, &text);
         let program = Arc::new(program);
         let top = program.trp_by_name("top").expect("top");
         let mut interp = Interpreter::new(program, top).expect("interpreter");
@@ -151,5 +155,22 @@ proptest! {
             let _ = interp.tick(s);
             prop_assert!(interp.fault() != Some(Fault::MalformedIr), "{}", text);
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    /// The check of the issue: every register of 1,000 random checked programs has a type.
+    #[test]
+    fn every_register_of_1000_random_checked_programs_is_typed(
+        rules in prop::collection::vec(rule(), 1..6),
+    ) {
+        let body: String = rules.concat();
+        let text = format!("{PRELUDE}\ntrp top(S: State) -> Action {{\n    goal in_goal(S).\n{body}    stop.\n}}\n");
+        let c = compile_source("random.trp", &text);
+        prop_assert!(!c.has_errors(), "{}\n{}", text, c.render(false, MessageFormat::Human));
+        let program = c.program.expect("program without errors");
+        prop_assert!(typed::assert_every_register_typed(&program, &text) > 0);
     }
 }

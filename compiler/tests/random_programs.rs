@@ -5,6 +5,9 @@
 //! parser; these reach name resolution, typing, modes and lints (clean programs, and so
 //! lowering, are the subject of lowering_props.rs).
 
+#[path = "support/typed.rs"]
+mod typed;
+
 use proptest::prelude::*;
 use std::sync::Arc;
 use trp_compiler::interp::{Fault, Interpreter};
@@ -182,6 +185,7 @@ proptest! {
         if let Some(program) = c.program {
             let valid = program.validate();
             prop_assert!(valid.is_ok(), "{:?}\n{}", valid, text);
+            typed::assert_every_register_typed(&program, &text);
             let program = Arc::new(program);
             for name in ["t", "u"] {
                 let Some(top) = program.trp_by_name(name) else { continue };

@@ -35,6 +35,7 @@ fn state_param() -> Vec<Param> {
 
 fn rule(kind: RuleKind, ops: Vec<Op>) -> Rule {
     Rule {
+        regs: Vec::new(), // hand-built IR is untyped
         kind,
         cond: Cond { ops },
         source: src(1, "rule"),
@@ -94,6 +95,7 @@ fn wander_program() -> Program {
         num_regs: 4,
         rules: vec![
             ConceptRule {
+                regs: Vec::new(), // hand-built IR is untyped
                 value: Operand::Const(OBSTACLE),
                 cond: Cond {
                     ops: vec![
@@ -104,6 +106,7 @@ fn wander_program() -> Program {
                 source: src(5, "obstacle :- ..."),
             },
             ConceptRule {
+                regs: Vec::new(), // hand-built IR is untyped
                 value: Operand::Const(OBSTACLE_FREE),
                 cond: Cond::default(),
                 source: src(6, "obstacle_free."),
@@ -282,6 +285,7 @@ fn generators_backtrack_and_the_first_solution_is_kept() {
         result: Type::Meters,
         num_regs: 4,
         rules: vec![ConceptRule {
+            regs: Vec::new(), // hand-built IR is untyped
             value: r(2),
             cond: Cond {
                 ops: near_left_rule(),
@@ -372,6 +376,7 @@ fn near_pred() -> Pred {
         result: None,
         clauses: vec![
             PredClause {
+                regs: Vec::new(), // hand-built IR is untyped
                 num_regs: 3,
                 inputs: vec![Reg(0)],
                 body: Cond {
@@ -388,6 +393,7 @@ fn near_pred() -> Pred {
                 source: src(2, "near(S, L) :- landmark(S, L), dist(L) <= 1 m."),
             },
             PredClause {
+                regs: Vec::new(), // hand-built IR is untyped
                 num_regs: 5,
                 inputs: vec![Reg(0)],
                 body: Cond {
@@ -532,6 +538,7 @@ fn recursion_is_cut_off_by_the_depth_guard() {
         result: Type::Bool,
         num_regs: 2,
         rules: vec![ConceptRule {
+            regs: Vec::new(), // hand-built IR is untyped
             value: Operand::Const(Value::Bool(true)),
             cond: Cond {
                 ops: vec![Op::EvalConcept {
@@ -571,6 +578,7 @@ fn recursion_is_cut_off_by_the_depth_guard() {
         params: vec![],
         result: None,
         clauses: vec![PredClause {
+            regs: Vec::new(), // hand-built IR is untyped
             num_regs: 1,
             inputs: vec![],
             body: Cond {
@@ -894,6 +902,7 @@ mod hostile {
     fn program() -> impl Strategy<Value = Program> {
         let rules = prop::collection::vec(
             (rule_kind(), cond()).prop_map(|(kind, cond)| Rule {
+                regs: Vec::new(), // hand-built IR is untyped
                 kind,
                 cond,
                 source: src(1, "r"),
@@ -917,6 +926,7 @@ mod hostile {
                     result: Type::Real,
                     num_regs,
                     rules: vec![ConceptRule {
+                        regs: Vec::new(), // hand-built IR is untyped
                         value,
                         cond,
                         source: src(1, "c"),
@@ -933,6 +943,7 @@ mod hostile {
                         params: vec![],
                         result: None,
                         clauses: vec![PredClause {
+                            regs: Vec::new(), // hand-built IR is untyped
                             num_regs,
                             inputs,
                             body,
