@@ -21,8 +21,9 @@ fn every_register_of_the_examples_is_typed() {
 #[test]
 fn a_mistyped_register_is_caught() {
     use trp_compiler::ir::{Op, Type};
-    let c = trp_compiler::compile_files(&[PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/nav/wander.trp")]);
+    let c = trp_compiler::compile_files(&[
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav/wander.trp")
+    ]);
     let mut program = c.program.expect("wander compiles");
     // Find a rule that writes a register and change that register's type.
     let rule = program
@@ -38,7 +39,11 @@ fn a_mistyped_register_is_caught() {
         .find_map(|op: &Op| op.writes().first().copied())
         .expect("a written register");
     let slot = &mut rule.regs[reg.0 as usize];
-    *slot = if *slot == Type::Bool { Type::Pose } else { Type::Bool };
+    *slot = if *slot == Type::Bool {
+        Type::Pose
+    } else {
+        Type::Bool
+    };
     let errors = program.check_types().expect_err("the wrong type is found");
     assert!(errors[0].to_string().contains("output"), "{errors:?}");
 }

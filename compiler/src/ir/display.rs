@@ -1,13 +1,15 @@
 //! A readable listing of the IR (`impl Display for Program`), for debugging lowering and for
-//! golden tests: one line per definition, rule and op, registers as `r0`, `r1`, ...
+//! golden tests: one line per definition, rule and op, registers as `r0`, `r1`, ..., each body
+//! line ending with its registers' types. Built on the one traversal ([`super::visit`]).
 //!
 //! ```text
 //! trp 0 wander(S: State), 5 regs  (examples/nav/wander.trp:17)
-//!   rule 1 turn_left  (line 20)
+//!   rule 1 turn_left  (line 20)  [r0 State, r1 Zone, r2 Landmark, r3 Meters, r4 Radians]
 //!     memo 1 -> r1
 //!     r1 = Zone::obstacle
 //! ```
 
+use super::visit::{self, Body, Def, Visitor};
 use super::*;
 use std::fmt::{self, Display, Formatter, Write};
 
@@ -20,70 +22,94 @@ impl Display for Program {
         for (i, slot) in self.memo_slots.iter().enumerate() {
             writeln!(f, "memo {i} = {}", p.memo_call(&slot.call))?;
         }
-        for (i, c) in self.concepts.iter().enumerate() {
-            let header = format!("concept {i} {}({})", c.name, p.params(&c.params));
-            writeln!(
-                f,
-                "{header} -> {}, {} regs  ({}:{})",
-                p.ty(c.result),
-                c.num_regs,
-                c.source.file,
-                c.source.line
-            )?;
-            for (j, rule) in c.rules.iter().enumerate() {
+        let mut listing = Listing {
+            p,
+            out: String::new(),
+            indent: 4,
+        };
+        visit::walk(self, &mut listing);
+        f.write_str(&listing.out)
+    }
+}
+
+/// The listing as a visitor of the one traversal: a definition's header before its first
+/// body, a line per body, a line per op, `not` blocks indented.
+struct Listing<'p> {
+    p: Printer<'p>,
+    out: String,
+    indent: usize,
+}
+
+impl Listing<'_> {
+    fn header(&mut self, d: Def<'_>) -> fmt::Result {
+        let p = &self.p;
+        match d {
+            Def::Concept(concept, def) => writeln!(
+                self.out,
+                "concept {} {}({}) -> {}, {} regs  ({}:{})",
+                concept.0,
+                def.name,
+                p.params(&def.params),
+                p.ty(def.result),
+                def.num_regs,
+                def.source.file,
+                def.source.line
+            ),
+            Def::Pred(pred, def) => {
+                let params: Vec<String> = def
+                    .params
+                    .iter()
+                    .map(|q| {
+                        let mode = if q.mode == PredMode::Out { '-' } else { '+' };
+                        format!("{mode}{}: {}", q.name, p.ty(q.ty))
+                    })
+                    .collect();
+                let result = def
+                    .result
+                    .map(|t| format!(" -> {}", p.ty(t)))
+                    .unwrap_or_default();
                 writeln!(
-                    f,
-                    "  rule {j} => {}  (line {})",
-                    p.operand(&rule.value),
-                    rule.source.line
-                )?;
-                p.cond(f, &rule.cond, 4)?;
+                    self.out,
+                    "pred {} {}({}){result}  ({}:{})",
+                    pred.0,
+                    def.name,
+                    params.join(", "),
+                    def.source.file,
+                    def.source.line
+                )
             }
+            Def::Trp(trp, def) => writeln!(
+                self.out,
+                "trp {} {}({}), {} regs  ({}:{})",
+                trp.0,
+                def.name,
+                p.params(&def.params),
+                def.num_regs,
+                def.source.file,
+                def.source.line
+            ),
         }
-        for (i, pred) in self.preds.iter().enumerate() {
-            let params: Vec<String> = pred
-                .params
-                .iter()
-                .map(|q| {
-                    let mode = if q.mode == PredMode::Out { '-' } else { '+' };
-                    format!("{mode}{}: {}", q.name, p.ty(q.ty))
-                })
-                .collect();
-            let result = pred
-                .result
-                .map(|t| format!(" -> {}", p.ty(t)))
-                .unwrap_or_default();
-            writeln!(
-                f,
-                "pred {i} {}({}){result}  ({}:{})",
-                pred.name,
-                params.join(", "),
-                pred.source.file,
-                pred.source.line
-            )?;
-            for (j, clause) in pred.clauses.iter().enumerate() {
-                writeln!(
-                    f,
-                    "  clause {j}, {} regs: in {} out {}  (line {})",
-                    clause.num_regs,
-                    p.regs(&clause.inputs),
-                    p.operands(&clause.outputs),
-                    clause.source.line
-                )?;
-                p.cond(f, &clause.body, 4)?;
-            }
-        }
-        for (i, t) in self.trps.iter().enumerate() {
-            writeln!(
-                f,
-                "trp {i} {}({}), {} regs  ({}:{})",
-                t.name,
-                p.params(&t.params),
-                t.num_regs,
-                t.source.file,
-                t.source.line
-            )?;
-            for (j, rule) in t.rules.iter().enumerate() {
+    }
+
+    fn body_line(&mut self, b: &Body<'_>) -> fmt::Result {
+        let p = &self.p;
+        let types = p.reg_types(b.regs());
+        match b {
+            Body::ConceptRule { index, rule, .. } => writeln!(
+                self.out,
+                "  rule {index} => {}  (line {}){types}",
+                p.operand(&rule.value),
+                rule.source.line
+            ),
+            Body::Clause { index, clause, .. } => writeln!(
+                self.out,
+                "  clause {index}, {} regs: in {} out {}  (line {}){types}",
+                clause.num_regs,
+                p.regs(&clause.inputs),
+                p.operands(&clause.outputs),
+                clause.source.line
+            ),
+            Body::TrpRule { index, rule, .. } => {
                 let what = match &rule.kind {
                     RuleKind::Goal => "goal".to_string(),
                     RuleKind::Action(ActionTarget::Primitive(a)) => a.name().to_string(),
@@ -91,11 +117,44 @@ impl Display for Program {
                         format!("{}({})", p.trp_name(*trp), p.operands(args))
                     }
                 };
-                writeln!(f, "  rule {j} {what}  (line {})", rule.source.line)?;
-                p.cond(f, &rule.cond, 4)?;
+                writeln!(
+                    self.out,
+                    "  rule {index} {what}  (line {}){types}",
+                    rule.source.line
+                )
             }
         }
-        Ok(())
+    }
+}
+
+impl Visitor for Listing<'_> {
+    fn enter_def(&mut self, d: Def<'_>) {
+        // Writing to a String cannot fail.
+        let _ = self.header(d);
+    }
+
+    fn enter_body(&mut self, b: &Body<'_>) {
+        let _ = self.body_line(b);
+        self.indent = 4;
+    }
+
+    fn op(&mut self, _b: &Body<'_>, _index: usize, op: &Op) {
+        let pad = " ".repeat(self.indent);
+        let line = match op {
+            Op::Not(_) => "not {".to_string(),
+            _ => self.p.op(op),
+        };
+        let _ = writeln!(self.out, "{pad}{line}");
+    }
+
+    fn enter_not(&mut self) {
+        self.indent += 2;
+    }
+
+    fn leave_not(&mut self) {
+        self.indent = self.indent.saturating_sub(2);
+        let pad = " ".repeat(self.indent);
+        let _ = writeln!(self.out, "{pad}}}");
     }
 }
 
@@ -202,69 +261,76 @@ impl Printer<'_> {
         }
     }
 
-    fn cond(&self, f: &mut Formatter<'_>, cond: &Cond, indent: usize) -> fmt::Result {
-        for op in &cond.ops {
-            let pad = " ".repeat(indent);
-            let mut line = String::new();
-            match op {
-                Op::CallBuiltin {
-                    builtin,
-                    inputs,
-                    outputs,
-                } => {
-                    write!(line, "{}({})", builtin.name(), self.operands(inputs))?;
-                    if !outputs.is_empty() {
-                        write!(line, " -> {}", self.regs(outputs))?;
-                    }
-                }
-                Op::ForEachLandmark { state, out } => {
-                    write!(line, "for r{} in landmarks({})", out.0, self.operand(state))?;
-                }
-                Op::CallPred {
-                    pred,
-                    inputs,
-                    outputs,
-                } => {
-                    write!(
-                        line,
-                        "for solution of {}({})",
-                        self.pred_name(*pred),
-                        self.operands(inputs)
-                    )?;
-                    if !outputs.is_empty() {
-                        write!(line, " -> {}", self.regs(outputs))?;
-                    }
-                }
-                Op::EvalConcept { concept, args, out } => {
-                    let name = self.concept_name(*concept);
-                    write!(line, "r{} <- {name}({})", out.0, self.operands(args))?;
-                }
-                Op::EvalTrp { trp, args, out } => {
-                    let name = self.trp_name(*trp);
-                    write!(line, "r{} <- trp {name}({})", out.0, self.operands(args))?;
-                }
-                Op::Compare { lhs, op, rhs } => {
-                    write!(
-                        line,
-                        "{} {} {}",
-                        self.operand(lhs),
-                        op.symbol(),
-                        self.operand(rhs)
-                    )?;
-                }
-                Op::Move { dst, src } => write!(line, "r{} <- {}", dst.0, self.operand(src))?,
-                Op::Not(inner) => {
-                    writeln!(f, "{pad}not {{")?;
-                    self.cond(f, inner, indent + 2)?;
-                    writeln!(f, "{pad}}}")?;
-                    continue;
-                }
-                Op::Memo { slot, outputs } => {
-                    write!(line, "memo {} -> {}", slot.0, self.regs(outputs))?
-                }
-            }
-            writeln!(f, "{pad}{line}")?;
+    /// Register types after a body line: `  [r0 State, r1 Zone]`.
+    fn reg_types(&self, regs: &[Type]) -> String {
+        if regs.is_empty() {
+            return String::new();
         }
-        Ok(())
+        let list: Vec<String> = regs
+            .iter()
+            .enumerate()
+            .map(|(i, t)| format!("r{i} {}", self.ty(*t)))
+            .collect();
+        format!("  [{}]", list.join(", "))
+    }
+
+    /// One op on one line (`not` blocks are opened and closed by the listing).
+    fn op(&self, op: &Op) -> String {
+        let mut line = String::new();
+        // Writing to a String cannot fail.
+        let _ = match op {
+            Op::CallBuiltin {
+                builtin,
+                inputs,
+                outputs,
+            } => write!(line, "{}({})", builtin.name(), self.operands(inputs)).and_then(|()| {
+                if outputs.is_empty() {
+                    Ok(())
+                } else {
+                    write!(line, " -> {}", self.regs(outputs))
+                }
+            }),
+            Op::ForEachLandmark { state, out } => {
+                write!(line, "for r{} in landmarks({})", out.0, self.operand(state))
+            }
+            Op::CallPred {
+                pred,
+                inputs,
+                outputs,
+            } => write!(
+                line,
+                "for solution of {}({})",
+                self.pred_name(*pred),
+                self.operands(inputs)
+            )
+            .and_then(|()| {
+                if outputs.is_empty() {
+                    Ok(())
+                } else {
+                    write!(line, " -> {}", self.regs(outputs))
+                }
+            }),
+            Op::EvalConcept { concept, args, out } => {
+                let name = self.concept_name(*concept);
+                write!(line, "r{} <- {name}({})", out.0, self.operands(args))
+            }
+            Op::EvalTrp { trp, args, out } => {
+                let name = self.trp_name(*trp);
+                write!(line, "r{} <- trp {name}({})", out.0, self.operands(args))
+            }
+            Op::Compare { lhs, op, rhs } => write!(
+                line,
+                "{} {} {}",
+                self.operand(lhs),
+                op.symbol(),
+                self.operand(rhs)
+            ),
+            Op::Move { dst, src } => write!(line, "r{} <- {}", dst.0, self.operand(src)),
+            Op::Not(_) => write!(line, "not"),
+            Op::Memo { slot, outputs } => {
+                write!(line, "memo {} -> {}", slot.0, self.regs(outputs))
+            }
+        };
+        line
     }
 }

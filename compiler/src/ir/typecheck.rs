@@ -33,7 +33,9 @@ struct Typer<'p> {
 
 /// Numbers of any unit agree with a unitless constant; otherwise types must be equal.
 fn agree(want: Type, got: Type) -> bool {
-    want == got || (want.is_numeric() && got == Type::Real) || (got.is_numeric() && want == Type::Real)
+    want == got
+        || (want.is_numeric() && got == Type::Real)
+        || (got.is_numeric() && want == Type::Real)
 }
 
 impl Typer<'_> {
@@ -118,11 +120,15 @@ impl Visitor for Typer<'_> {
             (Op::Compare { op: cmp, .. }, [Some(l), Some(r)], _) => {
                 if !agree(*l, *r) {
                     self.error(format!("compares {l:?} with {r:?}"));
-                } else if !matches!(cmp, CmpOp::Eq | CmpOp::Ne) && !(l.is_numeric() && r.is_numeric()) {
+                } else if !matches!(cmp, CmpOp::Eq | CmpOp::Ne)
+                    && !(l.is_numeric() && r.is_numeric())
+                {
                     self.error(format!("orders values of type {l:?}"));
                 }
             }
-            (Op::Move { .. }, [Some(src)], [Some(dst)]) => self.expect("the moved value", *dst, *src),
+            (Op::Move { .. }, [Some(src)], [Some(dst)]) => {
+                self.expect("the moved value", *dst, *src)
+            }
             _ => {}
         }
         self.at = place;

@@ -5,6 +5,7 @@
 //! it fails a tick on any breach instead, but a code generator may: generated Rust turns
 //! registers into local variables, which must be assigned before use.
 
+use super::visit::{self, Body, Visitor};
 use super::*;
 use trp_runtime::nav::{Builtin, NavMode, NavType};
 
@@ -24,76 +25,16 @@ impl std::fmt::Display for IrError {
 
 impl Program {
     /// Check the IR's contract (see the module docs of [`crate::ir`]); all breaches found.
+    /// The typing half is [`Program::check_types`].
     pub fn validate(&self) -> Result<(), Vec<IrError>> {
         let mut v = Validator {
             program: self,
             errors: Vec::new(),
+            frames: Vec::new(),
+            places: Vec::new(),
+            at: String::new(),
         };
-        for trp in &self.trps {
-            for (i, rule) in trp.rules.iter().enumerate() {
-                let at = format!("trp {}, rule {i}", trp.name);
-                let mut frame = Frame::with_params(trp.num_regs, trp.params.len());
-                v.frame_fits(&at, trp.num_regs, trp.params.len());
-                v.cond(&at, &rule.cond, &mut frame);
-                match &rule.kind {
-                    RuleKind::Goal => {}
-                    RuleKind::Action(ActionTarget::Primitive(Action::Nil)) => {
-                        v.error(&at, "`nil` is not an action; use a goal rule".into());
-                    }
-                    RuleKind::Action(ActionTarget::Primitive(_)) => {}
-                    RuleKind::Action(ActionTarget::Trp { trp: callee, args }) => {
-                        let at = format!("{at}, action");
-                        match self.trp(*callee) {
-                            Some(t) => v.arity(&at, &t.name, t.params.len(), args.len()),
-                            None => v.error(&at, format!("no TRP {}", callee.0)),
-                        }
-                        for a in args {
-                            v.read(&at, a, &frame);
-                        }
-                    }
-                }
-            }
-        }
-        for concept in &self.concepts {
-            for (i, rule) in concept.rules.iter().enumerate() {
-                let at = format!("concept {}, rule {i}", concept.name);
-                v.frame_fits(&at, concept.num_regs, concept.params.len());
-                let mut frame = Frame::with_params(concept.num_regs, concept.params.len());
-                v.cond(&at, &rule.cond, &mut frame);
-                v.read(&format!("{at}, value"), &rule.value, &frame);
-            }
-        }
-        for pred in &self.preds {
-            let ins = pred
-                .params
-                .iter()
-                .filter(|p| p.mode == PredMode::In)
-                .count();
-            let outs = pred.params.len() - ins + usize::from(pred.result.is_some());
-            for (i, clause) in pred.clauses.iter().enumerate() {
-                let at = format!("pred {}, clause {i}", pred.name);
-                v.arity(
-                    &format!("{at}, inputs"),
-                    &pred.name,
-                    ins,
-                    clause.inputs.len(),
-                );
-                v.arity(
-                    &format!("{at}, outputs"),
-                    &pred.name,
-                    outs,
-                    clause.outputs.len(),
-                );
-                let mut frame = Frame::with_params(clause.num_regs, 0);
-                for r in &clause.inputs {
-                    v.write(&at, *r, &mut frame);
-                }
-                v.cond(&at, &clause.body, &mut frame);
-                for o in &clause.outputs {
-                    v.read(&format!("{at}, outputs"), o, &frame);
-                }
-            }
-        }
+        visit::walk(self, &mut v);
         for (i, slot) in self.memo_slots.iter().enumerate() {
             let at = format!("memo slot {i}");
             match &slot.call {
@@ -121,6 +62,121 @@ impl Program {
     }
 }
 
+/// The numbers of inputs and outputs a call of `pred` has.
+fn pred_arity(pred: &Pred) -> (usize, usize) {
+    let ins = pred
+        .params
+        .iter()
+        .filter(|p| p.mode == PredMode::In)
+        .count();
+    (
+        ins,
+        pred.params.len() - ins + usize::from(pred.result.is_some()),
+    )
+}
+
+impl Visitor for Validator<'_> {
+    fn enter_body(&mut self, b: &Body<'_>) {
+        let at = b.place();
+        let mut frame = Frame::with_params(b.frame_size(), 0);
+        match b {
+            Body::TrpRule { def, .. } => {
+                frame = Frame::with_params(def.num_regs, def.params.len());
+                self.frame_fits(&at, def.num_regs, def.params.len());
+            }
+            Body::ConceptRule { def, .. } => {
+                self.frame_fits(&at, def.num_regs, def.params.len());
+                frame = Frame::with_params(def.num_regs, def.params.len());
+            }
+            Body::Clause { def, clause, .. } => {
+                let (ins, outs) = pred_arity(def);
+                self.arity(
+                    &format!("{at}, inputs"),
+                    &def.name,
+                    ins,
+                    clause.inputs.len(),
+                );
+                self.arity(
+                    &format!("{at}, outputs"),
+                    &def.name,
+                    outs,
+                    clause.outputs.len(),
+                );
+                for r in &clause.inputs {
+                    self.write(&at, *r, &mut frame);
+                }
+            }
+        }
+        self.frames = vec![frame];
+        self.places = vec![at];
+    }
+
+    fn op(&mut self, _b: &Body<'_>, index: usize, op: &Op) {
+        let place = self.places.last().cloned().unwrap_or_default();
+        self.at = format!("{place}, op {index}");
+        let at = self.at.clone();
+        let mut frame = self
+            .frames
+            .pop()
+            .unwrap_or_else(|| Frame::with_params(0, 0));
+        self.check_op(&at, op, &mut frame);
+        self.frames.push(frame);
+    }
+
+    fn enter_not(&mut self) {
+        // Bindings made inside a negation are not visible after it.
+        let inside = self
+            .frames
+            .last()
+            .cloned()
+            .unwrap_or_else(|| Frame::with_params(0, 0));
+        self.frames.push(inside);
+        self.places.push(format!("{} (not)", self.at));
+    }
+
+    fn leave_not(&mut self) {
+        self.frames.pop();
+        self.places.pop();
+    }
+
+    fn leave_body(&mut self, b: &Body<'_>) {
+        let at = b.place();
+        let frame = self
+            .frames
+            .pop()
+            .unwrap_or_else(|| Frame::with_params(0, 0));
+        match b {
+            Body::TrpRule { rule, .. } => match &rule.kind {
+                RuleKind::Goal => {}
+                RuleKind::Action(ActionTarget::Primitive(Action::Nil)) => {
+                    self.error(&at, "`nil` is not an action; use a goal rule".into());
+                }
+                RuleKind::Action(ActionTarget::Primitive(_)) => {}
+                RuleKind::Action(ActionTarget::Trp { trp: callee, args }) => {
+                    let at = format!("{at}, action");
+                    match self.program.trp(*callee) {
+                        Some(t) => self.arity(&at, &t.name, t.params.len(), args.len()),
+                        None => self.error(&at, format!("no TRP {}", callee.0)),
+                    }
+                    for a in args {
+                        self.read(&at, a, &frame);
+                    }
+                }
+            },
+            Body::ConceptRule { rule, .. } => {
+                self.read(&format!("{at}, value"), &rule.value, &frame);
+            }
+            Body::Clause { clause, .. } => {
+                for o in &clause.outputs {
+                    self.read(&format!("{at}, outputs"), o, &frame);
+                }
+            }
+        }
+        self.frames.clear();
+        self.places.clear();
+    }
+}
+
 /// Which registers of a frame are bound at a point of a condition.
 #[derive(Clone)]
 struct Frame {
@@ -137,9 +193,16 @@ impl Frame {
     }
 }
 
+/// The structural check as a visitor of the one traversal: a stack of bound-register sets, one
+/// per open `not`, and where each op is, for messages.
 struct Validator<'p> {
     program: &'p Program,
     errors: Vec<IrError>,
+    frames: Vec<Frame>,
+    /// `trp t, rule 0`, then `trp t, rule 0, op 1 (not)` inside a negation.
+    places: Vec<String>,
+    /// The current op.
+    at: String,
 }
 
 impl Validator<'_> {
@@ -205,14 +268,8 @@ impl Validator<'_> {
         self.arity(at, builtin.name(), expected, given);
     }
 
-    fn cond(&mut self, at: &str, cond: &Cond, frame: &mut Frame) {
-        for (i, op) in cond.ops.iter().enumerate() {
-            let at = format!("{at}, op {i}");
-            self.op(&at, op, frame);
-        }
-    }
-
-    fn op(&mut self, at: &str, op: &Op, frame: &mut Frame) {
+    /// One op against the registers bound before it (a `not`'s inner ops are visited after).
+    fn check_op(&mut self, at: &str, op: &Op, frame: &mut Frame) {
         let p = self.program;
         match op {
             Op::CallBuiltin {
@@ -282,11 +339,7 @@ impl Validator<'_> {
                 self.read(at, src, frame);
                 self.write(at, *dst, frame);
             }
-            Op::Not(inner) => {
-                // Bindings made inside a negation are not visible after it.
-                let mut inside = frame.clone();
-                self.cond(&format!("{at} (not)"), inner, &mut inside);
-            }
+            Op::Not(_) => {}
             Op::Memo { slot, outputs } => {
                 match p.memo_slot(*slot) {
                     Some(s) => self.arity(at, "memo slot", s.call.output_count(), outputs.len()),

@@ -95,8 +95,18 @@ impl<'p> Body<'p> {
     }
 }
 
+/// A definition, before its bodies are visited.
+#[derive(Debug, Clone, Copy)]
+pub enum Def<'p> {
+    Concept(ConceptId, &'p Concept),
+    Pred(PredId, &'p Pred),
+    Trp(TrpId, &'p Trp),
+}
+
 /// What [`walk`] calls. Every method has an empty default.
 pub trait Visitor {
+    /// A definition begins (its bodies follow; it may have none).
+    fn enter_def(&mut self, _def: Def<'_>) {}
     /// A body begins.
     fn enter_body(&mut self, _body: &Body<'_>) {}
     /// Op number `index` of the current condition (numbered within its `not` block).
@@ -111,6 +121,7 @@ pub trait Visitor {
 /// Visit every body of `program`: concepts, predicates, then TRPs, each in index order.
 pub fn walk(program: &Program, v: &mut impl Visitor) {
     for (i, def) in program.concepts.iter().enumerate() {
+        v.enter_def(Def::Concept(ConceptId(i as u32), def));
         for (index, rule) in def.rules.iter().enumerate() {
             let concept = ConceptId(i as u32);
             body(
@@ -125,6 +136,7 @@ pub fn walk(program: &Program, v: &mut impl Visitor) {
         }
     }
     for (i, def) in program.preds.iter().enumerate() {
+        v.enter_def(Def::Pred(PredId(i as u32), def));
         for (index, clause) in def.clauses.iter().enumerate() {
             let pred = PredId(i as u32);
             body(
@@ -139,6 +151,7 @@ pub fn walk(program: &Program, v: &mut impl Visitor) {
         }
     }
     for (i, def) in program.trps.iter().enumerate() {
+        v.enter_def(Def::Trp(TrpId(i as u32), def));
         for (index, rule) in def.rules.iter().enumerate() {
             let trp = TrpId(i as u32);
             body(
