@@ -47,3 +47,24 @@ fn a_mistyped_register_is_caught() {
     let errors = program.check_types().expect_err("the wrong type is found");
     assert!(errors[0].to_string().contains("output"), "{errors:?}");
 }
+
+#[test]
+fn the_alternate_listing_shows_register_types() {
+    let c = trp_compiler::compile_files(&[
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav/wander.trp")
+    ]);
+    let program = c.program.expect("wander compiles");
+    let plain = program.to_string();
+    let typed = format!("{program:#}");
+    assert!(!plain.contains("[r0 State"), "{plain}");
+    assert!(
+        typed.contains("rule 0 go_fwd  (line 18)  [r0 State, r1 Zone]"),
+        "{typed}"
+    );
+    // Apart from the types, the listings agree line by line.
+    let stripped: Vec<&str> = typed
+        .lines()
+        .map(|l| l.split("  [r0").next().unwrap_or(l))
+        .collect();
+    assert_eq!(stripped, plain.lines().collect::<Vec<_>>());
+}

@@ -1,6 +1,7 @@
 //! A readable listing of the IR (`impl Display for Program`), for debugging lowering and for
 //! golden tests: one line per definition, rule and op, registers as `r0`, `r1`, ..., each body
-//! line ending with its registers' types. Built on the one traversal ([`super::visit`]).
+//! line ending with its registers' types in the alternate form (`{:#}`). Built on the one
+//! traversal ([`super::visit`]).
 //!
 //! ```text
 //! trp 0 wander(S: State), 5 regs  (examples/nav/wander.trp:17)
@@ -26,6 +27,7 @@ impl Display for Program {
             p,
             out: String::new(),
             indent: 4,
+            types: f.alternate(),
         };
         visit::walk(self, &mut listing);
         f.write_str(&listing.out)
@@ -38,6 +40,8 @@ struct Listing<'p> {
     p: Printer<'p>,
     out: String,
     indent: usize,
+    /// `{:#}`: end each body line with its registers' types.
+    types: bool,
 }
 
 impl Listing<'_> {
@@ -93,7 +97,11 @@ impl Listing<'_> {
 
     fn body_line(&mut self, b: &Body<'_>) -> fmt::Result {
         let p = &self.p;
-        let types = p.reg_types(b.regs());
+        let types = if self.types {
+            p.reg_types(b.regs())
+        } else {
+            String::new()
+        };
         match b {
             Body::ConceptRule { index, rule, .. } => writeln!(
                 self.out,
