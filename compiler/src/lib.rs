@@ -42,6 +42,7 @@ pub mod lints;
 pub mod load;
 pub mod lower;
 pub mod modes;
+pub mod semantics;
 mod suggest;
 pub mod symbols;
 pub mod types;
@@ -65,8 +66,9 @@ pub struct Compilation {
     /// Errors and warnings found but not kept (past [`MAX_DIAGNOSTICS_PER_FILE`] in a file).
     pub hidden: (usize, usize),
     pub program: Option<ir::Program>,
-    /// The checked `learn` blocks (see [`bias`]), in module and item order.
-    pub biases: Vec<bias::Bias>,
+    /// Everything checking found: trees, definitions, resolutions, types, biases (see
+    /// [`semantics`]). Kept whether or not there were errors.
+    pub semantics: semantics::Semantics,
 }
 
 impl Compilation {
@@ -122,6 +124,28 @@ pub fn compile_source(name: &str, text: &str) -> Compilation {
     compile_source_with(name, text, &MemoryLoader::new())
 }
 
+/// Check a module given as data (built with `trp_grammar::build` by a learner, say), named
+/// `name`; its `use`d modules are read through `loader` relative to `name`.
+///
+/// The module is printed with the one printer and that text is what is checked and what the
+/// diagnostics point into: a built tree has no text of its own to show, and its nodes have no
+/// spans to tell them apart. The tree kept in [`Compilation::semantics`] is the printed text
+/// parsed back, structurally equal to `module` (the printer's round-trip guarantee), with
+/// real spans.
+pub fn check_module_with(
+    name: &str,
+    module: &trp_grammar::ast::Module,
+    loader: &dyn FileLoader,
+) -> Compilation {
+    let text = trp_grammar::print(module);
+    compile_source_with(name, &text, loader)
+}
+
+/// [`check_module_with`] for a module that imports nothing but `nav`. Pure.
+pub fn check_module(name: &str, module: &trp_grammar::ast::Module) -> Compilation {
+    check_module_with(name, module, &MemoryLoader::new())
+}
+
 fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilation {
     let mut files = SourceFiles::new();
     let mut diagnostics = Vec::new();
@@ -154,18 +178,19 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     }
     sort_diagnostics(&mut diagnostics);
     let (diagnostics, hidden) = cap_per_file(diagnostics);
+    let checked_modules = loaded
+        .modules
+        .iter()
+        .filter(|m| m.kind != load::ModuleKind::Nav)
+        .count()
+        + loaded.unreadable_roots;
     Compilation {
         files,
-        checked_modules: loaded
-            .modules
-            .iter()
-            .filter(|m| m.kind != load::ModuleKind::Nav)
-            .count()
-            + loaded.unreadable_roots,
+        checked_modules,
         diagnostics,
         hidden,
         program,
-        biases,
+        semantics: semantics::Semantics::new(loaded, symbols, res, biases),
     }
 }
 

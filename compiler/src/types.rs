@@ -50,6 +50,9 @@ pub struct Resolutions {
     pub checked: HashSet<DefId>,
     /// Definitions named outside any definition (`learn` blocks).
     pub other_uses: HashSet<DefId>,
+    /// The type of every term checked (variables, numbers, constants, calls), keyed like
+    /// `names`; the semantic model ([`crate::semantics`]) serves it by node.
+    pub term_types: HashMap<(ModuleId, Span), Type>,
     /// "Did you mean" searches done so far: past [`SUGGESTION_BUDGET`] they are skipped, since
     /// only the first diagnostics of a file are shown and each search scans every name.
     suggestions: usize,
@@ -487,8 +490,21 @@ impl<'a> Cx<'a, '_> {
         v
     }
 
+    /// Remember the type of a term for the semantic model (the error type is not a type).
+    fn note_type(&mut self, t: &Term, ty: Option<Type>) {
+        if let Some(ty) = ty.filter(|t| *t != Type::Error) {
+            self.res.term_types.insert((self.module, t.span()), ty);
+        }
+    }
+
     /// The type of a term if it can be known without context.
     fn synth(&mut self, t: &'a Term) -> Option<Type> {
+        let ty = self.synth_inner(t);
+        self.note_type(t, ty);
+        ty
+    }
+
+    fn synth_inner(&mut self, t: &'a Term) -> Option<Type> {
         match t {
             Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
             Term::Wildcard(_) => None,
@@ -565,6 +581,24 @@ impl<'a> Cx<'a, '_> {
 
     /// Check a term against the type its position expects.
     fn check_term(&mut self, t: &'a Term, expected: Type) {
+        self.check_term_inner(t, expected);
+        let ty = match t {
+            Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
+            Term::Wildcard(_) => Some(expected),
+            Term::Number { unit, .. } => Some(literal_type(*unit)),
+            Term::Symbol(_) | Term::Call { .. } => {
+                // Already noted by `synth` for a call; a constant has the expected type.
+                self.res
+                    .term_types
+                    .get(&(self.module, t.span()))
+                    .copied()
+                    .or(Some(expected))
+            }
+        };
+        self.note_type(t, ty);
+    }
+
+    fn check_term_inner(&mut self, t: &'a Term, expected: Type) {
         match t {
             Term::Var(v) => match self.vars.get(v.name.as_str()) {
                 Some(info) if !info.ty.agrees(expected) => {
@@ -627,6 +661,7 @@ impl<'a> Cx<'a, '_> {
             Term::Symbol(s) => self.check_symbol(s, expected),
             Term::Call { name, args, span } => {
                 let found = self.call_term(name, args, *span);
+                self.note_type(t, Some(found));
                 if !found.agrees(expected) {
                     if found.is_numeric() && expected.is_numeric() {
                         self.diags.push(

@@ -9,8 +9,8 @@ fn wander_has_its_bias_as_data() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav/wander.trp");
     let c = trp_compiler::compile_files(&[path]);
     assert!(!c.has_errors());
-    let [bias] = c.biases.as_slice() else {
-        panic!("one learn block, got {:?}", c.biases);
+    let [bias] = c.semantics.biases.as_slice() else {
+        panic!("one learn block, got {:?}", c.semantics.biases);
     };
     assert_eq!(bias.target_name, "wander");
     let head = bias.head.as_ref().expect("a head");
@@ -61,7 +61,7 @@ fn recall_and_evalfn_settings_reach_the_bias() {
         c.render(false, Default::default())
     );
     assert_eq!(c.diagnostics[0].code, trp_compiler::codes::UNKNOWN_SETTING);
-    let bias = &c.biases[0];
+    let bias = &c.semantics.biases[0];
     assert_eq!(bias.settings.evalfn, EvalFn::Laplace);
     assert_eq!(bias.body[0].recall, Recall::AtMost(2));
 }
