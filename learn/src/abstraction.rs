@@ -1,7 +1,9 @@
 //! Abstraction: raw trace records to high-level records (State + action), the core of
 //! `trp abstract` (the paper's Sec. IV-V).
 //!
-//! For each record: landmarks from the laser scan ([`trp_runtime::landmarks`]), the rear
+//! For each record: landmarks from the laser scan ([`trp_runtime::landmarks`], with the
+//! clusters seen to move since the scan half a second before marked by
+//! [`trp_runtime::tracker`], compensated by the records' poses), the rear
 //! obstacle flag, the goal, and the action label. The label is the demonstrator's recorded
 //! action when the record has one (unless [`AbstractOptions::relabel`]), else it comes from the
 //! odometry smoothed over a centred time window: the mean `v` and `w` of the records within
@@ -13,7 +15,8 @@
 //! time cannot drag the labels of the records around it.
 
 use std::collections::VecDeque;
-use trp_runtime::landmarks::{self, LandmarkParams, Scratch};
+use trp_runtime::landmarks::LandmarkParams;
+use trp_runtime::tracker::Tracker;
 use trp_runtime::trace::{RawRecord, TraceRecord};
 use trp_runtime::{Action, LandmarkKind, Point, Scan, State};
 
@@ -119,7 +122,7 @@ struct Held {
 /// records as they are ready, then [`finish`](Self::finish).
 pub struct Abstractor {
     options: AbstractOptions,
-    scratch: Scratch,
+    tracker: Tracker,
     /// Records in time order: already emitted ones (kept for the backward half of the window)
     /// followed by the held ones.
     window: VecDeque<Held>,
@@ -133,7 +136,7 @@ impl Abstractor {
     pub fn new(options: AbstractOptions) -> Self {
         Self {
             options,
-            scratch: Scratch::default(),
+            tracker: Tracker::default(),
             window: VecDeque::new(),
             emitted: 0,
             last_t: None,
@@ -144,13 +147,15 @@ impl Abstractor {
         &self.options
     }
 
-    /// The state of one raw record (no label).
+    /// The state of one raw record (no label). Records come in time order: the moving
+    /// landmarks compare each scan with the ones before it (a time that goes back forgets them).
     pub fn state_of(&mut self, raw: &RawRecord) -> State {
         let mut lms = Vec::new();
-        landmarks::extract_into(
+        self.tracker.perceive(
+            raw.t,
+            raw.pose,
             &raw.scan,
             &self.options.landmarks,
-            &mut self.scratch,
             &mut lms,
         );
         State {

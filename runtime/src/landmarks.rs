@@ -15,6 +15,15 @@
 //!   `angle` are those of the segment's point nearest to the robot.
 //! * **Corners**: where two consecutive fitted walls meet at a large enough angle; `dist` and
 //!   `angle` are those of the intersection of the two lines, `attr` is 0.
+//! * **Obstacles** (not in the paper): the scan's valid readings split at its discontinuities
+//!   into **clusters** (runs of consecutive valid readings, the seam of a full-circle scan
+//!   joined). A cluster whose nearest reading has no landmark within
+//!   [`LandmarkParams::obstacle_cover`] gets an [`LandmarkKind::Obstacle`] at that reading;
+//!   `attr` is the cluster's extent (first to last reading). At most
+//!   [`LandmarkParams::max_obstacles`] are added, the nearest clusters first. So the nearest
+//!   landmark is never farther than the nearest valid reading plus `obstacle_cover`: the
+//!   paper's three detectors miss pillars, door jambs, ragged map edges and walls broken into
+//!   pieces shorter than a wall, and a program that sees only them drives into those.
 //!
 //! Extraction allocates nothing once the caller's [`Scratch`] and output `Vec` have grown to the
 //! size of the scans seen: [`extract_into`] reuses both. Invalid readings (NaN, infinite,
@@ -55,6 +64,12 @@ pub struct LandmarkParams {
     /// Two walls make a corner only if their directions differ by at least this, radians.
     /// Default 30 degrees.
     pub corner_min_angle: f64,
+    /// A cluster gets an obstacle landmark unless another landmark lies this close to its
+    /// nearest reading, metres. Default 0.05.
+    pub obstacle_cover: f64,
+    /// Most obstacle landmarks added to one scan (the nearest uncovered clusters win), which
+    /// bounds the state a noisy scan makes. Default 16.
+    pub max_obstacles: usize,
 }
 
 impl Default for LandmarkParams {
@@ -69,16 +84,31 @@ impl Default for LandmarkParams {
             merge_angle: 5f64.to_radians(),
             corner_max_gap: 0.3,
             corner_min_angle: 30f64.to_radians(),
+            obstacle_cover: 0.05,
+            max_obstacles: 16,
         }
     }
 }
 
 /// One valid reading in the robot frame.
 #[derive(Debug, Clone, Copy)]
-struct ScanPoint {
-    range: f64,
-    angle: f64,
-    p: Vector2<f64>,
+pub(crate) struct ScanPoint {
+    pub(crate) range: f64,
+    pub(crate) angle: f64,
+    pub(crate) p: Vector2<f64>,
+}
+
+/// A cluster: valid readings `first..=last` of the scratch point list with no discontinuity
+/// between neighbours. With a full-circle scan whose seam is not a discontinuity, the last
+/// cluster continues into the first: `last < first` then, and the cluster wraps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Cluster {
+    pub(crate) first: usize,
+    pub(crate) last: usize,
+    /// Index of the nearest reading.
+    pub(crate) nearest: usize,
+    /// Distance from the first to the last reading, metres.
+    pub(crate) extent: f64,
 }
 
 /// A fitted wall: a line through `centroid` with unit `direction`, clipped to `[start, end]`,
@@ -105,7 +135,13 @@ pub struct Scratch {
     beam_dirs: Vec<(f64, f64)>,
     /// The `(angle_min, angle_increment)` bits `beam_dirs` was computed for.
     beam_key: (u64, u64),
-    points: Vec<ScanPoint>,
+    pub(crate) points: Vec<ScanPoint>,
+    /// Indices `i` of the points with a discontinuity between point `i` and the next (the last
+    /// index for the seam of a full-circle scan).
+    breaks: Vec<usize>,
+    pub(crate) clusters: Vec<Cluster>,
+    /// Obstacle candidates `(distance, cluster)` of the current scan.
+    candidates: Vec<(f64, usize)>,
     /// Pending `(first, last)` point ranges of the split phase.
     stack: Vec<(usize, usize)>,
     segments: Vec<Segment>,
@@ -113,7 +149,8 @@ pub struct Scratch {
 
 /// Extract the landmarks of `scan` into `out` (cleared first), reusing `scratch`.
 ///
-/// Output order: discontinuities, then walls, then corners, each in increasing beam order.
+/// Output order: discontinuities, then walls, then corners, then obstacles, each in increasing
+/// beam order.
 pub fn extract_into(
     scan: &Scan,
     params: &LandmarkParams,
@@ -122,13 +159,16 @@ pub fn extract_into(
 ) {
     out.clear();
     collect_points(scan, scratch);
+    let wraps = is_full_circle(scan);
     discontinuities(
         &scratch.points,
         params,
         scan.angle_increment,
-        is_full_circle(scan),
+        wraps,
+        &mut scratch.breaks,
         out,
     );
+    clusters(&scratch.points, &scratch.breaks, wraps, &mut scratch.clusters);
     fit_walls(scratch, params);
     for seg in &scratch.segments {
         let nearest = nearest_point_on_segment(seg.start, seg.end);
@@ -140,6 +180,7 @@ pub fn extract_into(
         });
     }
     corners(&scratch.segments, params, out);
+    obstacles(scratch, params, out);
 }
 
 /// Convenience form of [`extract_into`] that allocates its own buffers.
@@ -202,16 +243,18 @@ fn discontinuities(
     params: &LandmarkParams,
     step: f64,
     wraps: bool,
+    breaks: &mut Vec<usize>,
     out: &mut Vec<Landmark>,
 ) {
+    breaks.clear();
     let counter_clockwise = step >= 0.0;
     let step = step.abs();
     let step_factor = step.sin() / (params.grazing_angle - step).sin();
     // `earlier` comes before `later` in the sweep; the landmark is the nearer of the two.
-    let mut check = |earlier: &ScanPoint, later: &ScanPoint| {
+    let mut check = |earlier: &ScanPoint, later: &ScanPoint| -> bool {
         let depth = (earlier.range - later.range).abs();
         if depth <= params.jump {
-            return;
+            return false;
         }
         let near_is_later = later.range < earlier.range;
         let near = if near_is_later { later } else { earlier };
@@ -226,7 +269,7 @@ fn discontinuities(
                 };
                 let surface_gap = near.range * factor;
                 if (earlier.p - later.p).norm() <= surface_gap {
-                    return;
+                    return false;
                 }
             }
         }
@@ -243,13 +286,98 @@ fn discontinuities(
             attr: depth,
             kind,
         });
+        true
     };
-    for pair in points.windows(2) {
-        check(&pair[0], &pair[1]);
+    for (i, pair) in points.windows(2).enumerate() {
+        if check(&pair[0], &pair[1]) {
+            breaks.push(i);
+        }
     }
     if let (true, Some(last), Some(first)) = (wraps, points.last(), points.first()) {
-        if points.len() >= 2 {
-            check(last, first);
+        if points.len() >= 2 && check(last, first) {
+            breaks.push(points.len() - 1);
+        }
+    }
+}
+
+/// The clusters between the discontinuities `breaks` (sorted point indices), in point order.
+/// A full-circle scan (`wraps`) whose seam is no discontinuity joins its last cluster to its
+/// first; one with no discontinuity at all is one cluster, from the first to the last point.
+fn clusters(points: &[ScanPoint], breaks: &[usize], wraps: bool, out: &mut Vec<Cluster>) {
+    out.clear();
+    let Some(end) = points.len().checked_sub(1) else {
+        return;
+    };
+    let seam_breaks = breaks.last() == Some(&end);
+    let make = |first: usize, last: usize| {
+        let indices = |f: usize, l: usize| -> std::ops::RangeInclusive<usize> { f..=l };
+        // A wrapping cluster is `first..=end` then `0..=last`.
+        let (a, b) = if first <= last {
+            (indices(first, last), indices(1, 0))
+        } else {
+            (indices(first, end), indices(0, last))
+        };
+        let nearest = a
+            .chain(b)
+            .min_by(|&i, &j| points[i].range.total_cmp(&points[j].range))
+            .unwrap_or(first);
+        Cluster {
+            first,
+            last,
+            nearest,
+            extent: (points[last].p - points[first].p).norm(),
+        }
+    };
+    let mut start = 0;
+    for &b in breaks.iter().filter(|&&b| b < end) {
+        out.push(make(start, b));
+        start = b + 1;
+    }
+    if wraps && !seam_breaks && !out.is_empty() {
+        // The seam is no discontinuity: the last run continues into the first cluster.
+        let head = out[0];
+        out[0] = make(start, head.last);
+    } else {
+        out.push(make(start, end));
+    }
+}
+
+/// An obstacle landmark for each cluster whose nearest reading no landmark already in `out`
+/// represents, the nearest [`LandmarkParams::max_obstacles`] of them, in beam order.
+fn obstacles(scratch: &mut Scratch, params: &LandmarkParams, out: &mut Vec<Landmark>) {
+    let Scratch {
+        points,
+        clusters,
+        candidates,
+        ..
+    } = scratch;
+    candidates.clear();
+    let cover2 = params.obstacle_cover * params.obstacle_cover;
+    for (c, cluster) in clusters.iter().enumerate() {
+        let Some(near) = points.get(cluster.nearest) else {
+            continue;
+        };
+        let covered = out.iter().any(|l| {
+            let at = Vector2::new(l.dist * l.angle.cos(), l.dist * l.angle.sin());
+            (at - near.p).norm_squared() <= cover2
+        });
+        if !covered {
+            candidates.push((near.range, c));
+        }
+    }
+    if candidates.len() > params.max_obstacles {
+        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        candidates.truncate(params.max_obstacles);
+        candidates.sort_unstable_by_key(|&(_, c)| c);
+    }
+    for &(_, c) in candidates.iter() {
+        if let Some(near) = clusters.get(c).and_then(|cl| points.get(cl.nearest).map(|p| (cl, p))) {
+            out.push(Landmark {
+                dist: near.1.range,
+                angle: near.1.angle,
+                attr: near.0.extent,
+                kind: LandmarkKind::Obstacle,
+            });
         }
     }
 }

@@ -5,6 +5,8 @@
 //! * [`scan`]: one raw laser scan.
 //! * [`trace`]: the record types of the raw and the high-level trace formats (serde only; the
 //!   readers and writers that do I/O live in `trp-learn`).
+//! * [`landmarks`] and [`tracker`]: natural landmarks from one scan, and the moving ones
+//!   from a scan and those before it.
 //! * [`controller`]: the [`Controller`] trait that the interpreter, the generated Rust code and
 //!   the simulator's demonstrators all implement.
 //!
@@ -16,6 +18,7 @@ pub mod nav;
 pub mod scan;
 pub mod state;
 pub mod trace;
+pub mod tracker;
 
 pub use controller::{Controller, Decision, Firing};
 pub use scan::Scan;

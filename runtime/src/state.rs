@@ -22,7 +22,10 @@ pub struct Pose {
     pub theta: f64,
 }
 
-/// The type `T` of a natural landmark (Sec. IV).
+/// The type `T` of a natural landmark (Sec. IV), and the two kinds trp adds to the paper's
+/// four: `obstacle` (a cluster of returns that no other landmark represents, so that nothing
+/// the laser sees is invisible to the program) and `moving` (a cluster seen to move between
+/// scans, by [`crate::tracker`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LandmarkKind {
@@ -34,10 +37,22 @@ pub enum LandmarkKind {
     Corner,
     /// A fitted line segment.
     Wall,
+    /// The nearest point of a cluster of returns not already represented by another landmark
+    /// (not in the paper); `attr` is the cluster's extent.
+    Obstacle,
+    /// The nearest point of a cluster seen to move (not in the paper); `attr` is its extent.
+    Moving,
 }
 
 impl LandmarkKind {
-    pub const ALL: [LandmarkKind; 4] = [Self::Left, Self::Right, Self::Corner, Self::Wall];
+    pub const ALL: [LandmarkKind; 6] = [
+        Self::Left,
+        Self::Right,
+        Self::Corner,
+        Self::Wall,
+        Self::Obstacle,
+        Self::Moving,
+    ];
 
     /// The name used in `.trp` source and in JSON.
     pub fn name(self) -> &'static str {
@@ -46,6 +61,8 @@ impl LandmarkKind {
             Self::Right => "right",
             Self::Corner => "corner",
             Self::Wall => "wall",
+            Self::Obstacle => "obstacle",
+            Self::Moving => "moving",
         }
     }
 
@@ -62,7 +79,8 @@ pub struct Landmark {
     pub dist: f64,
     /// Bearing from the robot, radians, 0 ahead, positive to the left.
     pub angle: f64,
-    /// Depth (discontinuities) or length (walls), metres; 0 for corners.
+    /// Depth (discontinuities), length (walls) or extent (obstacles and moving landmarks: the
+    /// distance between the first and last points of the cluster), metres; 0 for corners.
     pub attr: f64,
     pub kind: LandmarkKind,
 }

@@ -180,11 +180,13 @@ fn finite(p: (f64, f64)) -> bool {
 /// Width of the legend's column, pixels.
 const LEGEND_WIDTH: f64 = 200.0;
 
-const KIND_STYLE: [(LandmarkKind, &str, &str); 4] = [
+const KIND_STYLE: [(LandmarkKind, &str, &str); 6] = [
     (LandmarkKind::Left, "#e07b00", "left discontinuity"),
     (LandmarkKind::Right, "#8e24aa", "right discontinuity"),
     (LandmarkKind::Corner, "#2e7d32", "corner"),
     (LandmarkKind::Wall, "#1565c0", "wall (nearest point)"),
+    (LandmarkKind::Obstacle, "#6d4c41", "obstacle (cluster)"),
+    (LandmarkKind::Moving, "#d81b60", "moving"),
 ];
 
 fn colour(kind: LandmarkKind) -> &'static str {
@@ -309,7 +311,8 @@ impl Svg {
     }
 
     /// The marker of a landmark kind: left and right discontinuities are triangles pointing
-    /// to their side, corners squares, walls diamonds.
+    /// to their side, corners squares, walls diamonds, obstacles and moving landmarks
+    /// triangles pointing up and down.
     fn marker(&mut self, kind: LandmarkKind, (x, y): (f64, f64), r: f64) {
         let style = format!(
             r##"fill="{}" stroke="#000" stroke-width="0.6""##,
@@ -325,6 +328,9 @@ impl Svg {
                 (x - r, y + r),
             ],
             LandmarkKind::Wall => vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)],
+            // Obstacles and moving landmarks: a triangle pointing up, and down.
+            LandmarkKind::Obstacle => vec![(x, y - r), (x + r, y + r), (x - r, y + r)],
+            LandmarkKind::Moving => vec![(x - r, y - r), (x + r, y - r), (x, y + r)],
         };
         self.polygon(&pts, &style);
     }
