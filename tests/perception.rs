@@ -515,3 +515,310 @@ fn the_corridor_log_abstracts_to_the_expected_landmarks() {
       wall    1.00 m   90.0 deg attr 3.27
     ");
 }
+
+// ---------------------------------------------------------------------------------------------
+// Perception checks: nothing the laser sees is invisible to the program, and moving landmarks.
+
+/// How the nearest landmark compares with the nearest valid reading over many scans.
+#[derive(Debug, Default)]
+struct NearestStats {
+    scans: u64,
+    /// Largest `closest_obst` distance minus the nearest reading (the landmark farther), metres.
+    farther: f64,
+    /// Smallest difference (the landmark nearer than any reading when negative), metres.
+    nearer: f64,
+    /// Where the largest `farther` was seen.
+    worst: String,
+}
+
+impl NearestStats {
+    fn add(&mut self, scan: &Scan, landmarks: &[trp_runtime::Landmark], at: impl Fn() -> String) {
+        let reading = (0..scan.ranges.len())
+            .filter(|&i| scan.is_valid(i) && scan.ranges[i] > 0.0)
+            .map(|i| scan.ranges[i])
+            .fold(f64::INFINITY, f64::min);
+        if !reading.is_finite() {
+            return;
+        }
+        self.scans += 1;
+        let state = trp_runtime::State {
+            landmarks: landmarks.to_vec(),
+            ..Default::default()
+        };
+        let nearest = trp_runtime::nav::closest_obst(&state).map_or(f64::INFINITY, |(_, d, _)| d);
+        let diff = nearest - reading;
+        if diff > self.farther || self.scans == 1 {
+            self.farther = self.farther.max(diff);
+            self.worst = at();
+        }
+        self.nearer = self.nearer.min(diff);
+    }
+
+    /// The check: in no scan is the nearest landmark farther than the nearest reading by more
+    /// than 0.05 m. (It may be nearer: the paper's corners are where two fitted lines meet,
+    /// which for a corner pointing at the robot lies in front of its readings; the figure is
+    /// printed.)
+    fn check(&self, source: &str) {
+        eprintln!(
+            "{source}: {} scans; nearest landmark minus nearest reading: worst {:+.4} m \
+             (farther, at {}), {:+.4} m (nearer)",
+            self.scans, self.farther, self.worst, self.nearer
+        );
+        assert!(self.scans > 0, "{source}: no scans");
+        assert!(
+            self.farther <= 0.05,
+            "{source}: the nearest landmark is {:+.4} m farther than the nearest reading \
+             (at {})",
+            self.farther,
+            self.worst
+        );
+    }
+}
+
+/// Over every scan of the real FR079 log, abstracted as `trp abstract` does (with its moving
+/// landmarks), the nearest landmark is within 0.05 m of the nearest valid reading.
+#[test]
+fn fr079_nearest_landmark_is_the_nearest_reading() {
+    let Some(log) = real_log("freiburg-079-corrected.log.gz") else {
+        return;
+    };
+    let records = trp_learn::source::open(
+        &log,
+        trp_learn::source::Format::Auto,
+        trp_learn::carmen::CarmenOptions::default(),
+        None,
+    )
+    .expect("open FR079");
+    let mut abstractor =
+        trp_learn::abstraction::Abstractor::new(trp_learn::abstraction::AbstractOptions::default());
+    let mut stats = NearestStats::default();
+    let mut moving = 0u64;
+    for record in records {
+        let (line, raw) = record.expect("FR079 reads without error");
+        let state = abstractor.state_of(&raw);
+        moving += state
+            .landmarks
+            .iter()
+            .filter(|l| l.kind == LandmarkKind::Moving)
+            .count() as u64;
+        stats.add(&raw.scan, &state.landmarks, || format!("line {line}"));
+    }
+    assert_eq!(stats.scans, 4791);
+    eprintln!("FR079: {moving} moving landmarks in {} scans", stats.scans);
+    stats.check("FR079");
+}
+
+/// The test worlds of the manifest (a world needing real data only when it is there) and the
+/// real maps, as paths.
+fn test_worlds() -> Vec<PathBuf> {
+    let text = std::fs::read_to_string(root().join("examples/worlds/manifest.json"))
+        .expect("read manifest");
+    let manifest: serde_json::Value = serde_json::from_str(&text).expect("manifest is JSON");
+    let data = real_data();
+    let mut worlds: Vec<PathBuf> = manifest["worlds"]
+        .as_array()
+        .expect("worlds")
+        .iter()
+        .filter(|w| w["split"] == "test")
+        .filter(|w| w["real_data"] != true || data.is_some())
+        .map(|w| {
+            root()
+                .join("examples/worlds")
+                .join(w["file"].as_str().expect("file"))
+        })
+        .collect();
+    if let Some(data) = data {
+        for map in ["willow-full.yaml", "stage_autolab.yaml", "stage_cave.yaml"] {
+            worlds.push(data.join("maps").join(map));
+        }
+    }
+    worlds
+}
+
+/// What one simulated scan holds, with the ground truth to judge it.
+struct Tick<'a> {
+    sim: &'a trp_sim::Sim,
+    state: &'a trp_runtime::State,
+}
+
+/// Drive `skill`'s teacher through `world` for `scans` ticks in all (episodes of at most
+/// `episode_ticks`, seeded), calling `each` on every tick with the state a program sees.
+fn drive(
+    world: &Path,
+    skill: trp_sim::Skill,
+    scans: u64,
+    episode_ticks: u64,
+    mut each: impl FnMut(&Tick<'_>),
+) {
+    use std::sync::Arc;
+    let w = Arc::new(trp_sim::World::load(world).expect("load world"));
+    let mut done = 0;
+    let mut perception = trp_sim::Perception::with_landmarks();
+    for episode in 0.. {
+        let mut rng = trp_sim::rng::episode_rng(79, episode);
+        let (start, goal) = trp_sim::episode::setup(&w, skill, None, None, &mut rng)
+            .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+        let mut sim = trp_sim::Sim::new(Arc::clone(&w), start, goal, &mut rng);
+        let mut teacher = trp_sim::demonstrator(
+            skill,
+            trp_sim::WanderStyle::Cautious,
+            trp_sim::rng::split(&mut rng),
+        );
+        for _ in 0..episode_ticks {
+            let state = perception.state(&sim);
+            each(&Tick {
+                sim: &sim,
+                state: &state,
+            });
+            done += 1;
+            if done >= scans {
+                return;
+            }
+            teacher.observe(&sim);
+            let action = teacher.tick(&state).action;
+            if action == Action::Nil {
+                break;
+            }
+            sim.step(action);
+        }
+    }
+}
+
+fn nearest_on_simulated_worlds(scans_per_world: u64) {
+    for world in test_worlds() {
+        let name = world.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let mut stats = NearestStats::default();
+        drive(&world, trp_sim::Skill::Wander, scans_per_world, 500, |tick| {
+            stats.add(tick.sim.scan(), &tick.state.landmarks, || {
+                let p = tick.sim.pose();
+                format!("tick {} at ({:.2}, {:.2})", tick.sim.tick(), p.x, p.y)
+            })
+        });
+        stats.check(&name);
+    }
+}
+
+/// On every test world and real map, over scans of the wander teacher's episodes, the nearest
+/// landmark is within 0.05 m of the nearest valid reading. 120 scans a world here; the
+/// 10,000 of the issue's check run in `..._10000_scans` (`cargo test --release -- --ignored`).
+#[test]
+fn simulated_nearest_landmark_is_the_nearest_reading() {
+    nearest_on_simulated_worlds(120);
+}
+
+#[test]
+#[ignore = "10,000 scans a world: run in release with --ignored"]
+fn simulated_nearest_landmark_is_the_nearest_reading_10000_scans() {
+    nearest_on_simulated_worlds(10_000);
+}
+
+/// Counts of the moving-landmark check over one world.
+#[derive(Debug, Default)]
+struct MovingStats {
+    /// Scans where the leader is visible (3 readings or more on it), and where one of its
+    /// landmarks is marked moving.
+    leader_visible: u64,
+    leader_moving: u64,
+    /// Moving landmarks, and those on no mover (a wall or a box marked moving).
+    moving: u64,
+    false_moving: u64,
+    /// Where the first false one was seen.
+    first_false: String,
+}
+
+impl MovingStats {
+    fn add(&mut self, tick: &Tick<'_>) {
+        let sim = tick.sim;
+        let pose = sim.pose();
+        let world_of = |dist: f64, angle: f64| {
+            let a = pose.theta + angle;
+            (pose.x + dist * a.cos(), pose.y + dist * a.sin())
+        };
+        // A point on a disc's surface, allowing for the laser's noise.
+        let on = |p: (f64, f64), disc: &trp_sim::sim::Mover| {
+            let d = (p.0 - disc.pos.x).hypot(p.1 - disc.pos.y);
+            d <= disc.spec.radius + 0.1
+        };
+        if let Some(leader) = sim.leader() {
+            let scan = sim.scan();
+            let hits = (0..scan.ranges.len())
+                .filter(|&i| scan.is_valid(i))
+                .filter(|&i| on(world_of(scan.ranges[i], scan.angle(i)), leader))
+                .count();
+            if hits >= 3 {
+                self.leader_visible += 1;
+                let marked = tick.state.landmarks.iter().any(|l| {
+                    l.kind == LandmarkKind::Moving && on(world_of(l.dist, l.angle), leader)
+                });
+                self.leader_moving += u64::from(marked);
+            }
+        }
+        for l in &tick.state.landmarks {
+            if l.kind != LandmarkKind::Moving {
+                continue;
+            }
+            self.moving += 1;
+            let p = world_of(l.dist, l.angle);
+            let on_mover = sim.movers().iter().chain(sim.leader()).any(|m| on(p, m));
+            if !on_mover {
+                self.false_moving += 1;
+                if self.first_false.is_empty() {
+                    self.first_false = format!(
+                        "tick {} robot ({:.2}, {:.2}), landmark at ({:.2}, {:.2})",
+                        sim.tick(),
+                        pose.x,
+                        pose.y,
+                        p.0,
+                        p.1
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// On the follow worlds (driven by the follow teacher) and the worlds with people (by the
+/// wander teacher), the leader is marked moving in at least 95% of the scans where it is
+/// visible, and nothing but a mover is ever marked moving.
+#[test]
+fn moving_landmarks_are_the_leader_and_people_never_walls() {
+    use trp_sim::Skill;
+    let dir = root().join("examples/worlds");
+    let mut worlds = vec![
+        (dir.join("leader_corridor.yaml"), Skill::Follow),
+        (dir.join("leader_loop.yaml"), Skill::Follow),
+        (dir.join("people_hall.yaml"), Skill::Wander),
+        (dir.join("office.yaml"), Skill::Wander),
+        (dir.join("warehouse.yaml"), Skill::Wander),
+        (dir.join("plaza_people.yaml"), Skill::Wander),
+    ];
+    if real_data().is_some() {
+        worlds.push((dir.join("willow_people.yaml"), Skill::Wander));
+    }
+    for (world, skill) in worlds {
+        let name = world.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let mut stats = MovingStats::default();
+        let scans = if skill == Skill::Follow { 700 } else { 300 };
+        drive(&world, skill, scans, 350, |tick| stats.add(tick));
+        let share = stats.leader_moving as f64 / stats.leader_visible.max(1) as f64;
+        eprintln!(
+            "{name}: leader visible in {} scans, marked moving in {} ({:.1}%); {} moving \
+             landmarks, {} on no mover{}",
+            stats.leader_visible,
+            stats.leader_moving,
+            100.0 * share,
+            stats.moving,
+            stats.false_moving,
+            if stats.first_false.is_empty() {
+                String::new()
+            } else {
+                format!(" (first: {})", stats.first_false)
+            }
+        );
+        assert_eq!(stats.false_moving, 0, "{name}: {}", stats.first_false);
+        if skill == Skill::Follow {
+            assert!(stats.leader_visible > 600, "{name}: {stats:?}");
+            assert!(share >= 0.95, "{name}: {stats:?}");
+        }
+    }
+}

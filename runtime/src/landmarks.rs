@@ -17,7 +17,9 @@
 //!   `angle` are those of the intersection of the two lines, `attr` is 0.
 //! * **Obstacles** (not in the paper): the scan's valid readings split at its discontinuities
 //!   into **clusters** (runs of consecutive valid readings, the seam of a full-circle scan
-//!   joined). A cluster whose nearest reading has no landmark within
+//!   joined; a jump over [`LandmarkParams::jump`] between readings more than
+//!   [`LandmarkParams::max_gap`] apart also ends a cluster, where the grazing rule would join
+//!   a person to the wall behind across beams with no return). A cluster whose nearest reading has no landmark within
 //!   [`LandmarkParams::obstacle_cover`] gets an [`LandmarkKind::Obstacle`] at that reading;
 //!   `attr` is the cluster's extent (first to last reading). At most
 //!   [`LandmarkParams::max_obstacles`] are added, the nearest clusters first. So the nearest
@@ -136,8 +138,9 @@ pub struct Scratch {
     /// The `(angle_min, angle_increment)` bits `beam_dirs` was computed for.
     beam_key: (u64, u64),
     pub(crate) points: Vec<ScanPoint>,
-    /// Indices `i` of the points with a discontinuity between point `i` and the next (the last
-    /// index for the seam of a full-circle scan).
+    /// Indices `i` of the points that end a cluster: a discontinuity between point `i` and the
+    /// next, or a jump across more than [`LandmarkParams::max_gap`] (the last index for the
+    /// seam of a full-circle scan).
     breaks: Vec<usize>,
     pub(crate) clusters: Vec<Cluster>,
     /// Obstacle candidates `(distance, cluster)` of the current scan.
@@ -288,13 +291,18 @@ fn discontinuities(
         });
         true
     };
+    // Clusters also end where the grazing rule joins readings too far apart to be known to
+    // lie on one surface (across a run of no-return beams, say).
+    let apart = |a: &ScanPoint, b: &ScanPoint| {
+        (a.range - b.range).abs() > params.jump && (a.p - b.p).norm() > params.max_gap
+    };
     for (i, pair) in points.windows(2).enumerate() {
-        if check(&pair[0], &pair[1]) {
+        if check(&pair[0], &pair[1]) | apart(&pair[0], &pair[1]) {
             breaks.push(i);
         }
     }
     if let (true, Some(last), Some(first)) = (wraps, points.last(), points.first()) {
-        if points.len() >= 2 && check(last, first) {
+        if points.len() >= 2 && check(last, first) | apart(last, first) {
             breaks.push(points.len() - 1);
         }
     }

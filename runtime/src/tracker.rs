@@ -13,16 +13,19 @@
 //!   went through that place, so something came into it;
 //! * a reading of the old scan lies clearly in front of what the new scan sees along its line of
 //!   sight: something left that place, and the new readings within
-//!   [`TrackerParams::gate`] of it (where the thing went) count as evidence.
+//!   [`TrackerParams::gate`] of it and no more than the gate behind what the old scan saw
+//!   (where the thing went, not the wall it revealed) count as evidence.
 //!
 //! A reading with a reading of the other scan within [`TrackerParams::explained`] is a static
-//! surface seen again and never evidence, so the nearest point sliding along a wall as the
+//! surface seen again and never evidence, nor is one on a surface seen nearly edge on (under 10
+//! degrees of incidence, where a little pose error changes ranges a lot), so the nearest point sliding along a wall as the
 //! robot drives, or a wall revealed behind a person, does not make the wall move. Evidence is
 //! counted per **cluster** (the runs between discontinuities of [`crate::landmarks`]): a cluster
 //! no wider than [`TrackerParams::max_extent`] (people and robots, not walls) with at least
 //! [`TrackerParams::min_points`] readings of evidence making [`TrackerParams::min_share`] of
-//! its readings is moving. Its obstacle landmark becomes [`LandmarkKind::Moving`] (one is added
-//! when a paper landmark covered it).
+//! its readings is moving. Its moving landmark is at its nearest reading with evidence (a
+//! person standing before a wall may share the wall's cluster) and replaces the obstacle
+//! landmark there if there is one; `attr` is the cluster's extent.
 //!
 //! The tracker does no I/O and, once its buffers have grown, no allocation; the simulator's
 //! perception and the abstraction of recorded logs both use it through [`Tracker::perceive`],
@@ -101,7 +104,8 @@ pub struct Tracker {
     vacated: Vec<Vector2<f64>>,
     /// The reference frame's readings in the current robot frame.
     reference: Vec<Vector2<f64>>,
-    /// Moving clusters of the current scan as `(distance, cluster)`.
+    /// Moving clusters of the current scan as `(distance, reading)`: the nearest reading with
+    /// evidence of each.
     moving: Vec<(f64, usize)>,
 }
 
@@ -212,9 +216,21 @@ impl Tracker {
         let explained2 = p.explained * p.explained;
         let gate2 = p.gate * p.gate;
         self.evidence.clear();
-        for pt in points.iter() {
-            let entered = in_free_space(&old.scan, to_old.apply(pt.p), p.margin);
-            let follows = || self.vacated.iter().any(|v| (v - pt.p).norm_squared() <= gate2);
+        for (i, pt) in points.iter().enumerate() {
+            // A surface seen nearly edge on changes range fast with bearing: a little pose
+            // error there looks like motion, so it gives no evidence.
+            if grazing(points, i) {
+                self.evidence.push(false);
+                continue;
+            }
+            let in_old = to_old.apply(pt.p);
+            let entered = in_free_space(&old.scan, in_old, p.margin);
+            // Where a thing that left went: near the place it left, and hidden in the old scan
+            // by no more than the gate (a wall revealed behind a person lies farther back).
+            let follows = || {
+                behind(&old.scan, in_old).is_some_and(|b| b <= p.gate)
+                    && self.vacated.iter().any(|v| (v - pt.p).norm_squared() <= gate2)
+            };
             let candidate = entered || follows();
             let static_surface = || {
                 self.reference
@@ -228,10 +244,10 @@ impl Tracker {
             if cluster.extent > p.max_extent {
                 continue;
             }
-            let (n, e) = count(cluster, &self.evidence);
+            let (n, e, nearest) = count(cluster, &self.evidence, points);
             if e >= p.min_points && e as f64 >= p.min_share * n as f64 {
-                if let Some(near) = points.get(cluster.nearest) {
-                    self.moving.push((near.range, c));
+                if let Some(near) = nearest.and_then(|k| points.get(k)) {
+                    self.moving.push((near.range, nearest.unwrap_or(cluster.nearest)));
                 }
             }
         }
@@ -241,11 +257,11 @@ impl Tracker {
             self.moving.truncate(p.max_moving);
             self.moving.sort_unstable_by_key(|&(_, c)| c);
         }
-        for &(_, c) in &self.moving {
-            let Some(cluster) = self.scratch.clusters.get(c) else {
+        for &(_, k) in &self.moving {
+            let Some(near) = points.get(k) else {
                 continue;
             };
-            let Some(near) = points.get(cluster.nearest) else {
+            let Some(cluster) = self.scratch.clusters.iter().find(|c| contains(c, k)) else {
                 continue;
             };
             let own = out.iter_mut().find(|l| {
@@ -264,18 +280,54 @@ impl Tracker {
     }
 }
 
-/// Readings of `cluster` and how many of them have evidence.
-fn count(cluster: &Cluster, evidence: &[bool]) -> (usize, usize) {
-    let tally = |range: std::ops::RangeInclusive<usize>| {
-        let slice = evidence.get(range).unwrap_or(&[]);
-        (slice.len(), slice.iter().filter(|&&e| e).count())
+/// Whether reading `i` lies on a surface seen at less than 10 degrees of incidence, judged by
+/// its neighbours (range change per radian of bearing over 5.67 times the range).
+fn grazing(points: &[ScanPoint], i: usize) -> bool {
+    let (Some(a), Some(b)) = (points.get(i.wrapping_sub(1)), points.get(i + 1)) else {
+        return false;
     };
-    if cluster.first <= cluster.last {
-        tally(cluster.first..=cluster.last)
+    let (Some(here), dphi) = (points.get(i), (b.angle - a.angle).abs()) else {
+        return false;
+    };
+    let slope = (b.range - a.range).abs() / dphi.max(f64::MIN_POSITIVE);
+    slope > here.range / 10f64.to_radians().tan()
+}
+
+/// Readings of `cluster`, how many of them have evidence, and the nearest of those (where the
+/// moving landmark goes: a person standing before a wall may share its cluster).
+fn count(
+    cluster: &Cluster,
+    evidence: &[bool],
+    points: &[ScanPoint],
+) -> (usize, usize, Option<usize>) {
+    let (mut n, mut e, mut nearest) = (0, 0, None::<usize>);
+    let end = evidence.len().saturating_sub(1);
+    let (a, b) = if cluster.first <= cluster.last {
+        (cluster.first..=cluster.last, 1..=0)
     } else {
-        let (n1, e1) = tally(cluster.first..=evidence.len().saturating_sub(1));
-        let (n2, e2) = tally(0..=cluster.last);
-        (n1 + n2, e1 + e2)
+        (cluster.first..=end, 0..=cluster.last)
+    };
+    for k in a.chain(b) {
+        let (Some(&ev), Some(pt)) = (evidence.get(k), points.get(k)) else {
+            continue;
+        };
+        n += 1;
+        if ev {
+            e += 1;
+            if nearest.and_then(|j| points.get(j)).is_none_or(|q| pt.range < q.range) {
+                nearest = Some(k);
+            }
+        }
+    }
+    (n, e, nearest)
+}
+
+/// Whether reading `k` belongs to `cluster`.
+fn contains(cluster: &Cluster, k: usize) -> bool {
+    if cluster.first <= cluster.last {
+        (cluster.first..=cluster.last).contains(&k)
+    } else {
+        k >= cluster.first || k <= cluster.last
     }
 }
 
@@ -316,14 +368,27 @@ fn relative(to: Pose, from: Pose) -> Rigid {
 /// (below the minimum range, not a number) and a bearing outside the field of view say
 /// nothing.
 fn in_free_space(scan: &Scan, q: Vector2<f64>, margin: f64) -> bool {
+    sight(scan, q).is_some_and(|(rho, nearest, _)| rho < nearest - margin)
+}
+
+/// How far behind what `scan` saw along its line of sight `q` lies: `q`'s range less the
+/// farthest of the three readings round its bearing (negative in front of them); `None` where
+/// the scan says nothing.
+fn behind(scan: &Scan, q: Vector2<f64>) -> Option<f64> {
+    sight(scan, q).map(|(rho, _, farthest)| rho - farthest)
+}
+
+/// `q`'s range, and the nearest and farthest of the readings of the beam nearest to its
+/// bearing and both neighbours, as [`in_free_space`] reads them.
+fn sight(scan: &Scan, q: Vector2<f64>) -> Option<(f64, f64, f64)> {
     let n = scan.ranges.len();
     let step = scan.angle_increment;
     if n == 0 || !(step.is_finite() && step != 0.0 && scan.angle_min.is_finite()) {
-        return false;
+        return None;
     }
     let rho = q.norm();
     if !(rho.is_finite() && rho > 0.0) {
-        return false;
+        return None;
     }
     let tau = std::f64::consts::TAU;
     let full = (n as f64 * step.abs() - tau).abs() < 0.5 * step.abs();
@@ -336,7 +401,7 @@ fn in_free_space(scan: &Scan, q: Vector2<f64>, margin: f64) -> bool {
     };
     let k = (swept.rem_euclid(tau) / step.abs()).round();
     if !k.is_finite() || k < 0.0 {
-        return false;
+        return None;
     }
     // Beam `k` may be one past the end in a full circle (the seam) or out of view.
     let k = k as usize;
@@ -361,17 +426,18 @@ fn in_free_space(scan: &Scan, q: Vector2<f64>, margin: f64) -> bool {
         }
     };
     if !full && k >= n {
-        return false;
+        return None;
     }
     let k = k as isize;
-    let mut nearest = f64::INFINITY;
+    let (mut nearest, mut farthest) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in [k - 1, k, k + 1] {
-        match seen(i) {
-            Some(r) => nearest = nearest.min(r),
-            None => return false,
+        let r = seen(i)?;
+        nearest = nearest.min(r);
+        if r.is_finite() {
+            farthest = farthest.max(r);
         }
     }
-    nearest.is_finite() && rho < nearest - margin
+    (nearest.is_finite() && farthest.is_finite()).then_some((rho, nearest, farthest))
 }
 
 #[cfg(test)]
