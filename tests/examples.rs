@@ -55,6 +55,14 @@ fn state(landmarks: &[(f64, f64)], goal: Option<(f64, f64)>, rear: bool) -> Stat
     }
 }
 
+/// The same state with every landmark seen to move (what follow follows).
+fn moving(mut s: State) -> State {
+    for l in &mut s.landmarks {
+        l.kind = LandmarkKind::Moving;
+    }
+    s
+}
+
 /// One hand-made situation: the state, the action the paper's rules give, and the chain of
 /// (TRP, rule index) that must have fired.
 struct Case {
@@ -220,12 +228,12 @@ fn cases() -> Vec<Case> {
             Nil,
             &[("leave_trap", 0)],
         ),
-        // follow: keep the nearest object ahead, about 1 m away.
+        // follow: keep the nearest moving object ahead, about 1 m away.
         c(
             "leader far ahead",
             "follow",
             "follow",
-            state(&[(2.0, 0.05)], None, false),
+            moving(state(&[(2.0, 0.05)], None, false)),
             GoFwd,
             &[("follow", 2)],
         ),
@@ -233,7 +241,7 @@ fn cases() -> Vec<Case> {
             "leader too close",
             "follow",
             "follow",
-            state(&[(0.6, 0.0)], None, false),
+            moving(state(&[(0.6, 0.0)], None, false)),
             Stop,
             &[("follow", 3)],
         ),
@@ -241,7 +249,7 @@ fn cases() -> Vec<Case> {
             "leader off to the left",
             "follow",
             "follow",
-            state(&[(2.0, 0.6), (5.0, 0.0)], None, false),
+            moving(state(&[(2.0, 0.6), (5.0, 0.0)], None, false)),
             TurnLeft,
             &[("follow", 0)],
         ),
@@ -249,7 +257,7 @@ fn cases() -> Vec<Case> {
             "leader off to the right",
             "follow",
             "follow",
-            state(&[(2.0, -0.6)], None, false),
+            moving(state(&[(2.0, -0.6)], None, false)),
             TurnRight,
             &[("follow", 1)],
         ),
@@ -258,6 +266,14 @@ fn cases() -> Vec<Case> {
             "follow",
             "follow",
             state(&[], None, false),
+            Stop,
+            &[("follow", 3)],
+        ),
+        c(
+            "only a wall ahead: nothing to follow",
+            "follow",
+            "follow",
+            state(&[(2.0, 0.05)], None, false),
             Stop,
             &[("follow", 3)],
         ),

@@ -686,14 +686,24 @@ fn drive(
 
 fn nearest_on_simulated_worlds(scans_per_world: u64) {
     for world in test_worlds() {
-        let name = world.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let name = world
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         let mut stats = NearestStats::default();
-        drive(&world, trp_sim::Skill::Wander, scans_per_world, 500, |tick| {
-            stats.add(tick.sim.scan(), &tick.state.landmarks, || {
-                let p = tick.sim.pose();
-                format!("tick {} at ({:.2}, {:.2})", tick.sim.tick(), p.x, p.y)
-            })
-        });
+        drive(
+            &world,
+            trp_sim::Skill::Wander,
+            scans_per_world,
+            500,
+            |tick| {
+                stats.add(tick.sim.scan(), &tick.state.landmarks, || {
+                    let p = tick.sim.pose();
+                    format!("tick {} at ({:.2}, {:.2})", tick.sim.tick(), p.x, p.y)
+                })
+            },
+        );
         stats.check(&name);
     }
 }
@@ -796,7 +806,11 @@ fn moving_landmarks_are_the_leader_and_people_never_walls() {
         worlds.push((dir.join("willow_people.yaml"), Skill::Wander));
     }
     for (world, skill) in worlds {
-        let name = world.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let name = world
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         let mut stats = MovingStats::default();
         let scans = if skill == Skill::Follow { 700 } else { 300 };
         drive(&world, skill, scans, 350, |tick| stats.add(tick));

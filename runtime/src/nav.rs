@@ -30,6 +30,27 @@ pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
     best.map(|lm| (*lm, lm.dist, lm.angle))
 }
 
+/// The nearest landmark seen to move ([`LandmarkKind::Moving`], marked by
+/// [`crate::tracker`]), its distance and bearing; `None` when nothing moves. This is what
+/// `follow` follows: the nearest landmark is usually a wall.
+pub fn closest_moving(state: &State) -> Option<(Landmark, f64, f64)> {
+    let mut best: Option<&Landmark> = None;
+    for lm in state
+        .landmarks
+        .iter()
+        .filter(|l| l.kind == LandmarkKind::Moving)
+    {
+        if lm.dist.is_nan() {
+            continue;
+        }
+        match best {
+            Some(b) if b.dist <= lm.dist => {}
+            _ => best = Some(lm),
+        }
+    }
+    best.map(|lm| (*lm, lm.dist, lm.angle))
+}
+
 /// The `index`-th landmark of the state (the generator `landmark(S, L)` walks 0, 1, ...).
 pub fn landmark(state: &State, index: usize) -> Option<Landmark> {
     state.landmarks.get(index).copied()
@@ -193,6 +214,7 @@ pub enum Builtin {
     InGoal,
     InGoalWithin,
     Rear,
+    ClosestMoving,
 }
 
 const fn input(name: &'static str, ty: NavType) -> NavParam {
@@ -215,7 +237,7 @@ const STATE_IN: [NavParam; 1] = [input("S", NavType::State)];
 const LANDMARK_IN: [NavParam; 1] = [input("L", NavType::Landmark)];
 
 impl Builtin {
-    pub const ALL: [Builtin; 11] = [
+    pub const ALL: [Builtin; 12] = [
         Self::ClosestObst,
         Self::Landmark,
         Self::Dist,
@@ -227,6 +249,7 @@ impl Builtin {
         Self::InGoal,
         Self::InGoalWithin,
         Self::Rear,
+        Self::ClosestMoving,
     ];
 
     /// The name used in `.trp` source.
@@ -243,6 +266,7 @@ impl Builtin {
             Self::InGoal => "in_goal",
             Self::InGoalWithin => "in_goal_within",
             Self::Rear => "rear",
+            Self::ClosestMoving => "closest_moving",
         }
     }
 
@@ -262,7 +286,7 @@ impl Builtin {
             [input("S", NavType::State), output("L", NavType::Landmark)];
         const WITHIN: [NavParam; 2] = [input("S", NavType::State), input("Tol", NavType::Meters)];
         let (params, result): (&'static [NavParam], _) = match self {
-            Self::ClosestObst => (&CLOSEST, None),
+            Self::ClosestObst | Self::ClosestMoving => (&CLOSEST, None),
             Self::Landmark => (&LANDMARK, None),
             Self::Dist => (&LANDMARK_IN, Some(NavType::Meters)),
             Self::Angle => (&LANDMARK_IN, Some(NavType::Radians)),
@@ -284,13 +308,14 @@ impl Builtin {
             Self::Landmark => "Each landmark of the state in turn (a generator).",
             Self::Dist => "The landmark's distance from the robot.",
             Self::Angle => "The landmark's bearing, 0 ahead, positive to the left.",
-            Self::Attr => "The landmark's depth (discontinuities) or length (walls).",
-            Self::Kind => "The landmark's type: left, right, corner or wall.",
+            Self::Attr => "The landmark's depth (discontinuities), length (walls) or extent (obstacles, moving).",
+            Self::Kind => "The landmark's type: left, right, corner, wall, obstacle or moving.",
             Self::GoalDist => "Distance to the goal; fails when there is no goal.",
             Self::GoalAngle => "Bearing of the goal relative to the heading, in (-pi, pi]; fails when there is no goal.",
             Self::InGoal => "The goal is within 0.5 m (nav::GOAL_TOLERANCE).",
             Self::InGoalWithin => "The goal is within Tol.",
             Self::Rear => "An obstacle is close behind the robot (rear sonar).",
+            Self::ClosestMoving => "The nearest landmark seen to move, its distance and bearing; fails when nothing moves.",
         }
     }
 
@@ -360,9 +385,14 @@ impl Builtin {
             true
         };
         Ok(match self {
-            Self::ClosestObst => {
+            Self::ClosestObst | Self::ClosestMoving => {
                 state_input()?;
-                match closest_obst(state) {
+                let closest = if self == Self::ClosestObst {
+                    closest_obst(state)
+                } else {
+                    closest_moving(state)
+                };
+                match closest {
                     Some((lm, d, a)) => {
                         put(&[NavValue::Landmark(lm), NavValue::Num(d), NavValue::Num(a)])
                     }
@@ -463,6 +493,24 @@ mod tests {
         );
         let (l, d, a) = closest_obst(&s).unwrap();
         assert_eq!((d, a, l.kind), (0.4, -1.6, LandmarkKind::Right));
+    }
+
+    #[test]
+    fn closest_moving_sees_only_moving_landmarks() {
+        let mut s = state(
+            vec![
+                lm(0.5, 0.1, LandmarkKind::Wall),
+                lm(2.0, -0.3, LandmarkKind::Moving),
+                lm(f64::NAN, 0.0, LandmarkKind::Moving),
+                lm(1.5, 0.4, LandmarkKind::Moving),
+            ],
+            None,
+        );
+        let (l, d, a) = closest_moving(&s).unwrap();
+        assert_eq!((d, a, l.kind), (1.5, 0.4, LandmarkKind::Moving));
+        assert_eq!(closest_obst(&s).map(|(_, d, _)| d), Some(0.5));
+        s.landmarks.retain(|l| l.kind != LandmarkKind::Moving);
+        assert_eq!(closest_moving(&s), None);
     }
 
     #[test]
@@ -589,7 +637,7 @@ mod tests {
     fn every_builtin_accepts_its_own_signature() {
         // Goal within tolerance and an obstacle behind, so every test built-in holds.
         let mut s = state(
-            vec![lm(0.3, -1.6, LandmarkKind::Wall)],
+            vec![lm(0.3, -1.6, LandmarkKind::Moving)],
             Some(Point { x: 1.2, y: 1.1 }),
         );
         s.rear = true;

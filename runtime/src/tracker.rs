@@ -159,7 +159,11 @@ impl Tracker {
             .frames
             .iter()
             .rposition(|f| f.t <= t - self.params.baseline);
-        old_enough.or(if self.frames.is_empty() { None } else { Some(0) })
+        old_enough.or(if self.frames.is_empty() {
+            None
+        } else {
+            Some(0)
+        })
     }
 
     fn remember(&mut self, t: f64, pose: Pose, scan: &Scan) {
@@ -229,7 +233,10 @@ impl Tracker {
             // by no more than the gate (a wall revealed behind a person lies farther back).
             let follows = || {
                 behind(&old.scan, in_old).is_some_and(|b| b <= p.gate)
-                    && self.vacated.iter().any(|v| (v - pt.p).norm_squared() <= gate2)
+                    && self
+                        .vacated
+                        .iter()
+                        .any(|v| (v - pt.p).norm_squared() <= gate2)
             };
             let candidate = entered || follows();
             let static_surface = || {
@@ -240,14 +247,15 @@ impl Tracker {
             self.evidence.push(candidate && !static_surface());
         }
         self.moving.clear();
-        for (c, cluster) in self.scratch.clusters.iter().enumerate() {
+        for cluster in &self.scratch.clusters {
             if cluster.extent > p.max_extent {
                 continue;
             }
             let (n, e, nearest) = count(cluster, &self.evidence, points);
             if e >= p.min_points && e as f64 >= p.min_share * n as f64 {
                 if let Some(near) = nearest.and_then(|k| points.get(k)) {
-                    self.moving.push((near.range, nearest.unwrap_or(cluster.nearest)));
+                    self.moving
+                        .push((near.range, nearest.unwrap_or(cluster.nearest)));
                 }
             }
         }
@@ -314,7 +322,10 @@ fn count(
         n += 1;
         if ev {
             e += 1;
-            if nearest.and_then(|j| points.get(j)).is_none_or(|q| pt.range < q.range) {
+            if nearest
+                .and_then(|j| points.get(j))
+                .is_none_or(|q| pt.range < q.range)
+            {
                 nearest = Some(k);
             }
         }
