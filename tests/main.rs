@@ -7,5 +7,6 @@ mod examples;
 mod hostile;
 mod output;
 mod perception;
+mod rosbag;
 mod sim;
 mod support;

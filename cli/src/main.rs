@@ -53,8 +53,10 @@ enum Command {
     Explain(cmd::explain::Args),
     /// Tick a TRP over states and print each decision and the rules that fired.
     Tick(cmd::tick::Args),
-    /// Turn a raw trace or a CARMEN log into a high-level trace (states and action labels).
+    /// Turn a raw trace, a CARMEN log or a ROS bag into a high-level trace (states and action labels).
     Abstract(cmd::abstract_::Args),
+    /// Show what a ROS bag holds: topics, types, counts, duration, laser geometry.
+    Info(cmd::info::Args),
     /// Draw one tick or a whole trace as SVG.
     Render(cmd::render::Args),
     /// Record demonstrations in the simulator.
@@ -78,6 +80,7 @@ fn main() -> ExitCode {
         Command::Explain(args) => cmd::explain::run(args),
         Command::Tick(args) => cmd::tick::run(args),
         Command::Abstract(args) => cmd::abstract_::run(args),
+        Command::Info(args) => cmd::info::run(args),
         Command::Render(args) => cmd::render::run(args),
         Command::Record(args) => cmd::record::run(args),
         Command::Sim(args) => cmd::sim::run(args),

@@ -4,10 +4,12 @@
 //! * [`trace`]: readers and streaming writers of raw and high-level JSON Lines traces.
 //! * [`carmen`]: a reader of CARMEN laser logs giving raw trace records.
 //! * [`abstraction`]: raw records to high-level states and action labels (`trp abstract`).
-//! * [`source`]: opening a raw trace or a CARMEN log by content.
+//! * [`rosbag`]: ROS 2 (SQLite, MCAP) and ROS 1 bags, read into raw trace records.
+//! * [`source`]: opening a raw trace, a CARMEN log or a ROS bag by content.
 
 pub mod abstraction;
 pub mod carmen;
 pub mod input;
+pub mod rosbag;
 pub mod source;
 pub mod trace;

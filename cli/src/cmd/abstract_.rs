@@ -1,5 +1,5 @@
-//! `trp abstract`: a raw trace or a CARMEN log becomes a high-level trace (State + action per
-//! tick), with a summary on stderr. Bad records stop the run (exit 1) or, with `--skip-bad`,
+//! `trp abstract`: a raw trace, a CARMEN log or a ROS bag becomes a high-level trace (State +
+//! action per tick), with a summary on stderr. Bad records stop the run (exit 1) or, with `--skip-bad`,
 //! are skipped and counted.
 
 use crate::output::{self, Output};
@@ -9,6 +9,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use trp_learn::abstraction::{plural, AbstractOptions, Abstractor, Summary};
 use trp_learn::carmen::CarmenOptions;
+use trp_learn::rosbag::raw::{
+    BagOptions, BagTrace, LabelSource, Threshold, ThresholdSource, PAPER_V_THRESHOLD,
+    PAPER_W_THRESHOLD_DEG,
+};
 use trp_learn::source::{self, Format};
 use trp_learn::trace::TraceWriter;
 use trp_runtime::Point;
@@ -22,13 +26,16 @@ pub enum InputFormat {
     Raw,
     /// A CARMEN log (FLASER / ROBOTLASER1 / ODOM).
     Carmen,
+    /// A ROS bag: rosbag2 folder, .db3, .mcap, or ROS 1 .bag.
+    Bag,
     /// Decide from the content.
     Auto,
 }
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The raw trace (.jsonl) or CARMEN log (.log), plain or gzip.
+    /// The raw trace (.jsonl) or CARMEN log (.log), plain or gzip, or a ROS bag (a rosbag2
+    /// folder, .db3, .mcap or ROS 1 .bag).
     #[arg(value_parser = output::input_file)]
     pub input: PathBuf,
     /// Where to write the high-level trace; `-` for standard output. A file is replaced only
@@ -37,12 +44,27 @@ pub struct Args {
     pub output: PathBuf,
     #[arg(long, value_enum, default_value = "auto")]
     pub format: InputFormat,
-    /// Forward speed from which a tick is go_fwd / go_backward, m/s.
-    #[arg(long, default_value_t = 0.3, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
-    pub v_threshold: f64,
-    /// Turn rate from which a tick is turn_left / turn_right, degrees per second.
-    #[arg(long, default_value_t = 5.0, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
-    pub w_threshold_deg: f64,
+    /// Forward speed from which a tick is go_fwd / go_backward, m/s [default: 0.3; for a bag
+    /// whose speeds reach it in under 5% of the scans, half its top speed].
+    #[arg(long, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
+    pub v_threshold: Option<f64>,
+    /// Turn rate from which a tick is turn_left / turn_right, degrees per second [default: 5;
+    /// scaled for a bag as --v-threshold is].
+    #[arg(long, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
+    pub w_threshold_deg: Option<f64>,
+    /// Bags: the sensor_msgs/LaserScan topic [default: the only one, else /scan].
+    #[arg(long)]
+    pub scan_topic: Option<String>,
+    /// Bags: the nav_msgs/Odometry topic [default: the only one, else /odom].
+    #[arg(long)]
+    pub odom_topic: Option<String>,
+    /// Bags: the geometry_msgs/Twist (or TwistStamped) command topic, whose commands label the
+    /// actions [default: the only one, else /cmd_vel; without one, labels come from odometry].
+    #[arg(long)]
+    pub cmd_topic: Option<String>,
+    /// Bags: largest time between a scan and the odometry paired with it, seconds.
+    #[arg(long, default_value_t = 0.25, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
+    pub pair_tolerance: f64,
     /// Width of the centred window over which odometry is averaged before labelling, seconds.
     #[arg(long, default_value_t = 1.0, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub window: f64,
@@ -131,9 +153,12 @@ impl clap::builder::TypedValueParser for Number {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let options = AbstractOptions {
-        v_threshold: args.v_threshold,
-        w_threshold: args.w_threshold_deg.to_radians(),
+    let mut options = AbstractOptions {
+        v_threshold: args.v_threshold.unwrap_or(PAPER_V_THRESHOLD),
+        w_threshold: args
+            .w_threshold_deg
+            .unwrap_or(PAPER_W_THRESHOLD_DEG)
+            .to_radians(),
         window: args.window,
         goal: args.goal,
         rear_distance: args.rear_distance,
@@ -147,12 +172,31 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let format = match args.format {
         InputFormat::Raw => Format::Raw,
         InputFormat::Carmen => Format::Carmen,
+        InputFormat::Bag => Format::Bag,
         InputFormat::Auto => Format::Auto,
+    };
+    let bag_options = BagOptions {
+        scan_topic: args.scan_topic.clone(),
+        odom_topic: args.odom_topic.clone(),
+        cmd_topic: args.cmd_topic.clone(),
+        tolerance: args.pair_tolerance,
+        v_threshold: args.v_threshold,
+        w_threshold: args.w_threshold_deg.map(f64::to_radians),
     };
     output::refuse_same_file(&args.output, "-o", &[("INPUT", &args.input)])?;
     let input_len = std::fs::metadata(&args.input).map(|m| m.len()).unwrap_or(0);
     let read_bytes = Arc::new(AtomicU64::new(0));
-    let mut records = source::open(&args.input, format, carmen, Some(read_bytes.clone()))?;
+    let mut records = source::open_with(
+        &args.input,
+        format,
+        carmen,
+        &bag_options,
+        Some(read_bytes.clone()),
+    )?;
+    if let Some(bag) = records.bag() {
+        bag.apply(&mut options);
+        report_bag(bag);
+    }
 
     // Written to a temporary file, put in place only when the run succeeds.
     let mut writer = TraceWriter::new(Output::create(&args.output)?);
@@ -238,4 +282,90 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     writer.into_inner().commit()?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// How a bag was read: the topics chosen, the laser's mounting, the label source and thresholds.
+fn report_bag(bag: &BagTrace) {
+    eprintln!("scan topic: {} ({})", bag.scan.topic, bag.scan.why);
+    match &bag.odom {
+        Some(c) => eprintln!("odometry topic: {} ({})", c.topic, c.why),
+        None => eprintln!("odometry topic: none (poses stay at the origin)"),
+    }
+    match &bag.cmd {
+        Some(c) => eprintln!(
+            "command topic: {} ({}); actions labelled from commands",
+            c.topic, c.why
+        ),
+        None => eprintln!("command topic: none; actions labelled from odometry"),
+    }
+    match (&bag.mount, &bag.unmounted) {
+        (Some(m), _) => eprintln!(
+            "laser mounting: {} at x {:.3} m, y {:.3} m, yaw {:.1} deg{}; bearings turned into the robot's frame",
+            m.chain.join(" -> "),
+            m.x,
+            m.y,
+            m.yaw.to_degrees(),
+            if m.flipped { ", upside down" } else { "" }
+        ),
+        (None, Some((laser, robot))) => eprintln!(
+            "warning: no transform from {laser} to {robot} in /tf_static or /tf: bearings taken as the robot's"
+        ),
+        (None, None) => {}
+    }
+    let show = |name: &str, t: &Threshold, unit: &str, scale: f64| {
+        let how = match t.how {
+            ThresholdSource::Given => "given".to_string(),
+            ThresholdSource::Paper => format!(
+                "the paper's; {:.0}% of the {} reach it",
+                100.0 * t.paper_share,
+                source_name(bag.labels)
+            ),
+            ThresholdSource::Scaled => format!(
+                "half the top {} {:.3} {unit}: the paper's is reached by {:.1}% only",
+                source_name(bag.labels),
+                t.top * scale,
+                100.0 * t.paper_share
+            ),
+        };
+        eprintln!("{name} {:.3} {unit} ({how})", t.value * scale);
+    };
+    show("v threshold", &bag.v_threshold, "m/s", 1.0);
+    show("w threshold", &bag.w_threshold, "deg/s", 1f64.to_degrees());
+    eprintln!(
+        "pairing: odometry interpolated at each scan's log time within {} s; commands hold until the next",
+        bag.tolerance
+    );
+    if bag.scans_without_odom > 0 {
+        eprintln!(
+            "note: {} dropped (no odometry within the tolerance)",
+            plural(bag.scans_without_odom, "scan")
+        );
+    }
+    if bag.scans_before_command > 0 {
+        eprintln!(
+            "note: {} before the first command, labelled stop",
+            plural(bag.scans_before_command, "scan")
+        );
+    }
+    let skipped = bag.skipped_types();
+    if !skipped.is_empty() {
+        let n: u64 = skipped.iter().map(|(_, c)| c).sum();
+        eprintln!(
+            "skipped {} of {} trp does not read: {}",
+            plural(n, "message"),
+            plural(skipped.len() as u64, "type"),
+            skipped
+                .iter()
+                .map(|(t, c)| format!("{t} ({c})"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+}
+
+fn source_name(labels: LabelSource) -> &'static str {
+    match labels {
+        LabelSource::Command => "commands",
+        LabelSource::Odometry => "odometry readings",
+    }
 }

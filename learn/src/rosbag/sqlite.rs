@@ -1,0 +1,92 @@
+//! rosbag2's SQLite storage (`.db3`): a `topics` table (id, name, type, serialization_format)
+//! and a `messages` table (topic_id, timestamp in ns, data), read in timestamp order. Opened
+//! read-only and immutable, so nothing is written next to the bag (it may be on a read-only
+//! disk).
+
+use super::{BagError, Sink};
+use rusqlite::{Connection, OpenFlags};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A `file:` URI for SQLite with the characters it treats specially escaped.
+fn uri(path: &Path) -> String {
+    let mut out = String::from("file:");
+    for b in path.to_string_lossy().bytes() {
+        match b {
+            b'%' | b'?' | b'#' => out.push_str(&format!("%{b:02X}")),
+            _ => out.push(char::from(b)),
+        }
+    }
+    out.push_str("?immutable=1");
+    out
+}
+
+pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
+    let flags = OpenFlags::SQLITE_OPEN_READ_ONLY
+        | OpenFlags::SQLITE_OPEN_URI
+        | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+    // Non-ASCII paths go through lossily; open them plainly instead.
+    let conn = if path.to_str().is_some() {
+        Connection::open_with_flags(uri(path), flags)
+    } else {
+        Connection::open_with_flags(path, flags - OpenFlags::SQLITE_OPEN_URI)
+    }
+    .map_err(|e| sink.error(format!("sqlite: {e}")))?;
+
+    let mut topics: HashMap<i64, usize> = HashMap::new();
+    {
+        let mut stmt = conn
+            .prepare("SELECT id, name, type, serialization_format FROM topics ORDER BY id")
+            .map_err(|e| sink.error(format!("sqlite: table 'topics': {e}")))?;
+        let mut rows = stmt
+            .query([])
+            .map_err(|e| sink.error(format!("sqlite: table 'topics': {e}")))?;
+        loop {
+            let row = match rows.next() {
+                Ok(Some(row)) => row,
+                Ok(None) => break,
+                Err(e) => return Err(sink.error(format!("sqlite: table 'topics': {e}"))),
+            };
+            let get = |i: usize| -> Result<String, BagError> {
+                row.get::<_, String>(i)
+                    .map_err(|e| sink.error(format!("sqlite: table 'topics', column {i}: {e}")))
+            };
+            let id: i64 = row
+                .get(0)
+                .map_err(|e| sink.error(format!("sqlite: table 'topics', column 'id': {e}")))?;
+            let (name, ty, ser) = (get(1)?, get(2)?, get(3)?);
+            topics.insert(id, sink.topics.intern(&name, &ty, &ser));
+        }
+    }
+
+    let mut stmt = conn
+        .prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id")
+        .map_err(|e| sink.error(format!("sqlite: table 'messages': {e}")))?;
+    let mut rows = stmt
+        .query([])
+        .map_err(|e| sink.error(format!("sqlite: table 'messages': {e}")))?;
+    loop {
+        let row = match rows.next() {
+            Ok(Some(row)) => row,
+            Ok(None) => break,
+            Err(e) => return Err(sink.error(format!("sqlite: table 'messages': {e}"))),
+        };
+        let topic_id: i64 = row
+            .get(0)
+            .map_err(|e| sink.error(format!("sqlite: column 'topic_id': {e}")))?;
+        let Some(&topic) = topics.get(&topic_id) else {
+            return Err(sink.error(format!(
+                "sqlite: a message of topic id {topic_id}, which the 'topics' table lacks"
+            )));
+        };
+        let time: i64 = row
+            .get(1)
+            .map_err(|e| sink.topic_error(topic, format!("sqlite: column 'timestamp': {e}")))?;
+        let data = row
+            .get_ref(2)
+            .and_then(|v| v.as_blob().map_err(Into::into))
+            .map_err(|e| sink.topic_error(topic, format!("sqlite: column 'data': {e}")))?;
+        sink.message(topic, time, data)?;
+    }
+    Ok(())
+}

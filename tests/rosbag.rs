@@ -1,0 +1,389 @@
+//! ROS bags end to end: trp's readers against an independent reader (values recorded from the
+//! Python `rosbags` package in tests/data/rosbag-golden.json by tests/data/rosbag-golden.py),
+//! `trp abstract` and `trp info` on every real bag, the db3 and MCAP copies of one recording
+//! giving the same high-level trace byte for byte, ROS 1 chunks recompressed with bz2 and lz4,
+//! and hostile bags made from real ones: each must be an error naming the file, the topic and
+//! the message index, never a panic.
+
+use crate::support::{real_data, root, trp};
+use std::path::{Path, PathBuf};
+use trp_learn::rosbag::msgs::{self, Kind, Msg};
+use trp_learn::rosbag::raw::{self, BagOptions};
+use trp_learn::rosbag::{ros1, Bag};
+
+const BAGS: [&str; 6] = [
+    "ros2/obstacle-avoider",
+    "ros2/obstacle-avoider-mcap",
+    "ros2/person_follower",
+    "ros2/drive_square",
+    "ros1/person_follower_demo.bag",
+    "ros1/test_drive.bag",
+];
+
+fn bags() -> Option<PathBuf> {
+    Some(real_data()?.join("rosbags"))
+}
+
+fn golden() -> serde_json::Value {
+    let text = std::fs::read_to_string(root().join("tests/data/rosbag-golden.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// A golden float (null for a non-finite one) equals ours exactly.
+fn same(ours: f64, golden: &serde_json::Value) -> bool {
+    match golden.as_f64() {
+        Some(g) => ours == g,
+        None => golden.is_null() && !ours.is_finite(),
+    }
+}
+
+/// The decoded /scan messages and /odom messages of a bag.
+fn decoded(
+    path: &Path,
+) -> (
+    Vec<msgs::LaserScan>,
+    Vec<msgs::Odometry>,
+    Vec<(String, u64)>,
+) {
+    let bag = Bag::open(path).unwrap();
+    let (mut scans, mut odoms) = (Vec::new(), Vec::new());
+    let topics = bag
+        .read(&mut |topics, m| {
+            let t = &topics[m.topic];
+            let (Some(kind), Some(enc)) = (t.kind, t.encoding) else {
+                return Ok(());
+            };
+            match (t.name.as_str(), kind) {
+                ("/scan", Kind::LaserScan) | ("/odom", Kind::Odometry) => {
+                    match msgs::decode(kind, m.data, enc).map_err(|e| e.to_string())? {
+                        Msg::LaserScan(s) => scans.push(s),
+                        Msg::Odometry(o) => odoms.push(o),
+                        _ => {}
+                    }
+                }
+                _ => {}
+            }
+            Ok(())
+        })
+        .unwrap();
+    let mut counts: Vec<(String, u64)> = Vec::new();
+    for t in topics {
+        match counts.iter_mut().find(|(n, _)| *n == t.name) {
+            Some((_, c)) => *c += t.count,
+            None => counts.push((t.name, t.count)),
+        }
+    }
+    counts.sort();
+    (scans, odoms, counts)
+}
+
+fn check_scan(bag: &str, which: &str, s: &msgs::LaserScan, g: &serde_json::Value) {
+    assert_eq!(
+        s.header.stamp,
+        g["stamp"].as_i64().unwrap(),
+        "{bag} {which} stamp"
+    );
+    assert_eq!(s.header.frame_id, g["frame_id"].as_str().unwrap());
+    for (name, ours) in [
+        ("angle_min", s.angle_min),
+        ("angle_max", s.angle_max),
+        ("angle_increment", s.angle_increment),
+        ("range_min", s.range_min),
+        ("range_max", s.range_max),
+    ] {
+        assert!(same(f64::from(ours), &g[name]), "{bag} {which} {name}");
+    }
+    let ranges = g["ranges"].as_array().unwrap();
+    assert_eq!(s.ranges.len(), ranges.len(), "{bag} {which} beams");
+    for (i, (r, gr)) in s.ranges.iter().zip(ranges).enumerate() {
+        assert!(
+            same(f64::from(*r), gr),
+            "{bag} {which} ranges[{i}]: {r} vs {gr}"
+        );
+    }
+}
+
+#[test]
+fn the_readers_match_an_independent_reader_to_the_float() {
+    let Some(dir) = bags() else { return };
+    let golden = golden();
+    for bag in BAGS {
+        let g = &golden[bag];
+        let (scans, odoms, counts) = decoded(&dir.join(bag));
+        let want: Vec<(String, u64)> = g["counts"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .map(|(k, v)| (k.clone(), v.as_u64().unwrap()))
+            .collect();
+        assert_eq!(counts, want, "{bag}: messages per topic");
+        check_scan(bag, "first scan", scans.first().unwrap(), &g["first_scan"]);
+        check_scan(bag, "last scan", scans.last().unwrap(), &g["last_scan"]);
+        let poses = g["odom"].as_array().unwrap();
+        assert_eq!(odoms.len(), poses.len(), "{bag}: odometry messages");
+        for (i, (o, p)) in odoms.iter().zip(poses).enumerate() {
+            let p = p.as_array().unwrap();
+            assert_eq!(
+                o.header.stamp,
+                p[0].as_i64().unwrap(),
+                "{bag} odom[{i}] stamp"
+            );
+            let ours = [
+                o.position.x,
+                o.position.y,
+                o.position.z,
+                o.orientation.x,
+                o.orientation.y,
+                o.orientation.z,
+                o.orientation.w,
+            ];
+            for (k, v) in ours.iter().enumerate() {
+                assert!(
+                    same(*v, &p[k + 1]),
+                    "{bag} odom[{i}][{k}]: {v} vs {}",
+                    p[k + 1]
+                );
+            }
+        }
+    }
+}
+
+fn abstract_bag(input: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "abstract",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    trp(&args)
+}
+
+#[test]
+fn every_real_bag_abstracts_and_the_db3_and_mcap_copies_agree_byte_for_byte() {
+    let Some(dir) = bags() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let mut outputs = Vec::new();
+    for (i, bag) in BAGS.iter().enumerate() {
+        let out = tmp.path().join(format!("{i}.jsonl"));
+        let run = abstract_bag(&dir.join(bag), &out, &[]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "{bag}: {stderr}");
+        assert!(stderr.contains("scan topic: /scan"), "{bag}: {stderr}");
+        assert!(
+            stderr.contains("command topic: /cmd_vel"),
+            "{bag}: {stderr}"
+        );
+        assert!(
+            stderr.contains("laser mounting: base_laser_link -> base_link"),
+            "{bag}: {stderr}"
+        );
+        let text = std::fs::read_to_string(&out).unwrap();
+        let n = text.lines().count();
+        assert!(n >= 59, "{bag}: {n} records");
+        // The labels come from commands, which include turning and going forward in all.
+        for action in ["go_fwd", "turn_"] {
+            assert!(text.contains(action), "{bag}: no {action}");
+        }
+        eprintln!("{bag}:\n{stderr}");
+        outputs.push(text);
+    }
+    assert_eq!(outputs[0], outputs[1], "the db3 and MCAP avoider differ");
+}
+
+#[test]
+fn trp_info_reports_topics_counts_and_the_laser() {
+    let Some(dir) = bags() else { return };
+    for (bag, storage, scans) in [
+        ("ros2/obstacle-avoider", "sqlite3", 153),
+        (
+            "ros2/obstacle-avoider-mcap/obstacle-avoider-mcap.mcap",
+            "mcap",
+            153,
+        ),
+        ("ros1/test_drive.bag", "rosbag v2.0", 60),
+    ] {
+        let run = trp(&["info", dir.join(bag).to_str().unwrap()]);
+        let out = String::from_utf8_lossy(&run.stdout);
+        assert!(
+            run.status.success(),
+            "{bag}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        assert!(
+            out.contains(&format!("Storage id:        {storage}")),
+            "{out}"
+        );
+        assert!(out.contains("Topic: /scan "), "{out}");
+        assert!(
+            out.contains(&format!(
+                "Laser /scan (frame base_laser_link): {scans} scans, 361 beams, field of view 360.0 deg (-180.0 to 180.0 deg, 1.00 deg steps), ranges 0.02-5.00 m declared"
+            )),
+            "{out}"
+        );
+    }
+    let run = trp(&["info", dir.join("ros2/obstacle-avoider").to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&run.stdout);
+    assert!(out.contains("Duration:          32.448 s"), "{out}");
+    assert!(out.contains("Not read:          485 messages of 3 types (neato2_interfaces/msg/Accel: 166, neato2_interfaces/msg/Bump: 166, sensor_msgs/msg/PointCloud2: 153)"), "{out}");
+}
+
+#[test]
+fn ros1_chunks_compressed_with_bz2_and_lz4_read_the_same() {
+    let Some(dir) = bags() else { return };
+    let original = dir.join("ros1/test_drive.bag");
+    let bytes = std::fs::read(&original).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let plain = raw::read(&Bag::open(&original).unwrap(), &BagOptions::default()).unwrap();
+    for compression in ["bz2", "lz4"] {
+        let packed = ros1::recompress(&bytes, compression).unwrap();
+        assert_ne!(packed, bytes);
+        let path = tmp.path().join(format!("{compression}.bag"));
+        std::fs::write(&path, packed).unwrap();
+        let read = raw::read(&Bag::open(&path).unwrap(), &BagOptions::default()).unwrap();
+        assert_eq!(read.records, plain.records, "{compression}");
+        assert_eq!(read.topics, plain.topics, "{compression}");
+    }
+}
+
+/// The CDR bytes of message `index` of `topic` in a db3 file.
+fn db3_message(db: &rusqlite::Connection, topic: &str, index: u64) -> (i64, Vec<u8>) {
+    db.query_row(
+        "SELECT m.id, m.data FROM messages m JOIN topics t ON m.topic_id = t.id \
+         WHERE t.name = ?1 ORDER BY m.timestamp, m.id LIMIT 1 OFFSET ?2",
+        rusqlite::params![topic, index as i64],
+        |r| Ok((r.get(0)?, r.get(1)?)),
+    )
+    .unwrap()
+}
+
+fn copy_db3(dir: &Path, tmp: &Path, name: &str) -> PathBuf {
+    let to = tmp.join(name);
+    std::fs::copy(
+        dir.join("ros2/obstacle-avoider/obstacle-avoider_0.db3"),
+        &to,
+    )
+    .unwrap();
+    let mut perms = std::fs::metadata(&to).unwrap().permissions();
+    #[allow(clippy::permissions_set_readonly_false)]
+    perms.set_readonly(false);
+    std::fs::set_permissions(&to, perms).unwrap();
+    to
+}
+
+/// `trp abstract` fails (exit 1) with a message holding every one of `needles`.
+fn fails_naming(path: &Path, needles: &[&str]) {
+    let out = path.with_extension("jsonl");
+    let run = abstract_bag(path, &out, &[]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{}: {stderr}", path.display());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for n in needles {
+        assert!(
+            stderr.contains(n),
+            "{}: no {n:?} in {stderr}",
+            path.display()
+        );
+    }
+    assert!(!out.exists(), "no output is left behind");
+}
+
+#[test]
+fn hostile_bags_are_errors_naming_file_topic_and_message() {
+    let Some(dir) = bags() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+
+    // A truncated MCAP file.
+    let mcap =
+        std::fs::read(dir.join("ros2/obstacle-avoider-mcap/obstacle-avoider-mcap.mcap")).unwrap();
+    let cut = tmp.path().join("truncated.mcap");
+    std::fs::write(&cut, &mcap[..mcap.len() * 3 / 5]).unwrap();
+    fails_naming(
+        &cut,
+        &["truncated.mcap", "mcap:", "after topic /", "message "],
+    );
+
+    // A LaserScan claiming 10^9 beams: the length of `ranges` of /scan message 5.
+    let beams = copy_db3(&dir, tmp.path(), "beams.db3");
+    {
+        let db = rusqlite::Connection::open(&beams).unwrap();
+        let (id, mut data) = db3_message(&db, "/scan", 5);
+        // header: 4 encapsulation + 8 stamp, then frame_id (u32 length + bytes), padding to 4,
+        // then 7 float32 before the ranges' length.
+        let flen = u32::from_le_bytes(data[12..16].try_into().unwrap()) as usize;
+        let at = (16 + flen + 3) / 4 * 4 + 28;
+        data[at..at + 4].copy_from_slice(&1_000_000_000u32.to_le_bytes());
+        db.execute(
+            "UPDATE messages SET data = ?1 WHERE id = ?2",
+            rusqlite::params![data, id],
+        )
+        .unwrap();
+    }
+    fails_naming(
+        &beams,
+        &[
+            "beams.db3",
+            "topic /scan, message 5",
+            "field 'ranges'",
+            "1000000000 elements",
+        ],
+    );
+
+    // CDR string lengths claiming more data than exists: /odom message 3's child_frame_id.
+    let lengths = copy_db3(&dir, tmp.path(), "lengths.db3");
+    {
+        let db = rusqlite::Connection::open(&lengths).unwrap();
+        let (id, mut data) = db3_message(&db, "/odom", 3);
+        let flen = u32::from_le_bytes(data[12..16].try_into().unwrap()) as usize;
+        let at = (16 + flen + 3) / 4 * 4;
+        data[at..at + 4].copy_from_slice(&0x7fff_ffffu32.to_le_bytes());
+        db.execute(
+            "UPDATE messages SET data = ?1 WHERE id = ?2",
+            rusqlite::params![data, id],
+        )
+        .unwrap();
+    }
+    fails_naming(
+        &lengths,
+        &[
+            "lengths.db3",
+            "topic /odom, message 3",
+            "field 'child_frame_id'",
+            "remain",
+        ],
+    );
+
+    // A bag with no laser topic.
+    let nolaser = copy_db3(&dir, tmp.path(), "nolaser.db3");
+    {
+        let db = rusqlite::Connection::open(&nolaser).unwrap();
+        db.execute_batch(
+            "DELETE FROM messages WHERE topic_id IN \
+               (SELECT id FROM topics WHERE type = 'sensor_msgs/msg/LaserScan'); \
+             DELETE FROM topics WHERE type = 'sensor_msgs/msg/LaserScan';",
+        )
+        .unwrap();
+    }
+    fails_naming(
+        &nolaser,
+        &[
+            "nolaser.db3",
+            "no sensor_msgs/LaserScan topic",
+            "/odom (nav_msgs/msg/Odometry)",
+        ],
+    );
+
+    // A corrupt SQLite page: a page of the messages table overwritten.
+    let corrupt = copy_db3(&dir, tmp.path(), "corrupt.db3");
+    {
+        let mut bytes = std::fs::read(&corrupt).unwrap();
+        let page = u16::from_be_bytes([bytes[16], bytes[17]]) as usize;
+        let at = (bytes.len() / page / 2) * page;
+        bytes[at..at + page].fill(0xA5);
+        std::fs::write(&corrupt, bytes).unwrap();
+    }
+    fails_naming(
+        &corrupt,
+        &["corrupt.db3", "sqlite:", "after topic /", "message "],
+    );
+}
