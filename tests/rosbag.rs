@@ -20,6 +20,18 @@ const BAGS: [&str; 6] = [
     "ros1/test_drive.bag",
 ];
 
+/// The label distribution of each bag from its commands (go_fwd, go_backward, turn_left,
+/// turn_right, stop), as in the book's table. The avoider steers while always commanding
+/// 0.5 m/s forward, so the paper's rule (translation first) labels it go_fwd throughout.
+const LABELS: [[usize; 5]; 6] = [
+    [153, 0, 0, 0, 0],
+    [153, 0, 0, 0, 0],
+    [149, 0, 0, 0, 32],
+    [52, 0, 96, 0, 37],
+    [26, 0, 56, 8, 106],
+    [26, 16, 8, 3, 7],
+];
+
 fn bags() -> Option<PathBuf> {
     Some(real_data()?.join("rosbags"))
 }
@@ -29,12 +41,13 @@ fn golden() -> serde_json::Value {
     serde_json::from_str(&text).unwrap()
 }
 
-/// A golden float (null for a non-finite one) equals ours exactly.
+/// A golden float (Python's repr of the double, as text) equals ours exactly.
 fn same(ours: f64, golden: &serde_json::Value) -> bool {
-    match golden.as_f64() {
-        Some(g) => ours == g,
-        None => golden.is_null() && !ours.is_finite(),
-    }
+    let g: f64 = golden
+        .as_str()
+        .and_then(|t| t.parse().ok())
+        .expect("a float as text");
+    ours == g || (ours.is_nan() && g.is_nan())
 }
 
 /// The decoded /scan messages and /odom messages of a bag.
@@ -179,12 +192,17 @@ fn every_real_bag_abstracts_and_the_db3_and_mcap_copies_agree_byte_for_byte() {
             "{bag}: {stderr}"
         );
         let text = std::fs::read_to_string(&out).unwrap();
-        let n = text.lines().count();
-        assert!(n >= 59, "{bag}: {n} records");
-        // The labels come from commands, which include turning and going forward in all.
-        for action in ["go_fwd", "turn_"] {
-            assert!(text.contains(action), "{bag}: no {action}");
+        let mut counts = [0usize; 5];
+        for line in text.lines() {
+            let r: serde_json::Value = serde_json::from_str(line).unwrap();
+            let a = r["action"].as_str().unwrap();
+            let i = ["go_fwd", "go_backward", "turn_left", "turn_right", "stop"]
+                .iter()
+                .position(|&x| x == a)
+                .unwrap();
+            counts[i] += 1;
         }
+        assert_eq!(counts, LABELS[i], "{bag}: labels (the book's table)");
         eprintln!("{bag}:\n{stderr}");
         outputs.push(text);
     }
@@ -286,6 +304,7 @@ fn fails_naming(path: &Path, needles: &[&str]) {
         );
     }
     assert!(!out.exists(), "no output is left behind");
+    eprintln!("{stderr}");
 }
 
 #[test]

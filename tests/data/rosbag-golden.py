@@ -5,14 +5,14 @@ The Python `rosbags` package (pip install rosbags; made with 0.11.9) reads every
 ../shared/data/rosbags (or $TRP_REAL_DATA/rosbags); for each we record the message count per
 topic, the first and last /scan message (stamp, geometry, every range), and every /odom pose
 (stamp, position, orientation quaternion). tests/rosbag.rs checks trp's readers against these
-values to the float: LaserScan fields are float32 in the message, kept exactly (a float32 is
-exactly representable as a JSON double); a missing return (inf) is written as null.
+values to the float: every float is written as the string Python's repr gives it (the
+shortest text that reads back as the same double; "inf" for a missing return), so that no
+JSON parser's rounding stands between the two readers.
 
 Usage: python3 tests/data/rosbag-golden.py > tests/data/rosbag-golden.json
 """
 
 import json
-import math
 import os
 import sys
 from pathlib import Path
@@ -31,8 +31,7 @@ BAGS = [
 
 
 def num(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
+    return repr(float(x))
 
 
 def stamp(header):
@@ -74,7 +73,7 @@ def main():
             for c, _, raw in reader.messages(connections=odoms):
                 m = reader.deserialize(raw, c.msgtype)
                 p, q = m.pose.pose.position, m.pose.pose.orientation
-                poses.append([stamp(m.header), p.x, p.y, p.z, q.x, q.y, q.z, q.w])
+                poses.append([stamp(m.header)] + [num(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w)])
         out[rel] = {
             "counts": dict(sorted(counts.items())),
             "first_scan": first,

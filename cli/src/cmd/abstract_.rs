@@ -32,6 +32,15 @@ pub enum InputFormat {
     Auto,
 }
 
+/// Where a bag's action labels come from.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum LabelFrom {
+    /// The commanded velocity (what the operator or controller asked for).
+    Command,
+    /// The odometry's velocity (what the robot did), smoothed over --window.
+    Odometry,
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     /// The raw trace (.jsonl) or CARMEN log (.log), plain or gzip, or a ROS bag (a rosbag2
@@ -62,6 +71,10 @@ pub struct Args {
     /// actions [default: the only one, else /cmd_vel; without one, labels come from odometry].
     #[arg(long)]
     pub cmd_topic: Option<String>,
+    /// Bags: label the actions from the commands or from odometry [default: commands when the
+    /// bag has a command topic].
+    #[arg(long, value_enum)]
+    pub label_from: Option<LabelFrom>,
     /// Bags: largest time between a scan and the odometry paired with it, seconds.
     #[arg(long, default_value_t = 0.25, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub pair_tolerance: f64,
@@ -182,6 +195,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         tolerance: args.pair_tolerance,
         v_threshold: args.v_threshold,
         w_threshold: args.w_threshold_deg.map(f64::to_radians),
+        label_from: args.label_from.map(|l| match l {
+            LabelFrom::Command => LabelSource::Command,
+            LabelFrom::Odometry => LabelSource::Odometry,
+        }),
     };
     output::refuse_same_file(&args.output, "-o", &[("INPUT", &args.input)])?;
     let input_len = std::fs::metadata(&args.input).map(|m| m.len()).unwrap_or(0);
@@ -296,7 +313,7 @@ fn report_bag(bag: &BagTrace) {
             "command topic: {} ({}); actions labelled from commands",
             c.topic, c.why
         ),
-        None => eprintln!("command topic: none; actions labelled from odometry"),
+        None => eprintln!("command topic: none used; actions labelled from odometry"),
     }
     match (&bag.mount, &bag.unmounted) {
         (Some(m), _) => eprintln!(

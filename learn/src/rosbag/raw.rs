@@ -43,6 +43,9 @@ pub struct BagOptions {
     /// Label thresholds given by the user (m/s, rad/s); `None` for the default.
     pub v_threshold: Option<f64>,
     pub w_threshold: Option<f64>,
+    /// Where labels come from; `None`: commands when the bag has a command topic, else
+    /// odometry.
+    pub label_from: Option<LabelSource>,
 }
 
 impl Default for BagOptions {
@@ -54,6 +57,7 @@ impl Default for BagOptions {
             tolerance: 0.25,
             v_threshold: None,
             w_threshold: None,
+            label_from: None,
         }
     }
 }
@@ -344,6 +348,22 @@ pub fn read(bag: &Bag, options: &BagOptions) -> Result<BagTrace, BagError> {
         "geometry_msgs/Twist",
         "--cmd-topic",
     )?;
+    let cmd = match options.label_from {
+        Some(LabelSource::Odometry) => None,
+        _ => cmd,
+    };
+    if options.label_from == Some(LabelSource::Command) && cmd.is_none() {
+        return Err(BagError::file(
+            &bag.path,
+            "labels from commands asked for, but the bag has no geometry_msgs/Twist topic",
+        ));
+    }
+    if options.label_from == Some(LabelSource::Odometry) && odom.is_none() {
+        return Err(BagError::file(
+            &bag.path,
+            "labels from odometry asked for, but the bag has no nav_msgs/Odometry topic",
+        ));
+    }
     if odom.is_none() && cmd.is_none() {
         return Err(BagError::file(
             &bag.path,
