@@ -330,7 +330,7 @@ fn hostile_bags_are_errors_naming_file_topic_and_message() {
         // header: 4 encapsulation + 8 stamp, then frame_id (u32 length + bytes), padding to 4,
         // then 7 float32 before the ranges' length.
         let flen = u32::from_le_bytes(data[12..16].try_into().unwrap()) as usize;
-        let at = (16 + flen + 3) / 4 * 4 + 28;
+        let at = (16 + flen).div_ceil(4) * 4 + 28;
         data[at..at + 4].copy_from_slice(&1_000_000_000u32.to_le_bytes());
         db.execute(
             "UPDATE messages SET data = ?1 WHERE id = ?2",
@@ -354,7 +354,7 @@ fn hostile_bags_are_errors_naming_file_topic_and_message() {
         let db = rusqlite::Connection::open(&lengths).unwrap();
         let (id, mut data) = db3_message(&db, "/odom", 3);
         let flen = u32::from_le_bytes(data[12..16].try_into().unwrap()) as usize;
-        let at = (16 + flen + 3) / 4 * 4;
+        let at = (16 + flen).div_ceil(4) * 4;
         data[at..at + 4].copy_from_slice(&0x7fff_ffffu32.to_le_bytes());
         db.execute(
             "UPDATE messages SET data = ?1 WHERE id = ?2",

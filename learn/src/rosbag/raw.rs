@@ -583,14 +583,15 @@ impl Rigid {
     /// `self * other` (apply `other` first).
     fn then_outer(self, outer: Rigid) -> Rigid {
         // outer * self
-        let mut r = [[0.0; 3]; 3];
-        let mut t = outer.t;
-        for i in 0..3 {
-            for j in 0..3 {
-                r[i][j] = (0..3).map(|k| outer.r[i][k] * self.r[k][j]).sum();
-            }
-            t[i] += (0..3).map(|k| outer.r[i][k] * self.t[k]).sum::<f64>();
-        }
+        let row = |i: usize| outer.r.get(i).copied().unwrap_or_default();
+        let r: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            let o = row(i);
+            std::array::from_fn(|j| (0..3).map(|k| o[k] * self.r[k][j]).sum())
+        });
+        let t: [f64; 3] = std::array::from_fn(|i| {
+            let o = row(i);
+            outer.t[i] + (0..3).map(|k| o[k] * self.t[k]).sum::<f64>()
+        });
         Rigid { r, t }
     }
 }

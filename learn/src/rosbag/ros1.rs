@@ -24,9 +24,12 @@ pub const MAX_FILE: u64 = 4 << 30;
 /// The largest decompressed size a chunk may claim (rosbag writes 768 KiB chunks).
 pub const MAX_CHUNK: usize = 256 << 20;
 
+/// A header field: name and value.
+type Field<'a> = (&'a [u8], &'a [u8]);
+
 /// One record: its header fields and its data.
 struct Record<'a> {
-    fields: Vec<(&'a [u8], &'a [u8])>,
+    fields: Vec<Field<'a>>,
     data: &'a [u8],
     /// Offset of the record in its buffer.
     at: usize,
@@ -74,7 +77,7 @@ fn u32_at(buf: &[u8], pos: usize) -> Option<u32> {
 }
 
 /// The `name=value` fields of a header block.
-fn fields(mut block: &[u8], at: usize) -> Result<Vec<(&[u8], &[u8])>, String> {
+fn fields(mut block: &[u8], at: usize) -> Result<Vec<Field<'_>>, String> {
     let mut out = Vec::new();
     while !block.is_empty() {
         let len = u32_at(block, 0)
