@@ -1,12 +1,16 @@
 //! End-to-end tests of the `trp` binary and the pipeline, one test binary for the whole
 //! repository (see cli/Cargo.toml). Each module owns one area.
 
+mod cli;
 mod demo;
 mod diagnostics;
 mod examples;
+mod hardening;
 mod hostile;
 mod output;
 mod perception;
 mod rosbag;
 mod sim;
 mod support;
+mod teleop;
+mod tutorial;
