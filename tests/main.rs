@@ -9,6 +9,7 @@ mod hardening;
 mod hostile;
 mod output;
 mod perception;
+mod rosbag;
 mod sim;
 mod support;
 mod teleop;
