@@ -5,8 +5,10 @@
 //! * [`carmen`]: a reader of CARMEN laser logs giving raw trace records.
 //! * [`abstraction`]: raw records to high-level states and action labels (`trp abstract`).
 //! * [`source`]: opening a raw trace or a CARMEN log by content.
+//! * [`foseq`]: FOSeq grammar induction over sequences of applicable TRPs (Sec. VI).
 
 pub mod abstraction;
+pub mod foseq;
 pub mod carmen;
 pub mod input;
 pub mod source;

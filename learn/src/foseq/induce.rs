@@ -1,0 +1,427 @@
+//! One grammar per sequence: repeatedly the pair of maximum support becomes a rule and its
+//! occurrences are replaced by the rule's non-terminal, until no pair repeats `t` times.
+//!
+//! # Why pairs (and how longer n-grams arise)
+//!
+//! The paper grows candidate n-grams by length, Apriori style, keeping only those whose support
+//! can still beat the current maximum. Support is anti-monotone: every non-overlapping
+//! occurrence of an n-gram contains a non-overlapping occurrence of its first pair, so no
+//! n-gram is more frequent than its pairs and the maximum support is always reached by a pair.
+//! Read literally (a longer candidate is kept only if it can be *higher*), the paper's step
+//! therefore always selects a pair, which is Re-Pair's step; that is what this module does,
+//! with Re-Pair's data structures so that nothing is ever rescanned.
+//!
+//! N-grams longer than two arise as rules over non-terminals: for `a b c` repeated, `R1 -> a b`
+//! is made first and then `R2 -> R1 c` with the same support. When [`InduceOptions::flatten`]
+//! is set (the default), a rule used exactly once, inside another rule's body, is inlined
+//! there afterwards, so the result is `R2 -> a b c`: the flat n-gram the paper's rules show.
+//! Rules used from the start sequence are never inlined into it, so `S` keeps the Re-Pair
+//! guarantee that no pair occurs `t` times in it.
+//!
+//! # Tie-breaks
+//!
+//! Among pairs of equal support the one whose first remaining occurrence is leftmost wins (a
+//! position holds one pair occurrence, so this is a total order). Occurrences are replaced left
+//! to right; for a pair `x x` inside a run of `x` that gives `⌊len/2⌋` replacements, which is
+//! exactly the pair's support.
+//!
+//! # Data structures and cost
+//!
+//! The sequence is a doubly linked list over the input positions. Each position holds at most
+//! one pair occurrence (with its right neighbour); each pair keeps a doubly linked list of its
+//! occurrences in position order, its support and its first position. Replacing one occurrence
+//! touches only the two neighbouring pairs (their supports drop by one, or for runs `x x` by
+//! what the shrunken run loses) and creates the two pairs with the new non-terminal. A max-heap
+//! keyed by (support, leftmost first position) holds one entry per live pair; since an existing
+//! pair's key only gets worse, an entry found stale on top is pushed again with its current key
+//! (lazy update), and new pairs are pushed once after the pass that made them. Every change is
+//! O(1) plus heap operations, O(n log n) over the whole induction.
+
+use super::{Grammar, Sym, Terminal};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+/// Parameters of the induction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InduceOptions {
+    /// The minimum support `t` for a pair to become a rule (at least 2).
+    pub min_support: u32,
+    /// Inline rules used exactly once inside another rule's body (see the module docs).
+    pub flatten: bool,
+}
+
+impl Default for InduceOptions {
+    fn default() -> Self {
+        Self {
+            min_support: 2,
+            flatten: true,
+        }
+    }
+}
+
+const NIL: u32 = u32::MAX;
+
+/// A pair of symbols (terminals and rule symbols in one id space) and its occurrences.
+#[derive(Debug, Clone)]
+struct Pair {
+    left: u32,
+    right: u32,
+    /// Non-overlapping occurrences (for `x x`, `⌊len/2⌋` summed over runs).
+    support: u32,
+    head: u32,
+    tail: u32,
+}
+
+struct Engine {
+    /// Symbol at each live position: terminals below `terminals`, rule `k` at `terminals + k`.
+    sym: Vec<u32>,
+    prev: Vec<u32>,
+    next: Vec<u32>,
+    /// The pair whose occurrence starts here (with `next`), or NIL.
+    pair_at: Vec<u32>,
+    occ_prev: Vec<u32>,
+    occ_next: Vec<u32>,
+    /// For runs of one symbol, valid at the run's two ends: its length and the other end.
+    run_len: Vec<u32>,
+    run_other: Vec<u32>,
+    pairs: Vec<Pair>,
+    heap: BinaryHeap<(u32, Reverse<u32>, u32)>,
+    /// Pairs `(c, X)` and `(X, c)` of the rule symbol `X` being made, indexed by `c`; a slot
+    /// is valid when its stamp is `X`.
+    with_left: Vec<(u32, u32)>,
+    with_right: Vec<(u32, u32)>,
+    terminals: u32,
+    min_support: u32,
+}
+
+/// Induce the grammar of one sequence. The result derives `seq` exactly; no pair occurs
+/// `min_support` times (non-overlapping) in its start sequence.
+pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
+    let min_support = options.min_support.max(2);
+    // Positions are u32; a longer sequence is cut into u32-sized blocks would be needed, but a
+    // sequence of 4 billion terms does not fit the rest of the pipeline either.
+    let n = seq.len().min(NIL as usize - 1);
+    let seq = &seq[..n];
+    if n < 2 {
+        return Grammar::from_parts(Vec::new(), seq.iter().map(|&t| Sym::T(t)).collect());
+    }
+    let terminals = seq.iter().copied().max().map_or(0, |m| m.saturating_add(1));
+    let mut e = Engine::new(seq, terminals, min_support);
+    let mut rules: Vec<(u32, u32)> = Vec::new();
+    while let Some((support, Reverse(head), id)) = e.heap.pop() {
+        let p = &e.pairs[id as usize];
+        if p.support < min_support {
+            continue;
+        }
+        if p.support != support || p.head != head {
+            let key = (p.support, Reverse(p.head), id);
+            e.heap.push(key);
+            continue;
+        }
+        let Some(x) = u32::try_from(rules.len())
+            .ok()
+            .and_then(|k| terminals.checked_add(k))
+            .filter(|&x| x != NIL)
+        else {
+            break;
+        };
+        rules.push((p.left, p.right));
+        e.replace(id, x);
+    }
+    e.finish(&rules, options.flatten)
+}
+
+impl Engine {
+    fn new(seq: &[Terminal], terminals: u32, min_support: u32) -> Self {
+        let n = seq.len();
+        let mut e = Engine {
+            sym: seq.to_vec(),
+            prev: (0..n as u32).map(|i| i.wrapping_sub(1)).collect(),
+            next: (1..=n as u32).collect(),
+            pair_at: vec![NIL; n],
+            occ_prev: vec![NIL; n],
+            occ_next: vec![NIL; n],
+            run_len: vec![1; n],
+            run_other: (0..n as u32).collect(),
+            pairs: Vec::new(),
+            heap: BinaryHeap::new(),
+            with_left: Vec::new(),
+            with_right: Vec::new(),
+            terminals,
+            min_support,
+        };
+        e.prev[0] = NIL;
+        e.next[n - 1] = NIL;
+        // Runs of equal symbols.
+        let mut start = 0;
+        for i in 1..=n {
+            if i == n || seq[i] != seq[start] {
+                let len = (i - start) as u32;
+                e.run_len[start] = len;
+                e.run_len[i - 1] = len;
+                e.run_other[start] = (i - 1) as u32;
+                e.run_other[i - 1] = start as u32;
+                start = i;
+            }
+        }
+        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋.
+        let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
+        for i in 0..n - 1 {
+            let key = (seq[i], seq[i + 1]);
+            let id = *ids.entry(key).or_insert_with(|| {
+                e.pairs.push(Pair {
+                    left: key.0,
+                    right: key.1,
+                    support: 0,
+                    head: NIL,
+                    tail: NIL,
+                });
+                (e.pairs.len() - 1) as u32
+            });
+            e.append(id, i as u32);
+            if key.0 != key.1 {
+                e.pairs[id as usize].support += 1;
+            } else if e.run_other[i] > i as u32 {
+                // i starts a run of key.0.
+                e.pairs[id as usize].support += e.run_len[i] / 2;
+            }
+        }
+        for (id, p) in e.pairs.iter().enumerate() {
+            if p.support >= min_support {
+                e.heap.push((p.support, Reverse(p.head), id as u32));
+            }
+        }
+        e
+    }
+
+    fn append(&mut self, id: u32, i: u32) {
+        let p = &mut self.pairs[id as usize];
+        self.pair_at[i as usize] = id;
+        self.occ_next[i as usize] = NIL;
+        self.occ_prev[i as usize] = p.tail;
+        if p.tail == NIL {
+            p.head = i;
+        } else {
+            self.occ_next[p.tail as usize] = i;
+        }
+        p.tail = i;
+    }
+
+    /// Unlink the occurrence at `i`, returning its pair.
+    fn unlink(&mut self, i: u32) -> u32 {
+        let id = self.pair_at[i as usize];
+        let (op, on) = (self.occ_prev[i as usize], self.occ_next[i as usize]);
+        let p = &mut self.pairs[id as usize];
+        if op == NIL {
+            p.head = on;
+        } else {
+            self.occ_next[op as usize] = on;
+        }
+        if on == NIL {
+            p.tail = op;
+        } else {
+            self.occ_prev[on as usize] = op;
+        }
+        self.pair_at[i as usize] = NIL;
+        id
+    }
+
+    /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`.
+    fn fresh(&mut self, x: u32, c: u32, right_side: bool, made: &mut Vec<u32>) -> u32 {
+        let table = if right_side {
+            &mut self.with_right
+        } else {
+            &mut self.with_left
+        };
+        if table.len() <= c as usize {
+            table.resize(c as usize + 1, (NIL, NIL));
+        }
+        let slot = table[c as usize];
+        if slot.0 == x {
+            return slot.1;
+        }
+        let id = self.pairs.len() as u32;
+        let (left, right) = if right_side { (x, c) } else { (c, x) };
+        self.pairs.push(Pair {
+            left,
+            right,
+            support: 0,
+            head: NIL,
+            tail: NIL,
+        });
+        table[c as usize] = (x, id);
+        made.push(id);
+        id
+    }
+
+    /// Replace every occurrence of pair `id`, left to right, by the new symbol `x`.
+    fn replace(&mut self, id: u32, x: u32) {
+        let (a, b) = {
+            let p = &self.pairs[id as usize];
+            (p.left, p.right)
+        };
+        let mut made: Vec<u32> = Vec::new();
+        loop {
+            let i = self.pairs[id as usize].head;
+            if i == NIL {
+                break;
+            }
+            let j = self.next[i as usize];
+            let p = self.prev[i as usize];
+            let q = self.next[j as usize];
+            self.unlink(i);
+            // The left neighbour's pair (s[p], a) loses this occurrence.
+            if p != NIL && self.pair_at[p as usize] != NIL {
+                let lp = self.unlink(p);
+                if self.sym[p as usize] == a {
+                    // a != b here (for a == b, i starts its run): the run of a ends at i.
+                    let start = self.run_other[i as usize];
+                    self.shrink_run(lp, start, p);
+                } else {
+                    self.pairs[lp as usize].support -= 1;
+                }
+            }
+            // The right neighbour's pair (b, s[q]) loses this occurrence.
+            if q != NIL && self.pair_at[j as usize] != NIL {
+                let rp = self.unlink(j);
+                if rp == id {
+                    // The overlapping next occurrence of `x x` in a run: consumed with it.
+                } else if self.sym[q as usize] == b {
+                    // The run of b starts at j.
+                    let end = self.run_other[j as usize];
+                    self.shrink_run(rp, end, q);
+                } else {
+                    self.pairs[rp as usize].support -= 1;
+                }
+            }
+            // Merge j into i.
+            self.sym[i as usize] = x;
+            self.next[i as usize] = q;
+            if q != NIL {
+                self.prev[q as usize] = i;
+            }
+            self.run_len[i as usize] = 1;
+            self.run_other[i as usize] = i;
+            if p != NIL {
+                let c = self.sym[p as usize];
+                let np = self.fresh(x, c, false, &mut made);
+                self.append(np, p);
+                if c == x {
+                    // p ends the run of x made so far; extend it to i.
+                    let start = self.run_other[p as usize];
+                    let len = self.run_len[p as usize];
+                    self.pairs[np as usize].support += (len + 1) / 2 - len / 2;
+                    self.set_run(start, i, len + 1);
+                } else {
+                    self.pairs[np as usize].support += 1;
+                }
+            }
+            if q != NIL {
+                let c = self.sym[q as usize];
+                let nq = self.fresh(x, c, true, &mut made);
+                self.append(nq, i);
+                self.pairs[nq as usize].support += 1;
+            }
+        }
+        self.pairs[id as usize].support = 0;
+        for id in made {
+            let p = &self.pairs[id as usize];
+            if p.support >= self.min_support {
+                self.heap.push((p.support, Reverse(p.head), id));
+            }
+        }
+    }
+
+    /// A run of one symbol loses the end opposite `keep_end` and now ends at `new_end`.
+    fn shrink_run(&mut self, pair: u32, keep_end: u32, new_end: u32) {
+        let len = self.run_len[keep_end as usize];
+        self.pairs[pair as usize].support -= len / 2 - (len - 1) / 2;
+        self.set_run(keep_end, new_end, len - 1);
+    }
+
+    fn set_run(&mut self, one: u32, other: u32, len: u32) {
+        self.run_len[one as usize] = len;
+        self.run_len[other as usize] = len;
+        self.run_other[one as usize] = other;
+        self.run_other[other as usize] = one;
+    }
+
+    /// The grammar: rules in creation order, single-use rules inlined into bodies if asked.
+    fn finish(&self, rules: &[(u32, u32)], flatten: bool) -> Grammar {
+        let t = self.terminals;
+        let as_sym = |s: u32| if s < t { Sym::T(s) } else { Sym::N(s - t) };
+        let mut start = Vec::new();
+        let mut i = 0;
+        while i != NIL {
+            start.push(as_sym(self.sym[i as usize]));
+            i = self.next[i as usize];
+        }
+        let bodies: Vec<Vec<Sym>> = rules
+            .iter()
+            .map(|&(l, r)| vec![as_sym(l), as_sym(r)])
+            .collect();
+        if flatten {
+            inline_single_use(bodies, start)
+        } else {
+            Grammar::from_parts(bodies, start)
+        }
+    }
+}
+
+/// Inline every rule referenced exactly once, from another rule's body, into that body; keep
+/// the rest, renumbered in creation order.
+fn inline_single_use(bodies: Vec<Vec<Sym>>, start: Vec<Sym>) -> Grammar {
+    let k = bodies.len();
+    let mut in_bodies = vec![0u32; k];
+    let mut in_start = vec![0u32; k];
+    for body in &bodies {
+        for s in body {
+            if let Sym::N(r) = *s {
+                in_bodies[r as usize] += 1;
+            }
+        }
+    }
+    for s in &start {
+        if let Sym::N(r) = *s {
+            in_start[r as usize] += 1;
+        }
+    }
+    let inlined: Vec<bool> = (0..k)
+        .map(|r| in_start[r] == 0 && in_bodies[r] == 1)
+        .collect();
+    // Bodies refer to earlier rules only, so one pass in order sees expanded bodies.
+    let mut expanded: Vec<Vec<Sym>> = Vec::with_capacity(k);
+    let mut new_index = vec![NIL; k];
+    let mut kept = 0u32;
+    for (r, body) in bodies.iter().enumerate() {
+        let mut out = Vec::with_capacity(body.len());
+        for s in body {
+            match *s {
+                Sym::N(c) if inlined[c as usize] => {
+                    out.append(&mut expanded[c as usize]);
+                }
+                Sym::N(c) => out.push(Sym::N(new_index[c as usize])),
+                Sym::T(_) => out.push(*s),
+            }
+        }
+        if !inlined[r] {
+            new_index[r] = kept;
+            kept += 1;
+        }
+        expanded.push(out);
+    }
+    let rules: Vec<Vec<Sym>> = expanded
+        .into_iter()
+        .zip(&inlined)
+        .filter(|(_, &gone)| !gone)
+        .map(|(b, _)| b)
+        .collect();
+    let start = start
+        .into_iter()
+        .map(|s| match s {
+            Sym::N(c) => Sym::N(new_index[c as usize]),
+            t => t,
+        })
+        .collect();
+    Grammar::from_parts(rules, start)
+}

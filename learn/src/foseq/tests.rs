@@ -1,0 +1,315 @@
+//! Tests of FOSeq: the paper's worked example, hand-counted evaluations, and the incremental
+//! induction checked against a naive rescanning one.
+
+use super::text::read_sequences;
+use super::*;
+use proptest::prelude::*;
+
+fn seqs(text: &str) -> (Symbols, Vec<Vec<Terminal>>) {
+    let mut symbols = Symbols::new();
+    let s = read_sequences(text, &mut symbols).expect("test sequences are well formed");
+    (symbols, s.into_iter().map(|s| s.terms).collect())
+}
+
+/// The paper's sequence (Sec. VI) with its elided middle completed by a second
+/// `orient(turn_left) wander(go_fwd) orient(turn_right) wander(go_fwd)`: the robot turned
+/// towards the goal to the left and to the right twice each.
+const PAPER: &str = "orient(turn_left) wander(go_fwd) wander(turn_left) wander(go_fwd) \
+    orient(turn_right) wander(go_fwd) orient(turn_left) wander(go_fwd) orient(turn_right) \
+    wander(go_fwd) wander(turn_right) wander(go_fwd) in_goal(nil)";
+
+#[test]
+fn paper_worked_example() {
+    let (symbols, s) = seqs(PAPER);
+    let g = induce(&s[0], &InduceOptions::default());
+    assert_eq!(
+        g.display(&symbols).to_string(),
+        "R1 -> orient(turn_left) wander(go_fwd)\n\
+         R2 -> orient(turn_right) wander(go_fwd)\n\
+         S -> R1 wander(turn_left) wander(go_fwd) R2 R1 R2 wander(turn_right) wander(go_fwd) in_goal(nil)\n"
+    );
+    assert_eq!(g.expand(), s[0]);
+}
+
+#[test]
+fn longer_ngrams_are_flattened() {
+    let (symbols, s) = seqs("a b c x a b c y a b c");
+    let g = induce(&s[0], &InduceOptions::default());
+    assert_eq!(g.display(&symbols).to_string(), "R1 -> a b c\nS -> R1 x R1 y R1\n");
+    let g = induce(
+        &s[0],
+        &InduceOptions {
+            flatten: false,
+            ..InduceOptions::default()
+        },
+    );
+    assert_eq!(
+        g.display(&symbols).to_string(),
+        "R1 -> a b\nR2 -> R1 c\nS -> R2 x R2 y R2\n"
+    );
+}
+
+#[test]
+fn runs_count_non_overlapping() {
+    // a a a: one occurrence of `a a`, not two, so no rule at t = 2.
+    let (symbols, s) = seqs("a a a b");
+    let g = induce(&s[0], &InduceOptions::default());
+    assert_eq!(g.display(&symbols).to_string(), "S -> a a a b\n");
+    // a a a a: two, replaced left to right; then R1 R1 occurs once.
+    let (symbols, s) = seqs("a a a a b a a");
+    let g = induce(&s[0], &InduceOptions::default());
+    assert_eq!(g.display(&symbols).to_string(), "R1 -> a a\nS -> R1 R1 b R1\n");
+}
+
+#[test]
+fn min_support_three() {
+    let (symbols, s) = seqs("a b x a b y a b z c d c d");
+    let opts = InduceOptions {
+        min_support: 3,
+        ..InduceOptions::default()
+    };
+    let g = induce(&s[0], &opts);
+    assert_eq!(
+        g.display(&symbols).to_string(),
+        "R1 -> a b\nS -> R1 x R1 y R1 z c d c d\n"
+    );
+}
+
+#[test]
+fn eval_counted_by_hand() {
+    // G: R1 -> a b, R2 -> R1 c (yield a b c).
+    let (_, s) = seqs("a b c\na b c a b\nd a b d\nd d d\na c b");
+    let (a, b, c) = (Sym::T(s[0][0]), Sym::T(s[0][1]), Sym::T(s[0][2]));
+    let g = Grammar::new(vec![vec![a, b], vec![Sym::N(0), c]], vec![Sym::N(1)]).unwrap();
+    // "a b c": R2 covers 3 of 3 -> 1.
+    // "a b c a b": R2 + R1 cover 5 of 5 -> 1.
+    // "d a b d": R1 covers 2 of 4 -> 0.5.
+    // "d d d": nothing -> 0.
+    // "a c b": nothing (no yield is a substring) -> 0.
+    let parses: Vec<Parse> = s.iter().map(|q| parse(&g, q)).collect();
+    let counts: Vec<(usize, usize)> = parses.iter().map(|p| (p.covered, p.failed)).collect();
+    assert_eq!(counts, vec![(3, 0), (5, 0), (2, 2), (0, 3), (0, 3)]);
+    assert_eq!(
+        parses[1].pieces,
+        vec![
+            Piece::Rule {
+                rule: 1,
+                start: 0,
+                len: 3
+            },
+            Piece::Rule {
+                rule: 0,
+                start: 3,
+                len: 2
+            }
+        ]
+    );
+    assert_eq!(eval(&g, &s), 2.5);
+}
+
+#[test]
+fn eval_prefers_the_parse_covering_most() {
+    // Yields `a b` and `b c d`: in "a b c d" the greedy leftmost match `a b` leaves c d
+    // uncovered (2 of 4); the exact parse takes a + `b c d` (3 of 4).
+    let (_, s) = seqs("a b c d\nx");
+    let (a, b, c, d) = (
+        Sym::T(s[0][0]),
+        Sym::T(s[0][1]),
+        Sym::T(s[0][2]),
+        Sym::T(s[0][3]),
+    );
+    let g = Grammar::new(vec![vec![a, b], vec![b, c, d]], vec![]).unwrap();
+    let p = parse(&g, &s[0]);
+    assert_eq!((p.covered, p.failed), (3, 1));
+    assert_eq!(eval(&g, &s), 0.75);
+}
+
+#[test]
+fn grammar_new_rejects_forward_references() {
+    assert_eq!(
+        Grammar::new(vec![vec![Sym::N(0), Sym::T(1)]], vec![]),
+        Err(GrammarError::ForwardReference { rule: 1, target: 1 })
+    );
+    assert_eq!(
+        Grammar::new(vec![vec![Sym::T(0)]], vec![]),
+        Err(GrammarError::ShortBody { rule: 1, len: 1 })
+    );
+}
+
+#[test]
+fn generalisation_modifies_and_adds() {
+    // Three demonstrations: the first turns left, the second right, the third both. The seed
+    // (the third, covering most) lacks the second's `wander(turn_right) wander(go_fwd)` loop.
+    let text = "\
+        orient(turn_left) wander(go_fwd) wander(turn_left) orient(turn_left) wander(go_fwd) in_goal(nil)\n\
+        wander(turn_right) wander(go_fwd) orient(turn_right) wander(turn_right) wander(go_fwd) orient(turn_right) in_goal(nil)\n\
+        orient(turn_left) wander(go_fwd) orient(turn_right) orient(turn_left) wander(go_fwd) orient(turn_right) in_goal(nil)\n";
+    let (symbols, s) = seqs(text);
+    let learned = learn(&s, &LearnOptions::default());
+    let show = |g: &Grammar| g.display(&symbols).to_string();
+    assert_eq!(
+        show(&learned.grammars[0]),
+        "R1 -> orient(turn_left) wander(go_fwd)\nS -> R1 wander(turn_left) R1 in_goal(nil)\n"
+    );
+    assert_eq!(
+        show(&learned.grammars[1]),
+        "R1 -> wander(turn_right) wander(go_fwd) orient(turn_right)\nS -> R1 R1 in_goal(nil)\n"
+    );
+    // Scores: G0 covers 4/6, 0/7, 4/7; G1 0/6, 6/7, 0/7; G2 (R1 = the 3-gram) 2/6, 0/7, 6/7.
+    let expect = [4.0 / 6.0 + 4.0 / 7.0, 6.0 / 7.0, 2.0 / 6.0 + 6.0 / 7.0];
+    for (got, want) in learned.scores.iter().zip(expect) {
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+    assert_eq!(learned.best, vec![0, 2, 1]);
+    // Most dissimilar first: G1's and G2's rules are all new to G0; G1 has the larger gap.
+    // G1's 3-gram is two edits from R1, so it is added; then G2's 3-gram extends R1 by one
+    // item and the modification would lose the first demonstration, so it is added too.
+    assert_eq!(learned.adaptations.len(), 2);
+    assert!(matches!(learned.adaptations[0], Adaptation::Add { source: 1, .. }));
+    assert!(matches!(learned.adaptations[1], Adaptation::Add { source: 2, .. }));
+    assert_eq!(
+        show(&learned.grammar),
+        "R1 -> orient(turn_left) wander(go_fwd)\n\
+         R2 -> wander(turn_right) wander(go_fwd) orient(turn_right)\n\
+         R3 -> orient(turn_left) wander(go_fwd) orient(turn_right)\n\
+         S -> R1 wander(turn_left) R1 in_goal(nil)\n"
+    );
+    assert!((learned.score - (4.0 / 6.0 + 6.0 / 7.0 + 6.0 / 7.0)).abs() < 1e-12);
+    assert_eq!(learned.grammar.expand(), s[0]);
+}
+
+#[test]
+fn generalisation_modifies_a_rule() {
+    // The seed's rule `a b c` is one substitution from the other grammar's `a b d`, and the
+    // sequences never contain `a b c` outside the seed, where `a b` also fits.
+    let (symbols, s) = seqs("a b c a b c\na b d a b d\na b d x a b d");
+    let learned = learn(
+        &s,
+        &LearnOptions {
+            keep_best: 2,
+            ..LearnOptions::default()
+        },
+    );
+    assert_eq!(learned.best, vec![1, 2]);
+    assert!(learned.adaptations.is_empty(), "{:?}", learned.adaptations);
+    let _ = symbols;
+}
+
+#[test]
+fn text_errors_name_line_and_column() {
+    let mut symbols = Symbols::new();
+    let errs = read_sequences("a b\n\n  c( d\nok f(x,1) g(x))\n", &mut symbols).unwrap_err();
+    let shown: Vec<String> = errs.iter().map(ToString::to_string).collect();
+    assert_eq!(
+        shown,
+        vec![
+            "line 3, column 5: term `c(`: expected an argument (a name or a number)",
+            "line 4, column 15: term `g(x))`: text after the closing `)`",
+        ]
+    );
+}
+
+/// Re-Pair by rescanning, with the same tie-breaks: the reference the incremental engine must
+/// agree with (flattening off).
+fn naive(seq: &[Terminal], t: u32) -> Grammar {
+    let terminals = seq.iter().copied().max().map_or(0, |m| m + 1);
+    let mut s: Vec<u32> = seq.to_vec();
+    let mut rules: Vec<(u32, u32)> = Vec::new();
+    loop {
+        let mut best: Option<(u32, std::cmp::Reverse<usize>, (u32, u32))> = None;
+        let mut seen: std::collections::HashMap<(u32, u32), (u32, usize, usize)> =
+            Default::default();
+        for i in 0..s.len().saturating_sub(1) {
+            let key = (s[i], s[i + 1]);
+            let e = seen.entry(key).or_insert((0, i, usize::MAX));
+            // Non-overlapping, left to right: skip an occurrence overlapping the last one.
+            if e.2 != usize::MAX && e.2 + 1 == i {
+                continue;
+            }
+            e.0 += 1;
+            e.2 = i;
+        }
+        for (&key, &(count, first, _)) in &seen {
+            let cand = (count, std::cmp::Reverse(first), key);
+            if count >= t && best.is_none_or(|b| (cand.0, cand.1) > (b.0, b.1)) {
+                best = Some(cand);
+            }
+        }
+        let Some((_, _, pair)) = best else { break };
+        let x = terminals + rules.len() as u32;
+        rules.push(pair);
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < s.len() {
+            if i + 1 < s.len() && (s[i], s[i + 1]) == pair {
+                out.push(x);
+                i += 2;
+            } else {
+                out.push(s[i]);
+                i += 1;
+            }
+        }
+        s = out;
+    }
+    let sym = |v: u32| {
+        if v < terminals {
+            Sym::T(v)
+        } else {
+            Sym::N(v - terminals)
+        }
+    };
+    Grammar::new(
+        rules.iter().map(|&(a, b)| vec![sym(a), sym(b)]).collect(),
+        s.iter().map(|&v| sym(v)).collect(),
+    )
+    .unwrap()
+}
+
+/// Non-overlapping left-to-right occurrences of each pair of `s`.
+fn max_pair_support(s: &[Sym]) -> u32 {
+    let mut seen: std::collections::HashMap<(Sym, Sym), (u32, usize)> = Default::default();
+    for i in 0..s.len().saturating_sub(1) {
+        let e = seen.entry((s[i], s[i + 1])).or_insert((0, usize::MAX));
+        if e.1 != usize::MAX && e.1 + 1 == i {
+            continue;
+        }
+        e.0 += 1;
+        e.1 = i;
+    }
+    seen.values().map(|v| v.0).max().unwrap_or(0)
+}
+
+fn sequence(alphabet: u32, max_len: usize) -> impl Strategy<Value = Vec<Terminal>> {
+    prop::collection::vec(0..alphabet, 0..max_len)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn grammar_reexpands_to_its_sequence(
+        seq in prop_oneof![sequence(2, 300), sequence(4, 300), sequence(12, 200)],
+        t in 2u32..4,
+        flatten in any::<bool>(),
+    ) {
+        let g = induce(&seq, &InduceOptions { min_support: t, flatten });
+        prop_assert_eq!(g.expand(), seq.clone());
+        prop_assert!(max_pair_support(g.start()) < t);
+        prop_assert!(Grammar::new(g.rules().to_vec(), g.start().to_vec()).is_ok());
+        // Every rule is used: from S or from a later rule's body.
+        let mut used = vec![false; g.rules().len()];
+        for s in g.start().iter().chain(g.rules().iter().flatten()) {
+            if let Sym::N(r) = *s { used[r as usize] = true; }
+        }
+        prop_assert!(used.iter().all(|&u| u));
+    }
+
+    #[test]
+    fn incremental_matches_rescanning(
+        seq in prop_oneof![sequence(2, 200), sequence(3, 200), sequence(8, 150)],
+        t in 2u32..4,
+    ) {
+        let g = induce(&seq, &InduceOptions { min_support: t, flatten: false });
+        prop_assert_eq!(g, naive(&seq, t));
+    }
+}
