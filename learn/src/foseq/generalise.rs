@@ -25,10 +25,13 @@
 //!   `orient(turn_right) wander(go_fwd)` where the other demonstrations turned right;
 //! * **add a rule**: a rule of the difference is added, its body the flat yield.
 //!
-//! Each round evaluates every proposal on all sequences and applies the one that raises the
-//! score most (ties: modifications first, then in rule order); rounds repeat until no proposal
-//! from `G_k` raises the score, then the next grammar is visited. Every applied edit raises the
-//! score strictly, so this terminates. The result's start sequence is the seed's sequence
+//! Each round evaluates every proposal on all sequences. If some modification raises the score,
+//! the one raising it most is applied (ties: the lower rule, then the first body); only when
+//! no modification helps is the best improving addition applied. Modifications come first
+//! because they keep the grammar as small as the seed while reusing its structure; an
+//! addition never lowers coverage, so preferring by score alone would always add. Rounds
+//! repeat until no proposal from `G_k` raises the score, then the next grammar is visited.
+//! Every applied edit raises the score strictly, so this terminates. The result's start sequence is the seed's sequence
 //! parsed with the final rules (rule pieces become their non-terminals), so the generalised
 //! grammar still derives the seed's demonstration exactly.
 
@@ -163,12 +166,14 @@ pub fn learn(sequences: &[Vec<Terminal>], options: &LearnOptions) -> Learned {
                 .into_iter()
                 .filter(|y| !known.contains(y))
                 .collect();
-            let mut best_edit: Option<(f64, Adaptation, Vec<Vec<Sym>>)> = None;
+            // Best improving modification and best improving addition, kept apart.
+            let mut best_edits: [Option<(f64, Adaptation, Vec<Vec<Sym>>)>; 2] = [None, None];
             let mut consider = |edit: Adaptation, candidate: Vec<Vec<Sym>>| {
                 let g = Grammar::from_parts(candidate.clone(), Vec::new());
                 let m = Matcher::new(&g);
                 let s: f64 = sequences.iter().map(|q| m.parse(q).score()).sum();
-                let beats = match &best_edit {
+                let kind = usize::from(matches!(edit, Adaptation::Add { .. }));
+                let beats = match &best_edits[kind] {
                     Some((b, _, _)) => s > *b,
                     None => s > score,
                 };
@@ -193,7 +198,7 @@ pub fn learn(sequences: &[Vec<Terminal>], options: &LearnOptions) -> Learned {
                             score: s,
                         },
                     };
-                    best_edit = Some((s, edit, candidate));
+                    best_edits[kind] = Some((s, edit, candidate));
                 }
             };
             for (r, y) in ours.iter().enumerate() {
@@ -222,7 +227,8 @@ pub fn learn(sequences: &[Vec<Terminal>], options: &LearnOptions) -> Learned {
                 };
                 consider(edit, candidate);
             }
-            match best_edit {
+            let [modify, add] = best_edits;
+            match modify.or(add) {
                 Some((s, edit, candidate)) => {
                     rules = candidate;
                     score = s;

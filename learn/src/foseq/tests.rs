@@ -155,15 +155,15 @@ fn generalisation_modifies_and_adds() {
         show(&learned.grammars[1]),
         "R1 -> wander(turn_right) wander(go_fwd) orient(turn_right)\nS -> R1 R1 in_goal(nil)\n"
     );
-    // Scores: G0 covers 4/6, 0/7, 4/7; G1 0/6, 6/7, 0/7; G2 (R1 = the 3-gram) 2/6, 0/7, 6/7.
-    let expect = [4.0 / 6.0 + 4.0 / 7.0, 6.0 / 7.0, 2.0 / 6.0 + 6.0 / 7.0];
+    // Scores: G0 covers 4/6, 0/7, 4/7; G1 0/6, 6/7, 0/7; G2 (R1 = the 3-gram) 0/6, 0/7, 6/7.
+    let expect = [4.0 / 6.0 + 4.0 / 7.0, 6.0 / 7.0, 6.0 / 7.0];
     for (got, want) in learned.scores.iter().zip(expect) {
         assert!((got - want).abs() < 1e-12, "{got} vs {want}");
     }
-    assert_eq!(learned.best, vec![0, 2, 1]);
-    // Most dissimilar first: G1's and G2's rules are all new to G0; G1 has the larger gap.
-    // G1's 3-gram is two edits from R1, so it is added; then G2's 3-gram extends R1 by one
-    // item and the modification would lose the first demonstration, so it is added too.
+    assert_eq!(learned.best, vec![0, 1, 2]);
+    // G1 and G2 each have one rule new to G0 and the same gap: sequence order. G1's 3-gram is
+    // two edits from R1, so it is added; G2's 3-gram extends R1 by one item, but that
+    // modification loses 4/6 on the first demonstration for 2/7 on the third, so it is added.
     assert_eq!(learned.adaptations.len(), 2);
     assert!(matches!(learned.adaptations[0], Adaptation::Add { source: 1, .. }));
     assert!(matches!(learned.adaptations[1], Adaptation::Add { source: 2, .. }));
@@ -180,19 +180,31 @@ fn generalisation_modifies_and_adds() {
 
 #[test]
 fn generalisation_modifies_a_rule() {
-    // The seed's rule `a b c` is one substitution from the other grammar's `a b d`, and the
-    // sequences never contain `a b c` outside the seed, where `a b` also fits.
-    let (symbols, s) = seqs("a b c a b c\na b d a b d\na b d x a b d");
-    let learned = learn(
-        &s,
-        &LearnOptions {
-            keep_best: 2,
-            ..LearnOptions::default()
-        },
+    // The seed turns `a b c` where the two other demonstrations turn `a b d`; the seed is the
+    // best grammar for its long `m1 m2 m3 m4`, which the others show once each.
+    let (symbols, s) = seqs(
+        "k1 k2 x1 m1 m2 m3 m4 x2 a b c x3 k1 k2 x4 m1 m2 m3 m4 x5 a b c\n\
+         k1 k2 y1 m1 m2 m3 m4 y2 a b d y3 k1 k2 y4 a b d\n\
+         k1 k2 z1 m1 m2 m3 m4 z2 a b d z3 k1 k2 z4 a b d",
     );
-    assert_eq!(learned.best, vec![1, 2]);
-    assert!(learned.adaptations.is_empty(), "{:?}", learned.adaptations);
-    let _ = symbols;
+    let learned = learn(&s, &LearnOptions::default());
+    // G0: 18/23 + 8/18 + 8/18; G1 and G2: 4/23 + 10/18 + 10/18 (M occurs once in each).
+    assert_eq!(learned.best[0], 0);
+    assert!((learned.scores[0] - (18.0 / 23.0 + 16.0 / 18.0)).abs() < 1e-12);
+    // a b c -> a b d loses 6/23 on the seed and gains 6/18 on each other: +0.406, applied
+    // before the addition (+0.667) because a modification that helps comes first.
+    assert_eq!(learned.adaptations.len(), 1, "{:?}", learned.adaptations);
+    assert!(matches!(
+        learned.adaptations[0],
+        Adaptation::Modify { rule: 2, source: 1, .. }
+    ));
+    assert_eq!(
+        learned.grammar.display(&symbols).to_string(),
+        "R1 -> k1 k2\nR2 -> m1 m2 m3 m4\nR3 -> a b d\n\
+         S -> R1 x1 R2 x2 a b c x3 R1 x4 R2 x5 a b c\n"
+    );
+    assert!((learned.score - (12.0 / 23.0 + 28.0 / 18.0)).abs() < 1e-12);
+    assert_eq!(learned.final_coverage.len(), 3);
 }
 
 #[test]
