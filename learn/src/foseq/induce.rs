@@ -72,18 +72,26 @@ struct Pair {
     tail: u32,
 }
 
-struct Engine {
-    /// Symbol at each live position: terminals below `terminals`, rule `k` at `terminals + k`.
-    sym: Vec<u32>,
-    prev: Vec<u32>,
-    next: Vec<u32>,
+/// Everything about one input position, in one 32-byte record: replacing an occurrence
+/// touches a handful of positions spread over the sequence, and one cache line each is what
+/// keeps a million-symbol induction fast.
+#[derive(Debug, Clone, Copy)]
+struct Pos {
+    /// Symbol at this live position: terminals below `terminals`, rule `k` at `terminals + k`.
+    sym: u32,
+    prev: u32,
+    next: u32,
     /// The pair whose occurrence starts here (with `next`), or NIL.
-    pair_at: Vec<u32>,
-    occ_prev: Vec<u32>,
-    occ_next: Vec<u32>,
+    pair_at: u32,
+    occ_prev: u32,
+    occ_next: u32,
     /// For runs of one symbol, valid at the run's two ends: its length and the other end.
-    run_len: Vec<u32>,
-    run_other: Vec<u32>,
+    run_len: u32,
+    run_other: u32,
+}
+
+struct Engine {
+    pos: Vec<Pos>,
     pairs: Vec<Pair>,
     heap: BinaryHeap<(u32, Reverse<u32>, u32)>,
     /// Pairs `(c, X)` and `(X, c)` of the rule symbol `X` being made, indexed by `c`; a slot
@@ -135,14 +143,23 @@ impl Engine {
     fn new(seq: &[Terminal], terminals: u32, min_support: u32) -> Self {
         let n = seq.len();
         let mut e = Engine {
-            sym: seq.to_vec(),
-            prev: (0..n as u32).map(|i| i.wrapping_sub(1)).collect(),
-            next: (1..=n as u32).collect(),
-            pair_at: vec![NIL; n],
-            occ_prev: vec![NIL; n],
-            occ_next: vec![NIL; n],
-            run_len: vec![1; n],
-            run_other: (0..n as u32).collect(),
+            pos: seq
+                .iter()
+                .enumerate()
+                .map(|(i, &sym)| {
+                    let i = i as u32;
+                    Pos {
+                        sym,
+                        prev: i.wrapping_sub(1),
+                        next: i + 1,
+                        pair_at: NIL,
+                        occ_prev: NIL,
+                        occ_next: NIL,
+                        run_len: 1,
+                        run_other: i,
+                    }
+                })
+                .collect(),
             pairs: Vec::new(),
             heap: BinaryHeap::new(),
             with_left: Vec::new(),
@@ -150,25 +167,38 @@ impl Engine {
             terminals,
             min_support,
         };
-        e.prev[0] = NIL;
-        e.next[n - 1] = NIL;
+        e.pos[0].prev = NIL;
+        e.pos[n - 1].next = NIL;
         // Runs of equal symbols.
         let mut start = 0;
         for i in 1..=n {
             if i == n || seq[i] != seq[start] {
                 let len = (i - start) as u32;
-                e.run_len[start] = len;
-                e.run_len[i - 1] = len;
-                e.run_other[start] = (i - 1) as u32;
-                e.run_other[i - 1] = start as u32;
+                e.pos[start].run_len = len;
+                e.pos[i - 1].run_len = len;
+                e.pos[start].run_other = (i - 1) as u32;
+                e.pos[i - 1].run_other = start as u32;
                 start = i;
             }
         }
-        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋.
+        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋. Pair ids come
+        // from a dense table for alphabets of up to 2048 terms, else from a hash map.
+        let dense = terminals <= 2048;
+        let mut table: Vec<u32> = if dense {
+            vec![NIL; (terminals * terminals) as usize]
+        } else {
+            Vec::new()
+        };
         let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
         for i in 0..n - 1 {
             let key = (seq[i], seq[i + 1]);
-            let id = *ids.entry(key).or_insert_with(|| {
+            let slot = if dense {
+                &mut table[(key.0 * terminals + key.1) as usize]
+            } else {
+                ids.entry(key).or_insert(NIL)
+            };
+            if *slot == NIL {
+                *slot = e.pairs.len() as u32;
                 e.pairs.push(Pair {
                     left: key.0,
                     right: key.1,
@@ -176,14 +206,14 @@ impl Engine {
                     head: NIL,
                     tail: NIL,
                 });
-                (e.pairs.len() - 1) as u32
-            });
+            }
+            let id = *slot;
             e.append(id, i as u32);
             if key.0 != key.1 {
                 e.pairs[id as usize].support += 1;
-            } else if e.run_other[i] > i as u32 {
+            } else if e.pos[i].run_other > i as u32 {
                 // i starts a run of key.0.
-                e.pairs[id as usize].support += e.run_len[i] / 2;
+                e.pairs[id as usize].support += e.pos[i].run_len / 2;
             }
         }
         for (id, p) in e.pairs.iter().enumerate() {
@@ -196,33 +226,33 @@ impl Engine {
 
     fn append(&mut self, id: u32, i: u32) {
         let p = &mut self.pairs[id as usize];
-        self.pair_at[i as usize] = id;
-        self.occ_next[i as usize] = NIL;
-        self.occ_prev[i as usize] = p.tail;
+        self.pos[i as usize].pair_at = id;
+        self.pos[i as usize].occ_next = NIL;
+        self.pos[i as usize].occ_prev = p.tail;
         if p.tail == NIL {
             p.head = i;
         } else {
-            self.occ_next[p.tail as usize] = i;
+            self.pos[p.tail as usize].occ_next = i;
         }
         p.tail = i;
     }
 
     /// Unlink the occurrence at `i`, returning its pair.
     fn unlink(&mut self, i: u32) -> u32 {
-        let id = self.pair_at[i as usize];
-        let (op, on) = (self.occ_prev[i as usize], self.occ_next[i as usize]);
+        let id = self.pos[i as usize].pair_at;
+        let (op, on) = (self.pos[i as usize].occ_prev, self.pos[i as usize].occ_next);
         let p = &mut self.pairs[id as usize];
         if op == NIL {
             p.head = on;
         } else {
-            self.occ_next[op as usize] = on;
+            self.pos[op as usize].occ_next = on;
         }
         if on == NIL {
             p.tail = op;
         } else {
-            self.occ_prev[on as usize] = op;
+            self.pos[on as usize].occ_prev = op;
         }
-        self.pair_at[i as usize] = NIL;
+        self.pos[i as usize].pair_at = NIL;
         id
     }
 
@@ -266,50 +296,50 @@ impl Engine {
             if i == NIL {
                 break;
             }
-            let j = self.next[i as usize];
-            let p = self.prev[i as usize];
-            let q = self.next[j as usize];
+            let j = self.pos[i as usize].next;
+            let p = self.pos[i as usize].prev;
+            let q = self.pos[j as usize].next;
             self.unlink(i);
             // The left neighbour's pair (s[p], a) loses this occurrence.
-            if p != NIL && self.pair_at[p as usize] != NIL {
+            if p != NIL && self.pos[p as usize].pair_at != NIL {
                 let lp = self.unlink(p);
-                if self.sym[p as usize] == a {
+                if self.pos[p as usize].sym == a {
                     // a != b here (for a == b, i starts its run): the run of a ends at i.
-                    let start = self.run_other[i as usize];
+                    let start = self.pos[i as usize].run_other;
                     self.shrink_run(lp, start, p);
                 } else {
                     self.pairs[lp as usize].support -= 1;
                 }
             }
             // The right neighbour's pair (b, s[q]) loses this occurrence.
-            if q != NIL && self.pair_at[j as usize] != NIL {
+            if q != NIL && self.pos[j as usize].pair_at != NIL {
                 let rp = self.unlink(j);
                 if rp == id {
                     // The overlapping next occurrence of `x x` in a run: consumed with it.
-                } else if self.sym[q as usize] == b {
+                } else if self.pos[q as usize].sym == b {
                     // The run of b starts at j.
-                    let end = self.run_other[j as usize];
+                    let end = self.pos[j as usize].run_other;
                     self.shrink_run(rp, end, q);
                 } else {
                     self.pairs[rp as usize].support -= 1;
                 }
             }
             // Merge j into i.
-            self.sym[i as usize] = x;
-            self.next[i as usize] = q;
+            self.pos[i as usize].sym = x;
+            self.pos[i as usize].next = q;
             if q != NIL {
-                self.prev[q as usize] = i;
+                self.pos[q as usize].prev = i;
             }
-            self.run_len[i as usize] = 1;
-            self.run_other[i as usize] = i;
+            self.pos[i as usize].run_len = 1;
+            self.pos[i as usize].run_other = i;
             if p != NIL {
-                let c = self.sym[p as usize];
+                let c = self.pos[p as usize].sym;
                 let np = self.fresh(x, c, false, &mut made);
                 self.append(np, p);
                 if c == x {
                     // p ends the run of x made so far; extend it to i.
-                    let start = self.run_other[p as usize];
-                    let len = self.run_len[p as usize];
+                    let start = self.pos[p as usize].run_other;
+                    let len = self.pos[p as usize].run_len;
                     self.pairs[np as usize].support += (len + 1) / 2 - len / 2;
                     self.set_run(start, i, len + 1);
                 } else {
@@ -317,7 +347,7 @@ impl Engine {
                 }
             }
             if q != NIL {
-                let c = self.sym[q as usize];
+                let c = self.pos[q as usize].sym;
                 let nq = self.fresh(x, c, true, &mut made);
                 self.append(nq, i);
                 self.pairs[nq as usize].support += 1;
@@ -334,16 +364,16 @@ impl Engine {
 
     /// A run of one symbol loses the end opposite `keep_end` and now ends at `new_end`.
     fn shrink_run(&mut self, pair: u32, keep_end: u32, new_end: u32) {
-        let len = self.run_len[keep_end as usize];
+        let len = self.pos[keep_end as usize].run_len;
         self.pairs[pair as usize].support -= len / 2 - (len - 1) / 2;
         self.set_run(keep_end, new_end, len - 1);
     }
 
     fn set_run(&mut self, one: u32, other: u32, len: u32) {
-        self.run_len[one as usize] = len;
-        self.run_len[other as usize] = len;
-        self.run_other[one as usize] = other;
-        self.run_other[other as usize] = one;
+        self.pos[one as usize].run_len = len;
+        self.pos[other as usize].run_len = len;
+        self.pos[one as usize].run_other = other;
+        self.pos[other as usize].run_other = one;
     }
 
     /// The grammar: rules in creation order, single-use rules inlined into bodies if asked.
@@ -353,8 +383,8 @@ impl Engine {
         let mut start = Vec::new();
         let mut i = 0;
         while i != NIL {
-            start.push(as_sym(self.sym[i as usize]));
-            i = self.next[i as usize];
+            start.push(as_sym(self.pos[i as usize].sym));
+            i = self.pos[i as usize].next;
         }
         let bodies: Vec<Vec<Sym>> = rules
             .iter()
