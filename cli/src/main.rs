@@ -65,6 +65,8 @@ enum Command {
     Teleop(cmd::teleop::Args),
     /// Run the main pipeline on the embedded defaults.
     Demo(cmd::demo::Args),
+    /// Learn from demonstrations: `--sequences FILE` induces a FOSeq grammar.
+    Learn(cmd::learn::Args),
 }
 
 fn main() -> ExitCode {
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Teleop(args) => cmd::teleop::run(args),
         Command::Demo(args) => cmd::demo::run(args),
+        Command::Learn(args) => cmd::learn::run(args),
     };
     match result {
         Ok(code) => code,

@@ -40,33 +40,48 @@ pub fn read_sequences(
     let mut out = Vec::new();
     let mut errors = Vec::new();
     for (l, line) in text.lines().enumerate() {
-        let trimmed = line.trim_start();
-        if trimmed.is_empty() || trimmed.starts_with('#') {
-            continue;
+        match read_line(line, l + 1, symbols) {
+            Ok(Some(s)) => out.push(s),
+            Ok(None) => {}
+            Err(mut e) => errors.append(&mut e),
         }
-        let mut terms = Vec::new();
-        let mut column = 1;
-        for piece in line.split_inclusive([' ', '\t']) {
-            let term = piece.trim_end_matches([' ', '\t']);
-            if !term.is_empty() {
-                match check_term(term) {
-                    Ok(()) => terms.push(symbols.intern(term)),
-                    Err((offset, message)) => errors.push(SequenceError {
-                        line: l + 1,
-                        column: column + offset,
-                        message: format!("term `{}`: {message}", shorten(term)),
-                    }),
-                }
-            }
-            column += piece.chars().count();
-        }
-        out.push(Sequence {
-            line: l + 1,
-            terms,
-        });
     }
     if errors.is_empty() {
         Ok(out)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Read line number `line` (1-based) of a sequences file: `None` for a blank or `#` line.
+pub fn read_line(
+    text: &str,
+    line: usize,
+    symbols: &mut Symbols,
+) -> Result<Option<Sequence>, Vec<SequenceError>> {
+    let trimmed = text.trim_start();
+    if trimmed.is_empty() || trimmed.starts_with('#') {
+        return Ok(None);
+    }
+    let mut terms = Vec::new();
+    let mut errors = Vec::new();
+    let mut column = 1;
+    for piece in text.split_inclusive([' ', '\t', '\r']) {
+        let term = piece.trim_end_matches([' ', '\t', '\r']);
+        if !term.is_empty() {
+            match check_term(term) {
+                Ok(()) => terms.push(symbols.intern(term)),
+                Err((offset, message)) => errors.push(SequenceError {
+                    line,
+                    column: column + offset,
+                    message: format!("term `{}`: {message}", shorten(term)),
+                }),
+            }
+        }
+        column += piece.chars().count();
+    }
+    if errors.is_empty() {
+        Ok(Some(Sequence { line, terms }))
     } else {
         Err(errors)
     }
