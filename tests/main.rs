@@ -4,6 +4,7 @@
 mod demo;
 mod diagnostics;
 mod examples;
+mod foseq;
 mod hostile;
 mod output;
 mod perception;
