@@ -4,6 +4,8 @@
 //!
 //! Pure algorithm, no I/O. The steps, one module each:
 //!
+//! * [`applicable`]: a demonstration's steps to terms `trp(action)` naming the basic TRP
+//!   that explains each step (FOSeq's input).
 //! * [`induce`]: one grammar per sequence, Re-Pair style (a linked sequence, pair occurrence
 //!   lists and a lazy max-heap; counts updated as replacements happen), with the paper's
 //!   maximum-support rule and its tie-breaks.
@@ -17,6 +19,7 @@
 //! Terms are interned once ([`Symbols`]) so that grammars of different sequences share
 //! terminals and can be compared.
 
+pub mod applicable;
 pub mod generalise;
 pub mod induce;
 pub mod parse;

@@ -325,3 +325,142 @@ proptest! {
         prop_assert_eq!(g, naive(&seq, t));
     }
 }
+
+mod applicable {
+    use super::super::applicable::{label, Candidate};
+    use trp_runtime::{Action, Controller, Decision, Firing, Point, State};
+
+    /// A TRP stand-in: the action for the robot's x (a tick's "state"), through `depth` firings.
+    struct Table {
+        actions: Vec<Option<Action>>,
+        depth: usize,
+    }
+
+    impl Controller for Table {
+        fn tick(&mut self, state: &State) -> Decision {
+            let x = state.robot.x as usize;
+            match self.actions.get(x).copied().flatten() {
+                Some(action) => Decision {
+                    action,
+                    chain: vec![Firing { trp: 0, rule: 1 }; self.depth],
+                    no_rule: false,
+                },
+                None => Decision {
+                    no_rule: true,
+                    ..Decision::default()
+                },
+            }
+        }
+
+        fn trp_name(&self, _: u32) -> &str {
+            "table"
+        }
+    }
+
+    fn at(x: f64) -> State {
+        let mut s = State::default();
+        s.robot.x = x;
+        s.goal = Some(Point { x: 9.0, y: 0.0 });
+        s
+    }
+
+    #[test]
+    fn steps_become_terms_with_ties_broken_and_runs_collapsed() {
+        use Action::*;
+        // orient turns at 1-2 and 5, else delegates to wander (depth 2); wander goes forward
+        // except at 4 (turn_left).
+        let mut orient = Table {
+            actions: vec![
+                Some(GoFwd),
+                Some(TurnLeft),
+                Some(TurnLeft),
+                Some(GoFwd),
+                Some(TurnLeft),
+                Some(TurnRight),
+                Some(GoFwd),
+                Some(GoFwd),
+            ],
+            depth: 2,
+        };
+        let mut wander = Table {
+            actions: vec![
+                Some(GoFwd),
+                Some(GoFwd),
+                Some(GoFwd),
+                Some(GoFwd),
+                Some(TurnLeft),
+                Some(GoFwd),
+                Some(GoFwd),
+                Some(GoFwd),
+            ],
+            depth: 1,
+        };
+        let states: Vec<State> = (0..10).map(|x| at(x as f64)).collect();
+        // Demonstrated: fwd, left, left, fwd, left, right, backward (nobody), fwd, then goal.
+        let demo = [
+            GoFwd, TurnLeft, TurnLeft, GoFwd, TurnLeft, TurnRight, GoBackward, GoFwd, Nil, Nil,
+        ];
+        let steps = states.iter().zip(demo);
+        let mut candidates = [
+            Candidate {
+                name: "orient".into(),
+                controller: &mut orient,
+            },
+            Candidate {
+                name: "wander".into(),
+                controller: &mut wander,
+            },
+        ];
+        let mut goal = |s: &State| s.robot.x >= 8.0;
+        let l = label(steps, &mut candidates, &mut goal, true);
+        assert_eq!(
+            l.terms,
+            vec![
+                "wander(go_fwd)",     // both agree; wander's own rule (shorter chain)
+                "orient(turn_left)",  // 1, 2 collapsed
+                "wander(go_fwd)",     // 3
+                "wander(turn_left)",  // 4: both turn left; wander's own rule did
+                "orient(turn_right)", // 5
+                "unexplained(go_backward)",
+                "wander(go_fwd)",
+                "in_goal(nil)", // 8, 9 collapsed
+            ]
+        );
+        assert_eq!(l.goal, 2);
+        assert_eq!(l.unexplained, 1);
+        assert_eq!(l.ties, 4); // steps 0, 3, 4, 7
+        assert_eq!(l.explained, vec![3, 4]);
+    }
+
+    #[test]
+    fn equal_ties_keep_the_previous_trp_then_the_first() {
+        use Action::*;
+        let mut a = Table {
+            actions: vec![Some(GoFwd), Some(TurnLeft), Some(TurnLeft), Some(GoFwd)],
+            depth: 1,
+        };
+        let mut b = Table {
+            actions: vec![Some(TurnLeft), Some(TurnLeft), Some(TurnRight), Some(GoFwd)],
+            depth: 1,
+        };
+        let states: Vec<State> = (0..4).map(|x| at(x as f64)).collect();
+        let demo = [TurnLeft, TurnLeft, TurnLeft, GoFwd];
+        let mut candidates = [
+            Candidate {
+                name: "a".into(),
+                controller: &mut a,
+            },
+            Candidate {
+                name: "b".into(),
+                controller: &mut b,
+            },
+        ];
+        let mut goal = |_: &State| false;
+        let l = label(states.iter().zip(demo), &mut candidates, &mut goal, false);
+        // 0: only b; 1: both, b explained the step before; 2: only a; 3: both, a before.
+        assert_eq!(
+            l.terms,
+            vec!["b(turn_left)", "b(turn_left)", "a(turn_left)", "a(go_fwd)"]
+        );
+    }
+}
