@@ -10,3 +10,4 @@ mod output;
 mod perception;
 mod sim;
 mod support;
+mod teleop;
