@@ -42,11 +42,18 @@ fn writes_the_grammar_to_a_file() {
     let out = out.to_str().expect("utf-8 temp path");
     let file = goto_file();
     let run = trp(&["learn", "--sequences", &file, "-o", out, "--keep-best", "1"]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     assert!(run.stdout.is_empty());
     let text = std::fs::read_to_string(out).expect("grammar written");
     assert!(text.starts_with("R1 -> "), "{text}");
-    assert!(text.lines().last().is_some_and(|l| l.starts_with("S -> ")), "{text}");
+    assert!(
+        text.lines().last().is_some_and(|l| l.starts_with("S -> ")),
+        "{text}"
+    );
 }
 
 #[test]
@@ -79,4 +86,107 @@ fn empty_and_missing_inputs_are_errors() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("/nonexistent/seqs.txt"));
     let run = trp(&["learn", "--sequences", path, "--min-support", "1"]);
     assert_eq!(run.status.code(), Some(2), "t below 2 is a usage error");
+}
+
+/// A goto demonstration recorded in the simulator, abstracted, labelled with the basic TRPs
+/// of examples/nav (run by the interpreter) and given to FOSeq.
+#[test]
+fn goto_demonstrations_become_sequences_and_a_grammar() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let raw = dir.path().join("raw");
+    let raw_s = raw.to_str().expect("utf-8 temp path");
+    let rec = trp(&[
+        "record",
+        "--world",
+        "examples/worlds/rooms_doors.yaml",
+        "--demo",
+        "goto",
+        "--episodes",
+        "2",
+        "--seed",
+        "3",
+        "-o",
+        raw_s,
+    ]);
+    assert!(
+        rec.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rec.stderr)
+    );
+    let mut traces = Vec::new();
+    for k in 0..2 {
+        let input = raw.join(format!("episode-00{k}.jsonl"));
+        let output = raw.join(format!("episode-00{k}.hl.jsonl"));
+        let a = trp(&[
+            "abstract",
+            input.to_str().expect("utf-8"),
+            "-o",
+            output.to_str().expect("utf-8"),
+        ]);
+        assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+        traces.push(output.to_str().expect("utf-8").to_owned());
+    }
+    let seq = dir.path().join("goto.seq");
+    let seq_s = seq.to_str().expect("utf-8");
+    let mut args = vec!["learn", "--traces"];
+    args.extend(traces.iter().map(String::as_str));
+    args.extend([
+        "--from",
+        "examples/nav/goto.trp",
+        "--use",
+        "orient,wander",
+        "--goal-of",
+        "goto",
+        "-o",
+        seq_s,
+    ]);
+    let l = trp(&args);
+    let stderr = String::from_utf8_lossy(&l.stderr);
+    assert!(l.status.success(), "{stderr}");
+    // One summary line per trace, naming how each step was explained.
+    assert_eq!(
+        stderr
+            .lines()
+            .filter(|l| l.contains(" steps: orient "))
+            .count(),
+        2,
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(&seq).expect("sequences written");
+    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    for line in &lines {
+        let terms: Vec<&str> = line.split(' ').collect();
+        // The teacher reached the goal; runs are collapsed.
+        assert_eq!(terms.last(), Some(&"in_goal(nil)"), "{line}");
+        assert!(terms.windows(2).all(|w| w[0] != w[1]), "{line}");
+        assert!(terms.iter().any(|t| t.starts_with("wander(")), "{line}");
+        assert!(terms.iter().any(|t| t.starts_with("orient(")), "{line}");
+    }
+    let g = trp(&["learn", "--sequences", seq_s]);
+    assert!(g.status.success(), "{}", String::from_utf8_lossy(&g.stderr));
+    let grammar = String::from_utf8_lossy(&g.stdout);
+    assert!(grammar.starts_with("R1 -> "), "{grammar}");
+    // Deterministic from recording to grammar.
+    let again = trp(&args);
+    assert!(again.status.success());
+    assert_eq!(std::fs::read_to_string(&seq).expect("rewritten"), text);
+}
+
+#[test]
+fn traces_mode_names_a_missing_trp() {
+    let run = trp(&[
+        "learn",
+        "--traces",
+        "tests/data/perception/high_level.jsonl",
+        "--from",
+        "examples/nav/goto.trp",
+        "--use",
+        "orient,sidestep",
+        "--goal-of",
+        "goto",
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("no TRP named `sidestep`"), "{stderr}");
 }

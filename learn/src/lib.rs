@@ -8,8 +8,8 @@
 //! * [`foseq`]: FOSeq grammar induction over sequences of applicable TRPs (Sec. VI).
 
 pub mod abstraction;
-pub mod foseq;
 pub mod carmen;
+pub mod foseq;
 pub mod input;
 pub mod source;
 pub mod trace;

@@ -2,15 +2,27 @@
 //! space-separated terms (`orient(turn_left) wander(go_fwd) ... in_goal(nil)`). Writes the
 //! generalised grammar (the text form of `trp_learn::foseq::text`); a summary of every
 //! sequence's grammar, the scores and the adaptations goes to stderr.
+//!
+//! `trp learn --traces TRACE... --from P.trp --use orient,wander --goal-of goto [-o OUT]`:
+//! the step before, the applicable TRPs (`trp_learn::foseq::applicable`): each high-level
+//! trace becomes one line of such a sequences file, the basic TRPs run by the interpreter.
 
 use crate::output::{self, Output};
 use anyhow::Context as _;
+use std::io::IsTerminal as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use trp_compiler::interp::Interpreter;
+use trp_compiler::ir::RuleKind;
+use trp_compiler::MessageFormat;
+use trp_learn::foseq::applicable::{label, Candidate};
 use trp_learn::foseq::text::{read_line, SequenceError};
 use trp_learn::foseq::{learn, Adaptation, InduceOptions, LearnOptions, Symbols, Terminal};
 use trp_learn::input::{self, Line, LineReader};
+use trp_learn::trace::TraceReader;
+use trp_runtime::{Controller, Firing, State};
 
 /// Errors shown one by one before only counting.
 const SHOWN_ERRORS: usize = 10;
@@ -19,12 +31,31 @@ const SHOWN_ERRORS: usize = 10;
 const MAX_LINE: usize = 32 << 20;
 
 #[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("foseq_input").required(true).args(["sequences", "traces"])))]
 pub struct SequenceArgs {
     /// Learn a grammar from FILE: one sequence a line of space-separated terms such as
     /// `orient(turn_left)`; blank lines and lines starting with `#` are skipped. Plain or gzip.
-    #[arg(long, value_name = "FILE", value_parser = output::input_file, required = true)]
+    #[arg(long, value_name = "FILE", value_parser = output::input_file)]
     pub sequences: Option<PathBuf>,
-    /// Where to write the grammar; `-` (the default) for standard output.
+    /// Instead, write a sequences file: each high-level trace (.jsonl, e.g. a goto
+    /// demonstration through `trp abstract`) becomes one line naming, per step, the basic TRP
+    /// (`--use`) that gives the demonstrated action; needs --from, --use and --goal-of.
+    #[arg(long, value_name = "TRACE", num_args = 1.., value_parser = output::input_file,
+          requires_all = ["from", "use_trps", "goal_of"])]
+    pub traces: Vec<PathBuf>,
+    /// The program holding the basic TRPs and the goal TRP (with --traces).
+    #[arg(long, value_name = "P.trp", value_parser = output::input_file)]
+    pub from: Option<PathBuf>,
+    /// The basic TRPs tried on every step, in the order that breaks ties (with --traces).
+    #[arg(long = "use", value_name = "TRP,...", value_delimiter = ',')]
+    pub use_trps: Vec<String>,
+    /// The TRP whose goal rule is the task's goal: a step where it holds is `in_goal(nil)`.
+    #[arg(long, value_name = "TRP")]
+    pub goal_of: Option<String>,
+    /// Keep runs of the same term instead of collapsing them to one (with --traces).
+    #[arg(long)]
+    pub no_collapse: bool,
+    /// Where to write the grammar (or the sequences); `-` (the default) for standard output.
     #[arg(short, long, default_value = "-")]
     pub output: PathBuf,
     /// Minimum support t: how many times a pair must repeat to become a rule (at least 2).
@@ -39,15 +70,24 @@ pub struct SequenceArgs {
 }
 
 pub fn run(args: SequenceArgs) -> anyhow::Result<ExitCode> {
+    if !args.traces.is_empty() {
+        return run_traces(&args);
+    }
     let Some(path) = args.sequences.as_deref() else {
-        anyhow::bail!("--sequences FILE is required");
+        anyhow::bail!("give --sequences FILE or --traces TRACE...");
     };
     output::refuse_same_file(&args.output, "-o", &[("--sequences", path)])?;
     let mut symbols = Symbols::new();
     let (sequences, lines, errors) = read(path, &mut symbols)?;
     if !errors.is_empty() {
         for e in errors.iter().take(SHOWN_ERRORS) {
-            eprintln!("error: {}:{}:{}: {}", path.display(), e.line, e.column, e.message);
+            eprintln!(
+                "error: {}:{}:{}: {}",
+                path.display(),
+                e.line,
+                e.column,
+                e.message
+            );
         }
         if errors.len() > SHOWN_ERRORS {
             eprintln!("error: ... and {} more", errors.len() - SHOWN_ERRORS);
@@ -92,7 +132,11 @@ pub fn run(args: SequenceArgs) -> anyhow::Result<ExitCode> {
             learned.scores[i]
         );
     }
-    let best: Vec<String> = learned.best.iter().map(|&i| format!("line {}", lines[i])).collect();
+    let best: Vec<String> = learned
+        .best
+        .iter()
+        .map(|&i| format!("line {}", lines[i]))
+        .collect();
     eprintln!("kept the best {}: {}", best.len(), best.join(", "));
     for a in &learned.adaptations {
         match a {
@@ -166,4 +210,112 @@ fn read(path: &Path, symbols: &mut Symbols) -> anyhow::Result<Read> {
         }
     }
     Ok((sequences, lines, errors))
+}
+
+/// `--traces`: label every trace's steps and write one sequence a line.
+fn run_traces(args: &SequenceArgs) -> anyhow::Result<ExitCode> {
+    let (Some(from), Some(goal_of)) = (args.from.as_deref(), args.goal_of.as_deref()) else {
+        anyhow::bail!("--traces needs --from P.trp, --use TRP,... and --goal-of TRP");
+    };
+    let inputs: Vec<(&str, &Path)> = args.traces.iter().map(|t| ("TRACE", t.as_path())).collect();
+    output::refuse_same_file(&args.output, "-o", &inputs)?;
+    let compilation = trp_compiler::compile_files(&[from.to_path_buf()]);
+    eprint!(
+        "{}",
+        compilation.render(std::io::stderr().is_terminal(), MessageFormat::Human)
+    );
+    if compilation.has_errors() {
+        return Ok(ExitCode::from(1));
+    }
+    let Some(program) = compilation.program else {
+        anyhow::bail!("{}: the compiler produced no program", from.display());
+    };
+    let program = Arc::new(program);
+    let find = |name: &str| {
+        program.trp_by_name(name).ok_or_else(|| {
+            let names: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
+            anyhow::anyhow!(
+                "{}: no TRP named `{name}` (the program has: {})",
+                from.display(),
+                names.join(", ")
+            )
+        })
+    };
+    let goal_id = find(goal_of)?;
+    let has_goal = program
+        .trp(goal_id)
+        .and_then(|t| t.rules.first())
+        .is_some_and(|r| r.kind == RuleKind::Goal);
+    if !has_goal {
+        anyhow::bail!("{}: TRP `{goal_of}` has no goal rule", from.display());
+    }
+    let mut goal_interp = Interpreter::new(Arc::clone(&program), goal_id)?;
+    let goal_firing = Firing {
+        trp: goal_id.0,
+        rule: 0,
+    };
+    let mut interps = Vec::new();
+    for name in &args.use_trps {
+        interps.push((
+            name.clone(),
+            Interpreter::new(Arc::clone(&program), find(name)?)?,
+        ));
+    }
+    let mut text = String::new();
+    for path in &args.traces {
+        let records = read_trace(path)?;
+        let mut candidates: Vec<Candidate<'_>> = interps
+            .iter_mut()
+            .map(|(name, i)| Candidate {
+                name: name.clone(),
+                controller: i as &mut dyn Controller,
+            })
+            .collect();
+        let mut goal = |s: &State| goal_interp.tick(s).chain.first() == Some(&goal_firing);
+        let steps = records.iter().map(|r| (&r.state, r.action));
+        let l = label(steps, &mut candidates, &mut goal, !args.no_collapse);
+        let faults: u64 =
+            interps.iter().map(|(_, i)| i.faults().0).sum::<u64>() + goal_interp.faults().0;
+        if faults > 0 {
+            anyhow::bail!(
+                "{}: {faults} tick(s) of the TRPs faulted (the interpreter abandoned them)",
+                path.display()
+            );
+        }
+        let explained: Vec<String> = args
+            .use_trps
+            .iter()
+            .zip(&l.explained)
+            .map(|(n, c)| format!("{n} {c}"))
+            .collect();
+        eprintln!(
+            "{}: {} steps: {}, goal {}, unexplained {}, ties {}; {} terms",
+            path.display(),
+            records.len(),
+            explained.join(", "),
+            l.goal,
+            l.unexplained,
+            l.ties,
+            l.terms.len()
+        );
+        text.push_str(&format!("# {}\n", path.display()));
+        text.push_str(&l.terms.join(" "));
+        text.push('\n');
+    }
+    let mut out = Output::create(&args.output)?;
+    out.write_all(text.as_bytes())?;
+    out.commit()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The records of a high-level trace; a bad record stops with its file, line and field.
+fn read_trace(path: &Path) -> anyhow::Result<Vec<trp_runtime::trace::TraceRecord>> {
+    let file = input::open(path, None)
+        .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), input::describe_read_error(&e)))?;
+    let mut out = Vec::new();
+    for item in TraceReader::new(file, path.display().to_string()) {
+        let (_, record) = item.map_err(|e| anyhow::anyhow!("{e}"))?;
+        out.push(record);
+    }
+    Ok(out)
 }

@@ -28,7 +28,7 @@ pub mod text;
 use std::collections::HashMap;
 use std::fmt;
 
-pub use generalise::{learn, Adaptation, Learned, LearnOptions};
+pub use generalise::{learn, Adaptation, LearnOptions, Learned};
 pub use induce::{induce, InduceOptions};
 pub use parse::{eval, parse, Parse, Piece};
 

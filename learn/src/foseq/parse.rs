@@ -104,7 +104,13 @@ impl Matcher {
         best[0] = (0, 0);
         for i in 0..n {
             let (c, p) = best[i];
-            relax(&mut best, &mut from, i + 1, (c, p - 1), Piece::Item { at: i });
+            relax(
+                &mut best,
+                &mut from,
+                i + 1,
+                (c, p - 1),
+                Piece::Item { at: i },
+            );
             let mut node = 0u32;
             // Matches from i in increasing length; a later (longer) equal candidate is kept
             // only when strictly better, which prefers the earlier ones at equal score.

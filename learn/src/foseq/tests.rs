@@ -35,7 +35,10 @@ fn paper_worked_example() {
 fn longer_ngrams_are_flattened() {
     let (symbols, s) = seqs("a b c x a b c y a b c");
     let g = induce(&s[0], &InduceOptions::default());
-    assert_eq!(g.display(&symbols).to_string(), "R1 -> a b c\nS -> R1 x R1 y R1\n");
+    assert_eq!(
+        g.display(&symbols).to_string(),
+        "R1 -> a b c\nS -> R1 x R1 y R1\n"
+    );
     let g = induce(
         &s[0],
         &InduceOptions {
@@ -58,7 +61,10 @@ fn runs_count_non_overlapping() {
     // a a a a: two, replaced left to right; then R1 R1 occurs once.
     let (symbols, s) = seqs("a a a a b a a");
     let g = induce(&s[0], &InduceOptions::default());
-    assert_eq!(g.display(&symbols).to_string(), "R1 -> a a\nS -> R1 R1 b R1\n");
+    assert_eq!(
+        g.display(&symbols).to_string(),
+        "R1 -> a a\nS -> R1 R1 b R1\n"
+    );
 }
 
 #[test]
@@ -165,8 +171,14 @@ fn generalisation_modifies_and_adds() {
     // two edits from R1, so it is added; G2's 3-gram extends R1 by one item, but that
     // modification loses 4/6 on the first demonstration for 2/7 on the third, so it is added.
     assert_eq!(learned.adaptations.len(), 2);
-    assert!(matches!(learned.adaptations[0], Adaptation::Add { source: 1, .. }));
-    assert!(matches!(learned.adaptations[1], Adaptation::Add { source: 2, .. }));
+    assert!(matches!(
+        learned.adaptations[0],
+        Adaptation::Add { source: 1, .. }
+    ));
+    assert!(matches!(
+        learned.adaptations[1],
+        Adaptation::Add { source: 2, .. }
+    ));
     assert_eq!(
         show(&learned.grammar),
         "R1 -> orient(turn_left) wander(go_fwd)\n\
@@ -196,7 +208,11 @@ fn generalisation_modifies_a_rule() {
     assert_eq!(learned.adaptations.len(), 1, "{:?}", learned.adaptations);
     assert!(matches!(
         learned.adaptations[0],
-        Adaptation::Modify { rule: 2, source: 1, .. }
+        Adaptation::Modify {
+            rule: 2,
+            source: 1,
+            ..
+        }
     ));
     assert_eq!(
         learned.grammar.display(&symbols).to_string(),
