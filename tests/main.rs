@@ -6,6 +6,7 @@ mod demo;
 mod diagnostics;
 mod examples;
 mod hardening;
+mod foseq;
 mod hostile;
 mod output;
 mod perception;

@@ -6,6 +6,8 @@ pub mod demo;
 pub mod explain;
 pub mod fmt;
 pub mod info;
+pub mod learn;
+pub mod learn_sequences;
 pub mod record;
 pub mod render;
 pub mod sim;
