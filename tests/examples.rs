@@ -712,6 +712,10 @@ fn trp_tick_output_format() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn paper_wander_on_a_real_laser_log() {
     let Some(data) = crate::support::real_data() else {
         return;

@@ -433,6 +433,10 @@ fn real_log(name: &str) -> Option<PathBuf> {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn the_real_logs_abstract_without_error() {
     for (name, scans) in [
         ("freiburg-079-corrected.log.gz", 4791),
@@ -454,6 +458,10 @@ fn the_real_logs_abstract_without_error() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn freiburg_079_renders_as_a_building() {
     let Some(log) = real_log("freiburg-079-corrected.log.gz") else {
         return;
@@ -578,6 +586,10 @@ impl NearestStats {
 /// Over every scan of the real FR079 log, abstracted as `trp abstract` does (with its moving
 /// landmarks), the nearest landmark is within 0.05 m of the nearest valid reading.
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn fr079_nearest_landmark_is_the_nearest_reading() {
     let Some(log) = real_log("freiburg-079-corrected.log.gz") else {
         return;

@@ -117,6 +117,10 @@ fn check_scan(bag: &str, which: &str, s: &msgs::LaserScan, g: &serde_json::Value
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn the_readers_match_an_independent_reader_to_the_float() {
     let Some(dir) = bags() else { return };
     let golden = golden();
@@ -173,6 +177,10 @@ fn abstract_bag(input: &Path, out: &Path, extra: &[&str]) -> std::process::Outpu
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn every_real_bag_abstracts_and_the_db3_and_mcap_copies_agree_byte_for_byte() {
     let Some(dir) = bags() else { return };
     let tmp = tempfile::tempdir().unwrap();
@@ -210,6 +218,10 @@ fn every_real_bag_abstracts_and_the_db3_and_mcap_copies_agree_byte_for_byte() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn trp_info_reports_topics_counts_and_the_laser() {
     let Some(dir) = bags() else { return };
     for (bag, storage, scans) in [
@@ -247,6 +259,10 @@ fn trp_info_reports_topics_counts_and_the_laser() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn ros1_chunks_compressed_with_bz2_and_lz4_read_the_same() {
     let Some(dir) = bags() else { return };
     let original = dir.join("ros1/test_drive.bag");
@@ -308,6 +324,10 @@ fn fails_naming(path: &Path, needles: &[&str]) {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn hostile_bags_are_errors_naming_file_topic_and_message() {
     let Some(dir) = bags() else { return };
     let tmp = tempfile::tempdir().unwrap();

@@ -252,6 +252,10 @@ fn every_example_world_in_the_manifest_loads_and_runs() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn the_real_maps_load_and_run() {
     let Some(data) = real_data() else { return };
     for map in ["willow-full.yaml", "stage_autolab.yaml", "stage_cave.yaml"] {

@@ -34,6 +34,10 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn steady_state_extraction_does_not_allocate() {
     let dir = std::env::var_os("TRP_REAL_DATA")
         .map(PathBuf::from)

@@ -39,6 +39,10 @@ fn read_log(name: &str) -> Option<(Vec<RawRecord>, CarmenStats)> {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn all_four_logs_parse_without_error() {
     for (name, scans, beams) in [
         ("freiburg-079-corrected.log.gz", 4791, 360),
@@ -67,6 +71,10 @@ fn all_four_logs_parse_without_error() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn freiburg_079_abstracts_to_a_plausible_distribution() {
     let Some((records, _)) = read_log("freiburg-079-corrected.log.gz") else {
         return;

@@ -19,6 +19,10 @@ fn load(name: &str) -> Option<Arc<World>> {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn the_three_real_maps_load_with_free_and_blocked_cells() {
     for (name, w, h) in [
         ("willow-full.yaml", 540, 587),
@@ -42,6 +46,10 @@ fn the_three_real_maps_load_with_free_and_blocked_cells() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn willow_unknown_cells_block() {
     let Some(world) = load("willow-full.yaml") else {
         return;
@@ -66,6 +74,10 @@ fn willow_unknown_cells_block() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn ray_marching_agrees_with_the_cell_walk_on_willow() {
     let Some(world) = load("willow-full.yaml") else {
         return;
@@ -99,6 +111,10 @@ fn ray_marching_agrees_with_the_cell_walk_on_willow() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn goto_on_willow_reaches_a_goal_ten_metres_away() {
     let Some(world) = load("willow-full.yaml") else {
         return;
@@ -168,6 +184,10 @@ fn goto_on_willow_reaches_a_goal_ten_metres_away() {
 }
 
 #[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
 fn a_demonstration_runs_on_every_real_map() {
     for name in ["stage_autolab.yaml", "stage_cave.yaml"] {
         let Some(world) = load(name) else { return };
