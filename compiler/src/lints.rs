@@ -359,36 +359,235 @@ impl<'p, 'a> LaterIndex<'p, 'a> {
     }
 }
 
-/// Report each rule whose condition implies an earlier rule's condition. Quadratic in the
-/// rules of one TRP or concept (learned ones have a few dozen), linear in their literals.
+/// Report each rule whose condition implies an earlier rule's condition.
+///
+/// Comparing every pair is quadratic (20,000 rules took 15 s), so earlier rules are grouped by
+/// their skeleton (the hashes of their exact literals and of the terms they compare with a
+/// constant). A later rule can only be shadowed by a group whose skeleton its own literals
+/// contain, and in a group whose rules each compare one term once, "does an earlier interval
+/// contain mine?" is answered by the group's widest intervals ([`Reach`]). Only a group that
+/// may shadow is scanned, in rule order, with the exact test, so the earliest shadowing rule is
+/// the one reported.
 fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnostic>) {
     let prepared: Vec<Vec<Prepared>> = rules
         .iter()
         .map(|(lits, _)| lits.iter().map(Prepared::new).collect())
         .collect();
+    let shapes: Vec<Shape> = prepared.iter().map(|p| Shape::of(p)).collect();
+    let mut groups: Vec<Group> = Vec::new();
+    let mut group_of: HashMap<&Skeleton, usize> = HashMap::new();
     for (j, (_, later_span)) in rules.iter().enumerate() {
         let later = LaterIndex::new(&prepared[j]);
-        for (i, (_, earlier_span)) in rules.iter().enumerate().take(j) {
-            let earlier = &prepared[i];
-            let all = earlier.iter().all(|e| later.implies(e));
-            if all {
-                let why = if earlier.is_empty() {
-                    "this rule has no condition, so it always fires".to_string()
-                } else {
-                    "whenever the later condition holds, this one holds too".to_string()
-                };
-                diags.push(
-                    Diagnostic::warning(codes::SHADOWED_RULE, "this rule can never fire")
-                        .at(file, *later_span, "never reached")
-                        .label(file, *earlier_span, why)
-                        .note("rules are tried top-down and the first whose condition holds fires")
-                        .help(
-                            "move the more specific rule above the more general one, or remove it",
-                        ),
-                );
-                break;
+        let mine = &shapes[j];
+        let may_shadow = |g: &&Group| g.may_contain(&prepared[j]);
+        let first_shadowing = |g: &Group| {
+            g.members
+                .iter()
+                .copied()
+                .find(|&i| prepared[i].iter().all(|e| later.implies(e)))
+        };
+        let shadow = match mine.sub_skeletons(groups.len()) {
+            Some(keys) => keys
+                .iter()
+                .filter_map(|k| group_of.get(k).map(|&g| &groups[g]))
+                .filter(may_shadow)
+                .filter_map(first_shadowing)
+                .min(),
+            None => groups
+                .iter()
+                .filter(|g| g.skeleton.within(mine))
+                .filter(may_shadow)
+                .filter_map(first_shadowing)
+                .min(),
+        };
+        if let Some(i) = shadow {
+            let why = if prepared[i].is_empty() {
+                "this rule has no condition, so it always fires".to_string()
+            } else {
+                "whenever the later condition holds, this one holds too".to_string()
+            };
+            diags.push(
+                Diagnostic::warning(codes::SHADOWED_RULE, "this rule can never fire")
+                    .at(file, *later_span, "never reached")
+                    .label(file, rules[i].1, why)
+                    .note("rules are tried top-down and the first whose condition holds fires")
+                    .help("move the more specific rule above the more general one, or remove it"),
+            );
+        }
+        let g = *group_of.entry(&mine.skeleton).or_insert_with(|| {
+            groups.push(Group::new(mine.skeleton.clone()));
+            groups.len() - 1
+        });
+        groups[g].add(j, &prepared[j]);
+    }
+}
+
+/// What a rule's condition is made of, constants aside: the structural hashes of its literals
+/// that are not thresholds, and of the terms its thresholds compare (each sorted, no repeats).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct Skeleton {
+    exact: Vec<u64>,
+    compared: Vec<u64>,
+}
+
+impl Skeleton {
+    /// Could a rule of this skeleton be implied by `later`? (Necessary, not sufficient: the
+    /// exact test decides.) An earlier exact literal may be a later threshold written the same
+    /// way, hence `later.all`.
+    fn within(&self, later: &Shape) -> bool {
+        subset(&self.exact, &later.all) && subset(&self.compared, &later.skeleton.compared)
+    }
+}
+
+/// A rule's skeleton and the hashes of all its literals, thresholds included.
+struct Shape {
+    skeleton: Skeleton,
+    all: Vec<u64>,
+}
+
+/// Past this many candidate skeletons, scanning the groups is cheaper than enumerating.
+const MAX_SUB_SKELETONS: usize = 1 << 10;
+
+impl Shape {
+    fn of(lits: &[Prepared]) -> Shape {
+        let sorted = |mut v: Vec<u64>| {
+            v.sort_unstable();
+            v.dedup();
+            v
+        };
+        Shape {
+            skeleton: Skeleton {
+                exact: sorted(
+                    lits.iter()
+                        .filter(|p| p.threshold.is_none())
+                        .map(|p| lit_hash(p.lit))
+                        .collect(),
+                ),
+                compared: sorted(
+                    lits.iter()
+                        .filter_map(|p| p.threshold.map(|(t, _)| term_hash(t)))
+                        .collect(),
+                ),
+            },
+            all: sorted(lits.iter().map(|p| lit_hash(p.lit)).collect()),
+        }
+    }
+
+    /// Every skeleton an earlier rule implied by this one could have, when there are fewer
+    /// of them than `groups` (else `None`: scan the groups).
+    fn sub_skeletons(&self, groups: usize) -> Option<Vec<Skeleton>> {
+        let bits = self.all.len() + self.skeleton.compared.len();
+        let count = 1usize.checked_shl(u32::try_from(bits).ok()?)?;
+        if count > groups || count > MAX_SUB_SKELETONS {
+            return None;
+        }
+        let pick = |set: &[u64], mask: usize| -> Vec<u64> {
+            set.iter()
+                .enumerate()
+                .filter(|(k, _)| mask & (1 << k) != 0)
+                .map(|(_, h)| *h)
+                .collect()
+        };
+        let compared = &self.skeleton.compared;
+        let mut keys = Vec::with_capacity(count);
+        for e in 0..1usize << self.all.len() {
+            for c in 0..1usize << compared.len() {
+                keys.push(Skeleton {
+                    exact: pick(&self.all, e),
+                    compared: pick(compared, c),
+                });
             }
         }
+        Some(keys)
+    }
+}
+
+/// Every element of sorted `a` is in sorted `b`.
+fn subset(a: &[u64], b: &[u64]) -> bool {
+    let mut rest = b.iter();
+    a.iter().all(|x| rest.by_ref().any(|y| y == x))
+}
+
+/// The earlier rules of one skeleton, in order.
+struct Group {
+    skeleton: Skeleton,
+    members: Vec<usize>,
+    /// While every member compares the one term of the skeleton exactly once: the widest
+    /// intervals seen so far. `None` otherwise, and then any member may shadow.
+    reach: Option<Reach>,
+}
+
+impl Group {
+    fn new(skeleton: Skeleton) -> Group {
+        let reach = (skeleton.compared.len() == 1).then(Reach::default);
+        Group {
+            skeleton,
+            members: Vec::new(),
+            reach,
+        }
+    }
+
+    fn add(&mut self, rule: usize, lits: &[Prepared]) {
+        self.members.push(rule);
+        let mut thresholds = lits.iter().filter_map(|p| p.threshold);
+        match (&mut self.reach, thresholds.next(), thresholds.next()) {
+            (Some(reach), Some((_, interval)), None) => reach.add(interval),
+            _ => self.reach = None,
+        }
+    }
+
+    /// Could some member's threshold contain one of `later`'s on the same term? Always
+    /// true for groups without [`Reach`].
+    fn may_contain(&self, later: &[Prepared]) -> bool {
+        let Some(reach) = &self.reach else {
+            return true;
+        };
+        later
+            .iter()
+            .filter_map(|p| p.threshold)
+            .filter(|(t, _)| self.skeleton.compared.first() == Some(&term_hash(t)))
+            .any(|(_, interval)| reach.contains(interval))
+    }
+}
+
+/// The widest interval of each shape seen: `Interval::of` gives upper half-lines (`<`, `<=`),
+/// lower half-lines (`>`, `>=`) and points (`=`), and of two of one shape the wider contains
+/// everything the narrower does, so the widest decides.
+#[derive(Default)]
+struct Reach {
+    upper: Option<Interval>,
+    lower: Option<Interval>,
+    points: HashSet<u64>,
+}
+
+/// A point's key: `-0` and `0` are one point.
+fn point_key(x: f64) -> u64 {
+    if x == 0.0 {
+        0
+    } else {
+        x.to_bits()
+    }
+}
+
+impl Reach {
+    fn add(&mut self, i: Interval) {
+        let widest = |best: &mut Option<Interval>| match best {
+            Some(b) if !b.within(i) => {}
+            _ => *best = Some(i),
+        };
+        if i.lo == f64::NEG_INFINITY {
+            widest(&mut self.upper);
+        } else if i.hi == f64::INFINITY {
+            widest(&mut self.lower);
+        } else {
+            self.points.insert(point_key(i.lo));
+        }
+    }
+
+    fn contains(&self, q: Interval) -> bool {
+        self.upper.is_some_and(|u| q.within(u))
+            || self.lower.is_some_and(|l| q.within(l))
+            || (q.lo == q.hi && self.points.contains(&point_key(q.lo)))
     }
 }
 
