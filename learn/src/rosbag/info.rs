@@ -156,7 +156,11 @@ impl fmt::Display for BagInfo {
         )?;
         match self.span {
             Some((a, b)) => {
-                writeln!(f, "Duration:          {:.3} s", (b - a) as f64 / 1e9)?;
+                writeln!(
+                    f,
+                    "Duration:          {:.3} s",
+                    b.saturating_sub(a) as f64 / 1e9
+                )?;
                 writeln!(
                     f,
                     "Start:             {} ({}.{:09})",

@@ -139,7 +139,8 @@ impl Topic {
 }
 
 /// One message as stored: its topic, its index within the topic, its log (receive) time in
-/// nanoseconds since the epoch, and its serialised bytes.
+/// nanoseconds since the epoch, and its serialised bytes (which a container may leave empty
+/// for a topic that is not [`Topic::decoded`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Message<'a> {
     pub topic: usize,

@@ -281,6 +281,16 @@ mod tests {
         assert_eq!(Kind::of_type("neato2_interfaces/msg/Bump"), None);
     }
 
+    proptest::proptest! {
+        /// Any bytes, as any kind in either encoding, decode or give an error; never a panic.
+        #[test]
+        fn arbitrary_bytes_never_panic(data in proptest::collection::vec(proptest::num::u8::ANY, 0..600), k in 0usize..5, ros1 in proptest::bool::ANY) {
+            let kind = [Kind::LaserScan, Kind::Odometry, Kind::Twist, Kind::TwistStamped, Kind::Tf][k];
+            let enc = if ros1 { Encoding::Ros1 } else { Encoding::Cdr };
+            let _ = decode(kind, &data, enc);
+        }
+    }
+
     #[test]
     fn quaternion_yaw_and_matrix_agree() {
         let half = 0.3f64;

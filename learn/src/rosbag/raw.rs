@@ -424,7 +424,7 @@ pub fn read(bag: &Bag, options: &BagOptions) -> Result<BagTrace, BagError> {
         let (scan, dropped) = robot_scan(&s.value, mount.as_ref());
         repeated += dropped;
         records.push(RawRecord {
-            t: (s.t - t0) as f64 / 1e9,
+            t: s.t.saturating_sub(t0) as f64 / 1e9,
             pose,
             odom: velocity,
             scan,
@@ -510,8 +510,8 @@ fn odom_at(odoms: &[Stamped<msgs::Odometry>], t: i64, tol: i64) -> Option<(Pose,
     let a = after
         .checked_sub(1)
         .and_then(|i| odoms.get(i))
-        .filter(|o| t - o.t <= tol);
-    let b = odoms.get(after).filter(|o| o.t - t <= tol);
+        .filter(|o| t.saturating_sub(o.t) <= tol);
+    let b = odoms.get(after).filter(|o| o.t.saturating_sub(t) <= tol);
     let pose_of = |o: &msgs::Odometry| {
         (
             Pose {
@@ -527,7 +527,7 @@ fn odom_at(odoms: &[Stamped<msgs::Odometry>], t: i64, tol: i64) -> Option<(Pose,
     };
     match (a, b) {
         (Some(a), Some(b)) if b.t > a.t => {
-            let f = (t - a.t) as f64 / (b.t - a.t) as f64;
+            let f = t.saturating_sub(a.t) as f64 / b.t.saturating_sub(a.t) as f64;
             let (pa, va) = pose_of(&a.value);
             let (pb, vb) = pose_of(&b.value);
             let lerp = |x: f64, y: f64| x + f * (y - x);
@@ -558,7 +558,7 @@ fn command_at(cmds: &[Stamped<msgs::Twist>], t: i64, tol: i64) -> (Odom, bool) {
     match after.checked_sub(1).and_then(|i| cmds.get(i)) {
         Some(c) => (of(&c.value), false),
         None => match cmds.first() {
-            Some(c) if c.t - t <= tol => (of(&c.value), false),
+            Some(c) if c.t.saturating_sub(t) <= tol => (of(&c.value), false),
             _ => (Odom::default(), true),
         },
     }
@@ -748,6 +748,21 @@ mod tests {
         assert_eq!(d, 0);
         assert_eq!(h.ranges.len(), 181);
         assert!((h.angle_min + std::f64::consts::FRAC_PI_2).abs() < 1e-6);
+    }
+
+    proptest::proptest! {
+        /// Any laser geometry and mounting gives bearings that increase with the index.
+        #[test]
+        fn robot_scans_keep_bearings_increasing(
+            n in 0usize..800, min in -7.0f32..7.0, inc in -0.1f32..0.1, yaw in -7.0f64..7.0,
+            flipped in proptest::bool::ANY,
+        ) {
+            let l = scan(n, min, inc);
+            let (s, dropped) = robot_scan(&l, Some(&mount(yaw, flipped)));
+            proptest::prop_assert_eq!(s.ranges.len() as u64 + dropped, n as u64);
+            proptest::prop_assert!(s.angle_increment >= 0.0);
+            proptest::prop_assert!(s.angle_min >= -PI - 1e-6 && s.angle_min <= PI + 1e-6);
+        }
     }
 
     #[test]

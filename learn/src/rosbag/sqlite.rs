@@ -1,5 +1,6 @@
 //! rosbag2's SQLite storage (`.db3`): a `topics` table (id, name, type, serialization_format)
-//! and a `messages` table (topic_id, timestamp in ns, data), read in timestamp order. Opened
+//! and a `messages` table (topic_id, timestamp in ns, data), read in timestamp order; the
+//! bytes of messages of types trp does not decode are not fetched (they are delivered empty). Opened
 //! read-only and immutable, so nothing is written next to the bag (it may be on a read-only
 //! disk).
 
@@ -59,8 +60,25 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
         }
     }
 
+    // Only the bytes of messages trp decodes are fetched: SQLite then skips the overflow pages
+    // of the others (point clouds, custom types), which are only counted.
+    let mut wanted: Vec<i64> = topics
+        .iter()
+        .filter(|(_, &t)| sink.topics.list.get(t).is_some_and(|t| t.decoded()))
+        .map(|(&id, _)| id)
+        .collect();
+    wanted.sort_unstable();
+    let ids = wanted
+        .iter()
+        .map(i64::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let query = format!(
+        "SELECT topic_id, timestamp, CASE WHEN topic_id IN ({ids}) THEN data END \
+         FROM messages ORDER BY timestamp, id"
+    );
     let mut stmt = conn
-        .prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id")
+        .prepare(&query)
         .map_err(|e| sink.error(format!("sqlite: table 'messages': {e}")))?;
     let mut rows = stmt
         .query([])
@@ -82,10 +100,21 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
         let time: i64 = row
             .get(1)
             .map_err(|e| sink.topic_error(topic, format!("sqlite: column 'timestamp': {e}")))?;
-        let data = row
-            .get_ref(2)
-            .and_then(|v| v.as_blob().map_err(Into::into))
-            .map_err(|e| sink.topic_error(topic, format!("sqlite: column 'data': {e}")))?;
+        let data = match row.get_ref(2) {
+            Ok(rusqlite::types::ValueRef::Blob(b)) => b,
+            // Not fetched (a type trp does not decode), or stored as NULL.
+            Ok(rusqlite::types::ValueRef::Null) => &[],
+            Ok(other) => {
+                return Err(sink.topic_error(
+                    topic,
+                    format!(
+                        "sqlite: column 'data' holds {:?}, not a blob",
+                        other.data_type()
+                    ),
+                ))
+            }
+            Err(e) => return Err(sink.topic_error(topic, format!("sqlite: column 'data': {e}"))),
+        };
         sink.message(topic, time, data)?;
     }
     Ok(())
