@@ -39,6 +39,9 @@ use super::parse::Matcher;
 use super::{induce, Grammar, InduceOptions, Piece, Sym, Terminal};
 use std::collections::HashSet;
 
+/// An edit's score, the edit, and the rules it gives.
+type Proposal = (f64, Adaptation, Vec<Vec<Sym>>);
+
 /// Parameters of [`learn`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LearnOptions {
@@ -167,7 +170,7 @@ pub fn learn(sequences: &[Vec<Terminal>], options: &LearnOptions) -> Learned {
                 .filter(|y| !known.contains(y))
                 .collect();
             // Best improving modification and best improving addition, kept apart.
-            let mut best_edits: [Option<(f64, Adaptation, Vec<Vec<Sym>>)>; 2] = [None, None];
+            let mut best_edits: [Option<Proposal>; 2] = [None, None];
             let mut consider = |edit: Adaptation, candidate: Vec<Vec<Sym>>| {
                 let g = Grammar::from_parts(candidate.clone(), Vec::new());
                 let m = Matcher::new(&g);

@@ -348,7 +348,8 @@ impl Engine {
                     // p ends the run of x made so far; extend it to i.
                     let start = self.pos[p as usize].run_other;
                     let len = self.pos[p as usize].run_len;
-                    self.pairs[np as usize].support += (len + 1) / 2 - len / 2;
+                    // An odd run made even gains one occurrence.
+                    self.pairs[np as usize].support += len % 2;
                     self.set_run(start, i, len + 1);
                 } else {
                     self.pairs[np as usize].support += 1;
