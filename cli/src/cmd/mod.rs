@@ -5,6 +5,7 @@ pub mod check;
 pub mod demo;
 pub mod explain;
 pub mod fmt;
+pub mod info;
 pub mod learn;
 pub mod learn_sequences;
 pub mod record;
