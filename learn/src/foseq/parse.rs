@@ -6,15 +6,19 @@
 //! each either the yield (full terminal expansion) of one rule of `G`, nested rules included,
 //! or a single item the rules do not explain. `c` is the number of items inside rule pieces
 //! (covered), `f` the rest (failed). The parse is *exact*: among all segmentations it has the
-//! most covered items, then the fewest pieces, then at each position the longest match, then
-//! the lowest-numbered rule, so it is unique.
+//! most covered items, then the fewest pieces; remaining ties go, from the end backwards, to
+//! the longest last piece, and among rules with the same yield to the lowest-numbered one, so
+//! the parse is unique.
 //!
 //! The start sequence `S` is not used: it derives only its own sequence, while the rules are
 //! the reusable parts (the paper turns them into the alternatives of the learned task). A
 //! grammar's own sequence is therefore covered exactly as far as its rules reach.
 //!
 //! A dynamic program over positions with a trie of the rule yields: from each position the
-//! trie is walked along the sequence, so the cost is `O(|s| · L)` for `L` the longest yield.
+//! trie is walked along the sequence as far as some yield continues, so the cost is the sum of
+//! those walks, at most `O(|s| · L)` for `L` the longest yield. That bound is reached only by
+//! long runs or periodic stretches whose grammar has very long yields (`a` repeated `n` times
+//! has yields of length 2, 4, ..., n/2); demonstrations with runs collapsed stay far from it.
 //! An empty sequence contributes 0 to `eval`.
 
 use super::{Grammar, Terminal};
