@@ -8,6 +8,9 @@
 //!
 //! Baseline in the same run, `count_pairs/N`: one pass counting the sequence's adjacent pairs in
 //! a hash map, the least any pair-based induction must do once.
+//!
+//! Run by `cargo test --benches` (no `--bench` argument: criterion's test mode, once each, in
+//! the unoptimised profile) only the 10^4 size is run, to keep CI quick.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
@@ -56,7 +59,13 @@ fn count_pairs(seq: &[u32]) -> usize {
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("foseq");
     group.sample_size(10);
-    for &n in &[10_000usize, 100_000, 1_000_000] {
+    let measuring = std::env::args().any(|a| a == "--bench");
+    let sizes: &[usize] = if measuring {
+        &[10_000, 100_000, 1_000_000]
+    } else {
+        &[10_000]
+    };
+    for &n in sizes {
         group.throughput(Throughput::Elements(n as u64));
         let s = structured(n, 7);
         let r = random(n, 11);
