@@ -11,3 +11,4 @@ pub mod carmen;
 pub mod input;
 pub mod source;
 pub mod trace;
+pub mod ilp;

@@ -1,0 +1,565 @@
+//! One rule's search: clauses evaluated on the cached facts, exact cut points, best-first
+//! refinement.
+//!
+//! A clause is a list of [`CLit`]s read left to right as nested loops over each instance's
+//! fact rows (existential variables, as the interpreter runs a rule). Its coverage is a bitset
+//! over the examples, computed in parallel and only over the examples its parent covers (a
+//! refinement covers a subset).
+//!
+//! Refinement adds one literal: an instance of the seed's bottom clause whose inputs are bound,
+//! with each `#` output set to a value that the examples still covered take; or `X <= c` /
+//! `X >= c` for a bound variable of a `compare` type, `c` the best cut point of the covered
+//! examples' values (per example the least value of `X` over its solutions for `<=`, the
+//! greatest for `>=`, so the cut is exact for existential variables too). Among cuts the
+//! learner takes the one with the best score whose rule is acceptable (else the best score),
+//! ties to the more general cut; the constant written is the number with the fewest decimals
+//! that separates the same examples.
+//!
+//! Best-first: the open clause with the best score is refined first (ties: fewer literals,
+//! then the earlier made); a clause is not refined when even losing every negative could not
+//! beat the best acceptable rule so far ([`Settings::bound`]), and the search stops after
+//! `nodes` clauses. The best acceptable clause wins (ties: fewer literals, then the earlier).
+
+use super::bottom::{Facts, Input, Instances, HEAD};
+use super::{Settings, Type, Value};
+use fixedbitset::FixedBitSet;
+use rayon::prelude::*;
+use std::cmp::{Ordering, Reverse};
+use std::collections::{BTreeSet, BinaryHeap};
+
+/// A literal of a clause under search.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CLit {
+    /// Instance `inst`; `consts[k]` fixes `#` output `k` of the instance (by output position).
+    Call { inst: u32, consts: Vec<(u32, Value)> },
+    /// `var <= c` (`le`) or `var >= c`.
+    Cmp { var: u32, le: bool, c: f64 },
+}
+
+pub type Clause = Vec<CLit>;
+
+/// Run `lits` on one state's facts; `on` is called with the binding of each solution and
+/// returns whether to stop. Returns whether it stopped.
+pub fn solve(
+    insts: &Instances,
+    facts: &Facts,
+    lits: &[CLit],
+    bind: &mut [Option<Value>],
+    on: &mut dyn FnMut(&[Option<Value>]) -> bool,
+) -> bool {
+    let Some((first, rest)) = lits.split_first() else {
+        return on(bind);
+    };
+    match first {
+        CLit::Cmp { var, le, c } => {
+            let ok = match bind.get(*var as usize).copied().flatten() {
+                Some(Value::Num(x)) => {
+                    if *le {
+                        x <= *c
+                    } else {
+                        x >= *c
+                    }
+                }
+                _ => false,
+            };
+            ok && solve(insts, facts, rest, bind, on)
+        }
+        CLit::Call { inst, consts } => {
+            let Some(i) = insts.insts.get(*inst as usize) else {
+                return false;
+            };
+            let width = i.width();
+            let nin = i.var_inputs as usize;
+            'rows: for row in facts.rows(*inst as usize, width) {
+                let mut k = 0;
+                for input in &i.inputs {
+                    if let Input::Var(v) = input {
+                        if bind.get(*v as usize).copied().flatten() != row.get(k).copied() {
+                            continue 'rows;
+                        }
+                        k += 1;
+                    }
+                }
+                for (pos, value) in consts {
+                    if row.get(nin + *pos as usize) != Some(value) {
+                        continue 'rows;
+                    }
+                }
+                for (pos, out) in i.outputs.iter().enumerate() {
+                    if let Some(slot) = bind.get_mut(*out as usize) {
+                        *slot = row.get(nin + pos).copied();
+                    }
+                }
+                let stop = solve(insts, facts, rest, bind, on);
+                for out in &i.outputs {
+                    if let Some(slot) = bind.get_mut(*out as usize) {
+                        *slot = None;
+                    }
+                }
+                if stop {
+                    return true;
+                }
+            }
+            false
+        }
+    }
+}
+
+/// A binding with only the head's state bound.
+pub fn fresh_binding(insts: &Instances) -> Vec<Option<Value>> {
+    let mut b = vec![None; insts.vars.len()];
+    if let Some(h) = b.get_mut(HEAD as usize) {
+        *h = Some(Value::State);
+    }
+    b
+}
+
+/// Whether `clause` holds on `facts`.
+pub fn holds(insts: &Instances, facts: &Facts, clause: &[CLit]) -> bool {
+    let mut b = fresh_binding(insts);
+    solve(insts, facts, clause, &mut b, &mut |_| true)
+}
+
+/// The variables a clause binds (the head's state and every call's outputs).
+pub fn bound_vars(insts: &Instances, clause: &[CLit]) -> Vec<bool> {
+    let mut bound = vec![false; insts.vars.len()];
+    bound[HEAD as usize] = true;
+    for l in clause {
+        if let CLit::Call { inst, .. } = l {
+            if let Some(i) = insts.insts.get(*inst as usize) {
+                for o in &i.outputs {
+                    bound[*o as usize] = true;
+                }
+            }
+        }
+    }
+    bound
+}
+
+/// First-match class of each example under a learned list.
+pub fn classify(insts: &Instances, facts: &[Facts], learned: &super::Learned) -> Vec<u32> {
+    let default = learned.rules.last().map_or(0, |r| r.class);
+    facts
+        .par_iter()
+        .map(|f| {
+            for (rule, clause) in learned.rules.iter().zip(&learned.clauses) {
+                if holds(insts, f, clause) {
+                    return rule.class;
+                }
+            }
+            default
+        })
+        .collect()
+}
+
+/// What one rule's search works on.
+pub struct Space<'a> {
+    pub insts: &'a Instances,
+    pub facts: &'a [Facts],
+    pub settings: &'a Settings,
+    pub compare: &'a [Type],
+}
+
+/// A clause with its coverage among the examples searched.
+#[derive(Debug, Clone)]
+pub struct Found {
+    pub clause: Clause,
+    pub covered: FixedBitSet,
+    pub p: usize,
+    pub n: usize,
+    pub score: f64,
+}
+
+struct Node {
+    found: Found,
+    id: usize,
+}
+
+/// Heap key: best score first, then fewer literals, then the earlier made.
+#[derive(PartialEq)]
+struct Key(f64, Reverse<usize>, Reverse<usize>);
+impl Eq for Key {}
+impl PartialOrd for Key {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Key {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0
+            .total_cmp(&other.0)
+            .then(self.1.cmp(&other.1))
+            .then(self.2.cmp(&other.2))
+    }
+}
+
+/// A canonical text of a clause's literal set, to skip clauses met in another order.
+fn clause_key(clause: &[CLit]) -> String {
+    let mut parts: Vec<String> = clause
+        .iter()
+        .map(|l| match l {
+            CLit::Call { inst, consts } => format!("c{inst}{consts:?}"),
+            CLit::Cmp { var, le, c } => format!("k{var}{le}{}", c.to_bits()),
+        })
+        .collect();
+    parts.sort();
+    parts.join(";")
+}
+
+impl Space<'_> {
+    fn count(&self, covered: &FixedBitSet, pos: &FixedBitSet) -> (usize, usize) {
+        let all = covered.count_ones(..);
+        let p = covered.intersection_count(pos);
+        (p, all - p)
+    }
+
+    fn found(&self, clause: Clause, covered: FixedBitSet, pos: &FixedBitSet) -> Found {
+        let (p, n) = self.count(&covered, pos);
+        let score = self.settings.score(p, n, clause.len());
+        Found {
+            clause,
+            covered,
+            p,
+            n,
+            score,
+        }
+    }
+
+    fn bitset(&self, idx: impl IntoIterator<Item = usize>) -> FixedBitSet {
+        let mut b = FixedBitSet::with_capacity(self.facts.len());
+        for i in idx {
+            b.insert(i);
+        }
+        b
+    }
+
+    /// The examples of `parent` on which `clause` holds.
+    fn cover(&self, parent: &FixedBitSet, clause: &[CLit]) -> FixedBitSet {
+        let idx: Vec<usize> = parent.ones().collect();
+        let hit: Vec<usize> = idx
+            .par_iter()
+            .filter(|&&e| {
+                self.facts
+                    .get(e)
+                    .is_some_and(|f| holds(self.insts, f, clause))
+            })
+            .copied()
+            .collect();
+        self.bitset(hit)
+    }
+
+    /// Per example of `parent`, every solution's values of `vars` (deduplicated, in order).
+    fn collect(
+        &self,
+        parent: &FixedBitSet,
+        clause: &[CLit],
+        vars: &[u32],
+    ) -> Vec<(usize, Vec<Vec<Value>>)> {
+        let idx: Vec<usize> = parent.ones().collect();
+        idx.par_iter()
+            .map(|&e| {
+                let mut seen: Vec<Vec<Value>> = Vec::new();
+                if let Some(f) = self.facts.get(e) {
+                    let mut b = fresh_binding(self.insts);
+                    solve(self.insts, f, clause, &mut b, &mut |b| {
+                        let t: Vec<Value> = vars
+                            .iter()
+                            .filter_map(|v| b.get(*v as usize).copied().flatten())
+                            .collect();
+                        if t.len() == vars.len() && !seen.contains(&t) {
+                            seen.push(t);
+                        }
+                        false
+                    });
+                }
+                (e, seen)
+            })
+            .collect()
+    }
+
+    /// Per example of `parent`, the least (`le`) or greatest value of `var` over the clause's
+    /// solutions.
+    fn extremes(
+        &self,
+        parent: &FixedBitSet,
+        clause: &[CLit],
+        var: u32,
+        le: bool,
+    ) -> Vec<(usize, f64)> {
+        let idx: Vec<usize> = parent.ones().collect();
+        idx.par_iter()
+            .filter_map(|&e| {
+                let f = self.facts.get(e)?;
+                let mut best: Option<f64> = None;
+                let mut b = fresh_binding(self.insts);
+                solve(self.insts, f, clause, &mut b, &mut |b| {
+                    if let Some(Some(Value::Num(x))) = b.get(var as usize) {
+                        if !x.is_nan() {
+                            best = Some(match best {
+                                Some(y) if le => y.min(*x),
+                                Some(y) => y.max(*x),
+                                None => *x,
+                            });
+                        }
+                    }
+                    false
+                });
+                best.map(|x| (e, x))
+            })
+            .collect()
+    }
+
+    /// The best cut `var <= c` (`le`) or `var >= c` refining `parent_clause` (covering
+    /// `parent`), or `None` when no cut separates anything.
+    fn best_cut(
+        &self,
+        parent: &FixedBitSet,
+        parent_clause: &[CLit],
+        var: u32,
+        le: bool,
+        pos: &FixedBitSet,
+    ) -> Option<Found> {
+        let mut vals = self.extremes(parent, parent_clause, var, le);
+        if vals.is_empty() {
+            return None;
+        }
+        // Sweep from the side the comparison keeps: ascending for `<=`.
+        vals.sort_by(|a, b| {
+            let o = a.1.total_cmp(&b.1);
+            if le {
+                o.then(a.0.cmp(&b.0))
+            } else {
+                o.reverse().then(a.0.cmp(&b.0))
+            }
+        });
+        let total = parent.count_ones(..);
+        let len = parent_clause.len() + 1;
+        let (mut p, mut n) = (0usize, 0usize);
+        // (acceptable, score, coverage, end index of the kept prefix)
+        let mut best: Option<(bool, f64, usize, usize)> = None;
+        let mut k = 0;
+        while k < vals.len() {
+            let v = vals[k].1;
+            while k < vals.len() && vals[k].1 == v {
+                if pos.contains(vals[k].0) {
+                    p += 1;
+                } else {
+                    n += 1;
+                }
+                k += 1;
+            }
+            if p + n >= total {
+                break; // keeps everything: not a refinement
+            }
+            let acc = self.settings.acceptable(p, n);
+            let score = self.settings.score(p, n, len);
+            let better = match best {
+                None => true,
+                Some((ba, bs, bc, _)) => {
+                    (acc, score, p + n).partial_cmp(&(ba, bs, bc)) == Some(Ordering::Greater)
+                }
+            };
+            if better {
+                best = Some((acc, score, p + n, k));
+            }
+        }
+        let (_, _, _, end) = best?;
+        let inner = vals[end - 1].1;
+        let c = match vals.get(end) {
+            Some(&(_, outer)) if le => simplest_at_least(inner, outer),
+            Some(&(_, outer)) => -simplest_at_least(-inner, -outer),
+            None => inner,
+        };
+        let covered = self.bitset(vals[..end].iter().map(|(e, _)| *e));
+        let mut clause = parent_clause.to_vec();
+        clause.push(CLit::Cmp { var, le, c });
+        Some(self.found(clause, covered, pos))
+    }
+
+    /// The children of a clause.
+    fn refine(&self, node: &Found, seed: &[bool], pos: &FixedBitSet) -> Vec<Found> {
+        let mut out = Vec::new();
+        let bound = bound_vars(self.insts, &node.clause);
+        let used: Vec<u32> = node
+            .clause
+            .iter()
+            .filter_map(|l| match l {
+                CLit::Call { inst, .. } => Some(*inst),
+                CLit::Cmp { .. } => None,
+            })
+            .collect();
+        for (ii, inst) in self.insts.insts.iter().enumerate() {
+            if !seed.get(ii).copied().unwrap_or(false) || used.contains(&(ii as u32)) {
+                continue;
+            }
+            let inputs_bound = inst.inputs.iter().all(|i| match i {
+                Input::Var(v) => bound[*v as usize],
+                Input::Const(_) => true,
+            });
+            if !inputs_bound {
+                continue;
+            }
+            let const_outs: Vec<(u32, u32)> = inst
+                .outputs
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| self.insts.vars[**v as usize].constant)
+                .map(|(k, v)| (k as u32, *v))
+                .collect();
+            let mut clause = node.clause.clone();
+            clause.push(CLit::Call {
+                inst: ii as u32,
+                consts: vec![],
+            });
+            if const_outs.is_empty() {
+                let covered = self.cover(&node.covered, &clause);
+                out.push(self.found(clause, covered, pos));
+                continue;
+            }
+            // One child per tuple of `#` values the covered examples take, in order of first
+            // appearance (example order), so the choice is deterministic.
+            let vars: Vec<u32> = const_outs.iter().map(|(_, v)| *v).collect();
+            let per_example = self.collect(&node.covered, &clause, &vars);
+            let mut tuples: Vec<Vec<Value>> = Vec::new();
+            for (_, ts) in &per_example {
+                for t in ts {
+                    if !tuples.contains(t) {
+                        tuples.push(t.clone());
+                    }
+                }
+            }
+            for t in tuples {
+                let covered = self.bitset(
+                    per_example
+                        .iter()
+                        .filter(|(_, ts)| ts.contains(&t))
+                        .map(|(e, _)| *e),
+                );
+                let mut c = node.clause.clone();
+                c.push(CLit::Call {
+                    inst: ii as u32,
+                    consts: const_outs
+                        .iter()
+                        .map(|(k, _)| *k)
+                        .zip(t.iter().copied())
+                        .collect(),
+                });
+                out.push(self.found(c, covered, pos));
+            }
+        }
+        for (v, var) in self.insts.vars.iter().enumerate() {
+            if !bound[v] || var.constant || !self.compare.contains(&var.ty) {
+                continue;
+            }
+            for le in [true, false] {
+                let dup = node
+                    .clause
+                    .iter()
+                    .any(|l| matches!(l, CLit::Cmp { var: w, le: l2, .. } if *w == v as u32 && *l2 == le));
+                if dup {
+                    continue;
+                }
+                if let Some(f) = self.best_cut(&node.covered, &node.clause, v as u32, le, pos) {
+                    out.push(f);
+                }
+            }
+        }
+        out
+    }
+
+    /// The best acceptable rule for the class whose examples are `pos`, among the examples in
+    /// `remaining`, saturating `seed` (an example of the class).
+    pub fn best_rule(
+        &self,
+        remaining: &FixedBitSet,
+        pos: &FixedBitSet,
+        seed: usize,
+    ) -> Option<Found> {
+        let seed_facts = self.facts.get(seed)?;
+        let bottom: Vec<bool> = (0..self.insts.insts.len())
+            .map(|i| seed_facts.holds(i))
+            .collect();
+        let max_body = self.settings.clauselength.saturating_sub(1);
+        let root = self.found(Vec::new(), remaining.clone(), pos);
+        let mut nodes: Vec<Option<Node>> = vec![Some(Node { found: root, id: 0 })];
+        let mut heap = BinaryHeap::new();
+        heap.push((Key(nodes[0].as_ref()?.found.score, Reverse(0), Reverse(0)), 0usize));
+        let mut seen: BTreeSet<String> = BTreeSet::new();
+        seen.insert(String::new());
+        let mut best: Option<Found> = None;
+        let mut evaluated = 0usize;
+        'search: while let Some((_, at)) = heap.pop() {
+            let Some(node) = nodes.get_mut(at).and_then(Option::take) else {
+                continue;
+            };
+            let f = &node.found;
+            if f.clause.len() >= max_body || f.p < self.settings.minpos.max(1) {
+                continue;
+            }
+            if let Some(b) = &best {
+                if self.settings.bound(f.p, f.clause.len()) <= b.score {
+                    continue;
+                }
+            }
+            for child in self.refine(f, &bottom, pos) {
+                if !seen.insert(clause_key(&child.clause)) {
+                    continue;
+                }
+                evaluated += 1;
+                if child.p == 0 {
+                    continue;
+                }
+                if self.settings.acceptable(child.p, child.n) {
+                    let better = match &best {
+                        None => true,
+                        Some(b) => {
+                            child.score > b.score
+                                || (child.score == b.score && child.clause.len() < b.clause.len())
+                        }
+                    };
+                    if better {
+                        best = Some(child.clone());
+                    }
+                }
+                let id = nodes.len();
+                let key = Key(child.score, Reverse(child.clause.len()), Reverse(id));
+                nodes.push(Some(Node { found: child, id }));
+                heap.push((key, id));
+                if evaluated >= self.settings.nodes {
+                    break 'search;
+                }
+            }
+            let _ = node.id;
+        }
+        best
+    }
+}
+
+/// The number with the fewest decimals in `[lo, hi)` (`lo` itself when none is shorter).
+pub fn simplest_at_least(lo: f64, hi: f64) -> f64 {
+    if !(lo < hi) {
+        return lo;
+    }
+    for d in 0..=15 {
+        let scale = 10f64.powi(d);
+        let t = (lo * scale).ceil() / scale;
+        if t >= lo && t < hi {
+            return t;
+        }
+    }
+    lo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::simplest_at_least;
+
+    #[test]
+    fn simplest_number_in_an_interval() {
+        assert_eq!(simplest_at_least(-0.3561, -0.3443), -0.35);
+        assert_eq!(simplest_at_least(0.4871, 0.4932), 0.49);
+        assert_eq!(simplest_at_least(0.2, 5.0), 1.0);
+        assert_eq!(simplest_at_least(1.0, 1.0), 1.0);
+        assert_eq!(simplest_at_least(0.123456, 0.123457), 0.123456);
+    }
+}
