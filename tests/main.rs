@@ -5,6 +5,7 @@ mod demo;
 mod diagnostics;
 mod examples;
 mod hostile;
+mod learn;
 mod output;
 mod perception;
 mod sim;

@@ -55,6 +55,8 @@ enum Command {
     Tick(cmd::tick::Args),
     /// Turn a raw trace or a CARMEN log into a high-level trace (states and action labels).
     Abstract(cmd::abstract_::Args),
+    /// Learn the TRP or concept of a `learn` block from examples and write the program.
+    Learn(cmd::learn::Args),
     /// Draw one tick or a whole trace as SVG.
     Render(cmd::render::Args),
     /// Record demonstrations in the simulator.
@@ -78,6 +80,7 @@ fn main() -> ExitCode {
         Command::Explain(args) => cmd::explain::run(args),
         Command::Tick(args) => cmd::tick::run(args),
         Command::Abstract(args) => cmd::abstract_::run(args),
+        Command::Learn(args) => cmd::learn::run(args),
         Command::Render(args) => cmd::render::run(args),
         Command::Record(args) => cmd::record::run(args),
         Command::Sim(args) => cmd::sim::run(args),

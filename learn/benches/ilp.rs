@@ -1,1 +1,29 @@
-fn main(){}
+//! Learning time of the ordered ILP learner on the paper-shaped wander problem at 1,617,
+//! 16,170 and 161,700 states (the generator is `tests/common/paper.rs`). Problems are built
+//! outside the measured loop; each iteration is one whole `ilp::learn`: facts of every state
+//! (the interpreter evaluating `front_zone`, nav's `closest_obst`), the searches and the
+//! covering.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use std::time::Duration;
+use trp_learn::ilp;
+
+#[path = "../tests/common/paper.rs"]
+#[allow(dead_code)]
+mod paper;
+
+fn learning(c: &mut Criterion) {
+    let mut group = c.benchmark_group("ilp_learn_wander");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    for n in [1_617usize, 16_170, 161_700] {
+        let problem = paper::problem(n, 1);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &problem, |b, p| {
+            b.iter(|| ilp::learn(p).expect("learns"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, learning);
+criterion_main!(benches);

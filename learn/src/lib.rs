@@ -11,4 +11,5 @@ pub mod carmen;
 pub mod input;
 pub mod source;
 pub mod trace;
+pub mod concept;
 pub mod ilp;

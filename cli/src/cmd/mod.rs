@@ -5,6 +5,7 @@ pub mod check;
 pub mod demo;
 pub mod explain;
 pub mod fmt;
+pub mod learn;
 pub mod record;
 pub mod render;
 pub mod sim;

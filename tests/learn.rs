@@ -1,0 +1,145 @@
+//! `trp learn` end to end: wander learned from a high-level trace written here (the paper's
+//! labels with 5% noise), printed through the canonical printer with the learned docs, passing
+//! `trp check`; errors for bad example files and targets name the file, line and field.
+
+use crate::support::trp;
+use rand::{Rng, SeedableRng};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A high-level trace of `n` states labelled "free: go_fwd; obstacle (closest within 0.49 m)
+/// and bearing <= -0.35 rad: turn_left; otherwise turn_right", 5% of labels redrawn; with
+/// `rear`, an obstacle behind in about 20% of states.
+fn write_trace(path: &Path, n: usize, seed: u64, rear: bool) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let actions = ["go_fwd", "turn_left", "turn_right"];
+    let mut out = String::new();
+    for i in 0..n {
+        let d: f64 = rng.gen_range(0.1..1.0);
+        let a: f64 = rng.gen_range(-1.5..1.5);
+        let mut label = if d > 0.49 {
+            "go_fwd"
+        } else if a <= -0.35 {
+            "turn_left"
+        } else {
+            "turn_right"
+        };
+        if rng.gen_bool(0.05) {
+            label = actions[rng.gen_range(0..3)];
+        }
+        let behind = rear && rng.gen_bool(0.2);
+        // Round to keep the file small and its text stable.
+        let (d, a) = ((d * 1e4).round() / 1e4, (a * 1e4).round() / 1e4);
+        writeln!(
+            out,
+            r#"{{"t":{t},"state":{{"robot":{{"x":0.0,"y":0.0,"theta":0.0}},"rear":{behind},"goal":null,"landmarks":[{{"dist":{d},"angle":{a},"attr":1.0,"kind":"wall"}}]}},"action":"{label}"}}"#,
+            t = i as f64 / 10.0
+        )
+        .unwrap();
+    }
+    std::fs::write(path, out).unwrap();
+}
+
+#[test]
+fn learns_wander_from_a_trace_and_the_output_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("wander_demo.jsonl");
+    write_trace(&trace, 1_617, 5, true);
+    let out = dir.path().join("wander.trp");
+    let run = trp(&[
+        "learn",
+        "examples/nav/wander.trp",
+        "--examples",
+        trace.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    insta::assert_snapshot!("learned_wander", text);
+    insta::assert_snapshot!("learned_wander_summary", stderr);
+    let check = trp(&["check", out.to_str().unwrap()]);
+    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    // Learning again from the learned program replaces the learned docs, not adds to them.
+    let again = dir.path().join("again.trp");
+    let run = trp(&[
+        "learn",
+        out.to_str().unwrap(),
+        "--examples",
+        trace.to_str().unwrap(),
+        "-o",
+        again.to_str().unwrap(),
+    ]);
+    assert!(run.status.success());
+    assert_eq!(std::fs::read_to_string(&again).unwrap(), text);
+}
+
+#[test]
+fn a_bad_example_record_names_file_line_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("bad.jsonl");
+    write_trace(&trace, 3, 1, true);
+    let mut text = std::fs::read_to_string(&trace).unwrap();
+    text.push_str(r#"{"t":1,"state":{"robot":{"x":0,"y":0,"theta":0},"rear":false,"goal":null,"landmarks":[]},"action":"fly"}"#);
+    text.push('\n');
+    std::fs::write(&trace, text).unwrap();
+    let run = trp(&["learn", "examples/nav/wander.trp", "--examples", trace.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("bad.jsonl:4: field 'action'"), "{stderr}");
+}
+
+#[test]
+fn a_goal_answer_is_not_a_demonstrated_action() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("nil.jsonl");
+    std::fs::write(
+        &trace,
+        "{\"t\":0,\"state\":{\"robot\":{\"x\":0,\"y\":0,\"theta\":0},\"rear\":false,\"goal\":null,\"landmarks\":[]},\"action\":\"nil\"}\n",
+    )
+    .unwrap();
+    let run = trp(&["learn", "examples/nav/wander.trp", "--examples", trace.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("nil.jsonl:1: field 'action': action `nil` is not one `wander` may answer"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn an_unknown_target_lists_the_blocks() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.jsonl");
+    write_trace(&trace, 3, 1, true);
+    let run = trp(&[
+        "learn",
+        "examples/nav/wander.trp",
+        "--target",
+        "orient",
+        "--examples",
+        trace.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("examples/nav/wander.trp has no `learn orient` block (it has `wander`)"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_mode_that_never_holds_names_its_entry() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.jsonl");
+    // `rear` is false in every state written here.
+    write_trace(&trace, 200, 1, false);
+    let run = trp(&["learn", "examples/nav/wander.trp", "--examples", trace.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("examples/nav/wander.trp:28: body `rear` holds in no example"),
+        "{stderr}"
+    );
+}
