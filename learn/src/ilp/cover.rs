@@ -49,12 +49,7 @@ pub fn cover(
             minpos,
         });
     }
-    let space = Space {
-        insts,
-        facts,
-        settings: &problem.settings,
-        compare: &problem.compare,
-    };
+    let space = Space::new(insts, facts, &problem.settings, &problem.compare);
     let majority = |set: &FixedBitSet| -> (u32, usize) {
         let mut best = (0u32, 0usize);
         for (c, p) in pos.iter().enumerate() {
@@ -71,6 +66,7 @@ pub fn cover(
     let mut clauses: Vec<Vec<CLit>> = Vec::new();
     let mut correct = 0usize;
     while rules.len() < MAX_RULES && remaining.count_ones(..) > 0 {
+        space.new_step();
         let left = remaining.count_ones(..);
         let (_, stay) = majority(&remaining);
         let mut cands = vec![Candidate {

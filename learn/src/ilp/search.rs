@@ -12,8 +12,9 @@
 //! examples' values (per example the least value of `X` over its solutions for `<=`, the
 //! greatest for `>=`, so the cut is exact for existential variables too). Among cuts the
 //! learner takes the one with the best score whose rule is acceptable (else the best score),
-//! ties to the more general cut; the constant written is the number with the fewest decimals
-//! that separates the same examples.
+//! ties to the more general cut; a cut must leave out at least `minpos` of the clause's
+//! examples (dropping fewer fits single noisy examples). The constant written is the number
+//! with the fewest decimals that separates the same examples.
 //!
 //! Best-first: the open clause with the best score is refined first (ties: fewer literals,
 //! then the earlier made); a clause is not refined when even losing every negative could not
@@ -25,7 +26,9 @@ use super::{Settings, Type, Value};
 use fixedbitset::FixedBitSet;
 use rayon::prelude::*;
 use std::cmp::{Ordering, Reverse};
-use std::collections::{BTreeSet, BinaryHeap};
+use std::cell::RefCell;
+use std::collections::{BTreeSet, BinaryHeap, HashMap};
+use std::sync::Arc;
 
 /// A literal of a clause under search.
 #[derive(Debug, Clone, PartialEq)]
@@ -158,6 +161,39 @@ pub struct Space<'a> {
     pub facts: &'a [Facts],
     pub settings: &'a Settings,
     pub compare: &'a [Type],
+    /// Coverage and value sweeps by clause, shared by the searches of one covering step (they
+    /// search the same remaining examples for different classes; a clause's coverage does not
+    /// depend on the class). Cleared with [`Space::new_step`].
+    cache: RefCell<Cache>,
+}
+
+#[derive(Default)]
+struct Cache {
+    cover: HashMap<String, FixedBitSet>,
+    extremes: HashMap<String, Arc<Vec<(usize, f64)>>>,
+    collect: HashMap<String, Arc<Vec<(usize, Vec<Vec<Value>>)>>>,
+}
+
+impl<'a> Space<'a> {
+    pub fn new(
+        insts: &'a Instances,
+        facts: &'a [Facts],
+        settings: &'a Settings,
+        compare: &'a [Type],
+    ) -> Self {
+        Space {
+            insts,
+            facts,
+            settings,
+            compare,
+            cache: RefCell::default(),
+        }
+    }
+
+    /// Forget cached coverage: the remaining examples changed.
+    pub fn new_step(&self) {
+        *self.cache.borrow_mut() = Cache::default();
+    }
 }
 
 /// A clause with its coverage among the examples searched.
@@ -199,7 +235,8 @@ fn clause_key(clause: &[CLit]) -> String {
         .iter()
         .map(|l| match l {
             CLit::Call { inst, consts } => format!("c{inst}{consts:?}"),
-            CLit::Cmp { var, le, c } => format!("k{var}{le}{}", c.to_bits()),
+            // The cut is a function of the other literals, so var and side identify it.
+            CLit::Cmp { var, le, .. } => format!("k{var}{le}"),
         })
         .collect();
     parts.sort();
@@ -235,21 +272,49 @@ impl Space<'_> {
 
     /// The examples of `parent` on which `clause` holds.
     fn cover(&self, parent: &FixedBitSet, clause: &[CLit]) -> FixedBitSet {
+        let key = clause_key(clause);
+        if let Some(hit) = self.cache.borrow().cover.get(&key) {
+            return hit.clone();
+        }
+        let covered = self.cover_uncached(parent, clause);
+        self.cache.borrow_mut().cover.insert(key, covered.clone());
+        covered
+    }
+
+    fn cover_uncached(&self, parent: &FixedBitSet, clause: &[CLit]) -> FixedBitSet {
         let idx: Vec<usize> = parent.ones().collect();
         let hit: Vec<usize> = idx
             .par_iter()
-            .filter(|&&e| {
-                self.facts
-                    .get(e)
-                    .is_some_and(|f| holds(self.insts, f, clause))
-            })
-            .copied()
+            .map_init(
+                || fresh_binding(self.insts),
+                |b, &e| {
+                    let f = self.facts.get(e)?;
+                    // `solve` unbinds what it bound, so the buffer is reusable.
+                    solve(self.insts, f, clause, b, &mut |_| true).then_some(e)
+                },
+            )
+            .flatten()
             .collect();
         self.bitset(hit)
     }
 
     /// Per example of `parent`, every solution's values of `vars` (deduplicated, in order).
     fn collect(
+        &self,
+        parent: &FixedBitSet,
+        clause: &[CLit],
+        vars: &[u32],
+    ) -> Arc<Vec<(usize, Vec<Vec<Value>>)>> {
+        let key = format!("{}|{vars:?}", clause_key(clause));
+        if let Some(hit) = self.cache.borrow().collect.get(&key) {
+            return hit.clone();
+        }
+        let got = Arc::new(self.collect_uncached(parent, clause, vars));
+        self.cache.borrow_mut().collect.insert(key, got.clone());
+        got
+    }
+
+    fn collect_uncached(
         &self,
         parent: &FixedBitSet,
         clause: &[CLit],
@@ -279,7 +344,34 @@ impl Space<'_> {
 
     /// Per example of `parent`, the least (`le`) or greatest value of `var` over the clause's
     /// solutions.
-    fn extremes(
+    /// As [`Space::extremes_uncached`], sorted from the side the comparison keeps (ascending
+    /// for `<=`; ties by example order).
+    fn sorted_extremes(
+        &self,
+        parent: &FixedBitSet,
+        clause: &[CLit],
+        var: u32,
+        le: bool,
+    ) -> Arc<Vec<(usize, f64)>> {
+        let key = format!("{}|{var}{le}", clause_key(clause));
+        if let Some(hit) = self.cache.borrow().extremes.get(&key) {
+            return hit.clone();
+        }
+        let mut vals = self.extremes_uncached(parent, clause, var, le);
+        vals.par_sort_by(|a, b| {
+            let o = a.1.total_cmp(&b.1);
+            if le {
+                o.then(a.0.cmp(&b.0))
+            } else {
+                o.reverse().then(a.0.cmp(&b.0))
+            }
+        });
+        let vals = Arc::new(vals);
+        self.cache.borrow_mut().extremes.insert(key, vals.clone());
+        vals
+    }
+
+    fn extremes_uncached(
         &self,
         parent: &FixedBitSet,
         clause: &[CLit],
@@ -288,11 +380,12 @@ impl Space<'_> {
     ) -> Vec<(usize, f64)> {
         let idx: Vec<usize> = parent.ones().collect();
         idx.par_iter()
-            .filter_map(|&e| {
+            .map_init(
+                || fresh_binding(self.insts),
+                |b, &e| {
                 let f = self.facts.get(e)?;
                 let mut best: Option<f64> = None;
-                let mut b = fresh_binding(self.insts);
-                solve(self.insts, f, clause, &mut b, &mut |b| {
+                solve(self.insts, f, clause, b, &mut |b| {
                     if let Some(Some(Value::Num(x))) = b.get(var as usize) {
                         if !x.is_nan() {
                             best = Some(match best {
@@ -306,6 +399,7 @@ impl Space<'_> {
                 });
                 best.map(|x| (e, x))
             })
+            .flatten()
             .collect()
     }
 
@@ -319,19 +413,10 @@ impl Space<'_> {
         le: bool,
         pos: &FixedBitSet,
     ) -> Option<Found> {
-        let mut vals = self.extremes(parent, parent_clause, var, le);
+        let vals = self.sorted_extremes(parent, parent_clause, var, le);
         if vals.is_empty() {
             return None;
         }
-        // Sweep from the side the comparison keeps: ascending for `<=`.
-        vals.sort_by(|a, b| {
-            let o = a.1.total_cmp(&b.1);
-            if le {
-                o.then(a.0.cmp(&b.0))
-            } else {
-                o.reverse().then(a.0.cmp(&b.0))
-            }
-        });
         let total = parent.count_ones(..);
         let len = parent_clause.len() + 1;
         let (mut p, mut n) = (0usize, 0usize);
@@ -348,8 +433,10 @@ impl Space<'_> {
                 }
                 k += 1;
             }
-            if p + n >= total {
-                break; // keeps everything: not a refinement
+            // A cut must leave out at least `minpos` examples: one that only drops a few is
+            // fitting the noise of single examples, not a boundary.
+            if p + n + self.settings.minpos.max(1) > total {
+                break;
             }
             let acc = self.settings.acceptable(p, n);
             let score = self.settings.score(p, n, len);
@@ -377,7 +464,13 @@ impl Space<'_> {
     }
 
     /// The children of a clause.
-    fn refine(&self, node: &Found, seed: &[bool], pos: &FixedBitSet) -> Vec<Found> {
+    fn refine(
+        &self,
+        node: &Found,
+        seed: &[bool],
+        pos: &FixedBitSet,
+        seen: &mut BTreeSet<String>,
+    ) -> Vec<Found> {
         let mut out = Vec::new();
         let bound = bound_vars(self.insts, &node.clause);
         let used: Vec<u32> = node
@@ -412,6 +505,9 @@ impl Space<'_> {
                 consts: vec![],
             });
             if const_outs.is_empty() {
+                if !seen.insert(clause_key(&clause)) {
+                    continue;
+                }
                 let covered = self.cover(&node.covered, &clause);
                 out.push(self.found(clause, covered, pos));
                 continue;
@@ -421,7 +517,7 @@ impl Space<'_> {
             let vars: Vec<u32> = const_outs.iter().map(|(_, v)| *v).collect();
             let per_example = self.collect(&node.covered, &clause, &vars);
             let mut tuples: Vec<Vec<Value>> = Vec::new();
-            for (_, ts) in &per_example {
+            for (_, ts) in per_example.iter() {
                 for t in ts {
                     if !tuples.contains(t) {
                         tuples.push(t.clone());
@@ -444,6 +540,9 @@ impl Space<'_> {
                         .zip(t.iter().copied())
                         .collect(),
                 });
+                if !seen.insert(clause_key(&c)) {
+                    continue;
+                }
                 out.push(self.found(c, covered, pos));
             }
         }
@@ -457,6 +556,11 @@ impl Space<'_> {
                     .iter()
                     .any(|l| matches!(l, CLit::Cmp { var: w, le: l2, .. } if *w == v as u32 && *l2 == le));
                 if dup {
+                    continue;
+                }
+                let mut probe = node.clause.clone();
+                probe.push(CLit::Cmp { var: v as u32, le, c: 0.0 });
+                if !seen.insert(clause_key(&probe)) {
                     continue;
                 }
                 if let Some(f) = self.best_cut(&node.covered, &node.clause, v as u32, le, pos) {
@@ -501,10 +605,7 @@ impl Space<'_> {
                     continue;
                 }
             }
-            for child in self.refine(f, &bottom, pos) {
-                if !seen.insert(clause_key(&child.clause)) {
-                    continue;
-                }
+            for child in self.refine(f, &bottom, pos, &mut seen) {
                 evaluated += 1;
                 if child.p == 0 {
                     continue;
