@@ -60,7 +60,11 @@ fn learns_wander_from_a_trace_and_the_output_checks() {
     insta::assert_snapshot!("learned_wander", text);
     insta::assert_snapshot!("learned_wander_summary", stderr);
     let check = trp(&["check", out.to_str().unwrap()]);
-    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
     // Learning again from the learned program replaces the learned docs, not adds to them.
     let again = dir.path().join("again.trp");
     let run = trp(&[
@@ -84,7 +88,12 @@ fn a_bad_example_record_names_file_line_and_field() {
     text.push_str(r#"{"t":1,"state":{"robot":{"x":0,"y":0,"theta":0},"rear":false,"goal":null,"landmarks":[]},"action":"fly"}"#);
     text.push('\n');
     std::fs::write(&trace, text).unwrap();
-    let run = trp(&["learn", "examples/nav/wander.trp", "--examples", trace.to_str().unwrap()]);
+    let run = trp(&[
+        "learn",
+        "examples/nav/wander.trp",
+        "--examples",
+        trace.to_str().unwrap(),
+    ]);
     assert_eq!(run.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("bad.jsonl:4: field 'action'"), "{stderr}");
@@ -99,7 +108,12 @@ fn a_goal_answer_is_not_a_demonstrated_action() {
         "{\"t\":0,\"state\":{\"robot\":{\"x\":0,\"y\":0,\"theta\":0},\"rear\":false,\"goal\":null,\"landmarks\":[]},\"action\":\"nil\"}\n",
     )
     .unwrap();
-    let run = trp(&["learn", "examples/nav/wander.trp", "--examples", trace.to_str().unwrap()]);
+    let run = trp(&[
+        "learn",
+        "examples/nav/wander.trp",
+        "--examples",
+        trace.to_str().unwrap(),
+    ]);
     assert_eq!(run.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(
@@ -135,7 +149,12 @@ fn a_mode_that_never_holds_names_its_entry() {
     let trace = dir.path().join("t.jsonl");
     // `rear` is false in every state written here.
     write_trace(&trace, 200, 1, false);
-    let run = trp(&["learn", "examples/nav/wander.trp", "--examples", trace.to_str().unwrap()]);
+    let run = trp(&[
+        "learn",
+        "examples/nav/wander.trp",
+        "--examples",
+        trace.to_str().unwrap(),
+    ]);
     assert_eq!(run.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(

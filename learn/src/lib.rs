@@ -8,8 +8,8 @@
 
 pub mod abstraction;
 pub mod carmen;
+pub mod concept;
+pub mod ilp;
 pub mod input;
 pub mod source;
 pub mod trace;
-pub mod concept;
-pub mod ilp;

@@ -32,7 +32,11 @@ learn front_zone {
 
 fn problem(source: &str) -> ilp::Problem {
     let compiled = trp_compiler::compile_source("zone.trp", source);
-    assert!(!compiled.has_errors(), "{}", compiled.render(false, trp_compiler::MessageFormat::Human));
+    assert!(
+        !compiled.has_errors(),
+        "{}",
+        compiled.render(false, trp_compiler::MessageFormat::Human)
+    );
     let program = Arc::new(compiled.program.expect("compiles"));
     let parsed = trp_grammar::parse(source);
     let block = ilp::bias::learn_blocks(&parsed.module)[0].clone();
@@ -49,7 +53,11 @@ fn snapshots(n: usize, seed: u64) -> Vec<LabelledRecord> {
         .map(|(state, _)| {
             let near = trp_runtime::nav::closest_obst(&state).is_some_and(|(_, d, _)| d <= 0.49);
             let flip = rng.gen_bool(0.03);
-            let label = if near != flip { "obstacle" } else { "obstacle_free" };
+            let label = if near != flip {
+                "obstacle"
+            } else {
+                "obstacle_free"
+            };
             LabelledRecord {
                 t: None,
                 state,
@@ -68,7 +76,12 @@ fn front_zone_is_learned_from_labelled_snapshots() {
     let learned = ilp::learn(&p).expect("learns");
     let parsed = trp_grammar::parse(SOURCE);
     let mut module = parsed.module;
-    assert!(ilp::emit::replace_rules(&mut module, &learned, &p.program, vec![]));
+    assert!(ilp::emit::replace_rules(
+        &mut module,
+        &learned,
+        &p.program,
+        vec![]
+    ));
     let text = trp_grammar::print(&module);
     assert!(
         text.contains("obstacle :- closest_obst(S, _, D, _), D <= 0.49 m."),
@@ -97,8 +110,15 @@ fn a_bad_snapshot_names_its_line_and_field() {
     let items: Vec<_> = reader.collect();
     assert!(items[0].is_ok());
     let err = items[1].as_ref().unwrap_err();
-    assert!(matches!(err, TraceError::BadRecord { line: 2, .. }), "{err}");
-    assert!(err.to_string().starts_with("snaps.jsonl:2: field 'state.robot'"), "{err}");
+    assert!(
+        matches!(err, TraceError::BadRecord { line: 2, .. }),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .starts_with("snaps.jsonl:2: field 'state.robot'"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -124,5 +144,8 @@ fn no_positives_is_an_error() {
     for r in snapshots(50, 3) {
         concept::add(&mut p, r).expect("a Zone value");
     }
-    assert!(matches!(ilp::learn(&p), Err(LearnError::NoPositives { .. })));
+    assert!(matches!(
+        ilp::learn(&p),
+        Err(LearnError::NoPositives { .. })
+    ));
 }

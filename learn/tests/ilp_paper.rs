@@ -23,13 +23,21 @@ fn check_shape(learned: &Learned) -> f64 {
     assert_eq!(class(learned, 0), Action::GoFwd, "{text}");
     assert_eq!(class(learned, 1), Action::TurnLeft, "{text}");
     assert_eq!(class(learned, 2), Action::TurnRight, "{text}");
-    assert!(learned.rules[2].body.is_empty(), "the default is last:\n{text}");
-    assert!(text.contains("go_fwd :- front_zone(S) = obstacle_free."), "{text}");
+    assert!(
+        learned.rules[2].body.is_empty(),
+        "the default is last:\n{text}"
+    );
+    assert!(
+        text.contains("go_fwd :- front_zone(S) = obstacle_free."),
+        "{text}"
+    );
     let cuts: Vec<f64> = learned.rules[1]
         .body
         .iter()
         .filter_map(|l| match l {
-            BodyLit::Cmp { le: true, value, .. } => Some(*value),
+            BodyLit::Cmp {
+                le: true, value, ..
+            } => Some(*value),
             _ => None,
         })
         .collect();
@@ -42,7 +50,12 @@ fn print(learned: &Learned) -> String {
     let mut module = parsed.module;
     let compiled = trp_compiler::compile_source("wander.trp", paper::WANDER);
     let program = compiled.program.expect("compiles");
-    assert!(ilp::emit::replace_rules(&mut module, learned, &program, vec![]));
+    assert!(ilp::emit::replace_rules(
+        &mut module,
+        learned,
+        &program,
+        vec![]
+    ));
     let text = trp_grammar::print(&module);
     let start = text.find("trp wander").expect("the TRP is printed");
     let end = start + text[start..].find("\n}\n").expect("closed") + 3;

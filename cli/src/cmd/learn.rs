@@ -76,7 +76,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (_, []) => return fail(format!("{file} has no `learn` block")),
         (None, [one]) => *one,
         (None, many) => {
-            let names: Vec<String> = many.iter().map(|b| format!("`{}`", b.target.name)).collect();
+            let names: Vec<String> = many
+                .iter()
+                .map(|b| format!("`{}`", b.target.name))
+                .collect();
             return fail(format!(
                 "{file} has {} `learn` blocks ({}); say which with --target",
                 many.len(),
@@ -86,7 +89,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (Some(t), all) => match all.iter().find(|b| &b.target.name == t) {
             Some(b) => *b,
             None => {
-                let names: Vec<String> = all.iter().map(|b| format!("`{}`", b.target.name)).collect();
+                let names: Vec<String> =
+                    all.iter().map(|b| format!("`{}`", b.target.name)).collect();
                 return fail(format!(
                     "{file} has no `learn {t}` block (it has {})",
                     names.join(", ")
@@ -110,12 +114,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if let Err(message) = read_examples(&mut problem, path) {
             return fail(message);
         }
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
         let hash = Sha256::digest(&bytes);
         let hex: String = hash.iter().take(8).map(|b| format!("{b:02x}")).collect();
-        let name = path
-            .file_name()
-            .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
         sources.push((name, hex, problem.examples.len() - before));
     }
 
@@ -132,7 +138,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Ok(l) => l,
         Err(e) => {
             bar.finish_and_clear();
-            return fail(format!("{file}: cannot learn `{}`: {e}", problem.target.name));
+            return fail(format!(
+                "{file}: cannot learn `{}`: {e}",
+                problem.target.name
+            ));
         }
     };
     bar.finish_and_clear();
@@ -143,8 +152,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .items
         .iter()
         .find_map(|i| match &i.kind {
-            trp_grammar::ast::ItemKind::Trp(t) if t.name.name == problem.target.name => Some(&i.docs),
-            trp_grammar::ast::ItemKind::Concept(c) if c.name.name == problem.target.name => Some(&i.docs),
+            trp_grammar::ast::ItemKind::Trp(t) if t.name.name == problem.target.name => {
+                Some(&i.docs)
+            }
+            trp_grammar::ast::ItemKind::Concept(c) if c.name.name == problem.target.name => {
+                Some(&i.docs)
+            }
             _ => None,
         })
         .cloned()
@@ -162,7 +175,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     docs.extend(learned_docs(&learned, &sources));
     if !emit::replace_rules(&mut module, &learned, &problem.program, docs) {
-        return fail(format!("{file}: `{}` is not a TRP or concept of this file", problem.target.name));
+        return fail(format!(
+            "{file}: `{}` is not a TRP or concept of this file",
+            problem.target.name
+        ));
     }
     let out_text = trp_grammar::print(&module);
 
@@ -215,8 +231,11 @@ fn learned_docs(learned: &ilp::Learned, sources: &[(String, String, usize)]) -> 
 }
 
 fn summary(learned: &ilp::Learned, problem: &Problem) {
-    eprintln!("learned `{}` from {} examples:", problem.target.name, learned.examples);
-    eprintln!("  {:>4}  {:<16} {:>8} {:>8}", "rule", "value", "pos", "neg");
+    eprintln!(
+        "learned `{}` from {} examples:",
+        problem.target.name, learned.examples
+    );
+    eprintln!("  {:>4}  {:<22} {:>8} {:>8}", "rule", "value", "pos", "neg");
     for (i, r) in learned.rules.iter().enumerate() {
         let name = problem
             .target
@@ -228,7 +247,7 @@ fn summary(learned: &ilp::Learned, problem: &Problem) {
         } else {
             name
         };
-        eprintln!("  {:>4}  {:<16} {:>8} {:>8}", i + 1, name, r.pos, r.neg);
+        eprintln!("  {:>4}  {:<22} {:>8} {:>8}", i + 1, name, r.pos, r.neg);
     }
     eprintln!(
         "  training first-match accuracy {:.4} ({} of {})",
@@ -246,8 +265,13 @@ fn summary(learned: &ilp::Learned, problem: &Problem) {
 
 /// The first non-blank line of a file (plain or gzip), for telling its kind.
 fn first_line(path: &Path) -> Result<String, String> {
-    let mut input = trp_learn::input::open(path, None)
-        .map_err(|e| format!("{}: {}", path.display(), trp_learn::input::describe_read_error(&e)))?;
+    let mut input = trp_learn::input::open(path, None).map_err(|e| {
+        format!(
+            "{}: {}",
+            path.display(),
+            trp_learn::input::describe_read_error(&e)
+        )
+    })?;
     let mut line = String::new();
     for _ in 0..1000 {
         line.clear();
@@ -255,19 +279,34 @@ fn first_line(path: &Path) -> Result<String, String> {
             Ok(0) => break,
             Ok(_) if line.trim().is_empty() => continue,
             Ok(_) => return Ok(line),
-            Err(e) => return Err(format!("{}: {}", path.display(), trp_learn::input::describe_read_error(&e))),
+            Err(e) => {
+                return Err(format!(
+                    "{}: {}",
+                    path.display(),
+                    trp_learn::input::describe_read_error(&e)
+                ))
+            }
         }
     }
     Ok(String::new())
 }
 
-fn add_example(problem: &mut Problem, state: trp_runtime::State, action: trp_runtime::Action) -> Result<(), String> {
+fn add_example(
+    problem: &mut Problem,
+    state: trp_runtime::State,
+    action: trp_runtime::Action,
+) -> Result<(), String> {
     let class = problem
         .target
         .classes
         .iter()
         .position(|c| *c == Value::Action(action))
-        .ok_or_else(|| format!("action `{action}` is not one `{}` may answer", problem.target.name))?;
+        .ok_or_else(|| {
+            format!(
+                "action `{action}` is not one `{}` may answer",
+                problem.target.name
+            )
+        })?;
     problem.examples.push(Example {
         state,
         class: class as u32,
@@ -306,7 +345,7 @@ fn read_examples(problem: &mut Problem, path: &Path) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let mut abstractor = Abstractor::new(AbstractOptions::default());
     let mut ready = Vec::new();
-    let mut push = |ready: &mut Vec<trp_runtime::trace::TraceRecord>, problem: &mut Problem| {
+    let push = |ready: &mut Vec<trp_runtime::trace::TraceRecord>, problem: &mut Problem| {
         for r in ready.drain(..) {
             // Abstraction labels primitive actions only, each a class of a TRP.
             let _ = add_example(problem, r.state, r.action);

@@ -40,7 +40,10 @@ enum Eval {
     Builtin(Builtin),
     /// Probe TRP `probe`; rule `k` fires when the value is `values[k]` (a predicate test has
     /// one rule and no values).
-    Probe { probe: TrpId, values: Vec<Value> },
+    Probe {
+        probe: TrpId,
+        values: Vec<Value>,
+    },
 }
 
 /// The evaluators of a problem's body modes, sharing one program with the probes added.
@@ -71,7 +74,10 @@ impl Background {
                 continue;
             }
             // Probes tick with the state as every argument, so only `+State` inputs.
-            if m.args.iter().any(|a| a.mode != ArgMode::In || a.ty != Type::State) {
+            if m.args
+                .iter()
+                .any(|a| a.mode != ArgMode::In || a.ty != Type::State)
+            {
                 return Err(unsupported(
                     "the learner evaluates concepts, TRPs and predicates of the program only \
                      with `+State` arguments",

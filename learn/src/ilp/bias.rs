@@ -7,8 +7,8 @@
 
 use super::background::finite_values;
 use super::{
-    ArgMode, BgRef, BodyMode, EvalFn, ModeArg, Noise, Problem, Settings, Target, TargetKind,
-    Type, Value,
+    ArgMode, BgRef, BodyMode, EvalFn, ModeArg, Noise, Problem, Settings, Target, TargetKind, Type,
+    Value,
 };
 use std::sync::Arc;
 use trp_compiler::ir::Program;
@@ -59,7 +59,11 @@ fn type_of(program: &Program, name: &str) -> Option<Type> {
     })
 }
 
-fn mode_arg(program: &Program, a: &ast::ModeArg, line: &dyn Fn(ast::Span) -> usize) -> Result<ModeArg, BiasError> {
+fn mode_arg(
+    program: &Program,
+    a: &ast::ModeArg,
+    line: &dyn Fn(ast::Span) -> usize,
+) -> Result<ModeArg, BiasError> {
     let ty = type_of(program, &a.ty.name.name).ok_or_else(|| BiasError {
         line: Some(line(a.span)),
         message: format!("unknown type `{}`", a.ty.name.name),
@@ -122,14 +126,20 @@ pub fn problem(
                     || m.args[0].mode != ast::Mode::In
                     || m.args[0].ty.name.name != "State"
                 {
-                    return Err(at(entry.span, "the head must be `target(+State) -> #T`".into()));
+                    return Err(at(
+                        entry.span,
+                        "the head must be `target(+State) -> #T`".into(),
+                    ));
                 }
                 match &m.result {
-                    Some(r) if r.mode == ast::Mode::Const => head_result = Some(mode_arg(&program, r, line)?.ty),
+                    Some(r) if r.mode == ast::Mode::Const => {
+                        head_result = Some(mode_arg(&program, r, line)?.ty)
+                    }
                     _ => {
                         return Err(at(
                             entry.span,
-                            "the head's result must be a `#` constant (the class the rule answers)".into(),
+                            "the head's result must be a `#` constant (the class the rule answers)"
+                                .into(),
                         ))
                     }
                 }
@@ -158,7 +168,11 @@ pub fn problem(
                     .iter()
                     .map(|a| mode_arg(&program, a, line))
                     .collect::<Result<Vec<_>, _>>()?;
-                let result = m.result.as_ref().map(|a| mode_arg(&program, a, line)).transpose()?;
+                let result = m
+                    .result
+                    .as_ref()
+                    .map(|a| mode_arg(&program, a, line))
+                    .transpose()?;
                 modes.push(BodyMode {
                     name: pname.clone(),
                     bg,
@@ -182,8 +196,12 @@ pub fn problem(
             }
         }
     }
-    let result = head_result
-        .ok_or_else(|| at(block.target.span, format!("the `learn {name}` block has no `head`")))?;
+    let result = head_result.ok_or_else(|| {
+        at(
+            block.target.span,
+            format!("the `learn {name}` block has no `head`"),
+        )
+    })?;
     let classes: Vec<Value> = match (kind, result) {
         // Demonstrations label primitive actions; `nil` is a goal's answer, not an action.
         (TargetKind::Trp, Type::Action) => Action::ALL
@@ -192,7 +210,10 @@ pub fn problem(
             .map(|a| Value::Action(*a))
             .collect(),
         (_, ty) => finite_values(&program, ty).ok_or_else(|| {
-            at(block.target.span, "the head's result type has no finite set of values".into())
+            at(
+                block.target.span,
+                "the head's result type has no finite set of values".into(),
+            )
         })?,
     };
     Ok(Problem {
@@ -212,7 +233,9 @@ pub fn problem(
 
 fn number(t: &Term) -> Option<f64> {
     match t {
-        Term::Number { value, unit: None, .. } => Some(*value),
+        Term::Number {
+            value, unit: None, ..
+        } => Some(*value),
         _ => None,
     }
 }
@@ -259,7 +282,11 @@ fn set(s: &mut Settings, setting: &ast::Setting) -> Result<(), String> {
                     "coverage" => EvalFn::Coverage,
                     "compression" => EvalFn::Compression,
                     "laplace" => EvalFn::Laplace,
-                    other => return Err(format!("unknown evalfn `{other}`: coverage, compression or laplace")),
+                    other => {
+                        return Err(format!(
+                            "unknown evalfn `{other}`: coverage, compression or laplace"
+                        ))
+                    }
                 },
                 _ => return Err("`evalfn` takes coverage, compression or laplace".into()),
             }

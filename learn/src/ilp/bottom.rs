@@ -248,7 +248,7 @@ pub fn compute_facts(
                 let before = ctx.faults;
                 let f = state_facts(bg, ctx, scratch, insts, &ex.state);
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if n % step == 0 || n == total {
+                if n.is_multiple_of(step) || n == total {
                     progress.facts(n, total);
                 }
                 (f, ctx.faults - before)
@@ -341,7 +341,10 @@ fn state_facts(
                         facts.values.push(*v);
                     }
                 }
-                let outs = s.out.get(sol * width_out..(sol + 1) * width_out).unwrap_or(&[]);
+                let outs = s
+                    .out
+                    .get(sol * width_out..(sol + 1) * width_out)
+                    .unwrap_or(&[]);
                 facts.values.extend_from_slice(outs);
                 for (o, v) in inst.outputs.iter().zip(outs) {
                     if let Some(vals) = out_values.get_mut(*o as usize - first_out) {

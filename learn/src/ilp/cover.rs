@@ -100,19 +100,16 @@ pub fn cover(
         let a = top as f64 / left as f64;
         let se = (left as f64 * a * (1.0 - a)).sqrt();
         let tied = |c: &Candidate| (top - c.correct) as f64 <= se;
-        let pick = cands
-            .iter()
-            .filter(|c| tied(c))
-            .min_by(|x, y| {
-                let lx = x.found.as_ref().map_or(0, |f| f.clause.len() + 1);
-                let ly = y.found.as_ref().map_or(0, |f| f.clause.len() + 1);
-                let sx = x.found.as_ref().map_or(f64::INFINITY, |f| f.score);
-                let sy = y.found.as_ref().map_or(f64::INFINITY, |f| f.score);
-                lx.cmp(&ly)
-                    .then(y.default_count.cmp(&x.default_count))
-                    .then(sy.total_cmp(&sx))
-                    .then(x.class.cmp(&y.class))
-            });
+        let pick = cands.iter().filter(|c| tied(c)).min_by(|x, y| {
+            let lx = x.found.as_ref().map_or(0, |f| f.clause.len() + 1);
+            let ly = y.found.as_ref().map_or(0, |f| f.clause.len() + 1);
+            let sx = x.found.as_ref().map_or(f64::INFINITY, |f| f.score);
+            let sy = y.found.as_ref().map_or(f64::INFINITY, |f| f.score);
+            lx.cmp(&ly)
+                .then(y.default_count.cmp(&x.default_count))
+                .then(sy.total_cmp(&sx))
+                .then(x.class.cmp(&y.class))
+        });
         let Some(Candidate {
             class,
             found: Some(f),
@@ -233,7 +230,10 @@ fn to_body(problem: &Problem, insts: &Instances, clause: &[CLit]) -> Vec<BodyLit
                         args.push(inputs.next().unwrap_or(ArgTerm::Unused));
                     }
                 }
-                let result = mode.result.and_then(|_| outputs.next()).map(|(k, v)| term_of_output(k, *v));
+                let result = mode
+                    .result
+                    .and_then(|_| outputs.next())
+                    .map(|(k, v)| term_of_output(k, *v));
                 out.push(BodyLit::Call {
                     mode: i.mode as usize,
                     args,

@@ -119,7 +119,12 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
     rule.body
         .iter()
         .map(|lit| match lit {
-            BodyLit::Cmp { var: v, ty, le, value } => Literal::Compare {
+            BodyLit::Cmp {
+                var: v,
+                ty,
+                le,
+                value,
+            } => Literal::Compare {
                 lhs: var(*v),
                 op: if *le { CmpOp::Le } else { CmpOp::Ge },
                 rhs: const_term(program, &Value::Num(*value), Some(*ty)),
@@ -236,8 +241,7 @@ pub fn replace_rules(
     for item in &mut module.items {
         match &mut item.kind {
             ItemKind::Trp(t)
-                if t.name.name == learned.target.name
-                    && learned.target.kind == TargetKind::Trp =>
+                if t.name.name == learned.target.name && learned.target.kind == TargetKind::Trp =>
             {
                 t.rules = trp_rules(learned, program);
                 item.docs = docs;

@@ -30,8 +30,8 @@ pub mod emit;
 pub mod search;
 
 use std::sync::Arc;
-pub use trp_compiler::ir::{Type, Value};
 use trp_compiler::ir::{ConceptId, PredId, Program, TrpId};
+pub use trp_compiler::ir::{Type, Value};
 use trp_runtime::nav::Builtin;
 use trp_runtime::State;
 

@@ -25,8 +25,8 @@ use super::bottom::{Facts, Input, Instances, HEAD};
 use super::{Settings, Type, Value};
 use fixedbitset::FixedBitSet;
 use rayon::prelude::*;
-use std::cmp::{Ordering, Reverse};
 use std::cell::RefCell;
+use std::cmp::{Ordering, Reverse};
 use std::collections::{BTreeSet, BinaryHeap, HashMap};
 use std::sync::Arc;
 
@@ -34,7 +34,10 @@ use std::sync::Arc;
 #[derive(Debug, Clone, PartialEq)]
 pub enum CLit {
     /// Instance `inst`; `consts[k]` fixes `#` output `k` of the instance (by output position).
-    Call { inst: u32, consts: Vec<(u32, Value)> },
+    Call {
+        inst: u32,
+        consts: Vec<(u32, Value)>,
+    },
     /// `var <= c` (`le`) or `var >= c`.
     Cmp { var: u32, le: bool, c: f64 },
 }
@@ -167,11 +170,14 @@ pub struct Space<'a> {
     cache: RefCell<Cache>,
 }
 
+/// Per example, the distinct value tuples of some variables over a clause's solutions.
+type Tuples = Vec<(usize, Vec<Vec<Value>>)>;
+
 #[derive(Default)]
 struct Cache {
     cover: HashMap<String, FixedBitSet>,
     extremes: HashMap<String, Arc<Vec<(usize, f64)>>>,
-    collect: HashMap<String, Arc<Vec<(usize, Vec<Vec<Value>>)>>>,
+    collect: HashMap<String, Arc<Tuples>>,
 }
 
 impl<'a> Space<'a> {
@@ -299,12 +305,7 @@ impl Space<'_> {
     }
 
     /// Per example of `parent`, every solution's values of `vars` (deduplicated, in order).
-    fn collect(
-        &self,
-        parent: &FixedBitSet,
-        clause: &[CLit],
-        vars: &[u32],
-    ) -> Arc<Vec<(usize, Vec<Vec<Value>>)>> {
+    fn collect(&self, parent: &FixedBitSet, clause: &[CLit], vars: &[u32]) -> Arc<Tuples> {
         let key = format!("{}|{vars:?}", clause_key(clause));
         if let Some(hit) = self.cache.borrow().collect.get(&key) {
             return hit.clone();
@@ -383,22 +384,23 @@ impl Space<'_> {
             .map_init(
                 || fresh_binding(self.insts),
                 |b, &e| {
-                let f = self.facts.get(e)?;
-                let mut best: Option<f64> = None;
-                solve(self.insts, f, clause, b, &mut |b| {
-                    if let Some(Some(Value::Num(x))) = b.get(var as usize) {
-                        if !x.is_nan() {
-                            best = Some(match best {
-                                Some(y) if le => y.min(*x),
-                                Some(y) => y.max(*x),
-                                None => *x,
-                            });
+                    let f = self.facts.get(e)?;
+                    let mut best: Option<f64> = None;
+                    solve(self.insts, f, clause, b, &mut |b| {
+                        if let Some(Some(Value::Num(x))) = b.get(var as usize) {
+                            if !x.is_nan() {
+                                best = Some(match best {
+                                    Some(y) if le => y.min(*x),
+                                    Some(y) => y.max(*x),
+                                    None => *x,
+                                });
+                            }
                         }
-                    }
-                    false
-                });
-                best.map(|x| (e, x))
-            })
+                        false
+                    });
+                    best.map(|x| (e, x))
+                },
+            )
             .flatten()
             .collect()
     }
@@ -559,7 +561,11 @@ impl Space<'_> {
                     continue;
                 }
                 let mut probe = node.clause.clone();
-                probe.push(CLit::Cmp { var: v as u32, le, c: 0.0 });
+                probe.push(CLit::Cmp {
+                    var: v as u32,
+                    le,
+                    c: 0.0,
+                });
                 if !seen.insert(clause_key(&probe)) {
                     continue;
                 }
@@ -587,7 +593,10 @@ impl Space<'_> {
         let root = self.found(Vec::new(), remaining.clone(), pos);
         let mut nodes: Vec<Option<Node>> = vec![Some(Node { found: root, id: 0 })];
         let mut heap = BinaryHeap::new();
-        heap.push((Key(nodes[0].as_ref()?.found.score, Reverse(0), Reverse(0)), 0usize));
+        heap.push((
+            Key(nodes[0].as_ref()?.found.score, Reverse(0), Reverse(0)),
+            0usize,
+        ));
         let mut seen: BTreeSet<String> = BTreeSet::new();
         seen.insert(String::new());
         let mut best: Option<Found> = None;
@@ -638,7 +647,7 @@ impl Space<'_> {
 
 /// The number with the fewest decimals in `[lo, hi)` (`lo` itself when none is shorter).
 pub fn simplest_at_least(lo: f64, hi: f64) -> f64 {
-    if !(lo < hi) {
+    if lo.partial_cmp(&hi) != Some(Ordering::Less) {
         return lo;
     }
     for d in 0..=15 {
