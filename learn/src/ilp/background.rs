@@ -147,11 +147,16 @@ impl Background {
                 }
                 BgRef::Builtin(_) => unreachable!("handled above"),
             };
+            // Registers: the state parameters, then the value read (none for a test).
+            let regs: Vec<Type> = std::iter::repeat_n(Type::State, n as usize)
+                .chain(m.result.map(|r| r.ty))
+                .collect();
             let rules = conds
                 .into_iter()
                 .map(|cond| Rule {
                     kind: RuleKind::Action(ActionTarget::Primitive(Action::GoFwd)),
                     cond,
+                    regs: regs.clone(),
                     source: Source::default(),
                 })
                 .collect();
@@ -159,7 +164,7 @@ impl Background {
             program.trps.push(ir::Trp {
                 name: format!("__learn_probe_{}", m.name),
                 params,
-                num_regs: n + 1,
+                num_regs: regs.len() as u32,
                 rules,
                 source: Source::default(),
             });
