@@ -1,12 +1,14 @@
-//! `trp learn`: learn the TRP or concept a `learn` block names from examples, and write the
-//! program with that item's rules replaced (everything else, comments included, kept) through
-//! the canonical printer.
+//! `trp learn PROGRAM.trp --examples FILE...`: learn the TRP or concept a `learn` block names
+//! from examples, and write the program with that item's rules replaced (everything else,
+//! comments included, kept) through the canonical printer. Without PROGRAM, `--sequences` /
+//! `--traces` run FOSeq grammar induction instead (see [`super::learn_sequences`]).
 //!
 //! Examples: for a TRP, high-level traces (state + action), or raw traces and CARMEN logs,
 //! abstracted on the way with `trp abstract`'s defaults; for a concept, labelled snapshots
 //! (state + label). The learned item's doc comment names the example files with content hashes,
 //! the example counts and the training first-match accuracy; each rule's doc its coverage.
 
+use super::learn_sequences;
 use crate::output::{self, Output};
 use anyhow::Context as _;
 use sha2::{Digest, Sha256};
@@ -25,19 +27,45 @@ const LEARNED_MARK: &str = "Learned by `trp learn` from ";
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The program with the `learn` block.
-    #[arg(value_parser = output::input_file)]
-    pub program: PathBuf,
+    /// The program with the `learn` block to learn (the ILP learner); leave out for FOSeq.
+    #[arg(value_parser = output::input_file, conflicts_with_all = ["sequences", "traces"])]
+    pub program: Option<PathBuf>,
     /// The TRP or concept to learn (needed when the file has several `learn` blocks).
-    #[arg(long)]
+    #[arg(long, requires = "program")]
     pub target: Option<String>,
     /// Example files: high-level traces, raw traces or CARMEN logs for a TRP; labelled
     /// snapshots for a concept. Plain or gzip.
-    #[arg(long, required = true, num_args = 1.., value_parser = output::input_file)]
+    #[arg(long, num_args = 1.., value_parser = output::input_file, requires = "program")]
     pub examples: Vec<PathBuf>,
-    /// Where to write the program; standard output when left out. May not be an example file.
-    #[arg(short, long)]
-    pub output: Option<PathBuf>,
+    /// FOSeq's arguments; its `-o` is also where the learned program goes (`-` for standard
+    /// output).
+    #[command(flatten)]
+    pub sequences: learn_sequences::SequenceArgs,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let Some(program) = args.program.clone() else {
+        return learn_sequences::run(args.sequences);
+    };
+    if args.examples.is_empty() {
+        return fail("`trp learn PROGRAM.trp` needs --examples FILE...");
+    }
+    let output = args.sequences.output.clone();
+    let output = (output.as_os_str() != "-").then_some(output);
+    run_program(Learn {
+        program,
+        target: args.target,
+        examples: args.examples,
+        output,
+    })
+}
+
+/// What the ILP learner was asked for.
+struct Learn {
+    program: PathBuf,
+    target: Option<String>,
+    examples: Vec<PathBuf>,
+    output: Option<PathBuf>,
 }
 
 /// An error in an input, already naming its place.
@@ -46,7 +74,7 @@ fn fail(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(1))
 }
 
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     if let Some(out) = &args.output {
         let mut inputs: Vec<(&str, &Path)> = vec![("PROGRAM", &args.program)];
         inputs.extend(args.examples.iter().map(|e| ("--examples", e.as_path())));
