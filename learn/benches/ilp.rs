@@ -2,7 +2,7 @@
 //! 16,170 and 161,700 states (the generator is `tests/common/paper.rs`). Problems are built
 //! outside the measured loop; each iteration is one whole `ilp::learn`: facts of every state
 //! (the interpreter evaluating `front_zone`, nav's `closest_obst`), the searches and the
-//! covering.
+//! covering. The baseline `facts_only` is the facts pass alone.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::time::Duration;
@@ -18,7 +18,17 @@ fn learning(c: &mut Criterion) {
     group.warm_up_time(Duration::from_secs(1));
     for n in [1_617usize, 16_170, 161_700] {
         let problem = paper::problem(n, 1);
-        group.bench_with_input(BenchmarkId::from_parameter(n), &problem, |b, p| {
+        // Baseline: one pass of the background knowledge over every state (the facts), the
+        // least any learner that looks at each state once must do.
+        group.bench_with_input(BenchmarkId::new("facts_only", n), &problem, |b, p| {
+            b.iter(|| {
+                let bg = ilp::background::Background::new(&p.program, &p.modes).expect("bg");
+                let insts = ilp::bottom::Instances::build(&p.modes, &p.settings, &p.program)
+                    .expect("modes");
+                ilp::bottom::compute_facts(&bg, &insts, &p.examples, &ilp::Quiet)
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("learn", n), &problem, |b, p| {
             b.iter(|| ilp::learn(p).expect("learns"))
         });
     }
