@@ -162,3 +162,47 @@ fn a_mode_that_never_holds_names_its_entry() {
         "{stderr}"
     );
 }
+
+#[test]
+fn learns_a_concept_from_labelled_snapshots() {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("zone.trp");
+    std::fs::write(
+        &program,
+        "use nav::{State, Landmark, Meters, Radians, closest_obst};\n\n\
+         enum Zone { obstacle, obstacle_free }\n\n\
+         // Kept as it is: only the rules are learned.\n\
+         /// What is in front of the robot.\n\
+         concept front_zone(S: State) -> Zone {\n    obstacle_free.\n}\n\n\
+         learn front_zone {\n    head front_zone(+State) -> #Zone;\n    \
+         body closest_obst(+State, -Landmark, -Meters, -Radians);\n    compare Meters;\n    \
+         set noise = 0.05, minpos = 5;\n}\n",
+    )
+    .unwrap();
+    let snaps = dir.path().join("snaps.jsonl");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut out = String::new();
+    for _ in 0..1_000 {
+        let d: f64 = (rng.gen_range(0.1..1.5f64) * 1e4).round() / 1e4;
+        let mut near = d <= 0.49;
+        if rng.gen_bool(0.03) {
+            near = !near;
+        }
+        let label = if near { "obstacle" } else { "obstacle_free" };
+        writeln!(
+            out,
+            r#"{{"state":{{"robot":{{"x":0.0,"y":0.0,"theta":0.0}},"rear":false,"goal":null,"landmarks":[{{"dist":{d},"angle":0.1,"attr":1.0,"kind":"wall"}}]}},"label":"{label}"}}"#
+        )
+        .unwrap();
+    }
+    std::fs::write(&snaps, out).unwrap();
+    let run = trp(&[
+        "learn",
+        program.to_str().unwrap(),
+        "--examples",
+        snaps.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    insta::assert_snapshot!("learned_front_zone", String::from_utf8_lossy(&run.stdout));
+}
