@@ -16,7 +16,15 @@ fn learning(c: &mut Criterion) {
     let mut group = c.benchmark_group("ilp_learn_wander");
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
-    for n in [1_617usize, 16_170, 161_700] {
+    // `cargo test --benches` runs each benchmark once in a debug build; 161,700 states take
+    // minutes there, so that size runs only under `cargo bench` (which passes `--bench`).
+    let full = std::env::args().any(|a| a == "--bench");
+    let sizes: &[usize] = if full {
+        &[1_617, 16_170, 161_700]
+    } else {
+        &[1_617, 16_170]
+    };
+    for &n in sizes {
         let problem = paper::problem(n, 1);
         // Baseline: one pass of the background knowledge over every state (the facts), the
         // least any learner that looks at each state once must do.
