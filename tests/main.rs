@@ -8,6 +8,7 @@ mod examples;
 mod foseq;
 mod hardening;
 mod hostile;
+mod learn;
 mod output;
 mod perception;
 mod rosbag;

@@ -67,7 +67,8 @@ enum Command {
     Teleop(cmd::teleop::Args),
     /// Run the main pipeline on the embedded defaults.
     Demo(cmd::demo::Args),
-    /// Learn from demonstrations: `--sequences FILE` induces a FOSeq grammar.
+    /// Learn from demonstrations: the TRP or concept of a program's `learn` block from examples
+    /// (`trp learn P.trp --examples FILE...`), or a FOSeq grammar (`--sequences FILE`).
     Learn(cmd::learn::Args),
 }
 

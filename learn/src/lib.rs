@@ -10,7 +10,9 @@
 
 pub mod abstraction;
 pub mod carmen;
+pub mod concept;
 pub mod foseq;
+pub mod ilp;
 pub mod input;
 pub mod rosbag;
 pub mod source;

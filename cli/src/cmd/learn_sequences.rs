@@ -31,7 +31,7 @@ const SHOWN_ERRORS: usize = 10;
 const MAX_LINE: usize = 32 << 20;
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("foseq_input").required(true).args(["sequences", "traces"])))]
+#[command(group(clap::ArgGroup::new("foseq_input").args(["sequences", "traces"])))]
 pub struct SequenceArgs {
     /// Learn a grammar from FILE: one sequence a line of space-separated terms such as
     /// `orient(turn_left)`; blank lines and lines starting with `#` are skipped. Plain or gzip.
