@@ -63,6 +63,8 @@ enum Command {
     Sim(cmd::sim::Args),
     /// Drive the simulated robot from the keyboard and record a raw trace.
     Teleop(cmd::teleop::Args),
+    /// Evaluate a TRP or a teacher over many runs of a task (the paper's protocol).
+    Eval(cmd::eval::Args),
     /// Run the main pipeline on the embedded defaults.
     Demo(cmd::demo::Args),
 }
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Teleop(args) => cmd::teleop::run(args),
         Command::Demo(args) => cmd::demo::run(args),
+        Command::Eval(args) => cmd::eval::run(args),
     };
     match result {
         Ok(code) => code,

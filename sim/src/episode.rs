@@ -13,19 +13,22 @@ use crate::world::World;
 use crate::world_file::RegionKind;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use trp_runtime::nav::{normalize_angle, GOAL_TOLERANCE};
 use trp_runtime::trace::RawRecord;
 use trp_runtime::{Action, Controller, Decision, Point, Pose, State};
 
-/// How an episode ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// How an episode ended. Only [`Outcome::Goal`] (and, for wander, [`Outcome::Completed`])
+/// is a success, and only without a collision: any collision fails any task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// The task was achieved (goto: within the goal tolerance; orient: facing the goal within
-    /// [`FACING_TOLERANCE`] and stopped (or answering `nil`); leave_trap: the robot's disc a radius clear of the trap region; follow: the leader walked 10 m).
+    /// [`FACING_TOLERANCE`] and stopped (or answering `nil`); leave_trap: the robot's disc
+    /// wholly out of the trap region; follow: the leader walked [`FOLLOW_DISTANCE`] with the
+    /// follower in the band all the way).
     Goal,
-    /// The robot hit something (only ends the episode when asked to).
+    /// The robot hit something: a failure of every task.
     Collision,
     /// The ticks ran out before the task was achieved.
     Timeout,
@@ -35,16 +38,39 @@ pub enum Outcome {
     Nil,
     /// follow: the leader got more than [`LOST_AT`] away.
     Lost,
-    /// wander: the full time was driven (success when without collision).
+    /// follow: the follower came nearer the leader than [`FOLLOW_NEAR`].
+    TooClose,
+    /// wander: the full time was driven, covering [`WANDER_SPEED`] on average.
     Completed,
+    /// wander: the full time passed without a collision but the robot covered less than
+    /// [`WANDER_SPEED`] on average (turning on the spot is not wandering).
+    Idle,
+    /// The operator had to step in more than [`MAX_INTERVENTIONS`] times.
+    Stuck,
+    /// The controller faulted (the interpreter abandoned a tick); set by the caller.
+    Fault,
 }
 
 /// follow: the leader must walk this far for success, metres.
 pub const FOLLOW_DISTANCE: f64 = 10.0;
-/// follow: farther than this from the leader is lost, metres.
-pub const LOST_AT: f64 = 4.0;
-/// orient: the heading error counted as facing the goal, radians.
+/// follow: farther than this from the leader (centre to centre) is lost, metres.
+pub const LOST_AT: f64 = 3.0;
+/// follow: nearer than this to the leader (centre to centre: 0.1 m between the two
+/// surfaces) is too close, metres.
+pub const FOLLOW_NEAR: f64 = 0.6;
+/// orient: the heading error counted as facing the goal, radians (about 11 deg).
 pub const FACING_TOLERANCE: f64 = 0.2;
+/// wander: the least average speed over the episode, metres per second (a quarter of full
+/// speed; 6 m in a minute).
+pub const WANDER_SPEED: f64 = 0.1;
+/// Interventions an episode may need and still succeed.
+pub const MAX_INTERVENTIONS: u32 = 2;
+
+/// Someone who watches an episode and steps in when the robot is stuck: called after every
+/// tick, it returns whether it moved the robot (see [`crate::eval::Operator`]).
+pub trait Watcher {
+    fn watch(&mut self, sim: &mut Sim) -> bool;
+}
 
 impl Skill {
     /// A default episode length, ticks.
@@ -69,6 +95,8 @@ pub struct Summary {
     pub success: bool,
     pub ticks: u64,
     pub collisions: usize,
+    /// Times the operator moved the robot (only under `trp eval`).
+    pub interventions: u32,
     /// Metres driven.
     pub distance: f64,
     /// Poses and the goal are rounded to the millimetre (and 0.1 mrad).
@@ -113,10 +141,25 @@ pub fn run(
     perception: &mut Perception,
     options: &RunOptions,
     episode: u64,
+    sink: impl FnMut(&RawRecord) -> std::io::Result<()>,
+) -> std::io::Result<Summary> {
+    run_watched(sim, driver, perception, options, None, episode, sink)
+}
+
+/// [`run`] with an operator watching, who may move the robot when it is stuck; more than
+/// [`MAX_INTERVENTIONS`] end the episode as [`Outcome::Stuck`].
+pub fn run_watched(
+    sim: &mut Sim,
+    driver: &mut Driver<'_>,
+    perception: &mut Perception,
+    options: &RunOptions,
+    mut watcher: Option<&mut dyn Watcher>,
+    episode: u64,
     mut sink: impl FnMut(&RawRecord) -> std::io::Result<()>,
 ) -> std::io::Result<Summary> {
     let start = sim.pose();
     let trap = trap_of(sim.world(), start);
+    let mut interventions = 0u32;
     let outcome = loop {
         let state = perception.state(sim);
         let d = driver.decide(sim, &state);
@@ -132,26 +175,41 @@ pub fn run(
         }
         if options.skill == Skill::Follow {
             if let Some(l) = sim.leader() {
-                if dist(l.pos, pt(sim.pose().x, sim.pose().y)) > LOST_AT {
+                let gap = dist(l.pos, pt(sim.pose().x, sim.pose().y));
+                if gap > LOST_AT {
                     break Outcome::Lost;
+                }
+                if gap < FOLLOW_NEAR {
+                    break Outcome::TooClose;
                 }
             }
         }
         if sim.tick() >= options.max_ticks {
             break match options.skill {
-                Skill::Wander if sim.collisions().is_empty() => Outcome::Completed,
-                _ if !sim.collisions().is_empty() => Outcome::Collision,
+                Skill::Wander if sim.distance() >= WANDER_SPEED * sim.time() => Outcome::Completed,
+                Skill::Wander => Outcome::Idle,
                 _ => Outcome::Timeout,
             };
         }
         if sim.step(d.action) && options.stop_on_collision {
             break Outcome::Collision;
         }
+        if let Some(w) = watcher.as_deref_mut() {
+            if w.watch(sim) {
+                interventions += 1;
+                if interventions > MAX_INTERVENTIONS {
+                    break Outcome::Stuck;
+                }
+            }
+        }
     };
-    let success = match options.skill {
-        Skill::Wander => outcome == Outcome::Completed,
-        _ => outcome == Outcome::Goal,
+    // Any collision fails any task, whatever happened after it.
+    let outcome = if sim.collisions().is_empty() {
+        outcome
+    } else {
+        Outcome::Collision
     };
+    let success = matches!(outcome, Outcome::Goal | Outcome::Completed);
     Ok(Summary {
         episode,
         world: sim.world().name.clone(),
@@ -160,6 +218,7 @@ pub fn run(
         success,
         ticks: sim.tick(),
         collisions: sim.collisions().len(),
+        interventions,
         distance: mm(sim.distance()),
         start: rounded(start),
         goal: sim.goal().map(|g| pt(mm(g.x), mm(g.y))),
@@ -168,12 +227,12 @@ pub fn run(
 }
 
 /// Rounded to the millimetre, for summaries.
-fn mm(v: f64) -> f64 {
+pub(crate) fn mm(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
 }
 
 /// A pose for the summary: millimetres and tenths of a milliradian.
-fn rounded(p: Pose) -> Pose {
+pub(crate) fn rounded(p: Pose) -> Pose {
     Pose {
         x: mm(p.x),
         y: mm(p.y),
@@ -203,7 +262,8 @@ fn achieved(
             let err = normalize_angle((g.y - p.y).atan2(g.x - p.x) - p.theta);
             err.abs() <= FACING_TOLERANCE && matches!(action, Action::Stop | Action::Nil)
         }),
-        Skill::LeaveTrap => trap.is_some_and(|(area, _)| area.distance_to(here) > 2.0 * RADIUS),
+        // Wholly out: no part of the robot's disc over the trap region.
+        Skill::LeaveTrap => trap.is_some_and(|(area, _)| area.distance_to(here) > RADIUS),
         Skill::Follow => sim.leader().is_some_and(|l| l.travelled >= FOLLOW_DISTANCE),
     }
 }

@@ -16,6 +16,7 @@ pub mod demo;
 pub mod edt;
 pub mod episode;
 pub mod error;
+pub mod eval;
 pub mod geometry;
 pub mod grid;
 pub mod observe;

@@ -69,9 +69,82 @@ impl Planner {
         }
     }
 
+    /// A planner over clearances already sampled at the centres of a `width` x `height` grid of
+    /// `cell`-metre cells whose corner is `origin` (row by row from the bottom), so that a
+    /// caller that samples the world once (the eval arena) need not sample it twice.
+    pub fn from_clearance(
+        origin: Point,
+        cell: f64,
+        width: usize,
+        height: usize,
+        clearance: Vec<f32>,
+    ) -> Planner {
+        debug_assert_eq!(clearance.len(), width * height);
+        Planner {
+            width,
+            height,
+            cell,
+            origin,
+            clearance,
+        }
+    }
+
     /// The cell size actually used, metres (coarser than asked for in a huge world).
     pub fn cell(&self) -> f64 {
         self.cell
+    }
+
+    /// Cells across and up.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    /// The cell `p` lies in, if inside the grid.
+    pub fn cell_at(&self, p: Point) -> Option<usize> {
+        self.cell_of(p)
+    }
+
+    /// The centre of cell `k`.
+    pub fn cell_centre(&self, k: usize) -> Point {
+        self.centre(k)
+    }
+
+    /// The clearance of cell `k` as sampled, metres.
+    pub fn cell_clearance(&self, k: usize) -> f64 {
+        f64::from(self.clearance[k])
+    }
+
+    /// The length of the shortest route from every cell to `to` through cells of at least
+    /// `inflate` clearance (Dijkstra over the 8-connected grid), metres; `INFINITY` where
+    /// none. The route distances the eval operator measures goto's progress with.
+    pub fn distance_field(&self, to: Point, inflate: f64) -> Vec<f32> {
+        let n = self.width * self.height;
+        let mut d = vec![f64::INFINITY; n];
+        let Some(goal) = self.cell_of(to) else {
+            return vec![f32::INFINITY; n];
+        };
+        let mut heap = BinaryHeap::new();
+        d[goal] = 0.0;
+        heap.push(Open { f: 0.0, k: goal });
+        let passable = |c: usize| f64::from(self.clearance[c]) >= inflate;
+        while let Some(Open { f, k }) = heap.pop() {
+            if f > d[k] {
+                continue;
+            }
+            for (nk, diagonal) in self.neighbours(k, &passable) {
+                let step = if diagonal {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                } * self.cell;
+                let nd = f + step;
+                if nd < d[nk] {
+                    d[nk] = nd;
+                    heap.push(Open { f: nd, k: nk });
+                }
+            }
+        }
+        d.into_iter().map(|v| v as f32).collect()
     }
 
     /// `Some(why)` when the world was too large for cells of `asked` metres within
@@ -111,7 +184,7 @@ impl Planner {
     /// The passable 8-connected neighbours of cell `k`, each with whether the step is
     /// diagonal; a diagonal step needs both cells it passes between to be passable too (no
     /// corner cutting).
-    fn neighbours<'a>(
+    pub(crate) fn neighbours<'a>(
         &'a self,
         k: usize,
         passable: &'a impl Fn(usize) -> bool,

@@ -298,6 +298,37 @@ impl Sim {
         }
     }
 
+    /// Put the robot down at `pose` (an operator's intervention): no motion is counted, the
+    /// contact ends, and the path's last point becomes the new place.
+    pub fn place_robot(&mut self, pose: Pose) {
+        self.pose = Pose {
+            theta: trp_runtime::nav::normalize_angle(pose.theta),
+            ..pose
+        };
+        self.in_contact = false;
+        self.odom = Odom::default();
+        if let Some(last) = self.path.last_mut() {
+            *last = pt(pose.x, pose.y);
+        }
+        self.sense();
+    }
+
+    /// Start the leader at `pos` on its path, walking towards waypoint `next` (an episode that
+    /// joins the leader part way along its route).
+    pub fn place_leader(&mut self, pos: Point, next: usize) {
+        if let Some(l) = self.leader.as_mut() {
+            if let Motion::Path { points, .. } = &l.spec.motion {
+                if let Some(&target) = points.get(next) {
+                    l.pos = pos;
+                    l.next = next;
+                    l.target = target;
+                    l.forward = true;
+                }
+            }
+        }
+        self.sense();
+    }
+
     /// Whether the robot's disc at `p` touches nothing.
     pub fn robot_fits(&self, p: Point) -> bool {
         self.world.disc_is_free(p, RADIUS)
@@ -458,7 +489,10 @@ fn step_mover(world: &World, m: &mut Mover, robot: Point, rng: &mut ChaCha8Rng) 
     );
     // People and the leader wait rather than come within arm's length of the robot
     // ([`PERSONAL_SPACE`]), so only the robot can cause a collision with them.
-    if dist(next, robot) < m.spec.radius + RADIUS + PERSONAL_SPACE {
+    // A step that takes it farther from the robot is always allowed: one already within arm's
+    // length (the robot drove up to it) walks away rather than freezing for ever.
+    let keep = m.spec.radius + RADIUS + PERSONAL_SPACE;
+    if dist(next, robot) < keep && dist(next, robot) <= dist(m.pos, robot) {
         // A person walking at random turns elsewhere; one on a path waits, and after
         // [`PATIENCE`] ticks turns back the way it came.
         m.blocked += 1;

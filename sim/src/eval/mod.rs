@@ -1,0 +1,542 @@
+//! The evaluation protocol behind `trp eval`: how each run of an experiment starts (starts and
+//! goals drawn from the run's seed where a robot can really be, see [`space`]), the operator
+//! who steps in when the robot is stuck ([`Operator`]), and one run from seed to record
+//! ([`run_one`]). The criteria themselves are the episode's ([`crate::episode`]), so `trp sim`
+//! and `trp eval` judge alike; [`report`] turns records into the table, the JSON and merges.
+//!
+//! Each run's generator comes from the experiment's seed and the run's index alone
+//! ([`run_seed`]), so a run replays byte for byte whichever thread runs it and whatever shard
+//! it is in.
+
+pub mod report;
+pub mod space;
+
+use crate::demo::{Demonstrator, Skill};
+use crate::episode::{self, Driver, Outcome, RunOptions, Summary, Watcher};
+use crate::error::{Result, SimError};
+use crate::geometry::{dist, pt, Aabb};
+use crate::observe::Perception;
+use crate::robot::RADIUS;
+use crate::sim::Sim;
+use crate::world::{Motion, World};
+use crate::world_file::RegionKind;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use space::{Arena, ROOM, TRAP_ROOM};
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+use std::sync::Arc;
+use trp_runtime::{Controller, Point, Pose};
+
+pub use report::{wilson, Experiment, Report, RunRecord};
+
+/// goto: the least straight-line distance between start and goal, metres.
+pub const GOTO_MIN_DISTANCE: f64 = 3.0;
+/// orient: the least distance to the goal, metres (nearer, the bearing swings too fast).
+pub const ORIENT_MIN_DISTANCE: f64 = 2.0;
+/// orient: the least heading error at the start, radians.
+pub const ORIENT_MIN_ERROR: f64 = 0.5;
+/// follow: how far behind the leader (along its route) the follower starts, metres.
+pub const FOLLOW_BEHIND: (f64, f64) = (1.0, 1.6);
+/// follow: the largest heading error towards the leader at the start, radians.
+pub const FOLLOW_AIM: f64 = 0.3;
+/// The operator steps in when the robot has stayed within [`STUCK_RADIUS`] of one place for
+/// this many ticks (15 s): trapped, or looping on the spot.
+pub const STUCK_TICKS: usize = 150;
+/// See [`STUCK_TICKS`], metres.
+pub const STUCK_RADIUS: f64 = 0.5;
+/// goto: the operator also steps in when the route distance to the goal has not shrunk by
+/// [`PROGRESS`] for this many ticks (40 s): wandering about without getting nearer.
+pub const PROGRESS_TICKS: u64 = 400;
+/// See [`PROGRESS_TICKS`], metres.
+pub const PROGRESS: f64 = 0.5;
+/// How far the operator moves the robot, metres (first tried near, then farther).
+pub const MOVE_RANGE: [(f64, f64); 2] = [(0.3, 1.0), (0.3, 2.0)];
+
+/// The seed of run `index` of an experiment seeded `seed`.
+pub fn run_seed(seed: u64, index: u64) -> u64 {
+    crate::rng::episode_rng(seed, index).gen()
+}
+
+/// Where one run starts.
+#[derive(Debug, Clone, Copy)]
+pub struct Setup {
+    pub start: Pose,
+    pub goal: Option<Point>,
+    /// follow: where the leader starts and the waypoint it walks to.
+    pub leader: Option<(Point, usize)>,
+}
+
+fn no_room(world: &World, what: String) -> SimError {
+    SimError::NoRoom(format!("{}: {what}", world.source.display()))
+}
+
+/// Whether `p` keeps clear of the movers' starting places (a person is not put down on the
+/// robot, nor the robot on a person).
+fn clear_of_movers(world: &World, p: Point) -> bool {
+    world
+        .movers
+        .iter()
+        .all(|m| dist(m.start, p) > m.radius + RADIUS + 0.5)
+}
+
+/// Draw the start (and goal, and leader) of a run of `skill`.
+pub fn draw_setup(
+    world: &World,
+    arena: &Arena,
+    skill: Skill,
+    rng: &mut ChaCha8Rng,
+) -> Result<Setup> {
+    let heading = |rng: &mut ChaCha8Rng| rng.gen_range(-PI..PI);
+    let anywhere = |rng: &mut ChaCha8Rng| {
+        arena
+            .draw(world, rng, |p| clear_of_movers(world, p))
+            .ok_or_else(|| {
+                no_room(
+                    world,
+                    format!(
+                        "no free place for the robot in the main free space ({} cells with {} m of clearance)",
+                        arena.room_cells(),
+                        ROOM
+                    ),
+                )
+            })
+    };
+    match skill {
+        Skill::Wander => {
+            let p = anywhere(rng)?;
+            Ok(Setup {
+                start: Pose {
+                    x: p.x,
+                    y: p.y,
+                    theta: heading(rng),
+                },
+                goal: None,
+                leader: None,
+            })
+        }
+        Skill::Goto | Skill::Orient => {
+            let min = if skill == Skill::Goto {
+                GOTO_MIN_DISTANCE
+            } else {
+                ORIENT_MIN_DISTANCE
+            };
+            let goals: Vec<Aabb> = world.regions_of(RegionKind::Goal).map(|r| r.area).collect();
+            for _ in 0..50 {
+                let p = anywhere(rng)?;
+                let goal = arena.draw(world, rng, |g| {
+                    dist(g, p) >= min && (goals.is_empty() || goals.iter().any(|a| a.contains(g)))
+                });
+                let Some(g) = goal else { continue };
+                let theta = if skill == Skill::Orient {
+                    // At least ORIENT_MIN_ERROR off the goal's bearing, either side.
+                    let bearing = (g.y - p.y).atan2(g.x - p.x);
+                    let off = rng.gen_range(ORIENT_MIN_ERROR..PI);
+                    let side = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+                    trp_runtime::nav::normalize_angle(bearing + side * off)
+                } else {
+                    heading(rng)
+                };
+                return Ok(Setup {
+                    start: Pose {
+                        x: p.x,
+                        y: p.y,
+                        theta,
+                    },
+                    goal: Some(g),
+                    leader: None,
+                });
+            }
+            Err(no_room(
+                world,
+                format!("no start with a goal at least {min} m away in the main free space"),
+            ))
+        }
+        Skill::LeaveTrap => {
+            let traps: Vec<_> = world.regions_of(RegionKind::Trap).collect();
+            if traps.is_empty() {
+                return Err(no_room(
+                    world,
+                    "leave_trap needs a region of kind `trap`".into(),
+                ));
+            }
+            for _ in 0..20 {
+                let trap = traps[rng.gen_range(0..traps.len())];
+                if let Some(p) = arena.draw_in(world, trap.area, TRAP_ROOM, rng) {
+                    // Facing into the dead end, as a robot that has just driven in.
+                    let theta = trap.heading.unwrap_or(0.0) + rng.gen_range(-0.2..0.2);
+                    return Ok(Setup {
+                        start: Pose {
+                            x: p.x,
+                            y: p.y,
+                            theta,
+                        },
+                        goal: None,
+                        leader: None,
+                    });
+                }
+            }
+            Err(no_room(
+                world,
+                "no trap has room for the robot in the main free space".into(),
+            ))
+        }
+        Skill::Follow => follow_setup(world, rng),
+    }
+}
+
+/// follow: the leader joins its route at a random place from which it walks on at least
+/// [`episode::FOLLOW_DISTANCE`] (and more) without turning back; the follower stands
+/// [`FOLLOW_BEHIND`] behind it along the route (round a corner, if the route turns there),
+/// facing it within [`FOLLOW_AIM`].
+fn follow_setup(world: &World, rng: &mut ChaCha8Rng) -> Result<Setup> {
+    let leader = world
+        .leader
+        .as_ref()
+        .ok_or_else(|| no_room(world, "follow needs a `leader`".into()))?;
+    let Motion::Path { points, looped } = &leader.motion else {
+        return Err(no_room(
+            world,
+            "follow needs a leader walking a `path`".into(),
+        ));
+    };
+    if points.len() < 2 {
+        return Err(no_room(world, "the leader's path needs two points".into()));
+    }
+    // The route as legs; a looped path closes, and is walked twice round so that any start
+    // has far enough to go.
+    let mut route: Vec<Point> = points.clone();
+    if *looped {
+        route.extend(points.iter().copied());
+        route.push(points[0]);
+    }
+    let lengths: Vec<f64> = route.windows(2).map(|w| dist(w[0], w[1])).collect();
+    let total: f64 = lengths.iter().sum();
+    let (back_min, back_max) = FOLLOW_BEHIND;
+    let need = episode::FOLLOW_DISTANCE + 1.0;
+    let latest = if *looped {
+        total / 2.0
+    } else {
+        total - need
+    };
+    if latest < back_max {
+        return Err(no_room(
+            world,
+            format!(
+                "the leader's path is {} m long: follow needs {} m ahead of a start {} m along it",
+                crate::geometry::metres(total),
+                need,
+                back_max
+            ),
+        ));
+    }
+    let at = |s: f64| -> (Point, usize) {
+        let mut s = s.max(0.0);
+        for (i, &l) in lengths.iter().enumerate() {
+            if s <= l || i + 1 == lengths.len() {
+                let f = if l > 0.0 { (s / l).min(1.0) } else { 0.0 };
+                let (a, b) = (route[i], route[i + 1]);
+                return (pt(a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f), i + 1);
+            }
+            s -= l;
+        }
+        (route[0], 1)
+    };
+    for _ in 0..200 {
+        let s = rng.gen_range(back_max..latest);
+        let back = rng.gen_range(back_min..back_max);
+        let (lp, next) = at(s);
+        let (rp, _) = at(s - back);
+        let aim = (lp.y - rp.y).atan2(lp.x - rp.x) + rng.gen_range(-FOLLOW_AIM..FOLLOW_AIM);
+        let gap = dist(lp, rp);
+        if gap < episode::FOLLOW_NEAR + 0.2
+            || !world.place_is_free(rp, RADIUS + 0.1)
+            || !clear_of_movers(world, rp)
+        {
+            continue;
+        }
+        return Ok(Setup {
+            start: Pose {
+                x: rp.x,
+                y: rp.y,
+                theta: aim,
+            },
+            goal: None,
+            leader: Some((lp, next % points.len())),
+        });
+    }
+    Err(no_room(
+        world,
+        "no free start behind the leader along its route".into(),
+    ))
+}
+
+/// The operator: watches a run and, when the robot is stuck (it has stayed within
+/// [`STUCK_RADIUS`] for [`STUCK_TICKS`], or in goto has not got [`PROGRESS`] nearer the goal
+/// along the route for [`PROGRESS_TICKS`]), lifts it to a free pose nearby, as a person
+/// minding a robot would. The operator never does the task for the robot: in leave_trap it
+/// puts a robot that is in the trap down in the trap again, in goto never nearer the goal.
+/// orient is not watched: it is a turn on the spot, and a robot that does not face the goal
+/// times out.
+pub struct Operator<'a> {
+    world: &'a World,
+    arena: &'a Arena,
+    skill: Skill,
+    rng: ChaCha8Rng,
+    recent: VecDeque<Point>,
+    trap: Option<Aabb>,
+    /// goto: route distances to the goal, the best so far and when it was reached.
+    field: Option<Vec<f32>>,
+    best: f64,
+    best_tick: u64,
+    /// Where it stepped in (before, after), for pictures.
+    pub moves: Vec<(Point, Point)>,
+}
+
+impl<'a> Operator<'a> {
+    pub fn new(world: &'a World, arena: &'a Arena, sim: &Sim, rng: ChaCha8Rng) -> Operator<'a> {
+        let p = sim.pose();
+        let here = pt(p.x, p.y);
+        let trap = world
+            .regions_of(RegionKind::Trap)
+            .find(|r| r.area.contains(here))
+            .map(|r| r.area);
+        let field = sim.goal().map(|g| arena.planner.distance_field(g, space::PASS));
+        let mut op = Operator {
+            world,
+            arena,
+            skill: Skill::Wander,
+            rng,
+            recent: VecDeque::with_capacity(STUCK_TICKS + 1),
+            trap,
+            field,
+            best: f64::INFINITY,
+            best_tick: 0,
+            moves: Vec::new(),
+        };
+        op.best = op.to_goal(here);
+        op
+    }
+
+    /// Watch an episode of `skill`.
+    pub fn for_skill(mut self, skill: Skill) -> Operator<'a> {
+        self.skill = skill;
+        if skill != Skill::Goto {
+            self.field = None;
+        }
+        self
+    }
+
+    /// The route distance from `p` to the goal (goto), `INFINITY` when unknown.
+    fn to_goal(&self, p: Point) -> f64 {
+        match (&self.field, self.arena.planner.cell_at(p)) {
+            (Some(f), Some(k)) => f64::from(f[k]),
+            _ => f64::INFINITY,
+        }
+    }
+
+    fn stuck(&mut self, sim: &Sim) -> bool {
+        let p = sim.pose();
+        let here = pt(p.x, p.y);
+        self.recent.push_back(here);
+        if self.recent.len() > STUCK_TICKS + 1 {
+            self.recent.pop_front();
+        }
+        let trapped = self.recent.len() > STUCK_TICKS
+            && self
+                .recent
+                .iter()
+                .all(|&q| dist(q, self.recent[0]) <= STUCK_RADIUS);
+        let d = self.to_goal(here);
+        if d < self.best - PROGRESS || (d.is_finite() && !self.best.is_finite()) {
+            self.best = d;
+            self.best_tick = sim.tick();
+        }
+        let idle = self.field.is_some() && sim.tick() >= self.best_tick + PROGRESS_TICKS;
+        trapped || idle
+    }
+
+    /// Lift the robot to a free pose nearby that does not do the task for it.
+    fn intervene(&mut self, sim: &mut Sim) {
+        let p = sim.pose();
+        let here = pt(p.x, p.y);
+        let now = self.to_goal(here);
+        let in_trap = self
+            .trap
+            .filter(|a| a.distance_to(here) <= RADIUS)
+            .is_some();
+        let movers: Vec<_> = sim.discs().collect();
+        let (trap, arena, world) = (self.trap, self.arena, self.world);
+        let field = self.field.as_deref();
+        let to_goal = |q: Point| match (field, arena.planner.cell_at(q)) {
+            (Some(f), Some(k)) => f64::from(f[k]),
+            _ => f64::INFINITY,
+        };
+        let clearance = if in_trap { TRAP_ROOM } else { ROOM };
+        let place = MOVE_RANGE.into_iter().find_map(|range| {
+            arena.draw_near(world, here, range, clearance, &mut self.rng, |q| {
+                movers
+                    .iter()
+                    .all(|d| dist(d.center, q) > d.radius + RADIUS + 0.3)
+                    && (!in_trap || trap.is_some_and(|a| a.distance_to(q) <= RADIUS))
+                    && (field.is_none() || to_goal(q) >= now)
+            })
+        });
+        let theta = self.rng.gen_range(-PI..PI);
+        if let Some(q) = place {
+            sim.place_robot(Pose {
+                x: q.x,
+                y: q.y,
+                theta,
+            });
+            self.moves.push((here, q));
+        } else {
+            // Nowhere better nearby: turn it round where it stands.
+            sim.place_robot(Pose { theta, ..p });
+            self.moves.push((here, here));
+        }
+        self.recent.clear();
+        self.best_tick = sim.tick();
+    }
+}
+
+impl Watcher for Operator<'_> {
+    fn watch(&mut self, sim: &mut Sim) -> bool {
+        if self.skill == Skill::Orient || !self.stuck(sim) {
+            return false;
+        }
+        self.intervene(sim);
+        true
+    }
+}
+
+/// A program's controller, which may report ticks it had to abandon (the interpreter's
+/// faults): a run with any is a failure, [`Outcome::Fault`].
+pub trait Program: Controller {
+    fn faulted_ticks(&self) -> u64 {
+        0
+    }
+}
+
+/// What drives the robot in one run: a program (sees only the State, landmarks and all) or a
+/// teacher (also the ground truth).
+pub enum Agent {
+    Program(Box<dyn Program>),
+    Teacher(Box<dyn Demonstrator>),
+}
+
+/// One finished run: its record, the simulator at the end (for pictures), the operator's moves.
+pub struct Finished {
+    pub record: RunRecord,
+    pub summary: Summary,
+    pub sim: Sim,
+    pub moves: Vec<(Point, Point)>,
+}
+
+/// One run of an experiment: run `index` of `skill` in `world` (with its `arena`), seeded from
+/// `seed`, driven by what `agent` builds from the run's generator. `ticks` overrides the task's
+/// episode length. The controller is built inside, so nothing is shared between runs.
+pub fn run_one(
+    world: &Arc<World>,
+    arena: &Arena,
+    skill: Skill,
+    seed: u64,
+    index: u64,
+    ticks: Option<u64>,
+    agent: &dyn Fn(ChaCha8Rng) -> Result<Agent>,
+) -> Result<Finished> {
+    let own = run_seed(seed, index);
+    let mut rng = ChaCha8Rng::seed_from_u64(own);
+    let setup = draw_setup(world, arena, skill, &mut rng)?;
+    let mut sim = Sim::new(Arc::clone(world), setup.start, setup.goal, &mut rng);
+    if let Some((pos, next)) = setup.leader {
+        sim.place_leader(pos, next);
+    }
+    let agent_rng = crate::rng::split(&mut rng);
+    let operator_rng = crate::rng::split(&mut rng);
+    let mut agent = agent(agent_rng)?;
+    let (mut driver, mut perception) = match &mut agent {
+        Agent::Program(c) => (
+            Driver::Program(c.as_mut() as &mut dyn Controller),
+            Perception::with_landmarks(),
+        ),
+        Agent::Teacher(t) => (Driver::Teacher(t.as_mut()), Perception::without_landmarks()),
+    };
+    let options = RunOptions {
+        skill,
+        max_ticks: ticks.unwrap_or(skill.default_ticks()),
+        stop_on_collision: true,
+    };
+    let mut operator = Operator::new(world, arena, &sim, operator_rng).for_skill(skill);
+    let summary = episode::run_watched(
+        &mut sim,
+        &mut driver,
+        &mut perception,
+        &options,
+        Some(&mut operator),
+        index,
+        |_| Ok(()),
+    )
+    .map_err(|e| no_room(world, format!("run {index}: {e}")))?;
+    let moves = std::mem::take(&mut operator.moves);
+    let faulted = match &agent {
+        Agent::Program(p) => p.faulted_ticks() > 0,
+        Agent::Teacher(_) => false,
+    };
+    let mut record = RunRecord {
+        index,
+        seed: own,
+        world: world.name.clone(),
+        start: summary.start,
+        goal: summary.goal,
+        outcome: summary.outcome,
+        success: summary.success,
+        ticks: summary.ticks,
+        interventions: summary.interventions,
+        collisions: summary.collisions as u64,
+        distance: summary.distance,
+    };
+    if faulted {
+        record.outcome = Outcome::Fault;
+        record.success = false;
+    }
+    Ok(Finished {
+        record,
+        summary,
+        sim,
+        moves,
+    })
+}
+
+/// The picture of a finished run, as the paper's Fig. 4: the map, the path, collisions, the
+/// goal ([`crate::svg`]), and where the operator lifted the robot (orange: from a ring, to a
+/// dot) with a caption naming the run.
+pub fn draw(world: &World, f: &Finished) -> String {
+    let mut svg = crate::svg::render(world, &f.sim);
+    let end = "</g>\n</svg>\n";
+    if svg.ends_with(end) {
+        svg.truncate(svg.len() - end.len());
+    }
+    for (a, b) in &f.moves {
+        svg.push_str(&format!(
+            r##"<circle cx="{:.3}" cy="{:.3}" r="0.3" fill="none" stroke="#fb8c00" stroke-width="0.06"/><line x1="{:.3}" y1="{:.3}" x2="{:.3}" y2="{:.3}" stroke="#fb8c00" stroke-width="0.04" stroke-dasharray="0.1 0.08"/><circle cx="{:.3}" cy="{:.3}" r="0.1" fill="#fb8c00"/>"##,
+            a.x, a.y, a.x, a.y, b.x, b.y, b.x, b.y
+        ));
+        svg.push('\n');
+    }
+    let r = &f.record;
+    svg.push_str(&format!(
+        "<title>run {} in {}: {} after {} ticks, {} intervention(s), {} m driven</title>\n",
+        r.index,
+        world.name.replace('&', "&amp;").replace('<', "&lt;"),
+        serde_json::to_value(r.outcome)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_owned))
+            .unwrap_or_default(),
+        r.ticks,
+        r.interventions,
+        r.distance
+    ));
+    svg.push_str(end);
+    svg
+}

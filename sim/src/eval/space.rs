@@ -1,0 +1,277 @@
+//! Where a robot can really be in a world: the [`Arena`] samples the world's static
+//! clearance once on a grid, takes away everything outside the building and every pocket the
+//! robot cannot reach, and keeps the planner and the cells that starts and goals are drawn
+//! from.
+//!
+//! * **Outside**: free space connected (4-connected, through cells more than half a cell from
+//!   any obstacle, so it cannot leak through a wall) to the edge of the world is outside the
+//!   building, as on a floor plan drawn as outlines. A world whose free space is all open to
+//!   its edge (no enclosed space at all: a plaza) is taken as open, and the world's `start`
+//!   regions always count as inside: there the world says otherwise.
+//! * **Eroded and connected**: the robot's centre can be where the clearance is at least
+//!   [`PASS`] (the robot's radius and the goto teacher's most lenient margin); the cells of
+//!   that space split into 8-connected components (no corner cutting, as the planner moves),
+//!   and only the largest, the map's main free component, is kept. Laser-streak cones beyond
+//!   walls, sealed closets and the insides of hollow walls fall away with the rest.
+//! * **Starts and goals** lie in the main component with [`ROOM`] of clearance, so any two are
+//!   reachable from each other by the planner the goto teacher uses.
+
+use crate::geometry::{dist, pt, Aabb};
+use crate::planner::Planner;
+use crate::robot::RADIUS;
+use crate::world::World;
+use crate::world_file::RegionKind;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use trp_runtime::Point;
+
+/// The grid's cell size, metres (the goto teacher plans on the same cells).
+pub const CELL: f64 = 0.1;
+/// Clearance a cell needs to be part of the space the robot moves through, metres from its
+/// centre: the robot's radius and the goto teacher's most lenient margin.
+pub const PASS: f64 = crate::demo::goto::LENIENT_INFLATE;
+/// Clearance of a start or goal, metres from the robot's centre (its radius and 0.15 m).
+pub const ROOM: f64 = RADIUS + 0.15;
+/// Clearance of a start inside a trap (traps are narrow: 0.8 m leaves 0.4 m), metres.
+pub const TRAP_ROOM: f64 = RADIUS + 0.08;
+
+/// The sampled free space of one world; built once per world and shared by every run.
+pub struct Arena {
+    pub planner: Planner,
+    /// Per cell: part of the main free component.
+    main: Vec<bool>,
+    /// The main component's cells with [`ROOM`] of clearance.
+    room: Vec<usize>,
+    /// Cells judged outside the building.
+    pub outside_cells: usize,
+    /// Cells of the eroded space not in the main component (islands, closets, streaks).
+    pub island_cells: usize,
+}
+
+impl Arena {
+    pub fn new(world: &World) -> Arena {
+        let b = world.bounds;
+        let cell = CELL.max((b.width() * b.height() / crate::planner::MAX_CELLS as f64).sqrt());
+        let width = ((b.width() / cell).ceil() as usize).max(1);
+        let height = ((b.height() / cell).ceil() as usize).max(1);
+        let n = width * height;
+        let centre = |k: usize| {
+            pt(
+                b.min.x + ((k % width) as f64 + 0.5) * cell,
+                b.min.y + ((k / width) as f64 + 0.5) * cell,
+            )
+        };
+        // The clearance from static obstacles alone (the bounds are not an obstacle here, so
+        // that free space running off the edge can be seen), zero inside a box or polygon.
+        let raw: Vec<f64> = (0..n)
+            .map(|k| {
+                let p = centre(k);
+                if world.solids.iter().any(|s| s.contains(p)) {
+                    return 0.0;
+                }
+                let mut c = 2.0f64;
+                if let Some(g) = &world.grid {
+                    c = c.min(g.clearance(p));
+                }
+                world.walls.distance(p, c)
+            })
+            .collect();
+        let open = |k: usize| raw[k] > 0.5 * cell;
+        let outside = flood_outside(width, height, &open);
+        let starts: Vec<Aabb> = world
+            .regions_of(RegionKind::Start)
+            .map(|r| r.area)
+            .collect();
+        let enclosed = (0..n).any(|k| open(k) && !outside[k]);
+        let is_outside =
+            |k: usize| enclosed && outside[k] && !starts.iter().any(|a| a.contains(centre(k)));
+        let outside_cells = (0..n).filter(|&k| open(k) && is_outside(k)).count();
+        // The planner's clearance: static obstacles and the bounds, and nothing outside.
+        let clearance: Vec<f32> = (0..n)
+            .map(|k| {
+                if is_outside(k) {
+                    return 0.0;
+                }
+                let p = centre(k);
+                let to_bounds = (p.x - b.min.x)
+                    .min(b.max.x - p.x)
+                    .min(p.y - b.min.y)
+                    .min(b.max.y - p.y)
+                    .max(0.0);
+                raw[k].min(to_bounds) as f32
+            })
+            .collect();
+        let planner = Planner::from_clearance(b.min, cell, width, height, clearance);
+        let (main, total) = main_component(&planner, n);
+        let kept = main.iter().filter(|&&m| m).count();
+        let room = (0..n)
+            .filter(|&k| main[k] && planner.cell_clearance(k) >= ROOM)
+            .collect();
+        Arena {
+            planner,
+            main,
+            room,
+            outside_cells,
+            island_cells: total - kept,
+        }
+    }
+
+    /// Whether `p` lies in the main free component.
+    pub fn in_main(&self, p: Point) -> bool {
+        self.planner.cell_at(p).is_some_and(|k| self.main[k])
+    }
+
+    /// The number of cells starts and goals are drawn from.
+    pub fn room_cells(&self) -> usize {
+        self.room.len()
+    }
+
+    /// A random point of the main component with [`ROOM`] of clearance (checked against the
+    /// exact geometry, not only the grid) that `accept` takes; `None` after many tries.
+    pub fn draw(
+        &self,
+        world: &World,
+        rng: &mut ChaCha8Rng,
+        mut accept: impl FnMut(Point) -> bool,
+    ) -> Option<Point> {
+        if self.room.is_empty() {
+            return None;
+        }
+        let h = 0.5 * self.planner.cell();
+        for _ in 0..4000 {
+            let k = self.room[rng.gen_range(0..self.room.len())];
+            let c = self.planner.cell_centre(k);
+            let p = pt(c.x + rng.gen_range(-h..h), c.y + rng.gen_range(-h..h));
+            if self.in_main(p) && world.place_is_free(p, ROOM) && accept(p) {
+                return Some(p);
+            }
+        }
+        None
+    }
+
+    /// A random point of `area` in the main component with `clearance`.
+    pub fn draw_in(
+        &self,
+        world: &World,
+        area: Aabb,
+        clearance: f64,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Point> {
+        for _ in 0..4000 {
+            let p = pt(
+                rng.gen_range(area.min.x..=area.max.x),
+                rng.gen_range(area.min.y..=area.max.y),
+            );
+            if self.in_main(p) && world.place_is_free(p, clearance) {
+                return Some(p);
+            }
+        }
+        None
+    }
+
+    /// A random point between `near` and `far` metres from `from` in the main component, with
+    /// `clearance`, that `accept` takes (the operator's nearby free pose).
+    pub fn draw_near(
+        &self,
+        world: &World,
+        from: Point,
+        (near, far): (f64, f64),
+        clearance: f64,
+        rng: &mut ChaCha8Rng,
+        mut accept: impl FnMut(Point) -> bool,
+    ) -> Option<Point> {
+        for _ in 0..600 {
+            let r = rng.gen_range(near..far);
+            let a = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let p = pt(from.x + r * a.cos(), from.y + r * a.sin());
+            if self.in_main(p) && world.place_is_free(p, clearance) && accept(p) {
+                return Some(p);
+            }
+        }
+        None
+    }
+
+    /// The straight-line distance from `p` to the nearest main-component cell centre, for
+    /// tests and messages.
+    pub fn distance_to_main(&self, p: Point) -> f64 {
+        let (w, h) = self.planner.dims();
+        (0..w * h)
+            .filter(|&k| self.main[k])
+            .map(|k| dist(self.planner.cell_centre(k), p))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The cells reached from the grid's edge through `open` cells, 4-connected.
+fn flood_outside(width: usize, height: usize, open: &impl Fn(usize) -> bool) -> Vec<bool> {
+    let mut seen = vec![false; width * height];
+    let mut stack = Vec::new();
+    let push = |k: usize, seen: &mut Vec<bool>, stack: &mut Vec<usize>| {
+        if !seen[k] && open(k) {
+            seen[k] = true;
+            stack.push(k);
+        }
+    };
+    for i in 0..width {
+        push(i, &mut seen, &mut stack);
+        push((height - 1) * width + i, &mut seen, &mut stack);
+    }
+    for j in 0..height {
+        push(j * width, &mut seen, &mut stack);
+        push(j * width + width - 1, &mut seen, &mut stack);
+    }
+    while let Some(k) = stack.pop() {
+        let (i, j) = (k % width, k / width);
+        if i > 0 {
+            push(k - 1, &mut seen, &mut stack);
+        }
+        if i + 1 < width {
+            push(k + 1, &mut seen, &mut stack);
+        }
+        if j > 0 {
+            push(k - width, &mut seen, &mut stack);
+        }
+        if j + 1 < height {
+            push(k + width, &mut seen, &mut stack);
+        }
+    }
+    seen
+}
+
+/// The largest 8-connected component of cells with [`PASS`] of clearance (moving as the
+/// planner moves), and how many such cells there are in all.
+fn main_component(planner: &Planner, n: usize) -> (Vec<bool>, usize) {
+    let passable = |k: usize| planner.cell_clearance(k) >= PASS;
+    let mut label = vec![u32::MAX; n];
+    let mut sizes: Vec<usize> = Vec::new();
+    let mut queue = std::collections::VecDeque::new();
+    let mut total = 0;
+    for s in 0..n {
+        if label[s] != u32::MAX || !passable(s) {
+            continue;
+        }
+        let id = sizes.len() as u32;
+        label[s] = id;
+        queue.push_back(s);
+        let mut size = 0;
+        while let Some(k) = queue.pop_front() {
+            size += 1;
+            for (nk, _) in planner.neighbours(k, &passable) {
+                if label[nk] == u32::MAX {
+                    label[nk] = id;
+                    queue.push_back(nk);
+                }
+            }
+        }
+        total += size;
+        sizes.push(size);
+    }
+    // The largest; ties go to the first found, so the choice is deterministic.
+    let best = sizes
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))
+        .map(|(i, _)| i as u32);
+    let main = label.iter().map(|&l| Some(l) == best).collect();
+    (main, total)
+}
