@@ -3,6 +3,7 @@
 
 mod demo;
 mod diagnostics;
+mod eval;
 mod examples;
 mod hostile;
 mod output;

@@ -17,4 +17,4 @@ walls:
   - {from: [8, 4.6], to: [10, 4.6]}
   - {from: [8, 5.4], to: [10, 5.4]}
 regions:
-  - {name: east dead end, kind: trap, min: [8.2, 4.6], max: [10, 5.4], heading_deg: 0}
+  - {name: east dead end, kind: trap, min: [8.0, 4.6], max: [10, 5.4], heading_deg: 0}

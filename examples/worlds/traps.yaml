@@ -18,7 +18,7 @@ walls:
 boxes:
   - {center: [6, 5.5], size: [1.0, 1.0]}
 regions:
-  - {name: north trap, kind: trap, min: [3.0, 8.2], max: [3.8, 10], heading_deg: 90}
-  - {name: east trap, kind: trap, min: [10.2, 4.0], max: [12, 4.8], heading_deg: 0}
-  - {name: south trap, kind: trap, min: [7.0, 0], max: [7.8, 1.8], heading_deg: -90}
+  - {name: north trap, kind: trap, min: [3.0, 8.0], max: [3.8, 10], heading_deg: 90}
+  - {name: east trap, kind: trap, min: [10.0, 4.0], max: [12, 4.8], heading_deg: 0}
+  - {name: south trap, kind: trap, min: [7.0, 0], max: [7.8, 2.0], heading_deg: -90}
   - {name: room, kind: start, min: [1, 1], max: [9, 7]}

@@ -23,7 +23,7 @@ use trp_runtime::{Action, Controller, Decision, Point, Pose, State};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
-    /// The task was achieved (goto: within the goal tolerance; orient: facing the goal within
+    /// The task was achieved (goto: within the goal tolerance and stopped; orient: facing the goal within
     /// [`FACING_TOLERANCE`] and stopped (or answering `nil`); leave_trap: the robot's disc
     /// wholly out of the trap region; follow: the leader walked [`FOLLOW_DISTANCE`] with the
     /// follower in the band all the way).
@@ -257,7 +257,11 @@ fn achieved(
     let here = pt(p.x, p.y);
     match skill {
         Skill::Wander => false,
-        Skill::Goto => sim.goal().is_some_and(|g| dist(g, here) <= GOAL_TOLERANCE),
+        // Reached and stopped there (a robot that drives past the goal has not reached it).
+        Skill::Goto => {
+            sim.goal().is_some_and(|g| dist(g, here) <= GOAL_TOLERANCE)
+                && matches!(action, Action::Stop | Action::Nil)
+        }
         Skill::Orient => sim.goal().is_some_and(|g| {
             let err = normalize_angle((g.y - p.y).atan2(g.x - p.x) - p.theta);
             err.abs() <= FACING_TOLERANCE && matches!(action, Action::Stop | Action::Nil)

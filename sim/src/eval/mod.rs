@@ -540,3 +540,107 @@ pub fn draw(world: &World, f: &Finished) -> String {
     svg.push_str(end);
     svg
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::{Path, PathBuf};
+
+    fn example(name: &str) -> World {
+        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/worlds").join(name);
+        World::load(&p).unwrap()
+    }
+
+    #[test]
+    fn orient_starts_are_off_the_goal_bearing_and_goto_goals_far_enough() {
+        let w = example("office.yaml");
+        let a = Arena::new(&w);
+        for i in 0..200 {
+            let mut rng = ChaCha8Rng::seed_from_u64(run_seed(4, i));
+            let s = draw_setup(&w, &a, Skill::Orient, &mut rng).unwrap();
+            let g = s.goal.unwrap();
+            let err = trp_runtime::nav::normalize_angle(
+                (g.y - s.start.y).atan2(g.x - s.start.x) - s.start.theta,
+            );
+            assert!(err.abs() >= ORIENT_MIN_ERROR - 1e-9, "run {i}: {err}");
+            let s = draw_setup(&w, &a, Skill::Goto, &mut rng).unwrap();
+            let (p, g) = (pt(s.start.x, s.start.y), s.goal.unwrap());
+            assert!(dist(p, g) >= GOTO_MIN_DISTANCE && a.in_main(p) && a.in_main(g));
+        }
+    }
+
+    #[test]
+    fn follow_starts_vary_behind_the_leader_within_the_band() {
+        let w = example("leader_corridor.yaml");
+        let a = Arena::new(&w);
+        let mut starts = Vec::new();
+        for i in 0..50 {
+            let mut rng = ChaCha8Rng::seed_from_u64(run_seed(9, i));
+            let s = draw_setup(&w, &a, Skill::Follow, &mut rng).unwrap();
+            let (lp, _) = s.leader.unwrap();
+            let gap = dist(lp, pt(s.start.x, s.start.y));
+            assert!(
+                gap >= episode::FOLLOW_NEAR && gap <= FOLLOW_BEHIND.1 + 1e-9,
+                "{gap}"
+            );
+            starts.push((s.start.x * 10.0).round() as i64);
+        }
+        starts.sort_unstable();
+        starts.dedup();
+        assert!(starts.len() > 30, "starts hardly vary: {starts:?}");
+    }
+
+    /// leave_trap's program goal (`nothing within 0.8 m`, examples/nav/leave_trap.trp) can
+    /// hold only where the task's test (the robot wholly out of the trap) holds: anywhere the
+    /// robot's disc overlaps a trap, an obstacle is within 0.8 m.
+    #[test]
+    fn leave_traps_program_goal_implies_the_robot_is_wholly_out() {
+        for name in ["traps.yaml", "maze.yaml", "trap_alcoves.yaml"] {
+            let w = example(name);
+            for t in w.regions_of(RegionKind::Trap) {
+                let a = t.area;
+                let steps = 40;
+                for i in 0..=steps {
+                    for j in 0..=steps {
+                        let p = pt(
+                            a.min.x - RADIUS + (a.width() + 2.0 * RADIUS) * i as f64 / steps as f64,
+                            a.min.y - RADIUS + (a.height() + 2.0 * RADIUS) * j as f64 / steps as f64,
+                        );
+                        if a.distance_to(p) > RADIUS || !w.place_is_free(p, RADIUS) {
+                            continue;
+                        }
+                        assert!(
+                            w.clearance(p, 2.0) <= 0.8,
+                            "{name} {}: {p:?} overlaps the trap with {} m clear",
+                            t.name,
+                            w.clearance(p, 2.0)
+                        );
+                    }
+                }
+            }
+        }
+        let _ = Path::new("");
+    }
+
+    #[test]
+    fn a_stuck_robot_is_lifted_but_never_out_of_a_trap() {
+        let w = Arc::new(example("traps.yaml"));
+        let a = Arena::new(&w);
+        let mut rng = ChaCha8Rng::seed_from_u64(run_seed(1, 0));
+        let s = draw_setup(&w, &a, Skill::LeaveTrap, &mut rng).unwrap();
+        let mut sim = Sim::new(Arc::clone(&w), s.start, None, &mut rng);
+        let mut op = Operator::new(&w, &a, &sim, crate::rng::split(&mut rng))
+            .for_skill(Skill::LeaveTrap);
+        let trap = op.trap.unwrap();
+        let mut lifted = 0;
+        for _ in 0..(3 * STUCK_TICKS + 3) {
+            sim.step(trp_runtime::Action::Stop);
+            if op.watch(&mut sim) {
+                lifted += 1;
+                let p = sim.pose();
+                assert!(trap.distance_to(pt(p.x, p.y)) <= RADIUS, "lifted out: {p:?}");
+            }
+        }
+        assert_eq!(lifted, 3, "one intervention every {STUCK_TICKS} ticks");
+    }
+}

@@ -275,3 +275,93 @@ fn main_component(planner: &Planner, n: usize) -> (Vec<bool>, usize) {
     let main = label.iter().map(|&l| Some(l) == best).collect();
     (main, total)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn world(text: &str) -> World {
+        World::from_text(Path::new("test.yaml"), text).unwrap()
+    }
+
+    /// A building drawn as outlines on a larger sheet: a 10 x 8 m outer wall with a door-less
+    /// hollow wall (two lines 0.3 m apart) across it, a sealed 1 m closet, and a box.
+    const PLAN: &str = r#"
+name: plan
+bounds: {min: [0, 0], max: [20, 16]}
+walls:
+  - {from: [5, 4], to: [15, 4]}
+  - {from: [15, 4], to: [15, 12]}
+  - {from: [15, 12], to: [5, 12]}
+  - {from: [5, 12], to: [5, 4]}
+  # a hollow wall: a thin closed strip across the building, with a 1.2 m gap to pass
+  - {from: [10, 4], to: [10, 9]}
+  - {from: [10.3, 4], to: [10.3, 9]}
+  - {from: [10, 9], to: [10.3, 9]}
+  # a sealed closet
+  - {from: [6, 10], to: [7, 10]}
+  - {from: [7, 10], to: [7, 11]}
+  - {from: [7, 11], to: [6, 11]}
+  - {from: [6, 11], to: [6, 10]}
+boxes:
+  - {center: [12.5, 6], size: [1.2, 1.2]}
+"#;
+
+    #[test]
+    fn the_outside_hollow_walls_closets_and_boxes_are_no_place_to_start() {
+        let w = world(PLAN);
+        let a = Arena::new(&w);
+        assert!(a.outside_cells > 1000, "{}", a.outside_cells);
+        assert!(a.in_main(pt(7.5, 6.0)), "the building's inside");
+        assert!(a.in_main(pt(12.0, 10.0)), "beyond the hollow wall, through the gap");
+        for (p, what) in [
+            (pt(2.0, 2.0), "outside the building"),
+            (pt(18.0, 14.0), "outside the building"),
+            (pt(10.15, 6.0), "inside the hollow wall"),
+            (pt(6.5, 10.5), "inside the sealed closet"),
+            (pt(12.5, 6.0), "inside the box"),
+        ] {
+            assert!(!a.in_main(p), "{what} {p:?}");
+        }
+        let mut rng = crate::rng::episode_rng(1, 0);
+        for _ in 0..300 {
+            let p = a.draw(&w, &mut rng, |_| true).unwrap();
+            assert!(p.x > 5.25 && p.x < 14.75 && p.y > 4.25 && p.y < 11.75, "{p:?}");
+            assert!(w.place_is_free(p, ROOM) && !(p.x > 9.9 && p.x < 10.4 && p.y < 9.1));
+        }
+    }
+
+    #[test]
+    fn an_open_world_is_all_inside_and_start_regions_say_otherwise() {
+        // Nothing enclosed: free space open to the edge is the world (a plaza).
+        let open = world("name: open\nbounds: {min: [0, 0], max: [10, 10]}\nboxes:\n  - {center: [5, 5], size: [1, 1]}\n");
+        let a = Arena::new(&open);
+        assert_eq!(a.outside_cells, 0);
+        assert!(a.in_main(pt(2.0, 2.0)));
+        // A start region outside the building keeps that part.
+        let with_start = format!(
+            "{PLAN}regions:\n  - {{name: yard, kind: start, min: [0.5, 0.5], max: [19.5, 3.5]}}\n"
+        );
+        let plain = Arena::new(&world(PLAN)).outside_cells;
+        let yard = Arena::new(&world(&with_start)).outside_cells;
+        // The yard (19 x 3 m, some 5,700 cells) is no longer outside.
+        assert!(yard + 5000 < plain, "{yard} vs {plain}");
+    }
+
+    #[test]
+    fn every_start_and_goal_of_a_world_is_reachable_from_every_other() {
+        let w = world(PLAN);
+        let a = Arena::new(&w);
+        let mut rng = crate::rng::episode_rng(2, 0);
+        let pts: Vec<Point> = (0..8).map(|_| a.draw(&w, &mut rng, |_| true).unwrap()).collect();
+        for &p in &pts {
+            for &q in &pts {
+                assert!(
+                    a.planner.plan(p, q, PASS, RADIUS + 0.01, &[]).is_some(),
+                    "{p:?} to {q:?}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,291 @@
+//! End-to-end tests of `trp eval`: controllers that cannot do a task fail it on every world
+//! (spinning, driving straight ahead, stopping at once), the teachers succeed on every world
+//! of their task, runs replay byte for byte whatever the threads, the JSON validates against
+//! the schema the book documents, four merged shards equal one whole run, and bad command
+//! lines and inputs exit 2 and 1 with messages that say why.
+//!
+//! CI time matters: few runs, short episodes; the 100-run tables come from a release run (the
+//! command is in book/src/reference/eval.md).
+
+use crate::support::{real_data, root, trp};
+use std::path::Path;
+use std::process::Command;
+
+const TASKS: [&str; 5] = ["wander", "orient", "leave_trap", "follow", "goto"];
+
+fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The worlds of every split made for `task`, as files (the real-data ones only when the data
+/// is there).
+fn task_worlds(task: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(root().join("examples/worlds/manifest.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let have_real = v["worlds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w["real_data"] == true)
+        && real_data().is_some();
+    v["worlds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| {
+            w["skills"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|s| s == task)
+                && (w["real_data"] != true || have_real)
+        })
+        .map(|w| format!("examples/worlds/{}", w["file"].as_str().unwrap()))
+        .collect()
+}
+
+/// Run `trp eval` and return its JSON report.
+fn eval(extra: &[&str], task: &str, worlds: &[String], runs: usize) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("out.json");
+    let runs = runs.to_string();
+    let mut args = vec![
+        "eval",
+        "--task",
+        task,
+        "--runs",
+        &runs,
+        "--json",
+        json.to_str().unwrap(),
+        "--worlds",
+    ];
+    args.extend(worlds.iter().map(String::as_str));
+    args.extend_from_slice(extra);
+    let o = trp(&args);
+    assert!(o.status.success(), "trp {args:?}: {}", stderr(&o));
+    serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+}
+
+fn program(dir: &Path, name: &str, rules: &str) -> String {
+    let p = dir.join(format!("{name}.trp"));
+    std::fs::write(
+        &p,
+        format!("use nav::{{State}};\n\ntrp {name}(S: State) -> Action {{\n    {rules}\n}}\n"),
+    )
+    .unwrap();
+    p.to_str().unwrap().to_owned()
+}
+
+/// Every world row of the report has no success.
+fn fails_everywhere(report: &serde_json::Value, what: &str) {
+    let task = &report["tasks"][0];
+    for w in task["worlds"].as_array().unwrap() {
+        assert!(w["runs"].as_u64().unwrap() > 0, "{what}: {w}");
+        assert_eq!(w["success"], 0, "{what} succeeded: {w}");
+    }
+}
+
+#[test]
+fn spinning_on_the_spot_fails_wander_on_every_world() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = program(dir.path(), "spin", "turn_left.");
+    let worlds = task_worlds("wander");
+    let r = eval(
+        &["--program", &p, "--trp", "spin", "--ticks", "200"],
+        "wander",
+        &worlds,
+        2 * worlds.len(),
+    );
+    fails_everywhere(&r, "turn_left at wander");
+    for run in r["runs"].as_array().unwrap() {
+        assert!(
+            ["idle", "stuck"].contains(&run["outcome"].as_str().unwrap()),
+            "{run}"
+        );
+    }
+}
+
+#[test]
+fn driving_straight_on_and_stopping_at_once_fail_every_task_on_every_world() {
+    let dir = tempfile::tempdir().unwrap();
+    let fwd = program(dir.path(), "ahead", "go_fwd.");
+    let stop = program(dir.path(), "halt", "stop.");
+    for task in TASKS {
+        let worlds = task_worlds(task);
+        for (p, name) in [(&fwd, "ahead"), (&stop, "halt")] {
+            let r = eval(
+                &["--program", p, "--trp", name, "--seed", "3"],
+                task,
+                &worlds,
+                worlds.len(),
+            );
+            fails_everywhere(&r, &format!("{name} at {task}"));
+        }
+    }
+}
+
+#[test]
+fn teachers_succeed_on_every_world_of_their_task() {
+    // The full >= 99% figure per world comes from a release run of 100+ runs per world
+    // (BENCHMARKS.md); here a few runs per world, every one of which must succeed.
+    for task in TASKS {
+        let worlds = task_worlds(task);
+        let r = eval(&["--demo", task, "--seed", "11"], task, &worlds, 2 * worlds.len());
+        for w in r["tasks"][0]["worlds"].as_array().unwrap() {
+            assert_eq!(w["success"], w["runs"], "demo {task}: {w}");
+        }
+    }
+}
+
+fn run_json(args: &[&str], threads: &str) -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("out.json");
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend_from_slice(&["--json", json.to_str().unwrap()]);
+    let o = Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args(&all)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::read(json).unwrap()
+}
+
+const GOTO_RUN: [&str; 13] = [
+    "eval",
+    "--task",
+    "goto",
+    "--demo",
+    "goto",
+    "--worlds",
+    "examples/worlds/office.yaml",
+    "examples/worlds/people_hall.yaml",
+    "--runs",
+    "6",
+    "--seed",
+    "5",
+    "--ticks=800",
+];
+
+#[test]
+fn runs_replay_byte_for_byte_whatever_the_threads_and_validate_against_the_schema() {
+    let one = run_json(&GOTO_RUN, "1");
+    let two = run_json(&GOTO_RUN, "2");
+    assert_eq!(one, two, "the report depends on the thread count");
+    assert_eq!(one, run_json(&GOTO_RUN, "2"));
+    let schema_text =
+        std::fs::read_to_string(root().join("book/src/reference/eval.schema.json")).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(&schema_text).unwrap();
+    let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
+    let report: serde_json::Value = serde_json::from_slice(&one).unwrap();
+    let errors: Vec<String> = validator
+        .iter_errors(&report)
+        .map(|e| format!("{} at {}", e, e.instance_path))
+        .collect();
+    assert!(errors.is_empty(), "{errors:#?}");
+    assert_eq!(report["runs"].as_array().unwrap().len(), 6);
+    // The schema has teeth: a report without `ci95` or with a rate above 1 is refused.
+    let mut bad = report.clone();
+    bad["tasks"][0].as_object_mut().unwrap().remove("ci95");
+    assert!(!validator.is_valid(&bad));
+    let mut bad = report.clone();
+    bad["tasks"][0]["rate"] = serde_json::json!(1.5);
+    assert!(!validator.is_valid(&bad));
+}
+
+#[test]
+fn four_merged_shards_equal_one_whole_run_byte_for_byte() {
+    let whole = run_json(&GOTO_RUN, "2");
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    // Given out of order, as a scheduler finishes them.
+    for k in [3, 1, 4, 2] {
+        let shard = format!("--shard={k}/4");
+        let mut args: Vec<&str> = GOTO_RUN.to_vec();
+        args.push(&shard);
+        let bytes = run_json(&args, "1");
+        let f = dir.path().join(format!("shard-{k}.json"));
+        std::fs::write(&f, bytes).unwrap();
+        files.push(f.to_str().unwrap().to_owned());
+    }
+    let merged = dir.path().join("merged.json");
+    let mut args = vec!["eval", "merge", "-o", merged.to_str().unwrap()];
+    args.extend(files.iter().map(String::as_str));
+    let o = trp(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&merged).unwrap(), whole);
+    // Three of four shards are not the whole experiment.
+    let o = trp(&["eval", "merge", &files[0], &files[1], &files[2]]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("missing"), "{}", stderr(&o));
+}
+
+#[test]
+fn sample_runs_are_drawn_and_bad_command_lines_and_inputs_say_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("svg");
+    let o = trp(&[
+        "eval",
+        "--task",
+        "wander",
+        "--demo",
+        "wander",
+        "--worlds",
+        "examples/worlds/office.yaml",
+        "--runs",
+        "2",
+        "--ticks",
+        "100",
+        "--svg-dir",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("| wander | demo wander (cautious) | 2 |"), "{out}");
+    let drawn: Vec<_> = std::fs::read_dir(&svg).unwrap().collect();
+    assert_eq!(drawn.len(), 2);
+    // Usage errors exit 2.
+    for bad in [
+        vec!["eval", "--task", "wander", "--demo", "wander", "--runs", "2"],
+        vec!["eval", "--task", "fly", "--demo", "wander", "--worlds", "x", "--runs", "2"],
+        vec![
+            "eval", "--task", "wander", "--demo", "wander", "--worlds", "x", "--runs", "0",
+        ],
+        vec![
+            "eval", "--task", "wander", "--demo", "wander", "--worlds", "x", "--runs", "2",
+            "--shard", "5/4",
+        ],
+    ] {
+        let o = trp(&bad);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+    }
+    // Errors in the inputs exit 1 and name the file.
+    let o = trp(&[
+        "eval",
+        "--task",
+        "leave_trap",
+        "--demo",
+        "leave_trap",
+        "--worlds",
+        "examples/worlds/office.yaml",
+        "--runs",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("office.yaml") && stderr(&o).contains("trap"),
+        "{}",
+        stderr(&o)
+    );
+    let o = trp(&[
+        "eval", "--task", "wander", "--demo", "wander", "--worlds", "nowhere.yaml", "--runs", "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("nowhere.yaml"), "{}", stderr(&o));
+    let not_json = dir.path().join("bad.json");
+    std::fs::write(&not_json, "{\"tasks\": 3}").unwrap();
+    let o = trp(&["eval", "merge", not_json.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("bad.json"), "{}", stderr(&o));
+}
