@@ -40,6 +40,11 @@ pub struct Mover {
 }
 
 impl Mover {
+    /// The waypoint of its path it walks towards (`None` for a random walker).
+    pub fn next_waypoint(&self) -> Option<usize> {
+        matches!(self.spec.motion, Motion::Path { .. }).then_some(self.next)
+    }
+
     pub fn disc(&self) -> Disc {
         Disc {
             center: self.pos,
