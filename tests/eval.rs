@@ -33,11 +33,7 @@ fn task_worlds(task: &str) -> Vec<String> {
         .unwrap()
         .iter()
         .filter(|w| {
-            w["skills"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .any(|s| s == task)
+            w["skills"].as_array().unwrap().iter().any(|s| s == task)
                 && (w["real_data"] != true || have_real)
         })
         .map(|w| format!("examples/worlds/{}", w["file"].as_str().unwrap()))
@@ -130,7 +126,12 @@ fn teachers_succeed_on_every_world_of_their_task() {
     // (BENCHMARKS.md); here a few runs per world, every one of which must succeed.
     for task in TASKS {
         let worlds = task_worlds(task);
-        let r = eval(&["--demo", task, "--seed", "11"], task, &worlds, 2 * worlds.len());
+        let r = eval(
+            &["--demo", task, "--seed", "11"],
+            task,
+            &worlds,
+            2 * worlds.len(),
+        );
         for w in r["tasks"][0]["worlds"].as_array().unwrap() {
             assert_eq!(w["success"], w["runs"], "demo {task}: {w}");
         }
@@ -242,13 +243,20 @@ fn sample_runs_are_drawn_and_bad_command_lines_and_inputs_say_why() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("| wander | demo wander (cautious) | 2 |"), "{out}");
+    assert!(
+        out.contains("| wander | demo wander (cautious) | 2 |"),
+        "{out}"
+    );
     let drawn: Vec<_> = std::fs::read_dir(&svg).unwrap().collect();
     assert_eq!(drawn.len(), 2);
     // Usage errors exit 2.
     for bad in [
-        vec!["eval", "--task", "wander", "--demo", "wander", "--runs", "2"],
-        vec!["eval", "--task", "fly", "--demo", "wander", "--worlds", "x", "--runs", "2"],
+        vec![
+            "eval", "--task", "wander", "--demo", "wander", "--runs", "2",
+        ],
+        vec![
+            "eval", "--task", "fly", "--demo", "wander", "--worlds", "x", "--runs", "2",
+        ],
         vec![
             "eval", "--task", "wander", "--demo", "wander", "--worlds", "x", "--runs", "0",
         ],
@@ -279,7 +287,15 @@ fn sample_runs_are_drawn_and_bad_command_lines_and_inputs_say_why() {
         stderr(&o)
     );
     let o = trp(&[
-        "eval", "--task", "wander", "--demo", "wander", "--worlds", "nowhere.yaml", "--runs", "1",
+        "eval",
+        "--task",
+        "wander",
+        "--demo",
+        "wander",
+        "--worlds",
+        "nowhere.yaml",
+        "--runs",
+        "1",
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("nowhere.yaml"), "{}", stderr(&o));

@@ -16,8 +16,8 @@
 
 use std::collections::VecDeque;
 use trp_runtime::landmarks::LandmarkParams;
-use trp_runtime::tracker::Tracker;
 use trp_runtime::trace::{RawRecord, TraceRecord};
+use trp_runtime::tracker::Tracker;
 use trp_runtime::{Action, LandmarkKind, Point, Scan, State};
 
 /// Options of the abstraction, with the documented defaults.

@@ -168,7 +168,12 @@ pub fn extract_into(
         &mut scratch.breaks,
         out,
     );
-    clusters(&scratch.points, &scratch.breaks, wraps, &mut scratch.clusters);
+    clusters(
+        &scratch.points,
+        &scratch.breaks,
+        wraps,
+        &mut scratch.clusters,
+    );
     fit_walls(scratch, params);
     for seg in &scratch.segments {
         let nearest = nearest_point_on_segment(seg.start, seg.end);
@@ -371,7 +376,10 @@ fn obstacles(scratch: &mut Scratch, params: &LandmarkParams, out: &mut Vec<Landm
         candidates.sort_unstable_by_key(|&(_, c)| c);
     }
     for &(_, c) in candidates.iter() {
-        if let Some(near) = clusters.get(c).and_then(|cl| points.get(cl.nearest).map(|p| (cl, p))) {
+        if let Some(near) = clusters
+            .get(c)
+            .and_then(|cl| points.get(cl.nearest).map(|p| (cl, p)))
+        {
             out.push(Landmark {
                 dist: near.1.range,
                 angle: near.1.angle,

@@ -155,7 +155,11 @@ impl Tracker {
             .frames
             .iter()
             .rposition(|f| f.t <= t - self.params.baseline);
-        old_enough.or(if self.frames.is_empty() { None } else { Some(0) })
+        old_enough.or(if self.frames.is_empty() {
+            None
+        } else {
+            Some(0)
+        })
     }
 
     fn remember(&mut self, t: f64, pose: Pose, scan: &Scan) {
@@ -214,7 +218,11 @@ impl Tracker {
         self.evidence.clear();
         for pt in points.iter() {
             let entered = in_free_space(&old.scan, to_old.apply(pt.p), p.margin);
-            let follows = || self.vacated.iter().any(|v| (v - pt.p).norm_squared() <= gate2);
+            let follows = || {
+                self.vacated
+                    .iter()
+                    .any(|v| (v - pt.p).norm_squared() <= gate2)
+            };
             let candidate = entered || follows();
             let static_surface = || {
                 self.reference

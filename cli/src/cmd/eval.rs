@@ -54,7 +54,11 @@ pub struct Args {
     #[arg(long, value_name = "W", num_args = 1.., required = true)]
     pub worlds: Vec<String>,
     /// The manifest the sets come from.
-    #[arg(long, value_name = "FILE", default_value = "examples/worlds/manifest.json")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        default_value = "examples/worlds/manifest.json"
+    )]
     pub manifest: PathBuf,
     /// Runs in all, dealt round-robin over the worlds.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000), required = true)]
@@ -209,56 +213,58 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     // The driver: a program compiled once and interpreted afresh in every run, or a teacher.
-    let (agent, driver): (Box<dyn Fn(rand_chacha::ChaCha8Rng) -> trp_sim::error::Result<Agent> + Sync>, String) =
-        match (&args.program, args.demo) {
-            (Some(path), _) => {
-                let name = args.trp.clone().unwrap_or_default();
-                let compilation = trp_compiler::compile_files(std::slice::from_ref(path));
-                eprint!(
-                    "{}",
-                    compilation.render(std::io::stderr().is_terminal(), MessageFormat::Human)
+    let (agent, driver): (
+        Box<dyn Fn(rand_chacha::ChaCha8Rng) -> trp_sim::error::Result<Agent> + Sync>,
+        String,
+    ) = match (&args.program, args.demo) {
+        (Some(path), _) => {
+            let name = args.trp.clone().unwrap_or_default();
+            let compilation = trp_compiler::compile_files(std::slice::from_ref(path));
+            eprint!(
+                "{}",
+                compilation.render(std::io::stderr().is_terminal(), MessageFormat::Human)
+            );
+            let Some(program) = compilation.program else {
+                return Ok(ExitCode::from(1));
+            };
+            let Some(top) = program.trp_by_name(&name) else {
+                let have: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
+                bail!(
+                    "{}: no TRP named `{name}` (the program has: {})",
+                    path.display(),
+                    have.join(", ")
                 );
-                let Some(program) = compilation.program else {
-                    return Ok(ExitCode::from(1));
-                };
-                let Some(top) = program.trp_by_name(&name) else {
-                    let have: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
-                    bail!(
-                        "{}: no TRP named `{name}` (the program has: {})",
-                        path.display(),
-                        have.join(", ")
-                    );
-                };
-                // Fail now, not in every run, if the interpreter refuses it.
-                let program = Arc::new(program);
-                Interpreter::new(Arc::clone(&program), top)?;
-                let file = path
-                    .file_name()
-                    .map(|f| f.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                (
-                    Box::new(move |_rng| {
-                        let i = Interpreter::new(Arc::clone(&program), top)
-                            .map_err(|e| trp_sim::SimError::NoRoom(e.to_string()))?;
-                        Ok(Agent::Program(Box::new(Interpreted(i))))
-                    }),
-                    format!("trp {name} ({file})"),
-                )
-            }
-            (None, Some(skill)) => {
-                let style = args.style;
-                let label = if skill == Skill::Wander {
-                    format!("demo wander ({})", style.name())
-                } else {
-                    format!("demo {}", skill.name())
-                };
-                (
-                    Box::new(move |rng| Ok(Agent::Teacher(demonstrator(skill, style, rng)))),
-                    label,
-                )
-            }
-            (None, None) => bail!("give --program and --trp, or --demo"),
-        };
+            };
+            // Fail now, not in every run, if the interpreter refuses it.
+            let program = Arc::new(program);
+            Interpreter::new(Arc::clone(&program), top)?;
+            let file = path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            (
+                Box::new(move |_rng| {
+                    let i = Interpreter::new(Arc::clone(&program), top)
+                        .map_err(|e| trp_sim::SimError::NoRoom(e.to_string()))?;
+                    Ok(Agent::Program(Box::new(Interpreted(i))))
+                }),
+                format!("trp {name} ({file})"),
+            )
+        }
+        (None, Some(skill)) => {
+            let style = args.style;
+            let label = if skill == Skill::Wander {
+                format!("demo wander ({})", style.name())
+            } else {
+                format!("demo {}", skill.name())
+            };
+            (
+                Box::new(move |rng| Ok(Agent::Teacher(demonstrator(skill, style, rng)))),
+                label,
+            )
+        }
+        (None, None) => bail!("give --program and --trp, or --demo"),
+    };
     let experiment = Experiment {
         task: task.name().into(),
         driver,
@@ -384,11 +390,8 @@ fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     let merged = Report::merge(&parts).map_err(|e| anyhow::anyhow!(e))?;
     match &args.output {
         Some(out) => {
-            let inputs: Vec<(&str, &Path)> = args
-                .inputs
-                .iter()
-                .map(|p| ("input", p.as_path()))
-                .collect();
+            let inputs: Vec<(&str, &Path)> =
+                args.inputs.iter().map(|p| ("input", p.as_path())).collect();
             output::refuse_same_file(out, "--output", &inputs)?;
             output::write_file(out, merged.to_json())?;
             output::print(merged.markdown())?;

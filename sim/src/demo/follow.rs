@@ -14,13 +14,13 @@ use trp_runtime::nav::normalize_angle;
 use trp_runtime::{Action, Controller, Decision, Point, State};
 
 /// The follower drives on while the leader is farther than this along its trail, metres.
-pub const KEEP: f64 = 1.3;
+pub const KEEP: f64 = 0.9;
 /// ... and waits while it is nearer than this in a straight line, metres (centre to centre).
-pub const NEAR: f64 = 1.0;
+pub const NEAR: f64 = 0.75;
 /// Bearing error that makes the follower turn, radians.
 pub const AIM: f64 = 0.3;
 /// How far along the trail the steering point lies, metres.
-pub const LOOKAHEAD: f64 = 0.5;
+pub const LOOKAHEAD: f64 = 0.8;
 /// A crumb is dropped when the leader is this far from the last one, metres.
 pub const CRUMB: f64 = 0.05;
 

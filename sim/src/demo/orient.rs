@@ -12,6 +12,13 @@ use trp_runtime::{Action, Controller, Decision, State};
 pub const SAFE_LINE: f64 = 1.5;
 /// Room around the robot for the zone to be safe, metres from its centre.
 pub const SAFE_ROOM: f64 = 0.5;
+/// Seconds of wandering after which the zone may be smaller ([`RELAXED_ROOM`],
+/// [`RELAXED_LINE`]).
+pub const PATIENT_S: f64 = 20.0;
+/// The smaller zone's room, metres from the robot's centre.
+pub const RELAXED_ROOM: f64 = 0.38;
+/// The smaller zone's clear line towards the goal, metres.
+pub const RELAXED_LINE: f64 = 0.8;
 /// The heading error a person accepts as "facing the goal", radians (about 6 deg).
 pub const FACING: f64 = 0.1;
 
@@ -42,8 +49,15 @@ pub fn in_safe_zone(sim: &Sim) -> bool {
         return true;
     }
     let dir = pt((goal.x - p.x) / to_goal, (goal.y - p.y) / to_goal);
-    let need = SAFE_LINE.min(to_goal);
-    sim.world().clearance(here, SAFE_ROOM) >= SAFE_ROOM && sim.cast(here, dir, need) >= need
+    // Wandering long without finding such a zone (narrow aisles), a person settles for less:
+    // room to turn with a margin and a short clear line.
+    let (room, line) = if sim.time() > PATIENT_S {
+        (RELAXED_ROOM, RELAXED_LINE)
+    } else {
+        (SAFE_ROOM, SAFE_LINE)
+    };
+    let need = line.min(to_goal);
+    sim.world().clearance(here, room) >= room && sim.cast(here, dir, need) >= need
 }
 
 impl Teacher for Orient {

@@ -214,11 +214,7 @@ fn follow_setup(world: &World, rng: &mut ChaCha8Rng) -> Result<Setup> {
     let total: f64 = lengths.iter().sum();
     let (back_min, back_max) = FOLLOW_BEHIND;
     let need = episode::FOLLOW_DISTANCE + 1.0;
-    let latest = if *looped {
-        total / 2.0
-    } else {
-        total - need
-    };
+    let latest = if *looped { total / 2.0 } else { total - need };
     if latest < back_max {
         return Err(no_room(
             world,
@@ -301,7 +297,10 @@ impl<'a> Operator<'a> {
             .regions_of(RegionKind::Trap)
             .find(|r| r.area.contains(here))
             .map(|r| r.area);
-        let field = sim.goal().map(|g| arena.planner.distance_field(g, space::PASS));
+        // Through every cell the robot fits in, so that no place it can be is without a distance.
+        let field = sim
+            .goal()
+            .map(|g| arena.planner.distance_field(g, RADIUS + 0.01));
         let mut op = Operator {
             world,
             arena,
@@ -547,7 +546,9 @@ mod tests {
     use std::path::{Path, PathBuf};
 
     fn example(name: &str) -> World {
-        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/worlds").join(name);
+        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../examples/worlds")
+            .join(name);
         World::load(&p).unwrap()
     }
 
@@ -604,7 +605,8 @@ mod tests {
                     for j in 0..=steps {
                         let p = pt(
                             a.min.x - RADIUS + (a.width() + 2.0 * RADIUS) * i as f64 / steps as f64,
-                            a.min.y - RADIUS + (a.height() + 2.0 * RADIUS) * j as f64 / steps as f64,
+                            a.min.y - RADIUS
+                                + (a.height() + 2.0 * RADIUS) * j as f64 / steps as f64,
                         );
                         if a.distance_to(p) > RADIUS || !w.place_is_free(p, RADIUS) {
                             continue;
@@ -629,8 +631,8 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(run_seed(1, 0));
         let s = draw_setup(&w, &a, Skill::LeaveTrap, &mut rng).unwrap();
         let mut sim = Sim::new(Arc::clone(&w), s.start, None, &mut rng);
-        let mut op = Operator::new(&w, &a, &sim, crate::rng::split(&mut rng))
-            .for_skill(Skill::LeaveTrap);
+        let mut op =
+            Operator::new(&w, &a, &sim, crate::rng::split(&mut rng)).for_skill(Skill::LeaveTrap);
         let trap = op.trap.unwrap();
         let mut lifted = 0;
         for _ in 0..(3 * STUCK_TICKS + 3) {
@@ -638,7 +640,10 @@ mod tests {
             if op.watch(&mut sim) {
                 lifted += 1;
                 let p = sim.pose();
-                assert!(trap.distance_to(pt(p.x, p.y)) <= RADIUS, "lifted out: {p:?}");
+                assert!(
+                    trap.distance_to(pt(p.x, p.y)) <= RADIUS,
+                    "lifted out: {p:?}"
+                );
             }
         }
         assert_eq!(lifted, 3, "one intervention every {STUCK_TICKS} ticks");

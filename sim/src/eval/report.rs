@@ -105,10 +105,7 @@ pub fn wilson(k: u64, n: u64) -> [f64; 2] {
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
     let half = z / denom * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    [
-        r4((centre - half).max(0.0)),
-        r4((centre + half).min(1.0)),
-    ]
+    [r4((centre - half).max(0.0)), r4((centre + half).min(1.0))]
 }
 
 fn outcome_name(o: Outcome) -> String {
@@ -179,7 +176,9 @@ impl Report {
     /// The Markdown tables: the task row, then one row per world.
     pub fn markdown(&self) -> String {
         let mut out = String::new();
-        out.push_str("| task | driver | runs | success | rate | 95% CI | interventions | collisions |\n");
+        out.push_str(
+            "| task | driver | runs | success | rate | 95% CI | interventions | collisions |\n",
+        );
         out.push_str("|---|---|---:|---:|---:|---|---:|---:|\n");
         for t in &self.tasks {
             out.push_str(&format!(

@@ -314,7 +314,10 @@ boxes:
         let a = Arena::new(&w);
         assert!(a.outside_cells > 1000, "{}", a.outside_cells);
         assert!(a.in_main(pt(7.5, 6.0)), "the building's inside");
-        assert!(a.in_main(pt(12.0, 10.0)), "beyond the hollow wall, through the gap");
+        assert!(
+            a.in_main(pt(12.0, 10.0)),
+            "beyond the hollow wall, through the gap"
+        );
         for (p, what) in [
             (pt(2.0, 2.0), "outside the building"),
             (pt(18.0, 14.0), "outside the building"),
@@ -327,7 +330,10 @@ boxes:
         let mut rng = crate::rng::episode_rng(1, 0);
         for _ in 0..300 {
             let p = a.draw(&w, &mut rng, |_| true).unwrap();
-            assert!(p.x > 5.25 && p.x < 14.75 && p.y > 4.25 && p.y < 11.75, "{p:?}");
+            assert!(
+                p.x > 5.25 && p.x < 14.75 && p.y > 4.25 && p.y < 11.75,
+                "{p:?}"
+            );
             assert!(w.place_is_free(p, ROOM) && !(p.x > 9.9 && p.x < 10.4 && p.y < 9.1));
         }
     }
@@ -354,7 +360,9 @@ boxes:
         let w = world(PLAN);
         let a = Arena::new(&w);
         let mut rng = crate::rng::episode_rng(2, 0);
-        let pts: Vec<Point> = (0..8).map(|_| a.draw(&w, &mut rng, |_| true).unwrap()).collect();
+        let pts: Vec<Point> = (0..8)
+            .map(|_| a.draw(&w, &mut rng, |_| true).unwrap())
+            .collect();
         for &p in &pts {
             for &q in &pts {
                 assert!(
