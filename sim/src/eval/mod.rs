@@ -45,11 +45,11 @@ pub const FOLLOW_AIM: f64 = 0.3;
 pub const STUCK_TICKS: usize = 150;
 /// See [`STUCK_TICKS`], metres.
 pub const STUCK_RADIUS: f64 = 0.5;
-/// goto: the operator also steps in when the route distance to the goal has not shrunk by
-/// [`PROGRESS`] for this many ticks (40 s): wandering about without getting nearer.
-pub const PROGRESS_TICKS: u64 = 400;
-/// See [`PROGRESS_TICKS`], metres.
-pub const PROGRESS: f64 = 0.5;
+/// The operator also steps in when the robot has stayed within [`LOOP_RADIUS`] of one place for
+/// this many ticks (60 s): going round in a small circle, or to and fro in one spot.
+pub const LOOP_TICKS: usize = 600;
+/// See [`LOOP_TICKS`], metres.
+pub const LOOP_RADIUS: f64 = 1.5;
 /// How far the operator moves the robot, metres (first tried near, then farther).
 pub const MOVE_RANGE: [(f64, f64); 2] = [(0.3, 1.0), (0.3, 2.0)];
 
@@ -268,8 +268,7 @@ fn follow_setup(world: &World, rng: &mut ChaCha8Rng) -> Result<Setup> {
 }
 
 /// The operator: watches a run and, when the robot is stuck (it has stayed within
-/// [`STUCK_RADIUS`] for [`STUCK_TICKS`], or in goto has not got [`PROGRESS`] nearer the goal
-/// along the route for [`PROGRESS_TICKS`]), lifts it to a free pose nearby, as a person
+/// [`STUCK_RADIUS`] for [`STUCK_TICKS`], or within [`LOOP_RADIUS`] for [`LOOP_TICKS`]), lifts it to a free pose nearby, as a person
 /// minding a robot would. The operator never does the task for the robot: in leave_trap it
 /// puts a robot that is in the trap down in the trap again, in goto never nearer the goal.
 /// orient is not watched: it is a turn on the spot, and a robot that does not face the goal
@@ -281,10 +280,8 @@ pub struct Operator<'a> {
     rng: ChaCha8Rng,
     recent: VecDeque<Point>,
     trap: Option<Aabb>,
-    /// goto: route distances to the goal, the best so far and when it was reached.
+    /// goto: route distances to the goal (the operator never puts the robot down nearer).
     field: Option<Vec<f32>>,
-    best: f64,
-    best_tick: u64,
     /// Where it stepped in (before, after), for pictures.
     pub moves: Vec<(Point, Point)>,
 }
@@ -297,11 +294,10 @@ impl<'a> Operator<'a> {
             .regions_of(RegionKind::Trap)
             .find(|r| r.area.contains(here))
             .map(|r| r.area);
-        // Through every cell the robot fits in, so that no place it can be is without a distance.
         let field = sim
             .goal()
-            .map(|g| arena.planner.distance_field(g, RADIUS + 0.01));
-        let mut op = Operator {
+            .map(|g| arena.planner.distance_field(g, space::PASS));
+        Operator {
             world,
             arena,
             skill: Skill::Wander,
@@ -309,12 +305,8 @@ impl<'a> Operator<'a> {
             recent: VecDeque::with_capacity(STUCK_TICKS + 1),
             trap,
             field,
-            best: f64::INFINITY,
-            best_tick: 0,
             moves: Vec::new(),
-        };
-        op.best = op.to_goal(here);
-        op
+        }
     }
 
     /// Watch an episode of `skill`.
@@ -336,23 +328,21 @@ impl<'a> Operator<'a> {
 
     fn stuck(&mut self, sim: &Sim) -> bool {
         let p = sim.pose();
-        let here = pt(p.x, p.y);
-        self.recent.push_back(here);
-        if self.recent.len() > STUCK_TICKS + 1 {
+        self.recent.push_back(pt(p.x, p.y));
+        if self.recent.len() > LOOP_TICKS + 1 {
             self.recent.pop_front();
         }
-        let trapped = self.recent.len() > STUCK_TICKS
-            && self
-                .recent
-                .iter()
-                .all(|&q| dist(q, self.recent[0]) <= STUCK_RADIUS);
-        let d = self.to_goal(here);
-        if d < self.best - PROGRESS || (d.is_finite() && !self.best.is_finite()) {
-            self.best = d;
-            self.best_tick = sim.tick();
-        }
-        let idle = self.field.is_some() && sim.tick() >= self.best_tick + PROGRESS_TICKS;
-        trapped || idle
+        let n = self.recent.len();
+        let within = |ticks: usize, radius: f64| {
+            n > ticks && {
+                let first = self.recent[n - 1 - ticks];
+                self.recent
+                    .iter()
+                    .skip(n - 1 - ticks)
+                    .all(|&q| dist(q, first) <= radius)
+            }
+        };
+        within(STUCK_TICKS, STUCK_RADIUS) || within(LOOP_TICKS, LOOP_RADIUS)
     }
 
     /// Lift the robot to a free pose nearby that does not do the task for it.
@@ -395,7 +385,6 @@ impl<'a> Operator<'a> {
             self.moves.push((here, here));
         }
         self.recent.clear();
-        self.best_tick = sim.tick();
     }
 }
 
