@@ -105,6 +105,12 @@ impl trp_runtime::Controller for Interpreted {
     fn tick(&mut self, state: &trp_runtime::State) -> trp_runtime::Decision {
         self.0.tick(state)
     }
+    fn tick_into(&mut self, state: &trp_runtime::State, out: &mut trp_runtime::Decision) {
+        self.0.tick_into(state, out);
+    }
+    fn new_decision(&self) -> trp_runtime::Decision {
+        self.0.new_decision()
+    }
     fn trp_name(&self, trp: u32) -> &str {
         self.0.trp_name(trp)
     }

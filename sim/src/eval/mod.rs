@@ -497,14 +497,14 @@ pub fn run_one(
 }
 
 /// The picture of a finished run, as the paper's Fig. 4: the map, the path, collisions, the
-/// goal ([`crate::svg`]), and where the operator lifted the robot (orange: from a ring, to a
+/// goal ([`crate::draw::svg`]), and where the operator lifted the robot (orange: from a ring, to a
 /// dot) with a caption naming the run.
 pub fn draw(world: &World, f: &Finished) -> String {
-    let mut svg = crate::svg::render(world, &f.sim);
-    let end = "</g>\n</svg>\n";
-    if svg.ends_with(end) {
-        svg.truncate(svg.len() - end.len());
-    }
+    let svg = crate::draw::draw_episode(world, &f.sim);
+    // The markers go inside the world's flipped group, before it closes.
+    let at = svg.rfind("</g>").unwrap_or(svg.len());
+    let (head, tail) = svg.split_at(at);
+    let mut svg = head.to_owned();
     for (a, b) in &f.moves {
         svg.push_str(&format!(
             r##"<circle cx="{:.3}" cy="{:.3}" r="0.3" fill="none" stroke="#fb8c00" stroke-width="0.06"/><line x1="{:.3}" y1="{:.3}" x2="{:.3}" y2="{:.3}" stroke="#fb8c00" stroke-width="0.04" stroke-dasharray="0.1 0.08"/><circle cx="{:.3}" cy="{:.3}" r="0.1" fill="#fb8c00"/>"##,
@@ -525,7 +525,7 @@ pub fn draw(world: &World, f: &Finished) -> String {
         r.interventions,
         r.distance
     ));
-    svg.push_str(end);
+    svg.push_str(tail);
     svg
 }
 
