@@ -4,6 +4,7 @@
 mod cli;
 mod demo;
 mod diagnostics;
+mod eval;
 mod examples;
 mod foseq;
 mod hardening;

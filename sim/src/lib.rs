@@ -18,6 +18,7 @@ pub mod draw;
 pub mod edt;
 pub mod episode;
 pub mod error;
+pub mod eval;
 pub mod geometry;
 pub mod grid;
 pub mod observe;
