@@ -342,13 +342,8 @@ macro_rules! field_hash {
     };
 }
 
+/// Every kind of field is walked for spans (comments have spans too).
 macro_rules! field_clear {
-    (span, $a:expr) => {
-        $a.clear_spans()
-    };
-    (binder, $a:expr) => {
-        $a.clear_spans()
-    };
     ($kind:ident, $a:expr) => {
         $a.clear_spans()
     };
