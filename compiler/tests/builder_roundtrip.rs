@@ -12,7 +12,7 @@ use trp_compiler::{compile_source, MessageFormat};
 use trp_grammar::ast::*;
 use trp_grammar::build::{self, BuildResult, Vars};
 use trp_grammar::lexer::{lex, Token};
-use trp_grammar::{parse, print, Equivalence};
+use trp_grammar::{parse, print, Equivalence, Structural, VisitMut};
 
 /// One literal (or a short conjunction) of a condition, as plain data.
 #[derive(Debug, Clone)]
@@ -509,23 +509,16 @@ fn with_more_comments(text: &str, picks: &[u8]) -> String {
     out
 }
 
-fn rename_term(t: &mut Term, from: &str, to: &str) {
-    match t {
-        Term::Var(id) if id.name == from => id.name = to.to_string(),
-        Term::Call { args, .. } => args.iter_mut().for_each(|a| rename_term(a, from, to)),
-        _ => {}
-    }
+/// Renames one variable wherever the walk meets it.
+struct RenameOne<'a> {
+    from: &'a str,
+    to: &'a str,
 }
 
-fn rename_lits(lits: &mut [Literal], from: &str, to: &str) {
-    for l in lits {
-        match l {
-            Literal::Call { args, .. } => args.iter_mut().for_each(|a| rename_term(a, from, to)),
-            Literal::Compare { lhs, rhs, .. } => {
-                rename_term(lhs, from, to);
-                rename_term(rhs, from, to);
-            }
-            Literal::Not { body, .. } => rename_lits(body, from, to),
+impl VisitMut for RenameOne<'_> {
+    fn var(&mut self, id: &mut Ident) {
+        if id.name == self.from {
+            id.name = self.to.to_string();
         }
     }
 }
@@ -541,30 +534,19 @@ fn top_mut(m: &mut Module) -> &mut TrpDecl {
         .expect("the recipe always builds `top`")
 }
 
-/// Renames variable `from` to `to` in `top`: its parameter (when `param`) and its rules (when
-/// `rules`).
-fn rename_in_top(m: &Module, from: &str, to: &str, param: bool, rules: bool) -> Module {
+/// Renames variable `from` to `to` in `top`: everywhere, or (`param_only`) in its parameter
+/// list alone.
+fn rename_in_top(m: &Module, from: &str, to: &str, param_only: bool) -> Module {
     let mut m = m.clone();
     let t = top_mut(&mut m);
-    if param {
+    if param_only {
         for p in &mut t.params {
             if p.name.name == from {
                 p.name.name = to.to_string();
             }
         }
-    }
-    if rules {
-        for r in &mut t.rules {
-            match &mut r.kind {
-                TrpRuleKind::Goal { condition } => rename_lits(condition, from, to),
-                TrpRuleKind::Action { action, condition } => {
-                    if let Some(args) = &mut action.args {
-                        args.iter_mut().for_each(|a| rename_term(a, from, to));
-                    }
-                    rename_lits(condition, from, to);
-                }
-            }
-        }
+    } else {
+        t.walk_mut(&mut RenameOne { from, to });
     }
     m
 }
@@ -621,13 +603,13 @@ proptest! {
         }
 
         // A consistent renaming of the state variable in `top` (a name no rule uses).
-        let renamed = rename_in_top(&built, r.state, "Renamed", true, true);
+        let renamed = rename_in_top(&built, r.state, "Renamed", false);
         prop_assert_eq!(checks_clean(&print(&renamed)), Ok(()));
         prop_assert!(Equivalence::UP_TO_RENAMING.eq(&built, &renamed));
         prop_assert_eq!(Equivalence::UP_TO_RENAMING.hash_u64(&built), Equivalence::UP_TO_RENAMING.hash_u64(&renamed));
         prop_assert!(!Equivalence::STRUCTURAL.eq(&built, &renamed));
         // Renaming only the parameter unbinds the rules' uses (`goal in_goal(S)` at least).
-        let param_only = rename_in_top(&built, r.state, "Renamed", true, false);
+        let param_only = rename_in_top(&built, r.state, "Renamed", true);
         prop_assert!(!Equivalence::UP_TO_RENAMING.eq(&built, &param_only));
         prop_assert!(!Equivalence::STRUCTURAL.eq(&built, &param_only));
     }

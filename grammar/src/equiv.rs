@@ -2,11 +2,12 @@
 //! default) to docs and comments, optionally up to a consistent renaming of variables.
 //!
 //! One mechanism covers every node: the [`structural!`] macro below generates, for each AST
-//! struct, [`Structural::eq_in`], [`Structural::hash_in`] and [`Structural::clear_spans`] from
+//! struct, [`Structural::eq_in`], [`Structural::hash_in`] and [`Structural::walk_mut`] from
 //! a list of its fields, and destructures the struct with that list and no `..`, so adding a
 //! field to the AST without saying how it compares is a compile error. The enums are matched
 //! by hand the same way: every variant destructured in full, `self` matched without a
-//! wildcard arm. [`Module::without_spans`] uses the same generated code.
+//! wildcard arm. [`Structural::walk_mut`] (every span and variable, mutably) is generated
+//! the same way, and [`Module::without_spans`] is that walk.
 //!
 //! What compares equal, per [`Equivalence`]:
 //! * spans never matter; docs and `//` comments only with `comments: true` (text only);
@@ -188,8 +189,32 @@ impl HashCx {
 pub trait Structural {
     fn eq_in(&self, other: &Self, cx: &mut EqCx) -> bool;
     fn hash_in<H: Hasher>(&self, state: &mut H, cx: &mut HashCx);
+    /// Walks the node mutably: `visit` sees every span and every variable (each occurrence
+    /// of a variable in a term, and each parameter name), in source order.
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V);
+
     /// Sets every span in the node to `Span::default()`.
-    fn clear_spans(&mut self);
+    fn clear_spans(&mut self)
+    where
+        Self: Sized,
+    {
+        self.walk_mut(&mut ClearSpans);
+    }
+}
+
+/// What [`Structural::walk_mut`] calls back; both do nothing unless overridden.
+pub trait VisitMut {
+    fn span(&mut self, _span: &mut Span) {}
+    /// A variable occurrence (`Term::Var`) or a parameter name (the name, not its type).
+    fn var(&mut self, _name: &mut Ident) {}
+}
+
+struct ClearSpans;
+
+impl VisitMut for ClearSpans {
+    fn span(&mut self, span: &mut Span) {
+        *span = Span::default();
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -204,7 +229,7 @@ macro_rules! leaf {
             fn hash_in<H: Hasher>(&self, state: &mut H, _: &mut HashCx) {
                 self.hash(state);
             }
-            fn clear_spans(&mut self) {}
+            fn walk_mut<V: VisitMut>(&mut self, _: &mut V) {}
         }
     )*};
 }
@@ -216,8 +241,8 @@ impl Structural for Span {
         true
     }
     fn hash_in<H: Hasher>(&self, _: &mut H, _: &mut HashCx) {}
-    fn clear_spans(&mut self) {
-        *self = Span::default();
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
+        visit.span(self);
     }
 }
 
@@ -231,8 +256,10 @@ impl<T: Structural> Structural for Vec<T> {
             x.hash_in(state, cx);
         }
     }
-    fn clear_spans(&mut self) {
-        self.iter_mut().for_each(Structural::clear_spans);
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
+        for x in self {
+            x.walk_mut(visit);
+        }
     }
 }
 
@@ -253,9 +280,9 @@ impl<T: Structural> Structural for Option<T> {
             None => 0u8.hash(state),
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         if let Some(x) = self {
-            x.clear_spans();
+            x.walk_mut(visit);
         }
     }
 }
@@ -267,8 +294,8 @@ impl<T: Structural> Structural for Box<T> {
     fn hash_in<H: Hasher>(&self, state: &mut H, cx: &mut HashCx) {
         (**self).hash_in(state, cx);
     }
-    fn clear_spans(&mut self) {
-        (**self).clear_spans();
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
+        (**self).walk_mut(visit);
     }
 }
 
@@ -342,10 +369,14 @@ macro_rules! field_hash {
     };
 }
 
-/// Every kind of field is walked for spans (comments have spans too).
-macro_rules! field_clear {
-    ($kind:ident, $a:expr) => {
-        $a.clear_spans()
+/// Every kind of field is walked (comments have spans too); a binder is also a variable.
+macro_rules! field_walk {
+    (binder, $a:expr, $visit:ident) => {{
+        $visit.var($a);
+        $a.walk_mut($visit)
+    }};
+    ($kind:ident, $a:expr, $visit:ident) => {
+        $a.walk_mut($visit)
     };
 }
 
@@ -364,9 +395,9 @@ macro_rules! structural {
                     $(field_hash!($kind, $field, state, cx);)*
                 })
             }
-            fn clear_spans(&mut self) {
+            fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
                 let $name { $($field),* } = self;
-                $(field_clear!($kind, $field);)*
+                $(field_walk!($kind, $field, visit);)*
             }
         }
     };
@@ -509,7 +540,7 @@ impl Structural for Unit {
     fn hash_in<H: Hasher>(&self, state: &mut H, _: &mut HashCx) {
         self.hash(state);
     }
-    fn clear_spans(&mut self) {}
+    fn walk_mut<V: VisitMut>(&mut self, _: &mut V) {}
 }
 
 // ---------------------------------------------------------------------------------------
@@ -538,14 +569,14 @@ impl Structural for ItemKind {
             ItemKind::Learn(a) => a.hash_in(state, cx),
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
-            ItemKind::Use(a) => a.clear_spans(),
-            ItemKind::Enum(a) => a.clear_spans(),
-            ItemKind::Pred(a) => a.clear_spans(),
-            ItemKind::Concept(a) => a.clear_spans(),
-            ItemKind::Trp(a) => a.clear_spans(),
-            ItemKind::Learn(a) => a.clear_spans(),
+            ItemKind::Use(a) => a.walk_mut(visit),
+            ItemKind::Enum(a) => a.walk_mut(visit),
+            ItemKind::Pred(a) => a.walk_mut(visit),
+            ItemKind::Concept(a) => a.walk_mut(visit),
+            ItemKind::Trp(a) => a.walk_mut(visit),
+            ItemKind::Learn(a) => a.walk_mut(visit),
         }
     }
 }
@@ -564,10 +595,10 @@ impl Structural for UseNames {
             UseNames::Names(a) => a.hash_in(state, cx),
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
-            UseNames::Glob(span) => span.clear_spans(),
-            UseNames::Names(a) => a.clear_spans(),
+            UseNames::Glob(span) => span.walk_mut(visit),
+            UseNames::Names(a) => a.walk_mut(visit),
         }
     }
 }
@@ -604,15 +635,15 @@ impl Structural for PredBody {
             }
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
             PredBody::Extern => {}
             PredBody::Clauses {
                 clauses,
                 trailing_comments,
             } => {
-                clauses.clear_spans();
-                trailing_comments.clear_spans();
+                clauses.walk_mut(visit);
+                trailing_comments.walk_mut(visit);
             }
         }
     }
@@ -646,12 +677,12 @@ impl Structural for TrpRuleKind {
             }
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
-            TrpRuleKind::Goal { condition } => condition.clear_spans(),
+            TrpRuleKind::Goal { condition } => condition.walk_mut(visit),
             TrpRuleKind::Action { action, condition } => {
-                action.clear_spans();
-                condition.clear_spans();
+                action.walk_mut(visit);
+                condition.walk_mut(visit);
             }
         }
     }
@@ -676,11 +707,11 @@ impl Structural for LearnEntryKind {
             LearnEntryKind::Set(a) => a.hash_in(state, cx),
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
-            LearnEntryKind::Head(a) | LearnEntryKind::Body(a) => a.clear_spans(),
-            LearnEntryKind::Compare(a) => a.clear_spans(),
-            LearnEntryKind::Set(a) => a.clear_spans(),
+            LearnEntryKind::Head(a) | LearnEntryKind::Body(a) => a.walk_mut(visit),
+            LearnEntryKind::Compare(a) => a.walk_mut(visit),
+            LearnEntryKind::Set(a) => a.walk_mut(visit),
         }
     }
 }
@@ -739,22 +770,22 @@ impl Structural for Literal {
             }
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
             Literal::Call { name, args, span } => {
-                span.clear_spans();
-                name.clear_spans();
-                args.clear_spans();
+                span.walk_mut(visit);
+                name.walk_mut(visit);
+                args.walk_mut(visit);
             }
             Literal::Compare { lhs, op, rhs, span } => {
-                span.clear_spans();
-                lhs.clear_spans();
-                op.clear_spans();
-                rhs.clear_spans();
+                span.walk_mut(visit);
+                lhs.walk_mut(visit);
+                op.walk_mut(visit);
+                rhs.walk_mut(visit);
             }
             Literal::Not { body, span } => {
-                span.clear_spans();
-                body.clear_spans();
+                span.walk_mut(visit);
+                body.walk_mut(visit);
             }
         }
     }
@@ -807,19 +838,23 @@ impl Structural for Term {
             }
         }
     }
-    fn clear_spans(&mut self) {
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
-            Term::Var(a) | Term::Symbol(a) => a.clear_spans(),
-            Term::Wildcard(span) => span.clear_spans(),
+            Term::Var(a) => {
+                visit.var(a);
+                a.walk_mut(visit);
+            }
+            Term::Symbol(a) => a.walk_mut(visit),
+            Term::Wildcard(span) => span.walk_mut(visit),
             Term::Number {
                 value: _,
                 unit: _,
                 span,
-            } => span.clear_spans(),
+            } => span.walk_mut(visit),
             Term::Call { name, args, span } => {
-                span.clear_spans();
-                name.clear_spans();
-                args.clear_spans();
+                span.walk_mut(visit);
+                name.walk_mut(visit);
+                args.walk_mut(visit);
             }
         }
     }

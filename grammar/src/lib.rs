@@ -28,7 +28,7 @@ pub mod lexer;
 mod parser;
 pub mod printer;
 
-pub use equiv::{Equivalence, Structural, Structurally};
+pub use equiv::{Equivalence, Structural, Structurally, VisitMut};
 pub use error::{decode_source, SyntaxError, SYNTAX_CODES};
 pub use parser::{parse, Parsed, MAX_DEPTH, MAX_ERRORS};
 pub use printer::{

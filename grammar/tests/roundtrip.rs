@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use trp_grammar::ast::*;
 use trp_grammar::build::{self, BuildResult};
-use trp_grammar::{parse, print, Equivalence};
+use trp_grammar::{parse, print, Equivalence, Structural, VisitMut};
 
 const KEYWORDS: &[&str] = &[
     "use", "enum", "pred", "extern", "concept", "trp", "goal", "learn", "head", "body", "compare",
@@ -460,5 +460,45 @@ proptest! {
         let broken = format!("{} {}", &printed[..start], &printed[end..]);
         let parsed = parse(&broken);
         prop_assert!(parsed.errors.len() <= 1, "{} errors for\n{}\n{:#?}", parsed.errors.len(), broken, parsed.errors);
+    }
+}
+
+/// Renames every variable and parameter through one injective map, so each scope is renamed
+/// consistently; counts the names changed.
+struct RenameAll {
+    names: std::collections::HashMap<String, String>,
+    renamed: usize,
+}
+
+impl VisitMut for RenameAll {
+    fn var(&mut self, id: &mut Ident) {
+        let next = self.names.len();
+        // Longer than any generated name, so never one of them.
+        let to = self
+            .names
+            .entry(id.name.clone())
+            .or_insert_with(|| format!("Renamed_{next}"));
+        id.name = to.clone();
+        self.renamed += 1;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, rng_seed: RngSeed::Fixed(0x7270), ..ProptestConfig::default() })]
+
+    /// An injective renaming of the variables is equal (and hashes alike) up to renaming, and
+    /// unequal as written whenever it renamed something; the renamed tree round-trips too.
+    #[test]
+    fn consistent_renaming_is_equal_only_up_to_renaming(m in module()) {
+        let mut renamed = m.clone();
+        let mut visit = RenameAll { names: Default::default(), renamed: 0 };
+        renamed.walk_mut(&mut visit);
+        let up_to = Equivalence::UP_TO_RENAMING;
+        prop_assert!(up_to.eq(&m, &renamed));
+        prop_assert_eq!(up_to.hash_u64(&m), up_to.hash_u64(&renamed));
+        prop_assert_eq!(Equivalence::STRUCTURAL.eq(&m, &renamed), visit.renamed == 0);
+        let parsed = parse(&print(&renamed));
+        prop_assert!(parsed.errors.is_empty(), "{:?}", parsed.errors);
+        prop_assert!(Equivalence::WITH_COMMENTS.eq(&parsed.module, &renamed));
     }
 }
