@@ -336,8 +336,8 @@ mod tests {
         let svg = draw_tick(4, &frame(0.4, 0.0));
         // Two readings and the legend's dot.
         assert_eq!(svg.matches(r##"fill="#9e9e9e""##).count(), 3);
-        // One landmark and four legend markers.
-        assert_eq!(svg.matches("<polygon").count(), 5);
+        // One landmark and a legend marker per kind.
+        assert_eq!(svg.matches("<polygon").count(), 1 + KIND_STYLE.len());
         assert!(svg.contains("tick 4, t = 0.40 s, action go_fwd, 1 landmarks"));
         assert!(svg.contains(">l 0.50</text>"));
     }
