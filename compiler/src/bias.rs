@@ -254,17 +254,6 @@ pub struct BadValue {
     pub found: String,
 }
 
-/// `v` for a message: plain when short, in scientific notation when huge or tiny (so `1e308`
-/// does not print as 309 digits).
-fn show_number(v: f64) -> String {
-    let a = v.abs();
-    if a != 0.0 && !(1e-4..1e9).contains(&a) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 fn describe(kind: SettingKind) -> String {
     match kind {
         SettingKind::Fraction => "a number from 0 to 1, without unit".to_string(),
@@ -282,21 +271,12 @@ fn describe(kind: SettingKind) -> String {
     }
 }
 
-/// What a term is, for "found ..." in a message.
+/// What a term is, for "found ..." in a message; literals as the one printer writes them.
 fn found(term: &Term) -> String {
     match term {
-        Term::Number {
-            value, unit: None, ..
-        } => show_number(*value),
-        Term::Number {
-            value,
-            unit: Some(u),
-            ..
-        } => format!("{} {}", show_number(*value), u.symbol()),
-        Term::Symbol(s) => format!("`{}`", s.name),
         Term::Var(v) => format!("the variable `{}`", v.name),
-        Term::Wildcard(_) => "`_`".to_string(),
         Term::Call { name, .. } => format!("a call of `{}`", name.name),
+        other => format!("`{}`", trp_grammar::print_term(other)),
     }
 }
 
@@ -418,12 +398,12 @@ mod tests {
             Ok(SettingValue::Fraction(0.05))
         );
         let e = parse_value(info("noise"), &num(-5.0)).unwrap_err();
-        assert_eq!(e.found, "-5");
+        assert_eq!(e.found, "`-5`");
         assert!(e.expected.contains("from 0 to 1"));
         let e = parse_value(info("minpos"), &sym("abc")).unwrap_err();
         assert_eq!(e.found, "`abc`");
         let e = parse_value(info("clauselength"), &num(1e308)).unwrap_err();
-        assert_eq!(e.found, "1e308");
+        assert_eq!(e.found, "`1e308`");
         assert!(parse_value(info("clauselength"), &num(4.5)).is_err());
         assert!(parse_value(info("clauselength"), &num(f64::NAN)).is_err());
         let metres = Term::Number {
@@ -433,7 +413,7 @@ mod tests {
         };
         assert_eq!(
             parse_value(info("minpos"), &metres).unwrap_err().found,
-            "5 m"
+            "`5 m`"
         );
         assert_eq!(
             parse_value(info("evalfn"), &sym("laplace")),

@@ -249,10 +249,6 @@ fn literal_type(unit: Option<Unit>) -> Type {
     }
 }
 
-/// `0.5`, `-1.51`: the number as it would be written back.
-pub fn format_number(v: f64) -> String {
-    format!("{v}")
-}
 
 impl<'a> Cx<'a, '_> {
     /// A fresh rule: the owner's parameters are the known variables.
@@ -715,26 +711,32 @@ impl<'a> Cx<'a, '_> {
         expected: Type,
         other_side: Option<(Span, String)>,
     ) -> Diagnostic {
-        let written = match unit {
-            Some(u) => format!("{} {}", format_number(value), u.symbol()),
-            None => format_number(value),
-        };
+        // Literals in messages and fixes are written by the one printer.
+        use trp_grammar::printer::print_quantity as quantity;
+        let written = quantity(value, unit);
         let found = literal_type(unit);
-        let v = format_number(value);
+        let v = quantity(value, None);
         // A magnitude beyond a full turn was surely meant in degrees.
         let (fix, replacement) = match expected {
-            Type::Radians if value.abs() > std::f64::consts::TAU => (
-                format!("write `{v} deg` (or convert it to radians)"),
-                format!("{v} deg"),
-            ),
-            Type::Radians => {
-                let deg = format_number((value.to_degrees() * 10.0).round() / 10.0);
+            Type::Radians if value.abs() > std::f64::consts::TAU => {
+                let deg = quantity(value, Some(Unit::Deg));
                 (
-                    format!("write `{v} rad` or `{deg} deg`"),
-                    format!("{v} rad"),
+                    format!("write `{deg}` (or convert it to radians)"),
+                    deg,
                 )
             }
-            Type::Meters => (format!("write `{v} m`"), format!("{v} m")),
+            Type::Radians => {
+                let rad = quantity(value, Some(Unit::Rad));
+                let deg = quantity(
+                    (value.to_degrees() * 10.0).round() / 10.0,
+                    Some(Unit::Deg),
+                );
+                (format!("write `{rad}` or `{deg}`"), rad)
+            }
+            Type::Meters => {
+                let m = quantity(value, Some(Unit::M));
+                (format!("write `{m}`"), m)
+            }
             _ => (format!("write `{v}` without a unit"), v.clone()),
         };
         let mut d = Diagnostic::error(
