@@ -65,3 +65,28 @@ fn recall_and_evalfn_settings_reach_the_bias() {
     assert_eq!(bias.settings.evalfn, EvalFn::Laplace);
     assert_eq!(bias.body[0].recall, Recall::AtMost(2));
 }
+
+/// The book's table of settings is generated from `trp_compiler::bias::SETTINGS`; this fails
+/// when it is stale. Regenerate with `UPDATE_SETTINGS=1 cargo test -p trp-compiler --test bias`.
+#[test]
+fn the_book_lists_every_setting_as_the_checker_knows_it() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../book/src/reference/language.md");
+    let page = std::fs::read_to_string(&path).expect("the language reference");
+    let begin = "<!-- settings: generated from compiler/src/bias.rs -->\n";
+    let end = "<!-- end of settings -->";
+    let (Some(a), Some(b)) = (page.find(begin), page.find(end)) else {
+        panic!("{} has no generated settings table", path.display());
+    };
+    let table = trp_compiler::bias::settings_table();
+    let current = &page[a + begin.len()..b];
+    if std::env::var_os("UPDATE_SETTINGS").is_some() {
+        let updated = format!("{}{table}{}", &page[..a + begin.len()], &page[b..]);
+        std::fs::write(&path, updated).expect("write the language reference");
+        return;
+    }
+    assert!(
+        current == table,
+        "the settings table in {} is stale; run `UPDATE_SETTINGS=1 cargo test -p trp-compiler --test bias`",
+        path.display()
+    );
+}
