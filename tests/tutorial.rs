@@ -143,7 +143,12 @@ fn every_command_of_the_tutorial_runs_as_written() {
         ran += 1;
     }
     assert!(ran >= 10, "only {ran} blocks ran");
-    for made in ["demos/episode-002.jsonl", "ep0.jsonl", "tick.svg", "wander.svg"] {
+    for made in [
+        "demos/episode-002.jsonl",
+        "ep0.jsonl",
+        "tick.svg",
+        "wander.svg",
+    ] {
         assert!(work.join(made).is_file(), "{made} was not written");
     }
 }

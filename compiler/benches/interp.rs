@@ -1,5 +1,6 @@
 //! Interpreter speed: one tick of each example program of examples/nav on a state with a
-//! realistic number of landmarks (20, what a 361-beam scan of an office gives), seeded.
+//! realistic number of landmarks (20, what a 361-beam scan of an office gives), seeded: `tick`
+//! (a fresh `Decision` each time) and `tick_into` (`NAME/into`: one reused, allocation-free).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
@@ -52,6 +53,15 @@ fn bench_examples(c: &mut Criterion) {
             b.iter(|| {
                 i = (i + 1) % states.len();
                 black_box(interp.tick(black_box(&states[i])))
+            })
+        });
+        // The control loop's way: one caller-owned decision, reused, no allocation.
+        let mut decision = interp.new_decision();
+        group.bench_function(format!("{name}/into"), |b| {
+            b.iter(|| {
+                i = (i + 1) % states.len();
+                interp.tick_into(black_box(&states[i]), &mut decision);
+                black_box(&decision);
             })
         });
     }

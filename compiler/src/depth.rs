@@ -1,7 +1,7 @@
 //! Static nesting depth: reject programs the interpreter would abandon as nested too deeply.
 //!
 //! The interpreter ([`crate::interp`]) counts one level for every TRP, concept and predicate
-//! call, every `not` and every generator, and abandons a tick past [`MAX_DEPTH`] levels. The
+//! call, every `not` and every generator, and abandons a tick past [`MAX_CALL_NESTING`] levels. The
 //! checker has already proved the program non-recursive, so the deepest nesting of every TRP is
 //! a fixed number: this module computes it on the lowered IR, exactly as the interpreter counts
 //! (a predicate call or a `landmark` generator stays open while the rest of its condition runs,
@@ -13,7 +13,7 @@
 
 use crate::codes;
 use crate::diagnostics::Diagnostic;
-use crate::interp::MAX_DEPTH;
+use crate::interp::MAX_CALL_NESTING;
 use crate::ir::{ActionTarget, Cond, MemoCall, Op, Program, RuleKind};
 use crate::load::Loaded;
 use crate::symbols::{DefKind, Symbols};
@@ -253,7 +253,7 @@ pub fn trp_depths(program: &Program) -> Vec<u64> {
 
 /// The longest chain of fired rules a tick of each TRP records (1 for a TRP that delegates to
 /// no other), by TRP index: the depth of the delegation hierarchy below it, never more than
-/// [`MAX_DEPTH`]. The interpreter sizes a [`trp_runtime::Decision`]'s chain from it, so a tick
+/// [`MAX_CALL_NESTING`]. The interpreter sizes a [`trp_runtime::Decision`]'s chain from it, so a tick
 /// never grows the chain.
 pub fn chain_depths(program: &Program) -> Vec<u64> {
     let nodes = Nodes {
@@ -277,7 +277,7 @@ pub fn chain_depths(program: &Program) -> Vec<u64> {
             })
             .max()
             .unwrap_or(0);
-        depth[node] = below.saturating_add(1).min(u64::from(MAX_DEPTH));
+        depth[node] = below.saturating_add(1).min(u64::from(MAX_CALL_NESTING));
     }
     depth
 }
@@ -285,7 +285,7 @@ pub fn chain_depths(program: &Program) -> Vec<u64> {
 /// Names shown at most in a chain: the first and last few.
 const CHAIN_SHOWN: usize = 12;
 
-/// Report every TRP whose ticks would nest deeper than [`MAX_DEPTH`]; true if any does.
+/// Report every TRP whose ticks would nest deeper than [`MAX_CALL_NESTING`]; true if any does.
 pub fn check(
     loaded: &Loaded,
     symbols: &Symbols,
@@ -298,7 +298,7 @@ pub fn check(
         preds: program.preds.len(),
     };
     let costs = costs(&nodes);
-    let limit = u64::from(MAX_DEPTH);
+    let limit = u64::from(MAX_CALL_NESTING);
     // Where each TRP is defined, in the order lowering numbered them.
     let trp_defs: Vec<_> = symbols
         .ids()

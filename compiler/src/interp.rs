@@ -8,7 +8,7 @@
 //! later solutions are tried when the rest of the caller's condition fails.
 //!
 //! Robustness: the checker rejects recursion and ill-typed programs, but the interpreter never
-//! trusts that. Nesting is bounded by [`MAX_DEPTH`], work per tick by [`MAX_STEPS`], and an op
+//! trusts that. Nesting is bounded by [`MAX_CALL_NESTING`], work per tick by [`MAX_STEPS`], and an op
 //! that breaks the IR's contract (a register out of its frame, a wrong arity) fails. Any of
 //! these aborts the tick with `stop` and `no_rule = true`, and [`Interpreter::fault`] says why.
 //!
@@ -25,8 +25,9 @@ use std::sync::Arc;
 use trp_runtime::nav::{Builtin, NavValue};
 use trp_runtime::{Action, Controller, Decision, Firing, State};
 
-/// Deepest nesting of calls (TRPs, concepts, predicates) and generators within one tick.
-pub const MAX_DEPTH: u32 = 128;
+/// Deepest nesting of calls (TRPs, concepts, predicates), `not`s and generators within one
+/// tick (the parser's `trp_grammar::MAX_DEPTH` bounds syntax nesting; this, evaluation).
+pub const MAX_CALL_NESTING: u32 = 128;
 
 /// Most ops evaluated in one tick before the tick is abandoned.
 pub const MAX_STEPS: u64 = 1_000_000;
@@ -40,7 +41,7 @@ const MAX_NAV_ARGS: usize = 4;
 /// Why a tick was abandoned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fault {
-    /// Calls or generators nested deeper than [`MAX_DEPTH`] (a recursive program).
+    /// Calls or generators nested deeper than [`MAX_CALL_NESTING`] (a recursive program).
     TooDeep,
     /// More than [`MAX_STEPS`] ops in one tick.
     TooManySteps,
@@ -55,7 +56,7 @@ impl std::fmt::Display for Fault {
         match self {
             Fault::TooDeep => write!(
                 f,
-                "calls nested deeper than the interpreter's limit of {MAX_DEPTH} levels"
+                "calls nested deeper than the interpreter's limit of {MAX_CALL_NESTING} levels"
             ),
             Fault::TooManySteps => write!(
                 f,
@@ -297,9 +298,9 @@ impl Machine {
         self.regs.truncate(frame.base);
     }
 
-    /// Enter one level of nesting; false (with a fault) past [`MAX_DEPTH`].
+    /// Enter one level of nesting; false (with a fault) past [`MAX_CALL_NESTING`].
     fn enter(&mut self) -> bool {
-        if self.depth >= MAX_DEPTH {
+        if self.depth >= MAX_CALL_NESTING {
             return self.fail(Fault::TooDeep);
         }
         self.depth += 1;

@@ -175,7 +175,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if let Some(svg) = &args.svg {
         let mut out = Output::create(svg)?;
-        std::io::Write::write_all(&mut out, trp_sim::draw::draw_episode(&world, &sim).as_bytes())?;
+        std::io::Write::write_all(
+            &mut out,
+            trp_sim::draw::draw_episode(&world, &sim).as_bytes(),
+        )?;
         out.commit()?;
     }
     let line = serde_json::to_string(&Line {
