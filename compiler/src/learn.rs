@@ -12,7 +12,7 @@ use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, LoadedModule, ModuleId, ModuleKind};
 use crate::suggest;
-use crate::symbols::{DefKind, Lookup, Signature, Symbols, Type};
+use crate::symbols::{DefKind, DefSignature, Lookup, Symbols, Type};
 use crate::types::Resolutions;
 use trp_grammar::ast::{ItemKind, LearnDecl, LearnEntryKind, Mode, ModeArg, ModeDecl, Setting};
 
@@ -252,7 +252,7 @@ fn match_modes(
     file: FileId,
     m: &ModeDecl,
     def: crate::symbols::DefId,
-    sig: &Signature,
+    sig: &DefSignature,
     symbols: &Symbols,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<bias::ModeDecl> {

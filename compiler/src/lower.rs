@@ -20,7 +20,7 @@ use crate::ir::{
     PredMode, PredParam, Program, Reg, RuleKind, TrpId, Value,
 };
 use crate::load::{Loaded, ModuleId, ModuleKind};
-use crate::symbols::{DefId, DefKind, Signature, Symbols, Type};
+use crate::symbols::{DefId, DefKind, DefSignature, Symbols, Type};
 use crate::types::{Res, Resolutions};
 use std::collections::HashMap;
 use trp_grammar::ast::{
@@ -209,7 +209,7 @@ struct Frame<'a> {
 }
 
 impl<'a> Frame<'a> {
-    fn new(module: ModuleId, sig: &'a Signature, params: Vec<ir::Type>) -> Self {
+    fn new(module: ModuleId, sig: &'a DefSignature, params: Vec<ir::Type>) -> Self {
         let vars = sig
             .params
             .iter()
@@ -291,7 +291,7 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn param_types(&self, sig: &Signature) -> Vec<ir::Type> {
+    fn param_types(&self, sig: &DefSignature) -> Vec<ir::Type> {
         sig.params.iter().map(|p| self.ty(p.ty)).collect()
     }
 
@@ -307,7 +307,7 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn params(&self, sig: &Signature) -> Vec<ir::Param> {
+    fn params(&self, sig: &DefSignature) -> Vec<ir::Param> {
         sig.params
             .iter()
             .map(|p| ir::Param {
@@ -533,7 +533,7 @@ impl<'a> Lowerer<'a> {
         &self,
         f: &mut Frame<'a>,
         action: &'a ActionRef,
-        own: &Signature,
+        own: &DefSignature,
         cond: &mut Cond,
     ) -> ActionTarget {
         match self.res.get(f.module, action.name.span) {
@@ -565,7 +565,7 @@ impl<'a> Lowerer<'a> {
     fn clause(
         &self,
         module: ModuleId,
-        sig: &'a Signature,
+        sig: &'a DefSignature,
         clause: &'a trp_grammar::ast::Clause,
     ) -> PredClause {
         let mut f = Frame {

@@ -2,7 +2,7 @@
 //!
 //! [`collect`] walks every loaded module once: it gives each enum, predicate, concept and TRP a
 //! [`DefId`], reports duplicate definitions (with both spans), resolves `use` declarations
-//! (name not exported, failed modules) and computes each callable's [`Signature`]. Lookups
+//! (name not exported, failed modules) and computes each callable's [`DefSignature`]. Lookups
 //! ([`Symbols::lookup`]) then answer "what does this name mean in this module".
 
 use crate::codes;
@@ -123,7 +123,7 @@ pub struct ParamSig {
 
 /// Parameters and result of a callable (empty for enums).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Signature {
+pub struct DefSignature {
     pub params: Vec<ParamSig>,
     pub result: Option<Type>,
 }
@@ -183,7 +183,7 @@ pub enum Lookup {
 pub struct Symbols {
     pub defs: Vec<Def>,
     /// By [`DefId`].
-    pub sigs: Vec<Signature>,
+    pub sigs: Vec<DefSignature>,
     /// Enum variant names by [`DefId`] (empty for other definitions).
     pub variants: Vec<Vec<(String, Span)>>,
     pub scopes: Vec<Scope>,
@@ -203,7 +203,7 @@ impl Symbols {
         &self.defs[id.index()]
     }
 
-    pub fn sig(&self, id: DefId) -> &Signature {
+    pub fn sig(&self, id: DefId) -> &DefSignature {
         &self.sigs[id.index()]
     }
 
@@ -469,7 +469,7 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                 span: name.span,
                 broken: module.item_is_broken(item.span),
             });
-            symbols.sigs.push(Signature::default());
+            symbols.sigs.push(DefSignature::default());
             let variants = match &item.kind {
                 ItemKind::Enum(e) => enum_variants(e, module.file, diags),
                 _ => Vec::new(),
@@ -551,7 +551,7 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
             ItemKind::Trp(t) => (&t.params, Some(&t.result), Some("TRP")),
             _ => continue,
         };
-        let mut sig = Signature::default();
+        let mut sig = DefSignature::default();
         let mut seen: HashMap<&str, Span> = HashMap::new();
         for p in params {
             if let Some(first) = seen.insert(&p.name.name, p.span) {

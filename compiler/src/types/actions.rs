@@ -4,7 +4,7 @@ use super::*;
 
 impl<'a> Cx<'a, '_> {
     /// A TRP rule's action: a primitive, or a TRP called with explicit or implicit arguments.
-    pub(super) fn action(&mut self, action: &'a ActionRef, own: &Signature) {
+    pub(super) fn action(&mut self, action: &'a ActionRef, own: &DefSignature) {
         let name = &action.name;
         if let Some(a) = Action::from_name(&name.name) {
             if a == Action::Nil {

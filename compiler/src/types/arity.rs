@@ -4,7 +4,7 @@ use super::*;
 
 impl<'a> Cx<'a, '_> {
     /// Check call arguments against a signature.
-    pub(super) fn args(&mut self, name: &Ident, args: &'a [Term], span: Span, sig: &Signature) {
+    pub(super) fn args(&mut self, name: &Ident, args: &'a [Term], span: Span, sig: &DefSignature) {
         if args.len() != sig.params.len() {
             let expected: Vec<String> = sig
                 .params

@@ -17,7 +17,7 @@ use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleId, ModuleKind, NAV_MODULE};
 use crate::suggest;
 use crate::symbols::{
-    Binding, DefId, DefKind, Lookup, Signature, Symbols, Type, PRIMITIVE_ACTIONS,
+    Binding, DefId, DefKind, DefSignature, Lookup, Symbols, Type, PRIMITIVE_ACTIONS,
 };
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{
@@ -262,7 +262,7 @@ fn literal_type(unit: Option<Unit>) -> Type {
 
 impl<'a> Cx<'a, '_> {
     /// A fresh rule: the owner's parameters are the known variables.
-    fn start(&mut self, sig: &'a Signature) {
+    fn start(&mut self, sig: &'a DefSignature) {
         self.vars.clear();
         for p in &sig.params {
             self.vars.insert(
