@@ -120,8 +120,8 @@ impl Visitor for Typer<'_> {
             (Op::Compare { op: cmp, .. }, [Some(l), Some(r)], _) => {
                 if !agree(*l, *r) {
                     self.error(format!("compares {l:?} with {r:?}"));
-                } else if !matches!(cmp, CmpOp::Eq | CmpOp::Ne)
-                    && !(l.is_numeric() && r.is_numeric())
+                } else if !(matches!(cmp, CmpOp::Eq | CmpOp::Ne)
+                    || (l.is_numeric() && r.is_numeric()))
                 {
                     self.error(format!("orders values of type {l:?}"));
                 }
