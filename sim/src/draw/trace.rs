@@ -40,11 +40,13 @@ fn finite(p: Xy) -> bool {
 /// Width of the legend's column, pixels.
 const LEGEND_WIDTH: f64 = 200.0;
 
-const KIND_STYLE: [(LandmarkKind, &str, &str); 4] = [
+const KIND_STYLE: [(LandmarkKind, &str, &str); 6] = [
     (LandmarkKind::Left, "#e07b00", "left discontinuity"),
     (LandmarkKind::Right, "#8e24aa", "right discontinuity"),
     (LandmarkKind::Corner, "#2e7d32", "corner"),
     (LandmarkKind::Wall, "#1565c0", "wall (nearest point)"),
+    (LandmarkKind::Obstacle, "#6d4c41", "obstacle (cluster)"),
+    (LandmarkKind::Moving, "#d81b60", "moving"),
 ];
 
 fn colour(kind: LandmarkKind) -> &'static str {
@@ -95,7 +97,8 @@ impl View {
 }
 
 /// The marker of a landmark kind: left and right discontinuities are triangles pointing to
-/// their side, corners squares, walls diamonds.
+/// their side, corners squares, walls diamonds, obstacle clusters triangles pointing up and
+/// moving landmarks triangles pointing down.
 fn marker(svg: &mut Svg, kind: LandmarkKind, (x, y): Xy, r: f64) {
     let style = format!(
         r##"fill="{}" stroke="#000" stroke-width="0.6""##,
@@ -111,6 +114,8 @@ fn marker(svg: &mut Svg, kind: LandmarkKind, (x, y): Xy, r: f64) {
             (x - r, y + r),
         ],
         LandmarkKind::Wall => vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)],
+        LandmarkKind::Obstacle => vec![(x, y - r), (x + r, y + r), (x - r, y + r)],
+        LandmarkKind::Moving => vec![(x - r, y - r), (x + r, y - r), (x, y + r)],
     };
     svg.polygon(&pts, &style);
 }
