@@ -476,7 +476,10 @@ fn freiburg_079_renders_as_a_building() {
 }
 
 /// The synthetic corridor log (a 2 m corridor, a box ahead on the left, the corridor's end
-/// 6 m ahead) abstracted, one line per landmark: the golden that a reviewer reads.
+/// 6 m ahead) abstracted, one line per landmark: the golden that a reviewer reads. The
+/// obstacles are the clusters no paper landmark covers: pieces of the corridor's end beside
+/// the wall fitted there, and at 0.50 s the box's nearest point (its edges are the two
+/// discontinuities).
 #[test]
 fn the_corridor_log_abstracts_to_the_expected_landmarks() {
     let out = trp(&["abstract", &corpus("corridor.log"), "-o", "-"]);
@@ -486,7 +489,7 @@ fn the_corridor_log_abstracts_to_the_expected_landmarks() {
         listing += &format!("t={:.2} {} rear={}\n", r.t, r.action, r.state.rear);
         for l in &r.state.landmarks {
             listing += &format!(
-                "  {:<6} {:5.2} m {:6.1} deg attr {:4.2}\n",
+                "  {:<8} {:5.2} m {:6.1} deg attr {:4.2}\n",
                 l.kind.name(),
                 l.dist,
                 l.angle.to_degrees(),
@@ -496,23 +499,29 @@ fn the_corridor_log_abstracts_to_the_expected_landmarks() {
     }
     insta::assert_snapshot!(listing, @r"
     t=0.00 go_fwd rear=false
-      left    3.01 m    4.0 deg attr 3.00
-      right   3.06 m   11.0 deg attr 1.75
-      wall    1.00 m  -90.0 deg attr 3.27
-      wall    6.00 m    0.0 deg attr 1.26
-      wall    1.00 m   90.0 deg attr 3.27
+      left      3.01 m    4.0 deg attr 3.00
+      right     3.06 m   11.0 deg attr 1.75
+      wall      1.00 m  -90.0 deg attr 3.27
+      wall      6.00 m    0.0 deg attr 1.26
+      wall      1.00 m   90.0 deg attr 3.27
+      obstacle  5.24 m  -11.0 deg attr 0.00
+      obstacle  5.76 m  -10.0 deg attr 1.35
     t=0.25 go_fwd rear=false
-      left    2.88 m    4.0 deg attr 3.00
-      right   2.93 m   11.0 deg attr 1.88
-      wall    1.00 m  -90.0 deg attr 3.27
-      wall    5.88 m   -0.0 deg attr 1.24
-      wall    1.00 m   90.0 deg attr 3.27
+      left      2.88 m    4.0 deg attr 3.00
+      right     2.93 m   11.0 deg attr 1.88
+      wall      1.00 m  -90.0 deg attr 3.27
+      wall      5.88 m   -0.0 deg attr 1.24
+      wall      1.00 m   90.0 deg attr 3.27
+      obstacle  5.24 m  -11.0 deg attr 0.00
+      obstacle  5.76 m  -10.0 deg attr 1.32
     t=0.50 go_fwd rear=false
-      left    2.87 m    4.0 deg attr 2.89
-      right   2.81 m   12.0 deg attr 1.63
-      wall    1.00 m  -90.0 deg attr 3.27
-      wall    5.75 m    0.0 deg attr 1.21
-      wall    1.00 m   90.0 deg attr 3.27
+      left      2.87 m    4.0 deg attr 2.89
+      right     2.81 m   12.0 deg attr 1.63
+      wall      1.00 m  -90.0 deg attr 3.27
+      wall      5.75 m    0.0 deg attr 1.21
+      wall      1.00 m   90.0 deg attr 3.27
+      obstacle  5.24 m  -11.0 deg attr 0.00
+      obstacle  2.76 m    5.0 deg attr 0.40
     ");
 }
 

@@ -3,6 +3,9 @@
 //! * `extract/fr079`: landmark extraction of one 360-beam scan, cycling over all 4,791 scans,
 //!   against `baseline/sum_valid`: one plain pass over the same scans that only sums the valid
 //!   ranges (the least any extractor must do).
+//! * `perceive/fr079`: the same scans in the log's order through `tracker::Tracker::perceive`
+//!   (extraction plus the moving-landmark test against the scan half a second before), with
+//!   the records' times and poses.
 //! * `abstract/fr079`: the whole log through the CARMEN reader and the abstraction (landmarks,
 //!   rear, smoothed labels), from the compressed file to high-level records, in scans/s,
 //!   against `read/fr079`: decompressing and parsing the log alone.
@@ -15,6 +18,7 @@ use trp_learn::abstraction::{AbstractOptions, Abstractor};
 use trp_learn::carmen::{CarmenOptions, CarmenReader};
 use trp_learn::input;
 use trp_runtime::landmarks::{extract_into, LandmarkParams, Scratch};
+use trp_runtime::tracker::Tracker;
 use trp_runtime::Scan;
 
 fn fr079() -> Option<PathBuf> {
@@ -31,9 +35,13 @@ fn fr079() -> Option<PathBuf> {
 }
 
 fn scans(path: &Path) -> Vec<Scan> {
+    records(path).into_iter().map(|r| r.scan).collect()
+}
+
+fn records(path: &Path) -> Vec<trp_runtime::trace::RawRecord> {
     let file = input::open(path, None).expect("open FR079");
     CarmenReader::new(file, "fr079", CarmenOptions::default())
-        .filter_map(|r| r.ok().map(|(_, rec)| rec.scan))
+        .filter_map(|r| r.ok().map(|(_, rec)| rec))
         .collect()
 }
 
@@ -64,6 +72,18 @@ fn extraction(c: &mut Criterion) {
             let scan = &scans[i % scans.len()];
             i += 1;
             extract_into(black_box(scan), &params, &mut scratch, &mut out);
+            black_box(out.len())
+        })
+    });
+    let records = records(&path);
+    let mut tracker = Tracker::default();
+    let mut i = 0;
+    group.bench_function("perceive/fr079", |b| {
+        b.iter(|| {
+            // Each pass over the log starts again (its time goes back: the tracker forgets).
+            let r = &records[i % records.len()];
+            i += 1;
+            tracker.perceive(r.t, r.pose, black_box(&r.scan), &params, &mut out);
             black_box(out.len())
         })
     });

@@ -1,4 +1,4 @@
-//! Landmark extraction allocates nothing once its scratch buffers and output have grown: run
+//! Landmark extraction (and the tracker) allocates nothing once its scratch buffers and output have grown: run
 //! over every scan of the Freiburg 079 log twice and count allocations in the second pass.
 //! (The only test of this binary, so no other thread allocates while it counts.)
 
@@ -67,4 +67,20 @@ fn steady_state_extraction_does_not_allocate() {
     let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
     assert!(total > scans.len(), "landmarks were found");
     assert_eq!(allocations, 0, "allocations in the second pass");
+    // The tracker (extraction with moving landmarks) too, over the records in order: the
+    // second pass's time goes back, so it starts afresh, reusing its buffers.
+    let file = input::open(&path, None).expect("open FR079");
+    let records: Vec<_> = CarmenReader::new(file, "fr079", CarmenOptions::default())
+        .map(|r| r.expect("FR079 parses").1)
+        .collect();
+    let mut tracker = trp_runtime::tracker::Tracker::default();
+    for r in &records {
+        tracker.perceive(r.t, r.pose, &r.scan, &params, &mut out);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for r in &records {
+        tracker.perceive(r.t, r.pose, &r.scan, &params, &mut out);
+    }
+    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert_eq!(allocations, 0, "tracker allocations in the second pass");
 }
