@@ -323,15 +323,12 @@ fn clusters(points: &[ScanPoint], breaks: &[usize], wraps: bool, out: &mut Vec<C
     };
     let seam_breaks = breaks.last() == Some(&end);
     let make = |first: usize, last: usize| {
-        let indices = |f: usize, l: usize| -> std::ops::RangeInclusive<usize> { f..=l };
         // A wrapping cluster is `first..=end` then `0..=last`.
-        let (a, b) = if first <= last {
-            (indices(first, last), indices(1, 0))
-        } else {
-            (indices(first, end), indices(0, last))
-        };
-        let nearest = a
-            .chain(b)
+        let wraps = first > last;
+        let head = first..=if wraps { end } else { last };
+        let tail = wraps.then_some(0..=last);
+        let nearest = head
+            .chain(tail.into_iter().flatten())
             .min_by(|&i, &j| points[i].range.total_cmp(&points[j].range))
             .unwrap_or(first);
         Cluster {

@@ -140,7 +140,7 @@ impl Tracker {
         extract_into(scan, params, &mut self.scratch, out);
         let usable = t.is_finite() && pose.x.is_finite() && pose.y.is_finite();
         let usable = usable && pose.theta.is_finite();
-        if !usable || self.frames.back().is_some_and(|f| !(f.t < t)) {
+        if !usable || self.frames.back().is_some_and(|f| f.t >= t) {
             self.reset();
         }
         if !usable {
@@ -310,12 +310,11 @@ fn count(
 ) -> (usize, usize, Option<usize>) {
     let (mut n, mut e, mut nearest) = (0, 0, None::<usize>);
     let end = evidence.len().saturating_sub(1);
-    let (a, b) = if cluster.first <= cluster.last {
-        (cluster.first..=cluster.last, 1..=0)
-    } else {
-        (cluster.first..=end, 0..=cluster.last)
-    };
-    for k in a.chain(b) {
+    // A wrapping cluster runs to the end, then on from the start.
+    let wraps = cluster.first > cluster.last;
+    let head = cluster.first..=if wraps { end } else { cluster.last };
+    let tail = wraps.then_some(0..=cluster.last);
+    for k in head.chain(tail.into_iter().flatten()) {
         let (Some(&ev), Some(pt)) = (evidence.get(k), points.get(k)) else {
             continue;
         };
