@@ -195,7 +195,8 @@ fn cases() -> Vec<Case> {
             GoFwd,
             &[("orient", 3), ("wander", 0)],
         ),
-        // leave_trap: back out when cramped, then turn to the side with more space.
+        // leave_trap: back out when cramped, turn to the side with more space, then leave
+        // once the nearest obstacle is beside or behind.
         c(
             "cramped",
             "leave_trap",
@@ -210,7 +211,7 @@ fn cases() -> Vec<Case> {
             "leave_trap",
             state(&[(0.3, -0.5)], None, true),
             TurnLeft,
-            &[("leave_trap", 2)],
+            &[("leave_trap", 4)],
         ),
         c(
             "room to turn, obstacle left",
@@ -218,6 +219,22 @@ fn cases() -> Vec<Case> {
             "leave_trap",
             state(&[(0.6, 0.7)], None, false),
             TurnRight,
+            &[("leave_trap", 5)],
+        ),
+        c(
+            "turned until the obstacle is beside: leave",
+            "leave_trap",
+            "leave_trap",
+            state(&[(0.6, 1.5)], None, false),
+            GoFwd,
+            &[("leave_trap", 2)],
+        ),
+        c(
+            "turned until the obstacle is behind on the right: leave",
+            "leave_trap",
+            "leave_trap",
+            state(&[(0.6, -2.0)], None, false),
+            GoFwd,
             &[("leave_trap", 3)],
         ),
         c(

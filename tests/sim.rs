@@ -328,7 +328,8 @@ fn huge_start_poses_are_usage_errors_and_never_give_nan() {
         "--trace",
         trace.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // 20 ticks may be too short for wander's distance criterion: 3 is a failed episode.
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     let text = std::fs::read_to_string(&trace).unwrap();
     for out in [stdout(&o).as_str(), text.as_str()] {
         for field in ["x", "y", "theta", "distance", "v", "w"] {

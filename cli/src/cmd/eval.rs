@@ -18,7 +18,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_compiler::MessageFormat;
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::eval::report::{parse_shard, shard_indices};
 use trp_sim::eval::space::Arena;
@@ -225,22 +224,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     ) = match (&args.program, args.demo) {
         (Some(path), _) => {
             let name = args.trp.clone().unwrap_or_default();
-            let compilation = trp_compiler::compile_files(std::slice::from_ref(path));
-            eprint!(
-                "{}",
-                compilation.render(std::io::stderr().is_terminal(), MessageFormat::Human)
-            );
-            let Some(program) = compilation.program else {
+            let Some(program) = super::program::compile(path)? else {
                 return Ok(ExitCode::from(1));
             };
-            let Some(top) = program.trp_by_name(&name) else {
-                let have: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
-                bail!(
-                    "{}: no TRP named `{name}` (the program has: {})",
-                    path.display(),
-                    have.join(", ")
-                );
-            };
+            let top = super::program::find_trp(&program, path, &name)?;
             // Fail now, not in every run, if the interpreter refuses it.
             let program = Arc::new(program);
             Interpreter::new(Arc::clone(&program), top)?;

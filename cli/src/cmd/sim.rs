@@ -15,12 +15,10 @@ use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style, parse_tic
 use crate::output::{self, Output};
 use anyhow::bail;
 use serde::Serialize;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_compiler::MessageFormat;
 use trp_learn::trace::RawTraceWriter;
 use trp_runtime::{Point, Pose};
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
@@ -127,22 +125,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (mut driver, mut perception, driver_name) = match (&args.program, &args.demo) {
         (Some(program_path), _) => {
             let name = args.trp.clone().unwrap_or_default();
-            let compilation = trp_compiler::compile_files(std::slice::from_ref(program_path));
-            eprint!(
-                "{}",
-                compilation.render(std::io::stderr().is_terminal(), MessageFormat::Human)
-            );
-            let Some(program) = compilation.program else {
+            let Some(program) = super::program::compile(program_path)? else {
                 return Ok(ExitCode::from(1));
             };
-            let Some(top) = program.trp_by_name(&name) else {
-                let names: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
-                bail!(
-                    "{}: no TRP named `{name}` (the program has: {})",
-                    program_path.display(),
-                    names.join(", ")
-                );
-            };
+            let top = super::program::find_trp(&program, program_path, &name)?;
             let interp = interp.insert(Interpreter::new(Arc::new(program), top)?);
             (
                 Driver::Program(interp),

@@ -6,15 +6,14 @@
 //! (`{"t":..,"state":{..},"action":..}`); for records it also says whether the decision agrees
 //! with the recorded action and prints the agreement on stderr at the end.
 
+use super::program::{compile, find_trp};
 use anyhow::{bail, Context};
 use serde::Serialize;
-use std::io::{BufRead, BufReader, IsTerminal, Read, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_compiler::ir::Program;
-use trp_compiler::MessageFormat;
 use trp_learn::trace::{FieldError, JsonlReader, JsonlRecord, TraceError};
 use trp_runtime::agreement::Agreement;
 use trp_runtime::trace::TraceRecord;
@@ -43,19 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let Some(program) = compile(&args.program)? else {
         return Ok(ExitCode::from(1));
     };
-    let Some(top) = program.trp_by_name(&args.trp) else {
-        let names: Vec<&str> = program.trps.iter().map(|t| t.name.as_str()).collect();
-        bail!(
-            "{}: no TRP named `{}` (the program has: {})",
-            args.program.display(),
-            args.trp,
-            if names.is_empty() {
-                "none".to_string()
-            } else {
-                names.join(", ")
-            }
-        );
-    };
+    let top = find_trp(&program, &args.program, &args.trp)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     if args.ir {
@@ -390,18 +377,3 @@ fn read_all(path: &Path) -> anyhow::Result<(String, String)> {
 
 /// The most `--state` reads: a state with thousands of landmarks is well under a megabyte.
 const MAX_STATE_BYTES: u64 = 16 << 20;
-
-/// Check and lower the program, printing its diagnostics on stderr; `None` when it has
-/// errors (the caller exits 1).
-fn compile(path: &Path) -> anyhow::Result<Option<Program>> {
-    let compilation = trp_compiler::compile_files(&[path.to_path_buf()]);
-    let color = std::io::stderr().is_terminal();
-    eprint!("{}", compilation.render(color, MessageFormat::Human));
-    if compilation.has_errors() {
-        return Ok(None);
-    }
-    match compilation.program {
-        Some(program) => Ok(Some(program)),
-        None => bail!("{}: the compiler produced no program", path.display()),
-    }
-}
