@@ -109,7 +109,9 @@ fn freiburg_079_abstracts_to_a_plausible_distribution() {
         0.0,
         "the robot never reverses"
     );
+    // The paper's landmarks gave a median of 29 a scan; obstacle landmarks (one per cluster of
+    // returns no other landmark represents, at most 16 a scan) bring it to about 45.
     let (median, max) = summary.landmarks_per_scan().expect("records");
-    assert!((3.0..=40.0).contains(&median), "median {median}");
+    assert!((3.0..=56.0).contains(&median), "median {median}");
     assert!(max <= 120, "max {max}");
 }

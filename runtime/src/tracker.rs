@@ -190,10 +190,17 @@ impl Tracker {
         frame.scan.ranges.clear();
         frame.scan.ranges.extend_from_slice(&scan.ranges);
         frame.points.clear();
+        // Room for every beam, so a recycled frame never grows on a scan with more returns.
+        frame.points.reserve(scan.ranges.len());
         frame
             .points
             .extend(self.scratch.points.iter().map(|p: &ScanPoint| p.p));
         self.frames.push_back(frame);
+        // Room for every frame in `spare`, so a reset (which moves them all there) never grows it.
+        let frames = self.frames.len();
+        if self.spare.capacity() < frames {
+            self.spare.reserve(frames - self.spare.len());
+        }
     }
 
     /// Set the evidence of the current readings against frame `r`, then mark the moving
