@@ -278,16 +278,15 @@ fn set(s: &mut Settings, setting: &ast::Setting) -> Result<(), String> {
         "i" => s.i = count(name, v)?.max(1),
         "evalfn" => {
             s.evalfn = match v {
-                Term::Symbol(id) => match id.name.as_str() {
-                    "coverage" => EvalFn::Coverage,
-                    "compression" => EvalFn::Compression,
-                    "laplace" => EvalFn::Laplace,
-                    other => {
-                        return Err(format!(
-                            "unknown evalfn `{other}`: coverage, compression or laplace"
-                        ))
-                    }
-                },
+                Term::Symbol(id) => EvalFn::ALL
+                    .into_iter()
+                    .find(|e| e.name() == id.name)
+                    .ok_or_else(|| {
+                        format!(
+                            "unknown evalfn `{}`: coverage, compression or laplace",
+                            id.name
+                        )
+                    })?,
                 _ => return Err("`evalfn` takes coverage, compression or laplace".into()),
             }
         }

@@ -109,26 +109,9 @@ pub struct Target {
     pub classes: Vec<Value>,
 }
 
-/// The evaluation function ranking clauses (Aleph's `evalfn`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EvalFn {
-    /// `P - N`.
-    Coverage,
-    /// `P - N - L`, `L` the number of body literals.
-    Compression,
-    /// `(P + 1) / (P + N + 2)`.
-    Laplace,
-}
-
-impl EvalFn {
-    pub fn name(self) -> &'static str {
-        match self {
-            EvalFn::Coverage => "coverage",
-            EvalFn::Compression => "compression",
-            EvalFn::Laplace => "laplace",
-        }
-    }
-}
+/// The evaluation function ranking clauses (Aleph's `evalfn`): the compiler's, which checks
+/// `set evalfn = ...`.
+pub use trp_compiler::bias::EvalFn;
 
 /// How many covered negatives a rule may have (Aleph's `noise`).
 #[derive(Debug, Clone, Copy, PartialEq)]
