@@ -162,9 +162,42 @@ pub fn run_watched(
     driver: &mut Driver<'_>,
     perception: &mut Perception,
     options: &RunOptions,
-    mut watcher: Option<&mut dyn Watcher>,
+    watcher: Option<&mut dyn Watcher>,
     episode: u64,
     mut sink: impl FnMut(&RawRecord) -> std::io::Result<()>,
+) -> std::io::Result<Summary> {
+    run_inner(
+        sim,
+        driver,
+        perception,
+        options,
+        watcher,
+        episode,
+        &mut |r, _| sink(r),
+    )
+}
+
+/// [`run`], the sink also receiving each tick's decision (the rule chain that chose the
+/// action), for outputs that record why (MCAP).
+pub fn run_decided(
+    sim: &mut Sim,
+    driver: &mut Driver<'_>,
+    perception: &mut Perception,
+    options: &RunOptions,
+    episode: u64,
+    mut sink: impl FnMut(&RawRecord, &Decision) -> std::io::Result<()>,
+) -> std::io::Result<Summary> {
+    run_inner(sim, driver, perception, options, None, episode, &mut sink)
+}
+
+fn run_inner(
+    sim: &mut Sim,
+    driver: &mut Driver<'_>,
+    perception: &mut Perception,
+    options: &RunOptions,
+    mut watcher: Option<&mut dyn Watcher>,
+    episode: u64,
+    sink: &mut dyn FnMut(&RawRecord, &Decision) -> std::io::Result<()>,
 ) -> std::io::Result<Summary> {
     let start = sim.pose();
     let trap = trap_of(sim.world(), start);
@@ -173,7 +206,7 @@ pub fn run_watched(
     let outcome = loop {
         let state = perception.state(sim);
         driver.decide(sim, &state, &mut d);
-        sink(&sim.record(Some(d.action)))?;
+        sink(&sim.record(Some(d.action)), &d)?;
         if d.no_rule {
             break Outcome::NoRule;
         }

@@ -39,6 +39,8 @@ pub enum LabelFrom {
     Command,
     /// The odometry's velocity (what the robot did), smoothed over --window.
     Odometry,
+    /// The actions trp decided (the tick channel of an MCAP file trp wrote).
+    Decision,
 }
 
 #[derive(clap::Args)]
@@ -76,6 +78,11 @@ pub struct Args {
     /// bag has a command topic].
     #[arg(long, value_enum)]
     pub label_from: Option<LabelFrom>,
+    /// Bags: the turn rate from which a command that also moves is labelled a turn, degrees
+    /// per second [default: half the recording's top commanded turn rate, at least
+    /// --w-threshold-deg].
+    #[arg(long, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
+    pub turn_threshold_deg: Option<f64>,
     /// Bags: largest time between a scan and the odometry paired with it, seconds.
     #[arg(long, default_value_t = 0.25, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub pair_tolerance: f64,
@@ -199,7 +206,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         label_from: args.label_from.map(|l| match l {
             LabelFrom::Command => LabelSource::Command,
             LabelFrom::Odometry => LabelSource::Odometry,
+            LabelFrom::Decision => LabelSource::Decision,
         }),
+        turn_threshold: args.turn_threshold_deg.map(f64::to_radians),
     };
     output::refuse_same_file(&args.output, "-o", &[("INPUT", &args.input)])?;
     let input_len = std::fs::metadata(&args.input).map(|m| m.len()).unwrap_or(0);
@@ -309,12 +318,16 @@ fn report_bag(bag: &BagTrace) {
         Some(c) => eprintln!("odometry topic: {} ({})", c.topic, c.why),
         None => eprintln!("odometry topic: none (poses stay at the origin)"),
     }
-    match &bag.cmd {
-        Some(c) => eprintln!(
+    match (&bag.cmd, bag.labels) {
+        (_, LabelSource::Decision) => eprintln!(
+            "actions: trp's decisions from {} (an MCAP file trp wrote)",
+            trp_learn::rosbag::write::TICK_TOPIC
+        ),
+        (Some(c), _) => eprintln!(
             "command topic: {} ({}); actions labelled from commands",
             c.topic, c.why
         ),
-        None => eprintln!("command topic: none used; actions labelled from odometry"),
+        (None, _) => eprintln!("command topic: none used; actions labelled from odometry"),
     }
     match (&bag.mount, &bag.unmounted) {
         (Some(m), _) => eprintln!(
@@ -349,6 +362,20 @@ fn report_bag(bag: &BagTrace) {
     };
     show("v threshold", &bag.v_threshold, "m/s", 1.0);
     show("w threshold", &bag.w_threshold, "deg/s", 1f64.to_degrees());
+    if let Some(t) = &bag.turn_threshold {
+        let how = match t.how {
+            ThresholdSource::Given => "given".to_string(),
+            _ => format!(
+                "half the top commanded turn rate {:.1} deg/s, at least the w threshold",
+                t.top.to_degrees()
+            ),
+        };
+        eprintln!(
+            "turn while moving from {:.1} deg/s ({how}; {:.0}% of the commands reach it)",
+            t.value.to_degrees(),
+            100.0 * t.paper_share
+        );
+    }
     eprintln!(
         "pairing: odometry interpolated at each scan's log time within {} s; commands hold until the next",
         bag.tolerance
@@ -384,6 +411,6 @@ fn report_bag(bag: &BagTrace) {
 fn source_name(labels: LabelSource) -> &'static str {
     match labels {
         LabelSource::Command => "commands",
-        LabelSource::Odometry => "odometry readings",
+        LabelSource::Odometry | LabelSource::Decision => "odometry readings",
     }
 }

@@ -8,6 +8,8 @@
 //! A folder that already holds episodes of an earlier run is refused unless `--force`, which
 //! removes them first, so a folder never mixes two runs. `-o -` writes the episodes back to
 //! back on standard output (each episode's `t` starts at 0) and the summaries on stderr.
+//! `--format mcap` writes `DIR/episode-000.mcap`, ... instead (MCAP: the ROS messages of every
+//! tick, the demonstrator's decisions and the world as a map, for Foxglove and `trp abstract`).
 
 use super::simargs::{
     parse_episodes, parse_goal, parse_pose, parse_skill, parse_style, parse_ticks,
@@ -19,8 +21,9 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use trp_learn::rosbag::write::RawOutput;
 use trp_learn::trace::RawTraceWriter;
-use trp_runtime::{Point, Pose};
+use trp_runtime::{Decision, Point, Pose};
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions};
 use trp_sim::{rng, Perception, Sim, World};
@@ -46,6 +49,10 @@ pub struct Args {
     /// Output folder (created if missing), or `-` for all episodes on standard output.
     #[arg(short = 'o', long = "output", alias = "out", value_name = "DIR")]
     pub out: PathBuf,
+    /// The traces' format: jsonl (JSON Lines, the default) or mcap (one MCAP file per
+    /// episode; not with `-o -`).
+    #[arg(long, value_enum, default_value = "jsonl")]
+    pub format: TraceFormat,
     /// Replace the episodes of an earlier run in the output folder.
     #[arg(long)]
     pub force: bool,
@@ -63,10 +70,29 @@ pub struct Args {
     pub keep_going: bool,
 }
 
-/// Whether `name` is a trace `trp record` writes: `episode-NNN.jsonl`.
+/// The format of the episodes' traces.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceFormat {
+    /// JSON Lines raw traces (`episode-000.jsonl`).
+    Jsonl,
+    /// MCAP files (`episode-000.mcap`).
+    Mcap,
+}
+
+impl TraceFormat {
+    fn extension(self) -> &'static str {
+        match self {
+            Self::Jsonl => "jsonl",
+            Self::Mcap => "mcap",
+        }
+    }
+}
+
+/// Whether `name` is a trace `trp record` writes: `episode-NNN.jsonl` or `episode-NNN.mcap`
+/// (a folder never mixes two runs, whatever their formats).
 fn is_episode_file(name: &str) -> bool {
     name.strip_prefix("episode-")
-        .and_then(|n| n.strip_suffix(".jsonl"))
+        .and_then(|n| n.strip_suffix(".jsonl").or_else(|| n.strip_suffix(".mcap")))
         .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
 }
 
@@ -119,8 +145,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ),
         (style, _) => style.unwrap_or(WanderStyle::Cautious),
     };
-    let world = Arc::new(World::load(&args.world)?);
     let to_stdout = args.out.as_os_str() == "-";
+    if to_stdout && args.format == TraceFormat::Mcap {
+        anyhow::bail!(
+            "-o - --format mcap: MCAP episodes are files (episode-000.mcap, ...); give a folder"
+        );
+    }
+    let world = Arc::new(World::load(&args.world)?);
+    let map = (args.format == TraceFormat::Mcap).then(|| super::sim::occupancy_map(&world));
+    let names = super::sim::RuleNames::Demo(args.demo.name());
+    let mut chain = Vec::new();
     if !to_stdout {
         prepare_folder(&args.out, args.force)?;
     }
@@ -142,9 +176,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let mut file = match &stream {
             Some(_) => None,
             None => {
-                let path = args.out.join(format!("episode-{e:03}.jsonl"));
+                let path = args
+                    .out
+                    .join(format!("episode-{e:03}.{}", args.format.extension()));
                 output::refuse_same_file(&path, "-o", &[("--world", &args.world)])?;
-                Some(RawTraceWriter::new(Output::file(&path)?))
+                Some(RawOutput::new(
+                    Output::file(&path)?,
+                    args.format == TraceFormat::Mcap,
+                    map.as_ref(),
+                )?)
             }
         };
         let options = RunOptions {
@@ -152,20 +192,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             max_ticks,
             stop_on_collision: !args.keep_going,
         };
-        let summary = episode::run(
+        let summary = episode::run_decided(
             &mut sim,
             &mut Driver::Teacher(teacher.as_mut()),
             &mut Perception::without_landmarks(),
             &options,
             e,
-            |record| match (&mut file, &mut stream) {
-                (Some(w), _) => w.write(record),
+            |record, d: &Decision| match (&mut file, &mut stream) {
+                (Some(w), _) => w.write(record, names.tick(d, &mut chain)),
                 (None, Some(w)) => w.write(record),
                 (None, None) => Ok(()),
             },
         )?;
         if let Some(w) = file {
-            w.into_inner().commit()?;
+            w.finish()?.commit()?;
         }
         successes += usize::from(summary.success);
         let line = serde_json::to_string(&summary)?;

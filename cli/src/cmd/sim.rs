@@ -7,6 +7,8 @@
 //! episode is over (a crash leaves the records so far in `.NAME.XXXXXX.tmp`), and only once the
 //! program has compiled and its TRP is found; neither may be the world, the program or the
 //! other output. Either may be `-` (standard output; the summary then goes to stderr).
+//! A trace named `*.mcap` is written as MCAP (see [`trp_learn::rosbag::write`]): the ROS
+//! messages of every tick, the decisions with their rule chains, and the world as a map.
 //!
 //! Exit codes: 0 the episode succeeded, 3 it ran and failed its task (a scripted caller can
 //! tell the two apart), 1 an error (a bad world or program, a faulted tick), 2 usage.
@@ -19,8 +21,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_learn::trace::RawTraceWriter;
-use trp_runtime::{Point, Pose};
+use trp_learn::rosbag::write::{is_mcap_name, FiredRule, OccupancyMap, RawOutput, Tick};
+use trp_runtime::{Decision, Point, Pose};
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions, Summary};
 use trp_sim::{rng, Perception, Sim, World};
@@ -63,8 +65,9 @@ pub struct Args {
     /// Draw the episode as SVG (`-` for standard output).
     #[arg(long, value_name = "OUT.svg")]
     pub svg: Option<PathBuf>,
-    /// Write the raw trace of the episode (`-` for standard output).
-    #[arg(long, value_name = "OUT.jsonl")]
+    /// Write the raw trace of the episode (`-` for standard output): JSON Lines, or MCAP when
+    /// the name ends in `.mcap` (for Foxglove; `trp abstract` reads it back).
+    #[arg(long, value_name = "OUT.jsonl|OUT.mcap")]
     pub trace: Option<PathBuf>,
     /// End the episode at the first collision.
     #[arg(long)]
@@ -122,6 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut interp: Option<Interpreter> = None;
     let mut teacher;
+    let mut names = RuleNames::Demo(args.demo.map_or("", Skill::name));
     let (mut driver, mut perception, driver_name) = match (&args.program, &args.demo) {
         (Some(program_path), _) => {
             let name = args.trp.clone().unwrap_or_default();
@@ -129,7 +133,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 return Ok(ExitCode::from(1));
             };
             let top = super::program::find_trp(&program, program_path, &name)?;
-            let interp = interp.insert(Interpreter::new(Arc::new(program), top)?);
+            let program = Arc::new(program);
+            names = RuleNames::Program(Arc::clone(&program));
+            let interp = interp.insert(Interpreter::new(program, top)?);
             (
                 Driver::Program(interp),
                 Perception::with_landmarks(),
@@ -148,16 +154,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     // Only now that the program is known good is the trace started; its errors name it.
     let mut writer = match &args.trace {
-        Some(p) => Some(RawTraceWriter::new(Output::create(p)?)),
+        Some(p) => {
+            let mcap = is_mcap_name(p);
+            let map = mcap.then(|| occupancy_map(&world));
+            Some(RawOutput::new(Output::create(p)?, mcap, map.as_ref())?)
+        }
         None => None,
     };
-    let sink = |r: &trp_runtime::trace::RawRecord| match writer.as_mut() {
-        Some(w) => w.write(r),
+    let mut chain = Vec::new();
+    let sink = |r: &trp_runtime::trace::RawRecord, d: &Decision| match writer.as_mut() {
+        Some(w) => w.write(r, names.tick(d, &mut chain)),
         None => Ok(()),
     };
-    let summary = episode::run(&mut sim, &mut driver, &mut perception, &options, 0, sink)?;
+    let summary = episode::run_decided(&mut sim, &mut driver, &mut perception, &options, 0, sink)?;
     if let Some(w) = writer {
-        w.into_inner().commit()?;
+        w.finish()?.commit()?;
     }
     if let Some(svg) = &args.svg {
         let mut out = Output::create(svg)?;
@@ -193,3 +204,70 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// The exit code of an episode that ran to its end and failed its task.
 pub const EPISODE_FAILED: u8 = 3;
+
+/// How the rules of a decision are named in an MCAP trace: by the program's TRPs, or by the
+/// demonstrated skill (a demonstrator is one TRP of that name).
+pub(crate) enum RuleNames<'a> {
+    Program(Arc<trp_compiler::ir::Program>),
+    Demo(&'a str),
+}
+
+impl RuleNames<'_> {
+    /// The tick of decision `d`: its commanded velocity and its named chain (in `chain`).
+    pub(crate) fn tick<'c>(&self, d: &Decision, chain: &'c mut Vec<FiredRule>) -> Tick<'c> {
+        chain.clear();
+        for f in &d.chain {
+            let trp = match self {
+                RuleNames::Program(p) => match p.fired(*f) {
+                    Some((trp, _)) => trp.name.clone(),
+                    None => continue,
+                },
+                RuleNames::Demo(name) => (*name).to_string(),
+            };
+            chain.push(FiredRule { trp, rule: f.rule });
+        }
+        Tick {
+            command: trp_sim::robot::velocity(d.action),
+            chain,
+        }
+    }
+}
+
+/// Cells of the occupancy map at most (a finer grid is coarsened to stay under it).
+const MAX_MAP_CELLS: f64 = 16e6;
+
+/// The world as an occupancy grid for MCAP's `/map`: at the world's own map resolution, else
+/// 5 cm; a cell is occupied when a disc of half its size at its centre is not free.
+pub(crate) fn occupancy_map(world: &World) -> OccupancyMap {
+    let b = &world.bounds;
+    let (w, h) = ((b.max.x - b.min.x).max(0.0), (b.max.y - b.min.y).max(0.0));
+    let mut res = world.grid.as_ref().map_or(0.05, |g| g.resolution);
+    if !(res.is_finite() && res > 0.0) {
+        res = 0.05;
+    }
+    while (w / res).ceil() * (h / res).ceil() > MAX_MAP_CELLS {
+        res *= 2.0;
+    }
+    let (nx, ny) = ((w / res).ceil() as u32, (h / res).ceil() as u32);
+    let mut cells = Vec::with_capacity(nx as usize * ny as usize);
+    for j in 0..ny {
+        for i in 0..nx {
+            let c = Point {
+                x: b.min.x + (f64::from(i) + 0.5) * res,
+                y: b.min.y + (f64::from(j) + 0.5) * res,
+            };
+            cells.push(if world.place_is_free(c, res / 2.0) {
+                0
+            } else {
+                100
+            });
+        }
+    }
+    OccupancyMap {
+        resolution: res,
+        origin: b.min,
+        width: nx,
+        height: ny,
+        cells,
+    }
+}

@@ -32,7 +32,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use trp_learn::trace::RawTraceWriter;
+use trp_learn::rosbag::write::{is_mcap_name, RawOutput, Tick};
 use trp_runtime::{Action, Point, Pose};
 use trp_sim::demo::Skill;
 use trp_sim::{episode, rng, Sim, World};
@@ -42,12 +42,13 @@ pub struct Args {
     /// A world file (YAML) or a ROS map_server YAML.
     #[arg(long, value_name = "FILE")]
     pub world: PathBuf,
-    /// The raw trace to write (`.jsonl`).
+    /// The raw trace to write: JSON Lines, or MCAP when the name ends in `.mcap` (the ROS
+    /// messages of every tick and the world as a map, for Foxglove and `trp abstract`).
     #[arg(
         short = 'o',
         long = "output",
         alias = "out",
-        value_name = "TRACE.jsonl"
+        value_name = "TRACE.jsonl|TRACE.mcap"
     )]
     pub out: PathBuf,
     /// Start pose `X,Y,THETA` (metres, metres, degrees) instead of a random free one.
@@ -91,27 +92,44 @@ pub fn command_of(key: KeyEvent) -> Option<Command> {
 pub struct Session<W: Write> {
     pub sim: Sim,
     pub action: Action,
-    writer: RawTraceWriter<W>,
+    writer: RawOutput<W>,
 }
 
 impl<W: Write> Session<W> {
+    /// A session recording JSON Lines to `out`.
+    #[cfg(test)]
     pub fn new(sim: Sim, out: W) -> Self {
+        Self::with_output(
+            sim,
+            RawOutput::Jsonl(trp_learn::trace::RawTraceWriter::new(out)),
+        )
+    }
+
+    /// A session recording to `writer` (JSON Lines or MCAP).
+    pub fn with_output(sim: Sim, writer: RawOutput<W>) -> Self {
         Session {
             sim,
             action: Action::Stop,
-            writer: RawTraceWriter::new(out),
+            writer,
         }
     }
 
-    /// Record the current tick with the held action, then carry it out.
+    /// Record the current tick with the held action, then carry it out. The operator is no
+    /// TRP: an MCAP tick has an empty rule chain.
     pub fn tick(&mut self) -> std::io::Result<()> {
-        self.writer.write(&self.sim.record(Some(self.action)))?;
+        let tick = Tick {
+            command: trp_sim::robot::velocity(self.action),
+            chain: &[],
+        };
+        self.writer
+            .write(&self.sim.record(Some(self.action)), tick)?;
         self.sim.step(self.action);
         Ok(())
     }
 
-    pub fn into_writer(self) -> W {
-        self.writer.into_inner()
+    /// End the trace (an MCAP file gets its summary) and give back the output.
+    pub fn into_writer(self) -> std::io::Result<W> {
+        self.writer.finish()
     }
 }
 
@@ -140,7 +158,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut rng = rng::episode_rng(args.seed, 0);
     let (start, _) = episode::setup(&world, Skill::Wander, args.start, None, &mut rng)?;
     let sim = Sim::new(Arc::clone(&world), start, args.goal, &mut rng);
-    let mut session = Session::new(sim, Output::file(&args.out)?);
+    let mcap = is_mcap_name(&args.out);
+    let map = mcap.then(|| super::sim::occupancy_map(&world));
+    let output = RawOutput::new(Output::file(&args.out)?, mcap, map.as_ref())?;
+    let mut session = Session::with_output(sim, output);
     // Registered before the terminal is taken over, so a signal at any moment after this ends
     // the session cleanly (restore, save) rather than killing the process in raw mode.
     let signal = Arc::new(AtomicUsize::new(0));
@@ -159,7 +180,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             if ticks == 0 {
                 return Err(err);
             }
-            return Err(match session.into_writer().keep_partial() {
+            return Err(match session.into_writer()?.keep_partial() {
                 Some(kept) => err.context(format!(
                     "the {ticks} ticks recorded are kept in {}; {} is unchanged",
                     kept.display(),
@@ -169,7 +190,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             });
         }
     };
-    session.into_writer().commit()?;
+    session.into_writer()?.commit()?;
     eprintln!(
         "recorded {ticks} ticks ({collisions} collisions) to {}",
         args.out.display()
@@ -510,7 +531,7 @@ mod tests {
         session.action = Action::TurnLeft;
         session.tick().unwrap();
         let x_after = session.sim.pose().x;
-        let text = String::from_utf8(session.into_writer()).unwrap();
+        let text = String::from_utf8(session.into_writer().unwrap()).unwrap();
         let records: Vec<trp_runtime::trace::RawRecord> = text
             .lines()
             .map(|l| serde_json::from_str(l).unwrap())

@@ -18,6 +18,7 @@ pub mod raw;
 pub mod ros1;
 pub mod sqlite;
 pub mod wire;
+pub mod write;
 
 use msgs::Kind;
 use std::collections::HashMap;
@@ -170,6 +171,7 @@ impl Topics {
         let encoding = match serialization {
             "cdr" => Some(Encoding::Cdr),
             "ros1" => Some(Encoding::Ros1),
+            "json" => Some(Encoding::Json),
             _ => None,
         };
         self.list.push(Topic {

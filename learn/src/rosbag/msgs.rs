@@ -3,7 +3,7 @@
 //! tf2_msgs/TFMessage (ROS 1's tf/tfMessage has the same layout). Other types are skipped by
 //! name and counted by the callers.
 
-use super::wire::{Encoding, Reader, WireResult};
+use super::wire::{Encoding, Reader, WireError, WireResult};
 
 /// The kinds of message decoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -13,6 +13,8 @@ pub enum Kind {
     Twist,
     TwistStamped,
     Tf,
+    /// trp's own tick channel (JSON) in the MCAP files it writes.
+    Tick,
 }
 
 impl Kind {
@@ -26,6 +28,7 @@ impl Kind {
             "geometry_msgs/Twist" => Self::Twist,
             "geometry_msgs/TwistStamped" => Self::TwistStamped,
             "tf2_msgs/TFMessage" | "tf/tfMessage" => Self::Tf,
+            super::write::TICK_SCHEMA => Self::Tick,
             _ => return None,
         })
     }
@@ -144,11 +147,26 @@ pub enum Msg {
     Twist(Twist),
     TwistStamped(Header, Twist),
     Tf(Vec<Transform>),
+    Tick(TickMsg),
+}
+
+/// A tick of trp's JSON channel, as read back: what a raw record needs beyond the ROS
+/// messages (the decided action, the goal, the sonar ranges).
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+pub struct TickMsg {
+    pub action: Option<trp_runtime::Action>,
+    #[serde(default)]
+    pub goal: Option<trp_runtime::Point>,
+    #[serde(default)]
+    pub sonar: Option<Vec<f64>>,
 }
 
 /// Decode one message of `kind`. Trailing bytes are allowed (a newer message revision may add
 /// fields at the end).
 pub fn decode(kind: Kind, data: &[u8], encoding: Encoding) -> WireResult<Msg> {
+    if kind == Kind::Tick {
+        return decode_tick(data, encoding);
+    }
     let mut r = Reader::new(data, encoding)?;
     Ok(match kind {
         Kind::LaserScan => {
@@ -162,6 +180,7 @@ pub fn decode(kind: Kind, data: &[u8], encoding: Encoding) -> WireResult<Msg> {
             let h = header(&mut r)?;
             Msg::TwistStamped(h, twist(&mut r, "twist.")?)
         }
+        Kind::Tick => return decode_tick(data, encoding),
         Kind::Tf => {
             // Each TransformStamped takes at least 60 bytes (ROS 1) or more (CDR).
             let n = r.seq_len("transforms", 60)?;
@@ -181,6 +200,21 @@ pub fn decode(kind: Kind, data: &[u8], encoding: Encoding) -> WireResult<Msg> {
             Msg::Tf(out)
         }
     })
+}
+
+fn decode_tick(data: &[u8], encoding: Encoding) -> WireResult<Msg> {
+    if encoding != Encoding::Json {
+        return Err(WireError {
+            field: "(encoding)".to_string(),
+            message: "trp/Tick messages are JSON".to_string(),
+        });
+    }
+    serde_json::from_slice(data)
+        .map(Msg::Tick)
+        .map_err(|e| WireError {
+            field: "(json)".to_string(),
+            message: e.to_string(),
+        })
 }
 
 /// Decode a LaserScan into `scan`, reusing its range buffer.

@@ -43,9 +43,12 @@ pub struct BagOptions {
     /// Label thresholds given by the user (m/s, rad/s); `None` for the default.
     pub v_threshold: Option<f64>,
     pub w_threshold: Option<f64>,
-    /// Where labels come from; `None`: commands when the bag has a command topic, else
-    /// odometry.
+    /// Where labels come from; `None`: trp's decided actions in an MCAP file trp wrote, else
+    /// commands when the bag has a command topic, else odometry.
     pub label_from: Option<LabelSource>,
+    /// The turn rate from which a command that also moves is a turn, rad/s; `None` for the
+    /// default, half the recording's top commanded turn rate (see [`turn_while_moving`]).
+    pub turn_threshold: Option<f64>,
 }
 
 impl Default for BagOptions {
@@ -58,6 +61,7 @@ impl Default for BagOptions {
             v_threshold: None,
             w_threshold: None,
             label_from: None,
+            turn_threshold: None,
         }
     }
 }
@@ -75,6 +79,8 @@ pub struct Choice {
 pub enum LabelSource {
     Command,
     Odometry,
+    /// The actions trp decided, from the tick channel of an MCAP file it wrote.
+    Decision,
 }
 
 /// A label threshold and how it was chosen.
@@ -120,6 +126,8 @@ pub struct BagTrace {
     pub labels: LabelSource,
     pub v_threshold: Threshold,
     pub w_threshold: Threshold,
+    /// The turn rate from which a moving command is a turn (commands only).
+    pub turn_threshold: Option<Threshold>,
     /// `None` when the scan's frame is the robot's or no transform links them.
     pub mount: Option<Mount>,
     /// The scan's frame and the robot's, when no transform linked them.
@@ -172,6 +180,8 @@ struct Decoded {
     statics: HashMap<String, Transform>,
     /// The first dynamic transform of each child frame.
     dynamics: HashMap<String, Transform>,
+    /// trp's ticks, when the bag is an MCAP file trp wrote.
+    ticks: Vec<Stamped<msgs::TickMsg>>,
 }
 
 fn decode_all(bag: &Bag) -> Result<(Decoded, Vec<Topic>), BagError> {
@@ -202,6 +212,7 @@ fn decode_all(bag: &Bag) -> Result<(Decoded, Vec<Topic>), BagError> {
                 .entry(m.topic)
                 .or_default()
                 .push(Stamped { t, value }),
+            Msg::Tick(value) => d.ticks.push(Stamped { t, value }),
             Msg::Tf(transforms) => {
                 let is_static = topic.name == "/tf_static" || topic.name.ends_with("/tf_static");
                 for tr in transforms {
@@ -225,6 +236,7 @@ fn decode_all(bag: &Bag) -> Result<(Decoded, Vec<Topic>), BagError> {
     for v in d.cmds.values_mut() {
         v.sort_by_key(|s| s.t);
     }
+    d.ticks.sort_by_key(|s| s.t);
     Ok((d, topics))
 }
 
@@ -348,6 +360,21 @@ pub fn read(bag: &Bag, options: &BagOptions) -> Result<BagTrace, BagError> {
         "geometry_msgs/Twist",
         "--cmd-topic",
     )?;
+    let ticks = std::mem::take(&mut d.ticks);
+    let decided = match options.label_from {
+        None | Some(LabelSource::Decision) => !ticks.is_empty(),
+        _ => false,
+    };
+    if options.label_from == Some(LabelSource::Decision) && !decided {
+        return Err(BagError::file(
+            &bag.path,
+            format!(
+                "labels from trp's decisions asked for, but the bag has no {} channel (it was \
+                 not written by trp)",
+                super::write::TICK_TOPIC
+            ),
+        ));
+    }
     let cmd = match options.label_from {
         Some(LabelSource::Odometry) => None,
         _ => cmd,
@@ -423,37 +450,54 @@ pub fn read(bag: &Bag, options: &BagOptions) -> Result<BagTrace, BagError> {
         }
         let (scan, dropped) = robot_scan(&s.value, mount.as_ref());
         repeated += dropped;
+        // trp's own tick at the scan's time carries the goal, the sonar and the decision.
+        let tick = ticks
+            .binary_search_by_key(&s.t, |k| k.t)
+            .ok()
+            .and_then(|i| ticks.get(i))
+            .map(|k| &k.value);
         records.push(RawRecord {
             t: s.t.saturating_sub(t0) as f64 / 1e9,
             pose,
             odom: velocity,
             scan,
-            sonar: None,
-            goal: None,
-            action: None,
+            sonar: tick.and_then(|k| k.sonar.clone()),
+            goal: tick.and_then(|k| k.goal),
+            action: if decided {
+                tick.and_then(|k| k.action)
+            } else {
+                None
+            },
         });
     }
 
-    let labels = if cmd.is_some() {
+    let labels = if decided {
+        LabelSource::Decision
+    } else if cmd.is_some() {
         LabelSource::Command
     } else {
         LabelSource::Odometry
     };
     let (vs, ws): (Vec<f64>, Vec<f64>) = match labels {
         LabelSource::Command => commanded.iter().map(|c| (c.v, c.w)).unzip(),
-        LabelSource::Odometry => records.iter().map(|r| (r.odom.v, r.odom.w)).unzip(),
+        LabelSource::Odometry | LabelSource::Decision => {
+            records.iter().map(|r| (r.odom.v, r.odom.w)).unzip()
+        }
     };
     let v_threshold = threshold(&vs, options.v_threshold, PAPER_V_THRESHOLD);
     let w_threshold = threshold(&ws, options.w_threshold, PAPER_W_THRESHOLD_DEG.to_radians());
+    let mut turn_threshold = None;
     if labels == LabelSource::Command {
+        let turn = turn_while_moving(&ws, options.turn_threshold, w_threshold.value);
         let o = AbstractOptions {
             v_threshold: v_threshold.value,
             w_threshold: w_threshold.value,
             ..AbstractOptions::default()
         };
         for (r, c) in records.iter_mut().zip(&commanded) {
-            r.action = Some(abstraction::label(c.v, c.w, &o));
+            r.action = Some(command_label(c.v, c.w, &o, turn.value));
         }
+        turn_threshold = Some(turn);
     }
     Ok(BagTrace {
         records,
@@ -463,6 +507,7 @@ pub fn read(bag: &Bag, options: &BagOptions) -> Result<BagTrace, BagError> {
         labels,
         v_threshold,
         w_threshold,
+        turn_threshold,
         mount,
         unmounted,
         topics,
@@ -504,6 +549,48 @@ fn threshold(xs: &[f64], given: Option<f64>, paper: f64) -> Threshold {
     }
 }
 
+/// The turn rate from which a command that moves (at or above the v threshold) is labelled a
+/// turn rather than go_fwd / go_backward: the one given, else half the recording's top
+/// commanded turn rate (the 95th percentile of its magnitudes), and never below `w_threshold`.
+///
+/// The paper's rule puts translation first, which suits a robot that stops to turn; a robot
+/// that steers while it drives (an obstacle avoider commanding 0.5 m/s throughout) would be
+/// go_fwd at every scan. A turn rate that is large for this recording is what its controller
+/// did to turn, so it labels a turn; small corrections while driving stay go_fwd.
+pub fn turn_while_moving(ws: &[f64], given: Option<f64>, w_threshold: f64) -> Threshold {
+    let t = threshold(ws, None, f64::INFINITY);
+    let (value, how) = match given {
+        Some(v) => (v, ThresholdSource::Given),
+        None => ((t.top / 2.0).max(w_threshold), ThresholdSource::Scaled),
+    };
+    let share = if ws.is_empty() {
+        0.0
+    } else {
+        ws.iter().filter(|w| w.abs() >= value).count() as f64 / ws.len() as f64
+    };
+    Threshold {
+        value,
+        top: t.top,
+        paper_share: share,
+        how,
+    }
+}
+
+/// The label of a command `(v, w)`: a turn when it turns at least `turn` while moving, else the
+/// paper's rule (translation first).
+pub fn command_label(v: f64, w: f64, options: &AbstractOptions, turn: f64) -> trp_runtime::Action {
+    use trp_runtime::Action;
+    if v.abs() >= options.v_threshold && w.abs() >= turn && w.abs() >= options.w_threshold {
+        if w > 0.0 {
+            Action::TurnLeft
+        } else {
+            Action::TurnRight
+        }
+    } else {
+        abstraction::label(v, w, options)
+    }
+}
+
 /// Pose and velocity at time `t` from odometry sorted by time.
 fn odom_at(odoms: &[Stamped<msgs::Odometry>], t: i64, tol: i64) -> Option<(Pose, Odom)> {
     let after = odoms.partition_point(|o| o.t < t);
@@ -526,6 +613,8 @@ fn odom_at(odoms: &[Stamped<msgs::Odometry>], t: i64, tol: i64) -> Option<(Pose,
         )
     };
     match (a, b) {
+        // An odometry message at the scan's own time is taken as it is.
+        (_, Some(b)) if b.t == t => Some(pose_of(&b.value)),
         (Some(a), Some(b)) if b.t > a.t => {
             let f = t.saturating_sub(a.t) as f64 / b.t.saturating_sub(a.t) as f64;
             let (pa, va) = pose_of(&a.value);

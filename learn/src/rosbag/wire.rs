@@ -36,6 +36,8 @@ pub enum Encoding {
     Cdr,
     /// ROS 1: packed little-endian.
     Ros1,
+    /// JSON text (MCAP's `json` message encoding; trp's own tick channel).
+    Json,
 }
 
 /// A cursor over one serialised message.
@@ -92,6 +94,7 @@ impl<'a> Reader<'a> {
                     ros1: false,
                 })
             }
+            Encoding::Json => err("(encoding)", "a JSON message has no binary fields to read"),
         }
     }
 
