@@ -13,6 +13,7 @@ mod learn;
 mod output;
 mod perception;
 mod rosbag;
+mod rosbag_mcap;
 mod sim;
 mod support;
 mod teleop;

@@ -21,15 +21,16 @@ const BAGS: [&str; 6] = [
 ];
 
 /// The label distribution of each bag from its commands (go_fwd, go_backward, turn_left,
-/// turn_right, stop), as in the book's table. The avoider steers while always commanding
-/// 0.5 m/s forward, so the paper's rule (translation first) labels it go_fwd throughout.
+/// turn_right, stop), as in the book's table. A command that moves and turns faster than half
+/// the recording's top commanded turn rate is a turn (the avoider steers hard while always
+/// commanding 0.5 m/s forward); otherwise the paper's rule, translation first.
 const LABELS: [[usize; 5]; 6] = [
-    [153, 0, 0, 0, 0],
-    [153, 0, 0, 0, 0],
-    [149, 0, 0, 0, 32],
+    [28, 0, 58, 67, 0],
+    [28, 0, 58, 67, 0],
+    [35, 0, 93, 21, 32],
     [52, 0, 96, 0, 37],
-    [26, 0, 56, 8, 106],
-    [26, 16, 8, 3, 7],
+    [25, 0, 56, 9, 106],
+    [18, 6, 17, 12, 7],
 ];
 
 fn bags() -> Option<PathBuf> {

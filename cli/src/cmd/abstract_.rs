@@ -89,6 +89,12 @@ pub struct Args {
     /// Width of the centred window over which odometry is averaged before labelling, seconds.
     #[arg(long, default_value_t = 1.0, value_parser = AT_LEAST_0, allow_hyphen_values = true)]
     pub window: f64,
+    /// Keep only part of the high-level trace, `START..END`: record indices (0-based, END
+    /// excluded) or shares of the records, e.g. `0..70%` to learn from the first 70% and
+    /// `70%..` to test on the rest (a share rounds to the nearest record, so the two parts
+    /// meet exactly). Cut after abstraction, so labels near the cut are those of the whole.
+    #[arg(long, value_parser = parse_range, value_name = "START..END")]
+    pub range: Option<(Bound, Bound)>,
     /// Skip bad records (counted in a warning) instead of stopping at the first.
     #[arg(long)]
     pub skip_bad: bool,
@@ -105,6 +111,49 @@ pub struct Args {
     /// `robot_front_laser_max`, else 50); more than the minimum range, 0.02 m.
     #[arg(long, value_parser = ABOVE_RANGE_MIN, allow_hyphen_values = true)]
     pub flaser_range_max: Option<f64>,
+}
+
+/// One end of `--range`: a record index or a share of the records.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    Index(u64),
+    Percent(f64),
+}
+
+impl Bound {
+    /// The index this bound is in a trace of `n` records (at most `n`).
+    fn index(self, n: usize) -> usize {
+        match self {
+            Bound::Index(i) => usize::try_from(i).unwrap_or(usize::MAX).min(n),
+            Bound::Percent(p) => ((p / 100.0 * n as f64).round() as usize).min(n),
+        }
+    }
+}
+
+fn parse_bound(text: &str, missing: Bound) -> Result<Bound, String> {
+    let text = text.trim();
+    if text.is_empty() {
+        return Ok(missing);
+    }
+    if let Some(p) = text.strip_suffix('%') {
+        return match p.trim().parse::<f64>() {
+            Ok(v) if (0.0..=100.0).contains(&v) => Ok(Bound::Percent(v)),
+            _ => Err(format!("{text:?}: a share is 0% to 100%")),
+        };
+    }
+    text.parse::<u64>()
+        .map(Bound::Index)
+        .map_err(|_| format!("{text:?}: expected a record index or a share such as 70%"))
+}
+
+fn parse_range(text: &str) -> Result<(Bound, Bound), String> {
+    let (a, b) = text
+        .split_once("..")
+        .ok_or_else(|| format!("expected START..END (such as 0..70% or 70%..), found {text:?}"))?;
+    Ok((
+        parse_bound(a, Bound::Index(0))?,
+        parse_bound(b, Bound::Percent(100.0))?,
+    ))
 }
 
 fn parse_point(text: &str) -> Result<Point, String> {
@@ -237,7 +286,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut summary = Summary::default();
     let mut ready = Vec::new();
     // The writer's errors name the output.
+    // With --range every record is kept until the end, where the range is known.
+    let mut kept = Vec::new();
     let mut write_ready = |ready: &mut Vec<_>, summary: &mut Summary| -> anyhow::Result<()> {
+        if args.range.is_some() {
+            kept.append(ready);
+            return Ok(());
+        }
         for record in ready.drain(..) {
             writer.write(&record)?;
             summary.add(&record);
@@ -272,6 +327,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     abstractor.finish(&mut ready);
     write_ready(&mut ready, &mut summary)?;
     progress.finish_and_clear();
+    if let Some((start, end)) = args.range {
+        let n = kept.len();
+        let (a, b) = (start.index(n), end.index(n));
+        if a >= b {
+            eprintln!("error: --range: records {a}..{b} of {n} is empty",);
+            return Ok(ExitCode::from(1));
+        }
+        eprintln!("range: records {a}..{b} of {n} (0-based, end excluded)");
+        for record in kept.get(a..b).unwrap_or_default() {
+            writer.write(record)?;
+            summary.add(record);
+        }
+    }
 
     eprintln!("{}: {summary}", args.input.display());
     if let Some(stats) = records.carmen_stats() {

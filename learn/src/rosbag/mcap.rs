@@ -24,26 +24,34 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
     }
     let buf = std::fs::read(path).map_err(|e| sink.error(e.to_string()))?;
     check_chunk_sizes(&buf).map_err(|m| sink.error(m))?;
-    let stream = mcap::MessageStream::new(&buf).map_err(|e| sink.error(format!("mcap: {e}")))?;
+    // The raw stream lends each message's bytes from its chunk (the plain stream copies every
+    // message into a buffer of its own) and gives the channel only by id.
+    let mut stream =
+        mcap::read::RawMessageStream::new(&buf).map_err(|e| sink.error(format!("mcap: {e}")))?;
     let mut channels: HashMap<u16, usize> = HashMap::new();
-    for item in stream {
+    while let Some(item) = stream.next() {
         let msg = item.map_err(|e| sink.error(format!("mcap: {e}")))?;
-        let channel = &msg.channel;
-        let topic = match channels.get(&channel.id) {
+        let id = msg.header.channel_id;
+        let topic = match channels.get(&id) {
             Some(&t) => t,
             None => {
+                let Some(channel) = stream.get_channel(id) else {
+                    return Err(sink.error(format!(
+                        "mcap: a message of channel {id}, which no channel record defines"
+                    )));
+                };
                 let ty = channel.schema.as_ref().map_or("", |s| s.name.as_str());
                 let t = sink
                     .topics
                     .intern(&channel.topic, ty, &channel.message_encoding);
-                channels.insert(channel.id, t);
+                channels.insert(id, t);
                 t
             }
         };
-        let time = i64::try_from(msg.log_time).map_err(|_| {
+        let time = i64::try_from(msg.header.log_time).map_err(|_| {
             sink.topic_error(
                 topic,
-                format!("log time {} ns is out of range", msg.log_time),
+                format!("log time {} ns is out of range", msg.header.log_time),
             )
         })?;
         sink.message(topic, time, &msg.data)?;
