@@ -427,3 +427,77 @@ fn hostile_bags_are_errors_naming_file_topic_and_message() {
         &["corrupt.db3", "sqlite:", "after topic /", "message "],
     );
 }
+
+/// How many of `trp tick`'s decisions over `states` agree with the labels.
+fn agreement(program: &Path, states: &Path) -> (usize, usize) {
+    let out = trp(&[
+        "tick",
+        "--trp",
+        "wander",
+        "--states",
+        states.to_str().unwrap(),
+        program.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let agree = lines.iter().filter(|l| l["agrees"] == true).count();
+    (agree, lines.len())
+}
+
+/// The obstacle avoider learned into a wander from its first 70% of scans and tested on the
+/// last 30% (`--range`), the figures of the book's table; the two parts make the whole.
+#[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
+fn the_avoider_learns_into_a_wander_from_its_first_70_percent() {
+    let Some(dir) = bags() else { return };
+    let bag = dir.join("ros2/obstacle-avoider");
+    let tmp = tempfile::tempdir().unwrap();
+    let (whole, first, last) = (
+        tmp.path().join("whole.jsonl"),
+        tmp.path().join("learn.jsonl"),
+        tmp.path().join("test.jsonl"),
+    );
+    for (out, range) in [(&whole, None), (&first, Some("0..70%")), (&last, Some("70%.."))] {
+        let extra: Vec<&str> = range.map(|r| vec!["--range", r]).unwrap_or_default();
+        let run = abstract_bag(&bag, out, &extra);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    }
+    let text = |p: &Path| std::fs::read_to_string(p).unwrap();
+    assert_eq!(text(&first) + &text(&last), text(&whole));
+    assert_eq!(text(&first).lines().count(), 107);
+
+    let learned = tmp.path().join("learned.trp");
+    let run = trp(&[
+        "learn",
+        "tests/data/rosbag-wander.trp",
+        "--examples",
+        first.to_str().unwrap(),
+        "-o",
+        learned.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let program = text(&learned);
+    assert!(
+        program.contains("turn_left :- closest_obst(S, _, _, A), A <= -1.16 rad."),
+        "{program}"
+    );
+    assert_eq!(agreement(&learned, &first), (52, 107));
+    assert_eq!(agreement(&learned, &last), (23, 46));
+    let hand = crate::support::root().join("examples/nav/wander.trp");
+    assert_eq!(agreement(&hand, &first), (26, 107));
+    assert_eq!(agreement(&hand, &last), (9, 46));
+    // The paper's bias with `rear` is refused: it holds in no scan here.
+    let refused = trp(&[
+        "learn",
+        "examples/nav/wander.trp",
+        "--examples",
+        first.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("body `rear` holds in no example"));
+}
