@@ -33,6 +33,7 @@ pub mod bias;
 pub mod codes;
 pub mod depth;
 pub mod diagnostics;
+pub mod diff;
 mod graph;
 pub mod hierarchy;
 pub mod interp;
