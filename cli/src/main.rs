@@ -72,6 +72,9 @@ enum Command {
     /// Learn from demonstrations: the TRP or concept of a program's `learn` block from examples
     /// (`trp learn P.trp --examples FILE...`), or a FOSeq grammar (`--sequences FILE`).
     Learn(cmd::learn::Args),
+    /// What changed between two programs: structure, and behaviour on recorded states
+    /// (exit 0 same, 1 different, 2 error).
+    Diff(cmd::diff::Args),
 }
 
 fn main() -> ExitCode {
@@ -93,6 +96,7 @@ fn main() -> ExitCode {
         Command::Demo(args) => cmd::demo::run(args),
         Command::Eval(args) => cmd::eval::run(args),
         Command::Learn(args) => cmd::learn::run(args),
+        Command::Diff(args) => cmd::diff::run(args),
     };
     match result {
         Ok(code) => code,

@@ -3,6 +3,7 @@
 pub mod abstract_;
 pub mod check;
 pub mod demo;
+pub mod diff;
 pub mod eval;
 pub mod explain;
 pub mod fmt;

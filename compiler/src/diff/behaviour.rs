@@ -37,6 +37,8 @@ pub struct Example {
     pub index: u64,
     /// Where it came from: the caller's label (file and line).
     pub source: String,
+    /// The record's time, seconds.
+    pub t: f64,
     pub old_action: Action,
     pub new_action: Action,
     pub old: Vec<Fired>,
@@ -116,8 +118,9 @@ impl Comparison {
         }
     }
 
-    /// Tick both on one state; `source` says where it came from (kept for examples).
-    pub fn observe(&mut self, state: &State, source: impl FnOnce() -> String) {
+    /// Tick both on one state recorded at `t`; `source` says where it came from (asked for
+    /// examples only).
+    pub fn observe(&mut self, state: &State, t: f64, source: impl FnOnce() -> String) {
         let index = self.states;
         self.states += 1;
         self.old.tick_into(state, &mut self.od);
@@ -148,6 +151,7 @@ impl Comparison {
             self.examples.push(Example {
                 index,
                 source: source(),
+                t,
                 old_action: a,
                 new_action: b,
                 old,
@@ -264,7 +268,7 @@ mod tests {
         let new = interp(&PROGRAM.replace("LIMIT", "0.8"));
         let mut c = Comparison::new(old, new, 2);
         for d in [0.3, 0.6, 0.7, 0.9, 2.0] {
-            c.observe(&state(d), || format!("d={d}"));
+            c.observe(&state(d), 0.0, || format!("d={d}"));
         }
         let b = c.finish();
         assert_eq!((b.states, b.differ), (5, 2));
