@@ -4,6 +4,7 @@
 mod cli;
 mod demo;
 mod diagnostics;
+mod diff;
 mod eval;
 mod examples;
 mod foseq;

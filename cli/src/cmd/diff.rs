@@ -520,10 +520,13 @@ fn change_terminal(out: &mut String, c: &Change) {
     }
 }
 
-/// Program text inside a sentence, set off by backticks (in both formats: they read well
-/// in a terminal too, and Markdown renders them as code).
-fn code(s: &str, _md: bool) -> String {
-    format!("`{s}`")
+/// Program text: as code in Markdown, as it is on a terminal.
+fn code(s: &str, md: bool) -> String {
+    if md {
+        format!("`{s}`")
+    } else {
+        s.to_string()
+    }
 }
 
 fn detail_text(d: &Detail, md: bool) -> String {
@@ -576,10 +579,10 @@ fn move_effect(can_change: bool, overtaken: &[diff::Overtaken], md: bool) -> Str
             )
         };
         parts.push(format!(
-            "on states where both it and rule {} (now {}) {} apply: {effect}",
+            "on states where both it and rule {} (now {}) `{}` apply: {effect}",
             o.old_index,
             o.new_index,
-            code(&o.text, md)
+            o.text
         ));
     }
     let lead = if can_change {
@@ -749,7 +752,7 @@ fn change_markdown(c: &Change) -> String {
             overtaken,
             can_change_decisions,
         } => format!(
-            "moved rule {} → {}: `{}`. {}",
+            "moved rule {} → {}: `{}`; {}",
             old.index,
             new.index,
             new.text,
