@@ -1,11 +1,11 @@
 //! The learning bias of a `learn` block, as data: what the learners read instead of the syntax.
 //!
 //! [`crate::learn`] checks each block against the program and builds one [`Bias`]: the target,
-//! its head mode and the body modes (each argument's checked [`Type`] and [`ArgMode`]), the
+//! its head mode and the body modes (each argument's checked [`CheckedType`] and [`ArgMode`]), the
 //! comparable types, and the [`Settings`] with Aleph's meanings, typed, range-checked and
 //! defaulted. [`SETTINGS`] is the table behind both the checking and the book.
 
-use crate::symbols::{DefId, Type};
+use crate::symbols::{CheckedType, DefId};
 use trp_grammar::ast::{Mode, Term};
 
 /// The mode of one argument in a mode declaration (Aleph's `+`, `-`, `#`).
@@ -45,7 +45,7 @@ impl ArgMode {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ModeArg {
     pub mode: ArgMode,
-    pub ty: Type,
+    pub ty: CheckedType,
 }
 
 /// How many solutions of a body literal the learner may use (Aleph's recall: `*` or a number).
@@ -144,7 +144,7 @@ pub struct Bias {
     /// The `body` declarations, in order.
     pub body: Vec<ModeDecl>,
     /// Types the learner may compare with constants (`X <= c`), in order, without repeats.
-    pub compare: Vec<Type>,
+    pub compare: Vec<CheckedType>,
     pub settings: Settings,
     /// The names of the settings the block sets, in order (the rest are defaults).
     pub explicit: Vec<&'static str>,

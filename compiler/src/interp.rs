@@ -18,8 +18,8 @@
 //! static delegation depth ([`crate::depth::chain_depths`]).
 
 use crate::ir::{
-    ActionTarget, CmpOp, ConceptId, MemoCall, MemoId, Op, Operand, Program, Reg, RuleKind, TrpId,
-    Type, Value,
+    ActionTarget, CmpOp, ConceptId, MemoCall, MemoId, Op, Operand, Program, Reg, RegType, RuleKind,
+    TrpId, Value,
 };
 use std::sync::Arc;
 use trp_runtime::nav::{Builtin, NavValue};
@@ -111,7 +111,7 @@ impl Interpreter {
     /// tick's state).
     pub fn new(program: Arc<Program>, top: TrpId) -> Result<Self, InterpError> {
         let trp = program.trp(top).ok_or(InterpError::NoSuchTrp(top.0))?;
-        if let Some(p) = trp.params.iter().find(|p| p.ty != Type::State) {
+        if let Some(p) = trp.params.iter().find(|p| p.ty != RegType::State) {
             return Err(InterpError::TopNeedsArguments {
                 trp: trp.name.clone(),
                 param: p.name.clone(),

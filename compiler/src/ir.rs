@@ -16,7 +16,7 @@
 //! register followed by [`Op::Compare`] with [`CmpOp::Eq`].
 //!
 //! The `nav` module's `LandmarkKind` enum is not a user enum: its type is
-//! [`Type::LandmarkKind`] and its values are [`Value::Kind`], as the `kind` built-in returns.
+//! [`RegType::LandmarkKind`] and its values are [`Value::Kind`], as the `kind` built-in returns.
 //!
 //! There is exactly one `State` per tick: the one being decided on. [`Value::State`] stands for
 //! it, so TRP and concept outputs over the state can be computed once per tick and shared
@@ -90,7 +90,7 @@ pub struct Program {
 
 /// The static type of a value, as in `.trp` source. Units are types: `Meters`, `Radians`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Type {
+pub enum RegType {
     State,
     Landmark,
     Pose,
@@ -126,27 +126,27 @@ pub enum Value {
 }
 
 impl Value {
-    /// The static type of a constant: numbers are [`Type::Real`] whatever their unit (the unit
+    /// The static type of a constant: numbers are [`RegType::Real`] whatever their unit (the unit
     /// is the register's or parameter's type; a constant only carries SI magnitudes).
-    pub fn ty(&self) -> Type {
+    pub fn ty(&self) -> RegType {
         match self {
-            Value::Num(_) => Type::Real,
-            Value::Bool(_) => Type::Bool,
-            Value::Action(_) => Type::Action,
-            Value::Kind(_) => Type::LandmarkKind,
-            Value::Landmark(_) => Type::Landmark,
-            Value::Pose(_) => Type::Pose,
-            Value::Point(_) => Type::Point,
-            Value::State => Type::State,
-            Value::Enum(e, _) => Type::Enum(*e),
+            Value::Num(_) => RegType::Real,
+            Value::Bool(_) => RegType::Bool,
+            Value::Action(_) => RegType::Action,
+            Value::Kind(_) => RegType::LandmarkKind,
+            Value::Landmark(_) => RegType::Landmark,
+            Value::Pose(_) => RegType::Pose,
+            Value::Point(_) => RegType::Point,
+            Value::State => RegType::State,
+            Value::Enum(e, _) => RegType::Enum(*e),
         }
     }
 }
 
-impl Type {
+impl RegType {
     /// A number of some unit.
     pub fn is_numeric(self) -> bool {
-        matches!(self, Type::Meters | Type::Radians | Type::Real)
+        matches!(self, RegType::Meters | RegType::Radians | RegType::Real)
     }
 }
 
@@ -174,7 +174,7 @@ pub struct Source {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Param {
     pub name: String,
-    pub ty: Type,
+    pub ty: RegType,
 }
 
 /// `trp name(params) -> Action { rules }`.
@@ -198,7 +198,7 @@ pub struct Rule {
     /// The static type of each register this rule uses (parameters first), from the checked
     /// signatures; see [`Program::check_types`]. Rules of one TRP share the frame but not its
     /// types: `r3` may be a `Landmark` in one rule and `Meters` in the next.
-    pub regs: Vec<Type>,
+    pub regs: Vec<RegType>,
     pub source: Source,
 }
 
@@ -324,7 +324,7 @@ impl MemoCall {
 pub struct Concept {
     pub name: String,
     pub params: Vec<Param>,
-    pub result: Type,
+    pub result: RegType,
     /// Size of the concept's frame (parameters included), shared by all its rules.
     pub num_regs: u32,
     pub rules: Vec<ConceptRule>,
@@ -337,7 +337,7 @@ pub struct ConceptRule {
     pub value: Operand,
     pub cond: Cond,
     /// The static type of each register the rule uses, as [`Rule::regs`].
-    pub regs: Vec<Type>,
+    pub regs: Vec<RegType>,
     pub source: Source,
 }
 
@@ -353,7 +353,7 @@ pub enum PredMode {
 pub struct PredParam {
     pub name: String,
     pub mode: PredMode,
-    pub ty: Type,
+    pub ty: RegType,
 }
 
 /// `pred name(params) [-> T] { clauses }`. (`extern pred`s of `nav` lower to
@@ -362,7 +362,7 @@ pub struct PredParam {
 pub struct Pred {
     pub name: String,
     pub params: Vec<PredParam>,
-    pub result: Option<Type>,
+    pub result: Option<RegType>,
     pub clauses: Vec<PredClause>,
     pub source: Source,
 }
@@ -381,7 +381,7 @@ pub struct PredClause {
     pub body: Cond,
     pub outputs: Vec<Operand>,
     /// The static type of each register of the clause's frame, as [`Rule::regs`].
-    pub regs: Vec<Type>,
+    pub regs: Vec<RegType>,
     pub source: Source,
 }
 
@@ -461,7 +461,7 @@ impl Program {
 
 /// Which of a frame's first registers hold the tick's state.
 fn state_params(params: &[Param]) -> Vec<bool> {
-    params.iter().map(|p| p.ty == Type::State).collect()
+    params.iter().map(|p| p.ty == RegType::State).collect()
 }
 
 /// The constant an operand has throughout a tick, if it has one.

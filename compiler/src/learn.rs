@@ -12,7 +12,7 @@ use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, LoadedModule, ModuleId, ModuleKind};
 use crate::suggest;
-use crate::symbols::{DefKind, DefSignature, Lookup, Symbols, Type};
+use crate::symbols::{CheckedType, DefKind, DefSignature, Lookup, Symbols};
 use crate::types::Resolutions;
 use trp_grammar::ast::{ItemKind, LearnDecl, LearnEntryKind, Mode, ModeArg, ModeDecl, Setting};
 
@@ -162,7 +162,7 @@ fn check_block(
                             .at(file, ty.name.span, "not Meters, Radians or Real")
                             .note("`compare T` lets the learner add `X <= c` and `X >= c` for variables of type T"),
                         );
-                    } else if t != Type::Error && !compare.contains(&t) {
+                    } else if t != CheckedType::Error && !compare.contains(&t) {
                         compare.push(t);
                     }
                 }
@@ -369,7 +369,7 @@ fn check_arg(
     mid: ModuleId,
     file: FileId,
     arg: &ModeArg,
-    expected: Type,
+    expected: CheckedType,
     ok_mode: bool,
     what: &str,
     want: &str,
@@ -377,7 +377,7 @@ fn check_arg(
     diags: &mut Vec<Diagnostic>,
 ) -> bool {
     let ty = symbols.resolve_type(mid, file, &arg.ty, diags);
-    if ty == Type::Error {
+    if ty == CheckedType::Error {
         return false;
     }
     if !ty.agrees(expected) {

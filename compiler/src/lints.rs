@@ -13,7 +13,7 @@
 use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleKind};
-use crate::symbols::{DefId, DefKind, ImportKind, Symbols, Type};
+use crate::symbols::{CheckedType, DefId, DefKind, ImportKind, Symbols};
 use crate::types::{Res, Resolutions};
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{CmpOp, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit};
@@ -625,8 +625,8 @@ fn may_find_no_rule(
             continue;
         };
         let total = match symbols.sig(def).result {
-            Some(Type::Enum(e)) => symbols.variants[e.index()].len(),
-            Some(Type::Bool) => 2,
+            Some(CheckedType::Enum(e)) => symbols.variants[e.index()].len(),
+            Some(CheckedType::Bool) => 2,
             _ => continue,
         };
         let entry = covered
@@ -647,7 +647,7 @@ fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mu
     for id in symbols.ids() {
         let sig = symbols.sig(id);
         for t in sig.params.iter().map(|p| p.ty).chain(sig.result) {
-            if let Type::Enum(e) = t {
+            if let CheckedType::Enum(e) = t {
                 if e != id {
                     used.insert(e);
                 }

@@ -20,7 +20,7 @@ use crate::ir::{
     PredMode, PredParam, Program, Reg, RuleKind, TrpId, Value,
 };
 use crate::load::{Loaded, ModuleId, ModuleKind};
-use crate::symbols::{DefId, DefKind, DefSignature, Symbols, Type};
+use crate::symbols::{CheckedType, DefId, DefKind, DefSignature, Symbols};
 use crate::types::{Res, Resolutions};
 use std::collections::HashMap;
 use trp_grammar::ast::{
@@ -139,7 +139,7 @@ pub fn lower(
                 program.concepts.push(ir::Concept {
                     name: def.name.clone(),
                     params: lw.params(sig),
-                    result: lw.ty(sig.result.unwrap_or(Type::Real)),
+                    result: lw.ty(sig.result.unwrap_or(CheckedType::Real)),
                     num_regs: frame_max,
                     rules,
                     source: lw.header(def.module, item.span),
@@ -205,11 +205,11 @@ struct Frame<'a> {
     vars: HashMap<&'a str, Reg>,
     next: u32,
     /// The type of each register so far (`None`: lowering could not tell).
-    types: Vec<Option<ir::Type>>,
+    types: Vec<Option<ir::RegType>>,
 }
 
 impl<'a> Frame<'a> {
-    fn new(module: ModuleId, sig: &'a DefSignature, params: Vec<ir::Type>) -> Self {
+    fn new(module: ModuleId, sig: &'a DefSignature, params: Vec<ir::RegType>) -> Self {
         let vars = sig
             .params
             .iter()
@@ -224,19 +224,19 @@ impl<'a> Frame<'a> {
         }
     }
 
-    fn fresh(&mut self, ty: Option<ir::Type>) -> Reg {
+    fn fresh(&mut self, ty: Option<ir::RegType>) -> Reg {
         let r = Reg(self.next);
         self.next += 1;
         self.types.push(ty);
         r
     }
 
-    fn reg_ty(&self, r: Reg) -> Option<ir::Type> {
+    fn reg_ty(&self, r: Reg) -> Option<ir::RegType> {
         self.types.get(r.0 as usize).copied().flatten()
     }
 
     /// The type of what an operand reads.
-    fn operand_ty(&self, o: &Operand) -> Option<ir::Type> {
+    fn operand_ty(&self, o: &Operand) -> Option<ir::RegType> {
         match o {
             Operand::Reg(r) => self.reg_ty(*r),
             Operand::Const(v) => Some(v.ty()),
@@ -244,13 +244,13 @@ impl<'a> Frame<'a> {
     }
 
     /// The registers' types; a register without one makes `cond` fail (see the module docs).
-    fn finish(&self, cond: &mut Cond) -> Vec<ir::Type> {
+    fn finish(&self, cond: &mut Cond) -> Vec<ir::RegType> {
         if self.types.iter().any(Option::is_none) {
             cond.ops.push(fail_op());
         }
         self.types
             .iter()
-            .map(|t| t.unwrap_or(ir::Type::Bool))
+            .map(|t| t.unwrap_or(ir::RegType::Bool))
             .collect()
     }
 }
@@ -273,35 +273,35 @@ fn fail_op() -> Op {
 }
 
 impl<'a> Lowerer<'a> {
-    fn ty(&self, t: Type) -> ir::Type {
+    fn ty(&self, t: CheckedType) -> ir::RegType {
         match t {
-            Type::State => ir::Type::State,
-            Type::Landmark => ir::Type::Landmark,
-            Type::Pose => ir::Type::Pose,
-            Type::Point => ir::Type::Point,
-            Type::Meters => ir::Type::Meters,
-            Type::Radians => ir::Type::Radians,
-            Type::Real | Type::Error => ir::Type::Real,
-            Type::Bool => ir::Type::Bool,
-            Type::Action => ir::Type::Action,
-            Type::Enum(d) => match self.targets.get(&d) {
-                Some(Target::Enum(e)) => ir::Type::Enum(*e),
-                _ => ir::Type::LandmarkKind,
+            CheckedType::State => ir::RegType::State,
+            CheckedType::Landmark => ir::RegType::Landmark,
+            CheckedType::Pose => ir::RegType::Pose,
+            CheckedType::Point => ir::RegType::Point,
+            CheckedType::Meters => ir::RegType::Meters,
+            CheckedType::Radians => ir::RegType::Radians,
+            CheckedType::Real | CheckedType::Error => ir::RegType::Real,
+            CheckedType::Bool => ir::RegType::Bool,
+            CheckedType::Action => ir::RegType::Action,
+            CheckedType::Enum(d) => match self.targets.get(&d) {
+                Some(Target::Enum(e)) => ir::RegType::Enum(*e),
+                _ => ir::RegType::LandmarkKind,
             },
         }
     }
 
-    fn param_types(&self, sig: &DefSignature) -> Vec<ir::Type> {
+    fn param_types(&self, sig: &DefSignature) -> Vec<ir::RegType> {
         sig.params.iter().map(|p| self.ty(p.ty)).collect()
     }
 
     /// The type of a value written as `t` (a number's unit is its type).
-    fn term_ty(&self, f: &Frame<'a>, t: &Term, read_as: &Operand) -> Option<ir::Type> {
+    fn term_ty(&self, f: &Frame<'a>, t: &Term, read_as: &Operand) -> Option<ir::RegType> {
         match t {
             Term::Number { unit, .. } => Some(match unit {
-                Some(Unit::M) => ir::Type::Meters,
-                Some(Unit::Rad | Unit::Deg) => ir::Type::Radians,
-                None => ir::Type::Real,
+                Some(Unit::M) => ir::RegType::Meters,
+                Some(Unit::Rad | Unit::Deg) => ir::RegType::Radians,
+                None => ir::RegType::Real,
             }),
             _ => f.operand_ty(read_as),
         }
@@ -398,7 +398,7 @@ impl<'a> Lowerer<'a> {
     ) -> Option<Reg> {
         let sig = self.symbols.sig(def);
         let mut inputs = Vec::new();
-        let mut out_terms: Vec<(&Term, ir::Type)> = Vec::new();
+        let mut out_terms: Vec<(&Term, ir::RegType)> = Vec::new();
         for (a, p) in args.iter().zip(&sig.params) {
             if p.mode == Mode::Out {
                 out_terms.push((a, self.ty(p.ty)));
@@ -480,7 +480,7 @@ impl<'a> Lowerer<'a> {
         f: &mut Frame<'a>,
         t: &'a Term,
         ops: &mut Vec<Op>,
-        expected: Option<ir::Type>,
+        expected: Option<ir::RegType>,
     ) -> Operand {
         match t {
             Term::Var(v) => match f.vars.get(v.name.as_str()) {

@@ -15,7 +15,7 @@
 use crate::bias::Bias;
 use crate::diagnostics::FileId;
 use crate::load::{Loaded, ModuleId};
-use crate::symbols::{DefId, Symbols, Type};
+use crate::symbols::{CheckedType, DefId, Symbols};
 use crate::types::{Res, Resolutions};
 use std::sync::OnceLock;
 use trp_grammar::ast::{
@@ -184,7 +184,7 @@ impl Semantics {
     }
 
     /// The checked type of a term (its unit is its type: `Meters`, `Radians`, `Real`).
-    pub fn type_of(&self, id: NodeId) -> Option<Type> {
+    pub fn type_of(&self, id: NodeId) -> Option<CheckedType> {
         let node = self.node(id)?;
         if node.kind != NodeKind::Term {
             return None;

@@ -24,7 +24,7 @@ impl DefId {
 
 /// A checked type. Units are types: `Meters`, `Radians`, `Real` (no unit).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Type {
+pub enum CheckedType {
     State,
     Landmark,
     Pose,
@@ -40,35 +40,35 @@ pub enum Type {
 }
 
 /// The built-in types, always in scope (and importable from `nav`).
-pub const BUILTIN_TYPES: [(&str, Type); 9] = [
-    ("State", Type::State),
-    ("Landmark", Type::Landmark),
-    ("Pose", Type::Pose),
-    ("Point", Type::Point),
-    ("Meters", Type::Meters),
-    ("Radians", Type::Radians),
-    ("Real", Type::Real),
-    ("Bool", Type::Bool),
-    ("Action", Type::Action),
+pub const BUILTIN_TYPES: [(&str, CheckedType); 9] = [
+    ("State", CheckedType::State),
+    ("Landmark", CheckedType::Landmark),
+    ("Pose", CheckedType::Pose),
+    ("Point", CheckedType::Point),
+    ("Meters", CheckedType::Meters),
+    ("Radians", CheckedType::Radians),
+    ("Real", CheckedType::Real),
+    ("Bool", CheckedType::Bool),
+    ("Action", CheckedType::Action),
 ];
 
-impl Type {
+impl CheckedType {
     pub fn is_numeric(self) -> bool {
         matches!(
             self,
-            Type::Meters | Type::Radians | Type::Real | Type::Error
+            CheckedType::Meters | CheckedType::Radians | CheckedType::Real | CheckedType::Error
         )
     }
 
     /// Two types agree (the error type agrees with everything).
-    pub fn agrees(self, other: Type) -> bool {
-        self == other || self == Type::Error || other == Type::Error
+    pub fn agrees(self, other: CheckedType) -> bool {
+        self == other || self == CheckedType::Error || other == CheckedType::Error
     }
 
     pub fn display(self, symbols: &Symbols) -> String {
         match self {
-            Type::Enum(id) => symbols.def(id).name.clone(),
-            Type::Error => "{unknown}".to_string(),
+            CheckedType::Enum(id) => symbols.def(id).name.clone(),
+            CheckedType::Error => "{unknown}".to_string(),
             other => BUILTIN_TYPES
                 .iter()
                 .find(|(_, t)| *t == other)
@@ -116,7 +116,7 @@ pub struct Def {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamSig {
     pub mode: Mode,
-    pub ty: Type,
+    pub ty: CheckedType,
     pub name: String,
     pub span: Span,
 }
@@ -125,7 +125,7 @@ pub struct ParamSig {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DefSignature {
     pub params: Vec<ParamSig>,
-    pub result: Option<Type>,
+    pub result: Option<CheckedType>,
 }
 
 /// What a name in a `use` stands for.
@@ -282,7 +282,7 @@ impl Symbols {
         file: usize,
         ty: &TypeRef,
         diags: &mut Vec<Diagnostic>,
-    ) -> Type {
+    ) -> CheckedType {
         let name = ty.name.name.as_str();
         if let Some((_, t)) = BUILTIN_TYPES.iter().find(|(n, _)| *n == name) {
             // Built-in types are in scope anyway, but they count as a use of `use nav::*`.
@@ -305,7 +305,7 @@ impl Symbols {
             self.used_type_imports.borrow_mut().insert(i);
         }
         match found {
-            Lookup::Found(b) if self.def(b.def).kind == DefKind::Enum => Type::Enum(b.def),
+            Lookup::Found(b) if self.def(b.def).kind == DefKind::Enum => CheckedType::Enum(b.def),
             Lookup::Found(b) => {
                 let d = self.def(b.def);
                 diags.push(
@@ -315,9 +315,9 @@ impl Symbols {
                         format!("this is a {}", d.kind.describe()),
                     ),
                 );
-                Type::Error
+                CheckedType::Error
             }
-            Lookup::Poisoned => Type::Error,
+            Lookup::Poisoned => CheckedType::Error,
             Lookup::Ambiguous(_) | Lookup::NotFound => {
                 let mut candidates: Vec<String> =
                     BUILTIN_TYPES.iter().map(|(n, _)| n.to_string()).collect();
@@ -348,7 +348,7 @@ impl Symbols {
                         .fix(file, ty.name.span, s);
                 }
                 diags.push(d);
-                Type::Error
+                CheckedType::Error
             }
         }
     }
@@ -592,7 +592,7 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
         sig.result = result.map(|r| symbols.resolve_type(def.module, module.file, r, diags));
         if def.kind == DefKind::Trp {
             if let (Some(r), Some(t)) = (result, sig.result) {
-                if !t.agrees(Type::Action) {
+                if !t.agrees(CheckedType::Action) {
                     diags.push(
                         Diagnostic::error(
                             codes::TRP_RESULT_NOT_ACTION,

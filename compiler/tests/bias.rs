@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 use trp_compiler::bias::{ArgMode, EvalFn, Recall, Settings};
-use trp_compiler::symbols::Type;
+use trp_compiler::symbols::CheckedType;
 
 #[test]
 fn wander_has_its_bias_as_data() {
@@ -17,9 +17,12 @@ fn wander_has_its_bias_as_data() {
     assert_eq!(head.name, "wander");
     assert_eq!(head.args.len(), 1);
     assert_eq!(head.args[0].mode, ArgMode::Input);
-    assert_eq!(head.args[0].ty, Type::State);
+    assert_eq!(head.args[0].ty, CheckedType::State);
     let result = head.result.expect("-> #Action");
-    assert_eq!((result.mode, result.ty), (ArgMode::Constant, Type::Action));
+    assert_eq!(
+        (result.mode, result.ty),
+        (ArgMode::Constant, CheckedType::Action)
+    );
     assert!(!bias.body.is_empty());
     let closest = bias
         .body
@@ -29,7 +32,7 @@ fn wander_has_its_bias_as_data() {
     let modes: Vec<char> = closest.args.iter().map(|a| a.mode.symbol()).collect();
     assert_eq!(modes, ['+', '-', '-', '-']);
     assert_eq!(closest.recall, Recall::All);
-    assert_eq!(bias.compare, [Type::Radians]);
+    assert_eq!(bias.compare, [CheckedType::Radians]);
     let s = bias.settings;
     assert_eq!((s.noise, s.minpos, s.clauselength), (0.05, 5, 4));
     // The rest are Aleph's defaults.

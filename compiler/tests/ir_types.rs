@@ -20,7 +20,7 @@ fn every_register_of_the_examples_is_typed() {
 
 #[test]
 fn a_mistyped_register_is_caught() {
-    use trp_compiler::ir::{Op, Type};
+    use trp_compiler::ir::{Op, RegType};
     let c = trp_compiler::compile_files(&[
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav/wander.trp")
     ]);
@@ -39,10 +39,10 @@ fn a_mistyped_register_is_caught() {
         .find_map(|op: &Op| op.writes().first().copied())
         .expect("a written register");
     let slot = &mut rule.regs[reg.0 as usize];
-    *slot = if *slot == Type::Bool {
-        Type::Pose
+    *slot = if *slot == RegType::Bool {
+        RegType::Pose
     } else {
-        Type::Bool
+        RegType::Bool
     };
     let errors = program.check_types().expect_err("the wrong type is found");
     assert!(errors[0].to_string().contains("output"), "{errors:?}");

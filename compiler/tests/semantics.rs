@@ -2,7 +2,7 @@
 //! mean, the types of terms; and `check_module` on a tree built in memory.
 
 use trp_compiler::semantics::{NodeId, NodeKind};
-use trp_compiler::symbols::{DefKind, Type};
+use trp_compiler::symbols::{CheckedType, DefKind};
 use trp_compiler::types::Res;
 use trp_grammar::ast::{CmpOp, Unit};
 use trp_grammar::build;
@@ -58,9 +58,9 @@ fn offsets_find_nodes_and_names_find_their_definitions() {
     assert_eq!(sem.references(def).len(), 2);
     // Hover on the variable `A`: a term of type Radians; on `D`: Meters.
     let a = sem.node_at(file, at(WANDER, "A <=", 0)).expect("A");
-    assert_eq!(sem.type_of(a), Some(Type::Radians));
+    assert_eq!(sem.type_of(a), Some(CheckedType::Radians));
     let d = sem.node_at(file, at(WANDER, "D <=", 0)).expect("D");
-    assert_eq!(sem.type_of(d), Some(Type::Meters));
+    assert_eq!(sem.type_of(d), Some(CheckedType::Meters));
     // A constant resolves to its enum value, typed by its enum.
     let free = sem
         .node_at(file, at(WANDER, "obstacle_free", 1))
@@ -68,7 +68,7 @@ fn offsets_find_nodes_and_names_find_their_definitions() {
     let Some(Res::Variant(zone, 1)) = sem.resolution(free) else {
         panic!("{:?}", sem.resolution(free));
     };
-    assert_eq!(sem.type_of(free), Some(Type::Enum(zone)));
+    assert_eq!(sem.type_of(free), Some(CheckedType::Enum(zone)));
     // An action name resolves to the action.
     let turn = sem
         .node_at(file, at(WANDER, "turn_right", 0))
@@ -153,7 +153,7 @@ fn a_built_module_is_checked_and_its_nodes_do_not_collide() -> Result<(), build:
             module: root,
             index,
         })
-        .filter(|&id| c.semantics.type_of(id) == Some(Type::Meters))
+        .filter(|&id| c.semantics.type_of(id) == Some(CheckedType::Meters))
         .collect();
     assert_eq!(typed.len(), 3, "{typed:?}");
     let names: Vec<&str> = typed

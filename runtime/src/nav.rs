@@ -159,12 +159,12 @@ pub struct NavParam {
 /// A built-in's signature: its parameters and, for a function (`-> T`), its result type. A
 /// result counts as one more output, after the `-` parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Signature {
+pub struct NavSignature {
     pub params: &'static [NavParam],
     pub result: Option<NavType>,
 }
 
-impl Signature {
+impl NavSignature {
     /// Number of values the caller passes (the `+` parameters).
     pub fn input_count(&self) -> usize {
         self.params.iter().filter(|p| p.mode == NavMode::In).count()
@@ -275,7 +275,7 @@ impl Builtin {
     }
 
     /// What `.trp` source may write and the checker must enforce.
-    pub fn signature(self) -> Signature {
+    pub fn signature(self) -> NavSignature {
         const CLOSEST: [NavParam; 4] = [
             input("S", NavType::State),
             output("L", NavType::Landmark),
@@ -298,7 +298,7 @@ impl Builtin {
             Self::InGoalWithin => (&WITHIN, None),
             Self::Rear => (&STATE_IN, None),
         };
-        Signature { params, result }
+        NavSignature { params, result }
     }
 
     /// One line of documentation, as shown in the embedded `nav.trp` and by editors.

@@ -29,7 +29,7 @@ fn src(line: u32, text: &str) -> Source {
 fn state_param() -> Vec<Param> {
     vec![Param {
         name: "S".into(),
-        ty: Type::State,
+        ty: RegType::State,
     }]
 }
 
@@ -91,7 +91,7 @@ fn wander_program() -> Program {
     let front_zone = Concept {
         name: "front_zone".into(),
         params: state_param(),
-        result: Type::Enum(EnumId(0)),
+        result: RegType::Enum(EnumId(0)),
         num_regs: 4,
         rules: vec![
             ConceptRule {
@@ -282,7 +282,7 @@ fn generators_backtrack_and_the_first_solution_is_kept() {
     let concept = Concept {
         name: "near_left_dist".into(),
         params: state_param(),
-        result: Type::Meters,
+        result: RegType::Meters,
         num_regs: 4,
         rules: vec![ConceptRule {
             regs: Vec::new(), // hand-built IR is untyped
@@ -365,12 +365,12 @@ fn near_pred() -> Pred {
             PredParam {
                 name: "S".into(),
                 mode: PredMode::In,
-                ty: Type::State,
+                ty: RegType::State,
             },
             PredParam {
                 name: "L".into(),
                 mode: PredMode::Out,
-                ty: Type::Landmark,
+                ty: RegType::Landmark,
             },
         ],
         result: None,
@@ -535,7 +535,7 @@ fn recursion_is_cut_off_by_the_depth_guard() {
     let concept = Concept {
         name: "c".into(),
         params: state_param(),
-        result: Type::Bool,
+        result: RegType::Bool,
         num_regs: 2,
         rules: vec![ConceptRule {
             regs: Vec::new(), // hand-built IR is untyped
@@ -784,7 +784,7 @@ fn the_top_trp_must_be_tickable() {
     let mut q = wander_program();
     q.trps[0].params.push(Param {
         name: "L".into(),
-        ty: Type::Landmark,
+        ty: RegType::Landmark,
     });
     let err = Interpreter::new(Arc::new(q), TrpId(0)).err().unwrap();
     assert_eq!(
@@ -923,7 +923,7 @@ mod hostile {
                 .map(|(cond, value, num_regs)| Concept {
                     name: "c".into(),
                     params: state_param(),
-                    result: Type::Real,
+                    result: RegType::Real,
                     num_regs,
                     rules: vec![ConceptRule {
                         regs: Vec::new(), // hand-built IR is untyped

@@ -189,9 +189,9 @@ impl Printer<'_> {
             .map_or_else(|| format!("pred#{}", id.0), |p| p.name.clone())
     }
 
-    fn ty(&self, t: Type) -> String {
+    fn ty(&self, t: RegType) -> String {
         match t {
-            Type::Enum(id) => self
+            RegType::Enum(id) => self
                 .program
                 .enum_(id)
                 .map_or_else(|| format!("enum#{}", id.0), |e| e.name.clone()),
@@ -270,7 +270,7 @@ impl Printer<'_> {
     }
 
     /// Register types after a body line: `  [r0 State, r1 Zone]`.
-    fn reg_types(&self, regs: &[Type]) -> String {
+    fn reg_types(&self, regs: &[RegType]) -> String {
         if regs.is_empty() {
             return String::new();
         }

@@ -32,10 +32,10 @@ struct Typer<'p> {
 }
 
 /// Numbers of any unit agree with a unitless constant; otherwise types must be equal.
-fn agree(want: Type, got: Type) -> bool {
+fn agree(want: RegType, got: RegType) -> bool {
     want == got
-        || (want.is_numeric() && got == Type::Real)
-        || (got.is_numeric() && want == Type::Real)
+        || (want.is_numeric() && got == RegType::Real)
+        || (got.is_numeric() && want == RegType::Real)
 }
 
 impl Typer<'_> {
@@ -46,7 +46,7 @@ impl Typer<'_> {
         });
     }
 
-    fn reg(&mut self, b: &Body<'_>, r: Reg) -> Option<Type> {
+    fn reg(&mut self, b: &Body<'_>, r: Reg) -> Option<RegType> {
         let t = b.regs().get(r.0 as usize).copied();
         if t.is_none() {
             self.error(format!("register {} has no type", r.0));
@@ -54,14 +54,14 @@ impl Typer<'_> {
         t
     }
 
-    fn operand(&mut self, b: &Body<'_>, o: &Operand) -> Option<Type> {
+    fn operand(&mut self, b: &Body<'_>, o: &Operand) -> Option<RegType> {
         match o {
             Operand::Reg(r) => self.reg(b, *r),
             Operand::Const(v) => Some(v.ty()),
         }
     }
 
-    fn expect(&mut self, what: &str, want: Type, got: Type) {
+    fn expect(&mut self, what: &str, want: RegType, got: RegType) {
         if !agree(want, got) {
             self.error(format!("{what} is {got:?} where {want:?} is due"));
         }
@@ -104,8 +104,8 @@ impl Visitor for Typer<'_> {
         let Some(types) = self.program.op_types(op) else {
             return; // a dangling index: the structural check (validate) reports it
         };
-        let reads: Vec<Option<Type>> = op.reads().map(|o| self.operand(b, o)).collect();
-        let writes: Vec<Option<Type>> = op.writes().iter().map(|r| self.reg(b, *r)).collect();
+        let reads: Vec<Option<RegType>> = op.reads().map(|o| self.operand(b, o)).collect();
+        let writes: Vec<Option<RegType>> = op.writes().iter().map(|r| self.reg(b, *r)).collect();
         for (i, (want, got)) in types.reads.iter().zip(&reads).enumerate() {
             if let (Some(w), Some(g)) = (want, got) {
                 self.expect(&format!("input {i}"), *w, *g);
@@ -136,8 +136,9 @@ impl Visitor for Typer<'_> {
 
     fn leave_body(&mut self, b: &Body<'_>) {
         self.at = format!("{}, after", b.place());
-        let after: Vec<Option<Type>> = b.reads_after().iter().map(|o| self.operand(b, o)).collect();
-        let want: Vec<Type> = match b {
+        let after: Vec<Option<RegType>> =
+            b.reads_after().iter().map(|o| self.operand(b, o)).collect();
+        let want: Vec<RegType> = match b {
             Body::TrpRule { rule, .. } => match &rule.kind {
                 RuleKind::Action(ActionTarget::Trp { trp, .. }) => self
                     .program

@@ -45,7 +45,7 @@ impl<'p> Body<'p> {
     }
 
     /// The static type of each register the body uses.
-    pub fn regs(&self) -> &'p [Type] {
+    pub fn regs(&self) -> &'p [RegType] {
         match self {
             Body::TrpRule { rule, .. } => &rule.regs,
             Body::ConceptRule { rule, .. } => &rule.regs,
@@ -219,26 +219,26 @@ impl Op {
 /// move's source, which must agree with each other or the destination instead).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct OpTypes {
-    pub reads: Vec<Option<Type>>,
-    pub writes: Vec<Type>,
+    pub reads: Vec<Option<RegType>>,
+    pub writes: Vec<RegType>,
 }
 
 /// The IR type of a built-in's parameter type.
-pub fn nav_type(t: NavType) -> Type {
+pub fn nav_type(t: NavType) -> RegType {
     match t {
-        NavType::State => Type::State,
-        NavType::Landmark => Type::Landmark,
-        NavType::Meters => Type::Meters,
-        NavType::Radians => Type::Radians,
-        NavType::LandmarkKind => Type::LandmarkKind,
+        NavType::State => RegType::State,
+        NavType::Landmark => RegType::Landmark,
+        NavType::Meters => RegType::Meters,
+        NavType::Radians => RegType::Radians,
+        NavType::LandmarkKind => RegType::LandmarkKind,
     }
 }
 
-fn memo_types(program: &Program, call: &MemoCall) -> Option<Vec<Type>> {
+fn memo_types(program: &Program, call: &MemoCall) -> Option<Vec<RegType>> {
     Some(match call {
         MemoCall::Builtin { builtin, .. } => builtin_types(*builtin).writes,
         MemoCall::Concept { concept, .. } => vec![program.concept(*concept)?.result],
-        MemoCall::Trp { .. } => vec![Type::Action],
+        MemoCall::Trp { .. } => vec![RegType::Action],
     })
 }
 
@@ -264,8 +264,8 @@ impl Program {
         Some(match op {
             Op::CallBuiltin { builtin, .. } => builtin_types(*builtin),
             Op::ForEachLandmark { .. } => OpTypes {
-                reads: vec![Some(Type::State)],
-                writes: vec![Type::Landmark],
+                reads: vec![Some(RegType::State)],
+                writes: vec![RegType::Landmark],
             },
             Op::CallPred { pred, .. } => {
                 let p = self.pred(*pred)?;
@@ -289,7 +289,7 @@ impl Program {
             }
             Op::EvalTrp { trp, .. } => OpTypes {
                 reads: params(&self.trp(*trp)?.params),
-                writes: vec![Type::Action],
+                writes: vec![RegType::Action],
             },
             Op::Compare { .. } => OpTypes {
                 reads: vec![None, None],

@@ -5,20 +5,20 @@ use super::*;
 
 impl<'a> Cx<'a, '_> {
     /// Remember the type of a term for the semantic model (the error type is not a type).
-    pub(super) fn note_type(&mut self, t: &Term, ty: Option<Type>) {
-        if let Some(ty) = ty.filter(|t| *t != Type::Error) {
+    pub(super) fn note_type(&mut self, t: &Term, ty: Option<CheckedType>) {
+        if let Some(ty) = ty.filter(|t| *t != CheckedType::Error) {
             self.res.term_types.insert((self.module, t.span()), ty);
         }
     }
 
     /// The type of a term if it can be known without context.
-    pub(super) fn synth(&mut self, t: &'a Term) -> Option<Type> {
+    pub(super) fn synth(&mut self, t: &'a Term) -> Option<CheckedType> {
         let ty = self.synth_inner(t);
         self.note_type(t, ty);
         ty
     }
 
-    pub(super) fn synth_inner(&mut self, t: &'a Term) -> Option<Type> {
+    pub(super) fn synth_inner(&mut self, t: &'a Term) -> Option<CheckedType> {
         match t {
             Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
             Term::Wildcard(_) => None,
@@ -29,12 +29,12 @@ impl<'a> Cx<'a, '_> {
     }
 
     /// The value of a function call in a term.
-    pub(super) fn call_term(&mut self, name: &Ident, args: &'a [Term], span: Span) -> Type {
+    pub(super) fn call_term(&mut self, name: &Ident, args: &'a [Term], span: Span) -> CheckedType {
         let Some(def) = self.callee(name) else {
             for a in args {
                 self.synth(a);
             }
-            return Type::Error;
+            return CheckedType::Error;
         };
         let d = self.symbols.def(def);
         let sig = self.symbols.sig(def);
@@ -57,13 +57,13 @@ impl<'a> Cx<'a, '_> {
                         name.name
                     )),
                 );
-                Type::Error
+                CheckedType::Error
             }
         }
     }
 
     /// Check a term against the type its position expects.
-    pub(super) fn check_term(&mut self, t: &'a Term, expected: Type) {
+    pub(super) fn check_term(&mut self, t: &'a Term, expected: CheckedType) {
         self.check_term_inner(t, expected);
         let ty = match t {
             Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
@@ -81,7 +81,7 @@ impl<'a> Cx<'a, '_> {
         self.note_type(t, ty);
     }
 
-    pub(super) fn check_term_inner(&mut self, t: &'a Term, expected: Type) {
+    pub(super) fn check_term_inner(&mut self, t: &'a Term, expected: CheckedType) {
         match t {
             Term::Var(v) => match self.vars.get(v.name.as_str()) {
                 Some(info) if !info.ty.agrees(expected) => {
@@ -200,7 +200,7 @@ impl<'a> Cx<'a, '_> {
                             self.unresolved_constant(sym);
                         }
                     }
-                    Type::Error
+                    CheckedType::Error
                 }
             },
         };
@@ -221,19 +221,21 @@ impl<'a> Cx<'a, '_> {
     }
 
     /// The type of a term without reporting anything (calls are resolved later, once).
-    pub(super) fn synth_quiet(&self, t: &Term) -> Option<Type> {
+    pub(super) fn synth_quiet(&self, t: &Term) -> Option<CheckedType> {
         match t {
             Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
             Term::Number { unit, .. } => Some(literal_type(*unit)),
             Term::Call { name, .. } => match self.symbols.lookup(self.module, &name.name) {
-                Lookup::Found(b) => Some(self.symbols.sig(b.def).result.unwrap_or(Type::Error)),
-                _ => Some(Type::Error),
+                Lookup::Found(b) => {
+                    Some(self.symbols.sig(b.def).result.unwrap_or(CheckedType::Error))
+                }
+                _ => Some(CheckedType::Error),
             },
             Term::Symbol(s) => {
                 if Action::from_name(&s.name).is_some() {
-                    Some(Type::Action)
+                    Some(CheckedType::Action)
                 } else if bool_value(&s.name).is_some() {
-                    Some(Type::Bool)
+                    Some(CheckedType::Bool)
                 } else {
                     None
                 }
@@ -243,7 +245,7 @@ impl<'a> Cx<'a, '_> {
     }
 
     /// Check one side of a comparison against the other side's type.
-    pub(super) fn compare_side(&mut self, side: &'a Term, ty: Type, other: &'a Term) {
+    pub(super) fn compare_side(&mut self, side: &'a Term, ty: CheckedType, other: &'a Term) {
         if let Term::Number { value, unit, span } = side {
             let found = literal_type(*unit);
             if !found.agrees(ty) && ty.is_numeric() {

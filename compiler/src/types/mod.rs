@@ -17,7 +17,7 @@ use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleId, ModuleKind, NAV_MODULE};
 use crate::suggest;
 use crate::symbols::{
-    Binding, DefId, DefKind, DefSignature, Lookup, Symbols, Type, PRIMITIVE_ACTIONS,
+    Binding, CheckedType, DefId, DefKind, DefSignature, Lookup, Symbols, PRIMITIVE_ACTIONS,
 };
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{
@@ -63,7 +63,7 @@ pub struct Resolutions {
     pub other_uses: HashSet<DefId>,
     /// The type of every term checked (variables, numbers, constants, calls), keyed like
     /// `names`; the semantic model ([`crate::semantics`]) serves it by node.
-    pub term_types: HashMap<(ModuleId, Span), Type>,
+    pub term_types: HashMap<(ModuleId, Span), CheckedType>,
     /// "Did you mean" searches done so far: past [`SUGGESTION_BUDGET`] they are skipped, since
     /// only the first diagnostics of a file are shown and each search scans every name.
     suggestions: usize,
@@ -145,7 +145,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
                 }
             }
             ItemKind::Concept(c) => {
-                let result = sig.result.unwrap_or(Type::Error);
+                let result = sig.result.unwrap_or(CheckedType::Error);
                 for rule in &c.rules {
                     cx.start(sig);
                     cx.body(&rule.body);
@@ -234,7 +234,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
 }
 
 struct VarInfo {
-    ty: Type,
+    ty: CheckedType,
     /// Where the type was learned, for "first used here" labels.
     span: Span,
 }
@@ -252,11 +252,11 @@ struct Cx<'a, 'd> {
 }
 
 /// The type of a number literal.
-fn literal_type(unit: Option<Unit>) -> Type {
+fn literal_type(unit: Option<Unit>) -> CheckedType {
     match unit {
-        Some(Unit::M) => Type::Meters,
-        Some(Unit::Rad) | Some(Unit::Deg) => Type::Radians,
-        None => Type::Real,
+        Some(Unit::M) => CheckedType::Meters,
+        Some(Unit::Rad) | Some(Unit::Deg) => CheckedType::Radians,
+        None => CheckedType::Real,
     }
 }
 

@@ -127,21 +127,21 @@ impl<'a> Cx<'a, '_> {
 
     /// A lower-case constant with no expected type: an action, a Boolean, or the one enum
     /// value of that name in scope.
-    pub(super) fn symbol_any(&mut self, s: &Ident) -> Option<Type> {
+    pub(super) fn symbol_any(&mut self, s: &Ident) -> Option<CheckedType> {
         if let Some(a) = Action::from_name(&s.name) {
             self.res.names.insert((self.module, s.span), Res::Action(a));
-            return Some(Type::Action);
+            return Some(CheckedType::Action);
         }
         if let Some(b) = bool_value(&s.name) {
             self.res.names.insert((self.module, s.span), Res::Bool(b));
-            return Some(Type::Bool);
+            return Some(CheckedType::Bool);
         }
         let owners = self.enums_with_variant(&s.name);
         if let [(def, idx)] = owners[..] {
             self.res
                 .names
                 .insert((self.module, s.span), Res::Variant(def, idx));
-            return Some(Type::Enum(def));
+            return Some(CheckedType::Enum(def));
         }
         None
     }
@@ -156,25 +156,25 @@ impl<'a> Cx<'a, '_> {
             .unwrap_or_default()
     }
 
-    pub(super) fn check_symbol(&mut self, s: &Ident, expected: Type) {
+    pub(super) fn check_symbol(&mut self, s: &Ident, expected: CheckedType) {
         let name = s.name.as_str();
         match expected {
-            Type::Error => {
+            CheckedType::Error => {
                 self.symbol_any(s);
             }
-            Type::Action => match Action::from_name(name) {
+            CheckedType::Action => match Action::from_name(name) {
                 Some(a) => {
                     self.res.names.insert((self.module, s.span), Res::Action(a));
                 }
                 None => self.unknown_value(s, expected, PRIMITIVE_ACTIONS.to_vec()),
             },
-            Type::Bool => match bool_value(name) {
+            CheckedType::Bool => match bool_value(name) {
                 Some(b) => {
                     self.res.names.insert((self.module, s.span), Res::Bool(b));
                 }
                 None => self.unknown_value(s, expected, vec!["true", "false"]),
             },
-            Type::Enum(def) => {
+            CheckedType::Enum(def) => {
                 let variants = &self.symbols.variants[def.index()];
                 let position = self
                     .symbols
@@ -254,7 +254,12 @@ impl<'a> Cx<'a, '_> {
         self.diags.push(d);
     }
 
-    pub(super) fn unknown_value(&mut self, s: &Ident, expected: Type, candidates: Vec<&str>) {
+    pub(super) fn unknown_value(
+        &mut self,
+        s: &Ident,
+        expected: CheckedType,
+        candidates: Vec<&str>,
+    ) {
         let exp = expected.display(self.symbols);
         let owners = self.enums_with_variant(&s.name);
         let mut d;

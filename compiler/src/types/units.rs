@@ -3,7 +3,7 @@
 use super::*;
 
 impl<'a> Cx<'a, '_> {
-    pub(super) fn mismatch(&mut self, span: Span, found: Type, expected: Type) {
+    pub(super) fn mismatch(&mut self, span: Span, found: CheckedType, expected: CheckedType) {
         self.diags.push(
             Diagnostic::error(
                 codes::TYPE_MISMATCH,
@@ -27,7 +27,7 @@ impl<'a> Cx<'a, '_> {
         value: f64,
         unit: Option<Unit>,
         span: Span,
-        expected: Type,
+        expected: CheckedType,
         other_side: Option<(Span, String)>,
     ) -> Diagnostic {
         // Literals in messages and fixes are written by the one printer.
@@ -37,16 +37,16 @@ impl<'a> Cx<'a, '_> {
         let v = quantity(value, None);
         // A magnitude beyond a full turn was surely meant in degrees.
         let (fix, replacement) = match expected {
-            Type::Radians if value.abs() > std::f64::consts::TAU => {
+            CheckedType::Radians if value.abs() > std::f64::consts::TAU => {
                 let deg = quantity(value, Some(Unit::Deg));
                 (format!("write `{deg}` (or convert it to radians)"), deg)
             }
-            Type::Radians => {
+            CheckedType::Radians => {
                 let rad = quantity(value, Some(Unit::Rad));
                 let deg = quantity((value.to_degrees() * 10.0).round() / 10.0, Some(Unit::Deg));
                 (format!("write `{rad}` or `{deg}`"), rad)
             }
-            Type::Meters => {
+            CheckedType::Meters => {
                 let m = quantity(value, Some(Unit::M));
                 (format!("write `{m}`"), m)
             }

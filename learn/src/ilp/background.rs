@@ -7,7 +7,7 @@
 //! rule that fires on a state (the tick's chain names it) is the value. A predicate test gets a
 //! probe with one rule.
 
-use super::{ArgMode, BgRef, BodyMode, LearnError, Type, Value};
+use super::{ArgMode, BgRef, BodyMode, LearnError, RegType, Value};
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
 use trp_compiler::ir::{
@@ -17,12 +17,12 @@ use trp_runtime::nav::{Builtin, NavValue};
 use trp_runtime::{Action, Controller, LandmarkKind, State};
 
 /// Every value of a finite type, in declaration order; `None` for numbers and structures.
-pub fn finite_values(program: &Program, ty: Type) -> Option<Vec<Value>> {
+pub fn finite_values(program: &Program, ty: RegType) -> Option<Vec<Value>> {
     match ty {
-        Type::Bool => Some(vec![Value::Bool(false), Value::Bool(true)]),
-        Type::Action => Some(Action::ALL.iter().map(|a| Value::Action(*a)).collect()),
-        Type::LandmarkKind => Some(LandmarkKind::ALL.iter().map(|k| Value::Kind(*k)).collect()),
-        Type::Enum(id) => {
+        RegType::Bool => Some(vec![Value::Bool(false), Value::Bool(true)]),
+        RegType::Action => Some(Action::ALL.iter().map(|a| Value::Action(*a)).collect()),
+        RegType::LandmarkKind => Some(LandmarkKind::ALL.iter().map(|k| Value::Kind(*k)).collect()),
+        RegType::Enum(id) => {
             let e = program.enum_(id)?;
             Some(
                 (0..e.variants.len() as u32)
@@ -76,7 +76,7 @@ impl Background {
             // Probes tick with the state as every argument, so only `+State` inputs.
             if m.args
                 .iter()
-                .any(|a| a.mode != ArgMode::In || a.ty != Type::State)
+                .any(|a| a.mode != ArgMode::Input || a.ty != RegType::State)
             {
                 return Err(unsupported(
                     "the learner evaluates concepts, TRPs and predicates of the program only \
@@ -87,7 +87,7 @@ impl Background {
             let params: Vec<ir::Param> = (0..n)
                 .map(|i| ir::Param {
                     name: format!("S{i}"),
-                    ty: Type::State,
+                    ty: RegType::State,
                 })
                 .collect();
             let args: Vec<Operand> = (0..n).map(|i| Operand::Reg(Reg(i))).collect();
@@ -148,7 +148,7 @@ impl Background {
                 BgRef::Builtin(_) => unreachable!("handled above"),
             };
             // Registers: the state parameters, then the value read (none for a test).
-            let regs: Vec<Type> = std::iter::repeat_n(Type::State, n as usize)
+            let regs: Vec<RegType> = std::iter::repeat_n(RegType::State, n as usize)
                 .chain(m.result.map(|r| r.ty))
                 .collect();
             let rules = conds

@@ -7,8 +7,8 @@
 
 use super::background::finite_values;
 use super::{
-    ArgMode, BgRef, BodyMode, EvalFn, ModeArg, Noise, Problem, Settings, Target, TargetKind, Type,
-    Value,
+    ArgMode, BgRef, BodyMode, EvalFn, ModeArg, Noise, Problem, RegType, Settings, Target,
+    TargetKind, Value,
 };
 use std::sync::Arc;
 use trp_compiler::ir::Program;
@@ -41,19 +41,19 @@ pub fn learn_blocks(module: &Module) -> Vec<&LearnDecl> {
         .collect()
 }
 
-fn type_of(program: &Program, name: &str) -> Option<Type> {
+fn type_of(program: &Program, name: &str) -> Option<RegType> {
     Some(match name {
-        "State" => Type::State,
-        "Landmark" => Type::Landmark,
-        "Pose" => Type::Pose,
-        "Point" => Type::Point,
-        "Meters" => Type::Meters,
-        "Radians" => Type::Radians,
-        "Real" => Type::Real,
-        "Bool" => Type::Bool,
-        "Action" => Type::Action,
-        "LandmarkKind" => Type::LandmarkKind,
-        other => Type::Enum(trp_compiler::ir::EnumId(
+        "State" => RegType::State,
+        "Landmark" => RegType::Landmark,
+        "Pose" => RegType::Pose,
+        "Point" => RegType::Point,
+        "Meters" => RegType::Meters,
+        "Radians" => RegType::Radians,
+        "Real" => RegType::Real,
+        "Bool" => RegType::Bool,
+        "Action" => RegType::Action,
+        "LandmarkKind" => RegType::LandmarkKind,
+        other => RegType::Enum(trp_compiler::ir::EnumId(
             program.enums.iter().position(|e| e.name == other)? as u32,
         )),
     })
@@ -69,11 +69,7 @@ fn mode_arg(
         message: format!("unknown type `{}`", a.ty.name.name),
     })?;
     Ok(ModeArg {
-        mode: match a.mode {
-            ast::Mode::In => ArgMode::In,
-            ast::Mode::Out => ArgMode::Out,
-            ast::Mode::Const => ArgMode::Const,
-        },
+        mode: ArgMode::from_syntax(a.mode),
         ty,
     })
 }
@@ -204,7 +200,7 @@ pub fn problem(
     })?;
     let classes: Vec<Value> = match (kind, result) {
         // Demonstrations label primitive actions; `nil` is a goal's answer, not an action.
-        (TargetKind::Trp, Type::Action) => Action::ALL
+        (TargetKind::Trp, RegType::Action) => Action::ALL
             .iter()
             .filter(|a| **a != Action::Nil)
             .map(|a| Value::Action(*a))

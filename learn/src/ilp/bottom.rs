@@ -13,7 +13,7 @@
 //! (the saturation) is the set of instances with a solution in the seed ([`Facts::holds`]).
 
 use super::background::{finite_values, Background};
-use super::{ArgMode, BodyMode, Example, LearnError, Progress, Settings, Type, Value};
+use super::{ArgMode, BodyMode, Example, LearnError, Progress, RegType, Settings, Value};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -26,7 +26,7 @@ pub const MAX_ROWS: usize = 256;
 /// A variable of the unfolded clause.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Var {
-    pub ty: Type,
+    pub ty: RegType,
     /// The instance binding it and the output position, or `None` for the head's state.
     pub producer: Option<(u32, u32)>,
     /// A `#` output: compared with a constant, never fed to inputs.
@@ -78,7 +78,7 @@ impl Instances {
         program: &trp_compiler::ir::Program,
     ) -> Result<Self, LearnError> {
         let mut vars = vec![Var {
-            ty: Type::State,
+            ty: RegType::State,
             producer: None,
             constant: false,
         }];
@@ -90,9 +90,9 @@ impl Instances {
             for (mi, m) in modes.iter().enumerate() {
                 // Candidate inputs per parameter: variables of its type, or the type's values.
                 let mut choices: Vec<Vec<(Input, usize)>> = Vec::new();
-                for a in m.args.iter().filter(|a| a.mode != ArgMode::Out) {
+                for a in m.args.iter().filter(|a| a.mode != ArgMode::Output) {
                     let c: Vec<(Input, usize)> = match a.mode {
-                        ArgMode::In => (0..known)
+                        ArgMode::Input => (0..known)
                             .filter(|&v| vars[v].ty == a.ty && !vars[v].constant)
                             .map(|v| (Input::Var(v as u32), depth_of[v]))
                             .collect(),
@@ -139,7 +139,7 @@ impl Instances {
                         vars.push(Var {
                             ty: o.ty,
                             producer: Some((id, pos as u32)),
-                            constant: o.mode == ArgMode::Const,
+                            constant: o.mode == ArgMode::Constant,
                         });
                         depth_of.push(depth);
                     }

@@ -221,7 +221,7 @@ fn to_body(problem: &Problem, insts: &Instances, clause: &[CLit]) -> Vec<BodyLit
                 };
                 let mut args = Vec::new();
                 for a in &mode.args {
-                    if a.mode == ArgMode::Out {
+                    if a.mode == ArgMode::Output {
                         match outputs.next() {
                             Some((k, v)) => args.push(term_of_output(k, *v)),
                             None => args.push(ArgTerm::Unused),

@@ -4,7 +4,7 @@
 //! `D3` when a rule has several), never clashing with the head's parameter. A call whose
 //! result is read is written `X = f(...)`; one whose result is a constant `f(...) = c`.
 
-use super::{ArgTerm, BodyLit, Learned, LearnedRule, TargetKind, Type, Value};
+use super::{ArgTerm, BodyLit, Learned, LearnedRule, RegType, TargetKind, Value};
 use trp_compiler::ir::Program;
 use trp_grammar::ast::{
     ActionRef, CmpOp, Ident, Literal, Span, Term, TrpRule, TrpRuleKind, Unit, ValueRule,
@@ -33,15 +33,15 @@ pub fn value_name(program: &Program, v: &Value) -> String {
     }
 }
 
-fn unit(ty: Type) -> Option<Unit> {
+fn unit(ty: RegType) -> Option<Unit> {
     match ty {
-        Type::Meters => Some(Unit::M),
-        Type::Radians => Some(Unit::Rad),
+        RegType::Meters => Some(Unit::M),
+        RegType::Radians => Some(Unit::Rad),
         _ => None,
     }
 }
 
-fn const_term(program: &Program, v: &Value, ty: Option<Type>) -> Term {
+fn const_term(program: &Program, v: &Value, ty: Option<RegType>) -> Term {
     match v {
         Value::Num(x) => Term::Number {
             value: *x,
@@ -52,19 +52,19 @@ fn const_term(program: &Program, v: &Value, ty: Option<Type>) -> Term {
     }
 }
 
-fn var_stem(ty: Type, program: &Program) -> String {
+fn var_stem(ty: RegType, program: &Program) -> String {
     match ty {
-        Type::Landmark => "L".into(),
-        Type::Meters => "D".into(),
-        Type::Radians => "A".into(),
-        Type::Real => "X".into(),
-        Type::Bool => "B".into(),
-        Type::LandmarkKind => "K".into(),
-        Type::Pose => "P".into(),
-        Type::Point => "Q".into(),
-        Type::Action => "Act".into(),
-        Type::State => "S".into(),
-        Type::Enum(e) => program
+        RegType::Landmark => "L".into(),
+        RegType::Meters => "D".into(),
+        RegType::Radians => "A".into(),
+        RegType::Real => "X".into(),
+        RegType::Bool => "B".into(),
+        RegType::LandmarkKind => "K".into(),
+        RegType::Pose => "P".into(),
+        RegType::Point => "Q".into(),
+        RegType::Action => "Act".into(),
+        RegType::State => "S".into(),
+        RegType::Enum(e) => program
             .enum_(e)
             .and_then(|e| e.name.chars().next())
             .map_or("V".into(), |c| c.to_ascii_uppercase().to_string()),
@@ -73,7 +73,7 @@ fn var_stem(ty: Type, program: &Program) -> String {
 
 /// Names for a rule's variables (index = clause variable number).
 fn names(rule: &LearnedRule, head: &str, program: &Program) -> Vec<String> {
-    let mut tys: Vec<(u32, Type)> = Vec::new();
+    let mut tys: Vec<(u32, RegType)> = Vec::new();
     let mut note = |t: &ArgTerm| {
         if let ArgTerm::Var(v, ty) = t {
             if !tys.iter().any(|(w, _)| w == v) {
@@ -110,7 +110,7 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
     let head = &learned.target.param;
     let names = names(rule, head, program);
     let var = |v: u32| Term::Var(ident(names.get(v as usize).map_or("X", |s| s.as_str())));
-    let term = |t: &ArgTerm, ty: Option<Type>| match t {
+    let term = |t: &ArgTerm, ty: Option<RegType>| match t {
         ArgTerm::Head => Term::Var(ident(head)),
         ArgTerm::Var(v, _) => var(*v),
         ArgTerm::Unused => Term::Wildcard(Span::default()),

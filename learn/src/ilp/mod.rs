@@ -30,24 +30,17 @@ pub mod emit;
 pub mod search;
 
 use std::sync::Arc;
+pub use trp_compiler::bias::ArgMode;
 use trp_compiler::ir::{ConceptId, PredId, Program, TrpId};
-pub use trp_compiler::ir::{Type, Value};
+pub use trp_compiler::ir::{RegType, Value};
 use trp_runtime::nav::Builtin;
 use trp_runtime::State;
-
-/// The mode of one argument of a mode declaration: `+` input, `-` output, `#` constant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ArgMode {
-    In,
-    Out,
-    Const,
-}
 
 /// `+State`, `-Meters`, `#Zone`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ModeArg {
     pub mode: ArgMode,
-    pub ty: Type,
+    pub ty: RegType,
 }
 
 /// What evaluates a body literal.
@@ -84,7 +77,7 @@ impl BodyMode {
     pub fn outputs(&self) -> impl Iterator<Item = ModeArg> + '_ {
         self.args
             .iter()
-            .filter(|a| a.mode == ArgMode::Out)
+            .filter(|a| a.mode == ArgMode::Output)
             .copied()
             .chain(self.result)
     }
@@ -207,7 +200,7 @@ pub struct Problem {
     pub target: Target,
     pub modes: Vec<BodyMode>,
     /// Types whose variables may be compared with learned thresholds (`compare`).
-    pub compare: Vec<Type>,
+    pub compare: Vec<RegType>,
     pub settings: Settings,
     pub examples: Vec<Example>,
 }
@@ -246,7 +239,7 @@ pub enum BodyLit {
     /// `X <= c` or `X >= c` (`c` in SI units).
     Cmp {
         var: u32,
-        ty: Type,
+        ty: RegType,
         le: bool,
         value: f64,
     },
@@ -258,7 +251,7 @@ pub enum ArgTerm {
     /// The head's state parameter.
     Head,
     /// A clause variable (bound here if in an output position).
-    Var(u32, Type),
+    Var(u32, RegType),
     /// An output nothing else reads (`_`).
     Unused,
     Const(Value),

@@ -22,7 +22,7 @@
 //! `nodes` clauses. The best acceptable clause wins (ties: fewer literals, then the earlier).
 
 use super::bottom::{Facts, Input, Instances, HEAD};
-use super::{Settings, Type, Value};
+use super::{RegType, Settings, Value};
 use fixedbitset::FixedBitSet;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -163,7 +163,7 @@ pub struct Space<'a> {
     pub insts: &'a Instances,
     pub facts: &'a [Facts],
     pub settings: &'a Settings,
-    pub compare: &'a [Type],
+    pub compare: &'a [RegType],
     /// Coverage and value sweeps by clause, shared by the searches of one covering step (they
     /// search the same remaining examples for different classes; a clause's coverage does not
     /// depend on the class). Cleared with [`Space::new_step`].
@@ -185,7 +185,7 @@ impl<'a> Space<'a> {
         insts: &'a Instances,
         facts: &'a [Facts],
         settings: &'a Settings,
-        compare: &'a [Type],
+        compare: &'a [RegType],
     ) -> Self {
         Space {
             insts,
