@@ -203,10 +203,32 @@ pub fn is_bidi(c: char) -> bool {
 /// A token with its byte span.
 pub type Spanned<'s> = (usize, Token<'s>, usize);
 
-/// Lexes the whole source: the tokens (comments included) and the lexical errors.
+/// Lexes the whole source: the tokens (comments included) and every lexical error.
 pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
-    // Real files have about one token per 3 to 4 bytes; one growth at most.
-    let mut tokens = Vec::with_capacity(source.len() / 3 + 16);
+    let lexed = lex_bounded(source, usize::MAX);
+    (lexed.tokens, lexed.errors)
+}
+
+/// What [`lex_bounded`] returns.
+#[derive(Debug)]
+pub struct Lexed<'s> {
+    /// The tokens, comments included; none after [`Lexed::cut_at`].
+    pub tokens: Vec<Spanned<'s>>,
+    /// At most the cap of errors, in source order.
+    pub errors: Vec<SyntaxError>,
+    /// How many further lexical errors there are past the cap (counted, not kept).
+    pub more_errors: usize,
+    /// Where the cap was reached: tokens stop here, since nothing after it can be shown.
+    pub cut_at: Option<usize>,
+}
+
+/// Lexes keeping at most `max_errors` errors. Past the cap the rest of the file is still
+/// scanned, to count its errors, but neither tokens nor errors are kept: a file of millions of
+/// bad characters costs memory for `max_errors` errors, not for every character (issue 14).
+pub fn lex_bounded(source: &str, max_errors: usize) -> Lexed<'_> {
+    // Real files have about one token per 3 to 4 bytes; the guess is capped so that a file
+    // of nothing but bad characters does not reserve room for tokens it never has.
+    let mut tokens = Vec::with_capacity((source.len() / 3 + 16).min(1 << 14));
     let mut errors: Vec<SyntaxError> = Vec::new();
     let mut lexer = Token::lexer(source);
     // Editors on Windows may start a UTF-8 file with a byte-order mark: it is not text.
@@ -216,12 +238,27 @@ pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
     if let Some(e) = lone_carriage_return(source) {
         errors.push(e);
     }
+    let mut more_errors = 0usize;
+    let mut cut_at = None;
+    // The last bad run past the cap (code, end), to merge runs as below without keeping them.
+    let mut last_dropped: Option<(&'static str, usize)> = None;
     while let Some(result) = lexer.next() {
         let range = lexer.span();
         match result {
-            Ok(token) => tokens.push((range.start, token, range.end)),
+            Ok(token) if cut_at.is_none() => tokens.push((range.start, token, range.end)),
+            Ok(_) => {}
+            Err(err) if cut_at.is_some() => {
+                let code = error_code(source, range.start, &err);
+                match last_dropped {
+                    Some((c, end))
+                        if c == code && end == range.start && code != error::INVALID_NUMBER => {}
+                    _ => more_errors += 1,
+                }
+                last_dropped = Some((code, range.end));
+            }
             Err(err) => {
                 let new = classify(source, range.start, range.end, err);
+                let full = errors.len() >= max_errors;
                 match errors.last_mut() {
                     // A run of the same bad character class is one error.
                     Some(last)
@@ -231,12 +268,38 @@ pub fn lex(source: &str) -> (Vec<Spanned<'_>>, Vec<SyntaxError>) {
                     {
                         last.span.end = new.span.end;
                     }
+                    _ if full => {
+                        // This error starts past the cap: it and everything after it is
+                        // only counted.
+                        cut_at = Some(range.start);
+                        more_errors += 1;
+                        last_dropped = Some((new.code, range.end));
+                    }
                     _ => errors.push(new),
                 }
             }
         }
     }
-    (tokens, errors)
+    Lexed {
+        tokens,
+        errors,
+        more_errors,
+        cut_at,
+    }
+}
+
+/// The code [`classify`] gives, without building the message.
+fn error_code(source: &str, start: usize, err: &LexError) -> &'static str {
+    match err {
+        LexError::NumberOverflow => error::INVALID_NUMBER,
+        LexError::BadCharInComment { ch: '\0', .. } => error::NUL_BYTE,
+        LexError::BadCharInComment { .. } => error::BIDI_CHARACTER,
+        LexError::Unknown => match source.get(start..).and_then(|s| s.chars().next()) {
+            Some('\0') => error::NUL_BYTE,
+            Some(c) if is_bidi(c) => error::BIDI_CHARACTER,
+            _ => error::INVALID_CHARACTER,
+        },
+    }
 }
 
 /// The first carriage return not followed by a line feed, as an error.

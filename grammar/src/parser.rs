@@ -54,7 +54,12 @@ pub fn parse(source: &str) -> Parsed {
             )],
         };
     }
-    let (all_tokens, mut errors) = lexer::lex(source);
+    // Past the cap nothing more is shown, so neither the lexer nor the parser keeps more than
+    // about that many errors: memory stays bounded on a file of millions of mistakes.
+    let lexed = lexer::lex_bounded(source, MAX_ERRORS + 1);
+    let (all_tokens, mut errors) = (lexed.tokens, lexed.errors);
+    let mut more_errors = lexed.more_errors;
+    let mut cut_at = lexed.cut_at;
     // Positions right after a dropped bad token: a parser error there is a consequence.
     let mut suppress_at: Vec<usize> = errors.iter().map(|e| e.span.end as usize).collect();
 
@@ -70,19 +75,41 @@ pub fn parse(source: &str) -> Parsed {
             other => Some((start, other, end)),
         });
     let tokens = bound_depth(code_tokens, capacity, &mut errors, &mut suppress_at);
+    if let Some(at) = cut_at {
+        // The parser's end-of-input error at the cut is a consequence of the cut.
+        suppress_at.push(at);
+    }
     suppress_at.sort_unstable();
 
-    let mut recovered: Vec<ErrorRecovery<usize, Token<'_>, LexError>> = Vec::new();
+    // Parser errors that may be suppressed as consequences are kept besides the cap.
+    let mut recovered = Recovered::new(MAX_ERRORS + 1 + 2 * suppress_at.len());
     let mut reported: Vec<SyntaxError> = Vec::new();
     let braces = Braces::new(&tokens);
     // Where each token ends, to point right after the token before an error.
     let token_ends: Vec<u32> = tokens.iter().map(|t| t.2 as u32).collect();
     let block_opens: Vec<usize> = braces.opens.iter().map(|b| b.0).collect();
+    // Once the parser has found more errors than can be shown, it reads no further.
+    let full = recovered.full.clone();
+    let parser_cut = std::rc::Rc::new(std::cell::Cell::new(None::<usize>));
+    let parser_cut_in = parser_cut.clone();
+    let stream = tokens.into_iter().take_while(move |tok| {
+        if full.get() {
+            parser_cut_in.set(Some(tok.0));
+            false
+        } else {
+            true
+        }
+    });
     let result = grammar::ModuleParser::new().parse(
         &mut recovered,
         &mut reported,
-        tokens.into_iter().map(Ok::<_, LexError>),
+        stream.map(Ok::<_, LexError>),
     );
+    if let Some(at) = parser_cut.get() {
+        cut_at = Some(cut_at.map_or(at, |c| c.min(at)));
+        suppress_at.push(at);
+        suppress_at.sort_unstable();
+    }
     let context = ErrorContext {
         source,
         suppress_at: &suppress_at,
@@ -99,24 +126,67 @@ pub fn parse(source: &str) -> Parsed {
         }
     };
     module.span = Span::new(0, source.len());
-    for rec in recovered {
-        context.push(rec.error, &mut errors);
+    more_errors += recovered.more;
+    for err in recovered.kept {
+        context.push(err, &mut errors);
     }
     errors.extend(reported);
     comments::attach(&mut module, source, comment_toks, &block_opens);
 
     errors.sort_by_key(|e| (e.span.start, e.span.end));
-    if errors.len() > MAX_ERRORS {
-        let rest = errors.len() - MAX_ERRORS;
+    if errors.len() > MAX_ERRORS || more_errors > 0 {
+        let rest = errors.len().saturating_sub(MAX_ERRORS) + more_errors;
         errors.truncate(MAX_ERRORS);
         let at = errors.last().map_or(Span::default(), |e| e.span);
-        errors.push(SyntaxError::new(
-            error::TOO_MANY_ERRORS,
-            format!("{rest} more syntax errors not shown"),
-            at,
-        ));
+        let message = match cut_at {
+            // Past the cut the parser did not run: its errors there are not counted.
+            Some(cut) => format!(
+                "at least {rest} more syntax errors not shown; the file was not parsed past line {}",
+                line_of(source, cut)
+            ),
+            None => format!("{rest} more syntax errors not shown"),
+        };
+        errors.push(SyntaxError::new(error::TOO_MANY_ERRORS, message, at));
     }
     Parsed { module, errors }
+}
+
+/// The 1-based line of byte offset `at`.
+fn line_of(source: &str, at: usize) -> usize {
+    let prefix = source.get(..at).unwrap_or(source);
+    prefix.bytes().filter(|&b| b == b'\n').count() + 1
+}
+
+type Error<'s> = ParseError<usize, Token<'s>, LexError>;
+
+/// The grammar's error-recovery sink: keeps the first `cap` parser errors (without the tokens
+/// recovery dropped, which [`ErrorContext::push`] never reads) and counts the rest; `full`
+/// tells the token stream to end once the cap is passed.
+pub(crate) struct Recovered<'s> {
+    kept: Vec<Error<'s>>,
+    more: usize,
+    cap: usize,
+    full: std::rc::Rc<std::cell::Cell<bool>>,
+}
+
+impl<'s> Recovered<'s> {
+    fn new(cap: usize) -> Self {
+        Recovered {
+            kept: Vec::new(),
+            more: 0,
+            cap,
+            full: std::rc::Rc::default(),
+        }
+    }
+
+    pub(crate) fn push(&mut self, recovery: ErrorRecovery<usize, Token<'s>, LexError>) {
+        if self.kept.len() < self.cap {
+            self.kept.push(recovery.error);
+        } else {
+            self.more += 1;
+            self.full.set(true);
+        }
+    }
 }
 
 fn empty_module(source: &str) -> Module {
@@ -494,4 +564,29 @@ fn help_for(expected: &[String], found: &Token<'_>) -> Option<String> {
         return Some("`use`, `extern pred` and learning entries end with `;`".to_string());
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_count_past_the_cap_is_exact_for_lexical_errors() {
+        let text = "! ".repeat(1000);
+        let parsed = super::parse(&text);
+        assert_eq!(parsed.errors.len(), super::MAX_ERRORS + 1);
+        let last = parsed.errors.last().map(|e| e.message.as_str());
+        assert_eq!(
+            last,
+            Some("at least 900 more syntax errors not shown; the file was not parsed past line 1")
+        );
+        let (_, errors) = crate::lexer::lex(&text);
+        assert_eq!(errors.len(), 1000, "the unbounded lexer keeps every error");
+    }
+
+    #[test]
+    fn below_the_cap_nothing_is_cut() {
+        let text = "! ".repeat(50) + "\ntrp a(S: State) -> Action { go_fwd. }\n";
+        let parsed = super::parse(&text);
+        assert_eq!(parsed.errors.len(), 50);
+        assert_eq!(parsed.module.items.len(), 1);
+    }
 }
