@@ -15,6 +15,11 @@ use std::sync::Arc;
 /// raw JSON record of 10,000 beams about 100 KiB, so only a broken file comes near this.
 pub const DEFAULT_MAX_LINE: usize = 64 << 20;
 
+/// Longest run of blank lines accepted, in bytes: 1 MiB. Real traces and logs have a few blank
+/// lines at most; a file (or a small gzip of gigabytes of newlines) with more is not read to its
+/// end before saying so.
+pub const MAX_BLANK_RUN: u64 = 1 << 20;
+
 /// The UTF-8 encoding of U+FEFF, the byte order mark some editors put at the start of a file.
 pub const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
 
@@ -33,11 +38,17 @@ pub enum Line {
 }
 
 /// Splits a byte stream into lines of at most `max_line` bytes without ever holding more.
-/// A UTF-8 byte order mark at the start of the first line is dropped.
+/// A UTF-8 byte order mark at the start of the first line is dropped. A run of blank lines of
+/// more than [`MAX_BLANK_RUN`] bytes is an error naming its lines, so that reading is bounded
+/// however many newlines an input holds.
 pub struct LineReader<R> {
     inner: R,
     max_line: usize,
     first_line: bool,
+    /// Lines read so far.
+    line: u64,
+    /// The current run of blank lines: its first line and its length in bytes.
+    blank_run: Option<(u64, u64)>,
 }
 
 impl<R: BufRead> LineReader<R> {
@@ -46,6 +57,8 @@ impl<R: BufRead> LineReader<R> {
             inner,
             max_line,
             first_line: true,
+            line: 0,
+            blank_run: None,
         }
     }
 
@@ -55,7 +68,33 @@ impl<R: BufRead> LineReader<R> {
         if std::mem::take(&mut self.first_line) && buf.starts_with(UTF8_BOM) {
             buf.drain(..UTF8_BOM.len());
         }
+        if line.is_some() {
+            self.line += 1;
+            self.check_blank_run(line, buf)?;
+        }
         Ok(line)
+    }
+
+    /// Counts a blank line into the current run; past [`MAX_BLANK_RUN`] bytes, an error.
+    fn check_blank_run(&mut self, line: Option<Line>, buf: &[u8]) -> io::Result<()> {
+        let blank =
+            !matches!(line, Some(Line::TooLong(_))) && buf.iter().all(u8::is_ascii_whitespace);
+        if !blank {
+            self.blank_run = None;
+            return Ok(());
+        }
+        let (first, bytes) = self.blank_run.get_or_insert((self.line, 0));
+        *bytes += buf.len() as u64 + 1;
+        if *bytes > MAX_BLANK_RUN {
+            let first = *first;
+            return Err(io::Error::other(format!(
+                "lines {first} to {}: more than {} MiB of blank lines in a row; reading \
+                 stopped (is this a trace or log at all?)",
+                self.line,
+                MAX_BLANK_RUN >> 20
+            )));
+        }
+        Ok(())
     }
 
     fn read_raw_line(&mut self, buf: &mut Vec<u8>) -> io::Result<Option<Line>> {
@@ -197,6 +236,34 @@ mod tests {
             out.push((line, buf.clone()));
         }
         out
+    }
+
+    #[test]
+    fn a_long_run_of_blank_lines_is_an_error_naming_its_lines() {
+        let run = usize::try_from(MAX_BLANK_RUN).unwrap();
+        // Blank lines in moderation, before and between records, are read as lines.
+        let fine = format!("{}a\n{}b\n", "\n".repeat(1000), " \r\n".repeat(run / 3 - 1));
+        assert_eq!(lines(fine.as_bytes(), 64).len(), 1000 + 1 + run / 3 - 1 + 1);
+        for input in [
+            "\n".repeat(run + 1),
+            format!("{{}}\n{}", "  \t\n".repeat(run / 4 + 1)),
+        ] {
+            let mut reader = LineReader::new(BufReader::new(input.as_bytes()), 64);
+            let mut buf = Vec::new();
+            let err = loop {
+                match reader.read_line(&mut buf) {
+                    Ok(Some(_)) => {}
+                    Ok(None) => panic!("read to the end"),
+                    Err(e) => break e,
+                }
+            };
+            let first = if input.starts_with('{') { 2 } else { 1 };
+            assert!(
+                err.to_string().starts_with(&format!("lines {first} to ")),
+                "{err}"
+            );
+            assert!(describe_read_error(&err).contains("1 MiB of blank lines"), "{err}");
+        }
     }
 
     #[test]
