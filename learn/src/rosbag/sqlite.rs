@@ -33,6 +33,10 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
         Connection::open_with_flags(path, flags - OpenFlags::SQLITE_OPEN_URI)
     }
     .map_err(|e| sink.error(format!("sqlite: {e}")))?;
+    // Map the file rather than copy every page through read(): one pass over the whole bag.
+    // SQLite caps the size at its compile-time maximum, and falls back to reads without mmap.
+    conn.pragma_update(None, "mmap_size", 1i64 << 32)
+        .map_err(|e| sink.error(format!("sqlite: {e}")))?;
 
     let mut topics: HashMap<i64, usize> = HashMap::new();
     {
