@@ -697,7 +697,7 @@ fn the_checker_declares_exactly_the_runtime_builtins() {
         .collect();
     let table: Vec<String> = trp_runtime::nav::Builtin::ALL
         .iter()
-        .map(|b| b.declaration())
+        .map(|b| trp_compiler::nav_decls::declaration_line(*b).expect("builds"))
         .collect();
     assert_eq!(declared, table);
 }

@@ -6,7 +6,7 @@
 //! defaulted. [`SETTINGS`] is the table behind both the checking and the book.
 
 use crate::symbols::{CheckedType, DefId};
-use trp_grammar::ast::{Mode, Term};
+use trp_grammar::ast::{Mode, Span, Term};
 
 /// The mode of one argument in a mode declaration (Aleph's `+`, `-`, `#`).
 ///
@@ -68,6 +68,8 @@ pub struct ModeDecl {
     pub result: Option<ModeArg>,
     /// From the block's `recall` setting; the grammar has no per-declaration recall.
     pub recall: Recall,
+    /// The declared name as written (empty for a tree built in memory), for messages.
+    pub span: Span,
 }
 
 /// Aleph's evaluation function for clauses (`set evalfn = ...`).
@@ -93,12 +95,34 @@ impl EvalFn {
     }
 }
 
+/// How many negatives an acceptable clause may cover (`set noise = ...`).
+///
+/// A number strictly between 0 and 1 is a fraction of the examples the clause covers (`noise =
+/// 0.05`: at most one in twenty is a negative), which does not depend on the length of the
+/// traces; a whole number is Aleph's meaning, a count of negatives (`noise = 3`; `0`: none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Noise {
+    /// At most this fraction (0 <= f < 1) of the examples a clause covers may be negatives.
+    Fraction(f64),
+    /// At most this many negatives.
+    Count(u64),
+}
+
+impl Noise {
+    /// Most negatives a clause covering `p` positives and `n` negatives may have, against `n`.
+    pub fn allows(self, p: usize, n: usize) -> bool {
+        match self {
+            // The tolerance keeps `noise = 0.25` accepting exactly 1 negative in 4.
+            Noise::Fraction(f) => (n as f64) <= f * (p + n) as f64 + 1e-9,
+            Noise::Count(c) => (n as u64) <= c,
+        }
+    }
+}
+
 /// The settings of a `learn` block, each with its Aleph default unless the block sets it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
-    /// Most negatives an acceptable clause may cover, as a fraction of the negative examples
-    /// (0..=1). Aleph counts them; a fraction does not depend on the length of the traces.
-    pub noise: f64,
+    pub noise: Noise,
     /// Fewest positives an acceptable clause must cover (at least 1).
     pub minpos: u32,
     /// Lowest accuracy `p / (p + n)` of an acceptable clause (0..=1).
@@ -118,7 +142,7 @@ impl Default for Settings {
     /// Aleph's defaults.
     fn default() -> Self {
         Settings {
-            noise: 0.0,
+            noise: Noise::Count(0),
             minpos: 1,
             minacc: 0.0,
             evalfn: EvalFn::Coverage,
@@ -139,6 +163,8 @@ pub struct Bias {
     /// The TRP or concept to learn.
     pub target: DefId,
     pub target_name: String,
+    /// The target's name in the block (`learn NAME`), for messages.
+    pub target_span: Span,
     /// The `head` declaration (the last one, if the block has several).
     pub head: Option<ModeDecl>,
     /// The `body` declarations, in order.
@@ -155,6 +181,8 @@ pub struct Bias {
 pub enum SettingKind {
     /// A number from 0 to 1, without unit.
     Fraction,
+    /// A fraction below 1 or a whole count up to `max`, without unit ([`Noise`]).
+    Noise { max: u64 },
     /// A whole number in `min..=max`, without unit.
     Count { min: u32, max: u32 },
     /// A whole number from 1 up, or `all` (Aleph's `*`).
@@ -177,9 +205,11 @@ pub struct SettingInfo {
 pub const SETTINGS: &[SettingInfo] = &[
     SettingInfo {
         name: "noise",
-        kind: SettingKind::Fraction,
+        kind: SettingKind::Noise {
+            max: 1_000_000_000,
+        },
         default: "0",
-        meaning: "most negatives an acceptable clause may cover, as a fraction of the negatives",
+        meaning: "most negatives an acceptable clause may cover: below 1, a fraction of the examples it covers (0.05); a whole number, a count (Aleph's meaning)",
     },
     SettingInfo {
         name: "minpos",
@@ -240,6 +270,7 @@ pub fn setting(name: &str) -> Option<&'static SettingInfo> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SettingValue {
     Fraction(f64),
+    Noise(Noise),
     Count(u32),
     Recall(Recall),
     EvalFn(EvalFn),
@@ -257,6 +288,9 @@ pub struct BadValue {
 fn describe(kind: SettingKind) -> String {
     match kind {
         SettingKind::Fraction => "a number from 0 to 1, without unit".to_string(),
+        SettingKind::Noise { max } => {
+            format!("a fraction below 1 or a whole count from 0 to {max}, without unit")
+        }
         SettingKind::Count { min, max } => {
             format!("a whole number from {min} to {max}, without unit")
         }
@@ -302,6 +336,14 @@ pub fn parse_value(info: &SettingInfo, term: &Term) -> Result<SettingValue, BadV
             .filter(|v| (0.0..=1.0).contains(v))
             .map(SettingValue::Fraction)
             .ok_or_else(bad),
+        SettingKind::Noise { max } => match number {
+            // 0 is no negatives either way; the count reads as what it is.
+            Some(v) if v > 0.0 && v < 1.0 => Ok(SettingValue::Noise(Noise::Fraction(v))),
+            Some(v) if v.fract() == 0.0 && v >= 0.0 && v <= max as f64 => {
+                Ok(SettingValue::Noise(Noise::Count(v as u64)))
+            }
+            _ => Err(bad()),
+        },
         SettingKind::Count { min, max } => whole(min, max).map(SettingValue::Count).ok_or_else(bad),
         SettingKind::Recall { max } => match term {
             Term::Symbol(s) if s.name == "all" => Ok(SettingValue::Recall(Recall::All)),
@@ -324,7 +366,7 @@ impl Settings {
     /// Store a checked value (of the kind [`parse_value`] returns for `name`).
     pub fn set(&mut self, name: &str, value: SettingValue) {
         match (name, value) {
-            ("noise", SettingValue::Fraction(v)) => self.noise = v,
+            ("noise", SettingValue::Noise(v)) => self.noise = v,
             ("minacc", SettingValue::Fraction(v)) => self.minacc = v,
             ("minpos", SettingValue::Count(n)) => self.minpos = n,
             ("clauselength", SettingValue::Count(n)) => self.clauselength = n,
@@ -395,11 +437,23 @@ mod tests {
     fn values_are_typed_and_ranged() {
         assert_eq!(
             parse_value(info("noise"), &num(0.05)),
-            Ok(SettingValue::Fraction(0.05))
+            Ok(SettingValue::Noise(Noise::Fraction(0.05)))
+        );
+        assert_eq!(
+            parse_value(info("noise"), &num(3.0)),
+            Ok(SettingValue::Noise(Noise::Count(3)))
+        );
+        assert_eq!(
+            parse_value(info("noise"), &num(0.0)),
+            Ok(SettingValue::Noise(Noise::Count(0)))
         );
         let e = parse_value(info("noise"), &num(-5.0)).unwrap_err();
         assert_eq!(e.found, "`-5`");
-        assert!(e.expected.contains("from 0 to 1"));
+        assert!(e.expected.contains("a fraction below 1 or a whole count"));
+        // Neither a fraction nor a count.
+        assert!(parse_value(info("noise"), &num(2.5)).is_err());
+        assert!(parse_value(info("noise"), &num(f64::NAN)).is_err());
+        assert!(parse_value(info("noise"), &sym("lots")).is_err());
         let e = parse_value(info("minpos"), &sym("abc")).unwrap_err();
         assert_eq!(e.found, "`abc`");
         let e = parse_value(info("clauselength"), &num(1e308)).unwrap_err();

@@ -238,7 +238,7 @@ pub const CODES: &[CodeInfo] = &[
     CodeInfo {
         code: BAD_SETTING,
         title: "bad value for a learning setting",
-        explanation: "A setting of a `learn` block has a value of the wrong kind or out of its range, or is set twice. `noise` and `minacc` take a number from 0 to 1; `minpos`, `clauselength`, `nodes` and `i` take a whole number within their range; `recall` a whole number or `all`; `evalfn` one of `coverage`, `compression`, `laplace`. None takes a unit.\n\n```trp\nlearn wander {\n    head wander(+State) -> #Action;\n    set noise = -5, minpos = abc, clauselength = 1e308;   // three errors\n}\n```\n\nFix: `set noise = 0.05, minpos = 5, clauselength = 4;`",
+        explanation: "A setting of a `learn` block has a value of the wrong kind or out of its range, or is set twice. `noise` takes a fraction below 1 (0.05) or a whole count of negatives (3); `minacc` a number from 0 to 1; `minpos`, `clauselength`, `nodes` and `i` take a whole number within their range; `recall` a whole number or `all`; `evalfn` one of `coverage`, `compression`, `laplace`. None takes a unit.\n\n```trp\nlearn wander {\n    head wander(+State) -> #Action;\n    set noise = -5, minpos = abc, clauselength = 1e308;   // three errors\n}\n```\n\nFix: `set noise = 0.05, minpos = 5, clauselength = 4;`",
     },
     CodeInfo {
         code: SHADOWED_RULE,

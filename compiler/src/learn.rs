@@ -183,6 +183,7 @@ fn check_block(
         item,
         target,
         target_name: symbols.def(target).name.clone(),
+        target_span: l.target.span,
         head,
         body,
         compare,
@@ -361,6 +362,7 @@ fn match_modes(
         args,
         result,
         recall: Recall::All,
+        span: m.name.span,
     })
 }
 

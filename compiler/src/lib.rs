@@ -42,6 +42,7 @@ pub mod lints;
 pub mod load;
 pub mod lower;
 pub mod modes;
+pub mod nav_decls;
 pub mod semantics;
 mod suggest;
 pub mod symbols;

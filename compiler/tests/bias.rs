@@ -1,7 +1,7 @@
 //! A checked `learn` block is handed over as data: the `Bias` of examples/nav/wander.trp.
 
 use std::path::PathBuf;
-use trp_compiler::bias::{ArgMode, EvalFn, Recall, Settings};
+use trp_compiler::bias::{ArgMode, EvalFn, Noise, Recall, Settings};
 use trp_compiler::symbols::CheckedType;
 
 #[test]
@@ -34,7 +34,10 @@ fn wander_has_its_bias_as_data() {
     assert_eq!(closest.recall, Recall::All);
     assert_eq!(bias.compare, [CheckedType::Radians]);
     let s = bias.settings;
-    assert_eq!((s.noise, s.minpos, s.clauselength), (0.05, 5, 4));
+    assert_eq!(
+        (s.noise, s.minpos, s.clauselength),
+        (Noise::Fraction(0.05), 5, 4)
+    );
     // The rest are Aleph's defaults.
     let d = Settings::default();
     assert_eq!(
@@ -67,6 +70,34 @@ fn recall_and_evalfn_settings_reach_the_bias() {
     let bias = &c.semantics.biases[0];
     assert_eq!(bias.settings.evalfn, EvalFn::Laplace);
     assert_eq!(bias.body[0].recall, Recall::AtMost(2));
+}
+
+/// `noise` below 1 is a fraction, a whole number Aleph's count; anything else is E0135.
+#[test]
+fn noise_is_a_fraction_or_a_count() {
+    let noise = |value: &str| {
+        let c = trp_compiler::compile_source(
+            "n.trp",
+            &format!(
+                "use nav::{{State}};\n\
+                 trp w(S: State) -> Action {{ go_fwd. }}\n\
+                 learn w {{\n\
+                     head w(+State) -> #Action;\n\
+                     set noise = {value};\n\
+                 }}\n"
+            ),
+        );
+        let codes: Vec<_> = c.diagnostics.iter().map(|d| d.code).collect();
+        (c.semantics.biases[0].settings.noise, codes)
+    };
+    assert_eq!(noise("0.05"), (Noise::Fraction(0.05), vec![]));
+    assert_eq!(noise("3"), (Noise::Count(3), vec![]));
+    assert_eq!(noise("0"), (Noise::Count(0), vec![]));
+    for bad in ["-1", "-0.05", "2.5", "3 m", "lots"] {
+        let (kept, codes) = noise(bad);
+        assert_eq!(kept, Settings::default().noise, "{bad}");
+        assert_eq!(codes, [trp_compiler::codes::BAD_SETTING], "{bad}");
+    }
 }
 
 /// The book's table of settings is generated from `trp_compiler::bias::SETTINGS`; this fails

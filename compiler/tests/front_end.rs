@@ -203,7 +203,10 @@ fn nav_declares_exactly_the_runtime_builtins() {
         .filter(|l| l.starts_with("extern pred"))
         .map(str::to_string)
         .collect();
-    let runtime: Vec<String> = Builtin::ALL.iter().map(|b| b.declaration()).collect();
+    let runtime: Vec<String> = Builtin::ALL
+        .iter()
+        .map(|b| trp_compiler::nav_decls::declaration_line(*b).expect("builds"))
+        .collect();
     assert_eq!(declared, runtime);
 }
 

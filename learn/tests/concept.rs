@@ -37,11 +37,9 @@ fn problem(source: &str) -> ilp::Problem {
         "{}",
         compiled.render(false, trp_compiler::MessageFormat::Human)
     );
-    let program = Arc::new(compiled.program.expect("compiles"));
-    let parsed = trp_grammar::parse(source);
-    let block = ilp::bias::learn_blocks(&parsed.module)[0].clone();
-    let line = |s: trp_grammar::ast::Span| source[..s.start as usize].lines().count().max(1);
-    ilp::bias::problem(&parsed.module, &block, program, "zone.trp", &line).expect("bias")
+    let program = Arc::new(compiled.program.clone().expect("compiles"));
+    let bias = ilp::bias::root_biases(&compiled)[0];
+    ilp::bias::problem(&compiled, bias, program).expect("bias")
 }
 
 /// Snapshots labelled from ground truth: an obstacle within 0.49 m, 3% of labels flipped.

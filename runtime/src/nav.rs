@@ -324,32 +324,6 @@ impl Builtin {
         self == Self::Landmark
     }
 
-    /// The declaration as `.trp` source, e.g.
-    /// `extern pred dist(+L: Landmark) -> Meters;`.
-    pub fn declaration(self) -> String {
-        let sig = self.signature();
-        let params: Vec<String> = sig
-            .params
-            .iter()
-            .map(|p| {
-                let mode = match p.mode {
-                    NavMode::In => '+',
-                    NavMode::Out => '-',
-                };
-                format!("{mode}{}: {}", p.name, p.ty.name())
-            })
-            .collect();
-        let result = sig
-            .result
-            .map(|t| format!(" -> {}", t.name()))
-            .unwrap_or_default();
-        format!(
-            "extern pred {}({}){result};",
-            self.name(),
-            params.join(", ")
-        )
-    }
-
     /// Solution number `solution` (0-based) of the built-in on `state`: writes the outputs
     /// (the `-` parameters, then the result) and returns `Ok(true)`, or returns `Ok(false)` when
     /// there is no such solution. Only generators have solutions beyond 0. Does not allocate.
@@ -441,16 +415,6 @@ impl Builtin {
             }
         })
     }
-}
-
-/// The `nav` module as `.trp` source: one documented `extern pred` per built-in.
-pub fn declarations() -> String {
-    let mut out =
-        String::from("//! The nav standard library: built-ins implemented by trp-runtime.\n");
-    for b in Builtin::ALL {
-        out.push_str(&format!("\n/// {}\n{}\n", b.doc(), b.declaration()));
-    }
-    out
 }
 
 #[cfg(test)]
@@ -688,20 +652,20 @@ mod tests {
 
     #[test]
     fn the_table_is_consistent() {
+        // The declarations as `.trp` text are built and printed by the compiler
+        // (`trp_compiler::nav_decls`), which checks them against nav.trp.
         for b in Builtin::ALL {
             assert_eq!(Builtin::from_name(b.name()), Some(b));
-            assert!(b
-                .declaration()
-                .starts_with(&format!("extern pred {}(", b.name())));
+            let sig = b.signature();
+            assert!(
+                sig.input_count() >= 1,
+                "{} takes its state or landmark",
+                b.name()
+            );
+            assert_eq!(
+                sig.input_count() + sig.output_count(),
+                sig.params.len() + usize::from(sig.result.is_some())
+            );
         }
-        assert_eq!(
-            Builtin::ClosestObst.declaration(),
-            "extern pred closest_obst(+S: State, -L: Landmark, -D: Meters, -A: Radians);"
-        );
-        assert_eq!(
-            Builtin::Dist.declaration(),
-            "extern pred dist(+L: Landmark) -> Meters;"
-        );
-        assert!(declarations().contains("extern pred rear(+S: State);"));
     }
 }

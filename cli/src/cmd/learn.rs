@@ -89,24 +89,20 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     let Some(program) = compiled.program.clone() else {
         return fail(format!("{file} could not be compiled"));
     };
-    let bytes = std::fs::read(&args.program).with_context(|| format!("cannot read {file}"))?;
-    let text = match String::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(_) => return fail(format!("{file}: not valid UTF-8")),
+    // The checked tree and its biases: what the compiler read, not a second parse.
+    let Some(root) = (compiled.semantics.loaded.modules.iter())
+        .find(|m| m.kind == trp_compiler::load::ModuleKind::Root)
+    else {
+        return fail(format!("{file} could not be read"));
     };
-    let parsed = trp_grammar::parse(&text);
-    let line_of = |span: trp_grammar::ast::Span| {
-        text.get(..span.start as usize)
-            .map_or(1, |t| t.matches('\n').count() + 1)
-    };
-    let blocks = bias::learn_blocks(&parsed.module);
+    let blocks = bias::root_biases(&compiled);
     let block = match (&args.target, blocks.as_slice()) {
         (_, []) => return fail(format!("{file} has no `learn` block")),
         (None, [one]) => *one,
         (None, many) => {
             let names: Vec<String> = many
                 .iter()
-                .map(|b| format!("`{}`", b.target.name))
+                .map(|b| format!("`{}`", b.target_name))
                 .collect();
             return fail(format!(
                 "{file} has {} `learn` blocks ({}); say which with --target",
@@ -114,11 +110,11 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
                 names.join(", ")
             ));
         }
-        (Some(t), all) => match all.iter().find(|b| &b.target.name == t) {
+        (Some(t), all) => match all.iter().find(|b| &b.target_name == t) {
             Some(b) => *b,
             None => {
                 let names: Vec<String> =
-                    all.iter().map(|b| format!("`{}`", b.target.name)).collect();
+                    all.iter().map(|b| format!("`{}`", b.target_name)).collect();
                 return fail(format!(
                     "{file} has no `learn {t}` block (it has {})",
                     names.join(", ")
@@ -126,8 +122,7 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
             }
         },
     };
-    let mut problem = match bias::problem(&parsed.module, block, Arc::new(program), &file, &line_of)
-    {
+    let mut problem = match bias::problem(&compiled, block, Arc::new(program)) {
         Ok(p) => p,
         Err(e) => {
             return fail(match e.line {
@@ -175,7 +170,7 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     bar.finish_and_clear();
 
     // The item's docs: what was there before the last learned section, then this one.
-    let mut module = parsed.module.clone();
+    let mut module = root.ast.clone();
     let old_docs = module
         .items
         .iter()

@@ -1,22 +1,25 @@
-//! A checked program's `learn` block as a learner [`Problem`] (without examples).
+//! A checked `learn` block as a learner [`Problem`] (without examples).
 //!
-//! The compiler has already checked the block (names, arities, types, modes; see
-//! `trp_compiler::learn`); this only translates it, resolving each name to what evaluates it
-//! and each type name to an IR type, and reading the settings with Aleph's defaults. A thin
-//! adapter by design: when the compiler exposes a checked bias, this reads that instead.
+//! The compiler has already checked the block and handed it over as a
+//! [`trp_compiler::bias::Bias`] (names resolved, arities, types, modes, settings typed and
+//! defaulted; see `trp_compiler::learn`). This only translates it for the ILP: each declared
+//! definition to what evaluates it, each checked type to its IR register type, and the
+//! compiler's settings to the learner's. What is left to check here is what only this learner
+//! needs: a target of one `State`, a `#` class as the head's result, a finite set of classes.
 
 use super::background::finite_values;
-use super::{
-    ArgMode, BgRef, BodyMode, EvalFn, ModeArg, Noise, Problem, RegType, Settings, Target,
-    TargetKind, Value,
-};
+use super::{BgRef, BodyMode, ModeArg, Problem, RegType, Settings, Target, TargetKind, Value};
 use std::sync::Arc;
-use trp_compiler::ir::Program;
-use trp_grammar::ast::{self, ItemKind, LearnDecl, LearnEntryKind, Module, Term};
+use trp_compiler::bias::{self, ArgMode, Bias, Recall};
+use trp_compiler::ir::{ConceptId, EnumId, PredId, Program};
+use trp_compiler::load::ModuleKind;
+use trp_compiler::symbols::{CheckedType, DefKind};
+use trp_compiler::Compilation;
+use trp_grammar::ast::Span;
 use trp_runtime::nav::Builtin;
 use trp_runtime::Action;
 
-/// A problem in a `learn` block, with `line` giving 1-based line numbers of byte offsets.
+/// A problem in a `learn` block, with the 1-based line of its source where there is one.
 #[derive(Debug)]
 pub struct BiasError {
     pub line: Option<usize>,
@@ -29,175 +32,221 @@ impl std::fmt::Display for BiasError {
     }
 }
 
-/// The `learn` blocks of a module, by target name, in order.
-pub fn learn_blocks(module: &Module) -> Vec<&LearnDecl> {
-    module
-        .items
+/// The checked `learn` blocks of the root files (the ones named to the compiler), in order.
+pub fn root_biases(compilation: &Compilation) -> Vec<&Bias> {
+    let sem = &compilation.semantics;
+    sem.biases
         .iter()
-        .filter_map(|i| match &i.kind {
-            ItemKind::Learn(l) => Some(l),
-            _ => None,
+        .filter(|b| {
+            sem.loaded
+                .modules
+                .get(b.module)
+                .is_some_and(|m| m.kind == ModuleKind::Root)
         })
         .collect()
 }
 
-fn type_of(program: &Program, name: &str) -> Option<RegType> {
-    Some(match name {
-        "State" => RegType::State,
-        "Landmark" => RegType::Landmark,
-        "Pose" => RegType::Pose,
-        "Point" => RegType::Point,
-        "Meters" => RegType::Meters,
-        "Radians" => RegType::Radians,
-        "Real" => RegType::Real,
-        "Bool" => RegType::Bool,
-        "Action" => RegType::Action,
-        "LandmarkKind" => RegType::LandmarkKind,
-        other => RegType::Enum(trp_compiler::ir::EnumId(
-            program.enums.iter().position(|e| e.name == other)? as u32,
-        )),
-    })
+/// Translates one bias, with the compilation for names, spans and line numbers.
+struct Adapter<'a> {
+    compilation: &'a Compilation,
+    program: &'a Program,
+    bias: &'a Bias,
 }
 
-fn mode_arg(
-    program: &Program,
-    a: &ast::ModeArg,
-    line: &dyn Fn(ast::Span) -> usize,
-) -> Result<ModeArg, BiasError> {
-    let ty = type_of(program, &a.ty.name.name).ok_or_else(|| BiasError {
-        line: Some(line(a.span)),
-        message: format!("unknown type `{}`", a.ty.name.name),
-    })?;
-    Ok(ModeArg {
-        mode: ArgMode::from_syntax(a.mode),
-        ty,
-    })
-}
+impl Adapter<'_> {
+    fn file(&self) -> Option<trp_compiler::diagnostics::FileId> {
+        let sem = &self.compilation.semantics;
+        sem.loaded.modules.get(self.bias.module).map(|m| m.file)
+    }
 
-/// The problem of `block` in `module` (compiled into `program`), without examples. `file`
-/// names the source in messages; `line` maps a span to its line.
-pub fn problem(
-    module: &Module,
-    block: &LearnDecl,
-    program: Arc<Program>,
-    file: &str,
-    line: &dyn Fn(ast::Span) -> usize,
-) -> Result<Problem, BiasError> {
-    let at = |span: ast::Span, message: String| BiasError {
-        line: Some(line(span)),
-        message,
-    };
-    let name = &block.target.name;
-    let (kind, params) = module
-        .items
-        .iter()
-        .find_map(|i| match &i.kind {
-            ItemKind::Trp(t) if &t.name.name == name => Some((TargetKind::Trp, &t.params)),
-            ItemKind::Concept(c) if &c.name.name == name => Some((TargetKind::Concept, &c.params)),
-            _ => None,
+    /// The 1-based line of `span` in the block's file; `None` for a tree built in memory.
+    fn line(&self, span: Span) -> Option<usize> {
+        let file = self.file()?;
+        (span != Span::default())
+            .then(|| self.compilation.files.line_col(file, span.start as usize).0)
+    }
+
+    fn error(&self, span: Span, message: String) -> BiasError {
+        BiasError {
+            line: self.line(span),
+            message,
+        }
+    }
+
+    /// `file:line` of a declaration, for the learner's messages.
+    fn origin(&self, span: Span) -> String {
+        let name = self
+            .file()
+            .map_or("<memory>", |f| self.compilation.files.name(f));
+        match self.line(span) {
+            Some(l) => format!("{name}:{l}"),
+            None => name.to_string(),
+        }
+    }
+
+    fn reg_type(&self, ty: CheckedType, span: Span) -> Result<RegType, BiasError> {
+        let symbols = &self.compilation.semantics.symbols;
+        Ok(match ty {
+            CheckedType::State => RegType::State,
+            CheckedType::Landmark => RegType::Landmark,
+            CheckedType::Pose => RegType::Pose,
+            CheckedType::Point => RegType::Point,
+            CheckedType::Meters => RegType::Meters,
+            CheckedType::Radians => RegType::Radians,
+            CheckedType::Real => RegType::Real,
+            CheckedType::Bool => RegType::Bool,
+            CheckedType::Action => RegType::Action,
+            // nav's one enum is the built-in landmark kind, as the lowering maps it.
+            CheckedType::Enum(d) if Some(symbols.def(d).module) == symbols.nav => {
+                RegType::LandmarkKind
+            }
+            CheckedType::Enum(d) => {
+                let name = &symbols.def(d).name;
+                let index = self.program.enums.iter().position(|e| &e.name == name);
+                match index.and_then(|i| u32::try_from(i).ok()) {
+                    Some(i) => RegType::Enum(EnumId(i)),
+                    None => return Err(self.error(span, format!("enum `{name}` was not compiled"))),
+                }
+            }
+            CheckedType::Error => {
+                return Err(self.error(span, "a type in this declaration has errors".into()))
+            }
         })
-        .ok_or_else(|| {
-            at(
-                block.target.span,
-                format!("`{name}` is not a TRP or concept of this file"),
+    }
+
+    fn mode_arg(&self, a: bias::ModeArg, span: Span) -> Result<ModeArg, BiasError> {
+        Ok(ModeArg {
+            mode: a.mode,
+            ty: self.reg_type(a.ty, span)?,
+        })
+    }
+
+    /// What evaluates the definition a `body` entry declares.
+    fn background(&self, m: &bias::ModeDecl) -> Result<BgRef, BiasError> {
+        let symbols = &self.compilation.semantics.symbols;
+        let def = symbols.def(m.def);
+        let p = self.program;
+        let name = &def.name;
+        let missing = || {
+            self.error(
+                m.span,
+                format!("`{name}` was not compiled; it cannot be evaluated"),
             )
-        })?;
-    let param = match params.as_slice() {
-        [p] if p.ty.name.name == "State" => p.name.name.clone(),
+        };
+        if Some(def.module) == symbols.nav {
+            return Builtin::from_name(name).map(BgRef::Builtin).ok_or_else(|| {
+                self.error(
+                    m.span,
+                    format!("`{name}` is not a built-in the learner can call"),
+                )
+            });
+        }
+        let index = |i: usize| u32::try_from(i).ok();
+        match def.kind {
+            DefKind::Concept => p
+                .concepts
+                .iter()
+                .position(|c| &c.name == name)
+                .and_then(index)
+                .map(|i| BgRef::Concept(ConceptId(i)))
+                .ok_or_else(missing),
+            DefKind::Trp => p.trp_by_name(name).map(BgRef::Trp).ok_or_else(missing),
+            DefKind::Pred | DefKind::ExternPred => p
+                .preds
+                .iter()
+                .position(|c| &c.name == name)
+                .and_then(index)
+                .map(|i| BgRef::Pred(PredId(i)))
+                .ok_or_else(missing),
+            DefKind::Enum => {
+                Err(self.error(m.span, format!("`{name}` is an enum, not a predicate")))
+            }
+        }
+    }
+}
+
+/// The problem of the checked `bias`, without examples; `program` is the compilation's program.
+pub fn problem(
+    compilation: &Compilation,
+    bias: &Bias,
+    program: Arc<Program>,
+) -> Result<Problem, BiasError> {
+    let a = Adapter {
+        compilation,
+        program: &program,
+        bias,
+    };
+    let symbols = &compilation.semantics.symbols;
+    let name = &bias.target_name;
+    let kind = match symbols.def(bias.target).kind {
+        DefKind::Trp => TargetKind::Trp,
+        DefKind::Concept => TargetKind::Concept,
+        other => {
+            return Err(a.error(
+                bias.target_span,
+                format!("cannot learn `{name}`, a {}", other.describe()),
+            ))
+        }
+    };
+    let param = match symbols.sig(bias.target).params.as_slice() {
+        [p] if p.ty == CheckedType::State => p.name.clone(),
         _ => {
-            return Err(at(
-                block.target.span,
+            return Err(a.error(
+                bias.target_span,
                 format!("`{name}` must take exactly one parameter, a `State`, to be learned"),
             ))
         }
     };
-    let mut head_result = None;
-    let mut modes = Vec::new();
-    let mut compare = Vec::new();
-    let mut settings = Settings::default();
-    for entry in &block.entries {
-        match &entry.kind {
-            LearnEntryKind::Head(m) => {
-                if m.args.len() != 1
-                    || m.args[0].mode != ast::Mode::In
-                    || m.args[0].ty.name.name != "State"
-                {
-                    return Err(at(
-                        entry.span,
-                        "the head must be `target(+State) -> #T`".into(),
-                    ));
-                }
-                match &m.result {
-                    Some(r) if r.mode == ast::Mode::Const => {
-                        head_result = Some(mode_arg(&program, r, line)?.ty)
-                    }
-                    _ => {
-                        return Err(at(
-                            entry.span,
-                            "the head's result must be a `#` constant (the class the rule answers)"
-                                .into(),
-                        ))
-                    }
-                }
-            }
-            LearnEntryKind::Body(m) => {
-                let pname = &m.name.name;
-                let bg = if let Some(i) = program.concepts.iter().position(|c| &c.name == pname) {
-                    BgRef::Concept(trp_compiler::ir::ConceptId(i as u32))
-                } else if let Some(t) = program.trp_by_name(pname) {
-                    BgRef::Trp(t)
-                } else if let Some(i) = program.preds.iter().position(|p| &p.name == pname) {
-                    BgRef::Pred(trp_compiler::ir::PredId(i as u32))
-                } else if let Some(b) = Builtin::from_name(pname) {
-                    BgRef::Builtin(b)
-                } else {
-                    return Err(at(m.name.span, format!("unknown predicate `{pname}`")));
-                };
-                if pname == name {
-                    return Err(at(
-                        m.name.span,
-                        format!("`{name}` is being learned; it cannot be in its own body"),
-                    ));
-                }
-                let args = m
-                    .args
-                    .iter()
-                    .map(|a| mode_arg(&program, a, line))
-                    .collect::<Result<Vec<_>, _>>()?;
-                let result = m
-                    .result
-                    .as_ref()
-                    .map(|a| mode_arg(&program, a, line))
-                    .transpose()?;
-                modes.push(BodyMode {
-                    name: pname.clone(),
-                    bg,
-                    args,
-                    result,
-                    recall: None,
-                    origin: format!("{file}:{}", line(entry.span)),
-                });
-            }
-            LearnEntryKind::Compare(types) => {
-                for t in types {
-                    compare.push(type_of(&program, &t.name.name).ok_or_else(|| {
-                        at(t.name.span, format!("unknown type `{}`", t.name.name))
-                    })?);
-                }
-            }
-            LearnEntryKind::Set(list) => {
-                for s in list {
-                    set(&mut settings, s).map_err(|m| at(s.span, m))?;
-                }
-            }
-        }
-    }
-    let result = head_result.ok_or_else(|| {
-        at(
-            block.target.span,
+    let head = bias.head.as_ref().ok_or_else(|| {
+        a.error(
+            bias.target_span,
             format!("the `learn {name}` block has no `head`"),
         )
     })?;
+    let state_in = |x: &bias::ModeArg| x.mode == ArgMode::Input && x.ty == CheckedType::State;
+    if !matches!(head.args.as_slice(), [x] if state_in(x)) {
+        return Err(a.error(head.span, "the head must be `target(+State) -> #T`".into()));
+    }
+    let result = match head.result {
+        Some(r) if r.mode == ArgMode::Constant => a.reg_type(r.ty, head.span)?,
+        _ => {
+            return Err(a.error(
+                head.span,
+                "the head's result must be a `#` constant (the class the rule answers)".into(),
+            ))
+        }
+    };
+    let mut modes = Vec::new();
+    for m in &bias.body {
+        if m.def == bias.target {
+            return Err(a.error(
+                m.span,
+                format!("`{name}` is being learned; it cannot be in its own body"),
+            ));
+        }
+        let args = m
+            .args
+            .iter()
+            .map(|x| a.mode_arg(*x, m.span))
+            .collect::<Result<Vec<_>, _>>()?;
+        let result = m.result.map(|x| a.mode_arg(x, m.span)).transpose()?;
+        modes.push(BodyMode {
+            name: m.name.clone(),
+            bg: a.background(m)?,
+            args,
+            result,
+            recall: match m.recall {
+                Recall::All => None,
+                Recall::AtMost(n) => Some(n as usize),
+            },
+            origin: a.origin(m.span),
+        });
+    }
+    let compare = bias
+        .compare
+        .iter()
+        .map(|t| a.reg_type(*t, bias.target_span))
+        .collect::<Result<Vec<_>, _>>()?;
     let classes: Vec<Value> = match (kind, result) {
         // Demonstrations label primitive actions; `nil` is a goal's answer, not an action.
         (TargetKind::Trp, RegType::Action) => Action::ALL
@@ -206,91 +255,33 @@ pub fn problem(
             .map(|a| Value::Action(*a))
             .collect(),
         (_, ty) => finite_values(&program, ty).ok_or_else(|| {
-            at(
-                block.target.span,
+            a.error(
+                head.span,
                 "the head's result type has no finite set of values".into(),
             )
         })?,
     };
+    let s = bias.settings;
+    let settings = Settings {
+        noise: s.noise,
+        minpos: s.minpos as usize,
+        minacc: s.minacc,
+        evalfn: s.evalfn,
+        clauselength: s.clauselength as usize,
+        nodes: s.nodes as usize,
+        i: s.i as usize,
+    };
     Ok(Problem {
-        program,
         target: Target {
             name: name.clone(),
             kind,
             param,
             classes,
         },
+        program,
         modes,
         compare,
         settings,
         examples: Vec::new(),
     })
-}
-
-fn number(t: &Term) -> Option<f64> {
-    match t {
-        Term::Number {
-            value, unit: None, ..
-        } => Some(*value),
-        _ => None,
-    }
-}
-
-fn count(name: &str, t: &Term) -> Result<usize, String> {
-    match number(t) {
-        Some(v) if v >= 0.0 && v.fract() == 0.0 && v <= 1e12 => Ok(v as usize),
-        _ => Err(format!("`{name}` takes a whole number")),
-    }
-}
-
-/// One `set name = value` with Aleph's meaning.
-fn set(s: &mut Settings, setting: &ast::Setting) -> Result<(), String> {
-    let name = setting.name.name.as_str();
-    let v = &setting.value;
-    match name {
-        "noise" => {
-            let x = number(v).ok_or("`noise` takes a number: a fraction (0.05) or a count (3)")?;
-            s.noise = if x >= 1.0 && x.fract() == 0.0 {
-                Noise::Count(x as u64)
-            } else if (0.0..1.0).contains(&x) {
-                Noise::Fraction(x)
-            } else {
-                return Err("`noise` takes a fraction in [0, 1) or a whole count".into());
-            };
-        }
-        "minpos" => s.minpos = count(name, v)?.max(1),
-        "minacc" => {
-            s.minacc = number(v)
-                .filter(|x| (0.0..=1.0).contains(x))
-                .ok_or("`minacc` takes a number in [0, 1]")?
-        }
-        "clauselength" => {
-            s.clauselength = count(name, v)?;
-            if s.clauselength < 1 {
-                return Err("`clauselength` is at least 1 (the head)".into());
-            }
-        }
-        "nodes" => s.nodes = count(name, v)?.max(1),
-        "i" => s.i = count(name, v)?.max(1),
-        "evalfn" => {
-            s.evalfn = match v {
-                Term::Symbol(id) => EvalFn::ALL
-                    .into_iter()
-                    .find(|e| e.name() == id.name)
-                    .ok_or_else(|| {
-                        format!(
-                            "unknown evalfn `{}`: coverage, compression or laplace",
-                            id.name
-                        )
-                    })?,
-                _ => return Err("`evalfn` takes coverage, compression or laplace".into()),
-            }
-        }
-        other => {
-            return Err(format!(
-                "unknown setting `{other}`: noise, minpos, minacc, evalfn, clauselength, nodes or i"
-            ))
-        }
-    }
-    Ok(())
 }

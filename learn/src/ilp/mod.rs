@@ -106,14 +106,9 @@ pub struct Target {
 /// `set evalfn = ...`.
 pub use trp_compiler::bias::EvalFn;
 
-/// How many covered negatives a rule may have (Aleph's `noise`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Noise {
-    /// At most this fraction of the examples a rule covers may be negatives (`noise = 0.05`).
-    Fraction(f64),
-    /// At most this many negatives (`noise = 3`, Aleph's meaning).
-    Count(u64),
-}
+/// How many covered negatives a rule may have (Aleph's `noise`): the compiler's, which checks
+/// `set noise = ...` (a fraction below 1, or a whole count).
+pub use trp_compiler::bias::Noise;
 
 /// The settings of a `learn` block, with Aleph's defaults.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,10 +152,7 @@ impl Settings {
         if (p as f64) / covered < self.minacc {
             return false;
         }
-        match self.noise {
-            Noise::Fraction(f) => (n as f64) <= f * covered + 1e-9,
-            Noise::Count(c) => (n as u64) <= c,
-        }
+        self.noise.allows(p, n)
     }
 
     /// The score of a clause with `len` body literals.

@@ -74,13 +74,9 @@ pub fn states(n: usize, seed: u64) -> Vec<(State, Action)> {
 /// The learning problem of wander.trp's `learn wander` block over `n` states from `seed`.
 pub fn problem(n: usize, seed: u64) -> Problem {
     let compiled = trp_compiler::compile_source("wander.trp", WANDER);
-    let program = Arc::new(compiled.program.expect("wander.trp compiles"));
-    let parsed = trp_grammar::parse(WANDER);
-    assert!(parsed.errors.is_empty());
-    let block = ilp::bias::learn_blocks(&parsed.module)[0].clone();
-    let line = |s: trp_grammar::ast::Span| WANDER[..s.start as usize].lines().count().max(1);
-    let mut problem =
-        ilp::bias::problem(&parsed.module, &block, program, "wander.trp", &line).expect("bias");
+    let program = Arc::new(compiled.program.clone().expect("wander.trp compiles"));
+    let bias = ilp::bias::root_biases(&compiled)[0];
+    let mut problem = ilp::bias::problem(&compiled, bias, program).expect("bias");
     problem.examples = states(n, seed)
         .into_iter()
         .map(|(state, action)| Example {
