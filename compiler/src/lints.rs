@@ -707,6 +707,15 @@ fn unused_imports(
     }
 }
 
+/// `_Name`, the fix for a singleton `Name`, as the printer writes the variable.
+fn underscored(name: &str) -> String {
+    match trp_grammar::build::var(&format!("_{name}")) {
+        Ok(v) => trp_grammar::print_term(&v),
+        // Not reachable for a variable the parser read; keep the plain spelling.
+        Err(_) => format!("_{name}"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -722,14 +731,5 @@ mod tests {
         assert!(!le(0.5).within(lt(0.5)));
         assert!(!ge(0.5).within(le(0.5)));
         assert!(Interval::of(CmpOp::Eq, 0.2).unwrap().within(le(0.5)));
-    }
-}
-
-/// `_Name`, the fix for a singleton `Name`, as the printer writes the variable.
-fn underscored(name: &str) -> String {
-    match trp_grammar::build::var(&format!("_{name}")) {
-        Ok(v) => trp_grammar::print_term(&v),
-        // Not reachable for a variable the parser read; keep the plain spelling.
-        Err(_) => format!("_{name}"),
     }
 }
