@@ -164,19 +164,19 @@ pub struct Space<'a> {
     pub facts: &'a [Facts],
     pub settings: &'a Settings,
     pub compare: &'a [Type],
-    /// Coverage and value sweeps by clause, shared by the searches of one covering step (they
-    /// search the same remaining examples for different classes; a clause's coverage does not
-    /// depend on the class). Cleared with [`Space::new_step`].
+    /// Coverage, value sweeps and `#` tuples of clause *components* over every example, kept
+    /// for the whole covering (facts never change, so neither do these).
     cache: RefCell<Cache>,
 }
 
-/// Per example, the distinct value tuples of some variables over a clause's solutions.
-type Tuples = Vec<(usize, Vec<Vec<Value>>)>;
+/// Per `#` value tuple, in order of first appearance (example order), the examples where some
+/// solution takes it.
+type Tuples = Vec<(Vec<Value>, FixedBitSet)>;
 
 #[derive(Default)]
 struct Cache {
-    cover: HashMap<String, FixedBitSet>,
-    extremes: HashMap<String, Arc<Vec<(usize, f64)>>>,
+    cover: HashMap<String, Arc<FixedBitSet>>,
+    extremes: HashMap<String, Arc<Vec<(u32, f64)>>>,
     collect: HashMap<String, Arc<Tuples>>,
 }
 
@@ -196,10 +196,9 @@ impl<'a> Space<'a> {
         }
     }
 
-    /// Forget cached coverage: the remaining examples changed.
-    pub fn new_step(&self) {
-        *self.cache.borrow_mut() = Cache::default();
-    }
+    /// A new covering step (kept for callers; the caches hold over all examples, so they stay
+    /// valid when the remaining examples change).
+    pub fn new_step(&self) {}
 }
 
 /// A clause with its coverage among the examples searched.
@@ -214,7 +213,6 @@ pub struct Found {
 
 struct Node {
     found: Found,
-    id: usize,
 }
 
 /// Heap key: best score first, then fewer literals, then the earlier made.
@@ -249,6 +247,75 @@ fn clause_key(clause: &[CLit]) -> String {
     parts.join(";")
 }
 
+/// The exact text of a clause, cut values included (a cache key; literal order kept, as it is
+/// the order solutions are enumerated in).
+fn exact_key(clause: &[CLit]) -> String {
+    let mut s = String::new();
+    for l in clause {
+        match l {
+            CLit::Call { inst, consts } => s.push_str(&format!("c{inst}{consts:?};")),
+            CLit::Cmp { var, le, c } => s.push_str(&format!("k{var}{le}{:x};", c.to_bits())),
+        }
+    }
+    s
+}
+
+/// The clause's independent components: groups of literals linked by shared variables (the
+/// head's state links nothing). Solutions of different components never constrain each
+/// other, so a clause holds exactly where every component does.
+fn components(insts: &Instances, clause: &[CLit]) -> Vec<Vec<CLit>> {
+    // The component of each variable, by the literal that bound it.
+    let mut group_of_var: HashMap<u32, usize> = HashMap::new();
+    let mut parent: Vec<usize> = (0..clause.len()).collect();
+    fn find(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    for (at, lit) in clause.iter().enumerate() {
+        let mut reads: Vec<u32> = Vec::new();
+        let mut writes: Vec<u32> = Vec::new();
+        match lit {
+            CLit::Cmp { var, .. } => reads.push(*var),
+            CLit::Call { inst, .. } => {
+                if let Some(i) = insts.insts.get(*inst as usize) {
+                    for x in &i.inputs {
+                        if let Input::Var(v) = x {
+                            if *v != HEAD {
+                                reads.push(*v);
+                            }
+                        }
+                    }
+                    writes.extend(i.outputs.iter().copied());
+                }
+            }
+        }
+        for v in reads {
+            if let Some(&g) = group_of_var.get(&v) {
+                let (a, b) = (find(&mut parent, g), find(&mut parent, at));
+                if a != b {
+                    // The earlier literal stays the representative.
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+        for v in writes {
+            group_of_var.insert(v, at);
+        }
+    }
+    let mut groups: Vec<(usize, Vec<CLit>)> = Vec::new();
+    for (at, lit) in clause.iter().enumerate() {
+        let root = find(&mut parent, at);
+        match groups.iter_mut().find(|(r, _)| *r == root) {
+            Some((_, g)) => g.push(lit.clone()),
+            None => groups.push((root, vec![lit.clone()])),
+        }
+    }
+    groups.into_iter().map(|(_, g)| g).collect()
+}
+
 impl Space<'_> {
     fn count(&self, covered: &FixedBitSet, pos: &FixedBitSet) -> (usize, usize) {
         let all = covered.count_ones(..);
@@ -268,66 +335,82 @@ impl Space<'_> {
         }
     }
 
-    fn bitset(&self, idx: impl IntoIterator<Item = usize>) -> FixedBitSet {
-        let mut b = FixedBitSet::with_capacity(self.facts.len());
-        for i in idx {
-            b.insert(i);
-        }
-        b
-    }
-
-    /// The examples of `parent` on which `clause` holds.
+    /// The examples of `parent` on which `clause` holds: `parent` intersected with each
+    /// component's coverage of all examples (computed once, then cached).
     fn cover(&self, parent: &FixedBitSet, clause: &[CLit]) -> FixedBitSet {
-        let key = clause_key(clause);
-        if let Some(hit) = self.cache.borrow().cover.get(&key) {
-            return hit.clone();
+        let mut covered = parent.clone();
+        for comp in components(self.insts, clause) {
+            covered.intersect_with(&self.component_cover(&comp));
         }
-        let covered = self.cover_uncached(parent, clause);
-        self.cache.borrow_mut().cover.insert(key, covered.clone());
         covered
     }
 
-    fn cover_uncached(&self, parent: &FixedBitSet, clause: &[CLit]) -> FixedBitSet {
-        let idx: Vec<usize> = parent.ones().collect();
-        let hit: Vec<usize> = idx
-            .par_iter()
-            .map_init(
-                || fresh_binding(self.insts),
-                |b, &e| {
-                    let f = self.facts.get(e)?;
-                    // `solve` unbinds what it bound, so the buffer is reusable.
-                    solve(self.insts, f, clause, b, &mut |_| true).then_some(e)
-                },
-            )
-            .flatten()
-            .collect();
-        self.bitset(hit)
+    /// Every example on which one component holds.
+    fn component_cover(&self, comp: &[CLit]) -> Arc<FixedBitSet> {
+        let key = exact_key(comp);
+        if let Some(hit) = self.cache.borrow().cover.get(&key) {
+            return hit.clone();
+        }
+        let got = Arc::new(self.cover_all(comp));
+        self.cache.borrow_mut().cover.insert(key, got.clone());
+        got
     }
 
-    /// Per example of `parent`, every solution's values of `vars` (deduplicated, in order).
-    fn collect(&self, parent: &FixedBitSet, clause: &[CLit], vars: &[u32]) -> Arc<Tuples> {
-        let key = format!("{}|{vars:?}", clause_key(clause));
+    /// Whether `clause` holds, example by example, as one bitset: a single literal without
+    /// `#` values is its instance's holding set; otherwise the clause is solved on each
+    /// example's facts, in parallel, in word-sized chunks so no thread shares a word.
+    fn cover_all(&self, clause: &[CLit]) -> FixedBitSet {
+        let n = self.facts.len();
+        let mut out = FixedBitSet::with_capacity(n);
+        let words: Vec<usize> = self
+            .facts
+            .par_chunks(usize::BITS as usize)
+            .map_init(
+                || fresh_binding(self.insts),
+                |b, chunk| {
+                    let mut w = 0usize;
+                    for (k, f) in chunk.iter().enumerate() {
+                        // `solve` unbinds what it bound, so the buffer is reusable.
+                        if solve(self.insts, f, clause, b, &mut |_| true) {
+                            w |= 1 << k;
+                        }
+                    }
+                    w
+                },
+            )
+            .collect();
+        for (wi, w) in words.into_iter().enumerate() {
+            let mut w = w;
+            while w != 0 {
+                let k = w.trailing_zeros() as usize;
+                out.insert(wi * usize::BITS as usize + k);
+                w &= w - 1;
+            }
+        }
+        out
+    }
+
+    /// Per `#` tuple of `vars` over the solutions of `comp` (a component), the examples taking
+    /// it, in order of first appearance.
+    fn collect(&self, comp: &[CLit], vars: &[u32]) -> Arc<Tuples> {
+        let key = format!("{}|{vars:?}", exact_key(comp));
         if let Some(hit) = self.cache.borrow().collect.get(&key) {
             return hit.clone();
         }
-        let got = Arc::new(self.collect_uncached(parent, clause, vars));
+        let got = Arc::new(self.collect_uncached(comp, vars));
         self.cache.borrow_mut().collect.insert(key, got.clone());
         got
     }
 
-    fn collect_uncached(
-        &self,
-        parent: &FixedBitSet,
-        clause: &[CLit],
-        vars: &[u32],
-    ) -> Vec<(usize, Vec<Vec<Value>>)> {
-        let idx: Vec<usize> = parent.ones().collect();
-        idx.par_iter()
-            .map(|&e| {
-                let mut seen: Vec<Vec<Value>> = Vec::new();
-                if let Some(f) = self.facts.get(e) {
-                    let mut b = fresh_binding(self.insts);
-                    solve(self.insts, f, clause, &mut b, &mut |b| {
+    fn collect_uncached(&self, comp: &[CLit], vars: &[u32]) -> Tuples {
+        let per_example: Vec<Vec<Vec<Value>>> = self
+            .facts
+            .par_iter()
+            .map_init(
+                || fresh_binding(self.insts),
+                |b, f| {
+                    let mut seen: Vec<Vec<Value>> = Vec::new();
+                    solve(self.insts, f, comp, b, &mut |b| {
                         let t: Vec<Value> = vars
                             .iter()
                             .filter_map(|v| b.get(*v as usize).copied().flatten())
@@ -337,29 +420,36 @@ impl Space<'_> {
                         }
                         false
                     });
+                    seen
+                },
+            )
+            .collect();
+        let mut out: Tuples = Vec::new();
+        for (e, ts) in per_example.into_iter().enumerate() {
+            for t in ts {
+                match out.iter_mut().find(|(u, _)| *u == t) {
+                    Some((_, set)) => set.insert(e),
+                    None => {
+                        let mut set = FixedBitSet::with_capacity(self.facts.len());
+                        set.insert(e);
+                        out.push((t, set));
+                    }
                 }
-                (e, seen)
-            })
-            .collect()
+            }
+        }
+        out
     }
 
-    /// Per example of `parent`, the least (`le`) or greatest value of `var` over the clause's
-    /// solutions.
-    /// As [`Space::extremes_uncached`], sorted from the side the comparison keeps (ascending
-    /// for `<=`; ties by example order).
-    fn sorted_extremes(
-        &self,
-        parent: &FixedBitSet,
-        clause: &[CLit],
-        var: u32,
-        le: bool,
-    ) -> Arc<Vec<(usize, f64)>> {
-        let key = format!("{}|{var}{le}", clause_key(clause));
+    /// Per example on which `comp` (a component) holds, the least (`le`) or greatest value of
+    /// `var` over its solutions, sorted once from the side the comparison keeps (ascending for
+    /// `<=`; ties by example order). A cut on any subset of examples is a scan of this list.
+    fn sorted_extremes(&self, comp: &[CLit], var: u32, le: bool) -> Arc<Vec<(u32, f64)>> {
+        let key = format!("{}|{var}{le}", exact_key(comp));
         if let Some(hit) = self.cache.borrow().extremes.get(&key) {
             return hit.clone();
         }
-        let mut vals = self.extremes_uncached(parent, clause, var, le);
-        vals.par_sort_by(|a, b| {
+        let mut vals = self.extremes_uncached(comp, var, le);
+        vals.par_sort_unstable_by(|a, b| {
             let o = a.1.total_cmp(&b.1);
             if le {
                 o.then(a.0.cmp(&b.0))
@@ -372,21 +462,15 @@ impl Space<'_> {
         vals
     }
 
-    fn extremes_uncached(
-        &self,
-        parent: &FixedBitSet,
-        clause: &[CLit],
-        var: u32,
-        le: bool,
-    ) -> Vec<(usize, f64)> {
-        let idx: Vec<usize> = parent.ones().collect();
-        idx.par_iter()
+    fn extremes_uncached(&self, comp: &[CLit], var: u32, le: bool) -> Vec<(u32, f64)> {
+        self.facts
+            .par_iter()
+            .enumerate()
             .map_init(
                 || fresh_binding(self.insts),
-                |b, &e| {
-                    let f = self.facts.get(e)?;
+                |b, (e, f)| {
                     let mut best: Option<f64> = None;
-                    solve(self.insts, f, clause, b, &mut |b| {
+                    solve(self.insts, f, comp, b, &mut |b| {
                         if let Some(Some(Value::Num(x))) = b.get(var as usize) {
                             if !x.is_nan() {
                                 best = Some(match best {
@@ -398,11 +482,27 @@ impl Space<'_> {
                         }
                         false
                     });
-                    best.map(|x| (e, x))
+                    best.map(|x| (e as u32, x))
                 },
             )
             .flatten()
             .collect()
+    }
+
+    /// The component of `clause` that binds `var` (the literals linked to its producer).
+    fn component_of(&self, clause: &[CLit], var: u32) -> Vec<CLit> {
+        let binds = |l: &CLit| match l {
+            CLit::Call { inst, .. } => self
+                .insts
+                .insts
+                .get(*inst as usize)
+                .is_some_and(|i| i.outputs.contains(&var)),
+            CLit::Cmp { .. } => false,
+        };
+        components(self.insts, clause)
+            .into_iter()
+            .find(|c| c.iter().any(binds))
+            .unwrap_or_default()
     }
 
     /// The best cut `var <= c` (`le`) or `var >= c` refining `parent_clause` (covering
@@ -415,25 +515,32 @@ impl Space<'_> {
         le: bool,
         pos: &FixedBitSet,
     ) -> Option<Found> {
-        let vals = self.sorted_extremes(parent, parent_clause, var, le);
-        if vals.is_empty() {
-            return None;
-        }
+        let comp = self.component_of(parent_clause, var);
+        let vals = self.sorted_extremes(&comp, var, le);
         let total = parent.count_ones(..);
         let len = parent_clause.len() + 1;
         let (mut p, mut n) = (0usize, 0usize);
-        // (acceptable, score, coverage, end index of the kept prefix)
+        // (acceptable, score, coverage, index in `vals` of the last kept example)
         let mut best: Option<(bool, f64, usize, usize)> = None;
-        let mut k = 0;
-        while k < vals.len() {
-            let v = vals[k].1;
-            while k < vals.len() && vals[k].1 == v {
-                if pos.contains(vals[k].0) {
+        // The examples of `parent`, in the order the comparison keeps them.
+        let mut it = vals
+            .iter()
+            .enumerate()
+            .filter(|(_, (e, _))| parent.contains(*e as usize))
+            .peekable();
+        while let Some(&(_, &(_, v))) = it.peek() {
+            let mut last = 0;
+            while let Some(&(k, &(e, x))) = it.peek() {
+                if x != v {
+                    break;
+                }
+                if pos.contains(e as usize) {
                     p += 1;
                 } else {
                     n += 1;
                 }
-                k += 1;
+                last = k;
+                it.next();
             }
             // A cut must leave out at least `minpos` examples: one that only drops a few is
             // fitting the noise of single examples, not a boundary.
@@ -449,17 +556,26 @@ impl Space<'_> {
                 }
             };
             if better {
-                best = Some((acc, score, p + n, k));
+                best = Some((acc, score, p + n, last));
             }
         }
-        let (_, _, _, end) = best?;
-        let inner = vals[end - 1].1;
-        let c = match vals.get(end) {
-            Some(&(_, outer)) if le => simplest_at_least(inner, outer),
-            Some(&(_, outer)) => -simplest_at_least(-inner, -outer),
+        let (_, _, _, last) = best?;
+        let inner = vals[last].1;
+        let outer = vals[last + 1..]
+            .iter()
+            .find(|(e, _)| parent.contains(*e as usize))
+            .map(|(_, x)| *x);
+        let c = match outer {
+            Some(outer) if le => simplest_at_least(inner, outer),
+            Some(outer) => -simplest_at_least(-inner, -outer),
             None => inner,
         };
-        let covered = self.bitset(vals[..end].iter().map(|(e, _)| *e));
+        let mut covered = FixedBitSet::with_capacity(self.facts.len());
+        for (e, _) in &vals[..=last] {
+            if parent.contains(*e as usize) {
+                covered.insert(*e as usize);
+            }
+        }
         let mut clause = parent_clause.to_vec();
         clause.push(CLit::Cmp { var, le, c });
         Some(self.found(clause, covered, pos))
@@ -517,22 +633,22 @@ impl Space<'_> {
             // One child per tuple of `#` values the covered examples take, in order of first
             // appearance (example order), so the choice is deterministic.
             let vars: Vec<u32> = const_outs.iter().map(|(_, v)| *v).collect();
-            let per_example = self.collect(&node.covered, &clause, &vars);
-            let mut tuples: Vec<Vec<Value>> = Vec::new();
-            for (_, ts) in per_example.iter() {
-                for t in ts {
-                    if !tuples.contains(t) {
-                        tuples.push(t.clone());
-                    }
+            // The component of the new literal (the last of its group, as groups keep order).
+            let comp = components(self.insts, &clause)
+                .into_iter()
+                .find(|g| g.last() == clause.last())
+                .unwrap_or_default();
+            let tuples = self.collect(&comp, &vars);
+            let mut children: Vec<(usize, &Vec<Value>, FixedBitSet)> = Vec::new();
+            for (t, set) in tuples.iter() {
+                let mut covered = node.covered.clone();
+                covered.intersect_with(set);
+                if let Some(first) = covered.ones().next() {
+                    children.push((first, t, covered));
                 }
             }
-            for t in tuples {
-                let covered = self.bitset(
-                    per_example
-                        .iter()
-                        .filter(|(_, ts)| ts.contains(&t))
-                        .map(|(e, _)| *e),
-                );
+            children.sort_by_key(|(first, _, _)| *first);
+            for (_, t, covered) in children {
                 let mut c = node.clause.clone();
                 c.push(CLit::Call {
                     inst: ii as u32,
@@ -591,7 +707,7 @@ impl Space<'_> {
             .collect();
         let max_body = self.settings.clauselength.saturating_sub(1);
         let root = self.found(Vec::new(), remaining.clone(), pos);
-        let mut nodes: Vec<Option<Node>> = vec![Some(Node { found: root, id: 0 })];
+        let mut nodes: Vec<Option<Node>> = vec![Some(Node { found: root })];
         let mut heap = BinaryHeap::new();
         heap.push((
             Key(nodes[0].as_ref()?.found.score, Reverse(0), Reverse(0)),
@@ -633,13 +749,12 @@ impl Space<'_> {
                 }
                 let id = nodes.len();
                 let key = Key(child.score, Reverse(child.clause.len()), Reverse(id));
-                nodes.push(Some(Node { found: child, id }));
+                nodes.push(Some(Node { found: child }));
                 heap.push((key, id));
                 if evaluated >= self.settings.nodes {
                     break 'search;
                 }
             }
-            let _ = node.id;
         }
         best
     }
