@@ -403,40 +403,55 @@ impl Space<'_> {
     }
 
     fn collect_uncached(&self, comp: &[CLit], vars: &[u32]) -> Tuples {
-        let per_example: Vec<Vec<Vec<Value>>> = self
+        const W: usize = usize::BITS as usize;
+        // Per chunk of one bitset word: each tuple met and the word of examples taking it.
+        let chunks: Vec<Vec<(Vec<Value>, usize)>> = self
             .facts
-            .par_iter()
+            .par_chunks(W)
             .map_init(
-                || fresh_binding(self.insts),
-                |b, f| {
-                    let mut seen: Vec<Vec<Value>> = Vec::new();
-                    solve(self.insts, f, comp, b, &mut |b| {
-                        let t: Vec<Value> = vars
-                            .iter()
-                            .filter_map(|v| b.get(*v as usize).copied().flatten())
-                            .collect();
-                        if t.len() == vars.len() && !seen.contains(&t) {
-                            seen.push(t);
-                        }
-                        false
-                    });
-                    seen
+                || (fresh_binding(self.insts), Vec::<Value>::new()),
+                |(b, t), chunk| {
+                    let mut found: Vec<(Vec<Value>, usize)> = Vec::new();
+                    for (k, f) in chunk.iter().enumerate() {
+                        solve(self.insts, f, comp, b, &mut |b| {
+                            t.clear();
+                            t.extend(
+                                vars.iter()
+                                    .filter_map(|v| b.get(*v as usize).copied().flatten()),
+                            );
+                            if t.len() == vars.len() {
+                                match found.iter_mut().find(|(u, _)| u == t) {
+                                    Some((_, w)) => *w |= 1 << k,
+                                    None => found.push((t.clone(), 1 << k)),
+                                }
+                            }
+                            false
+                        });
+                    }
+                    found
                 },
             )
             .collect();
         let mut out: Tuples = Vec::new();
-        for (e, ts) in per_example.into_iter().enumerate() {
-            for t in ts {
-                match out.iter_mut().find(|(u, _)| *u == t) {
-                    Some((_, set)) => set.insert(e),
+        for (ci, found) in chunks.into_iter().enumerate() {
+            for (t, w) in found {
+                let set = match out.iter_mut().position(|(u, _)| *u == t) {
+                    Some(i) => &mut out[i].1,
                     None => {
-                        let mut set = FixedBitSet::with_capacity(self.facts.len());
-                        set.insert(e);
-                        out.push((t, set));
+                        out.push((t, FixedBitSet::with_capacity(self.facts.len())));
+                        let last = out.len() - 1;
+                        &mut out[last].1
                     }
+                };
+                let mut w = w;
+                while w != 0 {
+                    set.insert(ci * W + w.trailing_zeros() as usize);
+                    w &= w - 1;
                 }
             }
         }
+        // In order of first appearance (example order), whatever the chunk order found.
+        out.sort_by_key(|(_, set)| set.ones().next());
         out
     }
 
@@ -449,13 +464,11 @@ impl Space<'_> {
             return hit.clone();
         }
         let mut vals = self.extremes_uncached(comp, var, le);
-        vals.par_sort_unstable_by(|a, b| {
-            let o = a.1.total_cmp(&b.1);
-            if le {
-                o.then(a.0.cmp(&b.0))
-            } else {
-                o.reverse().then(a.0.cmp(&b.0))
-            }
+        // One sort on integer keys: the value's total-order bits (negated for `>=`, so both
+        // sides sort ascending), then the example.
+        vals.par_sort_unstable_by_key(|&(e, x)| {
+            let k = ordered_bits(x);
+            (if le { k } else { !k }, e)
         });
         let vals = Arc::new(vals);
         self.cache.borrow_mut().extremes.insert(key, vals.clone());
@@ -757,6 +770,16 @@ impl Space<'_> {
             }
         }
         best
+    }
+}
+
+/// `x`'s bits mapped so that unsigned order is `f64::total_cmp` order.
+fn ordered_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
     }
 }
 
