@@ -4,6 +4,7 @@
 mod cli;
 mod demo;
 mod diagnostics;
+mod diff;
 mod eval;
 mod examples;
 mod foseq;
@@ -13,6 +14,7 @@ mod learn;
 mod output;
 mod perception;
 mod rosbag;
+mod rosbag_mcap;
 mod sim;
 mod support;
 mod teleop;
