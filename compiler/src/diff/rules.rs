@@ -179,8 +179,12 @@ pub fn diff(old: &[RuleView], new: &[RuleView]) -> Vec<Change> {
     for &(o, n) in &changed {
         out.push((n, 1, changed_change(old, new, o, n)));
     }
+    for &(o, n) in &kept {
+        used_old[o] = true;
+        used_new[n] = true;
+    }
     for (n, used) in used_new.iter().enumerate() {
-        if !used && !kept.iter().any(|&(_, kn)| kn == n) {
+        if !used {
             out.push((
                 n,
                 1,
@@ -190,13 +194,15 @@ pub fn diff(old: &[RuleView], new: &[RuleView]) -> Vec<Change> {
             ));
         }
     }
+    let mut by_old = pairs.clone();
+    by_old.sort_unstable();
     for (o, used) in used_old.iter().enumerate() {
-        if !used && !kept.iter().any(|&(ko, _)| ko == o) {
+        if !used {
             // Place after the new partner of the nearest kept rule before it.
-            let anchor = pairs
-                .iter()
-                .filter(|&&(po, _)| po < o)
-                .max_by_key(|&&(po, _)| po)
+            let before = by_old.partition_point(|&(po, _)| po < o);
+            let anchor = before
+                .checked_sub(1)
+                .and_then(|i| by_old.get(i))
                 .map_or(0, |&(_, pn)| pn + 1);
             out.push((
                 anchor,

@@ -136,3 +136,99 @@ fn an_added_literal_keeps_the_variables_by_name() {
         ]
     );
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The TRP of [`WANDER`] with its rules in the order `perm` (indices into the three).
+    fn permuted(perm: &[usize]) -> String {
+        let rules = [
+            "    go_fwd :- front_zone(S) = obstacle_free.\n",
+            "    turn_left :- front_zone(S) = obstacle, closest_obst(S, _, _, A), A <= -1.51 rad.\n",
+            "    turn_right.\n",
+        ];
+        let body: String = perm.iter().map(|&i| rules[i]).collect();
+        let start = WANDER.find("trp wander").unwrap();
+        format!(
+            "{}trp wander(S: State) -> Action {{\n{body}}}\n",
+            &WANDER[..start]
+        )
+    }
+
+    /// Length of a longest common subsequence, the textbook way, to check the moves against.
+    fn lcs(a: &[usize], b: &[usize]) -> usize {
+        let mut t = vec![vec![0; b.len() + 1]; a.len() + 1];
+        for i in 0..a.len() {
+            for j in 0..b.len() {
+                t[i + 1][j + 1] = if a[i] == b[j] {
+                    t[i][j] + 1
+                } else {
+                    t[i][j + 1].max(t[i + 1][j])
+                };
+            }
+        }
+        t[a.len()][b.len()]
+    }
+
+    proptest! {
+        /// Any consistent renaming of the variables (fresh names, distinct) is no difference.
+        #[test]
+        fn renaming_variables_consistently_is_no_difference(
+            names in proptest::collection::hash_set("[A-Z][a-z0-9]{0,4}", 3),
+        ) {
+            let names: Vec<String> = names.into_iter().collect();
+            prop_assume!(names.iter().all(|n| !["S", "D", "A"].contains(&n.as_str())));
+            let renamed = WANDER
+                .replace("(S", &format!("({}", names[0]))
+                .replace("S)", &format!("{})", names[0]))
+                .replace("S,", &format!("{},", names[0]))
+                .replace(", D,", &format!(", {},", names[1]))
+                .replace("D <=", &format!("{} <=", names[1]))
+                .replace(", A)", &format!(", {})", names[2]))
+                .replace("A <=", &format!("{} <=", names[2]));
+            let d = run(WANDER, &renamed);
+            prop_assert!(d.is_empty(), "{:#?}", d);
+        }
+
+        /// A permutation of the rules is only moves, as many as the rules outside a longest
+        /// common subsequence of the two orders.
+        #[test]
+        fn a_permutation_is_only_moves(perm in Just(vec![0usize, 1, 2]).prop_shuffle()) {
+            let d = run(&permuted(&[0, 1, 2]), &permuted(&perm));
+            let moves = d
+                .items
+                .iter()
+                .flat_map(|i| &i.changes)
+                .filter(|c| matches!(c, Change::RuleMoved { .. }))
+                .count();
+            let others = d.items.iter().flat_map(|i| &i.changes).count() - moves;
+            prop_assert_eq!(others, 0, "{:#?}", d);
+            prop_assert_eq!(moves, 3 - lcs(&[0, 1, 2], &perm));
+        }
+
+        /// A new threshold is one threshold change carrying both values.
+        #[test]
+        fn a_new_threshold_is_one_threshold_change(cm in 1u32..300) {
+            let v = f64::from(cm) / 100.0;
+            prop_assume!(v != 0.49);
+            let new = WANDER.replace("0.49 m", &trp_grammar::print_quantity(v, Some(Unit::M)));
+            let d = run(WANDER, &new);
+            let details: Vec<&Detail> = d
+                .items
+                .iter()
+                .flat_map(|i| &i.changes)
+                .flat_map(|c| match c {
+                    Change::RuleChanged { details, .. } => details.iter().collect(),
+                    _ => Vec::new(),
+                })
+                .collect();
+            prop_assert_eq!(details.len(), 1);
+            let is_threshold = matches!(
+                details[0],
+                Detail::Threshold { old_value, new_value, .. } if *old_value == 0.49 && *new_value == v
+            );
+            prop_assert!(is_threshold, "{:?}", details[0]);
+        }
+    }
+}
