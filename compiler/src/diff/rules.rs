@@ -38,7 +38,11 @@ impl PartialEq for Key<'_> {
         self.hash == other.hash
             && self.head == other.head
             && self.body.len() == other.body.len()
-            && self.body.iter().zip(other.body).all(|(a, b)| EQ_RULE.eq(a, b))
+            && self
+                .body
+                .iter()
+                .zip(other.body)
+                .all(|(a, b)| EQ_RULE.eq(a, b))
     }
 }
 impl Eq for Key<'_> {}
@@ -175,20 +179,38 @@ pub fn diff(old: &[RuleView], new: &[RuleView]) -> Vec<Change> {
     for &(o, n) in &changed {
         out.push((n, 1, changed_change(old, new, o, n)));
     }
+    for &(o, n) in &kept {
+        used_old[o] = true;
+        used_new[n] = true;
+    }
     for (n, used) in used_new.iter().enumerate() {
-        if !used && !kept.iter().any(|&(_, kn)| kn == n) {
-            out.push((n, 1, Change::RuleAdded { rule: rule_ref(new, n) }));
+        if !used {
+            out.push((
+                n,
+                1,
+                Change::RuleAdded {
+                    rule: rule_ref(new, n),
+                },
+            ));
         }
     }
+    let mut by_old = pairs.clone();
+    by_old.sort_unstable();
     for (o, used) in used_old.iter().enumerate() {
-        if !used && !kept.iter().any(|&(ko, _)| ko == o) {
+        if !used {
             // Place after the new partner of the nearest kept rule before it.
-            let anchor = pairs
-                .iter()
-                .filter(|&&(po, _)| po < o)
-                .max_by_key(|&&(po, _)| po)
+            let before = by_old.partition_point(|&(po, _)| po < o);
+            let anchor = before
+                .checked_sub(1)
+                .and_then(|i| by_old.get(i))
                 .map_or(0, |&(_, pn)| pn + 1);
-            out.push((anchor, 0, Change::RuleRemoved { rule: rule_ref(old, o) }));
+            out.push((
+                anchor,
+                0,
+                Change::RuleRemoved {
+                    rule: rule_ref(old, o),
+                },
+            ));
         }
     }
     out.sort_by_key(|(n, tie, _)| (*n, *tie));
@@ -199,7 +221,9 @@ fn shares_literal(a: &RuleView, b: &RuleView) -> bool {
     a.body_orig
         .iter()
         .any(|l| b.body_orig.iter().any(|m| EQ_RULE.eq(l, m)))
-        || a.body.iter().any(|l| b.body.iter().any(|m| EQ_RULE.eq(l, m)))
+        || a.body
+            .iter()
+            .any(|l| b.body.iter().any(|m| EQ_RULE.eq(l, m)))
 }
 
 /// A rule that moved, and the rules whose order against it flipped.
@@ -301,9 +325,9 @@ fn literal_details(
                     (new_index..new_index + new_len).map(Some).collect();
                 let mut left = Vec::new();
                 for &i in &olds {
-                    let hit = news.iter_mut().find(|j| {
-                        j.is_some_and(|j| threshold_pair(&a[i], &b[j]).is_some())
-                    });
+                    let hit = news
+                        .iter_mut()
+                        .find(|j| j.is_some_and(|j| threshold_pair(&a[i], &b[j]).is_some()));
                     match hit.and_then(Option::take) {
                         Some(j) => {
                             if let Some(d) = threshold_detail(&a[i], &b[j], &a_show[i], &b_show[j])
@@ -332,15 +356,16 @@ fn literal_details(
     // in a conjunction decides which solution is found first).
     if !removed.is_empty() && removed.len() == added.len() {
         let mut pending: Vec<usize> = added.clone();
-        let all_found = removed.iter().all(|&i| {
-            match pending.iter().position(|&j| ak[i] == bk[j]) {
-                Some(p) => {
-                    pending.remove(p);
-                    true
-                }
-                None => false,
-            }
-        });
+        let all_found =
+            removed
+                .iter()
+                .all(|&i| match pending.iter().position(|&j| ak[i] == bk[j]) {
+                    Some(p) => {
+                        pending.remove(p);
+                        true
+                    }
+                    None => false,
+                });
         if all_found {
             out.push(Detail::LiteralsReordered {
                 old: print_literals(a_show),
@@ -386,10 +411,25 @@ fn threshold_pair<'a>(a: &'a Literal, b: &'a Literal) -> Option<(&'a Term, &'a T
     (oa == ob && ra == rb && EQ_RULE.eq(ta, tb) && !EQ_RULE.eq(na, nb)).then_some((na, nb))
 }
 
-fn threshold_detail(a: &Literal, b: &Literal, a_show: &Literal, b_show: &Literal) -> Option<Detail> {
+fn threshold_detail(
+    a: &Literal,
+    b: &Literal,
+    a_show: &Literal,
+    b_show: &Literal,
+) -> Option<Detail> {
     let (na, nb) = threshold_pair(a, b)?;
-    let (Term::Number { value: va, unit: ua, .. }, Term::Number { value: vb, unit: ub, .. }) =
-        (na, nb)
+    let (
+        Term::Number {
+            value: va,
+            unit: ua,
+            ..
+        },
+        Term::Number {
+            value: vb,
+            unit: ub,
+            ..
+        },
+    ) = (na, nb)
     else {
         return None;
     };
@@ -404,4 +444,3 @@ fn threshold_detail(a: &Literal, b: &Literal, a_show: &Literal, b_show: &Literal
         new_quantity: print_quantity(*vb, *ub),
     })
 }
-
