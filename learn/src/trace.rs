@@ -18,7 +18,7 @@ use std::io::{self, BufRead, BufWriter, Write};
 use std::marker::PhantomData;
 use std::path::Path;
 use trp_runtime::trace::{Odom, RawRecord, TraceRecord};
-use trp_runtime::{Action, Point, Pose, Scan};
+use trp_runtime::{Action, Point, Pose, Scan, State};
 
 /// An error met while reading a trace or a log.
 #[derive(Debug, thiserror::Error)]
@@ -147,6 +147,81 @@ fn finite(field: &str, v: f64) -> Result<f64, FieldError> {
     }
 }
 
+/// Bearings are radians; a full turn either way is the most any angle of a scan or a landmark
+/// can mean. Past it (`1e300`) the number is not an angle, and its precision is gone.
+const MAX_ANGLE: f64 = 2.0 * std::f64::consts::PI;
+
+/// A scan's bearings must be angles: `angle_min` within a turn, a nonzero increment (beams at
+/// one bearing are no scan), and all beams together within one turn.
+fn check_scan_angles(scan: &ScanWire) -> Result<(), FieldError> {
+    if scan.angle_min.abs() > MAX_ANGLE {
+        return Err(FieldError::new(
+            "scan.angle_min",
+            format!(
+                "{} is not a bearing in radians (at most a full turn, 2π ≈ 6.283, either way)",
+                scan.angle_min
+            ),
+        ));
+    }
+    let beams = scan.ranges.len();
+    if beams >= 2 && scan.angle_increment == 0.0 {
+        return Err(FieldError::new(
+            "scan.angle_increment",
+            format!("is 0: all {beams} beams would point the same way"),
+        ));
+    }
+    let span = scan.angle_increment.abs() * beams.saturating_sub(1) as f64;
+    if scan.angle_increment.abs() > MAX_ANGLE || span > MAX_ANGLE + 1e-6 {
+        return Err(FieldError::new(
+            "scan.angle_increment",
+            format!(
+                "{} rad between beams makes {beams} beams span {span:.4e} rad, more than a \
+                 full turn (2π ≈ 6.283)",
+                scan.angle_increment
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the numbers of a state that serde cannot: finite coordinates, landmark distances and
+/// extents that are not negative, bearings within a turn. `prefix` is the state's field path
+/// (`"state."` in a trace record, empty for a bare state), for the error's field.
+pub fn check_state(state: &State, prefix: &str) -> Result<(), FieldError> {
+    let at = |field: String| format!("{prefix}{field}");
+    finite(&at("robot.x".into()), state.robot.x)?;
+    finite(&at("robot.y".into()), state.robot.y)?;
+    finite(&at("robot.theta".into()), state.robot.theta)?;
+    if let Some(goal) = &state.goal {
+        finite(&at("goal.x".into()), goal.x)?;
+        finite(&at("goal.y".into()), goal.y)?;
+    }
+    for (i, l) in state.landmarks.iter().enumerate() {
+        for (name, v) in [("dist", l.dist), ("attr", l.attr)] {
+            let field = at(format!("landmarks[{i}].{name}"));
+            finite(&field, v)?;
+            if v < 0.0 {
+                return Err(FieldError::new(
+                    field,
+                    format!("{v} is negative; distances and extents are metres, at least 0"),
+                ));
+            }
+        }
+        let field = at(format!("landmarks[{i}].angle"));
+        finite(&field, l.angle)?;
+        if l.angle.abs() > MAX_ANGLE {
+            return Err(FieldError::new(
+                field,
+                format!(
+                    "{} is not a bearing in radians (at most a full turn, 2π ≈ 6.283, either way)",
+                    l.angle
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The wire form of a raw record: like [`RawRecord`] but `null` is allowed for a reading.
 #[derive(Deserialize)]
 struct RawWire {
@@ -193,6 +268,7 @@ impl JsonlRecord for RawRecord {
                 ),
             ));
         }
+        check_scan_angles(&w.scan)?;
         if let Some(goal) = &w.goal {
             finite("goal.x", goal.x)?;
             finite("goal.y", goal.y)?;
@@ -230,9 +306,7 @@ impl JsonlRecord for TraceRecord {
     fn parse_line(line: &str) -> Result<Self, FieldError> {
         let r: TraceRecord = parse_json(line)?;
         finite("t", r.t)?;
-        finite("state.robot.x", r.state.robot.x)?;
-        finite("state.robot.y", r.state.robot.y)?;
-        finite("state.robot.theta", r.state.robot.theta)?;
+        check_state(&r.state, "state.")?;
         Ok(r)
     }
 

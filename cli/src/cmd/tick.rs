@@ -61,7 +61,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else if let Some(path) = &args.states {
         let (name, input) = open(path)?;
         let mut agreement = Agreement::default();
-        for (index, item) in JsonlReader::<_, TickInput>::new(input, name).enumerate() {
+        let mut states = 0usize;
+        for (index, item) in JsonlReader::<_, TickInput>::new(input, name.clone()).enumerate() {
+            states += 1;
             let (_, record) = match item {
                 Ok(r) => r,
                 Err(e) => {
@@ -81,6 +83,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
         out.flush().map_err(stdout_error)?;
+        if states == 0 {
+            // As `trp abstract` says of an input without records: nothing ticked is an error.
+            let why = if is_empty(path) {
+                "the file is empty"
+            } else {
+                "no states found (only blank lines)"
+            };
+            bail!("{name}: {why}; expected JSON Lines of states or of high-level trace records");
+        }
         if let Some(summary) = agreement.summary() {
             eprintln!("{summary}");
         }
@@ -169,6 +180,50 @@ impl JsonlRecord for TickInput {
                 .map_err(FieldError::from)
         }
     }
+
+    /// A raw trace or a CARMEN log holds no states yet: say so, and what to run, rather than
+    /// report its first field as unknown.
+    fn other_kind(line: &str) -> Option<String> {
+        const RUN_ABSTRACT: &str =
+            "run `trp abstract` first to turn it into a high-level trace of states";
+        let line = line.strip_prefix(BOM).unwrap_or(line);
+        let format = trp_learn::source::detect(&mut line.as_bytes()).ok()?;
+        match format {
+            trp_learn::source::Format::Carmen if looks_like_carmen(line) => Some(format!(
+                "this is a raw trace (a CARMEN log), not states: {RUN_ABSTRACT}"
+            )),
+            trp_learn::source::Format::Raw if is_raw_record(line) => Some(format!(
+                "this is a raw trace (records with `pose` and `scan`), not states: {RUN_ABSTRACT}"
+            )),
+            _ => None,
+        }
+    }
+}
+
+/// A CARMEN line starts with a message name in capitals (`FLASER`, `ODOM`, `PARAM`, ...) or
+/// is a `#` comment.
+fn looks_like_carmen(line: &str) -> bool {
+    let word = line.split_whitespace().next().unwrap_or("");
+    word.starts_with('#')
+        || (word.len() >= 3
+            && word
+                .bytes()
+                .all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_')
+            && line.split_whitespace().nth(1).is_some())
+}
+
+/// A JSON object with the fields of a raw record and no `state`.
+fn is_raw_record(line: &str) -> bool {
+    matches!(
+        serde_json::from_str::<serde_json::Value>(line),
+        Ok(serde_json::Value::Object(map))
+            if map.contains_key("scan") && map.contains_key("pose") && !map.contains_key("state")
+    )
+}
+
+/// Whether `path` names an empty regular file (standard input never counts as empty here).
+fn is_empty(path: &Path) -> bool {
+    path != Path::new("-") && std::fs::metadata(path).is_ok_and(|m| m.len() == 0)
 }
 
 /// Why a text is not a valid state: the failing field's path (`landmarks[2].dist`), serde's
@@ -183,9 +238,13 @@ struct StateError {
 impl From<StateError> for FieldError {
     /// For one JSON Lines record: the reader adds file and line, so only the column is kept.
     fn from(e: StateError) -> Self {
+        let message = match e.column {
+            0 => e.message,
+            column => format!("{} (column {column})", e.message),
+        };
         FieldError {
             field: e.field,
-            message: format!("{} (column {})", e.message, e.column),
+            message,
         }
     }
 }
@@ -233,6 +292,14 @@ fn parse_state(text: &str) -> Result<State, StateError> {
         line: e.line(),
         column: e.column(),
     })?;
+    // Numbers serde accepts but no state can hold (a bearing of 1e300, a distance of -5):
+    // the field is named; no column (0), the value is in the message.
+    trp_learn::trace::check_state(&state, "").map_err(|e| StateError {
+        field: e.field,
+        message: e.message,
+        line: 1,
+        column: 0,
+    })?;
     Ok(state)
 }
 
@@ -251,7 +318,10 @@ fn located(file: &str, e: StateError) -> String {
         .field
         .map(|f| format!("field '{f}': "))
         .unwrap_or_default();
-    format!("{file}:{}:{}: {field}{}", e.line, e.column, e.message)
+    match e.column {
+        0 => format!("{file}: {field}{}", e.message),
+        column => format!("{file}:{}:{column}: {field}{}", e.line, e.message),
+    }
 }
 
 /// One fired rule, as printed.
