@@ -190,6 +190,15 @@ impl Grid {
                 return Err(invalid(yaml_path, field, "must be between 0 and 1"));
             }
         }
+        if let Flag::Int(i) = yaml.negate {
+            if i != 0 && i != 1 {
+                return Err(invalid(
+                    yaml_path,
+                    "negate",
+                    format!("is {i}; must be 0 or 1 (or false / true)"),
+                ));
+            }
+        }
         if yaml.free_thresh > yaml.occupied_thresh {
             return Err(invalid(
                 yaml_path,

@@ -121,6 +121,21 @@ impl World {
             let grid = Grid::load(path)?;
             return Ok(World::from_grid(path, grid));
         }
+        // A map_server YAML that lost its `image:` line: say that, not that its other keys
+        // are unknown to a vector world.
+        if let Some(key) = ["resolution", "occupied_thresh", "free_thresh", "negate"]
+            .into_iter()
+            .find(|k| value.get(k).is_some())
+        {
+            return Err(invalid(
+                path,
+                "image",
+                format!(
+                    "missing: this looks like a map_server map YAML (it has `{key}:`), which \
+                     needs `image:`, the map picture's file name"
+                ),
+            ));
+        }
         let de = serde_norway::Deserializer::from_str(text);
         let file: WorldFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = field_name(e.path());
@@ -289,7 +304,16 @@ impl World {
             return Err(invalid(path, "laser.beams", "must be between 2 and 10000"));
         }
         positive("laser.max_range".into(), laser.max_range)?;
-        positive("laser.fov_deg".into(), laser.fov_deg)?;
+        if !(laser.fov_deg.is_finite() && laser.fov_deg > 0.0 && laser.fov_deg <= 360.0) {
+            return Err(invalid(
+                path,
+                "laser.fov_deg",
+                format!(
+                    "is {} degrees; the field of view must be more than 0 and at most 360 degrees",
+                    laser.fov_deg
+                ),
+            ));
+        }
         // Noise beyond these would only turn readings into infinities.
         for (field, v, max) in [
             ("laser.noise_sigma", laser.noise_sigma, 100.0),
@@ -327,7 +351,7 @@ impl World {
                 "the world is empty: give walls, a map or bounds",
             ));
         }
-        Ok(World {
+        let mut world = World {
             name: file.name.clone().unwrap_or_else(|| stem(path)),
             source: path.to_path_buf(),
             grid,
@@ -342,7 +366,57 @@ impl World {
             laser,
             sonar: file.sonar.clone(),
             odometry: file.odometry.clone(),
-        })
+        };
+        world.place_random_walkers(path)?;
+        Ok(world)
+    }
+
+    /// Each `random_walk` mover needs free room in its area: an area inside a solid box (or
+    /// all walls and map) is an error naming the mover. Its start is the free place nearest
+    /// the area's centre, so that even a mover that never finds a target is not inside a box.
+    fn place_random_walkers(&mut self, path: &Path) -> Result<()> {
+        // A fixed lattice: deterministic, and fine enough for any area a person walks in.
+        const STEPS: usize = 24;
+        let mut movers = std::mem::take(&mut self.movers);
+        for (k, m) in movers.iter_mut().enumerate() {
+            let Motion::RandomWalk { area } = m.motion else {
+                continue;
+            };
+            let centre = m.start;
+            let lattice = (0..=STEPS).flat_map(|i| {
+                (0..=STEPS).map(move |j| {
+                    pt(
+                        area.min.x + area.width() * i as f64 / STEPS as f64,
+                        area.min.y + area.height() * j as f64 / STEPS as f64,
+                    )
+                })
+            });
+            let nearest = std::iter::once(centre)
+                .chain(lattice)
+                .filter(|&q| self.place_is_free(q, m.radius))
+                .min_by(|a, b| {
+                    let da = (a.x - centre.x).hypot(a.y - centre.y);
+                    let db = (b.x - centre.x).hypot(b.y - centre.y);
+                    da.total_cmp(&db)
+                });
+            match nearest {
+                Some(q) => m.start = q,
+                None => {
+                    return Err(invalid(
+                        path,
+                        format!("movers[{k}].random_walk"),
+                        format!(
+                            "mover `{}` has no free place in its area (from [{}, {}] to [{}, {}]) \
+                             for a disc of radius {} m: the area lies inside a solid obstacle \
+                             or a wall",
+                            m.name, area.min.x, area.min.y, area.max.x, area.max.y, m.radius
+                        ),
+                    ))
+                }
+            }
+        }
+        self.movers = movers;
+        Ok(())
     }
 
     /// The first static obstacle (map cell or wall) along a ray, if nearer than `max`.
@@ -689,14 +763,17 @@ fn mover(path: &Path, field: &str, k: usize, m: &MoverFile) -> Result<MoverSpec>
         return Err(invalid(
             path,
             format!("{field}.radius"),
-            "must be between 0 and 5 m",
+            format!(
+                "is {} m; must be more than 0 and less than 5 m (a person is about 0.25 m)",
+                m.radius
+            ),
         ));
     }
     if !(m.speed.is_finite() && m.speed >= 0.0 && m.speed < 5.0) {
         return Err(invalid(
             path,
             format!("{field}.speed"),
-            "must be between 0 and 5 m/s",
+            format!("is {} m/s; must be at least 0 and less than 5 m/s", m.speed),
         ));
     }
     let points = m
