@@ -24,8 +24,8 @@ pub struct Args {
     /// Draw only this tick (0-based), in the robot's frame.
     #[arg(long)]
     pub tick: Option<usize>,
-    /// In the whole-trace picture, draw the scan and landmarks every N ticks.
-    #[arg(long, default_value_t = 10)]
+    /// In the whole-trace picture, draw the scan and landmarks every N ticks (at least 1).
+    #[arg(long, default_value_t = 10, value_parser = parse_every)]
     pub every: usize,
     /// The SVG file to write; `-` for standard output. It is replaced only when the drawing
     /// succeeds, and may not be the trace itself.
@@ -33,16 +33,33 @@ pub struct Args {
     pub output: PathBuf,
 }
 
+/// `--every N`: a positive number of ticks.
+fn parse_every(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(0) => Err("every 0 ticks draws nothing: give at least 1".to_string()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a number of ticks")),
+    }
+}
+
+/// The most scan points drawn of one tick: a 1,000,000-beam scan is thinned to this many
+/// (evenly, by beam), which a picture cannot tell from all of them.
+pub const MAX_POINTS_PER_TICK: usize = 2_000;
+
+/// The most scan points in one whole-trace picture; past it every tick's points are thinned
+/// alike, so the SVG stays a few megabytes whatever the trace.
+pub const MAX_POINTS: usize = 100_000;
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     output::refuse_same_file(&args.output, "-o", &[("the trace", &args.trace)])?;
-    let every = args.every.max(1);
+    let every = args.every;
     let wanted = args.tick.map_or(usize::MAX, |n| n.saturating_add(1));
     // Only the ticks that are drawn keep their scan points.
     let keeps_scan = |i: usize| match args.tick {
         Some(n) => i == n,
         None => i.checked_rem(every) == Some(0),
     };
-    let frames = match read_frames(&args.trace, wanted, keeps_scan) {
+    let mut frames = match read_frames(&args.trace, wanted, keeps_scan) {
         Ok(frames) => frames,
         Err(err) if err.is_bad_record() => {
             eprintln!("error: {err}");
@@ -50,6 +67,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Err(err) => return Err(err.into()),
     };
+    let clamped = clamp_frames(&mut frames);
+    if clamped > 0 {
+        eprintln!(
+            "warning: {}: {clamped} positions beyond ±{MAX_DRAW_COORD:e} m were drawn at that \
+             limit",
+            args.trace.display()
+        );
+    }
     let svg = match args.tick {
         Some(n) => {
             let Some(frame) = frames.get(n) else {
@@ -68,6 +93,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 eprintln!("error: {}: no records to draw", args.trace.display());
                 return Ok(ExitCode::from(1));
             }
+            thin_scans(&mut frames, MAX_POINTS);
             draw_path(&frames, every)
         }
     };
@@ -131,7 +157,9 @@ fn read_frames(
         } else {
             0
         };
+        let stride = beams.div_ceil(MAX_POINTS_PER_TICK).max(1);
         let scan = (0..beams)
+            .step_by(stride)
             .filter(|&i| raw.scan.is_valid(i) && raw.scan.ranges.get(i).is_some_and(|&r| r > 0.0))
             .filter_map(|i| {
                 let r = *raw.scan.ranges.get(i)?;
@@ -149,4 +177,42 @@ fn read_frames(
         });
     }
     Ok(frames)
+}
+
+/// Keeps every k-th scan point of every frame, the smallest k that leaves at most `max`.
+fn thin_scans(frames: &mut [Frame], max: usize) {
+    let total: usize = frames.iter().map(|f| f.scan.len()).sum();
+    let k = total.div_ceil(max.max(1)).max(1);
+    if k > 1 {
+        for f in frames.iter_mut() {
+            f.scan = f.scan.iter().copied().step_by(k).collect();
+        }
+    }
+}
+
+/// Positions farther out than this, metres, are drawn at it: a pose of 1e300 m would leave the
+/// picture's scale (and its caption) meaningless, and a span of ±1e308 overflows to infinity.
+pub const MAX_DRAW_COORD: f64 = 1e9;
+
+/// Clamps poses, goals and landmark distances to [`MAX_DRAW_COORD`]; returns how many were.
+fn clamp_frames(frames: &mut [Frame]) -> usize {
+    let mut clamped = 0;
+    let mut clamp = |v: &mut f64| {
+        if v.abs() > MAX_DRAW_COORD {
+            *v = v.clamp(-MAX_DRAW_COORD, MAX_DRAW_COORD);
+            clamped += 1;
+        }
+    };
+    for f in frames.iter_mut() {
+        clamp(&mut f.pose.x);
+        clamp(&mut f.pose.y);
+        if let Some(g) = f.goal.as_mut() {
+            clamp(&mut g.x);
+            clamp(&mut g.y);
+        }
+        for l in &mut f.landmarks {
+            clamp(&mut l.dist);
+        }
+    }
+    clamped
 }

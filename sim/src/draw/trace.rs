@@ -33,6 +33,18 @@ fn to_world(pose: &Pose, (x, y): Xy) -> Xy {
     (pose.x + c * x - s * y, pose.y + s * x + c * y)
 }
 
+/// A number for a caption: fixed decimals in the usual range, scientific notation past it (a
+/// pose at 1e300 m must not print 300 digits), `?` when it is not finite (a clock of ±inf).
+fn caption_number(v: f64, decimals: usize) -> String {
+    if !v.is_finite() {
+        "?".to_string()
+    } else if v != 0.0 && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.2e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
 fn finite(p: Xy) -> bool {
     p.0.is_finite() && p.1.is_finite()
 }
@@ -224,8 +236,8 @@ pub fn draw_tick(n: usize, frame: &Frame) -> String {
         (8.0, view.height + 20.0),
         14.0,
         &format!(
-            "tick {n}, t = {:.2} s, action {action}, {} landmarks; robot frame, heading up, rings 1 m",
-            frame.t,
+            "tick {n}, t = {} s, action {action}, {} landmarks; robot frame, heading up, rings 1 m",
+            caption_number(frame.t, 2),
             frame.landmarks.len()
         ),
     );
@@ -299,9 +311,10 @@ pub fn draw_path(frames: &[Frame], every: usize) -> String {
         (8.0, view.height + 20.0),
         14.0,
         &format!(
-            "{} ticks over {duration:.1} s; scan and landmarks every {every} ticks; world frame, 1 px = {:.3} m",
+            "{} ticks over {} s; scan and landmarks every {every} ticks; world frame, 1 px = {} m",
             frames.len(),
-            1.0 / view.scale
+            caption_number(duration, 1),
+            caption_number(1.0 / view.scale, 3)
         ),
     );
     svg.finish()
