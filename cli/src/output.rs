@@ -129,6 +129,65 @@ pub struct Output {
     /// The name in messages: the path as given, or `standard output`.
     name: String,
     sink: Sink,
+    /// The temporary file's entry in [`TEMP_FILES`], while it exists under its temporary name.
+    _temp_entry: Option<TempEntry>,
+}
+
+/// The temporary files of [`Output`]s not yet committed, for [`remove_temp_files_on_signals`].
+static TEMP_FILES: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn temp_files() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    TEMP_FILES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// A path listed in [`TEMP_FILES`]; dropping it (after commit, give-up or drop of the
+/// output, when the temporary name is gone or kept on purpose) takes it off the list.
+struct TempEntry(PathBuf);
+
+impl TempEntry {
+    fn new(path: &Path) -> Self {
+        temp_files().push(path.to_path_buf());
+        TempEntry(path.to_path_buf())
+    }
+}
+
+impl Drop for TempEntry {
+    fn drop(&mut self) {
+        let mut list = temp_files();
+        if let Some(i) = list.iter().position(|p| *p == self.0) {
+            list.swap_remove(i);
+        }
+    }
+}
+
+/// For commands whose outputs are worthless unfinished (`trp abstract`): on SIGINT, SIGTERM
+/// or SIGHUP remove the temporary files of uncommitted outputs, say so, and exit as a shell
+/// reports a process ended by that signal (128 + its number). The targets are untouched, as
+/// on any failure. `trp teleop` keeps its partial recording instead and handles signals
+/// itself, with the same three signals (see `cmd/teleop.rs`); it does not call this.
+pub fn remove_temp_files_on_signals() -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+        .context("cannot install the signal handlers")?;
+    // A thread, not a handler: removing files is not async-signal-safe.
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let list = temp_files();
+            for path in list.iter() {
+                let _ = fs::remove_file(path);
+            }
+            let name = match sig {
+                SIGINT => "SIGINT",
+                SIGTERM => "SIGTERM",
+                _ => "SIGHUP",
+            };
+            eprintln!("interrupted by {name}: nothing written (unfinished output removed)");
+            std::process::exit(128 + sig);
+        }
+    });
+    Ok(())
 }
 
 enum Sink {
@@ -151,6 +210,7 @@ impl Output {
             Ok(Self {
                 name: "standard output".to_string(),
                 sink: Sink::Stdout(stdout()),
+                _temp_entry: None,
             })
         } else {
             Self::file(path)
@@ -189,14 +249,23 @@ impl Output {
                     }
                     Err(e) => return Err(e).with_context(|| format!("cannot create {name}")),
                 };
-                Sink::Replace {
-                    temp: BufWriter::new(temp),
-                    target,
-                    in_place,
-                }
+                let entry = TempEntry::new(temp.path());
+                return Ok(Self {
+                    name,
+                    sink: Sink::Replace {
+                        temp: BufWriter::new(temp),
+                        target,
+                        in_place,
+                    },
+                    _temp_entry: Some(entry),
+                });
             }
         };
-        Ok(Self { name, sink })
+        Ok(Self {
+            name,
+            sink,
+            _temp_entry: None,
+        })
     }
 
     /// Flush everything and put the file in place.

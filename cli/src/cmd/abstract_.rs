@@ -167,6 +167,8 @@ impl clap::builder::TypedValueParser for Number {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    // Killed half-way, an abstraction is worth nothing: leave no temporary file behind.
+    crate::output::remove_temp_files_on_signals()?;
     let mut options = AbstractOptions {
         v_threshold: args.v_threshold.unwrap_or(PAPER_V_THRESHOLD),
         w_threshold: args
