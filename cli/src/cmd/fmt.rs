@@ -68,6 +68,20 @@ fn formatted(name: &str, bytes: &[u8]) -> Option<(String, String)> {
         }
     };
     match trp_grammar::format(&text) {
+        Ok(_) if trp_grammar::parse(&text).module.items.is_empty() => {
+            // As `trp check` says (E0130): formatting an empty file is almost always a
+            // mistake (a truncated write, the wrong path), not a success.
+            let mut files = SourceFiles::new();
+            let file = files.add(name, text);
+            let empty = Diagnostic::error(
+                trp_compiler::codes::EMPTY_MODULE,
+                format!("`{name}` is empty: it defines nothing"),
+            )
+            .at(file, trp_grammar::ast::Span::new(0, 0), "no items in this file")
+            .note("an empty file is usually a truncated write or the wrong path");
+            report(&files, &[empty]);
+            None
+        }
         Ok(out) => Some((text, out)),
         Err(errors) => {
             let mut files = SourceFiles::new();
@@ -141,7 +155,9 @@ fn format_file(path: &Path, check: bool) -> Outcome {
             Outcome::Unchanged
         }
         Err(e) => {
-            eprintln!("error: cannot write `{name}`: {e:#}; the file is unchanged");
+            // The error names the file already (`cannot write NAME: ...`): once is enough.
+            let message = trp_compiler::visible_text(&format!("{e:#}")).into_owned();
+            eprintln!("error: {message}; the file is unchanged");
             Outcome::Failed
         }
     }
