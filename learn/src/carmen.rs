@@ -222,6 +222,25 @@ impl<R: BufRead> CarmenReader<R> {
                 return;
             }
         };
+        // A no-break space (or other Unicode space) between fields would glue two fields into
+        // one and drop the line as an unknown message without a word: say so instead.
+        if let Some((at, c)) = text
+            .char_indices()
+            .find(|&(_, c)| c.is_whitespace() && !c.is_ascii())
+            .filter(|_| !text.trim_start().starts_with('#'))
+        {
+            let err = self.bad(FieldError {
+                field: None,
+                message: format!(
+                    "a non-ASCII space (U+{:04X}) at byte {} separates fields; CARMEN fields \
+                     are separated by ASCII spaces or tabs; skipped",
+                    u32::from(c),
+                    at + 1
+                ),
+            });
+            self.ready.push_back(Err(err));
+            return;
+        }
         let mut fields = text.split_ascii_whitespace();
         let Some(message) = fields.next() else {
             return;
@@ -343,8 +362,42 @@ impl<R: BufRead> CarmenReader<R> {
     /// ipc_time host logger_time`
     fn parse_robotlaser(&self, f: &Fields) -> Result<(f64, Pose, Scan), FieldError> {
         let start = f.finite(1, "start_angle")?;
+        let fov = f.finite(2, "fov")?;
         let resolution = f.finite(3, "angular_resolution")?;
         let range_max = f.finite(4, "maximum_range")?;
+        // As FLASER's range from PARAM: a no-return range at or below range_min, a field of
+        // view or step that is no angle, would turn every reading into nonsense.
+        let min = self.options.range_min;
+        if range_max <= min {
+            return Err(FieldError::new(
+                f.field("maximum_range"),
+                format!(
+                    "expected the no-return range, a number of metres above {min}, found \
+                     {range_max}"
+                ),
+            ));
+        }
+        let turn = 2.0 * PI + 1e-9;
+        if !(fov > 0.0 && fov <= turn) {
+            return Err(FieldError::new(
+                f.field("fov"),
+                format!("expected a field of view above 0 and at most 2π rad, found {fov}"),
+            ));
+        }
+        if !(resolution > 0.0 && resolution <= fov) || start.abs() > turn {
+            let (name, v) = if start.abs() > turn {
+                ("start_angle", start)
+            } else {
+                ("angular_resolution", resolution)
+            };
+            return Err(FieldError::new(
+                f.field(name),
+                format!(
+                    "expected an angle in radians (a step above 0 and at most the field of \
+                     view {fov}; a start within a turn), found {v}"
+                ),
+            ));
+        }
         let n = f.count(7, "num_readings")?;
         let m = f.count(8 + n, "num_remissions")?;
         f.expect_len(8 + n + 1 + m + 6 + 5 + 3, n, "num_readings")?;
