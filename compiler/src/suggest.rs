@@ -1,4 +1,13 @@
-//! "Did you mean" suggestions by edit distance.
+//! "Did you mean" suggestions by edit distance, and the article before a kind of definition.
+
+/// `word` with its indefinite article: "an enum", "a predicate", "a TRP".
+pub fn with_article(word: &str) -> String {
+    let vowel = word
+        .chars()
+        .next()
+        .is_some_and(|c| matches!(c, 'a' | 'e' | 'i' | 'o' | 'u'));
+    format!("{} {word}", if vowel { "an" } else { "a" })
+}
 
 /// The candidate closest to `name` by Damerau-Levenshtein distance, if it is close enough to be
 /// a likely typo: at most a third of the name's length (at least one edit for names of three
@@ -40,5 +49,14 @@ mod tests {
         assert_eq!(closest("wander", names), None);
         assert_eq!(closest("dist", names), None);
         assert_eq!(closest("L", ["S", "D"]), None);
+        assert_eq!(closest("Stat", ["Action", "State"]), Some("State"));
+    }
+
+    #[test]
+    fn articles() {
+        assert_eq!(with_article("enum"), "an enum");
+        assert_eq!(with_article("predicate"), "a predicate");
+        assert_eq!(with_article("concept"), "a concept");
+        assert_eq!(with_article("TRP"), "a TRP");
     }
 }

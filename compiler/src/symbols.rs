@@ -454,7 +454,10 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                     .label(
                         module.file,
                         p.span,
-                        format!("first defined here as a {}", p.kind.describe()),
+                        format!(
+                            "first defined here as {}",
+                            suggest::with_article(p.kind.describe())
+                        ),
                     )
                     .help("rename or remove one of them"),
                 );
@@ -688,7 +691,16 @@ fn import_name(
                 ))
                 .help(format!("import it from where it is defined: `use {from}::{{{}}};`", name.name));
         } else {
-            let names: Vec<String> = symbols.locals(target).map(|(n, _)| n.to_string()).collect();
+            // `nav` also exports the built-in types (`State`, `Landmark`, ...).
+            let builtin = BUILTIN_TYPES
+                .iter()
+                .filter(|_| is_nav)
+                .map(|(n, _)| n.to_string());
+            let names: Vec<String> = symbols
+                .locals(target)
+                .map(|(n, _)| n.to_string())
+                .chain(builtin)
+                .collect();
             if let Some(s) = suggest::closest(&name.name, names.iter().map(String::as_str)) {
                 d = d.help(format!("a definition with a similar name exists: `{s}`"));
             }

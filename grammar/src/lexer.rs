@@ -342,6 +342,14 @@ fn classify(source: &str, start: usize, end: usize, err: LexError) -> SyntaxErro
             let ch = source.get(start..).and_then(|s| s.chars().next());
             match ch {
                 Some(c) if is_forbidden(c) => forbidden_char_error(c, span, ""),
+                Some('\u{FEFF}') => SyntaxError::new(
+                    error::INVALID_CHARACTER,
+                    "byte order mark (U+FEFF) in the middle of the file",
+                    span,
+                )
+                .with_help(
+                    "a byte order mark may only start a file (were files joined?); delete it",
+                ),
                 Some(c) => SyntaxError::new(
                     error::INVALID_CHARACTER,
                     format!("unexpected character `{}`", c.escape_debug()),

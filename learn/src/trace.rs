@@ -410,6 +410,17 @@ impl<R: BufRead, T: JsonlRecord> Iterator for JsonlReader<R, T> {
             if text.trim().is_empty() {
                 continue;
             }
+            // The reader drops a byte order mark at the start of the file; one further on
+            // (files joined with `cat`) would read as "expected value (column 1)".
+            if text.starts_with('\u{FEFF}') {
+                self.seen_record = true;
+                return Some(Err(self.bad(FieldError {
+                    field: None,
+                    message: "the line starts with a byte order mark (U+FEFF), which belongs \
+                              only at the start of a file (were files joined?); skipped"
+                        .to_string(),
+                })));
+            }
             let first = !std::mem::replace(&mut self.seen_record, true);
             return Some(match T::parse_line(text) {
                 Ok(record) => Ok((self.line, record)),

@@ -77,7 +77,11 @@ fn formatted(name: &str, bytes: &[u8]) -> Option<(String, String)> {
                 trp_compiler::codes::EMPTY_MODULE,
                 format!("`{name}` is empty: it defines nothing"),
             )
-            .at(file, trp_grammar::ast::Span::new(0, 0), "no items in this file")
+            .at(
+                file,
+                trp_grammar::ast::Span::new(0, 0),
+                "no items in this file",
+            )
             .note("an empty file is usually a truncated write or the wrong path");
             report(&files, &[empty]);
             None
