@@ -37,7 +37,7 @@
 //! it and go on.
 
 use crate::input::{Line, LineReader, DEFAULT_MAX_LINE};
-use crate::trace::{FieldError, TraceError};
+use crate::trace::{number_text, FieldError, TraceError};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 use std::io::BufRead;
@@ -372,8 +372,8 @@ impl<R: BufRead> CarmenReader<R> {
             return Err(FieldError::new(
                 f.field("maximum_range"),
                 format!(
-                    "expected the no-return range, a number of metres above {min}, found \
-                     {range_max}"
+                    "expected the no-return range, a number of metres above {min}, found {}",
+                    number_text(range_max)
                 ),
             ));
         }
@@ -381,7 +381,10 @@ impl<R: BufRead> CarmenReader<R> {
         if !(fov > 0.0 && fov <= turn) {
             return Err(FieldError::new(
                 f.field("fov"),
-                format!("expected a field of view above 0 and at most 2π rad, found {fov}"),
+                format!(
+                    "expected a field of view above 0 and at most 2π rad, found {}",
+                    number_text(fov)
+                ),
             ));
         }
         if !(resolution > 0.0 && resolution <= fov) || start.abs() > turn {
@@ -394,7 +397,8 @@ impl<R: BufRead> CarmenReader<R> {
                 f.field(name),
                 format!(
                     "expected an angle in radians (a step above 0 and at most the field of \
-                     view {fov}; a start within a turn), found {v}"
+                     view {fov}; a start within a turn), found {}",
+                    number_text(v)
                 ),
             ));
         }

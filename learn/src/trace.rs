@@ -147,6 +147,16 @@ fn finite(field: &str, v: f64) -> Result<f64, FieldError> {
     }
 }
 
+/// A number for a message: as written in the usual range, in scientific notation past it
+/// (`1e300`, not 301 digits).
+pub fn number_text(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Bearings are radians; a full turn either way is the most any angle of a scan or a landmark
 /// can mean. Past it (`1e300`) the number is not an angle, and its precision is gone.
 const MAX_ANGLE: f64 = 2.0 * std::f64::consts::PI;
@@ -159,7 +169,7 @@ fn check_scan_angles(scan: &ScanWire) -> Result<(), FieldError> {
             "scan.angle_min",
             format!(
                 "{} is not a bearing in radians (at most a full turn, 2π ≈ 6.283, either way)",
-                scan.angle_min
+                number_text(scan.angle_min)
             ),
         ));
     }
@@ -175,9 +185,10 @@ fn check_scan_angles(scan: &ScanWire) -> Result<(), FieldError> {
         return Err(FieldError::new(
             "scan.angle_increment",
             format!(
-                "{} rad between beams makes {beams} beams span {span:.4e} rad, more than a \
-                 full turn (2π ≈ 6.283)",
-                scan.angle_increment
+                "{} rad between beams makes {beams} beams span {} rad, more than a full \
+                 turn (2π ≈ 6.283)",
+                number_text(scan.angle_increment),
+                number_text(span)
             ),
         ));
     }
@@ -203,7 +214,10 @@ pub fn check_state(state: &State, prefix: &str) -> Result<(), FieldError> {
             if v < 0.0 {
                 return Err(FieldError::new(
                     field,
-                    format!("{v} is negative; distances and extents are metres, at least 0"),
+                    format!(
+                        "{} is negative; distances and extents are metres, at least 0",
+                        number_text(v)
+                    ),
                 ));
             }
         }
@@ -214,7 +228,7 @@ pub fn check_state(state: &State, prefix: &str) -> Result<(), FieldError> {
                 field,
                 format!(
                     "{} is not a bearing in radians (at most a full turn, 2π ≈ 6.283, either way)",
-                    l.angle
+                    number_text(l.angle)
                 ),
             ));
         }
