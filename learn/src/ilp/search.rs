@@ -22,7 +22,7 @@
 //! `nodes` clauses. The best acceptable clause wins (ties: fewer literals, then the earlier).
 
 use super::bottom::{Facts, Input, Instances, HEAD};
-use super::{Settings, Type, Value};
+use super::{RegType, Settings, Value};
 use fixedbitset::FixedBitSet;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -163,7 +163,7 @@ pub struct Space<'a> {
     pub insts: &'a Instances,
     pub facts: &'a [Facts],
     pub settings: &'a Settings,
-    pub compare: &'a [Type],
+    pub compare: &'a [RegType],
     /// Coverage, value sweeps and `#` tuples of clause *components* over every example, kept
     /// for the whole covering (facts never change, so neither do these).
     cache: RefCell<Cache>,
@@ -185,7 +185,7 @@ impl<'a> Space<'a> {
         insts: &'a Instances,
         facts: &'a [Facts],
         settings: &'a Settings,
-        compare: &'a [Type],
+        compare: &'a [RegType],
     ) -> Self {
         Space {
             insts,
