@@ -11,6 +11,7 @@ mod foseq;
 mod hardening;
 mod hostile;
 mod learn;
+mod learned;
 mod output;
 mod perception;
 mod rosbag;
