@@ -29,6 +29,7 @@
 //! assert!(text.contains("write `-1.51 rad` or `-86.5 deg`"));
 //! ```
 
+pub mod backend;
 pub mod bias;
 pub mod codes;
 pub mod depth;

@@ -1,0 +1,1 @@
+//! The TRP hierarchy as data, for drawing.

@@ -1,0 +1,1273 @@
+//! The Rust code generator: the typed IR as static Rust over `trp_runtime`.
+//!
+//! A [`Visitor`] over [`walk`]: each definition becomes one function (`trpN_name`,
+//! `conceptN_name`, `predN_name`), each memo slot a function reading a per-tick slot. Inside a
+//! body, ops become statements in evaluation order, exactly as the interpreter runs them:
+//!
+//! * a deterministic op is a `let .. else` or an `if` that jumps to the *failure target*
+//!   (the innermost generator's `continue`, or the end of the rule's block);
+//! * `landmark(S, L)` is a `for` over the state's landmarks whose body is the rest of the
+//!   condition (early exit on the first solution);
+//! * a predicate call passes the rest of the condition to the predicate's function as a
+//!   closure called once per solution (`k`), monomorphised, so backtracking into the
+//!   predicate's clauses and their generators is plain control flow with no heap;
+//! * `not (..)` is a labelled block setting a flag when its inside holds.
+//!
+//! Registers are typed locals (`f64`, `Landmark`, a generated enum, ...); registers of type
+//! `State` disappear (there is one state per tick, `s`). Every op first counts a step against
+//! the interpreter's [`MAX_STEPS`] budget, in the interpreter's order, so both give up on the
+//! same states. Nesting needs no run-time check: [`crate::depth`] has already bounded it.
+
+use super::names::{camel, f64_lit, snake, str_lit};
+use super::BackendError;
+use crate::interp::MAX_STEPS;
+use crate::ir::visit::{walk, Body, Def, Visitor};
+use crate::ir::{
+    ActionTarget, CmpOp, MemoCall, Op, Operand, PredMode, Program, Reg, RuleKind, Source, Type,
+    Value,
+};
+use std::fmt::Write as _;
+use trp_runtime::nav::Builtin;
+use trp_runtime::{Action, LandmarkKind};
+
+/// The path under which the generated code names the runtime crate.
+const RT: &str = "::trp_runtime";
+
+/// Generate the module body (items only; the caller adds the header and formats).
+pub fn items(program: &Program) -> Result<String, BackendError> {
+    let mut g = Gen {
+        p: program,
+        out: String::new(),
+        error: None,
+    };
+    g.prelude()?;
+    walk(program, &mut g);
+    if let Some(e) = g.error {
+        return Err(e);
+    }
+    g.memo_fns()?;
+    Ok(g.out)
+}
+
+struct Gen<'p> {
+    p: &'p Program,
+    out: String,
+    error: Option<BackendError>,
+}
+
+fn bad(what: impl Into<String>) -> BackendError {
+    BackendError::Unsupported(what.into())
+}
+
+/// The Rust type of an IR type; `None` for `State`, which is never stored.
+fn rust_ty(p: &Program, ty: Type) -> Option<String> {
+    Some(match ty {
+        Type::State => return None,
+        Type::Landmark => format!("{RT}::Landmark"),
+        Type::Pose => format!("{RT}::Pose"),
+        Type::Point => format!("{RT}::Point"),
+        Type::Meters | Type::Radians | Type::Real => "f64".into(),
+        Type::Bool => "bool".into(),
+        Type::Action => format!("{RT}::Action"),
+        Type::LandmarkKind => format!("{RT}::LandmarkKind"),
+        Type::Enum(e) => enum_name(p, e.0 as usize),
+    })
+}
+
+fn enum_name(p: &Program, i: usize) -> String {
+    camel("E", i, p.enums.get(i).map_or("", |e| e.name.as_str()))
+}
+
+fn variant_name(p: &Program, e: usize, v: usize) -> String {
+    let name = p
+        .enums
+        .get(e)
+        .and_then(|e| e.variants.get(v))
+        .map_or("", String::as_str);
+    camel("V", v, name)
+}
+
+fn trp_fn(p: &Program, i: usize) -> String {
+    snake("trp", i, p.trps.get(i).map_or("", |t| t.name.as_str()))
+}
+
+fn concept_fn(p: &Program, i: usize) -> String {
+    snake("concept", i, p.concepts.get(i).map_or("", |c| c.name.as_str()))
+}
+
+fn pred_fn(p: &Program, i: usize) -> String {
+    snake("pred", i, p.preds.get(i).map_or("", |c| c.name.as_str()))
+}
+
+fn action_path(a: Action) -> String {
+    let v = match a {
+        Action::GoFwd => "GoFwd",
+        Action::GoBackward => "GoBackward",
+        Action::TurnLeft => "TurnLeft",
+        Action::TurnRight => "TurnRight",
+        Action::Stop => "Stop",
+        Action::Nil => "Nil",
+    };
+    format!("{RT}::Action::{v}")
+}
+
+fn kind_path(k: LandmarkKind) -> String {
+    let v = match k {
+        LandmarkKind::Left => "Left",
+        LandmarkKind::Right => "Right",
+        LandmarkKind::Corner => "Corner",
+        LandmarkKind::Wall => "Wall",
+        LandmarkKind::Obstacle => "Obstacle",
+        LandmarkKind::Moving => "Moving",
+    };
+    format!("{RT}::LandmarkKind::{v}")
+}
+
+/// A constant as a Rust expression (`None` for the state, which is `s`).
+fn const_expr(p: &Program, v: &Value) -> String {
+    match v {
+        Value::Num(n) => f64_lit(*n),
+        Value::Bool(b) => b.to_string(),
+        Value::Action(a) => action_path(*a),
+        Value::Kind(k) => kind_path(*k),
+        Value::Landmark(l) => format!(
+            "{RT}::Landmark {{ dist: {}, angle: {}, attr: {}, kind: {} }}",
+            f64_lit(l.dist),
+            f64_lit(l.angle),
+            f64_lit(l.attr),
+            kind_path(l.kind)
+        ),
+        Value::Pose(q) => format!(
+            "{RT}::Pose {{ x: {}, y: {}, theta: {} }}",
+            f64_lit(q.x),
+            f64_lit(q.y),
+            f64_lit(q.theta)
+        ),
+        Value::Point(q) => format!(
+            "{RT}::Point {{ x: {}, y: {} }}",
+            f64_lit(q.x),
+            f64_lit(q.y)
+        ),
+        Value::State => "s".into(),
+        Value::Enum(e, i) => format!(
+            "{}::{}",
+            enum_name(p, e.0 as usize),
+            variant_name(p, e.0 as usize, *i as usize)
+        ),
+    }
+}
+
+/// `#[doc = ".."]` lines for a definition: its documentation and where it came from.
+fn doc_attr(lines: &[String]) -> String {
+    lines
+        .iter()
+        .map(|l| format!("#[doc = {}]\n", str_lit(&format!(" {l}"))))
+        .collect()
+}
+
+fn source_line(s: &Source) -> String {
+    format!("`{}` ({}:{})", s.text, s.file, s.line)
+}
+
+/// A tuple type or pattern of `items` (`T` for one, `(A, B)` for more).
+fn tuple(items: &[String]) -> String {
+    match items {
+        [one] => one.clone(),
+        _ => format!("({})", items.join(", ")),
+    }
+}
+
+impl Gen<'_> {
+    fn prelude(&mut self) -> Result<(), BackendError> {
+        let p = self.p;
+        let mut o = String::new();
+        let depths = crate::depth::chain_depths(p);
+        let tickable: Vec<usize> = (0..p.trps.len())
+            .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == Type::State))
+            .collect();
+        let cap = tickable
+            .iter()
+            .filter_map(|&i| depths.get(i).copied())
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let names: Vec<String> = p.trps.iter().map(|t| str_lit(&t.name)).collect();
+        let n = p.trps.len();
+        let _ = writeln!(
+            o,
+            "/// The TRPs by index, as in [`{RT}::Firing::trp`].\n\
+             pub const TRP_NAMES: [&str; {n}] = [{}];",
+            names.join(", ")
+        );
+        let _ = writeln!(
+            o,
+            "/// The longest chain of fired rules a tick records (from the program's delegation depth).\n\
+             pub const CHAIN_CAPACITY: usize = {cap};\n\
+             /// Most ops one tick evaluates before it gives up, as the interpreter's `MAX_STEPS`.\n\
+             pub const MAX_STEPS: u64 = {MAX_STEPS};"
+        );
+        o.push_str(RUNTIME_ITEMS.replace("$RT", RT).as_str());
+        // User enums.
+        for (i, e) in p.enums.iter().enumerate() {
+            let _ = writeln!(
+                o,
+                "{}#[derive(Debug, Clone, Copy, PartialEq, Eq)]\npub enum {} {{",
+                doc_attr(&[format!("`enum {}`", e.name)]),
+                enum_name(p, i)
+            );
+            for (v, name) in e.variants.iter().enumerate() {
+                let _ = writeln!(
+                    o,
+                    "{}{},",
+                    doc_attr(&[format!("`{name}`")]),
+                    variant_name(p, i, v)
+                );
+            }
+            o.push_str("}\n");
+        }
+        // The per-tick context: the step count and one slot per shared subterm.
+        o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far.\nstruct Cx {\n    steps: u64,\n");
+        let mut init = String::from("steps: 0,");
+        for (i, _) in p.memo_slots.iter().enumerate() {
+            let tys = self.memo_types(i)?;
+            let _ = writeln!(o, "    m{i}: Slot<{}>,", tuple_or_unit(&tys));
+            let _ = write!(init, " m{i}: Slot::Unset,");
+        }
+        o.push_str("}\n");
+        let _ = writeln!(
+            o,
+            "impl Cx {{\n    const fn new() -> Self {{ Cx {{ {init} }} }}\n\
+             #[inline(always)]\n    fn step(&mut self) -> Result<(), Fault> {{\n\
+             self.steps += 1;\n if self.steps > MAX_STEPS {{ Err(Fault::TooManySteps) }} else {{ Ok(()) }}\n}}\n}}"
+        );
+        // The entry point.
+        let mut arms = String::new();
+        for &i in &tickable {
+            let _ = writeln!(
+                arms,
+                "{i} => {}(&mut cx, s, Some(&mut chain){}),",
+                trp_fn(p, i),
+                ""
+            );
+        }
+        let _ = writeln!(
+            o,
+            "/// Tick TRP number `trp` (an index into [`TRP_NAMES`]) on `s` into `out`: the action,\n\
+             /// the chain of fired rules, and `no_rule` (then the action is `stop`) when no rule applies,\n\
+             /// when `trp` cannot be ticked (unknown, or a parameter other than the state), or when the\n\
+             /// tick gives up (the returned fault). Allocates nothing once `out.chain` has room for\n\
+             /// [`CHAIN_CAPACITY`] firings.\n\
+             pub fn decide(trp: u32, s: &{RT}::State, out: &mut {RT}::Decision) -> Result<(), Fault> {{\n\
+             let mut cx = Cx::new();\n\
+             let mut chain = Chain::new();\n\
+             let result = match trp {{\n{arms}_ => Ok(None),\n}};\n\
+             out.chain.clear();\n\
+             out.chain.extend_from_slice(chain.as_slice());\n\
+             match result {{\n\
+             Ok(Some(action)) => {{ out.action = action; out.no_rule = false; Ok(()) }}\n\
+             Ok(None) => {{ out.action = {RT}::Action::Stop; out.no_rule = true; Ok(()) }}\n\
+             Err(fault) => {{ out.action = {RT}::Action::Stop; out.no_rule = true; Err(fault) }}\n\
+             }}\n}}"
+        );
+        let tick_list: Vec<String> = tickable.iter().map(|i| i.to_string()).collect();
+        let _ = writeln!(
+            o,
+            "/// The TRPs [`decide`] can tick: those whose every parameter is the state.\n\
+             pub const TICKABLE: [u32; {}] = [{}];",
+            tickable.len(),
+            tick_list.join(", ")
+        );
+        self.out.push_str(&o);
+        Ok(())
+    }
+
+    fn memo_types(&self, slot: usize) -> Result<Vec<String>, BackendError> {
+        let p = self.p;
+        let op = Op::Memo {
+            slot: crate::ir::MemoId(slot as u32),
+            outputs: Vec::new(),
+        };
+        let types = p
+            .op_types(&op)
+            .ok_or_else(|| bad(format!("memo slot {slot} names something missing")))?;
+        types
+            .writes
+            .iter()
+            .map(|t| rust_ty(p, *t).ok_or_else(|| bad("a shared subterm of type State")))
+            .collect()
+    }
+
+    fn memo_fns(&mut self) -> Result<(), BackendError> {
+        let p = self.p;
+        for (i, slot) in p.memo_slots.iter().enumerate() {
+            let tys = self.memo_types(i)?;
+            let ty = tuple_or_unit(&tys);
+            let compute = match &slot.call {
+                MemoCall::Builtin { builtin, inputs } => {
+                    let ins: Vec<String> = inputs.iter().map(|v| const_expr(p, v)).collect();
+                    let call = builtin_expr(*builtin, &ins)?;
+                    match call {
+                        BuiltinExpr::Option(e) => e,
+                        BuiltinExpr::Test(e) => format!("({e}).then_some(())"),
+                        BuiltinExpr::Value(e) => format!("Some({e})"),
+                    }
+                }
+                MemoCall::Concept { concept, args } => {
+                    let c = p
+                        .concept(*concept)
+                        .ok_or_else(|| bad("memo of a missing concept"))?;
+                    let args = call_args(p, c.params.iter().map(|q| q.ty), args.iter().map(|v| const_expr(p, v)));
+                    format!("{}(cx, s{args})?", concept_fn(p, concept.0 as usize))
+                }
+                MemoCall::Trp { trp, args } => {
+                    let t = p.trp(*trp).ok_or_else(|| bad("memo of a missing TRP"))?;
+                    let args = call_args(p, t.params.iter().map(|q| q.ty), args.iter().map(|v| const_expr(p, v)));
+                    format!("{}(cx, s, None{args})?", trp_fn(p, trp.0 as usize))
+                }
+            };
+            let _ = writeln!(
+                self.out,
+                "/// Shared subterm {i}, computed at most once per tick.\n\
+                 fn memo{i}(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
+                 match cx.m{i} {{\n\
+                 Slot::Ready(v) => return Ok(Some(v)),\n\
+                 Slot::Failed => return Ok(None),\n\
+                 Slot::Busy => return Err(Fault::MemoCycle),\n\
+                 Slot::Unset => {{}}\n}}\n\
+                 cx.m{i} = Slot::Busy;\n\
+                 let v = {compute};\n\
+                 cx.m{i} = match v {{ Some(v) => Slot::Ready(v), None => Slot::Failed }};\n\
+                 Ok(v)\n}}"
+            );
+        }
+        Ok(())
+    }
+
+    fn def(&mut self, def: Def<'_>) -> Result<(), BackendError> {
+        let p = self.p;
+        match def {
+            Def::Trp(id, t) => {
+                let i = id.0 as usize;
+                let mut params = String::new();
+                let used = used_params(t.params.len(), t.rules.iter().map(|r| (&r.cond, reads_after_trp(&r.kind))));
+                for (k, q) in t.params.iter().enumerate() {
+                    if let Some(ty) = rust_ty(p, q.ty) {
+                        let name = if used.get(k).copied().unwrap_or(false) { format!("r{k}") } else { format!("_r{k}") };
+                        let _ = write!(params, ", {name}: {ty}");
+                    }
+                }
+                let mut f = FnGen::new(p);
+                let mut body = String::new();
+                for (index, rule) in t.rules.iter().enumerate() {
+                    let b = Body::TrpRule { trp: id, def: t, index, rule };
+                    let done = f.body(&b, &mut body)?;
+                    if done {
+                        break;
+                    }
+                }
+                let tail = if f.ended { "" } else { "Ok(None)" };
+                let (cx, s) = f.fn_params();
+                let chain = if t.rules.is_empty() { "_chain" } else { "mut chain" };
+                let mut docs = vec![format!("`{}` ({}:{})", t.source.text, t.source.file, t.source.line)];
+                for (k, r) in t.rules.iter().enumerate() {
+                    docs.push(format!("rule {k}: {}", source_line(&r.source)));
+                }
+                let _ = writeln!(
+                    self.out,
+                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant)]\n\
+                     fn {}({cx}: &mut Cx, {s}: &{RT}::State, {chain}: Option<&mut Chain>{params}) -> Result<Option<{RT}::Action>, Fault> {{\n{body}{tail}\n}}",
+                    doc_attr(&docs),
+                    trp_fn(p, i)
+                );
+            }
+            Def::Concept(id, c) => {
+                let i = id.0 as usize;
+                let result = rust_ty(p, c.result).ok_or_else(|| bad("a concept of type State"))?;
+                let used = used_params(c.params.len(), c.rules.iter().map(|r| (&r.cond, std::slice::from_ref(&r.value))));
+                let mut params = String::new();
+                for (k, q) in c.params.iter().enumerate() {
+                    if let Some(ty) = rust_ty(p, q.ty) {
+                        let name = if used.get(k).copied().unwrap_or(false) { format!("r{k}") } else { format!("_r{k}") };
+                        let _ = write!(params, ", {name}: {ty}");
+                    }
+                }
+                let mut f = FnGen::new(p);
+                let mut body = String::new();
+                for (index, rule) in c.rules.iter().enumerate() {
+                    let b = Body::ConceptRule { concept: id, def: c, index, rule };
+                    if f.body(&b, &mut body)? {
+                        break;
+                    }
+                }
+                let tail = if f.ended { "" } else { "Ok(None)" };
+                let (cx, s) = f.fn_params();
+                let mut docs = vec![format!("`{}` ({}:{})", c.source.text, c.source.file, c.source.line)];
+                for (k, r) in c.rules.iter().enumerate() {
+                    docs.push(format!("rule {k}: {}", source_line(&r.source)));
+                }
+                let _ = writeln!(
+                    self.out,
+                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant)]\n\
+                     fn {}({cx}: &mut Cx, {s}: &{RT}::State{params}) -> Result<Option<{result}>, Fault> {{\n{body}{tail}\n}}",
+                    doc_attr(&docs),
+                    concept_fn(p, i)
+                );
+            }
+            Def::Pred(id, d) => {
+                let i = id.0 as usize;
+                let mut params = String::new();
+                let mut outs = Vec::new();
+                let mut n_in = 0;
+                for q in &d.params {
+                    match q.mode {
+                        PredMode::In => {
+                            if let Some(ty) = rust_ty(p, q.ty) {
+                                let _ = write!(params, ", in{n_in}: {ty}");
+                            }
+                            n_in += 1;
+                        }
+                        PredMode::Out => outs.push(rust_ty(p, q.ty).ok_or_else(|| bad("a predicate output of type State"))?),
+                    }
+                }
+                if let Some(r) = d.result {
+                    outs.push(rust_ty(p, r).ok_or_else(|| bad("a predicate result of type State"))?);
+                }
+                let mut f = FnGen::new(p);
+                let mut body = String::new();
+                for (index, clause) in d.clauses.iter().enumerate() {
+                    let b = Body::Clause { pred: id, def: d, index, clause };
+                    f.body(&b, &mut body)?;
+                }
+                let (cx, s) = f.fn_params();
+                let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
+                let mut docs = vec![format!("`{}` ({}:{})", d.source.text, d.source.file, d.source.line)];
+                for (c, cl) in d.clauses.iter().enumerate() {
+                    docs.push(format!("clause {c}: {}", source_line(&cl.source)));
+                }
+                docs.push("Calls `k` with each solution in turn until `k` accepts one.".into());
+                let mut k_params = vec!["&mut Cx".to_string()];
+                k_params.extend(outs);
+                let _ = writeln!(
+                    self.out,
+                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant)]\n\
+                     fn {}<K>({cx}: &mut Cx, {s}: &{RT}::State{params}, {k}: K) -> Result<bool, Fault>\n\
+                     where K: FnMut({}) -> Result<bool, Fault> {{\n{body}Ok(false)\n}}",
+                    doc_attr(&docs),
+                    pred_fn(p, i),
+                    k_params.join(", ")
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+const RUNTIME_ITEMS: &str = r#"
+/// Why a tick gave up (the action is then `stop` with `no_rule`), as the interpreter's faults.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// More than [`MAX_STEPS`] ops in one tick.
+    TooManySteps,
+    /// A shared subterm needed its own value.
+    MemoCycle,
+}
+/// A shared subterm's value in this tick.
+#[derive(Clone, Copy)]
+enum Slot<T: Copy> {
+    Unset,
+    Busy,
+    Failed,
+    Ready(T),
+}
+/// The chain of fired rules of one tick, in a fixed buffer.
+struct Chain {
+    buf: [$RT::Firing; CHAIN_CAPACITY],
+    len: usize,
+}
+impl Chain {
+    const fn new() -> Self {
+        Chain { buf: [$RT::Firing { trp: 0, rule: 0 }; CHAIN_CAPACITY], len: 0 }
+    }
+    #[inline]
+    fn push(&mut self, firing: $RT::Firing) {
+        // The capacity is the program's deepest delegation; a longer chain cannot happen.
+        if let Some(slot) = self.buf.get_mut(self.len) {
+            *slot = firing;
+            self.len += 1;
+        }
+    }
+    fn as_slice(&self) -> &[$RT::Firing] {
+        self.buf.get(..self.len).unwrap_or(&[])
+    }
+}
+#[inline(always)]
+fn lt(a: f64, b: f64) -> bool { a < b }
+#[inline(always)]
+fn le(a: f64, b: f64) -> bool { a <= b }
+#[inline(always)]
+fn gt(a: f64, b: f64) -> bool { a > b }
+#[inline(always)]
+fn ge(a: f64, b: f64) -> bool { a >= b }
+/// A comparison whose outcome the types decide (kept a call so no branch looks dead).
+#[inline(always)]
+fn fixed(outcome: bool) -> bool { outcome }
+/// A TRP hierarchy compiled to Rust, as a [`Controller`]: ticks TRP `top`.
+///
+/// [`Controller`]: $RT::Controller
+#[derive(Debug, Clone, Default)]
+pub struct Native {
+    top: u32,
+    faulted_ticks: u64,
+    first_fault: Option<Fault>,
+    last_fault: Option<Fault>,
+}
+impl Native {
+    /// A controller ticking the TRP called `name`, if [`decide`] can tick it.
+    pub fn new(name: &str) -> Option<Self> {
+        let top = TICKABLE.iter().copied().find(|&i| TRP_NAMES.get(i as usize) == Some(&name))?;
+        Some(Native { top, faulted_ticks: 0, first_fault: None, last_fault: None })
+    }
+    /// The TRP this controller ticks.
+    pub fn top(&self) -> u32 {
+        self.top
+    }
+    /// Why the last tick gave up, if it did.
+    pub fn fault(&self) -> Option<Fault> {
+        self.last_fault
+    }
+    /// How many ticks gave up so far, and why the first did.
+    pub fn faults(&self) -> (u64, Option<Fault>) {
+        (self.faulted_ticks, self.first_fault)
+    }
+}
+impl $RT::Controller for Native {
+    fn tick(&mut self, state: &$RT::State) -> $RT::Decision {
+        let mut decision = $RT::Decision::with_chain_capacity(CHAIN_CAPACITY);
+        self.tick_into(state, &mut decision);
+        decision
+    }
+    fn tick_into(&mut self, state: &$RT::State, out: &mut $RT::Decision) {
+        self.last_fault = decide(self.top, state, out).err();
+        if let Some(fault) = self.last_fault {
+            self.faulted_ticks += 1;
+            self.first_fault.get_or_insert(fault);
+        }
+    }
+    fn new_decision(&self) -> $RT::Decision {
+        $RT::Decision::with_chain_capacity(CHAIN_CAPACITY)
+    }
+    fn trp_name(&self, trp: u32) -> &str {
+        TRP_NAMES.get(trp as usize).copied().unwrap_or("<unknown>")
+    }
+}
+"#;
+
+fn tuple_or_unit(tys: &[String]) -> String {
+    if tys.is_empty() {
+        "()".into()
+    } else {
+        tuple(tys)
+    }
+}
+
+/// `, a, b` for the arguments whose parameter type is not `State`.
+fn call_args(
+    p: &Program,
+    params: impl Iterator<Item = Type>,
+    args: impl Iterator<Item = String>,
+) -> String {
+    params
+        .zip(args)
+        .filter(|(t, _)| rust_ty(p, *t).is_some())
+        .map(|(_, a)| format!(", {a}"))
+        .collect()
+}
+
+fn reads_after_trp(kind: &RuleKind) -> &[Operand] {
+    match kind {
+        RuleKind::Action(ActionTarget::Trp { args, .. }) => args,
+        _ => &[],
+    }
+}
+
+/// Which of the first `n` registers (the parameters) any body reads.
+fn used_params<'a>(
+    n: usize,
+    bodies: impl Iterator<Item = (&'a crate::ir::Cond, &'a [Operand])>,
+) -> Vec<bool> {
+    let mut used = vec![false; n];
+    for (cond, after) in bodies {
+        let mut read = Vec::new();
+        reads_of(&cond.ops, &mut read);
+        read.extend(after.iter().filter_map(reg_of));
+        for r in read {
+            if let Some(u) = used.get_mut(r.0 as usize) {
+                *u = true;
+            }
+        }
+    }
+    used
+}
+
+fn reg_of(o: &Operand) -> Option<Reg> {
+    match o {
+        Operand::Reg(r) => Some(*r),
+        Operand::Const(_) => None,
+    }
+}
+
+/// Every register read by `ops`, inside `not`s too.
+fn reads_of(ops: &[Op], out: &mut Vec<Reg>) {
+    for op in ops {
+        out.extend(op.reads().filter_map(reg_of));
+        if let Op::Not(inner) = op {
+            reads_of(&inner.ops, out);
+        }
+    }
+}
+
+/// What a built-in call is in Rust.
+enum BuiltinExpr {
+    /// `Option<outputs>`.
+    Option(String),
+    /// A test, no outputs.
+    Test(String),
+    /// Always one output.
+    Value(String),
+}
+
+fn builtin_expr(b: Builtin, args: &[String]) -> Result<BuiltinExpr, BackendError> {
+    let arg = |i: usize| -> Result<&String, BackendError> {
+        args.get(i)
+            .ok_or_else(|| bad(format!("`{}` without its argument {i}", b.name())))
+    };
+    let nav = format!("{RT}::nav");
+    Ok(match b {
+        Builtin::ClosestObst => BuiltinExpr::Option(format!("{nav}::closest_obst(s)")),
+        Builtin::ClosestMoving => BuiltinExpr::Option(format!("{nav}::closest_moving(s)")),
+        Builtin::GoalDist => BuiltinExpr::Option(format!("{nav}::goal_dist(s)")),
+        Builtin::GoalAngle => BuiltinExpr::Option(format!("{nav}::goal_angle(s)")),
+        Builtin::InGoal => BuiltinExpr::Test(format!("{nav}::in_goal(s)")),
+        Builtin::Rear => BuiltinExpr::Test(format!("{nav}::rear(s)")),
+        Builtin::InGoalWithin => {
+            BuiltinExpr::Test(format!("{nav}::in_goal_within(s, {})", arg(1)?))
+        }
+        Builtin::Dist => BuiltinExpr::Value(format!("{nav}::dist(&{})", arg(0)?)),
+        Builtin::Angle => BuiltinExpr::Value(format!("{nav}::angle(&{})", arg(0)?)),
+        Builtin::Attr => BuiltinExpr::Value(format!("{nav}::attr(&{})", arg(0)?)),
+        Builtin::Kind => BuiltinExpr::Value(format!("{nav}::kind(&{})", arg(0)?)),
+        Builtin::Landmark => {
+            return Err(bad(
+                "the generator `landmark` as a plain call (lowering makes it a loop)",
+            ))
+        }
+    })
+}
+
+impl Visitor for Gen<'_> {
+    fn enter_def(&mut self, def: Def<'_>) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(e) = self.def(def) {
+            self.error = Some(e);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bodies.
+
+/// Where a failing op goes.
+#[derive(Clone, Copy)]
+enum Fail {
+    /// `break 'bN;` out of a rule's, clause's or `not`'s block.
+    Break(u32),
+    /// `continue 'lN;`: the next solution of the innermost generator.
+    Continue(u32),
+    /// `return Ok(false)` from a continuation closure: no (more) solutions here.
+    ReturnFalse,
+}
+
+/// What the innermost success does, by the kind of condition.
+#[derive(Clone)]
+enum Level {
+    /// A TRP rule, concept rule or predicate clause; `found` names the variable a closure
+    /// records the values into (bodies with predicate calls).
+    Body,
+    /// The inside of `not`: set `var`, leave block `label`.
+    Not { var: String, label: u32 },
+}
+
+#[derive(Clone)]
+struct Ctx {
+    level: Level,
+    in_closure: bool,
+    fail: Fail,
+}
+
+/// How a body ends when its condition holds.
+enum Finish {
+    /// A TRP rule: push the firing, then answer.
+    Trp {
+        trp: u32,
+        rule: u32,
+        kind: RuleKind,
+    },
+    Concept,
+    Clause,
+}
+
+struct FnGen<'p> {
+    p: &'p Program,
+    labels: u32,
+    used_labels: Vec<bool>,
+    /// The last body always ends the function (an unconditional rule): nothing follows.
+    ended: bool,
+    uses_cx: bool,
+    uses_s: bool,
+    // Per body:
+    regs: Vec<Type>,
+    read: Vec<bool>,
+    finish: Option<Finish>,
+    after: Vec<Operand>,
+}
+
+impl<'p> FnGen<'p> {
+    fn new(p: &'p Program) -> Self {
+        FnGen {
+            p,
+            labels: 0,
+            used_labels: Vec::new(),
+            ended: false,
+            uses_cx: false,
+            uses_s: false,
+            regs: Vec::new(),
+            read: Vec::new(),
+            finish: None,
+            after: Vec::new(),
+        }
+    }
+
+    fn fn_params(&self) -> (&'static str, &'static str) {
+        (
+            if self.uses_cx { "cx" } else { "_cx" },
+            if self.uses_s { "s" } else { "_s" },
+        )
+    }
+
+    fn label(&mut self) -> u32 {
+        self.labels += 1;
+        self.used_labels.push(false);
+        self.labels - 1
+    }
+
+    fn use_label(&mut self, l: u32) {
+        if let Some(u) = self.used_labels.get_mut(l as usize) {
+            *u = true;
+        }
+    }
+
+    fn label_used(&self, l: u32) -> bool {
+        self.used_labels.get(l as usize).copied().unwrap_or(false)
+    }
+
+    fn ty(&self, r: Reg) -> Result<Type, BackendError> {
+        self.regs
+            .get(r.0 as usize)
+            .copied()
+            .ok_or_else(|| bad(format!("register r{} without a type", r.0)))
+    }
+
+    fn is_read(&self, r: Reg) -> bool {
+        self.read.get(r.0 as usize).copied().unwrap_or(false)
+    }
+
+    fn step(&mut self) -> &'static str {
+        self.uses_cx = true;
+        "cx.step()?;\n"
+    }
+
+    /// An operand as an expression.
+    fn operand(&mut self, o: &Operand) -> Result<String, BackendError> {
+        Ok(match o {
+            Operand::Const(v) => {
+                if *v == Value::State {
+                    self.uses_s = true;
+                }
+                const_expr(self.p, v)
+            }
+            Operand::Reg(r) => {
+                if self.ty(*r)? == Type::State {
+                    self.uses_s = true;
+                    "s".into()
+                } else {
+                    format!("r{}", r.0)
+                }
+            }
+        })
+    }
+
+    fn operand_ty(&self, o: &Operand) -> Result<Type, BackendError> {
+        match o {
+            Operand::Const(v) => Ok(v.ty()),
+            Operand::Reg(r) => self.ty(*r),
+        }
+    }
+
+    /// The binding pattern of a written register: `rN`, or `_` when nothing reads it.
+    fn bind(&self, r: Reg) -> String {
+        if self.is_read(r) {
+            format!("r{}", r.0)
+        } else {
+            "_".into()
+        }
+    }
+
+    fn fail_stmt(&mut self, ctx: &Ctx, tail: bool) -> String {
+        match ctx.fail {
+            Fail::Break(l) => {
+                self.use_label(l);
+                format!("break 'b{l};\n")
+            }
+            Fail::Continue(l) => {
+                self.use_label(l);
+                format!("continue 'l{l};\n")
+            }
+            Fail::ReturnFalse if tail => "Ok(false)\n".into(),
+            Fail::ReturnFalse => "return Ok(false);\n".into(),
+        }
+    }
+
+    /// Generate one body into `out`; true when it always ends the function.
+    fn body(&mut self, b: &Body<'_>, out: &mut String) -> Result<bool, BackendError> {
+        self.regs = b.regs().to_vec();
+        let mut read = Vec::new();
+        reads_of(&b.cond().ops, &mut read);
+        self.after = b.reads_after().to_vec();
+        read.extend(self.after.iter().filter_map(reg_of));
+        self.read = vec![false; (b.frame_size() as usize).max(self.regs.len())];
+        for r in read {
+            if let Some(x) = self.read.get_mut(r.0 as usize) {
+                *x = true;
+            }
+        }
+        let mut text = String::new();
+        match b {
+            Body::TrpRule {
+                trp, index, rule, ..
+            } => {
+                self.finish = Some(Finish::Trp {
+                    trp: trp.0,
+                    rule: *index as u32,
+                    kind: rule.kind.clone(),
+                });
+            }
+            Body::ConceptRule { .. } => {
+                self.finish = Some(Finish::Concept);
+            }
+            Body::Clause { clause, .. } => {
+                self.finish = Some(Finish::Clause);
+                // Bind the caller's inputs to the clause's input registers.
+                for (k, r) in clause.inputs.iter().enumerate() {
+                    let ty = self.ty(*r)?;
+                    if ty != Type::State && self.is_read(*r) {
+                        let _ = writeln!(text, "let r{} = in{k};", r.0);
+                    }
+                }
+            }
+        }
+        let has_closure = contains_pred_call(&b.cond().ops)
+            && !matches!(self.finish, Some(Finish::Clause));
+        if has_closure {
+            let _ = writeln!(text, "let mut found = {};", self.found_init()?);
+        }
+        let label = self.label();
+        let ctx = Ctx {
+            level: Level::Body,
+            in_closure: false,
+            fail: Fail::Break(label),
+        };
+        let inner = self.seq(&b.cond().ops, &ctx, false)?;
+        let always = !self.label_used(label) && !matches!(self.finish, Some(Finish::Clause));
+        if always {
+            // The condition cannot fail: this body ends the function; write it as the tail.
+            let inner = self.seq(&b.cond().ops, &ctx, true)?;
+            text.push_str(&inner);
+            self.ended = true;
+        } else {
+            let _ = writeln!(text, "'b{label}: {{\n{inner}}}");
+        }
+        out.push_str(&text);
+        Ok(always)
+    }
+
+    fn found_init(&self) -> Result<String, BackendError> {
+        Ok(match self.after.len() {
+            0 => "false".into(),
+            _ => "None".into(),
+        })
+    }
+
+    /// The values a body's success needs (delegation arguments, concept value, clause outputs).
+    fn after_exprs(&mut self) -> Result<Vec<String>, BackendError> {
+        let after = self.after.clone();
+        after.iter().map(|o| self.operand(o)).collect()
+    }
+
+    /// Those of them that are not the state, with their types.
+    fn after_values(&mut self) -> Result<Vec<(String, String)>, BackendError> {
+        let after = self.after.clone();
+        let mut out = Vec::new();
+        for o in &after {
+            let ty = self.operand_ty(o)?;
+            if let Some(t) = rust_ty(self.p, ty) {
+                out.push((self.operand(o)?, t));
+            }
+        }
+        Ok(out)
+    }
+
+    /// The body's success with its values in `vals` (one per entry of `after`, the state as
+    /// `s`): diverges except for a clause, whose continuation may refuse.
+    fn direct(&mut self, vals: &[String], tail: bool) -> Result<String, BackendError> {
+        let p = self.p;
+        let ret = |e: String| {
+            if tail {
+                format!("{e}\n")
+            } else {
+                format!("return {e};\n")
+            }
+        };
+        Ok(match &self.finish {
+            Some(Finish::Trp { trp, rule, kind }) => {
+                let push = format!(
+                    "if let Some(c) = chain.as_deref_mut() {{ c.push({RT}::Firing {{ trp: {trp}, rule: {rule} }}); }}\n"
+                );
+                match kind {
+                    RuleKind::Goal => push + &ret(format!("Ok(Some({}))", action_path(Action::Nil))),
+                    RuleKind::Action(ActionTarget::Primitive(a)) => {
+                        push + &ret(format!("Ok(Some({}))", action_path(*a)))
+                    }
+                    RuleKind::Action(ActionTarget::Trp { trp: callee, .. }) => {
+                        let t = p.trp(*callee).ok_or_else(|| bad("delegation to a missing TRP"))?;
+                        let args = call_args(p, t.params.iter().map(|q| q.ty), vals.iter().cloned());
+                        self.uses_cx = true;
+                        self.uses_s = true;
+                        push + &ret(format!("{}(cx, s, chain{args})", trp_fn(p, callee.0 as usize)))
+                    }
+                }
+            }
+            Some(Finish::Concept) => {
+                let v = vals.first().ok_or_else(|| bad("a concept rule without a value"))?;
+                ret(format!("Ok(Some({v}))"))
+            }
+            Some(Finish::Clause) => {
+                let types: Vec<Type> = self
+                    .after
+                    .clone()
+                    .iter()
+                    .map(|o| self.operand_ty(o))
+                    .collect::<Result<_, _>>()?;
+                let args: String = types
+                    .iter()
+                    .zip(vals)
+                    .filter(|(t, _)| **t != Type::State)
+                    .map(|(_, v)| format!(", {v}"))
+                    .collect();
+                self.uses_cx = true;
+                "if k(cx".to_string() + &args + ")? { return Ok(true); }\n"
+            }
+            None => return Err(bad("a body without an end")),
+        })
+    }
+
+    /// The innermost success of `ctx`.
+    fn success(&mut self, ctx: &Ctx, tail: bool) -> Result<String, BackendError> {
+        match (&ctx.level, ctx.in_closure) {
+            (Level::Not { var, label }, false) => {
+                self.use_label(*label);
+                Ok(format!("{var} = true;\nbreak 'b{label};\n"))
+            }
+            (Level::Not { var, .. }, true) => Ok(if tail {
+                format!("{var} = true;\nOk(true)\n")
+            } else {
+                format!("{var} = true;\nreturn Ok(true);\n")
+            }),
+            (Level::Body, false) => {
+                let vals = self.after_exprs()?;
+                let mut s = self.direct(&vals, tail)?;
+                if matches!(self.finish, Some(Finish::Clause)) {
+                    s.push_str(&self.fail_stmt(ctx, tail));
+                }
+                Ok(s)
+            }
+            (Level::Body, true) => {
+                if matches!(self.finish, Some(Finish::Clause)) {
+                    let vals = self.after_exprs()?;
+                    let mut s = self.direct(&vals, tail)?;
+                    s.push_str(&self.fail_stmt(ctx, tail));
+                    return Ok(s);
+                }
+                let vals = self.after_values()?;
+                let record = if vals.is_empty() {
+                    "found = true;\n".to_string()
+                } else {
+                    let v: Vec<String> = vals.iter().map(|(e, _)| e.clone()).collect();
+                    format!("found = Some({});\n", tuple(&v))
+                };
+                Ok(record + if tail { "Ok(true)\n" } else { "return Ok(true);\n" })
+            }
+        }
+    }
+
+    /// After a predicate call accepted a solution: leave this level successfully.
+    fn propagate(&mut self, ctx: &Ctx, tail: bool) -> Result<String, BackendError> {
+        if ctx.in_closure {
+            return Ok("return Ok(true);\n".into());
+        }
+        match &ctx.level {
+            Level::Not { label, .. } => {
+                self.use_label(*label);
+                Ok(format!("break 'b{label};\n"))
+            }
+            Level::Body => {
+                if matches!(self.finish, Some(Finish::Clause)) {
+                    return Ok("return Ok(true);\n".into());
+                }
+                // The closure recorded the values in `found`; name them f0, f1, ... and finish.
+                let after = self.after.clone();
+                let mut vals = Vec::new();
+                let mut pats = Vec::new();
+                for (i, o) in after.iter().enumerate() {
+                    if self.operand_ty(o)? == Type::State {
+                        self.uses_s = true;
+                        vals.push("s".to_string());
+                    } else {
+                        vals.push(format!("f{i}"));
+                        pats.push(format!("f{i}"));
+                    }
+                }
+                let inner = self.direct(&vals, false)?;
+                let _ = tail;
+                Ok(if pats.is_empty() {
+                    format!("if found {{\n{inner}}}\n")
+                } else {
+                    format!("if let Some({}) = found {{\n{inner}}}\n", tuple(&pats))
+                })
+            }
+        }
+    }
+
+    /// `ops` in `ctx`: statements that always end by diverging (success or failure).
+    fn seq(&mut self, ops: &[Op], ctx: &Ctx, tail: bool) -> Result<String, BackendError> {
+        let Some((op, rest)) = ops.split_first() else {
+            return self.success(ctx, tail);
+        };
+        let p = self.p;
+        let mut s = String::from(self.step());
+        match op {
+            Op::Compare { lhs, op: cmp, rhs } => {
+                let (lt, rt) = (self.operand_ty(lhs)?, self.operand_ty(rhs)?);
+                let (l, r) = (self.operand(lhs)?, self.operand(rhs)?);
+                let test = if lt.is_numeric() && rt.is_numeric() {
+                    match cmp {
+                        CmpOp::Lt => format!("!lt({l}, {r})"),
+                        CmpOp::Le => format!("!le({l}, {r})"),
+                        CmpOp::Gt => format!("!gt({l}, {r})"),
+                        CmpOp::Ge => format!("!ge({l}, {r})"),
+                        CmpOp::Eq => format!("{l} != {r}"),
+                        CmpOp::Ne => format!("{l} == {r}"),
+                    }
+                } else if lt == rt && lt != Type::State && !lt.is_numeric() {
+                    match cmp {
+                        CmpOp::Eq => format!("{l} != {r}"),
+                        CmpOp::Ne => format!("{l} == {r}"),
+                        _ => "!fixed(false)".into(),
+                    }
+                } else {
+                    // Values of the state (always equal) or of different types (never equal).
+                    let equal = lt == Type::State && rt == Type::State;
+                    let holds = match cmp {
+                        CmpOp::Eq => equal,
+                        CmpOp::Ne => !equal,
+                        _ => false,
+                    };
+                    format!("!fixed({holds})")
+                };
+                let f = self.fail_stmt(ctx, false);
+                let _ = write!(s, "if {test} {{\n{f}}}\n");
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::Move { dst, src } => {
+                if self.ty(*dst)? != Type::State && self.is_read(*dst) {
+                    let v = self.operand(src)?;
+                    let _ = writeln!(s, "let r{} = {v};", dst.0);
+                }
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::CallBuiltin {
+                builtin,
+                inputs,
+                outputs,
+            } => {
+                let ins: Vec<String> = inputs
+                    .iter()
+                    .map(|o| self.operand(o))
+                    .collect::<Result<_, _>>()?;
+                self.uses_s = true;
+                let expr = builtin_expr(*builtin, &ins)?;
+                s.push_str(&self.bind_option(expr, outputs, ctx)?);
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::Memo { slot, outputs } => {
+                self.uses_s = true;
+                let call = format!("memo{}(cx, s)?", slot.0);
+                s.push_str(&self.bind_option(BuiltinExpr::Option(call), outputs, ctx)?);
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::EvalConcept { concept, args, out } => {
+                let c = p.concept(*concept).ok_or_else(|| bad("a missing concept"))?;
+                let rendered: Vec<String> =
+                    args.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
+                let a = call_args(p, c.params.iter().map(|q| q.ty), rendered.into_iter());
+                self.uses_s = true;
+                let call = format!("{}(cx, s{a})?", concept_fn(p, concept.0 as usize));
+                s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::EvalTrp { trp, args, out } => {
+                let t = p.trp(*trp).ok_or_else(|| bad("a missing TRP"))?;
+                let rendered: Vec<String> =
+                    args.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
+                let a = call_args(p, t.params.iter().map(|q| q.ty), rendered.into_iter());
+                self.uses_s = true;
+                let call = format!("{}(cx, s, None{a})?", trp_fn(p, trp.0 as usize));
+                s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::Not(inner) => {
+                let label = self.label();
+                let var = format!("held{label}");
+                let inner_ctx = Ctx {
+                    level: Level::Not {
+                        var: var.clone(),
+                        label,
+                    },
+                    in_closure: false,
+                    fail: Fail::Break(label),
+                };
+                let body = self.seq(&inner.ops, &inner_ctx, false)?;
+                let f = self.fail_stmt(ctx, false);
+                let _ = write!(
+                    s,
+                    "let mut {var} = false;\n'b{label}: {{\n{body}}}\nif {var} {{\n{f}}}\n"
+                );
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::ForEachLandmark { out, .. } => {
+                let label = self.label();
+                let inner_ctx = Ctx {
+                    fail: Fail::Continue(label),
+                    ..ctx.clone()
+                };
+                let body = self.seq(rest, &inner_ctx, false)?;
+                let bind = self.bind(*out);
+                self.uses_s = true;
+                if self.label_used(label) {
+                    let pat = if bind == "_" { "_".to_string() } else { format!("&{bind}") };
+                    let _ = write!(s, "'l{label}: for {pat} in &s.landmarks {{\n{body}}}\n");
+                } else if bind == "_" {
+                    // Nothing after the landmark can fail: the first one (if any) is the solution.
+                    let _ = write!(s, "if !s.landmarks.is_empty() {{\n{body}}}\n");
+                } else {
+                    let _ = write!(s, "if let Some(&{bind}) = s.landmarks.first() {{\n{body}}}\n");
+                }
+                s.push_str(&self.fail_stmt(ctx, tail));
+            }
+            Op::CallPred {
+                pred,
+                inputs,
+                outputs,
+            } => {
+                let d = p.pred(*pred).ok_or_else(|| bad("a missing predicate"))?;
+                let in_types: Vec<Type> = d
+                    .params
+                    .iter()
+                    .filter(|q| q.mode == PredMode::In)
+                    .map(|q| q.ty)
+                    .collect();
+                let rendered: Vec<String> =
+                    inputs.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
+                let a = call_args(p, in_types.into_iter(), rendered.into_iter());
+                let mut out_types: Vec<Type> = d
+                    .params
+                    .iter()
+                    .filter(|q| q.mode == PredMode::Out)
+                    .map(|q| q.ty)
+                    .collect();
+                out_types.extend(d.result);
+                if out_types.len() != outputs.len() {
+                    return Err(bad(format!("a call of `{}` with the wrong outputs", d.name)));
+                }
+                let inner_ctx = Ctx {
+                    level: ctx.level.clone(),
+                    in_closure: true,
+                    fail: Fail::ReturnFalse,
+                };
+                let body = self.seq(rest, &inner_ctx, true)?;
+                let needs_cx = !rest.is_empty() || matches!(self.finish, Some(Finish::Clause));
+                let mut params = vec![format!("{}: &mut Cx", if needs_cx { "cx" } else { "_" })];
+                for (r, t) in outputs.iter().zip(&out_types) {
+                    if let Some(ty) = rust_ty(p, *t) {
+                        params.push(format!("{}: {ty}", self.bind(*r)));
+                    }
+                }
+                self.uses_s = true;
+                let prop = self.propagate(ctx, tail)?;
+                let f = self.fail_stmt(ctx, tail);
+                let _ = write!(
+                    s,
+                    "if {}(cx, s{a}, |{}| -> Result<bool, Fault> {{\n{body}}})? {{\n{prop}}}\n{f}",
+                    pred_fn(p, pred.0 as usize),
+                    params.join(", ")
+                );
+            }
+        }
+        Ok(s)
+    }
+
+    /// Bind the outputs of an `Option`-valued call (or a test, or an infallible value) to
+    /// `outputs`, failing when there is no value.
+    fn bind_option(
+        &mut self,
+        e: BuiltinExpr,
+        outputs: &[Reg],
+        ctx: &Ctx,
+    ) -> Result<String, BackendError> {
+        let f = self.fail_stmt(ctx, false);
+        let pats: Vec<String> = outputs.iter().map(|r| self.bind(*r)).collect();
+        let any_read = pats.iter().any(|p| p != "_");
+        Ok(match e {
+            BuiltinExpr::Test(t) => format!("if !{t} {{\n{f}}}\n"),
+            BuiltinExpr::Value(v) => {
+                if any_read {
+                    format!("let {} = {v};\n", tuple(&pats))
+                } else {
+                    String::new()
+                }
+            }
+            BuiltinExpr::Option(o) => {
+                if outputs.is_empty() || !any_read {
+                    format!("if {o}.is_none() {{\n{f}}}\n")
+                } else {
+                    format!("let Some({}) = {o} else {{\n{f}}};\n", tuple(&pats))
+                }
+            }
+        })
+    }
+}
+
+fn contains_pred_call(ops: &[Op]) -> bool {
+    ops.iter().any(|op| matches!(op, Op::CallPred { .. }))
+}
