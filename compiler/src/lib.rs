@@ -31,6 +31,7 @@
 
 pub mod backend;
 pub mod bias;
+pub mod build_api;
 pub mod codes;
 pub mod depth;
 pub mod diagnostics;
@@ -51,6 +52,7 @@ pub mod types;
 pub use diagnostics::{
     render, visible_text, Diagnostic, Label, MessageFormat, Severity, SourceFiles,
 };
+pub use build_api::Build;
 pub use load::{FileLoader, FsLoader, MemoryLoader};
 
 use std::path::PathBuf;

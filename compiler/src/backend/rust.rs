@@ -39,13 +39,21 @@ pub fn items(program: &Program) -> Result<String, BackendError> {
         p: program,
         out: String::new(),
         error: None,
+        helpers: std::collections::BTreeSet::new(),
+        reach: Reach::default(),
     };
+    g.reach = reachable(program);
     g.prelude()?;
     walk(program, &mut g);
     if let Some(e) = g.error {
         return Err(e);
     }
     g.memo_fns()?;
+    for (name, text) in HELPERS {
+        if g.helpers.contains(name) {
+            g.out.push_str(text);
+        }
+    }
     Ok(g.out)
 }
 
@@ -53,6 +61,112 @@ struct Gen<'p> {
     p: &'p Program,
     out: String,
     error: Option<BackendError>,
+    /// The comparison helpers some body calls.
+    helpers: std::collections::BTreeSet<&'static str>,
+    /// What a tick can reach; nothing else is generated (it would be dead code).
+    reach: Reach,
+}
+
+/// Definitions and memo slots reachable from the tickable TRPs.
+#[derive(Default)]
+struct Reach {
+    trps: Vec<bool>,
+    concepts: Vec<bool>,
+    preds: Vec<bool>,
+    memos: Vec<bool>,
+}
+
+/// A node of the call graph.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Node {
+    Trp(usize),
+    Concept(usize),
+    Pred(usize),
+    Memo(usize),
+}
+
+/// The call graph's edges, collected by one [`walk`].
+struct Edges {
+    current: Option<Node>,
+    edges: Vec<(Node, Node)>,
+}
+
+impl Visitor for Edges {
+    fn enter_def(&mut self, def: Def<'_>) {
+        self.current = Some(match def {
+            Def::Trp(id, _) => Node::Trp(id.0 as usize),
+            Def::Concept(id, _) => Node::Concept(id.0 as usize),
+            Def::Pred(id, _) => Node::Pred(id.0 as usize),
+        });
+    }
+
+    fn enter_body(&mut self, body: &Body<'_>) {
+        if let (Some(from), Body::TrpRule { rule, .. }) = (self.current, body) {
+            if let RuleKind::Action(ActionTarget::Trp { trp, .. }) = &rule.kind {
+                self.edges.push((from, Node::Trp(trp.0 as usize)));
+            }
+        }
+    }
+
+    fn op(&mut self, _body: &Body<'_>, _index: usize, op: &Op) {
+        let Some(from) = self.current else { return };
+        let to = match op {
+            Op::EvalConcept { concept, .. } => Node::Concept(concept.0 as usize),
+            Op::EvalTrp { trp, .. } => Node::Trp(trp.0 as usize),
+            Op::CallPred { pred, .. } => Node::Pred(pred.0 as usize),
+            Op::Memo { slot, .. } => Node::Memo(slot.0 as usize),
+            _ => return,
+        };
+        self.edges.push((from, to));
+    }
+}
+
+fn reachable(p: &Program) -> Reach {
+    let mut e = Edges {
+        current: None,
+        edges: Vec::new(),
+    };
+    walk(p, &mut e);
+    for (i, slot) in p.memo_slots.iter().enumerate() {
+        match &slot.call {
+            MemoCall::Concept { concept, .. } => {
+                e.edges.push((Node::Memo(i), Node::Concept(concept.0 as usize)))
+            }
+            MemoCall::Trp { trp, .. } => e.edges.push((Node::Memo(i), Node::Trp(trp.0 as usize))),
+            MemoCall::Builtin { .. } => {}
+        }
+    }
+    e.edges.sort();
+    let mut r = Reach {
+        trps: vec![false; p.trps.len()],
+        concepts: vec![false; p.concepts.len()],
+        preds: vec![false; p.preds.len()],
+        memos: vec![false; p.memo_slots.len()],
+    };
+    let mut stack: Vec<Node> = (0..p.trps.len())
+        .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == Type::State))
+        .map(Node::Trp)
+        .collect();
+    while let Some(n) = stack.pop() {
+        let seen = match n {
+            Node::Trp(i) => r.trps.get_mut(i),
+            Node::Concept(i) => r.concepts.get_mut(i),
+            Node::Pred(i) => r.preds.get_mut(i),
+            Node::Memo(i) => r.memos.get_mut(i),
+        };
+        match seen {
+            Some(s) if !*s => *s = true,
+            _ => continue,
+        }
+        let start = e.edges.partition_point(|(from, _)| *from < n);
+        for (from, to) in e.edges.iter().skip(start) {
+            if *from != n {
+                break;
+            }
+            stack.push(*to);
+        }
+    }
+    r
 }
 
 fn bad(what: impl Into<String>) -> BackendError {
@@ -207,6 +321,9 @@ impl Gen<'_> {
              pub const MAX_STEPS: u64 = {MAX_STEPS};"
         );
         o.push_str(RUNTIME_ITEMS.replace("$RT", RT).as_str());
+        if self.reach.memos.iter().any(|&m| m) {
+            o.push_str(SLOT_ITEM);
+        }
         // User enums.
         for (i, e) in p.enums.iter().enumerate() {
             let _ = writeln!(
@@ -229,6 +346,9 @@ impl Gen<'_> {
         o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far.\nstruct Cx {\n    steps: u64,\n");
         let mut init = String::from("steps: 0,");
         for (i, _) in p.memo_slots.iter().enumerate() {
+            if !self.reach.memos.get(i).copied().unwrap_or(false) {
+                continue;
+            }
             let tys = self.memo_types(i)?;
             let _ = writeln!(o, "    m{i}: Slot<{}>,", tuple_or_unit(&tys));
             let _ = write!(init, " m{i}: Slot::Unset,");
@@ -300,6 +420,9 @@ impl Gen<'_> {
     fn memo_fns(&mut self) -> Result<(), BackendError> {
         let p = self.p;
         for (i, slot) in p.memo_slots.iter().enumerate() {
+            if !self.reach.memos.get(i).copied().unwrap_or(false) {
+                continue;
+            }
             let tys = self.memo_types(i)?;
             let ty = tuple_or_unit(&tys);
             let compute = match &slot.call {
@@ -345,6 +468,15 @@ impl Gen<'_> {
 
     fn def(&mut self, def: Def<'_>) -> Result<(), BackendError> {
         let p = self.p;
+        let live = |v: &Vec<bool>, i: u32| v.get(i as usize).copied().unwrap_or(false);
+        let reached = match def {
+            Def::Trp(id, _) => live(&self.reach.trps, id.0),
+            Def::Concept(id, _) => live(&self.reach.concepts, id.0),
+            Def::Pred(id, _) => live(&self.reach.preds, id.0),
+        };
+        if !reached {
+            return Ok(());
+        }
         match def {
             Def::Trp(id, t) => {
                 let i = id.0 as usize;
@@ -367,6 +499,7 @@ impl Gen<'_> {
                 }
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
+                self.helpers.extend(f.helpers.iter().copied());
                 let chain = if t.rules.is_empty() { "_chain" } else { "mut chain" };
                 let mut docs = vec![format!("`{}` ({}:{})", t.source.text, t.source.file, t.source.line)];
                 for (k, r) in t.rules.iter().enumerate() {
@@ -401,6 +534,7 @@ impl Gen<'_> {
                 }
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
+                self.helpers.extend(f.helpers.iter().copied());
                 let mut docs = vec![format!("`{}` ({}:{})", c.source.text, c.source.file, c.source.line)];
                 for (k, r) in c.rules.iter().enumerate() {
                     docs.push(format!("rule {k}: {}", source_line(&r.source)));
@@ -439,6 +573,7 @@ impl Gen<'_> {
                     f.body(&b, &mut body)?;
                 }
                 let (cx, s) = f.fn_params();
+                self.helpers.extend(f.helpers.iter().copied());
                 let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
                 let mut docs = vec![format!("`{}` ({}:{})", d.source.text, d.source.file, d.source.line)];
                 for (c, cl) in d.clauses.iter().enumerate() {
@@ -462,6 +597,30 @@ impl Gen<'_> {
     }
 }
 
+/// The memo slot type, when the program has memo slots.
+const SLOT_ITEM: &str = r#"
+/// A shared subterm's value in this tick.
+#[derive(Clone, Copy)]
+enum Slot<T: Copy> {
+    Unset,
+    Busy,
+    Failed,
+    Ready(T),
+}
+"#;
+
+/// The comparison helpers, each emitted when used (`!(a < b)` reads wrongly to clippy).
+const HELPERS: [(&str, &str); 5] = [
+    ("lt", "#[inline(always)]\nfn lt(a: f64, b: f64) -> bool { a < b }\n"),
+    ("le", "#[inline(always)]\nfn le(a: f64, b: f64) -> bool { a <= b }\n"),
+    ("gt", "#[inline(always)]\nfn gt(a: f64, b: f64) -> bool { a > b }\n"),
+    ("ge", "#[inline(always)]\nfn ge(a: f64, b: f64) -> bool { a >= b }\n"),
+    (
+        "fixed",
+        "/// A comparison whose outcome the types decide (a call, so no branch looks dead).\n#[inline(always)]\nfn fixed(outcome: bool) -> bool { outcome }\n",
+    ),
+];
+
 const RUNTIME_ITEMS: &str = r#"
 /// Why a tick gave up (the action is then `stop` with `no_rule`), as the interpreter's faults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -470,14 +629,6 @@ pub enum Fault {
     TooManySteps,
     /// A shared subterm needed its own value.
     MemoCycle,
-}
-/// A shared subterm's value in this tick.
-#[derive(Clone, Copy)]
-enum Slot<T: Copy> {
-    Unset,
-    Busy,
-    Failed,
-    Ready(T),
 }
 /// The chain of fired rules of one tick, in a fixed buffer.
 struct Chain {
@@ -500,17 +651,6 @@ impl Chain {
         self.buf.get(..self.len).unwrap_or(&[])
     }
 }
-#[inline(always)]
-fn lt(a: f64, b: f64) -> bool { a < b }
-#[inline(always)]
-fn le(a: f64, b: f64) -> bool { a <= b }
-#[inline(always)]
-fn gt(a: f64, b: f64) -> bool { a > b }
-#[inline(always)]
-fn ge(a: f64, b: f64) -> bool { a >= b }
-/// A comparison whose outcome the types decide (kept a call so no branch looks dead).
-#[inline(always)]
-fn fixed(outcome: bool) -> bool { outcome }
 /// A TRP hierarchy compiled to Rust, as a [`Controller`]: ticks TRP `top`.
 ///
 /// [`Controller`]: $RT::Controller
@@ -726,6 +866,7 @@ struct FnGen<'p> {
     ended: bool,
     uses_cx: bool,
     uses_s: bool,
+    helpers: std::collections::BTreeSet<&'static str>,
     // Per body:
     regs: Vec<Type>,
     read: Vec<bool>,
@@ -742,6 +883,7 @@ impl<'p> FnGen<'p> {
             ended: false,
             uses_cx: false,
             uses_s: false,
+            helpers: std::collections::BTreeSet::new(),
             regs: Vec::new(),
             read: Vec::new(),
             finish: None,
@@ -903,10 +1045,13 @@ impl<'p> FnGen<'p> {
     }
 
     fn found_init(&self) -> Result<String, BackendError> {
-        Ok(match self.after.len() {
-            0 => "false".into(),
-            _ => "None".into(),
-        })
+        let mut values = 0;
+        for o in &self.after {
+            if self.operand_ty(o)? != Type::State {
+                values += 1;
+            }
+        }
+        Ok(if values == 0 { "false" } else { "None" }.into())
     }
 
     /// The values a body's success needs (delegation arguments, concept value, clause outputs).
@@ -1071,19 +1216,29 @@ impl<'p> FnGen<'p> {
                 let (lt, rt) = (self.operand_ty(lhs)?, self.operand_ty(rhs)?);
                 let (l, r) = (self.operand(lhs)?, self.operand(rhs)?);
                 let test = if lt.is_numeric() && rt.is_numeric() {
+                    let helper = match cmp {
+                        CmpOp::Lt => "lt",
+                        CmpOp::Le => "le",
+                        CmpOp::Gt => "gt",
+                        CmpOp::Ge => "ge",
+                        CmpOp::Eq | CmpOp::Ne => "",
+                    };
+                    if !helper.is_empty() {
+                        self.helpers.insert(helper);
+                    }
                     match cmp {
-                        CmpOp::Lt => format!("!lt({l}, {r})"),
-                        CmpOp::Le => format!("!le({l}, {r})"),
-                        CmpOp::Gt => format!("!gt({l}, {r})"),
-                        CmpOp::Ge => format!("!ge({l}, {r})"),
                         CmpOp::Eq => format!("{l} != {r}"),
                         CmpOp::Ne => format!("{l} == {r}"),
+                        _ => format!("!{helper}({l}, {r})"),
                     }
                 } else if lt == rt && lt != Type::State && !lt.is_numeric() {
                     match cmp {
                         CmpOp::Eq => format!("{l} != {r}"),
                         CmpOp::Ne => format!("{l} == {r}"),
-                        _ => "!fixed(false)".into(),
+                        _ => {
+                            self.helpers.insert("fixed");
+                            "!fixed(false)".into()
+                        }
                     }
                 } else {
                     // Values of the state (always equal) or of different types (never equal).
@@ -1093,6 +1248,7 @@ impl<'p> FnGen<'p> {
                         CmpOp::Ne => !equal,
                         _ => false,
                     };
+                    self.helpers.insert("fixed");
                     format!("!fixed({holds})")
                 };
                 let f = self.fail_stmt(ctx, false);

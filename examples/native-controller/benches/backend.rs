@@ -1,0 +1,111 @@
+//! The backend's benchmark: one tick of goto (wander and orient below it) on states with 30
+//! landmarks, compiled and interpreted in the same run; and the standalone controller's work
+//! per real FR079 scan (landmark extraction by the runtime + the compiled decision).
+//!
+//! `cargo bench -p native-controller --bench backend`
+
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
+use native_controller::goto;
+use rand::{Rng, SeedableRng};
+use std::path::PathBuf;
+use std::sync::Arc;
+use trp_compiler::interp::Interpreter;
+use trp_runtime::{Controller, Landmark, LandmarkKind, Point, Pose, State};
+
+/// 64 states of 30 landmarks each, a goal, seeded: a mix that reaches every rule of goto.
+fn states() -> Vec<State> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(30);
+    (0..64)
+        .map(|_| State {
+            robot: Pose {
+                x: rng.gen_range(-5.0..5.0),
+                y: rng.gen_range(-5.0..5.0),
+                theta: rng.gen_range(-3.0..3.0),
+            },
+            rear: false,
+            goal: Some(Point { x: 4.0, y: 2.0 }),
+            landmarks: (0..30)
+                .map(|_| Landmark {
+                    dist: rng.gen_range(0.3..6.0),
+                    angle: rng.gen_range(-2.0..2.0),
+                    attr: rng.gen_range(0.1..3.0),
+                    kind: LandmarkKind::ALL[rng.gen_range(0..5)],
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+fn interpreter() -> Interpreter {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../nav/goto.trp");
+    let c = trp_compiler::compile_files(&[path]);
+    let program = Arc::new(c.program.expect("goto compiles"));
+    let top = program.trp_by_name("goto").expect("goto");
+    Interpreter::new(program, top).expect("interpreter")
+}
+
+fn goto_tick(c: &mut Criterion) {
+    let states = states();
+    let mut group = c.benchmark_group("goto_tick_30_landmarks");
+    let mut native = goto::Native::new("goto").expect("goto");
+    let mut out = native.new_decision();
+    let mut i = 0usize;
+    group.bench_function("compiled", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            native.tick_into(black_box(&states[i]), &mut out);
+            black_box(out.action)
+        })
+    });
+    let mut interp = interpreter();
+    let mut out = interp.new_decision();
+    group.bench_function("interpreted", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            interp.tick_into(black_box(&states[i]), &mut out);
+            black_box(out.action)
+        })
+    });
+    group.finish();
+}
+
+/// Extraction + decision per real scan, as the standalone controller does it.
+fn per_scan(c: &mut Criterion) {
+    use trp_learn::carmen::{CarmenOptions, CarmenReader};
+    let dir = std::env::var_os("TRP_REAL_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    let path = dir.join("logs/freiburg-079-corrected.log.gz");
+    let Ok(file) = trp_learn::input::open(&path, None) else {
+        eprintln!("skipping per_scan: {} missing", path.display());
+        return;
+    };
+    let reader = CarmenReader::new(file, path.display().to_string(), CarmenOptions::default());
+    let raws: Vec<_> = reader.take(500).filter_map(|r| r.ok().map(|(_, r)| r)).collect();
+    let params = trp_runtime::landmarks::LandmarkParams::default();
+    let mut native = goto::Native::new("goto").expect("goto");
+    let mut out = native.new_decision();
+    let mut tracker = trp_runtime::tracker::Tracker::default();
+    let mut state = State {
+        goal: Some(Point { x: 5.0, y: 0.0 }),
+        ..State::default()
+    };
+    let mut i = 0usize;
+    c.bench_function("fr079_scan_extract_and_decide", |b| {
+        b.iter_batched_ref(
+            || (),
+            |_| {
+                i = (i + 1) % raws.len();
+                let raw = &raws[i];
+                state.robot = raw.pose;
+                tracker.perceive(raw.t, raw.pose, &raw.scan, &params, &mut state.landmarks);
+                native.tick_into(&state, &mut out);
+                black_box(out.action)
+            },
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+criterion_group!(benches, goto_tick, per_scan);
+criterion_main!(benches);

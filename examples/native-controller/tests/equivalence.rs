@@ -1,0 +1,324 @@
+//! The compiled code and the interpreter agree: the same action, the same chain of fired rules
+//! and the same `no_rule`, and both give up on the step budget on the same states. Checked on
+//! random states (proptest, NaN and empty included), hard states (10^5 landmarks), the demo's
+//! recorded trace, FR079's real scans, every example program, a program of hostile names,
+//! a program that exhausts the step budget and the random checked programs compiled by
+//! build.rs.
+
+mod support;
+
+use native_controller::{follow, goto, hostile, leave_trap, orient, wander};
+use proptest::prelude::*;
+use support::*;
+use trp_runtime::{Controller, Decision, Landmark, LandmarkKind, Point, Pose, State};
+
+mod random {
+    include!(concat!(env!("OUT_DIR"), "/random/index.rs"));
+}
+
+const EXAMPLES: &[(&str, &str)] = &[
+    ("examples/nav/goto.trp", "goto"),
+    ("examples/nav/goto.trp", "orient"),
+    ("examples/nav/goto.trp", "wander"),
+    ("examples/nav/wander.trp", "wander"),
+    ("examples/nav/orient.trp", "orient"),
+    ("examples/nav/follow.trp", "follow"),
+    ("examples/nav/leave_trap.trp", "leave_trap"),
+    ("examples/native-controller/tests/hostile.trp", "match"),
+    ("examples/native-controller/tests/hostile.trp", "unsafe"),
+    ("examples/native-controller/tests/hostile.trp", "impl"),
+];
+
+/// A compiled controller for an entry of [`EXAMPLES`], and whether its last tick gave up.
+struct Compiled {
+    tick: Box<dyn FnMut(&State, &mut Decision)>,
+    gave_up: Box<dyn Fn() -> bool>,
+}
+
+fn compiled(file: &str, trp: &str) -> Compiled {
+    use std::cell::Cell;
+    use std::rc::Rc;
+    macro_rules! make {
+        ($m:ident) => {{
+            let mut c = $m::Native::new(trp).expect("tickable TRP");
+            let flag = Rc::new(Cell::new(false));
+            let f2 = Rc::clone(&flag);
+            Compiled {
+                tick: Box::new(move |s, d| {
+                    c.tick_into(s, d);
+                    f2.set(c.fault() == Some($m::Fault::TooManySteps));
+                }),
+                gave_up: Box::new(move || flag.get()),
+            }
+        }};
+    }
+    match file {
+        "examples/nav/goto.trp" => make!(goto),
+        "examples/nav/wander.trp" => make!(wander),
+        "examples/nav/orient.trp" => make!(orient),
+        "examples/nav/follow.trp" => make!(follow),
+        "examples/nav/leave_trap.trp" => make!(leave_trap),
+        _ => make!(hostile),
+    }
+}
+
+/// Compare one example TRP on `states`.
+fn check_example(file: &str, trp: &str, states: &[State]) -> Result<(), String> {
+    let mut interp = interpreter_for_file(file, trp);
+    let mut native = compiled(file, trp);
+    let (mut a, mut b) = (interp.new_decision(), Decision::default());
+    for s in states {
+        interp.tick_into(s, &mut a);
+        (native.tick)(s, &mut b);
+        let interp_gave_up = interp.fault() == Some(trp_compiler::interp::Fault::TooManySteps);
+        if interp.fault().is_some() && !interp_gave_up {
+            return Err(format!("{file} {trp}: interpreter fault {:?}", interp.fault()));
+        }
+        if a != b || interp_gave_up != (native.gave_up)() {
+            return Err(format!(
+                "{file} {trp}: interpreter {a:?} (gave up {interp_gave_up}) != compiled {b:?} on {s:?}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn num() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => -4.0f64..8.0,
+        1 => Just(f64::NAN),
+        1 => prop::sample::select(&[f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 0.49, 1.5][..]),
+    ]
+}
+
+fn state() -> impl Strategy<Value = State> {
+    let landmark = (num(), num(), num(), 0usize..6).prop_map(|(dist, angle, attr, k)| Landmark {
+        dist,
+        angle,
+        attr,
+        kind: LandmarkKind::ALL[k],
+    });
+    (
+        prop::collection::vec(landmark, 0..40),
+        any::<bool>(),
+        prop::option::of((num(), num())),
+        (num(), num(), num()),
+    )
+        .prop_map(|(landmarks, rear, goal, (x, y, theta))| State {
+            robot: Pose { x, y, theta },
+            rear,
+            goal: goal.map(|(x, y)| Point { x, y }),
+            landmarks,
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn examples_agree_on_random_states(states in prop::collection::vec(state(), 1..16)) {
+        for (file, trp) in EXAMPLES {
+            let r = check_example(file, trp, &states);
+            prop_assert!(r.is_ok(), "{}", r.unwrap_err());
+        }
+    }
+
+    #[test]
+    fn random_programs_agree_on_random_states(states in prop::collection::vec(state(), 1..8)) {
+        for (i, (text, make)) in random::PROGRAMS.iter().enumerate() {
+            let mut interp = interpreter_for_source(text, "top");
+            let mut native = make().expect("top is tickable");
+            let (mut a, mut b) = (interp.new_decision(), native.new_decision());
+            for s in &states {
+                // The random programs cannot exhaust the budget on 40 landmarks.
+                let r = same_tick(&mut interp, native.as_mut(), &|_| false, &mut a, &mut b, s);
+                prop_assert!(r.is_ok(), "program {i}:\n{text}\n{}", r.unwrap_err());
+            }
+        }
+    }
+}
+
+#[test]
+fn examples_agree_on_awkward_states_and_ten_thousand_landmarks() {
+    let states = awkward_states();
+    for (file, trp) in EXAMPLES {
+        check_example(file, trp, &states).unwrap();
+    }
+}
+
+#[test]
+fn random_programs_agree_on_awkward_states() {
+    let states = awkward_states();
+    let mut gave_up = 0;
+    for (i, (text, make)) in random::PROGRAMS.iter().enumerate() {
+        let mut interp = interpreter_for_source(text, "top");
+        let mut native = make().expect("top");
+        let (mut a, mut b) = (interp.new_decision(), native.new_decision());
+        for s in &states {
+            // The pair-of-landmarks literal over 10^5 landmarks exhausts the budget in both;
+            // `no_rule` and the chain then say so in both decisions.
+            interp.tick_into(s, &mut a);
+            native.tick_into(s, &mut b);
+            assert_eq!(a, b, "program {i}:\n{text}\non a state of {} landmarks", s.landmarks.len());
+            if interp.fault() == Some(trp_compiler::interp::Fault::TooManySteps) {
+                assert!(b.no_rule);
+                gave_up += 1;
+            }
+        }
+    }
+    // The budget was reached (by the pair literal), so "gives up identically" was tested.
+    assert!(gave_up > 0, "no random program reached the step budget");
+}
+
+#[test]
+fn the_recorded_demo_trace_agrees() {
+    let text = std::fs::read_to_string(repo().join("cli/src/demo/trace.jsonl")).unwrap();
+    let states: Vec<State> = text
+        .lines()
+        .map(|l| {
+            let r: trp_runtime::trace::TraceRecord = serde_json::from_str(l).unwrap();
+            r.state
+        })
+        .collect();
+    assert!(states.len() >= 10);
+    for (file, trp) in EXAMPLES {
+        check_example(file, trp, &states).unwrap();
+    }
+}
+
+#[test]
+fn a_simulated_episode_agrees_tick_by_tick() {
+    // The states of one goto episode in the office world, as the simulator senses them.
+    let mut interp = interpreter_for_file("examples/nav/goto.trp", "goto");
+    let episode = native_controller::Episode {
+        world: &repo().join("examples/worlds/office.yaml"),
+        seed: 3,
+        task: trp_sim::Skill::Goto,
+        ticks: Some(400),
+    };
+    let (_, records) = native_controller::run(&episode, &mut interp).unwrap();
+    let mut abstractor = trp_learn::abstraction::Abstractor::new(Default::default());
+    let states: Vec<State> = records.iter().map(|r| abstractor.state_of(r)).collect();
+    for trp in ["goto", "orient", "wander"] {
+        check_example("examples/nav/goto.trp", trp, &states).unwrap();
+    }
+}
+
+/// FR079's real scans (../shared/data or TRP_REAL_DATA; required with CI=true), landmarks
+/// extracted by the runtime, with and without a goal.
+#[test]
+#[cfg_attr(
+    trp_no_real_data,
+    ignore = "real data missing: set TRP_REAL_DATA to the data folder (see the book, Testing)"
+)]
+fn fr079_real_scans_agree() {
+    // The first 400 scans (a debug build takes about 15 s per 400 through all ten TRPs);
+    // `a_million_states_agree` runs all 4791 in release.
+    let Some(states) = fr079_states(400) else {
+        return;
+    };
+    assert_eq!(states.len(), 400);
+    for (file, trp) in EXAMPLES {
+        check_example(file, trp, &states).unwrap();
+    }
+}
+
+pub fn fr079_states(limit: usize) -> Option<Vec<State>> {
+    use trp_learn::carmen::{CarmenOptions, CarmenReader};
+    let dir = std::env::var_os("TRP_REAL_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| repo().join("../shared/data"));
+    if !dir.is_dir() {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "real data missing at {} (CI=true)",
+            dir.display()
+        );
+        eprintln!("skipping: real data missing at {}", dir.display());
+        return None;
+    }
+    let path = dir.join("logs/freiburg-079-corrected.log.gz");
+    let file = trp_learn::input::open(&path, None).unwrap();
+    let reader = CarmenReader::new(file, path.display().to_string(), CarmenOptions::default());
+    let mut abstractor = trp_learn::abstraction::Abstractor::new(Default::default());
+    let mut states = Vec::new();
+    for (i, r) in reader.take(limit).enumerate() {
+        let (_, raw) = r.unwrap();
+        let mut s = abstractor.state_of(&raw);
+        // Half the scans with a goal 5 m ahead of the start, so orient and goto decide too.
+        if i % 2 == 0 {
+            s.goal = Some(Point { x: 5.0, y: 0.0 });
+        }
+        states.push(s);
+    }
+    Some(states)
+}
+
+/// The long run of the issue: 1,000,000 random states through goto, orient and wander and every
+/// random program. `cargo test --release -p native-controller --test equivalence -- --ignored`.
+#[test]
+#[ignore = "long: 10^6 states; run in release with --ignored"]
+fn a_million_states_agree() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut states = Vec::with_capacity(1000);
+    let mut total = 0usize;
+    let mut interps: Vec<_> = ["goto", "orient", "wander"]
+        .iter()
+        .map(|t| (interpreter_for_file("examples/nav/goto.trp", t), compiled("examples/nav/goto.trp", t)))
+        .collect();
+    let mut a = Decision::with_chain_capacity(4);
+    let mut b = Decision::with_chain_capacity(4);
+    while total < 1_000_000 {
+        states.clear();
+        for _ in 0..1000 {
+            let n = rng.gen_range(0..40);
+            let pick = |rng: &mut rand_chacha::ChaCha8Rng| -> f64 {
+                match rng.gen_range(0..20) {
+                    0 => f64::NAN,
+                    1 => 0.49,
+                    _ => rng.gen_range(-4.0..8.0),
+                }
+            };
+            let landmarks = (0..n)
+                .map(|_| Landmark {
+                    dist: pick(&mut rng).abs(),
+                    angle: pick(&mut rng) * 0.8,
+                    attr: pick(&mut rng),
+                    kind: LandmarkKind::ALL[rng.gen_range(0..6)],
+                })
+                .collect();
+            states.push(State {
+                robot: Pose { x: pick(&mut rng), y: pick(&mut rng), theta: pick(&mut rng) },
+                rear: rng.gen_bool(0.2),
+                goal: rng.gen_bool(0.8).then(|| Point { x: pick(&mut rng), y: pick(&mut rng) }),
+                landmarks,
+            });
+        }
+        for s in &states {
+            for (interp, native) in interps.iter_mut() {
+                interp.tick_into(s, &mut a);
+                (native.tick)(s, &mut b);
+                assert_eq!(a, b, "{s:?}");
+            }
+        }
+        total += states.len();
+    }
+    if let Some(real) = fr079_states(usize::MAX) {
+        assert!(real.len() > 4000, "{} scans", real.len());
+        for (file, trp) in EXAMPLES {
+            check_example(file, trp, &real).unwrap();
+        }
+        total += real.len();
+    }
+    for (i, (text, make)) in random::PROGRAMS.iter().enumerate() {
+        let mut interp = interpreter_for_source(text, "top");
+        let mut native = make().expect("top");
+        for s in &states {
+            interp.tick_into(s, &mut a);
+            native.tick_into(s, &mut b);
+            assert_eq!(a, b, "program {i}");
+        }
+    }
+    eprintln!("{total} states agree on goto, orient and wander");
+}
