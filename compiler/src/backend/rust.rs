@@ -23,7 +23,7 @@ use super::BackendError;
 use crate::interp::MAX_STEPS;
 use crate::ir::visit::{walk, Body, Def, Visitor};
 use crate::ir::{
-    ActionTarget, CmpOp, MemoCall, Op, Operand, PredMode, Program, Reg, RuleKind, Source, Type,
+    ActionTarget, CmpOp, MemoCall, Op, Operand, PredMode, Program, Reg, RuleKind, Source, RegType,
     Value,
 };
 use std::fmt::Write as _;
@@ -144,7 +144,7 @@ fn reachable(p: &Program) -> Reach {
         memos: vec![false; p.memo_slots.len()],
     };
     let mut stack: Vec<Node> = (0..p.trps.len())
-        .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == Type::State))
+        .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == RegType::State))
         .map(Node::Trp)
         .collect();
     while let Some(n) = stack.pop() {
@@ -174,17 +174,17 @@ fn bad(what: impl Into<String>) -> BackendError {
 }
 
 /// The Rust type of an IR type; `None` for `State`, which is never stored.
-fn rust_ty(p: &Program, ty: Type) -> Option<String> {
+fn rust_ty(p: &Program, ty: RegType) -> Option<String> {
     Some(match ty {
-        Type::State => return None,
-        Type::Landmark => format!("{RT}::Landmark"),
-        Type::Pose => format!("{RT}::Pose"),
-        Type::Point => format!("{RT}::Point"),
-        Type::Meters | Type::Radians | Type::Real => "f64".into(),
-        Type::Bool => "bool".into(),
-        Type::Action => format!("{RT}::Action"),
-        Type::LandmarkKind => format!("{RT}::LandmarkKind"),
-        Type::Enum(e) => enum_name(p, e.0 as usize),
+        RegType::State => return None,
+        RegType::Landmark => format!("{RT}::Landmark"),
+        RegType::Pose => format!("{RT}::Pose"),
+        RegType::Point => format!("{RT}::Point"),
+        RegType::Meters | RegType::Radians | RegType::Real => "f64".into(),
+        RegType::Bool => "bool".into(),
+        RegType::Action => format!("{RT}::Action"),
+        RegType::LandmarkKind => format!("{RT}::LandmarkKind"),
+        RegType::Enum(e) => enum_name(p, e.0 as usize),
     })
 }
 
@@ -297,7 +297,7 @@ impl Gen<'_> {
         let mut o = String::new();
         let depths = crate::depth::chain_depths(p);
         let tickable: Vec<usize> = (0..p.trps.len())
-            .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == Type::State))
+            .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == RegType::State))
             .collect();
         let cap = tickable
             .iter()
@@ -713,7 +713,7 @@ fn tuple_or_unit(tys: &[String]) -> String {
 /// `, a, b` for the arguments whose parameter type is not `State`.
 fn call_args(
     p: &Program,
-    params: impl Iterator<Item = Type>,
+    params: impl Iterator<Item = RegType>,
     args: impl Iterator<Item = String>,
 ) -> String {
     params
@@ -868,7 +868,7 @@ struct FnGen<'p> {
     uses_s: bool,
     helpers: std::collections::BTreeSet<&'static str>,
     // Per body:
-    regs: Vec<Type>,
+    regs: Vec<RegType>,
     read: Vec<bool>,
     finish: Option<Finish>,
     after: Vec<Operand>,
@@ -914,7 +914,7 @@ impl<'p> FnGen<'p> {
         self.used_labels.get(l as usize).copied().unwrap_or(false)
     }
 
-    fn ty(&self, r: Reg) -> Result<Type, BackendError> {
+    fn ty(&self, r: Reg) -> Result<RegType, BackendError> {
         self.regs
             .get(r.0 as usize)
             .copied()
@@ -940,7 +940,7 @@ impl<'p> FnGen<'p> {
                 const_expr(self.p, v)
             }
             Operand::Reg(r) => {
-                if self.ty(*r)? == Type::State {
+                if self.ty(*r)? == RegType::State {
                     self.uses_s = true;
                     "s".into()
                 } else {
@@ -950,7 +950,7 @@ impl<'p> FnGen<'p> {
         })
     }
 
-    fn operand_ty(&self, o: &Operand) -> Result<Type, BackendError> {
+    fn operand_ty(&self, o: &Operand) -> Result<RegType, BackendError> {
         match o {
             Operand::Const(v) => Ok(v.ty()),
             Operand::Reg(r) => self.ty(*r),
@@ -1013,7 +1013,7 @@ impl<'p> FnGen<'p> {
                 // Bind the caller's inputs to the clause's input registers.
                 for (k, r) in clause.inputs.iter().enumerate() {
                     let ty = self.ty(*r)?;
-                    if ty != Type::State && self.is_read(*r) {
+                    if ty != RegType::State && self.is_read(*r) {
                         let _ = writeln!(text, "let r{} = in{k};", r.0);
                     }
                 }
@@ -1047,7 +1047,7 @@ impl<'p> FnGen<'p> {
     fn found_init(&self) -> Result<String, BackendError> {
         let mut values = 0;
         for o in &self.after {
-            if self.operand_ty(o)? != Type::State {
+            if self.operand_ty(o)? != RegType::State {
                 values += 1;
             }
         }
@@ -1108,7 +1108,7 @@ impl<'p> FnGen<'p> {
                 ret(format!("Ok(Some({v}))"))
             }
             Some(Finish::Clause) => {
-                let types: Vec<Type> = self
+                let types: Vec<RegType> = self
                     .after
                     .clone()
                     .iter()
@@ -1117,7 +1117,7 @@ impl<'p> FnGen<'p> {
                 let args: String = types
                     .iter()
                     .zip(vals)
-                    .filter(|(t, _)| **t != Type::State)
+                    .filter(|(t, _)| **t != RegType::State)
                     .map(|(_, v)| format!(", {v}"))
                     .collect();
                 self.uses_cx = true;
@@ -1185,7 +1185,7 @@ impl<'p> FnGen<'p> {
                 let mut vals = Vec::new();
                 let mut pats = Vec::new();
                 for (i, o) in after.iter().enumerate() {
-                    if self.operand_ty(o)? == Type::State {
+                    if self.operand_ty(o)? == RegType::State {
                         self.uses_s = true;
                         vals.push("s".to_string());
                     } else {
@@ -1231,7 +1231,7 @@ impl<'p> FnGen<'p> {
                         CmpOp::Ne => format!("{l} == {r}"),
                         _ => format!("!{helper}({l}, {r})"),
                     }
-                } else if lt == rt && lt != Type::State && !lt.is_numeric() {
+                } else if lt == rt && lt != RegType::State && !lt.is_numeric() {
                     match cmp {
                         CmpOp::Eq => format!("{l} != {r}"),
                         CmpOp::Ne => format!("{l} == {r}"),
@@ -1242,7 +1242,7 @@ impl<'p> FnGen<'p> {
                     }
                 } else {
                     // Values of the state (always equal) or of different types (never equal).
-                    let equal = lt == Type::State && rt == Type::State;
+                    let equal = lt == RegType::State && rt == RegType::State;
                     let holds = match cmp {
                         CmpOp::Eq => equal,
                         CmpOp::Ne => !equal,
@@ -1256,7 +1256,7 @@ impl<'p> FnGen<'p> {
                 s.push_str(&self.seq(rest, ctx, tail)?);
             }
             Op::Move { dst, src } => {
-                if self.ty(*dst)? != Type::State && self.is_read(*dst) {
+                if self.ty(*dst)? != RegType::State && self.is_read(*dst) {
                     let v = self.operand(src)?;
                     let _ = writeln!(s, "let r{} = {v};", dst.0);
                 }
@@ -1347,7 +1347,7 @@ impl<'p> FnGen<'p> {
                 outputs,
             } => {
                 let d = p.pred(*pred).ok_or_else(|| bad("a missing predicate"))?;
-                let in_types: Vec<Type> = d
+                let in_types: Vec<RegType> = d
                     .params
                     .iter()
                     .filter(|q| q.mode == PredMode::In)
@@ -1356,7 +1356,7 @@ impl<'p> FnGen<'p> {
                 let rendered: Vec<String> =
                     inputs.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
                 let a = call_args(p, in_types.into_iter(), rendered.into_iter());
-                let mut out_types: Vec<Type> = d
+                let mut out_types: Vec<RegType> = d
                     .params
                     .iter()
                     .filter(|q| q.mode == PredMode::Out)
