@@ -29,7 +29,9 @@
 //! assert!(text.contains("write `-1.51 rad` or `-86.5 deg`"));
 //! ```
 
+pub mod backend;
 pub mod bias;
+pub mod build_api;
 pub mod codes;
 pub mod depth;
 pub mod diagnostics;
@@ -52,6 +54,7 @@ pub mod types;
 pub use diagnostics::{
     render, visible_text, Diagnostic, Label, MessageFormat, Severity, SourceFiles,
 };
+pub use build_api::Build;
 pub use load::{FileLoader, FsLoader, MemoryLoader};
 
 use std::path::PathBuf;
