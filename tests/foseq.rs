@@ -18,9 +18,14 @@ fn learns_the_paper_rules_from_goto_sequences() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "trp learn failed: {stderr}");
     insta::assert_snapshot!(String::from_utf8_lossy(&run.stdout), @r"
-    R1 -> orient(turn_left) wander(go_fwd)
-    R2 -> orient(turn_right) wander(go_fwd)
-    S -> R1 wander(turn_left) wander(go_fwd) R2 R1 R2 wander(turn_right) wander(go_fwd) in_goal(nil)
+    grammar task {
+        R1 -> orient(turn_left) wander(go_fwd).
+        R2 -> orient(turn_right) wander(go_fwd).
+        S ->
+            R1 wander(turn_left) wander(go_fwd) R2 R1 R2 wander(turn_right) wander(go_fwd) in_goal(nil).
+        S -> wander(turn_right) wander(go_fwd) R1 wander(turn_left) R1 in_goal(nil).
+        S -> R2 wander(turn_left) wander(go_fwd) R2 in_goal(nil).
+    }
     ");
     let summary = stderr.replace(&file, "goto.txt");
     insta::assert_snapshot!(summary, @r"
@@ -30,6 +35,7 @@ fn learns_the_paper_rules_from_goto_sequences() {
       line 6: 7 items, 1 rule(s), size 7, eval 0.879 of 3
     kept the best 3: line 4, line 6, line 5
     grammar: 2 rule(s), eval 1.687 of 3; covers at least half of 3 of 3 sequences
+    written: 2 rule(s) some parse uses (0 unused dropped), 3 start rule(s)
     ");
     let again = trp(&["learn", "--sequences", &file]);
     assert_eq!(run.stdout, again.stdout, "same input, same grammar");
@@ -49,10 +55,23 @@ fn writes_the_grammar_to_a_file() {
     );
     assert!(run.stdout.is_empty());
     let text = std::fs::read_to_string(out).expect("grammar written");
-    assert!(text.starts_with("R1 -> "), "{text}");
+    assert!(text.starts_with("grammar task {\n    R1 -> "), "{text}");
+    assert!(text.contains("\n    S -> "), "{text}");
+    // The block checks against the TRPs it names: examples/nav's orient and wander.
+    for f in ["orient.trp", "wander.trp"] {
+        std::fs::copy(root().join("examples/nav").join(f), dir.path().join(f)).expect("copy");
+    }
+    let program = dir.path().join("task.trp");
+    std::fs::write(
+        &program,
+        format!("use orient::orient;\nuse wander::wander;\n\n{text}"),
+    )
+    .expect("write program");
+    let check = trp(&["check", program.to_str().expect("utf-8 temp path")]);
     assert!(
-        text.lines().last().is_some_and(|l| l.starts_with("S -> ")),
-        "{text}"
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
     );
 }
 
@@ -166,7 +185,10 @@ fn goto_demonstrations_become_sequences_and_a_grammar() {
     let g = trp(&["learn", "--sequences", seq_s]);
     assert!(g.status.success(), "{}", String::from_utf8_lossy(&g.stderr));
     let grammar = String::from_utf8_lossy(&g.stdout);
-    assert!(grammar.starts_with("R1 -> "), "{grammar}");
+    assert!(
+        grammar.starts_with("grammar task {\n    R1 -> "),
+        "{grammar}"
+    );
     // Deterministic from recording to grammar.
     let again = trp(&args);
     assert!(again.status.success());

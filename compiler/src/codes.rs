@@ -49,6 +49,13 @@ pub const HEAD_EXPRESSION: &str = "E0132";
 pub const TOO_DEEP: &str = "E0133";
 pub const UNKNOWN_SETTING: &str = "E0134";
 pub const BAD_SETTING: &str = "E0135";
+pub const GRAMMAR_UNKNOWN_TRP: &str = "E0140";
+pub const GRAMMAR_BAD_ACTION: &str = "E0141";
+pub const GRAMMAR_UNDEFINED: &str = "E0142";
+pub const GRAMMAR_UNREACHABLE: &str = "E0143";
+pub const GRAMMAR_NO_START: &str = "E0144";
+pub const GRAMMAR_DUPLICATE_RULE: &str = "E0145";
+pub const GRAMMAR_RECURSIVE: &str = "E0146";
 /// Re-exported from the grammar so the loader can use it for unreadable imports.
 pub const INVALID_UTF8: &str = trp_grammar::error::INVALID_UTF8;
 
@@ -239,6 +246,41 @@ pub const CODES: &[CodeInfo] = &[
         code: BAD_SETTING,
         title: "bad value for a learning setting",
         explanation: "A setting of a `learn` block has a value of the wrong kind or out of its range, or is set twice. `noise` and `minacc` take a number from 0 to 1; `minpos`, `clauselength`, `nodes` and `i` take a whole number within their range; `recall` a whole number or `all`; `evalfn` one of `coverage`, `compression`, `laplace`. None takes a unit.\n\n```trp\nlearn wander {\n    head wander(+State) -> #Action;\n    set noise = -5, minpos = abc, clauselength = 1e308;   // three errors\n}\n```\n\nFix: `set noise = 0.05, minpos = 5, clauselength = 4;`",
+    },
+    CodeInfo {
+        code: GRAMMAR_UNKNOWN_TRP,
+        title: "grammar terminal names no TRP",
+        explanation: "A terminal `trp(action)` of a `grammar` block names the TRP that explains a demonstration step; that name must be a TRP in scope (defined in the module or imported). `in_goal(nil)` is the one reserved terminal. `unexplained(a)`, which `trp learn --traces` writes for a step no basic TRP explained, is not a TRP either.\n\n```trp\nuse orient::orient;\n\ngrammar goto {\n    S -> orient(turn_left) wandr(go_fwd) in_goal(nil).   // error: no TRP `wandr`\n}\n```\n\nFix: correct the name and import the TRP:\n\n```trp\nuse orient::orient;\nuse wander::wander;\n\ngrammar goto {\n    S -> orient(turn_left) wander(go_fwd) in_goal(nil).\n}\n```",
+    },
+    CodeInfo {
+        code: GRAMMAR_BAD_ACTION,
+        title: "grammar terminal with an action its TRP cannot output",
+        explanation: "In a terminal `trp(action)`, the action must be one the TRP can output: the action of one of its rules, an action of a TRP it delegates to, or `nil` when it has a goal rule. A TRP with no rules yet (still to be learned) may output any primitive action. The reserved goal terminal is exactly `in_goal(nil)`.\n\n```trp\ntrp wander(S: State) -> Action {\n    turn_left :- front_zone(S) = obstacle.\n    go_fwd.\n}\n\ngrammar goto {\n    S -> wander(turn_right) in_goal(nil).   // error: wander never turns right\n}\n```\n\nFix: name the TRP that gives the action, or the action the TRP gives: `S -> wander(turn_left) in_goal(nil).`",
+    },
+    CodeInfo {
+        code: GRAMMAR_UNDEFINED,
+        title: "grammar non-terminal without a rule",
+        explanation: "An upper-case name in a grammar rule's body is a non-terminal and needs a rule `NAME -> ... .` in the same `grammar` block.\n\n```trp\ngrammar goto {\n    S -> R1 R2 in_goal(nil).   // error: no rule for R2\n    R1 -> orient(turn_left) wander(go_fwd).\n}\n```\n\nFix: add the rule, or correct the name:\n\n```trp\ngrammar goto {\n    S -> R1 R2 in_goal(nil).\n    R1 -> orient(turn_left) wander(go_fwd).\n    R2 -> orient(turn_right) wander(go_fwd).\n}\n```",
+    },
+    CodeInfo {
+        code: GRAMMAR_UNREACHABLE,
+        title: "grammar rule unreachable from S",
+        explanation: "Every rule of a grammar must be used in some derivation from the start symbol `S`; a rule no derivation uses says nothing about the demonstrations.\n\n```trp\ngrammar goto {\n    S -> R1 R1 in_goal(nil).\n    R1 -> orient(turn_left) wander(go_fwd).\n    R2 -> orient(turn_right) wander(go_fwd).   // error: nothing uses R2\n}\n```\n\nFix: use the rule where it belongs (`S -> R1 R2 in_goal(nil).`) or delete it.",
+    },
+    CodeInfo {
+        code: GRAMMAR_NO_START,
+        title: "grammar without a start rule",
+        explanation: "The start symbol of every grammar is `S`: a `grammar` block with rules needs at least one rule `S -> ... .` (one per demonstration the grammar derives), from which the other rules are reached.\n\n```trp\ngrammar goto {\n    Start -> R1 in_goal(nil).   // error: the start symbol is `S`\n    R1 -> orient(turn_left) wander(go_fwd).\n}\n```\n\nFix: `S -> R1 in_goal(nil).`",
+    },
+    CodeInfo {
+        code: GRAMMAR_DUPLICATE_RULE,
+        title: "grammar non-terminal defined twice",
+        explanation: "Each non-terminal of a FOSeq grammar but the start symbol has exactly one rule: it stands for one string of terms (alternatives are separate rules with their own names). `S` may have several rules, one per demonstration the grammar derives.\n\n```trp\ngrammar goto {\n    S -> R1 in_goal(nil).\n    R1 -> orient(turn_left) wander(go_fwd).\n    R1 -> orient(turn_right) wander(go_fwd).   // error: R1 again\n}\n```\n\nFix: rename one rule (`R2 -> ...`) and use it where it applies.",
+    },
+    CodeInfo {
+        code: GRAMMAR_RECURSIVE,
+        title: "grammar non-terminal derives itself",
+        explanation: "A rule may not reach its own non-terminal, directly or through other rules: FOSeq grammars describe finite sequences, and each non-terminal derives one string of terms.\n\n```trp\ngrammar goto {\n    S -> R1 in_goal(nil).\n    R1 -> orient(turn_left) R1.   // error: R1 inside R1\n}\n```\n\nFix: write the repetition out (`S -> R1 R1 in_goal(nil).`) with a non-recursive `R1`.",
     },
     CodeInfo {
         code: SHADOWED_RULE,

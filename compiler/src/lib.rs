@@ -7,6 +7,7 @@
 //! The pipeline, one module per step: [`load`] (files and `use`) → [`symbols`] (definitions,
 //! scopes, imports, signatures) → [`types`] (names, arity, types, units in bodies) → [`modes`]
 //! (binding order) → [`hierarchy`] (TRP cycles, recursion) → [`learn`] (learning bias) →
+//! [`grammar_check`] (`grammar` blocks) →
 //! [`lints`] (warnings) → [`lower`] (IR, only without errors) → [`depth`] (nesting within
 //! the interpreter's limit). The core is pure: all reading
 //! goes through a [`FileLoader`], so [`compile_source`] with a [`MemoryLoader`] does no I/O.
@@ -33,6 +34,7 @@ pub mod bias;
 pub mod codes;
 pub mod depth;
 pub mod diagnostics;
+pub mod grammar_check;
 mod graph;
 pub mod hierarchy;
 pub mod interp;
@@ -155,6 +157,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     modes::check(&loaded, &symbols, &res, &mut diagnostics);
     hierarchy::check(&loaded, &symbols, &res, &mut diagnostics);
     let biases = learn::check(&loaded, &symbols, &mut res, &mut diagnostics);
+    grammar_check::check(&loaded, &symbols, &mut res, &mut diagnostics);
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
     // Lints in a file with errors would mostly repeat them in other words.
     let broken_files: std::collections::HashSet<usize> = diagnostics

@@ -19,8 +19,8 @@ use crate::symbols::{DefId, Symbols, Type};
 use crate::types::{Res, Resolutions};
 use std::sync::OnceLock;
 use trp_grammar::ast::{
-    ActionRef, ItemKind, LearnEntryKind, Literal, Module, PredBody, Span, Term, TrpRuleKind,
-    UseNames,
+    ActionRef, GrammarSymbol, ItemKind, LearnEntryKind, Literal, Module, PredBody, Span, Term,
+    TrpRuleKind, UseNames,
 };
 
 /// A node of a checked tree: its module and its index in the module's preorder walk.
@@ -284,6 +284,25 @@ fn number(module: &Module) -> Vec<Node> {
                             for s in settings {
                                 n.push(NodeKind::Name, s.name.span, Some(entry));
                                 n.term(&s.value, entry);
+                            }
+                        }
+                    }
+                }
+            }
+            ItemKind::Grammar(g) => {
+                n.push(NodeKind::Name, g.name.span, Some(at));
+                for r in &g.rules {
+                    let rule = n.push(NodeKind::Rule, r.span, Some(at));
+                    n.push(NodeKind::Name, r.head.span, Some(rule));
+                    for s in &r.body {
+                        match s {
+                            GrammarSymbol::NonTerminal(name) => {
+                                n.push(NodeKind::Name, name.span, Some(rule));
+                            }
+                            GrammarSymbol::Terminal { trp, action, span } => {
+                                let t = n.push(NodeKind::Term, *span, Some(rule));
+                                n.push(NodeKind::Name, trp.span, Some(t));
+                                n.push(NodeKind::Name, action.span, Some(t));
                             }
                         }
                     }

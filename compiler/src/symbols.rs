@@ -388,7 +388,7 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                 ),
                 ItemKind::Concept(c) => (&c.name, DefKind::Concept),
                 ItemKind::Trp(t) => (&t.name, DefKind::Trp),
-                ItemKind::Use(_) | ItemKind::Learn(_) => continue,
+                ItemKind::Use(_) | ItemKind::Learn(_) | ItemKind::Grammar(_) => continue,
             };
             if name.name.is_empty() {
                 continue;

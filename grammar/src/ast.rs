@@ -86,6 +86,7 @@ pub enum ItemKind {
     Concept(ConceptDecl),
     Trp(TrpDecl),
     Learn(LearnDecl),
+    Grammar(GrammarDecl),
 }
 
 /// `use nav::{State, closest_obst};`, `use wander::wander;` or `use nav::*;`.
@@ -295,6 +296,52 @@ pub struct Setting {
     pub name: Ident,
     pub value: Term,
     pub span: Span,
+}
+
+/// `grammar goto { R1 -> orient(turn_left) wander(go_fwd). S -> R1 R1 in_goal(nil). }`: a
+/// FOSeq grammar over the terms `trp(action)` of demonstrations (Sec. VI of the paper). The
+/// start symbol is `S`; non-terminals are upper-case names, terminals name a TRP and an action
+/// it outputs (`in_goal(nil)` marks the task's goal).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrammarDecl {
+    /// The task the grammar describes (the hierarchical TRP learned from it, say `goto`).
+    pub name: Ident,
+    pub rules: Vec<GrammarRule>,
+    pub trailing_comments: Vec<Comment>,
+}
+
+/// `R1 -> orient(turn_left) wander(go_fwd).`
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrammarRule {
+    pub docs: Docs,
+    pub comments: Vec<Comment>,
+    /// The non-terminal defined (`S`, `R1`).
+    pub head: Ident,
+    /// At least one symbol.
+    pub body: Vec<GrammarSymbol>,
+    pub span: Span,
+}
+
+/// One symbol of a grammar rule's body.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GrammarSymbol {
+    /// `R1`: a non-terminal, defined by a rule of the same grammar.
+    NonTerminal(Ident),
+    /// `orient(turn_left)`: the TRP `trp` giving `action`.
+    Terminal {
+        trp: Ident,
+        action: Ident,
+        span: Span,
+    },
+}
+
+impl GrammarSymbol {
+    pub fn span(&self) -> Span {
+        match self {
+            GrammarSymbol::NonTerminal(id) => id.span,
+            GrammarSymbol::Terminal { span, .. } => *span,
+        }
+    }
 }
 
 /// One literal of a condition (a conjunction, comma-separated).

@@ -490,6 +490,52 @@ pub fn learn(target: &str, entries: Vec<LearnEntryKind>) -> BuildResult<Item> {
     })))
 }
 
+/// `grammar name { rules }`; make the rules with [`grammar_rule`].
+pub fn grammar(name: &str, rules: Vec<GrammarRule>) -> BuildResult<Item> {
+    Ok(item(ItemKind::Grammar(GrammarDecl {
+        name: lower("grammar name", name)?,
+        rules,
+        trailing_comments: Vec::new(),
+    })))
+}
+
+/// `head -> body.`: a rule of a `grammar` block (the body not empty).
+pub fn grammar_rule(head: &str, body: Vec<GrammarSymbol>) -> BuildResult<GrammarRule> {
+    let head = checked("non-terminal", head, Spelling::Upper)?;
+    if body.is_empty() {
+        return Err(error(
+            "grammar rule",
+            &format!("{} -> .", head.name),
+            "it needs at least one symbol",
+        ));
+    }
+    Ok(GrammarRule {
+        docs: Vec::new(),
+        comments: Vec::new(),
+        head,
+        body,
+        span: Span::default(),
+    })
+}
+
+/// `R1`: a non-terminal of a grammar.
+pub fn non_terminal(name: &str) -> BuildResult<GrammarSymbol> {
+    Ok(GrammarSymbol::NonTerminal(checked(
+        "non-terminal",
+        name,
+        Spelling::Upper,
+    )?))
+}
+
+/// `orient(turn_left)`: the TRP `trp` giving `action`.
+pub fn terminal(trp: &str, action: &str) -> BuildResult<GrammarSymbol> {
+    Ok(GrammarSymbol::Terminal {
+        trp: lower("TRP name", trp)?,
+        action: lower("action name", action)?,
+        span: Span::default(),
+    })
+}
+
 fn mode_decl(
     name: &str,
     args: &[(Mode, &str)],

@@ -191,6 +191,17 @@ fn attach_inside_item(
                 .collect(),
             &mut l.trailing_comments,
         ),
+        ItemKind::Grammar(g) => (
+            g.rules
+                .iter_mut()
+                .map(|r| Slot {
+                    span: r.span,
+                    docs: Some(&mut r.docs),
+                    comments: &mut r.comments,
+                })
+                .collect(),
+            &mut g.trailing_comments,
+        ),
         ItemKind::Use(_) => (Vec::new(), &mut item.comments),
     };
     for c in body {

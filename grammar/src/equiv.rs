@@ -517,6 +517,18 @@ structural!(LearnEntry {
     kind: node,
     span: span
 });
+structural!(GrammarDecl {
+    name: node,
+    rules: node,
+    trailing_comments: trivia
+});
+structural!(GrammarRule {
+    docs: trivia,
+    comments: trivia,
+    head: node,
+    body: node,
+    span: span
+});
 structural!(ModeDecl {
     name: node,
     args: node,
@@ -556,6 +568,7 @@ impl Structural for ItemKind {
             ItemKind::Concept(a) => matches!(other, ItemKind::Concept(b) if a.eq_in(b, cx)),
             ItemKind::Trp(a) => matches!(other, ItemKind::Trp(b) if a.eq_in(b, cx)),
             ItemKind::Learn(a) => matches!(other, ItemKind::Learn(b) if a.eq_in(b, cx)),
+            ItemKind::Grammar(a) => matches!(other, ItemKind::Grammar(b) if a.eq_in(b, cx)),
         }
     }
     fn hash_in<H: Hasher>(&self, state: &mut H, cx: &mut HashCx) {
@@ -567,6 +580,7 @@ impl Structural for ItemKind {
             ItemKind::Concept(a) => a.hash_in(state, cx),
             ItemKind::Trp(a) => a.hash_in(state, cx),
             ItemKind::Learn(a) => a.hash_in(state, cx),
+            ItemKind::Grammar(a) => a.hash_in(state, cx),
         }
     }
     fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
@@ -577,6 +591,7 @@ impl Structural for ItemKind {
             ItemKind::Concept(a) => a.walk_mut(visit),
             ItemKind::Trp(a) => a.walk_mut(visit),
             ItemKind::Learn(a) => a.walk_mut(visit),
+            ItemKind::Grammar(a) => a.walk_mut(visit),
         }
     }
 }
@@ -683,6 +698,47 @@ impl Structural for TrpRuleKind {
             TrpRuleKind::Action { action, condition } => {
                 action.walk_mut(visit);
                 condition.walk_mut(visit);
+            }
+        }
+    }
+}
+
+impl Structural for GrammarSymbol {
+    fn eq_in(&self, other: &Self, cx: &mut EqCx) -> bool {
+        match self {
+            GrammarSymbol::NonTerminal(a) => {
+                matches!(other, GrammarSymbol::NonTerminal(b) if a.eq_in(b, cx))
+            }
+            GrammarSymbol::Terminal { trp, action, span } => {
+                let GrammarSymbol::Terminal {
+                    trp: t2,
+                    action: a2,
+                    span: s2,
+                } = other
+                else {
+                    return false;
+                };
+                field_eq!(span, span, s2, cx) && trp.eq_in(t2, cx) && action.eq_in(a2, cx)
+            }
+        }
+    }
+    fn hash_in<H: Hasher>(&self, state: &mut H, cx: &mut HashCx) {
+        std::mem::discriminant(self).hash(state);
+        match self {
+            GrammarSymbol::NonTerminal(a) => a.hash_in(state, cx),
+            GrammarSymbol::Terminal { trp, action, .. } => {
+                trp.hash_in(state, cx);
+                action.hash_in(state, cx);
+            }
+        }
+    }
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
+        match self {
+            GrammarSymbol::NonTerminal(a) => a.walk_mut(visit),
+            GrammarSymbol::Terminal { trp, action, span } => {
+                trp.walk_mut(visit);
+                action.walk_mut(visit);
+                span.walk_mut(visit);
             }
         }
     }

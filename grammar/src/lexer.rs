@@ -71,6 +71,8 @@ pub enum Token<'s> {
     Goal,
     #[token("learn")]
     Learn,
+    #[token("grammar")]
+    Grammar,
     #[token("head")]
     Head,
     #[token("body")]

@@ -387,6 +387,7 @@ fn starts_item(token: &Token<'_>) -> bool {
             | Token::Concept
             | Token::Trp
             | Token::Learn
+            | Token::Grammar
     )
 }
 
@@ -451,6 +452,7 @@ fn is_keyword(token: &Token<'_>) -> bool {
             | Token::Trp
             | Token::Goal
             | Token::Learn
+            | Token::Grammar
             | Token::Head
             | Token::Body
             | Token::Compare

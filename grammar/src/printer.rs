@@ -77,6 +77,12 @@ pub fn print_trp_rule(r: &TrpRule) -> String {
     trp_rule(r)
 }
 
+/// One rule of a `grammar` block: `R1 -> orient(turn_left) wander(go_fwd).` A rule too wide
+/// for [`MAX_WIDTH`] is `R1 ->` then its symbols filled onto lines indented 8.
+pub fn print_grammar_rule(r: &GrammarRule) -> String {
+    grammar_rule(r)
+}
+
 /// One entry of a `learn` block: `head wander(+State) -> #Action;`
 pub fn print_learn_entry(e: &LearnEntry) -> String {
     learn_entry(&e.kind)
@@ -158,6 +164,12 @@ impl Print for ValueRule {
 impl Print for TrpRule {
     fn print(&self) -> String {
         print_trp_rule(self)
+    }
+}
+
+impl Print for GrammarRule {
+    fn print(&self) -> String {
+        print_grammar_rule(self)
     }
 }
 
@@ -316,6 +328,15 @@ fn write_item(out: &mut String, item: &Item) {
                 .collect();
             block(out, &header, &lines, &l.trailing_comments);
         }
+        ItemKind::Grammar(g) => {
+            let header = format!("grammar {}", g.name.name);
+            let lines: Vec<(String, &[String], &[Comment])> = g
+                .rules
+                .iter()
+                .map(|r| (grammar_rule(r), r.docs.as_slice(), r.comments.as_slice()))
+                .collect();
+            block(out, &header, &lines, &g.trailing_comments);
+        }
     }
 }
 
@@ -424,6 +445,39 @@ fn trp_rule(r: &TrpRule) -> String {
             rule(&head, condition)
         }
     }
+}
+
+fn grammar_symbol(s: &GrammarSymbol) -> String {
+    match s {
+        GrammarSymbol::NonTerminal(n) => n.name.clone(),
+        GrammarSymbol::Terminal { trp, action, .. } => format!("{}({})", trp.name, action.name),
+    }
+}
+
+/// `R1 -> a b.` on one line, or `R1 ->` then the symbols filled to [`MAX_WIDTH`], indented 8
+/// (a start rule holds a whole demonstration).
+fn grammar_rule(r: &GrammarRule) -> String {
+    let symbols: Vec<String> = r.body.iter().map(grammar_symbol).collect();
+    let one = format!("{} -> {}.", r.head.name, symbols.join(" "));
+    if INDENT.len() + one.len() <= MAX_WIDTH {
+        return one;
+    }
+    let mut s = format!("{} ->", r.head.name);
+    let mut width = MAX_WIDTH; // forces a new line before the first symbol
+    for (i, sym) in symbols.iter().enumerate() {
+        let end = usize::from(i + 1 == symbols.len());
+        if width + 1 + sym.len() + end > MAX_WIDTH {
+            s.push('\n');
+            s.push_str(BODY_INDENT);
+            width = BODY_INDENT.len() + sym.len();
+        } else {
+            s.push(' ');
+            width += 1 + sym.len();
+        }
+        s.push_str(sym);
+    }
+    s.push('.');
+    s
 }
 
 /// `head.` or `head :- body.`, broken one literal per line when too wide.

@@ -30,6 +30,7 @@ fn reference_example_parses() {
             ItemKind::Concept(_) => "concept",
             ItemKind::Trp(_) => "trp",
             ItemKind::Learn(_) => "learn",
+            ItemKind::Grammar(_) => "grammar",
         })
         .collect();
     assert_eq!(kinds, ["use", "enum", "concept", "trp", "learn"]);

@@ -15,7 +15,7 @@ use trp_grammar::{parse, print, Equivalence, Structural, VisitMut};
 
 const KEYWORDS: &[&str] = &[
     "use", "enum", "pred", "extern", "concept", "trp", "goal", "learn", "head", "body", "compare",
-    "set", "not",
+    "set", "not", "grammar",
 ];
 
 /// A built node; the generators only make valid names, so an error is the builder's.
@@ -357,6 +357,33 @@ fn learn_decl() -> impl Strategy<Value = Item> {
         })
 }
 
+fn grammar_decl() -> impl Strategy<Value = Item> {
+    let symbol = prop_oneof![
+        upper().prop_map(|n| ok(build::non_terminal(&n))),
+        (lower(), lower()).prop_map(|(t, a)| ok(build::terminal(&t, &a))),
+    ];
+    // Up to 40 symbols, so that some rules are wider than a line and get filled.
+    let rule = (
+        docs(),
+        comments(),
+        upper(),
+        prop::collection::vec(symbol, 1..40),
+    )
+        .prop_map(|(docs, comments, head, body)| {
+            let mut r = ok(build::grammar_rule(&head, body));
+            r.docs = docs;
+            r.comments = comment_nodes(comments);
+            r
+        });
+    (lower(), prop::collection::vec(rule, 0..4), comments()).prop_map(|(name, rules, trailing)| {
+        let mut item = ok(build::grammar(&name, rules));
+        if let ItemKind::Grammar(g) = &mut item.kind {
+            g.trailing_comments = comment_nodes(trailing);
+        }
+        item
+    })
+}
+
 fn item() -> impl Strategy<Value = Item> {
     let item = prop_oneof![
         use_decl(),
@@ -364,7 +391,8 @@ fn item() -> impl Strategy<Value = Item> {
         pred_decl(),
         concept_decl(),
         trp_decl(),
-        learn_decl()
+        learn_decl(),
+        grammar_decl()
     ];
     (docs(), comments(), item).prop_map(|(docs, comments, item)| {
         annotated(item, &docs, &comments, Item::with_docs, Item::with_comment)

@@ -57,6 +57,7 @@ fn outline(module: &Module) -> String {
             ItemKind::Concept(c) => format!("concept {} ({} rules)", c.name.name, c.rules.len()),
             ItemKind::Trp(t) => format!("trp {} ({} rules)", t.name.name, t.rules.len()),
             ItemKind::Learn(l) => format!("learn {} ({} entries)", l.target.name, l.entries.len()),
+            ItemKind::Grammar(g) => format!("grammar {} ({} rules)", g.name.name, g.rules.len()),
         };
         out.push_str(&line);
         out.push('\n');

@@ -1,7 +1,8 @@
 //! `trp learn --sequences FILE [-o OUT]`: FOSeq over a file of sequences, one a line of
 //! space-separated terms (`orient(turn_left) wander(go_fwd) ... in_goal(nil)`). Writes the
-//! generalised grammar (the text form of `trp_learn::foseq::text`); a summary of every
-//! sequence's grammar, the scores and the adaptations goes to stderr.
+//! generalised grammar as a `grammar` block (`trp_learn::foseq::text::grammar_block`, printed
+//! by the one printer); a summary of every sequence's grammar, the scores and the adaptations
+//! goes to stderr.
 //!
 //! `trp learn --traces TRACE... --from P.trp --use orient,wander --goal-of goto [-o OUT]`:
 //! the step before, the applicable TRPs (`trp_learn::foseq::applicable`): each high-level
@@ -18,7 +19,7 @@ use trp_compiler::interp::Interpreter;
 use trp_compiler::ir::RuleKind;
 use trp_compiler::MessageFormat;
 use trp_learn::foseq::applicable::{label, Candidate};
-use trp_learn::foseq::text::{read_line, SequenceError};
+use trp_learn::foseq::text::{grammar_block, read_line, SequenceError};
 use trp_learn::foseq::{learn, Adaptation, InduceOptions, LearnOptions, Symbols, Terminal};
 use trp_learn::input::{self, Line, LineReader};
 use trp_learn::trace::TraceReader;
@@ -67,6 +68,9 @@ pub struct SequenceArgs {
     /// Keep Re-Pair's nested pair rules instead of inlining single-use rules into flat n-grams.
     #[arg(long)]
     pub no_flatten: bool,
+    /// The name of the `grammar` block written (the task the sequences demonstrate).
+    #[arg(long, default_value = "task", value_name = "NAME")]
+    pub name: String,
 }
 
 pub fn run(args: SequenceArgs) -> anyhow::Result<ExitCode> {
@@ -109,9 +113,16 @@ pub fn run(args: SequenceArgs) -> anyhow::Result<ExitCode> {
         keep_best: usize::try_from(args.keep_best).unwrap_or(usize::MAX),
     };
     let learned = learn(&sequences, &options);
+    let block = match grammar_block(&args.name, &learned.grammar, &sequences, &symbols) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return Ok(ExitCode::from(1));
+        }
+    };
 
     let mut out = Output::create(&args.output)?;
-    write!(out, "{}", learned.grammar.display(&symbols))?;
+    out.write_all(trp_grammar::print(&trp_grammar::build::module(vec![block.item])).as_bytes())?;
     out.commit()?;
 
     let m = sequences.len();
@@ -168,6 +179,12 @@ pub fn run(args: SequenceArgs) -> anyhow::Result<ExitCode> {
         "grammar: {} rule(s), eval {:.3} of {m}; covers at least half of {most} of {m} sequences",
         learned.grammar.rules().len(),
         learned.score
+    );
+    eprintln!(
+        "written: {} rule(s) some parse uses ({} unused dropped), {} start rule(s)",
+        learned.grammar.rules().len() - block.dropped_rules,
+        block.dropped_rules,
+        block.starts
     );
     Ok(ExitCode::SUCCESS)
 }

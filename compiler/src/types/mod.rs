@@ -227,7 +227,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
                     }
                 }
             }
-            ItemKind::Enum(_) | ItemKind::Use(_) | ItemKind::Learn(_) => {}
+            ItemKind::Enum(_) | ItemKind::Use(_) | ItemKind::Learn(_) | ItemKind::Grammar(_) => {}
         }
     }
     res

@@ -13,8 +13,8 @@
 //!   dynamic program over a trie of rule yields) and `eval(G) = Σ_j c_j / (c_j + f_j)`.
 //! * [`generalise`]: scoring every grammar on every sequence, keeping the best `b`, and
 //!   adapting the best one (modify a rule, add a rule) while its score improves.
-//! * [`text`]: reading sequences (one a line, space-separated terms) and writing grammars in
-//!   the text form `R1 -> a b` / `S -> ...`.
+//! * [`text`]: reading sequences (one a line, space-separated terms) and writing grammars as
+//!   `grammar` blocks of the language (or the bare text `R1 -> a b` / `S -> ...`).
 //!
 //! Terms are interned once ([`Symbols`]) so that grammars of different sequences share
 //! terminals and can be compared.

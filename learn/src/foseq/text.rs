@@ -5,11 +5,16 @@
 //! arguments (`orient(turn_left)`, `f(a,b)`), names being `[A-Za-z_][A-Za-z0-9_]*`; the
 //! paper's `State` argument is left out, as in `trp`'s traces.
 //!
-//! Output: one rule a line, `R1 -> orient(turn_left) wander(go_fwd)`, then the start sequence
-//! `S -> ...`. This is the text form until the language has a `grammar` block.
+//! Output: a `grammar` block of the language ([`grammar_block`], printed by the one printer):
+//! the rules some demonstration's parse uses, `R1 -> orient(turn_left) wander(go_fwd).`, then
+//! one start rule `S -> ...` per distinct parse of a demonstration. [`Display`] is the bare
+//! text form (`R1 -> a b` / `S -> ...`) for messages and tests.
 
-use super::{Grammar, Sym, Symbols, Terminal};
+use super::parse::Matcher;
+use super::{Grammar, Piece, Sym, Symbols, Terminal};
 use std::fmt;
+use trp_grammar::ast::{GrammarSymbol, Item};
+use trp_grammar::build;
 
 /// A bad term in the input, with its 1-based line and column.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -184,4 +189,122 @@ impl fmt::Display for Display<'_> {
         }
         self.line(f, "S", self.grammar.start())
     }
+}
+
+/// Why a grammar cannot be written as a `grammar` block.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BlockError {
+    /// A term that is not `trp(action)` (two lower-case names).
+    #[error("term `{term}` is not a terminal `trp(action)` of a grammar block")]
+    NotATerminal {
+        /// The term.
+        term: String,
+    },
+    /// The block's name is not a lower-case name.
+    #[error("{0}")]
+    Name(String),
+}
+
+/// A grammar as it is written in a `.trp` file (see [`grammar_block`]), and what was left out.
+#[derive(Debug, Clone)]
+pub struct Block {
+    /// The `grammar` item.
+    pub item: Item,
+    /// Rules of the grammar no demonstration's parse uses (dropped; they change no score).
+    pub dropped_rules: usize,
+    /// How many start rules (distinct parses of the demonstrations).
+    pub starts: usize,
+}
+
+/// `grammar name { ... }`: the rules of `grammar` that a parse of some sequence uses
+/// (directly or inside another used rule), renumbered `R1..` in their order, and one rule `S`
+/// per distinct parse of `sequences` with those rules, in sequence order (items no rule
+/// covers stay terminals). So the block derives every demonstration exactly and every rule
+/// in it is reachable from `S`. Dropping an unused rule changes no parse: the parse is of
+/// maximum coverage and did not use it.
+pub fn grammar_block(
+    name: &str,
+    grammar: &Grammar,
+    sequences: &[Vec<Terminal>],
+    symbols: &Symbols,
+) -> Result<Block, BlockError> {
+    let rules_only = Grammar::from_parts(grammar.rules().to_vec(), Vec::new());
+    let m = Matcher::new(&rules_only);
+    let mut starts: Vec<Vec<Sym>> = Vec::new();
+    for seq in sequences {
+        let start: Vec<Sym> = m
+            .parse(seq)
+            .pieces
+            .iter()
+            .map(|p| match *p {
+                Piece::Rule { rule, .. } => Sym::N(rule),
+                Piece::Item { at } => Sym::T(seq[at]),
+            })
+            .collect();
+        if !start.is_empty() && !starts.contains(&start) {
+            starts.push(start);
+        }
+    }
+    // Used rules: those in a start, then (rules refer only to earlier ones) their bodies'.
+    let k = grammar.rules().len();
+    let mut used = vec![false; k];
+    for s in starts.iter().flatten() {
+        if let Sym::N(r) = *s {
+            used[r as usize] = true;
+        }
+    }
+    for r in (0..k).rev() {
+        if used[r] {
+            for s in &grammar.rules()[r] {
+                if let Sym::N(q) = *s {
+                    used[q as usize] = true;
+                }
+            }
+        }
+    }
+    let mut number = vec![0usize; k];
+    let mut next = 0;
+    for r in 0..k {
+        if used[r] {
+            next += 1;
+            number[r] = next;
+        }
+    }
+    let symbol = |s: Sym| -> Result<GrammarSymbol, BlockError> {
+        match s {
+            Sym::N(r) => build::non_terminal(&format!("R{}", number[r as usize]))
+                .map_err(|e| BlockError::Name(e.to_string())),
+            Sym::T(t) => terminal(symbols.name(t)),
+        }
+    };
+    let mut rules = Vec::new();
+    for (r, body) in grammar.rules().iter().enumerate() {
+        if used[r] {
+            let body = body.iter().map(|&s| symbol(s)).collect::<Result<_, _>>()?;
+            rules.push(
+                build::grammar_rule(&format!("R{}", number[r]), body)
+                    .map_err(|e| BlockError::Name(e.to_string()))?,
+            );
+        }
+    }
+    for start in &starts {
+        let body = start.iter().map(|&s| symbol(s)).collect::<Result<_, _>>()?;
+        rules.push(build::grammar_rule("S", body).map_err(|e| BlockError::Name(e.to_string()))?);
+    }
+    let item = build::grammar(name, rules).map_err(|e| BlockError::Name(e.to_string()))?;
+    Ok(Block {
+        item,
+        dropped_rules: k - next,
+        starts: starts.len(),
+    })
+}
+
+/// `orient(turn_left)` as a grammar terminal.
+fn terminal(term: &str) -> Result<GrammarSymbol, BlockError> {
+    let bad = || BlockError::NotATerminal {
+        term: shorten(term),
+    };
+    let (trp, rest) = term.split_once('(').ok_or_else(bad)?;
+    let action = rest.strip_suffix(')').ok_or_else(bad)?;
+    build::terminal(trp, action).map_err(|_| bad())
 }
