@@ -9,6 +9,9 @@
 //! the example counts and the training first-match accuracy; each rule's doc its coverage.
 
 use super::learn_sequences;
+
+#[path = "learn_hierarchy.rs"]
+mod hierarchy;
 use crate::output::{self, Output};
 use anyhow::Context as _;
 use sha2::{Digest, Sha256};
@@ -23,7 +26,7 @@ use trp_learn::ilp::{self, bias, emit, Example, Problem, TargetKind, Value};
 use trp_learn::source::{self, Format};
 
 /// The first line of a learned item's doc section; a re-run replaces from here on.
-const LEARNED_MARK: &str = "Learned by `trp learn` from ";
+pub(crate) const LEARNED_MARK: &str = "Learned by `trp learn` from ";
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -61,15 +64,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// What the ILP learner was asked for.
-struct Learn {
-    program: PathBuf,
-    target: Option<String>,
-    examples: Vec<PathBuf>,
-    output: Option<PathBuf>,
+pub(crate) struct Learn {
+    pub(crate) program: PathBuf,
+    pub(crate) target: Option<String>,
+    pub(crate) examples: Vec<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
 }
 
 /// An error in an input, already naming its place.
-fn fail(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
+pub(crate) fn fail(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     eprintln!("error: {message}");
     Ok(ExitCode::from(1))
 }
@@ -136,6 +139,9 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
             })
         }
     };
+    if let Some(h) = hierarchy::detect(&parsed.module, &problem) {
+        return hierarchy::run(&args, &file, &parsed.module, problem, h);
+    }
     let mut sources = Vec::new();
     for path in &args.examples {
         let before = problem.examples.len();
@@ -229,7 +235,7 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-struct Bar(indicatif::ProgressBar);
+pub(crate) struct Bar(pub(crate) indicatif::ProgressBar);
 
 impl ilp::Progress for Bar {
     fn facts(&self, done: usize, _total: usize) {

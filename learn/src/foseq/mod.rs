@@ -13,6 +13,8 @@
 //!   dynamic program over a trie of rule yields) and `eval(G) = Σ_j c_j / (c_j + f_j)`.
 //! * [`generalise`]: scoring every grammar on every sequence, keeping the best `b`, and
 //!   adapting the best one (modify a rule, add a rule) while its score improves.
+//! * [`hierarchy`]: demonstrations of a task to a hierarchical TRP: labelling, the grammar,
+//!   and the ILP learner on the segmentation, with the basic TRPs' outputs as background.
 //! * [`text`]: reading sequences (one a line, space-separated terms) and writing grammars as
 //!   `grammar` blocks of the language (or the bare text `R1 -> a b` / `S -> ...`).
 //!
@@ -21,6 +23,7 @@
 
 pub mod applicable;
 pub mod generalise;
+pub mod hierarchy;
 pub mod induce;
 pub mod parse;
 pub mod text;

@@ -173,6 +173,12 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
         .collect()
 }
 
+/// A learned rule's condition as literals (for learners that name the rule's action
+/// themselves, as the hierarchy learner in `foseq::hierarchy` does).
+pub fn rule_body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal> {
+    body(learned, rule, program)
+}
+
 /// The per-rule doc line: first-match coverage.
 fn rule_doc(rule: &LearnedRule) -> String {
     format!(
