@@ -115,6 +115,17 @@ impl Renames {
                     }
                 }
             }
+            ItemKind::Grammar(g) => {
+                // A terminal names a TRP and one of its actions: both follow their renames.
+                for rule in &mut g.rules {
+                    for sym in &mut rule.body {
+                        if let GrammarSymbol::Terminal { trp, action, .. } = sym {
+                            self.callable(trp);
+                            self.variant(action);
+                        }
+                    }
+                }
+            }
             ItemKind::Learn(l) => {
                 self.callable(&mut l.target);
                 for e in &mut l.entries {
@@ -234,7 +245,7 @@ pub fn canonical_item(item: &Item) -> Item {
     let mut out = item.clone();
     let none = HashMap::new();
     match &mut out.kind {
-        ItemKind::Use(_) | ItemKind::Enum(_) | ItemKind::Learn(_) => {}
+        ItemKind::Use(_) | ItemKind::Enum(_) | ItemKind::Learn(_) | ItemKind::Grammar(_) => {}
         ItemKind::Pred(p) => {
             let params = param_names(&p.params);
             rename_params(&mut p.params, &params);

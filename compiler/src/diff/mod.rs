@@ -80,6 +80,7 @@ pub enum ItemKindName {
     Concept,
     Trp,
     Learn,
+    Grammar,
 }
 
 impl ItemKindName {
@@ -91,6 +92,7 @@ impl ItemKindName {
             ItemKindName::Concept => "concept",
             ItemKindName::Trp => "trp",
             ItemKindName::Learn => "learn",
+            ItemKindName::Grammar => "grammar",
         }
     }
 }
@@ -267,6 +269,7 @@ fn kind_of(item: &Item) -> ItemKindName {
         ItemKind::Concept(_) => ItemKindName::Concept,
         ItemKind::Trp(_) => ItemKindName::Trp,
         ItemKind::Learn(_) => ItemKindName::Learn,
+        ItemKind::Grammar(_) => ItemKindName::Grammar,
     }
 }
 
@@ -278,6 +281,7 @@ fn name_of(item: &Item) -> String {
         ItemKind::Concept(c) => c.name.name.clone(),
         ItemKind::Trp(t) => t.name.name.clone(),
         ItemKind::Learn(l) => l.target.name.clone(),
+        ItemKind::Grammar(g) => g.name.name.clone(),
     }
 }
 
