@@ -170,7 +170,7 @@ impl Counts {
                     .help(format!(
                         "if no other literal needs it, write `_` or `_{name}`"
                     ))
-                    .fix(file, span, format!("_{name}")),
+                    .fix(file, span, underscored(name)),
                 );
             }
         }
@@ -704,6 +704,15 @@ fn unused_imports(
                 .at(module.file, imp.span, "unused import")
                 .help("remove it from the `use`"),
         );
+    }
+}
+
+/// `_Name`, the fix for a singleton `Name`, as the printer writes the variable.
+fn underscored(name: &str) -> String {
+    match trp_grammar::build::var(&format!("_{name}")) {
+        Ok(v) => trp_grammar::print_term(&v),
+        // Not reachable for a variable the parser read; keep the plain spelling.
+        Err(_) => format!("_{name}"),
     }
 }
 

@@ -9,6 +9,9 @@
 //! the example counts and the training first-match accuracy; each rule's doc its coverage.
 
 use super::learn_sequences;
+
+#[path = "learn_hierarchy.rs"]
+mod hierarchy;
 use crate::output::{self, Output};
 use anyhow::Context as _;
 use sha2::{Digest, Sha256};
@@ -23,7 +26,7 @@ use trp_learn::ilp::{self, bias, emit, Example, Problem, TargetKind, Value};
 use trp_learn::source::{self, Format};
 
 /// The first line of a learned item's doc section; a re-run replaces from here on.
-const LEARNED_MARK: &str = "Learned by `trp learn` from ";
+pub(crate) const LEARNED_MARK: &str = "Learned by `trp learn` from ";
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -61,15 +64,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// What the ILP learner was asked for.
-struct Learn {
-    program: PathBuf,
-    target: Option<String>,
-    examples: Vec<PathBuf>,
-    output: Option<PathBuf>,
+pub(crate) struct Learn {
+    pub(crate) program: PathBuf,
+    pub(crate) target: Option<String>,
+    pub(crate) examples: Vec<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
 }
 
 /// An error in an input, already naming its place.
-fn fail(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
+pub(crate) fn fail(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     eprintln!("error: {message}");
     Ok(ExitCode::from(1))
 }
@@ -89,24 +92,20 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     let Some(program) = compiled.program.clone() else {
         return fail(format!("{file} could not be compiled"));
     };
-    let bytes = std::fs::read(&args.program).with_context(|| format!("cannot read {file}"))?;
-    let text = match String::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(_) => return fail(format!("{file}: not valid UTF-8")),
+    // The checked tree and its biases: what the compiler read, not a second parse.
+    let Some(root) = (compiled.semantics.loaded.modules.iter())
+        .find(|m| m.kind == trp_compiler::load::ModuleKind::Root)
+    else {
+        return fail(format!("{file} could not be read"));
     };
-    let parsed = trp_grammar::parse(&text);
-    let line_of = |span: trp_grammar::ast::Span| {
-        text.get(..span.start as usize)
-            .map_or(1, |t| t.matches('\n').count() + 1)
-    };
-    let blocks = bias::learn_blocks(&parsed.module);
+    let blocks = bias::root_biases(&compiled);
     let block = match (&args.target, blocks.as_slice()) {
         (_, []) => return fail(format!("{file} has no `learn` block")),
         (None, [one]) => *one,
         (None, many) => {
             let names: Vec<String> = many
                 .iter()
-                .map(|b| format!("`{}`", b.target.name))
+                .map(|b| format!("`{}`", b.target_name))
                 .collect();
             return fail(format!(
                 "{file} has {} `learn` blocks ({}); say which with --target",
@@ -114,11 +113,11 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
                 names.join(", ")
             ));
         }
-        (Some(t), all) => match all.iter().find(|b| &b.target.name == t) {
+        (Some(t), all) => match all.iter().find(|b| &b.target_name == t) {
             Some(b) => *b,
             None => {
                 let names: Vec<String> =
-                    all.iter().map(|b| format!("`{}`", b.target.name)).collect();
+                    all.iter().map(|b| format!("`{}`", b.target_name)).collect();
                 return fail(format!(
                     "{file} has no `learn {t}` block (it has {})",
                     names.join(", ")
@@ -126,8 +125,7 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
             }
         },
     };
-    let mut problem = match bias::problem(&parsed.module, block, Arc::new(program), &file, &line_of)
-    {
+    let mut problem = match bias::problem(&compiled, block, Arc::new(program)) {
         Ok(p) => p,
         Err(e) => {
             return fail(match e.line {
@@ -136,6 +134,9 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
             })
         }
     };
+    if let Some(h) = hierarchy::detect(&root.ast, &problem) {
+        return hierarchy::run(&args, &file, &root.ast, problem, h);
+    }
     let mut sources = Vec::new();
     for path in &args.examples {
         let before = problem.examples.len();
@@ -175,7 +176,7 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     bar.finish_and_clear();
 
     // The item's docs: what was there before the last learned section, then this one.
-    let mut module = parsed.module.clone();
+    let mut module = root.ast.clone();
     let old_docs = module
         .items
         .iter()
@@ -229,7 +230,7 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-struct Bar(indicatif::ProgressBar);
+pub(crate) struct Bar(pub(crate) indicatif::ProgressBar);
 
 impl ilp::Progress for Bar {
     fn facts(&self, done: usize, _total: usize) {

@@ -77,6 +77,9 @@ pub struct Behaviour {
     pub agreement: Agreement,
 }
 
+/// The chains that fired, old and new, as (TRP, rule) pairs.
+type Chains = (Vec<(u32, u32)>, Vec<(u32, u32)>);
+
 /// Ticks two programs side by side; feed it states, then [`Comparison::finish`].
 pub struct Comparison {
     old: Interpreter,
@@ -86,7 +89,7 @@ pub struct Comparison {
     max_examples: usize,
     states: u64,
     agreement: Agreement,
-    responsible: HashMap<(Vec<(u32, u32)>, Vec<(u32, u32)>), (Action, Action, u64)>,
+    responsible: HashMap<Chains, (Action, Action, u64)>,
     examples: Vec<Example>,
     old_faults: u64,
     new_faults: u64,
