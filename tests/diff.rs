@@ -503,6 +503,17 @@ fn git_diff_and_log_show_the_structural_diff_through_the_driver() {
     let log = git(d, &["log", "-p", "--ext-diff", "--format=commit %s"]);
     let log = String::from_utf8_lossy(&log.stdout);
     insta::assert_snapshot!("git_log", log);
+    // A side that does not check: its diagnostics, then the text diff; git goes on.
+    std::fs::write(
+        d.join("idle.trp"),
+        "trp idle(S: State) -> Action {\n    stop :- 1.\n}\n",
+    )
+    .unwrap();
+    let out = git(d, &["diff"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("a side does not check"), "{text}");
+    assert!(text.contains("+    stop :- 1."), "{text}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("error["));
 }
 
 #[test]

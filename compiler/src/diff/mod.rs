@@ -55,7 +55,7 @@ pub struct Side<'a> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diff {
     pub items: Vec<ItemDiff>,
-    /// Old names to new ones, for TRPs, concepts, predicates, enums and variants.
+    /// Old names to new ones, for TRPs, concepts, predicates and enums.
     #[serde(skip)]
     pub renamed: HashMap<String, String>,
 }
@@ -426,9 +426,9 @@ pub fn diff(old: Side<'_>, new: Side<'_>) -> Diff {
     entries.sort_by_key(|(n, tie, _)| (*n, *tie));
     let mut items: Vec<ItemDiff> = use_changes(old, new, &renames, &old_lines, &new_lines);
     items.extend(entries.into_iter().map(|(_, _, d)| d));
+    // Variants are left out: a variant may share a name with a TRP.
     let mut renamed: HashMap<String, String> = renames.callables.clone();
     renamed.extend(renames.types.clone());
-    renamed.extend(renames.variants.clone());
     Diff { items, renamed }
 }
 
