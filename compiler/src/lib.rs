@@ -7,6 +7,7 @@
 //! The pipeline, one module per step: [`load`] (files and `use`) → [`symbols`] (definitions,
 //! scopes, imports, signatures) → [`types`] (names, arity, types, units in bodies) → [`modes`]
 //! (binding order) → [`hierarchy`] (TRP cycles, recursion) → [`learn`] (learning bias) →
+//! [`grammar_check`] (`grammar` blocks) →
 //! [`lints`] (warnings) → [`lower`] (IR, only without errors) → [`depth`] (nesting within
 //! the interpreter's limit). The core is pure: all reading
 //! goes through a [`FileLoader`], so [`compile_source`] with a [`MemoryLoader`] does no I/O.
@@ -29,11 +30,14 @@
 //! assert!(text.contains("write `-1.51 rad` or `-86.5 deg`"));
 //! ```
 
+pub mod backend;
 pub mod bias;
+pub mod build_api;
 pub mod codes;
 pub mod depth;
 pub mod diagnostics;
 pub mod diff;
+pub mod grammar_check;
 mod graph;
 pub mod hierarchy;
 pub mod interp;
@@ -52,6 +56,7 @@ pub mod types;
 pub use diagnostics::{
     render, visible_text, Diagnostic, Label, MessageFormat, Severity, SourceFiles,
 };
+pub use build_api::Build;
 pub use load::{FileLoader, FsLoader, MemoryLoader};
 
 use std::path::PathBuf;
@@ -157,6 +162,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
     modes::check(&loaded, &symbols, &res, &mut diagnostics);
     hierarchy::check(&loaded, &symbols, &res, &mut diagnostics);
     let biases = learn::check(&loaded, &symbols, &mut res, &mut diagnostics);
+    grammar_check::check(&loaded, &symbols, &mut res, &mut diagnostics);
     let has_errors = diagnostics.iter().any(Diagnostic::is_error);
     // Lints in a file with errors would mostly repeat them in other words.
     let broken_files: std::collections::HashSet<usize> = diagnostics
