@@ -115,6 +115,18 @@ impl Renames {
                     }
                 }
             }
+            ItemKind::Grammar(g) => {
+                // Named for the task (a TRP); its terminals name TRPs and their actions.
+                self.callable(&mut g.name);
+                for r in &mut g.rules {
+                    for sym in &mut r.body {
+                        if let GrammarSymbol::Terminal { trp, action, .. } = sym {
+                            self.callable(trp);
+                            self.callable(action);
+                        }
+                    }
+                }
+            }
             ItemKind::Learn(l) => {
                 self.callable(&mut l.target);
                 for e in &mut l.entries {
@@ -234,7 +246,8 @@ pub fn canonical_item(item: &Item) -> Item {
     let mut out = item.clone();
     let none = HashMap::new();
     match &mut out.kind {
-        ItemKind::Use(_) | ItemKind::Enum(_) | ItemKind::Learn(_) => {}
+        // No variables: a grammar's upper-case names are its non-terminals.
+        ItemKind::Use(_) | ItemKind::Enum(_) | ItemKind::Learn(_) | ItemKind::Grammar(_) => {}
         ItemKind::Pred(p) => {
             let params = param_names(&p.params);
             rename_params(&mut p.params, &params);

@@ -80,6 +80,7 @@ pub enum ItemKindName {
     Concept,
     Trp,
     Learn,
+    Grammar,
 }
 
 impl ItemKindName {
@@ -91,6 +92,7 @@ impl ItemKindName {
             ItemKindName::Concept => "concept",
             ItemKindName::Trp => "trp",
             ItemKindName::Learn => "learn",
+            ItemKindName::Grammar => "grammar",
         }
     }
 }
@@ -191,7 +193,8 @@ pub enum Change {
         new: RuleRef,
         details: Vec<Detail>,
     },
-    /// A `learn` block entry (or an extern predicate's body) added, removed or changed.
+    /// A `learn` block entry, a grammar production (or a predicate's whole body, extern on
+    /// one side) added, removed or changed.
     EntryAdded {
         text: String,
     },
@@ -267,6 +270,7 @@ fn kind_of(item: &Item) -> ItemKindName {
         ItemKind::Concept(_) => ItemKindName::Concept,
         ItemKind::Trp(_) => ItemKindName::Trp,
         ItemKind::Learn(_) => ItemKindName::Learn,
+        ItemKind::Grammar(_) => ItemKindName::Grammar,
     }
 }
 
@@ -278,6 +282,7 @@ fn name_of(item: &Item) -> String {
         ItemKind::Concept(c) => c.name.name.clone(),
         ItemKind::Trp(t) => t.name.name.clone(),
         ItemKind::Learn(l) => l.target.name.clone(),
+        ItemKind::Grammar(g) => g.name.name.clone(),
     }
 }
 
@@ -765,6 +770,7 @@ fn item_changes(old: (&Item, &Item, &Lines), new: (&Item, &Item, &Lines)) -> Vec
             }
         }
         (ItemKind::Learn(a), ItemKind::Learn(b), ..) => out.extend(learn_changes(a, b)),
+        (ItemKind::Grammar(a), ItemKind::Grammar(b), ..) => out.extend(grammar_changes(a, b)),
         // Enums: their variants were compared before (a variant order is no difference).
         _ => {}
     }
@@ -945,6 +951,47 @@ fn learn_changes(a: &LearnDecl, b: &LearnDecl) -> Vec<Change> {
     for (e, used) in came.iter().zip(came_used) {
         if !used {
             out.push(Change::EntryAdded { text: text(e) });
+        }
+    }
+    out
+}
+
+/// A grammar's productions: a set (their order is no difference); a production of the same
+/// non-terminal that changed shows both texts.
+fn grammar_changes(a: &GrammarDecl, b: &GrammarDecl) -> Vec<Change> {
+    let text = |r: &GrammarRule| one_line(&trp_grammar::printer::print_grammar_rule(r));
+    let mut matched = vec![false; b.rules.len()];
+    let mut gone = Vec::new();
+    for ra in &a.rules {
+        match (0..b.rules.len()).find(|&j| !matched[j] && EQ_RULE.eq(&b.rules[j], ra)) {
+            Some(j) => matched[j] = true,
+            None => gone.push(ra),
+        }
+    }
+    let came: Vec<&GrammarRule> = b
+        .rules
+        .iter()
+        .zip(&matched)
+        .filter(|(_, m)| !**m)
+        .map(|(r, _)| r)
+        .collect();
+    let mut came_used = vec![false; came.len()];
+    let mut out = Vec::new();
+    for ra in gone {
+        match (0..came.len()).find(|&j| !came_used[j] && came[j].head.name == ra.head.name) {
+            Some(j) => {
+                came_used[j] = true;
+                out.push(Change::EntryChanged {
+                    old: text(ra),
+                    new: text(came[j]),
+                });
+            }
+            None => out.push(Change::EntryRemoved { text: text(ra) }),
+        }
+    }
+    for (r, used) in came.iter().zip(came_used) {
+        if !used {
+            out.push(Change::EntryAdded { text: text(r) });
         }
     }
     out

@@ -232,3 +232,20 @@ mod properties {
         }
     }
 }
+
+#[test]
+fn grammar_productions_compare_as_a_set() {
+    let old = "grammar goto {\n    R1 -> orient(turn_left) wander(go_fwd).\n    S -> R1.\n}\n";
+    let reordered =
+        "grammar goto {\n    S -> R1.\n    R1 -> orient(turn_left) wander(go_fwd).\n}\n";
+    assert!(run(old, reordered).is_empty());
+    let changed = old.replace("wander(go_fwd)", "wander(turn_right)");
+    let d = run(old, &changed);
+    assert_eq!(
+        d.items[0].changes,
+        vec![Change::EntryChanged {
+            old: "R1 -> orient(turn_left) wander(go_fwd).".into(),
+            new: "R1 -> orient(turn_left) wander(turn_right).".into(),
+        }]
+    );
+}
