@@ -134,8 +134,8 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
             })
         }
     };
-    if let Some(h) = hierarchy::detect(&parsed.module, &problem) {
-        return hierarchy::run(&args, &file, &parsed.module, problem, h);
+    if let Some(h) = hierarchy::detect(&root.ast, &problem) {
+        return hierarchy::run(&args, &file, &root.ast, problem, h);
     }
     let mut sources = Vec::new();
     for path in &args.examples {
