@@ -116,12 +116,13 @@ impl Renames {
                 }
             }
             ItemKind::Grammar(g) => {
-                // A terminal names a TRP and one of its actions: both follow their renames.
-                for rule in &mut g.rules {
-                    for sym in &mut rule.body {
+                // Named for the task (a TRP); its terminals name TRPs and their actions.
+                self.callable(&mut g.name);
+                for r in &mut g.rules {
+                    for sym in &mut r.body {
                         if let GrammarSymbol::Terminal { trp, action, .. } = sym {
                             self.callable(trp);
-                            self.variant(action);
+                            self.callable(action);
                         }
                     }
                 }
@@ -245,6 +246,7 @@ pub fn canonical_item(item: &Item) -> Item {
     let mut out = item.clone();
     let none = HashMap::new();
     match &mut out.kind {
+        // No variables: a grammar's upper-case names are its non-terminals.
         ItemKind::Use(_) | ItemKind::Enum(_) | ItemKind::Learn(_) | ItemKind::Grammar(_) => {}
         ItemKind::Pred(p) => {
             let params = param_names(&p.params);
