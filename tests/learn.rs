@@ -206,3 +206,79 @@ fn learns_a_concept_from_labelled_snapshots() {
     assert!(run.status.success(), "{stderr}");
     insta::assert_snapshot!("learned_front_zone", String::from_utf8_lossy(&run.stdout));
 }
+
+/// Real data: wander learned from the first 70% of the FR079 log's scans (abstracted with
+/// `trp abstract`'s defaults) and ticked over the last 30%; the learned rules and the
+/// agreement table `trp tick` prints are the figures the book reports. Fails under CI=true
+/// without the data.
+#[test]
+fn wander_from_the_first_70_percent_of_fr079_ticked_on_the_rest() {
+    let Some(data) = crate::support::real_data() else {
+        return;
+    };
+    let log = data.join("logs/freiburg-079-corrected.log.gz");
+    let dir = tempfile::tempdir().unwrap();
+    let all = dir.path().join("fr079.jsonl");
+    let run = trp(&[
+        "abstract",
+        log.to_str().unwrap(),
+        "-o",
+        all.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(&all).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let cut = lines.len() * 70 / 100;
+    let (train_path, test_path) = (
+        dir.path().join("fr079-train.jsonl"),
+        dir.path().join("fr079-test.jsonl"),
+    );
+    std::fs::write(&train_path, lines[..cut].join("\n") + "\n").unwrap();
+    std::fs::write(&test_path, lines[cut..].join("\n") + "\n").unwrap();
+    let out = dir.path().join("wander.trp");
+    let run = trp(&[
+        "learn",
+        "examples/learned/bias/wander.trp",
+        "--examples",
+        train_path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let learned = std::fs::read_to_string(&out).unwrap();
+    let start = learned.find("trp wander").unwrap();
+    let end = start + learned[start..].find("\n}\n").unwrap() + 3;
+    let tick = |program: &str| -> String {
+        let run = trp(&[
+            "tick",
+            "--trp",
+            "wander",
+            "--states",
+            test_path.to_str().unwrap(),
+            program,
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        String::from_utf8_lossy(&run.stderr).into_owned()
+    };
+    let report = format!(
+        "training {} scans, test {} scans\n\n{}\nlearned, on the test scans:\n{}\nhand-written examples/nav/wander.trp, on the test scans:\n{}",
+        cut,
+        lines.len() - cut,
+        &learned[start..end],
+        tick(out.to_str().unwrap()),
+        tick("examples/nav/wander.trp"),
+    );
+    insta::assert_snapshot!("fr079_wander_agreement", report);
+}
