@@ -49,6 +49,8 @@ enum Command {
     Check(cmd::check::Args),
     /// Format .trp files in the canonical layout.
     Fmt(cmd::fmt::Args),
+    /// Run the language server for editors (LSP over standard input and output).
+    Lsp(cmd::lsp::Args),
     /// Explain a diagnostic code, e.g. `trp explain E0101`.
     Explain(cmd::explain::Args),
     /// Tick a TRP over states and print each decision and the rules that fired.
@@ -82,6 +84,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(args) => cmd::check::run(args),
         Command::Fmt(args) => cmd::fmt::run(args),
+        Command::Lsp(args) => cmd::lsp::run(args),
         Command::Explain(args) => cmd::explain::run(args),
         Command::Tick(args) => cmd::tick::run(args),
         Command::Abstract(args) => cmd::abstract_::run(args),

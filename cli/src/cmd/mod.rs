@@ -9,6 +9,7 @@ pub mod fmt;
 pub mod info;
 pub mod learn;
 pub mod learn_sequences;
+pub mod lsp;
 pub mod program;
 pub mod record;
 pub mod render;
