@@ -55,8 +55,8 @@ impl LineIndex {
         }
         // A `\r` before the newline is not part of the line's columns.
         let line_end = if line.ends_with('\r') { end - 1 } else { end };
-        if units >= pos.character as usize {
-            line_end.min(start + line.len())
+        if units == pos.character as usize {
+            start + line.len()
         } else {
             line_end
         }
