@@ -10,6 +10,7 @@ mod foseq;
 mod hardening;
 mod hostile;
 mod learn;
+mod lsp_nvim;
 mod output;
 mod perception;
 mod rosbag;

@@ -1,1 +1,120 @@
-fn main() {}
+//! Latency of the language server on the generated 10,000-rule program (the compiler's
+//! `check` bench program): diagnostics after an edit (apply the change, re-check, convert and
+//! publish), hover and completion on a checked document, each through `Server` as a client's
+//! message would go (JSON in, JSON out). The baseline, measured in the same run, is the bare
+//! compiler check of the same text (`compile_source`); see BENCHMARKS.md.
+//!
+//! Run: `cargo bench -p trp-lsp --bench latency -- --warm-up-time 1 --measurement-time 3`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use lsp_server::{Message, Notification, Request, RequestId};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::time::Duration;
+use trp_lsp::Server;
+
+/// 1,000 TRPs of 10 rules, thresholds from a seeded generator, each TRP delegating to the
+/// previous one in hierarchies ten deep (the same shape as the compiler's check bench).
+fn program(rules: usize) -> String {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut s = String::from(
+        "use nav::{State, closest_obst, goal_dist, goal_angle, in_goal, landmark, dist, kind};\n\n\
+         enum Zone { obstacle, obstacle_free }\n\n\
+         concept front_zone(S: State) -> Zone {\n    obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.\n    obstacle_free.\n}\n\n",
+    );
+    for t in 0..rules / 10 {
+        let _ = writeln!(s, "trp t{t}(S: State) -> Action {{\n    goal in_goal(S).");
+        for r in 0..8 {
+            let d: f64 = rng.gen_range(0.1..3.0);
+            let a: f64 = rng.gen_range(-3.0..3.0);
+            let action = ["go_fwd", "turn_left", "turn_right", "go_backward"][r % 4];
+            let _ = match r % 3 {
+                0 => writeln!(s, "    {action} :- front_zone(S) = obstacle, closest_obst(S, _, D, A), D <= {d:.2} m, A > {a:.2} rad."),
+                1 => writeln!(s, "    {action} :- goal_dist(S) > {d:.2} m, goal_angle(S) < {a:.2} rad."),
+                _ => writeln!(s, "    {action} :- landmark(S, L), kind(L) = corner, dist(L) < {d:.2} m."),
+            };
+        }
+        if t % 10 == 0 {
+            let _ = writeln!(s, "    stop.\n}}\n");
+        } else {
+            let _ = writeln!(s, "    t{}.\n}}\n", t - 1);
+        }
+    }
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let text = program(10_000);
+    let dir = std::env::temp_dir();
+    let uri = lsp_types::Url::from_file_path(dir.join("trp-lsp-bench.trp")).expect("url");
+    let (tx, rx) = crossbeam_channel::unbounded();
+    let mut server = Server::new(tx, Duration::ZERO);
+    server.notification(Notification::new(
+        "textDocument/didOpen".into(),
+        json!({ "textDocument": { "uri": uri, "languageId": "trp", "version": 1, "text": text } }),
+    ));
+    server.publish_all_pending();
+    let first: Vec<Message> = rx.try_iter().collect();
+    // The program is clean: the bench measures a real check, not an early error exit.
+    assert!(
+        first.iter().any(|m| matches!(m, Message::Notification(n)
+            if n.method == "textDocument/publishDiagnostics"
+                && n.params["diagnostics"].as_array().is_some_and(Vec::is_empty))),
+        "the bench program should check clean"
+    );
+    // An edit in the middle of the file: a threshold of the TRP t500, line found by search.
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("trp t500("))
+        .expect("t500")
+        + 2;
+    let col = text.lines().nth(line).and_then(|l| l.find("<= ")).expect("a threshold") + 3;
+    let mut version = 1;
+    let mut group = c.benchmark_group("lsp_10k_rules");
+    group.sample_size(20);
+    group.bench_function("baseline_compile_source", |b| {
+        b.iter(|| trp_compiler::compile_source("bench.trp", &text))
+    });
+    group.bench_function("diagnostics_after_edit", |b| {
+        b.iter(|| {
+            version += 1;
+            // Alternate one digit, so every iteration is a real change of the text.
+            let digit = if version % 2 == 0 { "9" } else { "1" };
+            server.notification(Notification::new(
+                "textDocument/didChange".into(),
+                json!({
+                    "textDocument": { "uri": uri, "version": version },
+                    "contentChanges": [{
+                        "range": { "start": { "line": line, "character": col }, "end": { "line": line, "character": col + 1 } },
+                        "text": digit,
+                    }],
+                }),
+            ));
+            server.publish_all_pending();
+            let published = rx.try_iter().count();
+            assert_eq!(published, 1);
+        })
+    });
+    // Hover a built-in and complete in a condition, on the checked document.
+    let cond = text.lines().nth(line).and_then(|l| l.find("closest_obst")).expect("call");
+    let mut id = 0;
+    let mut ask = |method: &str, params: serde_json::Value| {
+        id += 1;
+        server.request(Request::new(RequestId::from(id), method.into(), params));
+        match rx.try_recv() {
+            Ok(Message::Response(r)) => assert!(r.error.is_none(), "{:?}", r.error),
+            other => panic!("no response: {other:?}"),
+        }
+    };
+    let at = json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": cond + 2 } });
+    group.bench_function("hover", |b| b.iter(|| ask("textDocument/hover", at.clone())));
+    group.bench_function("completion", |b| {
+        b.iter(|| ask("textDocument/completion", at.clone()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
