@@ -67,7 +67,34 @@ pub struct Module {
     pub items: Vec<Item>,
     /// Comments after the last item.
     pub trailing_comments: Vec<Comment>,
+    /// What the parser kept of the parts it could not build (see [`ErrorNode`]); empty
+    /// when the module has no syntax errors.
+    pub errors: Vec<ErrorNode>,
     pub span: Span,
+}
+
+/// An error node: what the parser kept of a rule, clause or item it could not build (one
+/// being typed), for editors. Its tokens up to the syntax error were completed just enough to
+/// parse (unclosed brackets closed, a missing term as `_`, a missing `.`), the tail after the
+/// error dropped; completed parts have empty spans, real tokens their own. The checker and the
+/// printer ignore error nodes (the module has syntax errors).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ErrorNode {
+    /// The kept item the broken rule or clause belongs to (an index into `items`); `None` for
+    /// a broken item.
+    pub item: Option<usize>,
+    /// The source of the broken part, from its first token to where parsing resumed.
+    pub span: Span,
+    pub kind: ErrorNodeKind,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum ErrorNodeKind {
+    /// An item dropped whole (its header broken, or its block not closed).
+    Item(Box<Item>),
+    TrpRule(TrpRule),
+    ValueRule(ValueRule),
+    Clause(Clause),
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -569,6 +569,7 @@ pub fn module(items: Vec<Item>) -> Module {
         docs: Vec::new(),
         items,
         trailing_comments: Vec::new(),
+        errors: Vec::new(),
         span: Span::default(),
     }
 }

@@ -234,7 +234,7 @@ macro_rules! leaf {
     )*};
 }
 
-leaf!(String, Mode, CmpOp);
+leaf!(String, Mode, CmpOp, usize);
 
 impl Structural for Span {
     fn eq_in(&self, _: &Self, _: &mut EqCx) -> bool {
@@ -424,7 +424,13 @@ structural!(Module {
     docs: trivia,
     items: node,
     trailing_comments: trivia,
+    errors: node,
     span: span
+});
+structural!(ErrorNode {
+    item: node,
+    span: span,
+    kind: node
 });
 structural!(
     #[scope]
@@ -577,6 +583,52 @@ impl Structural for ItemKind {
             ItemKind::Concept(a) => a.walk_mut(visit),
             ItemKind::Trp(a) => a.walk_mut(visit),
             ItemKind::Learn(a) => a.walk_mut(visit),
+        }
+    }
+}
+
+impl Structural for ErrorNodeKind {
+    fn eq_in(&self, other: &Self, cx: &mut EqCx) -> bool {
+        match (self, other) {
+            (ErrorNodeKind::Item(a), ErrorNodeKind::Item(b)) => a.eq_in(b, cx),
+            (ErrorNodeKind::TrpRule(a), ErrorNodeKind::TrpRule(b)) => a.eq_in(b, cx),
+            (ErrorNodeKind::ValueRule(a), ErrorNodeKind::ValueRule(b)) => a.eq_in(b, cx),
+            (ErrorNodeKind::Clause(a), ErrorNodeKind::Clause(b)) => a.eq_in(b, cx),
+            (
+                ErrorNodeKind::Item(_)
+                | ErrorNodeKind::TrpRule(_)
+                | ErrorNodeKind::ValueRule(_)
+                | ErrorNodeKind::Clause(_),
+                _,
+            ) => false,
+        }
+    }
+    fn hash_in<H: Hasher>(&self, state: &mut H, cx: &mut HashCx) {
+        match self {
+            ErrorNodeKind::Item(a) => {
+                0u8.hash(state);
+                a.hash_in(state, cx)
+            }
+            ErrorNodeKind::TrpRule(a) => {
+                1u8.hash(state);
+                a.hash_in(state, cx)
+            }
+            ErrorNodeKind::ValueRule(a) => {
+                2u8.hash(state);
+                a.hash_in(state, cx)
+            }
+            ErrorNodeKind::Clause(a) => {
+                3u8.hash(state);
+                a.hash_in(state, cx)
+            }
+        }
+    }
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
+        match self {
+            ErrorNodeKind::Item(a) => a.walk_mut(visit),
+            ErrorNodeKind::TrpRule(a) => a.walk_mut(visit),
+            ErrorNodeKind::ValueRule(a) => a.walk_mut(visit),
+            ErrorNodeKind::Clause(a) => a.walk_mut(visit),
         }
     }
 }

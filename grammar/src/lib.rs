@@ -27,6 +27,7 @@ pub mod error;
 pub mod lexer;
 mod parser;
 pub mod printer;
+mod recover;
 
 pub use equiv::{Equivalence, Structural, Structurally, VisitMut};
 pub use error::{decode_source, SyntaxError, SYNTAX_CODES};

@@ -15,7 +15,7 @@ use crate::lexer::{self, CommentTok, LexError, Spanned, Token};
 
 lalrpop_mod!(
     #[allow(clippy::all, clippy::pedantic, unused_qualifications, unused_parens)]
-    grammar,
+    pub(crate) grammar,
     "/trp.rs"
 );
 
@@ -81,7 +81,7 @@ pub fn parse(source: &str) -> Parsed {
     let result = grammar::ModuleParser::new().parse(
         &mut recovered,
         &mut reported,
-        tokens.into_iter().map(Ok::<_, LexError>),
+        tokens.iter().cloned().map(Ok::<_, LexError>),
     );
     let context = ErrorContext {
         source,
@@ -99,10 +99,17 @@ pub fn parse(source: &str) -> Parsed {
         }
     };
     module.span = Span::new(0, source.len());
+    // Where the parser met each error, for the partial trees (the reported message may point
+    // elsewhere, e.g. after the token before).
+    let mut error_at: Vec<usize> = recovered.iter().map(|r| error_location(&r.error)).collect();
+    error_at.extend(reported.iter().map(|e| e.span.start as usize));
     for rec in recovered {
         context.push(rec.error, &mut errors);
     }
     errors.extend(reported);
+    if !error_at.is_empty() {
+        module.errors = crate::recover::error_nodes(&module, &tokens, &error_at);
+    }
     comments::attach(&mut module, source, comment_toks, &block_opens);
 
     errors.sort_by_key(|e| (e.span.start, e.span.end));
@@ -119,11 +126,23 @@ pub fn parse(source: &str) -> Parsed {
     Parsed { module, errors }
 }
 
+/// The byte offset at which the parser met an error.
+fn error_location(e: &ParseError<usize, Token<'_>, LexError>) -> usize {
+    match e {
+        ParseError::InvalidToken { location } | ParseError::UnrecognizedEof { location, .. } => {
+            *location
+        }
+        ParseError::UnrecognizedToken { token, .. } | ParseError::ExtraToken { token } => token.0,
+        ParseError::User { .. } => 0,
+    }
+}
+
 fn empty_module(source: &str) -> Module {
     Module {
         docs: Vec::new(),
         items: Vec::new(),
         trailing_comments: Vec::new(),
+        errors: Vec::new(),
         span: Span::new(0, source.len()),
     }
 }
