@@ -57,13 +57,19 @@ fn bench(c: &mut Criterion) {
     ));
     server.publish_all_pending();
     let first: Vec<Message> = rx.try_iter().collect();
-    // The program is clean: the bench measures a real check, not an early error exit.
-    assert!(
-        first.iter().any(|m| matches!(m, Message::Notification(n)
-            if n.method == "textDocument/publishDiagnostics"
-                && n.params["diagnostics"].as_array().is_some_and(Vec::is_empty))),
-        "the bench program should check clean"
-    );
+    // The program has no errors: the bench measures a real check, not an early error exit.
+    let errors = first
+        .iter()
+        .filter_map(|m| match m {
+            Message::Notification(n) if n.method == "textDocument/publishDiagnostics" => {
+                n.params["diagnostics"].as_array().cloned()
+            }
+            _ => None,
+        })
+        .flatten()
+        .filter(|d| d["severity"] == 1)
+        .count();
+    assert_eq!(errors, 0, "the bench program should check without errors");
     // An edit in the middle of the file: a threshold of the TRP t500, line found by search.
     let line = text
         .lines()
@@ -112,6 +118,12 @@ fn bench(c: &mut Criterion) {
     group.bench_function("hover", |b| b.iter(|| ask("textDocument/hover", at.clone())));
     group.bench_function("completion", |b| {
         b.iter(|| ask("textDocument/completion", at.clone()))
+    });
+    // Nothing typed yet after `:- `: every predicate, concept and TRP in scope (1,000 TRPs).
+    let open = text.lines().nth(line).and_then(|l| l.find(":- ")).expect(":-") + 3;
+    let at_open = json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": open } });
+    group.bench_function("completion_nothing_typed", |b| {
+        b.iter(|| ask("textDocument/completion", at_open.clone()))
     });
     group.finish();
 }

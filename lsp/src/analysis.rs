@@ -274,14 +274,19 @@ impl Analysis {
             }
         }
         let (start, end) = self.rule_extent(offset);
-        for t in &self.tokens {
+        let types = self.type_names();
+        let first = self.tokens.partition_point(|t| (t.span.start as usize) < start);
+        for t in &self.tokens[first..] {
+            if t.span.start as usize >= end {
+                break;
+            }
             if t.span.start as usize >= start
                 && t.span.end as usize <= end
                 && matches!(t.kind, TokKind::Upper | TokKind::Underscore)
                 && !contains(t.span, offset)
             {
                 let name = self.slice(t.span);
-                if name != "_" && !is_type_name(self, name) {
+                if name != "_" && !types.contains(name) {
                     names.push(name.to_string());
                 }
             }
@@ -320,19 +325,50 @@ impl Analysis {
     }
 }
 
-fn is_type_name(a: &Analysis, name: &str) -> bool {
-    trp_compiler::symbols::BUILTIN_TYPES
-        .iter()
-        .any(|(n, _)| *n == name)
-        || a
-            .compilation
-            .semantics
-            .symbols
-            .visible_names(a.module)
+impl Analysis {
+    /// What the name at `offset` means, read from the scope rather than from the checker:
+    /// for names in parts the checker did not see (an item with a syntax error, an error
+    /// node of a rule being typed).
+    pub fn lexical_res(&self, offset: usize) -> Option<(trp_compiler::types::Res, Span)> {
+        use trp_compiler::symbols::Lookup;
+        use trp_compiler::types::Res;
+        let t = self
+            .tokens
             .iter()
-            .any(|(n, d)| {
-                n == name && a.compilation.semantics.symbols.def(*d).kind == DefKind::Enum
-            })
+            .find(|t| contains(t.span, offset) && t.kind == TokKind::Lower)?;
+        let name = self.slice(t.span);
+        let symbols = &self.compilation.semantics.symbols;
+        let res = if let Lookup::Found(b) = symbols.lookup(self.module, name) {
+            Res::Def(b.def)
+        } else if let Some(act) = trp_runtime::Action::ALL.into_iter().find(|a| a.name() == name) {
+            Res::Action(act)
+        } else if let Some(b) = trp_compiler::types::bool_value(name) {
+            Res::Bool(b)
+        } else {
+            match symbols.variant_index.get(name).map(Vec::as_slice) {
+                Some([(e, i)]) => Res::Variant(*e, *i),
+                _ => return None,
+            }
+        };
+        Some((res, t.span))
+    }
+
+    /// The type names visible in the document: the built-ins and the enums in scope.
+    pub fn type_names(&self) -> std::collections::HashSet<String> {
+        let symbols = &self.compilation.semantics.symbols;
+        let mut out: std::collections::HashSet<String> = trp_compiler::symbols::BUILTIN_TYPES
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .collect();
+        out.extend(
+            symbols
+                .visible_names(self.module)
+                .into_iter()
+                .filter(|(_, d)| symbols.def(*d).kind == DefKind::Enum)
+                .map(|(n, _)| n),
+        );
+        out
+    }
 }
 
 /// Does `span` contain `offset` (its end included)?

@@ -130,9 +130,15 @@ fn hover_text(a: &Analysis, offset: usize) -> Option<(String, Span)> {
     if let Some((def, span)) = a.def_at(offset) {
         return Some((def_hover(a, def), span));
     }
-    let node = a.node_at(offset)?;
-    let span = sem.node(node)?.span;
-    match sem.resolution(node) {
+    let resolved = a.node_at(offset).and_then(|n| Some((sem.resolution(n)?, sem.node(n)?.span)));
+    // Names the checker did not resolve (in a broken item or a rule being typed): by scope.
+    let (res, span) = match resolved.or_else(|| a.lexical_res(offset)) {
+        Some((r, s)) => (Some(r), s),
+        None => (None, a.node_at(offset).and_then(|n| sem.node(n)).map(|n| n.span)?),
+    };
+    let node = a.node_at(offset);
+    match res {
+        Some(Res::Def(d)) => return Some((def_hover(a, d), span)),
         Some(Res::Action(act)) => {
             let doc = docs::action_doc(act);
             return Some((
@@ -150,7 +156,7 @@ fn hover_text(a: &Analysis, offset: usize) -> Option<(String, Span)> {
     if let Some((_, doc)) = docs::TYPE_DOCS.iter().find(|(n, _)| *n == word) {
         return Some((format!("{}\n\n{doc}", code_block(&format!("type {word}"))), span));
     }
-    if let Some(t) = sem.type_of(node) {
+    if let Some(t) = node.and_then(|n| sem.type_of(n)) {
         let t = t.display(&sem.symbols);
         let mut out = code_block(&format!("{word}: {t}"));
         if let Some(u) = docs::unit_of(&t) {
@@ -260,7 +266,13 @@ pub fn definition(a: &Analysis, offset: usize) -> Option<lt::Location> {
         let first = *v.spans.first()?;
         return location(a, a.file, first);
     }
-    let (def, _) = a.def_at(offset)?;
+    let def = match a.def_at(offset) {
+        Some((d, _)) => d,
+        None => match a.lexical_res(offset)? {
+            (Res::Def(d), _) => d,
+            _ => return None,
+        },
+    };
     let sem = &a.compilation.semantics;
     let node = sem.definition_node(def)?;
     let (file, span) = sem.span(node)?;
@@ -433,6 +445,7 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
         .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
         .map_or(0, |i| i + 1);
     let place = place_at(a, word_start);
+    let typed = &a.text[word_start..offset];
     let mut items = Vec::new();
     let symbols = &a.compilation.semantics.symbols;
     let visible = symbols.visible_names(a.module);
@@ -491,7 +504,7 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
             }
             for (n, d) in &visible {
                 let kind = symbols.def(*d).kind;
-                if kind == DefKind::Enum {
+                if kind == DefKind::Enum || !matches_typed(n, typed) {
                     continue;
                 }
                 if place == Place::RuleHead && kind != DefKind::Trp {
@@ -519,6 +532,9 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
             }
         }
     }
+    // Only what matches what is typed so far (as clients filter: the letters in order, any
+    // case); a program with a thousand TRPs would otherwise send them all on every key.
+    items.retain(|i| matches_typed(&i.label, typed));
     for i in &mut items {
         // Variables first, then values, then callables and actions, keywords last.
         let group = match i.kind {
@@ -532,6 +548,15 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
     items.sort_by(|x, y| x.sort_text.cmp(&y.sort_text));
     items.dedup_by(|x, y| x.label == y.label);
     items
+}
+
+/// Do the letters of `typed` occur in `label` in order (ignoring case)?
+fn matches_typed(label: &str, typed: &str) -> bool {
+    let mut rest = label.chars().map(|c| c.to_ascii_lowercase());
+    typed
+        .chars()
+        .map(|c| c.to_ascii_lowercase())
+        .all(|t| rest.any(|c| c == t))
 }
 
 fn item(
@@ -632,11 +657,61 @@ fn symbol(
     }
 }
 
-/// The outline: each item, with its rules, clauses, values or entries inside.
+/// The outline: each item, with its rules, clauses, values or entries inside; the parts
+/// being typed (the parser's error nodes) too, marked "incomplete".
 pub fn document_symbols(a: &Analysis) -> Vec<lt::DocumentSymbol> {
-    let mut out = Vec::new();
-    for item in &a.ast().items {
-        let s = match &item.kind {
+    use trp_grammar::ast::ErrorNodeKind;
+    let ast = a.ast();
+    let mut out: Vec<(u32, lt::DocumentSymbol)> = ast
+        .items
+        .iter()
+        .map(|i| (i.span.start, item_symbol(a, i)))
+        .collect();
+    for e in &ast.errors {
+        let incomplete = |mut s: lt::DocumentSymbol| {
+            s.detail = Some(match s.detail {
+                Some(d) => format!("{d} (incomplete)"),
+                None => "(incomplete)".into(),
+            });
+            s.range = a.index.range(&a.text, e.span.start as usize, e.span.end as usize);
+            s
+        };
+        match (&e.kind, e.item) {
+            (ErrorNodeKind::Item(item), _) => {
+                out.push((e.span.start, incomplete(item_symbol(a, item))));
+            }
+            (kind, Some(i)) => {
+                let (name, sel) = match kind {
+                    ErrorNodeKind::TrpRule(r) => match &r.kind {
+                        TrpRuleKind::Goal { .. } => ("goal".to_string(), r.span),
+                        TrpRuleKind::Action { action, .. } => {
+                            (action.name.name.clone(), action.name.span)
+                        }
+                    },
+                    ErrorNodeKind::ValueRule(r) => (first_line(&trp_grammar::print_value_rule(r)), r.value.span()),
+                    ErrorNodeKind::Clause(c) => (c.head.name.clone(), c.head.span),
+                    ErrorNodeKind::Item(_) => continue,
+                };
+                let child = symbol(a, name, Some("(incomplete)".into()), lt::SymbolKind::METHOD, e.span, sel, Vec::new());
+                if let Some((_, parent)) = out.iter_mut().find(|(s, _)| *s == ast.items[i].span.start) {
+                    let children = parent.children.get_or_insert_with(Vec::new);
+                    let at = children
+                        .iter()
+                        .position(|c| (c.range.start.line, c.range.start.character) > (child.range.start.line, child.range.start.character))
+                        .unwrap_or(children.len());
+                    children.insert(at, child);
+                }
+            }
+            (_, None) => {}
+        }
+    }
+    out.sort_by_key(|(s, _)| *s);
+    out.into_iter().map(|(_, s)| s).collect()
+}
+
+fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbol {
+    {
+        match &item.kind {
             ItemKind::Use(u) => {
                 let path: Vec<&str> = u.path.iter().map(|p| p.name.as_str()).collect();
                 let names = match &u.names {
@@ -727,10 +802,8 @@ pub fn document_symbols(a: &Analysis) -> Vec<lt::DocumentSymbol> {
                 l.target.span,
                 Vec::new(),
             ),
-        };
-        out.push(s);
+        }
     }
-    out
 }
 
 fn first_line(s: &str) -> String {
