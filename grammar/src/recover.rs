@@ -13,8 +13,7 @@
 
 use crate::ast::{ErrorNode, ErrorNodeKind, ItemKind, Module, PredBody, Span};
 use crate::lexer::{LexError, Spanned, Token};
-use crate::parser::grammar;
-use lalrpop_util::ErrorRecovery;
+use crate::parser::{grammar, Recovered};
 
 /// Shorter prefixes tried per error before giving up.
 const MAX_SHRINK: usize = 12;
@@ -258,7 +257,7 @@ fn close<'s>(cand: &mut Vec<Spanned<'s>>, kept: &[Spanned<'s>], filler: bool, do
 
 /// The module `tokens` parse to, if they parse without any error.
 fn parse_clean(tokens: Vec<Spanned<'_>>) -> Option<Module> {
-    let mut recovered: Vec<ErrorRecovery<usize, Token<'_>, LexError>> = Vec::new();
+    let mut recovered = Recovered::new(1);
     let mut reported = Vec::new();
     let m = grammar::ModuleParser::new()
         .parse(&mut recovered, &mut reported, tokens.into_iter().map(Ok::<_, LexError>))
