@@ -45,7 +45,9 @@ fn neovim_diagnostics_hover_and_format() {
     );
     assert!(lines.contains(&"diagnostics cleared"), "{result}");
     assert!(
-        lines.contains(&"hover: extern pred closest_obst(+S: State, -L: Landmark, -D: Meters, -A: Radians)"),
+        lines.contains(
+            &"hover: extern pred closest_obst(+S: State, -L: Landmark, -D: Meters, -A: Radians)"
+        ),
         "{result}"
     );
     assert!(

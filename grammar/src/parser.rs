@@ -93,7 +93,7 @@ pub fn parse(source: &str) -> Parsed {
     let parser_cut = std::rc::Rc::new(std::cell::Cell::new(None::<usize>));
     let parser_cut_in = parser_cut.clone();
     // By reference: the partial trees of error nodes re-read the tokens afterwards.
-    let stream = tokens.iter().cloned().take_while(move |tok| {
+    let stream = tokens.iter().copied().take_while(move |tok| {
         if full.get() {
             parser_cut_in.set(Some(tok.0));
             false

@@ -24,7 +24,11 @@ const MAX_ITEM_TOKENS: usize = 1024;
 
 /// The partial trees for the parser errors at byte offsets `errors_at` of a module parsed
 /// from `tokens` (code tokens, comments removed).
-pub(crate) fn error_nodes(module: &Module, tokens: &[Spanned<'_>], errors_at: &[usize]) -> Vec<ErrorNode> {
+pub(crate) fn error_nodes(
+    module: &Module,
+    tokens: &[Spanned<'_>],
+    errors_at: &[usize],
+) -> Vec<ErrorNode> {
     let mut at: Vec<usize> = errors_at.to_vec();
     at.sort_unstable();
     at.dedup();
@@ -61,11 +65,31 @@ fn is_rule_end(t: &Token<'_>) -> bool {
 fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorNode> {
     let it = module.items.get(item)?;
     let wrapper: &[Token<'static>] = match &it.kind {
-        ItemKind::Trp(_) => &[Token::Trp, Token::Lower("x"), Token::LParen, Token::RParen, Token::Arrow, Token::Upper("Action"), Token::LBrace],
-        ItemKind::Concept(_) => &[Token::Concept, Token::Lower("x"), Token::LParen, Token::RParen, Token::Arrow, Token::Upper("Action"), Token::LBrace],
-        ItemKind::Pred(p) if matches!(p.body, PredBody::Clauses { .. }) => {
-            &[Token::Pred, Token::Lower("x"), Token::LParen, Token::RParen, Token::LBrace]
-        }
+        ItemKind::Trp(_) => &[
+            Token::Trp,
+            Token::Lower("x"),
+            Token::LParen,
+            Token::RParen,
+            Token::Arrow,
+            Token::Upper("Action"),
+            Token::LBrace,
+        ],
+        ItemKind::Concept(_) => &[
+            Token::Concept,
+            Token::Lower("x"),
+            Token::LParen,
+            Token::RParen,
+            Token::Arrow,
+            Token::Upper("Action"),
+            Token::LBrace,
+        ],
+        ItemKind::Pred(p) if matches!(p.body, PredBody::Clauses { .. }) => &[
+            Token::Pred,
+            Token::Lower("x"),
+            Token::LParen,
+            Token::RParen,
+            Token::LBrace,
+        ],
         _ => return None,
     };
     let ti = tokens.partition_point(|t| t.0 < e);
@@ -93,9 +117,10 @@ fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> 
     let rest = &tokens[ti..re.min(tokens.len())];
     for ins in INSERTIONS {
         let p = prefix.last().map_or(start, |t| t.2);
-        let mut cand: Vec<Spanned<'_>> = wrapper.iter().map(|t| (start, t.clone(), start)).collect();
+        let mut cand: Vec<Spanned<'_>> =
+            wrapper.iter().map(|t| (start, *t, start)).collect();
         cand.extend(prefix.iter().cloned());
-        cand.push((p, ins.clone(), p));
+        cand.push((p, ins, p));
         cand.extend(rest.iter().cloned());
         let q = cand.last().map_or(p, |t| t.2);
         cand.push((q, Token::Dot, q));
@@ -111,7 +136,8 @@ fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> 
     for keep in (1..=prefix.len()).rev().take(MAX_SHRINK) {
         let kept = &prefix[..keep];
         for filler in [false, true] {
-            let mut cand: Vec<Spanned<'_>> = wrapper.iter().map(|t| (start, t.clone(), start)).collect();
+            let mut cand: Vec<Spanned<'_>> =
+                wrapper.iter().map(|t| (start, *t, start)).collect();
             cand.extend(kept.iter().cloned());
             let p = kept.last().map_or(start, |t| t.2);
             close(&mut cand, kept, filler, false, p);
@@ -137,7 +163,9 @@ const INSERTIONS: [Token<'static>; 3] = [Token::Comma, Token::RParen, Token::Dot
 fn single_rule(m: Module) -> Option<ErrorNodeKind> {
     let parsed = m.items.into_iter().next()?;
     match parsed.kind {
-        ItemKind::Trp(mut t) if t.rules.len() == 1 => Some(ErrorNodeKind::TrpRule(t.rules.remove(0))),
+        ItemKind::Trp(mut t) if t.rules.len() == 1 => {
+            Some(ErrorNodeKind::TrpRule(t.rules.remove(0)))
+        }
         ItemKind::Concept(mut c) if c.rules.len() == 1 => {
             Some(ErrorNodeKind::ValueRule(c.rules.remove(0)))
         }
@@ -163,7 +191,16 @@ fn item_node(module: &Module, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorN
         .max()
         .unwrap_or(0);
     let mut is = tokens[..ti].iter().rposition(|t| {
-        matches!(t.1, Token::Use | Token::Enum | Token::Pred | Token::Extern | Token::Concept | Token::Trp | Token::Learn)
+        matches!(
+            t.1,
+            Token::Use
+                | Token::Enum
+                | Token::Pred
+                | Token::Extern
+                | Token::Concept
+                | Token::Trp
+                | Token::Learn
+        )
     })?;
     if tokens[is].0 < floor {
         return None;
@@ -181,7 +218,10 @@ fn item_node(module: &Module, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorN
         .min()
         .unwrap_or(usize::MAX);
     let last = tokens.partition_point(|t| t.0 < next);
-    let end = tokens.get(last.checked_sub(1)?).map_or(e, |t| t.2).max(e.min(next));
+    let end = tokens
+        .get(last.checked_sub(1)?)
+        .map_or(e, |t| t.2)
+        .max(e.min(next));
     let prefix = &tokens[is..ti];
     if prefix.is_empty() || last - is > MAX_ITEM_TOKENS {
         return None;
@@ -201,7 +241,7 @@ fn item_node(module: &Module, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorN
         for ins in INSERTIONS {
             let p = prefix.last().map_or(start, |t| t.2);
             let mut cand: Vec<Spanned<'_>> = prefix.to_vec();
-            cand.push((p, ins.clone(), p));
+            cand.push((p, ins, p));
             cand.extend(tokens[ti..last].iter().cloned());
             if let Some(n) = parse_clean(cand).and_then(as_item) {
                 return Some(n);
@@ -243,7 +283,10 @@ fn close<'s>(cand: &mut Vec<Spanned<'s>>, kept: &[Spanned<'s>], filler: bool, do
     let mut first_brace = true;
     while let Some(brace) = stack.pop() {
         if brace {
-            let after_rule = matches!(cand.last().map(|t| &t.1), Some(Token::Dot | Token::LBrace | Token::Semi | Token::RBrace));
+            let after_rule = matches!(
+                cand.last().map(|t| &t.1),
+                Some(Token::Dot | Token::LBrace | Token::Semi | Token::RBrace)
+            );
             if first_brace && dot && !after_rule {
                 cand.push((p, Token::Dot, p));
             }
@@ -260,7 +303,11 @@ fn parse_clean(tokens: Vec<Spanned<'_>>) -> Option<Module> {
     let mut recovered = Recovered::new(1);
     let mut reported = Vec::new();
     let m = grammar::ModuleParser::new()
-        .parse(&mut recovered, &mut reported, tokens.into_iter().map(Ok::<_, LexError>))
+        .parse(
+            &mut recovered,
+            &mut reported,
+            tokens.into_iter().map(Ok::<_, LexError>),
+        )
         .ok()?;
     (recovered.is_empty() && reported.is_empty()).then_some(*m)
 }

@@ -63,7 +63,10 @@ fn partial_trees_of_what_is_being_typed() {
     let mut all = String::new();
     for (name, src) in CASES {
         let parsed = trp_grammar::parse(src);
-        assert!(!parsed.errors.is_empty(), "{name} should have a syntax error");
+        assert!(
+            !parsed.errors.is_empty(),
+            "{name} should have a syntax error"
+        );
         all.push_str(&format!("== {name}\n"));
         for e in &parsed.errors {
             all.push_str(&format!("error {}: {}\n", e.code, e.message));

@@ -76,7 +76,12 @@ fn bench(c: &mut Criterion) {
         .position(|l| l.starts_with("trp t500("))
         .expect("t500")
         + 2;
-    let col = text.lines().nth(line).and_then(|l| l.find("<= ")).expect("a threshold") + 3;
+    let col = text
+        .lines()
+        .nth(line)
+        .and_then(|l| l.find("<= "))
+        .expect("a threshold")
+        + 3;
     let mut version = 1;
     let mut group = c.benchmark_group("lsp_10k_rules");
     group.sample_size(20);
@@ -104,7 +109,11 @@ fn bench(c: &mut Criterion) {
         })
     });
     // Hover a built-in and complete in a condition, on the checked document.
-    let cond = text.lines().nth(line).and_then(|l| l.find("closest_obst")).expect("call");
+    let cond = text
+        .lines()
+        .nth(line)
+        .and_then(|l| l.find("closest_obst"))
+        .expect("call");
     let mut id = 0;
     let mut ask = |method: &str, params: serde_json::Value| {
         id += 1;
@@ -115,13 +124,21 @@ fn bench(c: &mut Criterion) {
         }
     };
     let at = json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": cond + 2 } });
-    group.bench_function("hover", |b| b.iter(|| ask("textDocument/hover", at.clone())));
+    group.bench_function("hover", |b| {
+        b.iter(|| ask("textDocument/hover", at.clone()))
+    });
     group.bench_function("completion", |b| {
         b.iter(|| ask("textDocument/completion", at.clone()))
     });
     // Nothing typed yet after `:- `: every predicate, concept and TRP in scope (1,000 TRPs).
-    let open = text.lines().nth(line).and_then(|l| l.find(":- ")).expect(":-") + 3;
-    let at_open = json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": open } });
+    let open = text
+        .lines()
+        .nth(line)
+        .and_then(|l| l.find(":- "))
+        .expect(":-")
+        + 3;
+    let at_open =
+        json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": open } });
     group.bench_function("completion_nothing_typed", |b| {
         b.iter(|| ask("textDocument/completion", at_open.clone()))
     });

@@ -149,7 +149,10 @@ impl Analysis {
 
     /// The index of the item containing `offset` (its end included: the cursor after `}`).
     pub fn item_at(&self, offset: usize) -> Option<usize> {
-        self.ast().items.iter().position(|i| contains(i.span, offset))
+        self.ast()
+            .items
+            .iter()
+            .position(|i| contains(i.span, offset))
     }
 
     /// The innermost node at `offset` in this document.
@@ -275,7 +278,9 @@ impl Analysis {
         }
         let (start, end) = self.rule_extent(offset);
         let types = self.type_names();
-        let first = self.tokens.partition_point(|t| (t.span.start as usize) < start);
+        let first = self
+            .tokens
+            .partition_point(|t| (t.span.start as usize) < start);
         for t in &self.tokens[first..] {
             if t.span.start as usize >= end {
                 break;
@@ -302,7 +307,9 @@ impl Analysis {
         let is_stop = |t: &Tok| {
             t.kind == TokKind::Punct && matches!(self.slice(t.span), "." | "{" | "}" | ";")
         };
-        let before = self.tokens.partition_point(|t| (t.span.end as usize) <= offset);
+        let before = self
+            .tokens
+            .partition_point(|t| (t.span.end as usize) <= offset);
         let start = self.tokens[..before]
             .iter()
             .rev()
@@ -317,7 +324,9 @@ impl Analysis {
 
     /// The code tokens (no comments) that end at or before `offset`, last first.
     pub fn tokens_before(&self, offset: usize) -> impl Iterator<Item = &Tok> {
-        let before = self.tokens.partition_point(|t| (t.span.end as usize) <= offset);
+        let before = self
+            .tokens
+            .partition_point(|t| (t.span.end as usize) <= offset);
         self.tokens[..before]
             .iter()
             .rev()
@@ -340,7 +349,10 @@ impl Analysis {
         let symbols = &self.compilation.semantics.symbols;
         let res = if let Lookup::Found(b) = symbols.lookup(self.module, name) {
             Res::Def(b.def)
-        } else if let Some(act) = trp_runtime::Action::ALL.into_iter().find(|a| a.name() == name) {
+        } else if let Some(act) = trp_runtime::Action::ALL
+            .into_iter()
+            .find(|a| a.name() == name)
+        {
             Res::Action(act)
         } else if let Some(b) = trp_compiler::types::bool_value(name) {
             Res::Bool(b)

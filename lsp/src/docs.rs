@@ -21,12 +21,24 @@ pub fn action_doc(a: Action) -> &'static str {
 
 /// The built-in types, always in scope.
 pub const TYPE_DOCS: [(&str, &str); 9] = [
-    ("State", "The robot's perception at one tick: landmarks, goal, scan."),
-    ("Landmark", "A natural landmark seen in the scan (see `nav::LandmarkKind`)."),
+    (
+        "State",
+        "The robot's perception at one tick: landmarks, goal, scan.",
+    ),
+    (
+        "Landmark",
+        "A natural landmark seen in the scan (see `nav::LandmarkKind`).",
+    ),
     ("Pose", "A position and heading."),
     ("Point", "A position."),
-    ("Meters", "A distance; numbers of this type are written with `m`."),
-    ("Radians", "An angle; numbers of this type are written with `rad` or `deg`."),
+    (
+        "Meters",
+        "A distance; numbers of this type are written with `m`.",
+    ),
+    (
+        "Radians",
+        "An angle; numbers of this type are written with `rad` or `deg`.",
+    ),
     ("Real", "A number without a unit."),
     ("Bool", "`true` or `false`."),
     ("Action", "A primitive action or a TRP: what a TRP answers."),

@@ -36,13 +36,10 @@ pub fn diagnostics(a: &Analysis) -> Vec<lt::Diagnostic> {
 }
 
 fn to_lsp_diagnostic(a: &Analysis, d: &Diagnostic) -> lt::Diagnostic {
-    let range = d
-        .primary
-        .as_ref()
-        .map_or_else(lt::Range::default, |l| {
-            a.index
-                .range(&a.text, l.span.start as usize, l.span.end as usize)
-        });
+    let range = d.primary.as_ref().map_or_else(lt::Range::default, |l| {
+        a.index
+            .range(&a.text, l.span.start as usize, l.span.end as usize)
+    });
     let mut message = d.message.clone();
     if let Some(l) = d.primary.as_ref().filter(|l| !l.message.is_empty()) {
         message.push_str(&format!("\n{}", l.message));
@@ -83,7 +80,8 @@ fn location(a: &Analysis, file: FileId, span: Span) -> Option<lt::Location> {
     let path = a.file_path(file)?;
     let uri = path_url(path)?;
     let range = if file == a.file {
-        a.index.range(&a.text, span.start as usize, span.end as usize)
+        a.index
+            .range(&a.text, span.start as usize, span.end as usize)
     } else {
         let text = a.compilation.files.source(file);
         LineIndex::new(text).range(text, span.start as usize, span.end as usize)
@@ -100,7 +98,10 @@ pub fn hover(a: &Analysis, offset: usize) -> Option<lt::Hover> {
             kind: lt::MarkupKind::Markdown,
             value: text,
         }),
-        range: Some(a.index.range(&a.text, span.start as usize, span.end as usize)),
+        range: Some(
+            a.index
+                .range(&a.text, span.start as usize, span.end as usize),
+        ),
     })
 }
 
@@ -130,11 +131,18 @@ fn hover_text(a: &Analysis, offset: usize) -> Option<(String, Span)> {
     if let Some((def, span)) = a.def_at(offset) {
         return Some((def_hover(a, def), span));
     }
-    let resolved = a.node_at(offset).and_then(|n| Some((sem.resolution(n)?, sem.node(n)?.span)));
+    let resolved = a
+        .node_at(offset)
+        .and_then(|n| Some((sem.resolution(n)?, sem.node(n)?.span)));
     // Names the checker did not resolve (in a broken item or a rule being typed): by scope.
     let (res, span) = match resolved.or_else(|| a.lexical_res(offset)) {
         Some((r, s)) => (Some(r), s),
-        None => (None, a.node_at(offset).and_then(|n| sem.node(n)).map(|n| n.span)?),
+        None => (
+            None,
+            a.node_at(offset)
+                .and_then(|n| sem.node(n))
+                .map(|n| n.span)?,
+        ),
     };
     let node = a.node_at(offset);
     match res {
@@ -154,7 +162,10 @@ fn hover_text(a: &Analysis, offset: usize) -> Option<(String, Span)> {
     }
     let word = a.slice(span);
     if let Some((_, doc)) = docs::TYPE_DOCS.iter().find(|(n, _)| *n == word) {
-        return Some((format!("{}\n\n{doc}", code_block(&format!("type {word}"))), span));
+        return Some((
+            format!("{}\n\n{doc}", code_block(&format!("type {word}"))),
+            span,
+        ));
     }
     if let Some(t) = node.and_then(|n| sem.type_of(n)) {
         let t = t.display(&sem.symbols);
@@ -327,11 +338,7 @@ fn def_spans(a: &Analysis, def: DefId, include_declaration: bool) -> Vec<(FileId
 
 // ---------------------------------------------------------------- rename
 
-pub fn rename(
-    a: &Analysis,
-    offset: usize,
-    new_name: &str,
-) -> Result<lt::WorkspaceEdit, Refusal> {
+pub fn rename(a: &Analysis, offset: usize, new_name: &str) -> Result<lt::WorkspaceEdit, Refusal> {
     let mut changes: HashMap<lt::Url, Vec<lt::TextEdit>> = HashMap::new();
     if let Some(v) = a.var_at(offset) {
         if !is_one_token(new_name, TokKind::Upper) && !is_one_token(new_name, TokKind::Underscore)
@@ -461,12 +468,25 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
             }
             for (n, d) in &visible {
                 if symbols.def(*d).kind == DefKind::Enum {
-                    items.push(item(n, lt::CompletionItemKind::ENUM, signature(a, *d), None));
+                    items.push(item(
+                        n,
+                        lt::CompletionItemKind::ENUM,
+                        signature(a, *d),
+                        None,
+                    ));
                 }
             }
         }
         Place::TopLevel => {
-            for k in ["use", "enum", "pred", "extern pred", "concept", "trp", "learn"] {
+            for k in [
+                "use",
+                "enum",
+                "pred",
+                "extern pred",
+                "concept",
+                "trp",
+                "learn",
+            ] {
                 items.push(item(k, lt::CompletionItemKind::KEYWORD, None, None));
             }
         }
@@ -527,7 +547,12 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
                     }
                 }
                 for b in ["true", "false"] {
-                    items.push(item(b, lt::CompletionItemKind::CONSTANT, Some("Bool".into()), None));
+                    items.push(item(
+                        b,
+                        lt::CompletionItemKind::CONSTANT,
+                        Some("Bool".into()),
+                        None,
+                    ));
                 }
             }
         }
@@ -649,7 +674,9 @@ fn symbol(
         kind,
         tags: None,
         deprecated: None,
-        range: a.index.range(&a.text, span.start as usize, span.end as usize),
+        range: a
+            .index
+            .range(&a.text, span.start as usize, span.end as usize),
         selection_range: a
             .index
             .range(&a.text, selection.start as usize, selection.end as usize),
@@ -673,7 +700,9 @@ pub fn document_symbols(a: &Analysis) -> Vec<lt::DocumentSymbol> {
                 Some(d) => format!("{d} (incomplete)"),
                 None => "(incomplete)".into(),
             });
-            s.range = a.index.range(&a.text, e.span.start as usize, e.span.end as usize);
+            s.range = a
+                .index
+                .range(&a.text, e.span.start as usize, e.span.end as usize);
             s
         };
         match (&e.kind, e.item) {
@@ -688,16 +717,32 @@ pub fn document_symbols(a: &Analysis) -> Vec<lt::DocumentSymbol> {
                             (action.name.name.clone(), action.name.span)
                         }
                     },
-                    ErrorNodeKind::ValueRule(r) => (first_line(&trp_grammar::print_value_rule(r)), r.value.span()),
+                    ErrorNodeKind::ValueRule(r) => (
+                        first_line(&trp_grammar::print_value_rule(r)),
+                        r.value.span(),
+                    ),
                     ErrorNodeKind::Clause(c) => (c.head.name.clone(), c.head.span),
                     ErrorNodeKind::Item(_) => continue,
                 };
-                let child = symbol(a, name, Some("(incomplete)".into()), lt::SymbolKind::METHOD, e.span, sel, Vec::new());
-                if let Some((_, parent)) = out.iter_mut().find(|(s, _)| *s == ast.items[i].span.start) {
+                let child = symbol(
+                    a,
+                    name,
+                    Some("(incomplete)".into()),
+                    lt::SymbolKind::METHOD,
+                    e.span,
+                    sel,
+                    Vec::new(),
+                );
+                if let Some((_, parent)) =
+                    out.iter_mut().find(|(s, _)| *s == ast.items[i].span.start)
+                {
                     let children = parent.children.get_or_insert_with(Vec::new);
                     let at = children
                         .iter()
-                        .position(|c| (c.range.start.line, c.range.start.character) > (child.range.start.line, child.range.start.character))
+                        .position(|c| {
+                            (c.range.start.line, c.range.start.character)
+                                > (child.range.start.line, child.range.start.character)
+                        })
                         .unwrap_or(children.len());
                     children.insert(at, child);
                 }
@@ -749,7 +794,15 @@ fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbo
                         )
                     })
                     .collect();
-                symbol(a, e.name.name.clone(), None, lt::SymbolKind::ENUM, item.span, e.name.span, children)
+                symbol(
+                    a,
+                    e.name.name.clone(),
+                    None,
+                    lt::SymbolKind::ENUM,
+                    item.span,
+                    e.name.span,
+                    children,
+                )
             }
             ItemKind::Pred(p) => {
                 let children = match &p.body {
@@ -757,13 +810,29 @@ fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbo
                         .iter()
                         .map(|c| {
                             let text = trp_grammar::print_clause(c);
-                            symbol(a, first_line(&text), None, lt::SymbolKind::METHOD, c.span, c.head.span, Vec::new())
+                            symbol(
+                                a,
+                                first_line(&text),
+                                None,
+                                lt::SymbolKind::METHOD,
+                                c.span,
+                                c.head.span,
+                                Vec::new(),
+                            )
                         })
                         .collect(),
                     PredBody::Extern => Vec::new(),
                 };
                 let detail = trp_grammar::print_params(&p.params);
-                symbol(a, p.name.name.clone(), Some(detail), lt::SymbolKind::FUNCTION, item.span, p.name.span, children)
+                symbol(
+                    a,
+                    p.name.name.clone(),
+                    Some(detail),
+                    lt::SymbolKind::FUNCTION,
+                    item.span,
+                    p.name.span,
+                    children,
+                )
             }
             ItemKind::Concept(c) => {
                 let children = c
@@ -771,11 +840,31 @@ fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbo
                     .iter()
                     .map(|r| {
                         let text = trp_grammar::print_value_rule(r);
-                        symbol(a, first_line(&text), None, lt::SymbolKind::METHOD, r.span, r.value.span(), Vec::new())
+                        symbol(
+                            a,
+                            first_line(&text),
+                            None,
+                            lt::SymbolKind::METHOD,
+                            r.span,
+                            r.value.span(),
+                            Vec::new(),
+                        )
                     })
                     .collect();
-                let detail = format!("{} -> {}", trp_grammar::print_params(&c.params), c.result.name.name);
-                symbol(a, c.name.name.clone(), Some(detail), lt::SymbolKind::FUNCTION, item.span, c.name.span, children)
+                let detail = format!(
+                    "{} -> {}",
+                    trp_grammar::print_params(&c.params),
+                    c.result.name.name
+                );
+                symbol(
+                    a,
+                    c.name.name.clone(),
+                    Some(detail),
+                    lt::SymbolKind::FUNCTION,
+                    item.span,
+                    c.name.span,
+                    children,
+                )
             }
             ItemKind::Trp(t) => {
                 let children = t
@@ -784,14 +873,32 @@ fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbo
                     .map(|r| {
                         let (name, sel) = match &r.kind {
                             TrpRuleKind::Goal { .. } => ("goal".to_string(), r.span),
-                            TrpRuleKind::Action { action, .. } => (action.name.name.clone(), action.span),
+                            TrpRuleKind::Action { action, .. } => {
+                                (action.name.name.clone(), action.span)
+                            }
                         };
                         let detail = first_line(&trp_grammar::print_trp_rule(r));
-                        symbol(a, name, Some(detail), lt::SymbolKind::METHOD, r.span, sel, Vec::new())
+                        symbol(
+                            a,
+                            name,
+                            Some(detail),
+                            lt::SymbolKind::METHOD,
+                            r.span,
+                            sel,
+                            Vec::new(),
+                        )
                     })
                     .collect();
                 let detail = trp_grammar::print_params(&t.params);
-                symbol(a, t.name.name.clone(), Some(detail), lt::SymbolKind::CLASS, item.span, t.name.span, children)
+                symbol(
+                    a,
+                    t.name.name.clone(),
+                    Some(detail),
+                    lt::SymbolKind::CLASS,
+                    item.span,
+                    t.name.span,
+                    children,
+                )
             }
             ItemKind::Learn(l) => symbol(
                 a,
@@ -888,7 +995,9 @@ pub fn semantic_tokens(a: &Analysis) -> Vec<lt::SemanticToken> {
                 } else if matches!(prev, Some((TokKind::Number, _))) {
                     Some(T::TYPE)
                 } else if matches!(prev, Some((TokKind::Keyword, "use")) | Some((_, "::")))
-                    && a.text.get(t.span.end as usize..).is_some_and(|r| r.starts_with("::"))
+                    && a.text
+                        .get(t.span.end as usize..)
+                        .is_some_and(|r| r.starts_with("::"))
                 {
                     Some(T::NAMESPACE)
                 } else {
@@ -970,7 +1079,11 @@ pub fn folding(a: &Analysis) -> Vec<lt::FoldingRange> {
             while j + 1 < items.len() && matches!(items[j + 1].kind, ItemKind::Use(_)) {
                 j += 1;
             }
-            push(start, line(items[j].span.end), Some(lt::FoldingRangeKind::Imports));
+            push(
+                start,
+                line(items[j].span.end),
+                Some(lt::FoldingRangeKind::Imports),
+            );
             i = j + 1;
             continue;
         }

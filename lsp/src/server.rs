@@ -181,8 +181,12 @@ impl Server {
 
     fn publish(&mut self, uri: &lt::Url) {
         let result = catch_unwind(AssertUnwindSafe(|| {
-            self.analysis(uri)
-                .map(|a| (features::diagnostics(&a), self.docs.get(uri).map(|d| d.version)))
+            self.analysis(uri).map(|a| {
+                (
+                    features::diagnostics(&a),
+                    self.docs.get(uri).map(|d| d.version),
+                )
+            })
         }));
         if let Some(doc) = self.docs.get_mut(uri) {
             doc.due = None;
@@ -344,7 +348,10 @@ impl Server {
         Ok(a)
     }
 
-    fn at(&mut self, pos: &lt::TextDocumentPositionParams) -> Result<(Rc<Analysis>, usize), Failure> {
+    fn at(
+        &mut self,
+        pos: &lt::TextDocumentPositionParams,
+    ) -> Result<(Rc<Analysis>, usize), Failure> {
         let a = self.fresh(&pos.text_document.uri)?;
         let offset = a.index.offset(&a.text, pos.position);
         Ok((a, offset))
@@ -521,7 +528,9 @@ mod tests {
         };
         let err = r.error.expect("an error response");
         assert_eq!(err.code, ErrorCode::InternalError as i32);
-        assert!(err.message.contains("internal error in textDocument/documentSymbol"));
+        assert!(err
+            .message
+            .contains("internal error in textDocument/documentSymbol"));
         // The next edit makes a fresh analysis, and requests are answered again.
         server.notification(Notification::new(
             "textDocument/didChange".into(),

@@ -23,7 +23,10 @@ impl LineIndex {
     /// The LSP position of byte `offset` (clamped to the text and to a char boundary).
     pub fn position(&self, text: &str, offset: usize) -> Position {
         let offset = floor_boundary(text, offset);
-        let line = self.starts.partition_point(|&s| s <= offset).saturating_sub(1);
+        let line = self
+            .starts
+            .partition_point(|&s| s <= offset)
+            .saturating_sub(1);
         let start = self.starts.get(line).copied().unwrap_or(0);
         let col: usize = text
             .get(start..offset)
@@ -98,9 +101,15 @@ mod tests {
             assert_eq!(idx.offset(text, p), offset, "offset {offset} via {p:?}");
         }
         // U+1F600 is two UTF-16 units.
-        assert_eq!(idx.position(text, text.find('x').unwrap()), Position::new(1, 3));
+        assert_eq!(
+            idx.position(text, text.find('x').unwrap()),
+            Position::new(1, 3)
+        );
         // Past the end of a line: the line's end, before `\r\n`.
-        assert_eq!(idx.offset(text, Position::new(1, 99)), text.find('\r').unwrap());
+        assert_eq!(
+            idx.offset(text, Position::new(1, 99)),
+            text.find('\r').unwrap()
+        );
         assert_eq!(idx.offset(text, Position::new(9, 0)), text.len());
     }
 

@@ -15,8 +15,22 @@ use trp_lsp::Server;
 
 /// What gets inserted: pieces of `.trp` and characters that break it.
 const PIECES: [&str; 16] = [
-    "(", ")", ".", ",", ":-", " ", "\n", "S", "go_fwd", "\u{e9}", "{", "}", "not ", "1.5 m",
-    "_", "= obstacle",
+    "(",
+    ")",
+    ".",
+    ",",
+    ":-",
+    " ",
+    "\n",
+    "S",
+    "go_fwd",
+    "\u{e9}",
+    "{",
+    "}",
+    "not ",
+    "1.5 m",
+    "_",
+    "= obstacle",
 ];
 
 #[derive(Debug, Clone)]
@@ -152,13 +166,28 @@ fn run(example: usize, ops: &[Op]) -> Result<(), TestCaseError> {
                 let pos = position(&text, at(*f));
                 let td = json!({ "uri": uri });
                 let (method, params) = match r {
-                    0 => ("textDocument/hover", json!({ "textDocument": td, "position": pos })),
-                    1 => ("textDocument/completion", json!({ "textDocument": td, "position": pos })),
-                    2 => ("textDocument/definition", json!({ "textDocument": td, "position": pos })),
+                    0 => (
+                        "textDocument/hover",
+                        json!({ "textDocument": td, "position": pos }),
+                    ),
+                    1 => (
+                        "textDocument/completion",
+                        json!({ "textDocument": td, "position": pos }),
+                    ),
+                    2 => (
+                        "textDocument/definition",
+                        json!({ "textDocument": td, "position": pos }),
+                    ),
                     3 => ("textDocument/documentSymbol", json!({ "textDocument": td })),
-                    4 => ("textDocument/semanticTokens/full", json!({ "textDocument": td })),
+                    4 => (
+                        "textDocument/semanticTokens/full",
+                        json!({ "textDocument": td }),
+                    ),
                     5 => ("textDocument/foldingRange", json!({ "textDocument": td })),
-                    _ => ("textDocument/formatting", json!({ "textDocument": td, "options": { "tabSize": 4, "insertSpaces": true } })),
+                    _ => (
+                        "textDocument/formatting",
+                        json!({ "textDocument": td, "options": { "tabSize": 4, "insertSpaces": true } }),
+                    ),
                 };
                 server.request(Request::new(RequestId::from(id), method.into(), params));
                 drain(&rx, &uri, &mut published)?;
@@ -187,7 +216,11 @@ fn run(example: usize, ops: &[Op]) -> Result<(), TestCaseError> {
                 Some(lt::NumberOrString::String(s)) => s,
                 other => format!("{other:?}"),
             };
-            let sev = if d.severity == Some(lt::DiagnosticSeverity::ERROR) { 1 } else { 2 };
+            let sev = if d.severity == Some(lt::DiagnosticSeverity::ERROR) {
+                1
+            } else {
+                2
+            };
             let first = d.message.lines().next().unwrap_or("").to_string();
             (code, sev, first, d.range.start)
         })

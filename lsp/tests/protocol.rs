@@ -93,7 +93,11 @@ impl Client {
     fn request_raw(&mut self, method: &str, params: Value) -> Value {
         self.next_id += 1;
         let id = RequestId::from(self.next_id);
-        self.send(Message::Request(Request::new(id.clone(), method.into(), params)));
+        self.send(Message::Request(Request::new(
+            id.clone(),
+            method.into(),
+            params,
+        )));
         loop {
             match self.recv() {
                 Message::Response(r) if r.id == id => {
@@ -159,8 +163,10 @@ fn run_session(name: &str) -> String {
         if step.get("file").is_some() {
             continue;
         }
-        c.transcript
-            .push_str(&format!("-> {}\n", serde_json::to_string(step).expect("json")));
+        c.transcript.push_str(&format!(
+            "-> {}\n",
+            serde_json::to_string(step).expect("json")
+        ));
         if let Some(f) = step["open"].as_str() {
             let text = std::fs::read_to_string(dir.path().join(f)).expect("read");
             let uri = c.url(f);
@@ -203,7 +209,10 @@ fn run_session(name: &str) -> String {
         } else if step["shutdown"] == json!(true) {
             let answer = c.request_raw("shutdown", Value::Null);
             c.record("shutdown", &answer);
-            c.send(Message::Notification(Notification::new("exit".into(), Value::Null)));
+            c.send(Message::Notification(Notification::new(
+                "exit".into(),
+                Value::Null,
+            )));
             c.stdin = None;
             let status = c.child.wait().expect("wait for trp-lsp");
             assert!(status.success(), "trp-lsp exited with {status}");
