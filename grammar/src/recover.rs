@@ -117,8 +117,7 @@ fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> 
     let rest = &tokens[ti..re.min(tokens.len())];
     for ins in INSERTIONS {
         let p = prefix.last().map_or(start, |t| t.2);
-        let mut cand: Vec<Spanned<'_>> =
-            wrapper.iter().map(|t| (start, *t, start)).collect();
+        let mut cand: Vec<Spanned<'_>> = wrapper.iter().map(|t| (start, *t, start)).collect();
         cand.extend(prefix.iter().cloned());
         cand.push((p, ins, p));
         cand.extend(rest.iter().cloned());
@@ -136,8 +135,7 @@ fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> 
     for keep in (1..=prefix.len()).rev().take(MAX_SHRINK) {
         let kept = &prefix[..keep];
         for filler in [false, true] {
-            let mut cand: Vec<Spanned<'_>> =
-                wrapper.iter().map(|t| (start, *t, start)).collect();
+            let mut cand: Vec<Spanned<'_>> = wrapper.iter().map(|t| (start, *t, start)).collect();
             cand.extend(kept.iter().cloned());
             let p = kept.last().map_or(start, |t| t.2);
             close(&mut cand, kept, filler, false, p);
