@@ -77,6 +77,8 @@ local function main()
 end
 
 vim.api.nvim_create_autocmd("VimEnter", {
+  -- Nested: opening the file inside must fire its BufRead and FileType autocommands.
+  nested = true,
   callback = function()
     local ok, err = pcall(main)
     if not ok then

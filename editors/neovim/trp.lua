@@ -20,8 +20,16 @@ end
 function M.setup(opts)
   opts = opts or {}
   local cmd = opts.cmd or { "trp", "lsp" }
-  vim.filetype.add({ extension = { trp = "trp" } })
   local group = vim.api.nvim_create_augroup("trp_lsp", { clear = true })
+  -- An autocommand rather than vim.filetype.add: Neovim 0.7 reads the Lua filetype table
+  -- only when `g:do_filetype_lua` is set.
+  vim.api.nvim_create_autocmd({ "BufRead", "BufNewFile" }, {
+    group = group,
+    pattern = "*.trp",
+    callback = function(args)
+      vim.bo[args.buf].filetype = "trp"
+    end,
+  })
   vim.api.nvim_create_autocmd("FileType", {
     group = group,
     pattern = "trp",
