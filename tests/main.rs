@@ -11,6 +11,7 @@ mod foseq;
 mod hardening;
 mod hostile;
 mod learn;
+mod learned;
 mod lsp_nvim;
 mod output;
 mod perception;
