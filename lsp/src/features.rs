@@ -900,6 +900,32 @@ fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbo
                     children,
                 )
             }
+            ItemKind::Grammar(g) => {
+                let children = g
+                    .rules
+                    .iter()
+                    .map(|r| {
+                        symbol(
+                            a,
+                            r.head.name.clone(),
+                            None,
+                            lt::SymbolKind::METHOD,
+                            r.span,
+                            r.head.span,
+                            Vec::new(),
+                        )
+                    })
+                    .collect();
+                symbol(
+                    a,
+                    format!("grammar {}", g.name.name),
+                    None,
+                    lt::SymbolKind::NAMESPACE,
+                    item.span,
+                    g.name.span,
+                    children,
+                )
+            }
             ItemKind::Learn(l) => symbol(
                 a,
                 format!("learn {}", l.target.name),
