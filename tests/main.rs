@@ -12,6 +12,7 @@ mod hardening;
 mod hostile;
 mod learn;
 mod learned;
+mod lsp_nvim;
 mod output;
 mod perception;
 mod rosbag;

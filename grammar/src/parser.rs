@@ -15,7 +15,7 @@ use crate::lexer::{self, CommentTok, LexError, Spanned, Token};
 
 lalrpop_mod!(
     #[allow(clippy::all, clippy::pedantic, unused_qualifications, unused_parens)]
-    grammar,
+    pub(crate) grammar,
     "/trp.rs"
 );
 
@@ -92,7 +92,8 @@ pub fn parse(source: &str) -> Parsed {
     let full = recovered.full.clone();
     let parser_cut = std::rc::Rc::new(std::cell::Cell::new(None::<usize>));
     let parser_cut_in = parser_cut.clone();
-    let stream = tokens.into_iter().take_while(move |tok| {
+    // By reference: the partial trees of error nodes re-read the tokens afterwards.
+    let stream = tokens.iter().copied().take_while(move |tok| {
         if full.get() {
             parser_cut_in.set(Some(tok.0));
             false
@@ -127,10 +128,17 @@ pub fn parse(source: &str) -> Parsed {
     };
     module.span = Span::new(0, source.len());
     more_errors += recovered.more;
+    // Where the parser met each error, for the partial trees (the reported message may point
+    // elsewhere, e.g. after the token before).
+    let mut error_at: Vec<usize> = recovered.kept.iter().map(error_location).collect();
+    error_at.extend(reported.iter().map(|e| e.span.start as usize));
     for err in recovered.kept {
         context.push(err, &mut errors);
     }
     errors.extend(reported);
+    if !error_at.is_empty() {
+        module.errors = crate::recover::error_nodes(&module, &tokens, &error_at);
+    }
     comments::attach(&mut module, source, comment_toks, &block_opens);
 
     errors.sort_by_key(|e| (e.span.start, e.span.end));
@@ -149,6 +157,17 @@ pub fn parse(source: &str) -> Parsed {
         errors.push(SyntaxError::new(error::TOO_MANY_ERRORS, message, at));
     }
     Parsed { module, errors }
+}
+
+/// The byte offset at which the parser met an error.
+fn error_location(e: &ParseError<usize, Token<'_>, LexError>) -> usize {
+    match e {
+        ParseError::InvalidToken { location } | ParseError::UnrecognizedEof { location, .. } => {
+            *location
+        }
+        ParseError::UnrecognizedToken { token, .. } | ParseError::ExtraToken { token } => token.0,
+        ParseError::User { .. } => 0,
+    }
 }
 
 /// The 1-based line of byte offset `at`.
@@ -170,7 +189,7 @@ pub(crate) struct Recovered<'s> {
 }
 
 impl<'s> Recovered<'s> {
-    fn new(cap: usize) -> Self {
+    pub(crate) fn new(cap: usize) -> Self {
         Recovered {
             kept: Vec::new(),
             more: 0,
@@ -187,6 +206,11 @@ impl<'s> Recovered<'s> {
             self.full.set(true);
         }
     }
+
+    /// No error was pushed (a repair of an error node parsed cleanly).
+    pub(crate) fn is_empty(&self) -> bool {
+        self.kept.is_empty() && self.more == 0
+    }
 }
 
 fn empty_module(source: &str) -> Module {
@@ -194,6 +218,7 @@ fn empty_module(source: &str) -> Module {
         docs: Vec::new(),
         items: Vec::new(),
         trailing_comments: Vec::new(),
+        errors: Vec::new(),
         span: Span::new(0, source.len()),
     }
 }
