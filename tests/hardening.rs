@@ -265,3 +265,466 @@ fn start_headings_are_degrees_as_in_world_files() {
     let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
     assert!((v["start"]["theta"].as_f64().unwrap() - theta).abs() < 1e-3);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The remaining red-team rows. Hostile inputs live in tests/data/hostile/ (small) or are
+// generated here (large); each case names the row it guards.
+
+const HOSTILE: &str = "tests/data/hostile";
+
+fn hostile(name: &str) -> String {
+    format!("{HOSTILE}/{name}")
+}
+
+/// `(arguments, exit code, texts stderr must hold)`: one row of a table-driven check.
+type Case<'a> = (Vec<String>, i32, Vec<&'a str>);
+
+fn run_cases(cases: &[Case<'_>]) {
+    for (args, code, wanted) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = trp(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(*code), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        for w in wanted {
+            assert!(err.contains(w), "{args:?}: expected {w:?} in\n{err}");
+        }
+    }
+}
+
+fn args(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn check_on_millions_of_bad_characters_stops_collecting_at_the_cap() {
+    // Row 1: 30M bad characters took 7.5 GB. The memory bound itself is measured in
+    // grammar/tests/bounded_errors.rs (a counting allocator); here, the user's view: the cap
+    // and the count, for each class (lexical, between names, parser errors).
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in [
+        ("bad.trp", "! ".repeat(200_000)),
+        ("between.trp", "a! ".repeat(200_000)),
+        (
+            "rules.trp",
+            format!("trp a(S: State) -> Action {{ {}}}", ") . ".repeat(100_000)),
+        ),
+    ] {
+        let file = dir.path().join(name);
+        std::fs::write(&file, text).unwrap();
+        let o = trp(&["check", path(&file)]);
+        assert_eq!(o.status.code(), Some(1), "{name}: {}", stderr(&o));
+        let all = format!("{}{}", stdout(&o), stderr(&o));
+        assert!(
+            all.contains("more syntax errors not shown")
+                || all.contains("more diagnostics in this file are not shown"),
+            "{name}: {}",
+            &all[all.len().saturating_sub(600)..]
+        );
+    }
+}
+
+#[test]
+fn abstract_on_a_gzip_bomb_of_newlines_stops_early_with_a_clear_error() {
+    // Row 8: 2 GiB of newlines (a 2 MB gzip) took 24 s before "no records found". Here 64 MiB
+    // of newlines (64 KiB compressed), and blank lines after a record, class by class.
+    use std::io::Write as _;
+    let dir = tempfile::tempdir().unwrap();
+    let record =
+        std::fs::read_to_string(crate::support::root().join(hostile("raw_one_record.jsonl")))
+            .unwrap();
+    for (name, head) in [("blank.jsonl.gz", ""), ("tail.jsonl.gz", record.as_str())] {
+        let file = dir.path().join(name);
+        let mut gz = flate2::write::GzEncoder::new(
+            std::fs::File::create(&file).unwrap(),
+            flate2::Compression::best(),
+        );
+        gz.write_all(head.as_bytes()).unwrap();
+        let chunk = vec![b'\n'; 1 << 20];
+        for _ in 0..64 {
+            gz.write_all(&chunk).unwrap();
+        }
+        gz.finish().unwrap();
+        let out = dir.path().join("out.jsonl");
+        let o = trp(&["abstract", path(&file), "-o", path(&out)]);
+        assert_eq!(o.status.code(), Some(1), "{name}: {}", stderr(&o));
+        let first = if head.is_empty() { 1 } else { 3 };
+        assert!(
+            stderr(&o).contains(&format!("lines {first} to "))
+                && stderr(&o).contains("MiB of blank lines in a row"),
+            "{name}: {}",
+            stderr(&o)
+        );
+        assert!(!out.exists(), "{name}: no output on failure");
+    }
+}
+
+#[test]
+fn a_world_with_impossible_laser_movers_or_map_is_refused_in_its_units() {
+    // Rows 11, 14, 15.
+    let sim = |world: &str| {
+        args(&[
+            "sim",
+            "--world",
+            &hostile(world),
+            "--demo",
+            "wander",
+            "--ticks",
+            "3",
+        ])
+    };
+    run_cases(&[
+        (
+            sim("world_mover_inside_box.yaml"),
+            1,
+            vec![
+                "movers[0].random_walk",
+                "mover `trapped`",
+                "inside a solid obstacle",
+            ],
+        ),
+        (
+            sim("world_fov_0.yaml"),
+            1,
+            vec!["laser.fov_deg", "0 degrees", "at most 360 degrees"],
+        ),
+        (
+            sim("world_fov_720.yaml"),
+            1,
+            vec!["laser.fov_deg", "720 degrees"],
+        ),
+        (
+            sim("world_mover_radius_0.yaml"),
+            1,
+            vec!["movers[0].radius", "more than 0 and less than 5 m"],
+        ),
+        (
+            sim("map_negate_2.yaml"),
+            1,
+            vec!["negate", "is 2; must be 0 or 1"],
+        ),
+        (
+            sim("map_without_image.yaml"),
+            1,
+            vec!["image", "missing", "needs `image:`"],
+        ),
+    ]);
+    // A random walker whose area is only partly inside the box starts in the free part.
+    let o = trp(&sim("world_mover_half_in_box.yaml")
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>());
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+}
+
+#[test]
+fn tick_on_raw_traces_carmen_logs_empty_files_and_impossible_states_says_what_they_are() {
+    // Rows 12, 13 (states), 23.
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("a.trp");
+    std::fs::write(
+        &program,
+        "use nav::{State};\n\ntrp a(S: State) -> Action {\n    go_fwd.\n}\n",
+    )
+    .unwrap();
+    let tick = |states: &str| {
+        args(&[
+            "tick",
+            path(&program),
+            "--trp",
+            "a",
+            "--states",
+            &hostile(states),
+        ])
+    };
+    run_cases(&[
+        (
+            tick("raw_one_record.jsonl"),
+            1,
+            vec![
+                "raw_one_record.jsonl:1:",
+                "this is a raw trace",
+                "trp abstract",
+            ],
+        ),
+        (
+            tick("carmen_nbsp_separator.log"),
+            1,
+            vec!["this is a raw trace (a CARMEN log)", "trp abstract"],
+        ),
+        (
+            tick("states_empty.jsonl"),
+            1,
+            vec!["states_empty.jsonl: the file is empty"],
+        ),
+        (
+            tick("state_landmark_angle_1e300.jsonl"),
+            1,
+            vec![
+                "state_landmark_angle_1e300.jsonl:2:",
+                "landmarks[0].angle",
+                "1e300 is not a bearing",
+            ],
+        ),
+        (
+            tick("state_landmark_dist_negative.jsonl"),
+            1,
+            vec!["landmarks[0].dist", "-5 is negative"],
+        ),
+    ]);
+    // Blank lines only: still nothing to tick.
+    let blank = dir.path().join("blank.jsonl");
+    std::fs::write(&blank, "\n\n  \n").unwrap();
+    let o = trp(&[
+        "tick",
+        path(&program),
+        "--trp",
+        "a",
+        "--states",
+        path(&blank),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no states found"), "{}", stderr(&o));
+}
+
+#[test]
+fn abstract_rejects_impossible_scans_naming_file_line_and_field() {
+    // Rows 13 (raw traces), 21 (CARMEN), 24 (a BOM inside a JSON Lines file).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.jsonl");
+    let abs = |input: &str| args(&["abstract", &hostile(input), "-o", path(&out)]);
+    run_cases(&[
+        (
+            abs("raw_angle_min_1e308.jsonl"),
+            1,
+            vec![
+                "raw_angle_min_1e308.jsonl:1:",
+                "scan.angle_min",
+                "1e308 is not a bearing",
+            ],
+        ),
+        (
+            abs("raw_angle_increment_0.jsonl"),
+            1,
+            vec!["scan.angle_increment", "is 0"],
+        ),
+        (
+            abs("raw_angle_increment_1e300.jsonl"),
+            1,
+            vec!["scan.angle_increment", "more than a full turn"],
+        ),
+        (
+            abs("carmen_nbsp_separator.log"),
+            1,
+            vec!["carmen_nbsp_separator.log:2:", "U+00A0"],
+        ),
+        (
+            abs("robotlaser1_negative_range.log"),
+            1,
+            vec![
+                "robotlaser1_negative_range.log:2:",
+                "ROBOTLASER1.maximum_range",
+                "-80",
+            ],
+        ),
+        (
+            abs("robotlaser1_zero_fov.log"),
+            1,
+            vec!["ROBOTLASER1.fov", "found 0"],
+        ),
+        (
+            abs("raw_bom_second_line.jsonl"),
+            1,
+            vec!["raw_bom_second_line.jsonl:2:", "byte order mark"],
+        ),
+    ]);
+    // Skipping bad records goes on, and says how many were skipped (a warning, never silent).
+    let o = trp(&[
+        "abstract",
+        &hostile("carmen_nbsp_separator.log"),
+        "-o",
+        path(&out),
+        "--skip-bad",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("skipped 1 bad record"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn check_messages_suggest_use_articles_and_name_a_bom() {
+    // Rows 19 (an empty file) and 24.
+    run_cases(&[
+        (
+            args(&["check", &hostile("use_stat.trp")]),
+            1,
+            vec!["no definition `Stat`", "`State`"],
+        ),
+        (
+            args(&["check", &hostile("enum_twice.trp")]),
+            1,
+            vec!["first defined here as an enum"],
+        ),
+        (
+            args(&["check", &hostile("bom_in_the_middle.trp")]),
+            1,
+            vec!["bom_in_the_middle.trp:2:1", "byte order mark (U+FEFF)"],
+        ),
+        (args(&["check", &hostile("empty.trp")]), 1, vec!["E0130"]),
+        (
+            args(&["fmt", &hostile("empty.trp")]),
+            1,
+            vec!["E0130", "is empty"],
+        ),
+        (
+            args(&["fmt", "--check", &hostile("empty.trp")]),
+            1,
+            vec!["E0130"],
+        ),
+    ]);
+}
+
+#[test]
+fn fmt_on_a_full_disk_says_so_once() {
+    // Row 19: the message repeated the file name. /dev/full stands in for a full disk.
+    if !std::path::Path::new("/dev/full").exists() {
+        eprintln!("skipping: no /dev/full");
+        return;
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))
+        .args(["fmt", "-"])
+        .current_dir(crate::support::root())
+        .stdin(std::fs::File::open(crate::support::root().join("examples/nav/wander.trp")).unwrap())
+        .stdout(
+            std::fs::OpenOptions::new()
+                .write(true)
+                .open("/dev/full")
+                .unwrap(),
+        )
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+}
+
+/// A raw trace of `records` ticks of `beams` beams each, one line per record.
+fn raw_trace(records: usize, beams: usize, pose: (f64, f64), t0: f64) -> String {
+    let ranges: Vec<String> = (0..beams)
+        .map(|i| format!("{:.2}", 2.0 + (i % 7) as f64 * 0.1))
+        .collect();
+    let inc = std::f64::consts::PI / (beams.max(2) - 1) as f64;
+    let mut text = String::new();
+    for k in 0..records {
+        text.push_str(&format!(
+            "{{\"t\":{},\"pose\":{{\"x\":{},\"y\":{},\"theta\":0.0}},\"odom\":{{\"v\":0.1,\"w\":0.0}},\
+             \"scan\":{{\"angle_min\":-1.5707963,\"angle_increment\":{inc:e},\"range_min\":0.02,\
+             \"range_max\":8.0,\"ranges\":[{}]}}}}\n",
+            t0 + k as f64 * 0.1,
+            pose.0 + k as f64 * 0.01,
+            pose.1,
+            ranges.join(",")
+        ));
+    }
+    text
+}
+
+#[test]
+fn render_validates_every_and_bounds_its_output() {
+    // Row 16: `--every 0` was accepted; a 1M-beam scan gave a 339 MB SVG from 5 MB; extreme
+    // poses gave captions of 300 digits or `-inf s`.
+    let dir = tempfile::tempdir().unwrap();
+    let small = dir.path().join("small.jsonl");
+    std::fs::write(&small, raw_trace(3, 5, (0.0, 0.0), 0.0)).unwrap();
+    let svg = dir.path().join("out.svg");
+    let o = trp(&["render", path(&small), "--every", "0", "-o", path(&svg)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("at least 1"), "{}", stderr(&o));
+
+    let wide = dir.path().join("wide.jsonl");
+    // 200,000 beams (a debug build extracts landmarks from them in seconds; the thinning is
+    // the same for 1,000,000).
+    std::fs::write(&wide, raw_trace(2, 200_000, (0.0, 0.0), 0.0)).unwrap();
+    let input_len = std::fs::metadata(&wide).unwrap().len();
+    for extra in [&["--tick", "0"][..], &["--every", "1"][..]] {
+        let mut a = vec!["render", path(&wide), "-o", path(&svg)];
+        a.extend_from_slice(extra);
+        let o = trp(&a);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let len = std::fs::metadata(&svg).unwrap().len();
+        assert!(
+            len < 1 << 20 && len < input_len / 8,
+            "{extra:?}: a {len}-byte SVG from {input_len} bytes"
+        );
+    }
+
+    let far = dir.path().join("far.jsonl");
+    let mut text = raw_trace(1, 5, (0.0, 0.0), -1e308);
+    text.push_str(&raw_trace(1, 5, (1e300, -1e300), 1e308));
+    std::fs::write(&far, text).unwrap();
+    let o = trp(&["render", path(&far), "-o", path(&svg)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("were drawn at that limit"),
+        "{}",
+        stderr(&o)
+    );
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(!drawn.contains("inf") && !drawn.contains("NaN"), "{drawn}");
+    assert!(
+        !drawn.contains("0000000000000000"),
+        "no number of hundreds of digits: {drawn}"
+    );
+}
+
+#[test]
+fn abstract_killed_by_a_signal_leaves_no_temporary_file() {
+    // Row 18: a 0-byte temp file was left. SIGTERM and SIGINT, each while the output is open.
+    for (signal, code) in [("-TERM", 143), ("-INT", 130)] {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("long.jsonl");
+        std::fs::write(&input, raw_trace(20_000, 181, (0.0, 0.0), 0.0)).unwrap();
+        let out_dir = dir.path().join("out");
+        std::fs::create_dir(&out_dir).unwrap();
+        let out = out_dir.join("abs.jsonl");
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))
+            .args(["abstract", path(&input), "-o", path(&out)])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the temporary output exists (the run is under way), then signal.
+        let started = std::time::Instant::now();
+        while std::fs::read_dir(&out_dir).unwrap().count() == 0 {
+            assert!(
+                started.elapsed() < std::time::Duration::from_secs(60),
+                "no temporary file appeared"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let status = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let result = child.wait_with_output().unwrap();
+        let left: Vec<_> = std::fs::read_dir(&out_dir).unwrap().collect();
+        if result.status.code() == Some(0) {
+            // Finished before the signal arrived: the output is complete, nothing else.
+            assert_eq!(left.len(), 1);
+            continue;
+        }
+        assert_eq!(result.status.code(), Some(code), "{}", stderr(&result));
+        assert!(left.is_empty(), "{signal}: left {left:?}");
+        assert!(
+            stderr(&result).contains("interrupted"),
+            "{}",
+            stderr(&result)
+        );
+    }
+}

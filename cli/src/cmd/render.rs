@@ -151,7 +151,10 @@ fn read_frames(
     for item in source::open(path, Format::Auto, CarmenOptions::default(), None)?.take(limit) {
         let (_, raw) = item?;
         let mut lms = Vec::new();
-        landmarks::extract_into(&raw.scan, &params, &mut scratch, &mut lms);
+        // Landmarks are drawn only on the ticks that keep their scan: extract only there.
+        if keeps_scan(frames.len()) {
+            landmarks::extract_into(&raw.scan, &params, &mut scratch, &mut lms);
+        }
         let beams = if keeps_scan(frames.len()) {
             raw.scan.ranges.len()
         } else {
