@@ -615,8 +615,9 @@ fn fmt_on_a_full_disk_says_so_once() {
 
 /// A raw trace of `records` ticks of `beams` beams each, one line per record.
 fn raw_trace(records: usize, beams: usize, pose: (f64, f64), t0: f64) -> String {
+    // A room's worth of smooth readings: a few landmarks, whatever the beam count.
     let ranges: Vec<String> = (0..beams)
-        .map(|i| format!("{:.2}", 2.0 + (i % 7) as f64 * 0.1))
+        .map(|i| format!("{:.3}", 2.0 + (i as f64 / beams as f64 * 3.0).sin()))
         .collect();
     let inc = std::f64::consts::PI / (beams.max(2) - 1) as f64;
     let mut text = String::new();
@@ -647,9 +648,7 @@ fn render_validates_every_and_bounds_its_output() {
     assert!(stderr(&o).contains("at least 1"), "{}", stderr(&o));
 
     let wide = dir.path().join("wide.jsonl");
-    // 200,000 beams (a debug build extracts landmarks from them in seconds; the thinning is
-    // the same for 1,000,000).
-    std::fs::write(&wide, raw_trace(2, 200_000, (0.0, 0.0), 0.0)).unwrap();
+    std::fs::write(&wide, raw_trace(2, 1_000_000, (0.0, 0.0), 0.0)).unwrap();
     let input_len = std::fs::metadata(&wide).unwrap().len();
     for extra in [&["--tick", "0"][..], &["--every", "1"][..]] {
         let mut a = vec!["render", path(&wide), "-o", path(&svg)];
@@ -692,7 +691,7 @@ fn abstract_killed_by_a_signal_leaves_no_temporary_file() {
         let out_dir = dir.path().join("out");
         std::fs::create_dir(&out_dir).unwrap();
         let out = out_dir.join("abs.jsonl");
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))
+        let child = std::process::Command::new(env!("CARGO_BIN_EXE_trp"))
             .args(["abstract", path(&input), "-o", path(&out)])
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::piped())

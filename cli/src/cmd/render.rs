@@ -46,6 +46,10 @@ fn parse_every(s: &str) -> Result<usize, String> {
 /// (evenly, by beam), which a picture cannot tell from all of them.
 pub const MAX_POINTS_PER_TICK: usize = 2_000;
 
+/// The most beams of one scan that landmarks are extracted from in a picture (real lasers have
+/// up to a few thousand); a larger scan is thinned evenly first.
+pub const MAX_BEAMS_EXTRACTED: usize = 10_000;
+
 /// The most scan points in one whole-trace picture; past it every tick's points are thinned
 /// alike, so the SVG stays a few megabytes whatever the trace.
 pub const MAX_POINTS: usize = 100_000;
@@ -149,10 +153,17 @@ fn read_frames(
     let params = LandmarkParams::default();
     let mut scratch = Scratch::default();
     for item in source::open(path, Format::Auto, CarmenOptions::default(), None)?.take(limit) {
-        let (_, raw) = item?;
+        let (_, mut raw) = item?;
         let mut lms = Vec::new();
-        // Landmarks are drawn only on the ticks that keep their scan: extract only there.
+        // Landmarks are drawn only on the ticks that keep their scan: extract only there, and
+        // from at most MAX_BEAMS_EXTRACTED beams (every k-th of a larger scan), so that time
+        // and the number of markers stay bounded on a scan of a million beams.
         if keeps_scan(frames.len()) {
+            let k = raw.scan.ranges.len().div_ceil(MAX_BEAMS_EXTRACTED).max(1);
+            if k > 1 {
+                raw.scan.ranges = raw.scan.ranges.iter().copied().step_by(k).collect();
+                raw.scan.angle_increment *= k as f64;
+            }
             landmarks::extract_into(&raw.scan, &params, &mut scratch, &mut lms);
         }
         let beams = if keeps_scan(frames.len()) {
