@@ -79,8 +79,11 @@ fn report_peaks(name: &str, sizes: [usize; 2], make: fn(usize) -> String) {
     );
 }
 
+/// A benchmarked row: its name, N and 4N, and the input of a size.
+type Row = (&'static str, [usize; 2], fn(usize) -> String);
+
 fn bench(c: &mut Criterion) {
-    let rows: [(&str, [usize; 2], fn(usize) -> String); 2] = [
+    let rows: [Row; 2] = [
         (
             "row1_bad_characters",
             [1_000_000, 4_000_000],
