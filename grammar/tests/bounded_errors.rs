@@ -36,12 +36,15 @@ fn peak_during<T>(f: impl FnOnce() -> T) -> (T, usize) {
     (out, PEAK.load(Ordering::Relaxed) - base)
 }
 
+/// A class of hostile file: its name and the file with `n` mistakes.
+type Class = (&'static str, fn(usize) -> String);
+
 /// One test function: the allocator's counters are global, tests in parallel would mix.
 #[test]
 fn memory_is_bounded_by_the_error_cap() {
     // Each class of hostile file at N and 4N mistakes: lexical errors (separated bad
     // characters, bad characters between names) and parser errors (a rule-level error each).
-    let classes: [(&str, fn(usize) -> String); 3] = [
+    let classes: [Class; 3] = [
         ("bad characters", |n| "! ".repeat(n)),
         ("bad characters between names", |n| "a! ".repeat(n)),
         ("broken rules", |n| {
