@@ -13,7 +13,7 @@
 use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleKind};
-use crate::symbols::{DefId, DefKind, ImportKind, Symbols, Type};
+use crate::symbols::{CheckedType, DefId, DefKind, ImportKind, Symbols};
 use crate::types::{Res, Resolutions};
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{CmpOp, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit};
@@ -170,7 +170,7 @@ impl Counts {
                     .help(format!(
                         "if no other literal needs it, write `_` or `_{name}`"
                     ))
-                    .fix(file, span, format!("_{name}")),
+                    .fix(file, span, underscored(name)),
                 );
             }
         }
@@ -625,8 +625,8 @@ fn may_find_no_rule(
             continue;
         };
         let total = match symbols.sig(def).result {
-            Some(Type::Enum(e)) => symbols.variants[e.index()].len(),
-            Some(Type::Bool) => 2,
+            Some(CheckedType::Enum(e)) => symbols.variants[e.index()].len(),
+            Some(CheckedType::Bool) => 2,
             _ => continue,
         };
         let entry = covered
@@ -647,7 +647,7 @@ fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mu
     for id in symbols.ids() {
         let sig = symbols.sig(id);
         for t in sig.params.iter().map(|p| p.ty).chain(sig.result) {
-            if let Type::Enum(e) = t {
+            if let CheckedType::Enum(e) = t {
                 if e != id {
                     used.insert(e);
                 }
@@ -722,5 +722,14 @@ mod tests {
         assert!(!le(0.5).within(lt(0.5)));
         assert!(!ge(0.5).within(le(0.5)));
         assert!(Interval::of(CmpOp::Eq, 0.2).unwrap().within(le(0.5)));
+    }
+}
+
+/// `_Name`, the fix for a singleton `Name`, as the printer writes the variable.
+fn underscored(name: &str) -> String {
+    match trp_grammar::build::var(&format!("_{name}")) {
+        Ok(v) => trp_grammar::print_term(&v),
+        // Not reachable for a variable the parser read; keep the plain spelling.
+        Err(_) => format!("_{name}"),
     }
 }
