@@ -212,3 +212,98 @@ fn traces_mode_names_a_missing_trp() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("no TRP named `sidestep`"), "{stderr}");
 }
+
+/// `trp learn P.trp --target goto --examples DEMO...`: a hierarchy learned from two goto
+/// demonstrations with examples/learned/goto.trp's bias: the goal rule first, rules delegating
+/// to orient and wander, the induced grammar beside the TRP, and the result checks.
+#[test]
+fn learns_a_hierarchical_goto_from_demonstrations() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let raw = dir.path().join("raw");
+    let rec = trp(&[
+        "record",
+        "--world",
+        "examples/worlds/rooms_doors.yaml",
+        "--demo",
+        "goto",
+        "--episodes",
+        "2",
+        "--seed",
+        "3",
+        "-o",
+        raw.to_str().expect("utf-8 temp path"),
+    ]);
+    assert!(
+        rec.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rec.stderr)
+    );
+    let mut demos = Vec::new();
+    for k in 0..2 {
+        let input = raw.join(format!("episode-00{k}.jsonl"));
+        let output = raw.join(format!("episode-00{k}.hl.jsonl"));
+        let a = trp(&[
+            "abstract",
+            input.to_str().expect("utf-8"),
+            "-o",
+            output.to_str().expect("utf-8"),
+        ]);
+        assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+        demos.push(output.to_str().expect("utf-8").to_owned());
+    }
+    std::fs::create_dir_all(dir.path().join("basic")).expect("mkdir");
+    for f in ["orient.trp", "wander.trp"] {
+        std::fs::copy(
+            root().join("examples/nav").join(f),
+            dir.path().join("basic").join(f),
+        )
+        .expect("copy");
+    }
+    let program = dir.path().join("goto.trp");
+    std::fs::copy(root().join("examples/learned/goto.trp"), &program).expect("copy");
+    let out = dir.path().join("learned.trp");
+    let (program_s, out_s) = (
+        program.to_str().expect("utf-8"),
+        out.to_str().expect("utf-8"),
+    );
+    let mut args = vec!["learn", program_s, "--target", "goto", "--examples"];
+    args.extend(demos.iter().map(String::as_str));
+    args.extend(["-o", out_s]);
+    let run = trp(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("grammar `goto`: "), "{stderr}");
+    let text = std::fs::read_to_string(&out).expect("learned program");
+    let body = text
+        .split("trp goto(S: State) -> Action {\n")
+        .nth(1)
+        .expect("the goto TRP");
+    let first_rule = body.lines().find(|l| !l.trim_start().starts_with("///"));
+    assert_eq!(first_rule, Some("    goal in_goal(S)."), "{text}");
+    let rules: Vec<&str> = body
+        .lines()
+        .take_while(|l| *l != "}")
+        .filter(|l| !l.trim_start().starts_with("///"))
+        .skip(1)
+        .collect();
+    assert!(!rules.is_empty(), "{text}");
+    for r in &rules {
+        let action = r.trim_start().split([' ', '.']).next().unwrap_or("");
+        assert!(["orient", "wander"].contains(&action), "delegates: {r}");
+    }
+    assert!(text.contains("\ngrammar goto {\n"), "{text}");
+    // The written program checks in its folder (the learner checks it too).
+    let check = trp(&["check", out_s]);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    let again = trp(&args);
+    assert!(again.status.success());
+    assert_eq!(
+        std::fs::read_to_string(&out).expect("rewritten"),
+        text,
+        "deterministic"
+    );
+}
