@@ -775,13 +775,11 @@ fn item_changes(old: (&Item, &Item, &Lines), new: (&Item, &Item, &Lines)) -> Vec
             ItemKind::Grammar(_),
             ItemKind::Grammar(ca),
             ItemKind::Grammar(cb),
-        ) => {
-            if !Equivalence::STRUCTURAL.eq(ca, cb) {
-                out.push(Change::EntryChanged {
-                    old: item_text(old.0).trim_end().to_string(),
-                    new: item_text(new.0).trim_end().to_string(),
-                });
-            }
+        ) if !Equivalence::STRUCTURAL.eq(ca, cb) => {
+            out.push(Change::EntryChanged {
+                old: item_text(old.0).trim_end().to_string(),
+                new: item_text(new.0).trim_end().to_string(),
+            });
         }
         // Enums: their variants were compared before (a variant order is no difference).
         _ => {}
