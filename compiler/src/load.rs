@@ -387,7 +387,9 @@ pub fn normalize(path: &Path) -> PathBuf {
         match c {
             Component::CurDir => {}
             Component::ParentDir => {
-                if !out.pop() {
+                // `..` after `..` (or at the start) stays: `../../a` is not `a`.
+                let up = matches!(out.components().next_back(), None | Some(Component::ParentDir));
+                if up || !out.pop() {
                     out.push("..");
                 }
             }
@@ -466,6 +468,12 @@ mod tests {
     fn defining_keywords_are_found_in_text() {
         let names = defined_names_in_text("concept front_zone(S: State\n xtrp no\ntrp  w(");
         assert_eq!(names, ["front_zone", "w"]);
+    }
+
+    #[test]
+    fn normalize_keeps_leading_parents() {
+        assert_eq!(normalize(Path::new("../../nav/goto.trp")), PathBuf::from("../../nav/goto.trp"));
+        assert_eq!(normalize(Path::new("a/../../b")), PathBuf::from("../b"));
     }
 
     #[test]

@@ -21,6 +21,9 @@
 //! ```
 
 use crate::state::Action;
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
 
 const N: usize = Action::ALL.len();
 

@@ -5,6 +5,7 @@
 //! delegation depth), so steady-state ticks of a control loop allocate nothing.
 
 use crate::{Action, State};
+use alloc::vec::Vec;
 
 /// One rule that fired: the TRP (by index, see [`Controller::trp_name`]) and the rule's index
 /// in that TRP's rule list (0-based, a `goal` rule counts as rule 0).

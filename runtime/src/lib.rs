@@ -12,14 +12,24 @@
 //!   the simulator's demonstrators all implement.
 //!
 //! The crate does no I/O and depends on nothing of ours, so a compiled controller links only this.
+//!
+//! Features: `perception` (default) adds [`landmarks`] and [`tracker`] (nalgebra, std);
+//! without default features the crate is `#![no_std]` with `alloc`: the decision core a
+//! compiled controller needs, for a microcontroller.
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 pub mod agreement;
 pub mod controller;
+#[cfg(feature = "perception")]
 pub mod landmarks;
 pub mod nav;
 pub mod scan;
 pub mod state;
 pub mod trace;
+#[cfg(feature = "perception")]
 pub mod tracker;
 
 pub use controller::{Controller, Decision, Firing};

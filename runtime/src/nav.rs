@@ -79,14 +79,14 @@ pub fn kind(lm: &Landmark) -> LandmarkKind {
 /// Euclidean distance from the robot to its goal, metres; `None` without a goal.
 pub fn goal_dist(state: &State) -> Option<f64> {
     let goal = state.goal?;
-    Some((goal.x - state.robot.x).hypot(goal.y - state.robot.y))
+    Some(math::hypot(goal.x - state.robot.x, goal.y - state.robot.y))
 }
 
 /// Bearing of the goal relative to the robot's heading, radians in `(-pi, pi]`; `None` without
 /// a goal. When the robot stands on the goal the bearing is that of `atan2(0, 0) = 0`.
 pub fn goal_angle(state: &State) -> Option<f64> {
     let goal = state.goal?;
-    let world = (goal.y - state.robot.y).atan2(goal.x - state.robot.x);
+    let world = math::atan2(goal.y - state.robot.y, goal.x - state.robot.x);
     Some(normalize_angle(world - state.robot.theta))
 }
 
@@ -107,15 +107,37 @@ pub fn rear(state: &State) -> bool {
 
 /// Wrap an angle into `(-pi, pi]`. Non-finite input stays non-finite (NaN).
 pub fn normalize_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
+    use core::f64::consts::{PI, TAU};
     if !a.is_finite() {
         return f64::NAN;
     }
-    let wrapped = a.rem_euclid(TAU); // [0, 2pi)
+    // `a.rem_euclid(TAU)` ([0, 2pi)), written out as std does it so no_std computes the same.
+    let r = a % TAU;
+    let wrapped = if r < 0.0 { r + TAU } else { r };
     if wrapped > PI {
         wrapped - TAU
     } else {
         wrapped
+    }
+}
+
+/// The float functions the built-ins need: the platform's with `std`, libm's without.
+mod math {
+    #[cfg(feature = "std")]
+    pub fn hypot(x: f64, y: f64) -> f64 {
+        x.hypot(y)
+    }
+    #[cfg(feature = "std")]
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    #[cfg(not(feature = "std"))]
+    pub fn hypot(x: f64, y: f64) -> f64 {
+        libm::hypot(x, y)
+    }
+    #[cfg(not(feature = "std"))]
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        libm::atan2(y, x)
     }
 }
 

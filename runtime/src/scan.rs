@@ -1,5 +1,6 @@
 //! One raw laser scan, as a planar laser driver reports it (ROS `LaserScan`, CARMEN `FLASER`).
 
+use alloc::vec::Vec;
 use serde::{Deserialize, Serialize};
 
 /// Ranges in metres at bearings `angle_min + i * angle_increment` (radians, 0 ahead, positive

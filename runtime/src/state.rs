@@ -3,6 +3,7 @@
 //! Units are SI throughout: metres and radians. Angles relative to the robot are 0 straight
 //! ahead and positive to the left (counter-clockwise), as in ROS.
 
+use alloc::vec::Vec;
 use serde::{Deserialize, Serialize};
 
 /// A point in the world frame, metres.
@@ -139,14 +140,14 @@ impl Action {
     }
 }
 
-impl std::fmt::Display for Action {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for Action {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.name())
     }
 }
 
-impl std::fmt::Display for LandmarkKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for LandmarkKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.name())
     }
 }

@@ -8,6 +8,7 @@
 //! `trp-learn`; these are only the shapes, shared by the simulator, the learners and the CLI.
 
 use crate::{Action, Point, Pose, Scan, State};
+use alloc::vec::Vec;
 use serde::{Deserialize, Serialize};
 
 /// Odometry: forward speed `v` (m/s) and turn rate `w` (rad/s, positive to the left).
