@@ -49,6 +49,8 @@ enum Command {
     Check(cmd::check::Args),
     /// Format .trp files in the canonical layout.
     Fmt(cmd::fmt::Args),
+    /// Compile a program to a Rust controller, its IR, or a drawing of its hierarchy.
+    Compile(cmd::compile::Args),
     /// Explain a diagnostic code, e.g. `trp explain E0101`.
     Explain(cmd::explain::Args),
     /// Tick a TRP over states and print each decision and the rules that fired.
@@ -87,6 +89,7 @@ fn main() -> ExitCode {
         Command::Fmt(args) => cmd::fmt::run(args),
         Command::Explain(args) => cmd::explain::run(args),
         Command::Tick(args) => cmd::tick::run(args),
+        Command::Compile(args) => cmd::compile::run(args),
         Command::Abstract(args) => cmd::abstract_::run(args),
         Command::Info(args) => cmd::info::run(args),
         Command::Render(args) => cmd::render::run(args),
