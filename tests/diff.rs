@@ -57,7 +57,11 @@ const TURN_RIGHT: &str = "    turn_right :- front_zone(S) = obstacle.\n";
 #[test]
 fn reordered_rules_say_which_states_the_move_changes() {
     // go_fwd moves below turn_left: turn_left now wins where both apply.
-    let new = replace_once(&replace_once(WANDER, GO_FWD, ""), TURN_RIGHT, &format!("{GO_FWD}{TURN_RIGHT}"));
+    let new = replace_once(
+        &replace_once(WANDER, GO_FWD, ""),
+        TURN_RIGHT,
+        &format!("{GO_FWD}{TURN_RIGHT}"),
+    );
     let (s, code) = pair(WANDER, &new, &[]);
     assert_eq!(code, Some(1));
     assert!(s.contains("moved"), "{s}");
@@ -122,8 +126,14 @@ fn an_added_trp_is_shown_whole() {
 #[test]
 fn a_change_of_layout_and_comments_only_is_no_difference() {
     let new = WANDER
-        .replace("enum Zone { obstacle, obstacle_free }", "enum Zone {\n  obstacle,   // close\n  obstacle_free\n}")
-        .replace("/// Move through the environment without collisions.", "// reviewed\n/// Wander about.")
+        .replace(
+            "enum Zone { obstacle, obstacle_free }",
+            "enum Zone {\n  obstacle,   // close\n  obstacle_free\n}",
+        )
+        .replace(
+            "/// Move through the environment without collisions.",
+            "// reviewed\n/// Wander about.",
+        )
         .replace(":- ", ":-\n            ");
     let (s, code) = pair(WANDER, &new, &[]);
     assert_eq!(code, Some(0), "{s}");
@@ -176,7 +186,11 @@ fn a_learned_program_against_the_hand_written_one() {
         "-o",
         learned.to_str().unwrap(),
     ]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let learned = std::fs::read_to_string(&learned).unwrap();
     let (s, code) = pair(WANDER, &learned, &[]);
     assert_eq!(code, Some(1));
@@ -187,15 +201,26 @@ fn a_learned_program_against_the_hand_written_one() {
     std::fs::write(dir.path().join("new.trp"), &learned).unwrap();
     let out = trp_in(
         dir.path(),
-        &["diff", "old.trp", "new.trp", "--states", "demo.jsonl", "--render", "pictures"],
+        &[
+            "diff",
+            "old.trp",
+            "new.trp",
+            "--states",
+            "demo.jsonl",
+            "--render",
+            "pictures",
+        ],
     );
     assert_eq!(out.status.code(), Some(1));
     let stdout = String::from_utf8_lossy(&out.stdout);
     insta::assert_snapshot!("learned_against_hand_written_states", stdout);
     for k in 1..=3 {
-        let svg = std::fs::read_to_string(dir.path().join(format!("pictures/example-{k}.svg")))
-            .unwrap();
-        assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{svg:.80}");
+        let svg =
+            std::fs::read_to_string(dir.path().join(format!("pictures/example-{k}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") || svg.starts_with("<?xml"),
+            "{svg:.80}"
+        );
     }
 }
 
@@ -222,7 +247,15 @@ fn the_behavioural_diff_counts_what_a_threshold_change_moves() {
     std::fs::write(dir.path().join("new.trp"), new).unwrap();
     let out = trp_in(
         dir.path(),
-        &["diff", "old.trp", "new.trp", "--states", "states.jsonl", "--format", "json"],
+        &[
+            "diff",
+            "old.trp",
+            "new.trp",
+            "--states",
+            "states.jsonl",
+            "--format",
+            "json",
+        ],
     );
     assert_eq!(out.status.code(), Some(1));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -254,18 +287,32 @@ fn validate(report: &serde_json::Value) {
 fn the_json_output_follows_its_schema_for_every_kind_of_change() {
     // One pair with a move, a threshold, a renamed variant, a new rule, an added TRP, an
     // import, a changed learn entry.
-    let new = replace_once(&replace_once(WANDER, GO_FWD, ""), TURN_RIGHT, &format!("{GO_FWD}{TURN_RIGHT}"))
-        .replace("obstacle_free", "clear")
-        .replace("D <= 0.49 m", "D <= 0.52 m")
-        .replace("minpos = 5", "minpos = 8")
-        .replace("closest_obst, rear}", "closest_obst, rear, goal_angle}")
-        .replace("    turn_right :- front_zone(S) = obstacle.\n", "    turn_right :- front_zone(S) = obstacle.\n    stop.\n")
-        + "\ntrp idle(S: State) -> Action {\n    stop.\n}\n";
+    let new = replace_once(
+        &replace_once(WANDER, GO_FWD, ""),
+        TURN_RIGHT,
+        &format!("{GO_FWD}{TURN_RIGHT}"),
+    )
+    .replace("obstacle_free", "clear")
+    .replace("D <= 0.49 m", "D <= 0.52 m")
+    .replace("minpos = 5", "minpos = 8")
+    .replace("closest_obst, rear}", "closest_obst, rear, goal_angle}")
+    .replace(
+        "    turn_right :- front_zone(S) = obstacle.\n",
+        "    turn_right :- front_zone(S) = obstacle.\n    stop.\n",
+    ) + "\ntrp idle(S: State) -> Action {\n    stop.\n}\n";
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("old.trp"), WANDER).unwrap();
     std::fs::write(dir.path().join("new.trp"), &new).unwrap();
-    let out = trp_in(dir.path(), &["diff", "old.trp", "new.trp", "--format", "json"]);
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = trp_in(
+        dir.path(),
+        &["diff", "old.trp", "new.trp", "--format", "json"],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     validate(&report);
     let kinds: Vec<String> = report["items"]
@@ -275,11 +322,21 @@ fn the_json_output_follows_its_schema_for_every_kind_of_change() {
         .flat_map(|i| i["changes"].as_array().unwrap().clone())
         .map(|c| c["change"].as_str().unwrap().to_string())
         .collect();
-    for k in ["rule_moved", "rule_changed", "variant_renamed", "rule_added", "import_added", "entry_changed"] {
+    for k in [
+        "rule_moved",
+        "rule_changed",
+        "variant_renamed",
+        "rule_added",
+        "import_added",
+        "entry_changed",
+    ] {
         assert!(kinds.iter().any(|x| x == k), "{k} missing in {kinds:?}");
     }
     insta::assert_snapshot!("every_change_markdown", {
-        let out = trp_in(dir.path(), &["diff", "old.trp", "new.trp", "--format", "markdown"]);
+        let out = trp_in(
+            dir.path(),
+            &["diff", "old.trp", "new.trp", "--format", "markdown"],
+        );
         String::from_utf8_lossy(&out.stdout).into_owned()
     });
     // The schema has teeth: an unknown change kind and a rule index 0 are refused.
@@ -306,10 +363,17 @@ fn the_json_output_follows_its_schema_for_every_kind_of_change() {
 fn colour_only_on_request_when_piped_and_never_with_no_color() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("old.trp"), WANDER).unwrap();
-    std::fs::write(dir.path().join("new.trp"), WANDER.replace("0.49 m", "0.5 m")).unwrap();
+    std::fs::write(
+        dir.path().join("new.trp"),
+        WANDER.replace("0.49 m", "0.5 m"),
+    )
+    .unwrap();
     let piped = trp_in(dir.path(), &["diff", "old.trp", "new.trp"]);
     assert!(!piped.stdout.contains(&0x1b), "no escapes when piped");
-    let forced = trp_in(dir.path(), &["diff", "old.trp", "new.trp", "--color", "always"]);
+    let forced = trp_in(
+        dir.path(),
+        &["diff", "old.trp", "new.trp", "--color", "always"],
+    );
     assert!(forced.stdout.contains(&0x1b), "escapes with --color always");
     let plain = |o: &Output| {
         String::from_utf8_lossy(&o.stdout)
@@ -354,14 +418,25 @@ fn git_diff_and_log_show_the_structural_diff_through_the_driver() {
     std::fs::write(d.join("wander.trp"), WANDER.replace("0.49 m", "0.52 m")).unwrap();
     let out = git(d, &["diff"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("a/wander.trp → b/wander.trp: 1 item differs"), "{text}");
+    assert!(
+        text.contains("a/wander.trp → b/wander.trp: 1 item differs"),
+        "{text}"
+    );
     assert!(text.contains("D <= 0.49 m  →  D <= 0.52 m"), "{text}");
     git(d, &["commit", "-q", "-am", "wider front zone"]);
     // A layout-only commit: the driver says there is no structural difference.
-    std::fs::write(d.join("wander.trp"), WANDER.replace("0.49 m", "0.52 m").replace(":- ", ":-  ")).unwrap();
+    std::fs::write(
+        d.join("wander.trp"),
+        WANDER.replace("0.49 m", "0.52 m").replace(":- ", ":-  "),
+    )
+    .unwrap();
     git(d, &["commit", "-q", "-am", "relaid"]);
     // A file added in history (git passes /dev/null as the old side).
-    std::fs::write(d.join("idle.trp"), "trp idle(S: State) -> Action {\n    stop.\n}\n").unwrap();
+    std::fs::write(
+        d.join("idle.trp"),
+        "trp idle(S: State) -> Action {\n    stop.\n}\n",
+    )
+    .unwrap();
     git(d, &["add", "idle.trp"]);
     git(d, &["commit", "-q", "-m", "idle"]);
     let log = git(d, &["log", "-p", "--ext-diff", "--format=commit %s"]);
@@ -374,10 +449,26 @@ fn hostile_input_is_exit_2_with_diagnostics_never_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(d.join("ok.trp"), WANDER).unwrap();
-    std::fs::write(d.join("syntax.trp"), "trp wander(S: State) -> Action {\n    go_fwd :- .\n").unwrap();
-    std::fs::write(d.join("types.trp"), WANDER.replace("A <= -1.51 rad", "A <= -1.51")).unwrap();
+    std::fs::write(
+        d.join("syntax.trp"),
+        "trp wander(S: State) -> Action {\n    go_fwd :- .\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("types.trp"),
+        WANDER.replace("A <= -1.51 rad", "A <= -1.51"),
+    )
+    .unwrap();
     std::fs::write(d.join("binary.trp"), [0u8, 159, 146, 150, 0, 255]).unwrap();
-    std::fs::write(d.join("deep.trp"), format!("trp t(S: State) -> Action {{\n    go_fwd :- {}p(S){}.\n}}\n", "not (".repeat(5000), ")".repeat(5000))).unwrap();
+    std::fs::write(
+        d.join("deep.trp"),
+        format!(
+            "trp t(S: State) -> Action {{\n    go_fwd :- {}p(S){}.\n}}\n",
+            "not (".repeat(5000),
+            ")".repeat(5000)
+        ),
+    )
+    .unwrap();
     std::fs::write(d.join("bad_states.jsonl"), "{\"t\":0,\"state\":{\"robot\":{\"x\":0,\"y\":0,\"theta\":0},\"rear\":false,\"goal\":null,\"landmarks\":[]},\"action\":\"go_fwd\"}\n{\"t\":0.1,\"state\":{\"robot\":{\"x\":0,\"y\":0,\"theta\":0},\"rear\":\"yes\",\"goal\":null,\"landmarks\":[]},\"action\":\"go_fwd\"}\n").unwrap();
     std::fs::create_dir(d.join("dir.trp")).unwrap();
     let cases: &[(&[&str], &str)] = &[
@@ -388,17 +479,40 @@ fn hostile_input_is_exit_2_with_diagnostics_never_a_panic() {
         (&["diff", "ok.trp", "deep.trp"], "deep.trp"),
         (&["diff", "ok.trp", "missing.trp"], "missing.trp"),
         (&["diff", "ok.trp", "dir.trp"], "dir.trp"),
-        (&["diff", "ok.trp", "ok.trp", "--states", "bad_states.jsonl"], "bad_states.jsonl:2: field 'state.rear'"),
-        (&["diff", "ok.trp", "ok.trp", "--states", "nowhere.jsonl"], "nowhere.jsonl"),
-        (&["diff", "ok.trp", "ok.trp", "--states", "ok.trp"], "ok.trp:1"),
-        (&["diff", "ok.trp", "ok.trp", "--states", "bad_states.jsonl", "--trp", "nothing"], "no TRP named `nothing`"),
+        (
+            &["diff", "ok.trp", "ok.trp", "--states", "bad_states.jsonl"],
+            "bad_states.jsonl:2: field 'state.rear'",
+        ),
+        (
+            &["diff", "ok.trp", "ok.trp", "--states", "nowhere.jsonl"],
+            "nowhere.jsonl",
+        ),
+        (
+            &["diff", "ok.trp", "ok.trp", "--states", "ok.trp"],
+            "ok.trp:1",
+        ),
+        (
+            &[
+                "diff",
+                "ok.trp",
+                "ok.trp",
+                "--states",
+                "bad_states.jsonl",
+                "--trp",
+                "nothing",
+            ],
+            "no TRP named `nothing`",
+        ),
         (&["diff", "ok.trp", "ok.trp", "ok.trp"], "not 3 paths"),
     ];
     for (args, needle) in cases {
         let out = trp_in(d, args);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(stderr.contains(needle), "{args:?}: want {needle:?} in\n{stderr}");
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: want {needle:?} in\n{stderr}"
+        );
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }

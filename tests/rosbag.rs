@@ -438,7 +438,11 @@ fn agreement(program: &Path, states: &Path) -> (usize, usize) {
         states.to_str().unwrap(),
         program.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -463,10 +467,18 @@ fn the_avoider_learns_into_a_wander_from_its_first_70_percent() {
         tmp.path().join("learn.jsonl"),
         tmp.path().join("test.jsonl"),
     );
-    for (out, range) in [(&whole, None), (&first, Some("0..70%")), (&last, Some("70%.."))] {
+    for (out, range) in [
+        (&whole, None),
+        (&first, Some("0..70%")),
+        (&last, Some("70%..")),
+    ] {
         let extra: Vec<&str> = range.map(|r| vec!["--range", r]).unwrap_or_default();
         let run = abstract_bag(&bag, out, &extra);
-        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
     }
     let text = |p: &Path| std::fs::read_to_string(p).unwrap();
     assert_eq!(text(&first) + &text(&last), text(&whole));
@@ -481,7 +493,11 @@ fn the_avoider_learns_into_a_wander_from_its_first_70_percent() {
         "-o",
         learned.to_str().unwrap(),
     ]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let program = text(&learned);
     assert!(
         program.contains("turn_left :- closest_obst(S, _, _, A), A <= -1.16 rad."),

@@ -30,7 +30,10 @@ pub enum BuildError {
     /// The program checked, but Rust could not be generated from it.
     Backend { file: PathBuf, error: BackendError },
     /// Writing the generated file failed.
-    Write { file: PathBuf, error: std::io::Error },
+    Write {
+        file: PathBuf,
+        error: std::io::Error,
+    },
     /// A path without a file name to name the output after.
     NoFileName(PathBuf),
 }

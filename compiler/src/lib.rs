@@ -51,10 +51,10 @@ mod suggest;
 pub mod symbols;
 pub mod types;
 
+pub use build_api::Build;
 pub use diagnostics::{
     render, visible_text, Diagnostic, Label, MessageFormat, Severity, SourceFiles,
 };
-pub use build_api::Build;
 pub use load::{FileLoader, FsLoader, MemoryLoader};
 
 use std::path::PathBuf;

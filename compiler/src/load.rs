@@ -388,7 +388,10 @@ pub fn normalize(path: &Path) -> PathBuf {
             Component::CurDir => {}
             Component::ParentDir => {
                 // `..` after `..` (or at the start) stays: `../../a` is not `a`.
-                let up = matches!(out.components().next_back(), None | Some(Component::ParentDir));
+                let up = matches!(
+                    out.components().next_back(),
+                    None | Some(Component::ParentDir)
+                );
                 if up || !out.pop() {
                     out.push("..");
                 }
@@ -472,7 +475,10 @@ mod tests {
 
     #[test]
     fn normalize_keeps_leading_parents() {
-        assert_eq!(normalize(Path::new("../../nav/goto.trp")), PathBuf::from("../../nav/goto.trp"));
+        assert_eq!(
+            normalize(Path::new("../../nav/goto.trp")),
+            PathBuf::from("../../nav/goto.trp")
+        );
         assert_eq!(normalize(Path::new("a/../../b")), PathBuf::from("../b"));
     }
 

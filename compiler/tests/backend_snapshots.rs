@@ -16,14 +16,23 @@ pub fn generate(name: &str) -> (String, String) {
     assert!(!c.has_errors(), "{}", c.render(false, MessageFormat::Human));
     let program = c.program.expect("program");
     let text = std::fs::read_to_string(&path).expect("source");
-    let code = backend::rust(&program, &[SourceFile::new(format!("examples/nav/{name}"), &text)])
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let code = backend::rust(
+        &program,
+        &[SourceFile::new(format!("examples/nav/{name}"), &text)],
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
     (text, code)
 }
 
 #[test]
 fn generated_rust_for_the_example_programs() {
-    for name in ["wander.trp", "orient.trp", "goto.trp", "follow.trp", "leave_trap.trp"] {
+    for name in [
+        "wander.trp",
+        "orient.trp",
+        "goto.trp",
+        "follow.trp",
+        "leave_trap.trp",
+    ] {
         let (source, code) = generate(name);
         let shown = format!("{source}\n// ---- generated ----\n\n{code}");
         insta::assert_snapshot!(format!("backend_{}", name.trim_end_matches(".trp")), shown);

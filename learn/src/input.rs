@@ -262,7 +262,10 @@ mod tests {
                 err.to_string().starts_with(&format!("lines {first} to ")),
                 "{err}"
             );
-            assert!(describe_read_error(&err).contains("1 MiB of blank lines"), "{err}");
+            assert!(
+                describe_read_error(&err).contains("1 MiB of blank lines"),
+                "{err}"
+            );
         }
     }
 

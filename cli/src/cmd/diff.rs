@@ -215,7 +215,11 @@ fn load(path: &Path, name: String, git: bool) -> Result<Loaded, ()> {
             "error: {}: {} error{}; trp diff compares checked programs",
             path.display(),
             compilation.error_count(),
-            if compilation.error_count() == 1 { "" } else { "s" }
+            if compilation.error_count() == 1 {
+                ""
+            } else {
+                "s"
+            }
         );
         return Err(());
     }
@@ -497,7 +501,11 @@ fn change_terminal(out: &mut String, c: &Change) {
                 &format!("↕ rule {} moved to {}:", old.index, new.index),
                 &new.text,
             );
-            let _ = writeln!(out, "      {}", move_effect(*can_change_decisions, overtaken, false));
+            let _ = writeln!(
+                out,
+                "      {}",
+                move_effect(*can_change_decisions, overtaken, false)
+            );
         }
         Change::RuleChanged { old, new, details } => {
             let at = if old.index == new.index {
@@ -570,7 +578,10 @@ fn move_effect(can_change: bool, overtaken: &[diff::Overtaken], md: bool) -> Str
     let mut parts = Vec::new();
     for o in overtaken {
         let effect = if o.old_choice == o.new_choice {
-            format!("both choose {}, so nothing changes", code(&o.old_choice, md))
+            format!(
+                "both choose {}, so nothing changes",
+                code(&o.old_choice, md)
+            )
         } else {
             format!(
                 "old chose {}, new chooses {}",
@@ -580,9 +591,7 @@ fn move_effect(can_change: bool, overtaken: &[diff::Overtaken], md: bool) -> Str
         };
         parts.push(format!(
             "on states where both it and rule {} (now {}) `{}` apply: {effect}",
-            o.old_index,
-            o.new_index,
-            o.text
+            o.old_index, o.new_index, o.text
         ));
     }
     let lead = if can_change {
@@ -609,7 +618,11 @@ fn actions_in(b: &Behaviour) -> (Vec<Action>, Vec<Action>) {
     let rows: BTreeSet<Action> = b.table.iter().map(|c| c.old).collect();
     let cols: BTreeSet<Action> = b.table.iter().map(|c| c.new).collect();
     let order = |s: &BTreeSet<Action>| -> Vec<Action> {
-        Action::ALL.iter().copied().filter(|a| s.contains(a)).collect()
+        Action::ALL
+            .iter()
+            .copied()
+            .filter(|a| s.contains(a))
+            .collect()
     };
     (order(&rows), order(&cols))
 }
@@ -670,8 +683,16 @@ fn behaviour_terminal(out: &mut String, b: &Behaviour) {
                 r.old_action.name(),
                 r.new_action.name()
             );
-            let _ = writeln!(out, "        old: {}", paint(REMOVED, &fired_text(&r.old, false)));
-            let _ = writeln!(out, "        new: {}", paint(ADDED, &fired_text(&r.new, false)));
+            let _ = writeln!(
+                out,
+                "        old: {}",
+                paint(REMOVED, &fired_text(&r.old, false))
+            );
+            let _ = writeln!(
+                out,
+                "        new: {}",
+                paint(ADDED, &fired_text(&r.new, false))
+            );
         }
     }
     if !b.examples.is_empty() {
@@ -760,7 +781,10 @@ fn change_markdown(c: &Change) -> String {
         ),
         Change::RuleChanged { old, new, details } => {
             let mut s = if old.index == new.index {
-                format!("changed rule {}: `{}` → `{}`", new.index, old.text, new.text)
+                format!(
+                    "changed rule {}: `{}` → `{}`",
+                    new.index, old.text, new.text
+                )
             } else {
                 format!(
                     "changed rule {} (now {}): `{}` → `{}`",

@@ -178,7 +178,10 @@ mod tests {
 
     #[test]
     fn conditions_come_from_the_rule_text() {
-        assert_eq!(condition("turn_left :- rear(S), A < 1 rad."), "rear(S), A < 1 rad");
+        assert_eq!(
+            condition("turn_left :- rear(S), A < 1 rad."),
+            "rear(S), A < 1 rad"
+        );
         assert_eq!(condition("goal in_goal(S)."), "in_goal(S)");
         assert_eq!(condition("wander."), "true");
         assert_eq!(dot_str("a \"b\"\n\\"), "\"a \\\"b\\\"\\n\\\\\"");

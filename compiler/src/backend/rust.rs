@@ -23,7 +23,7 @@ use super::BackendError;
 use crate::interp::MAX_STEPS;
 use crate::ir::visit::{walk, Body, Def, Visitor};
 use crate::ir::{
-    ActionTarget, CmpOp, MemoCall, Op, Operand, PredMode, Program, Reg, RuleKind, Source, RegType,
+    ActionTarget, CmpOp, MemoCall, Op, Operand, PredMode, Program, Reg, RegType, RuleKind, Source,
     Value,
 };
 use std::fmt::Write as _;
@@ -129,9 +129,9 @@ fn reachable(p: &Program) -> Reach {
     walk(p, &mut e);
     for (i, slot) in p.memo_slots.iter().enumerate() {
         match &slot.call {
-            MemoCall::Concept { concept, .. } => {
-                e.edges.push((Node::Memo(i), Node::Concept(concept.0 as usize)))
-            }
+            MemoCall::Concept { concept, .. } => e
+                .edges
+                .push((Node::Memo(i), Node::Concept(concept.0 as usize))),
             MemoCall::Trp { trp, .. } => e.edges.push((Node::Memo(i), Node::Trp(trp.0 as usize))),
             MemoCall::Builtin { .. } => {}
         }
@@ -206,7 +206,11 @@ fn trp_fn(p: &Program, i: usize) -> String {
 }
 
 fn concept_fn(p: &Program, i: usize) -> String {
-    snake("concept", i, p.concepts.get(i).map_or("", |c| c.name.as_str()))
+    snake(
+        "concept",
+        i,
+        p.concepts.get(i).map_or("", |c| c.name.as_str()),
+    )
 }
 
 fn pred_fn(p: &Program, i: usize) -> String {
@@ -257,11 +261,7 @@ fn const_expr(p: &Program, v: &Value) -> String {
             f64_lit(q.y),
             f64_lit(q.theta)
         ),
-        Value::Point(q) => format!(
-            "{RT}::Point {{ x: {}, y: {} }}",
-            f64_lit(q.x),
-            f64_lit(q.y)
-        ),
+        Value::Point(q) => format!("{RT}::Point {{ x: {}, y: {} }}", f64_lit(q.x), f64_lit(q.y)),
         Value::State => "s".into(),
         Value::Enum(e, i) => format!(
             "{}::{}",
@@ -439,12 +439,20 @@ impl Gen<'_> {
                     let c = p
                         .concept(*concept)
                         .ok_or_else(|| bad("memo of a missing concept"))?;
-                    let args = call_args(p, c.params.iter().map(|q| q.ty), args.iter().map(|v| const_expr(p, v)));
+                    let args = call_args(
+                        p,
+                        c.params.iter().map(|q| q.ty),
+                        args.iter().map(|v| const_expr(p, v)),
+                    );
                     format!("{}(cx, s{args})?", concept_fn(p, concept.0 as usize))
                 }
                 MemoCall::Trp { trp, args } => {
                     let t = p.trp(*trp).ok_or_else(|| bad("memo of a missing TRP"))?;
-                    let args = call_args(p, t.params.iter().map(|q| q.ty), args.iter().map(|v| const_expr(p, v)));
+                    let args = call_args(
+                        p,
+                        t.params.iter().map(|q| q.ty),
+                        args.iter().map(|v| const_expr(p, v)),
+                    );
                     format!("{}(cx, s, None{args})?", trp_fn(p, trp.0 as usize))
                 }
             };
@@ -481,17 +489,29 @@ impl Gen<'_> {
             Def::Trp(id, t) => {
                 let i = id.0 as usize;
                 let mut params = String::new();
-                let used = used_params(t.params.len(), t.rules.iter().map(|r| (&r.cond, reads_after_trp(&r.kind))));
+                let used = used_params(
+                    t.params.len(),
+                    t.rules.iter().map(|r| (&r.cond, reads_after_trp(&r.kind))),
+                );
                 for (k, q) in t.params.iter().enumerate() {
                     if let Some(ty) = rust_ty(p, q.ty) {
-                        let name = if used.get(k).copied().unwrap_or(false) { format!("r{k}") } else { format!("_r{k}") };
+                        let name = if used.get(k).copied().unwrap_or(false) {
+                            format!("r{k}")
+                        } else {
+                            format!("_r{k}")
+                        };
                         let _ = write!(params, ", {name}: {ty}");
                     }
                 }
                 let mut f = FnGen::new(p);
                 let mut body = String::new();
                 for (index, rule) in t.rules.iter().enumerate() {
-                    let b = Body::TrpRule { trp: id, def: t, index, rule };
+                    let b = Body::TrpRule {
+                        trp: id,
+                        def: t,
+                        index,
+                        rule,
+                    };
                     let done = f.body(&b, &mut body)?;
                     if done {
                         break;
@@ -500,8 +520,15 @@ impl Gen<'_> {
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
-                let chain = if t.rules.is_empty() { "_chain" } else { "mut chain" };
-                let mut docs = vec![format!("`{}` ({}:{})", t.source.text, t.source.file, t.source.line)];
+                let chain = if t.rules.is_empty() {
+                    "_chain"
+                } else {
+                    "mut chain"
+                };
+                let mut docs = vec![format!(
+                    "`{}` ({}:{})",
+                    t.source.text, t.source.file, t.source.line
+                )];
                 for (k, r) in t.rules.iter().enumerate() {
                     docs.push(format!("rule {k}: {}", source_line(&r.source)));
                 }
@@ -516,18 +543,32 @@ impl Gen<'_> {
             Def::Concept(id, c) => {
                 let i = id.0 as usize;
                 let result = rust_ty(p, c.result).ok_or_else(|| bad("a concept of type State"))?;
-                let used = used_params(c.params.len(), c.rules.iter().map(|r| (&r.cond, std::slice::from_ref(&r.value))));
+                let used = used_params(
+                    c.params.len(),
+                    c.rules
+                        .iter()
+                        .map(|r| (&r.cond, std::slice::from_ref(&r.value))),
+                );
                 let mut params = String::new();
                 for (k, q) in c.params.iter().enumerate() {
                     if let Some(ty) = rust_ty(p, q.ty) {
-                        let name = if used.get(k).copied().unwrap_or(false) { format!("r{k}") } else { format!("_r{k}") };
+                        let name = if used.get(k).copied().unwrap_or(false) {
+                            format!("r{k}")
+                        } else {
+                            format!("_r{k}")
+                        };
                         let _ = write!(params, ", {name}: {ty}");
                     }
                 }
                 let mut f = FnGen::new(p);
                 let mut body = String::new();
                 for (index, rule) in c.rules.iter().enumerate() {
-                    let b = Body::ConceptRule { concept: id, def: c, index, rule };
+                    let b = Body::ConceptRule {
+                        concept: id,
+                        def: c,
+                        index,
+                        rule,
+                    };
                     if f.body(&b, &mut body)? {
                         break;
                     }
@@ -535,7 +576,10 @@ impl Gen<'_> {
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
-                let mut docs = vec![format!("`{}` ({}:{})", c.source.text, c.source.file, c.source.line)];
+                let mut docs = vec![format!(
+                    "`{}` ({}:{})",
+                    c.source.text, c.source.file, c.source.line
+                )];
                 for (k, r) in c.rules.iter().enumerate() {
                     docs.push(format!("rule {k}: {}", source_line(&r.source)));
                 }
@@ -560,22 +604,35 @@ impl Gen<'_> {
                             }
                             n_in += 1;
                         }
-                        PredMode::Out => outs.push(rust_ty(p, q.ty).ok_or_else(|| bad("a predicate output of type State"))?),
+                        PredMode::Out => outs.push(
+                            rust_ty(p, q.ty)
+                                .ok_or_else(|| bad("a predicate output of type State"))?,
+                        ),
                     }
                 }
                 if let Some(r) = d.result {
-                    outs.push(rust_ty(p, r).ok_or_else(|| bad("a predicate result of type State"))?);
+                    outs.push(
+                        rust_ty(p, r).ok_or_else(|| bad("a predicate result of type State"))?,
+                    );
                 }
                 let mut f = FnGen::new(p);
                 let mut body = String::new();
                 for (index, clause) in d.clauses.iter().enumerate() {
-                    let b = Body::Clause { pred: id, def: d, index, clause };
+                    let b = Body::Clause {
+                        pred: id,
+                        def: d,
+                        index,
+                        clause,
+                    };
                     f.body(&b, &mut body)?;
                 }
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
                 let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
-                let mut docs = vec![format!("`{}` ({}:{})", d.source.text, d.source.file, d.source.line)];
+                let mut docs = vec![format!(
+                    "`{}` ({}:{})",
+                    d.source.text, d.source.file, d.source.line
+                )];
                 for (c, cl) in d.clauses.iter().enumerate() {
                     docs.push(format!("clause {c}: {}", source_line(&cl.source)));
                 }
@@ -1019,8 +1076,8 @@ impl<'p> FnGen<'p> {
                 }
             }
         }
-        let has_closure = contains_pred_call(&b.cond().ops)
-            && !matches!(self.finish, Some(Finish::Clause));
+        let has_closure =
+            contains_pred_call(&b.cond().ops) && !matches!(self.finish, Some(Finish::Clause));
         if has_closure {
             let _ = writeln!(text, "let mut found = {};", self.found_init()?);
         }
@@ -1090,21 +1147,31 @@ impl<'p> FnGen<'p> {
                     "if let Some(c) = chain.as_deref_mut() {{ c.push({RT}::Firing {{ trp: {trp}, rule: {rule} }}); }}\n"
                 );
                 match kind {
-                    RuleKind::Goal => push + &ret(format!("Ok(Some({}))", action_path(Action::Nil))),
+                    RuleKind::Goal => {
+                        push + &ret(format!("Ok(Some({}))", action_path(Action::Nil)))
+                    }
                     RuleKind::Action(ActionTarget::Primitive(a)) => {
                         push + &ret(format!("Ok(Some({}))", action_path(*a)))
                     }
                     RuleKind::Action(ActionTarget::Trp { trp: callee, .. }) => {
-                        let t = p.trp(*callee).ok_or_else(|| bad("delegation to a missing TRP"))?;
-                        let args = call_args(p, t.params.iter().map(|q| q.ty), vals.iter().cloned());
+                        let t = p
+                            .trp(*callee)
+                            .ok_or_else(|| bad("delegation to a missing TRP"))?;
+                        let args =
+                            call_args(p, t.params.iter().map(|q| q.ty), vals.iter().cloned());
                         self.uses_cx = true;
                         self.uses_s = true;
-                        push + &ret(format!("{}(cx, s, chain{args})", trp_fn(p, callee.0 as usize)))
+                        push + &ret(format!(
+                            "{}(cx, s, chain{args})",
+                            trp_fn(p, callee.0 as usize)
+                        ))
                     }
                 }
             }
             Some(Finish::Concept) => {
-                let v = vals.first().ok_or_else(|| bad("a concept rule without a value"))?;
+                let v = vals
+                    .first()
+                    .ok_or_else(|| bad("a concept rule without a value"))?;
                 ret(format!("Ok(Some({v}))"))
             }
             Some(Finish::Clause) => {
@@ -1161,7 +1228,12 @@ impl<'p> FnGen<'p> {
                     let v: Vec<String> = vals.iter().map(|(e, _)| e.clone()).collect();
                     format!("found = Some({});\n", tuple(&v))
                 };
-                Ok(record + if tail { "Ok(true)\n" } else { "return Ok(true);\n" })
+                Ok(record
+                    + if tail {
+                        "Ok(true)\n"
+                    } else {
+                        "return Ok(true);\n"
+                    })
             }
         }
     }
@@ -1283,9 +1355,13 @@ impl<'p> FnGen<'p> {
                 s.push_str(&self.seq(rest, ctx, tail)?);
             }
             Op::EvalConcept { concept, args, out } => {
-                let c = p.concept(*concept).ok_or_else(|| bad("a missing concept"))?;
-                let rendered: Vec<String> =
-                    args.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
+                let c = p
+                    .concept(*concept)
+                    .ok_or_else(|| bad("a missing concept"))?;
+                let rendered: Vec<String> = args
+                    .iter()
+                    .map(|o| self.operand(o))
+                    .collect::<Result<_, _>>()?;
                 let a = call_args(p, c.params.iter().map(|q| q.ty), rendered.into_iter());
                 self.uses_s = true;
                 let call = format!("{}(cx, s{a})?", concept_fn(p, concept.0 as usize));
@@ -1294,8 +1370,10 @@ impl<'p> FnGen<'p> {
             }
             Op::EvalTrp { trp, args, out } => {
                 let t = p.trp(*trp).ok_or_else(|| bad("a missing TRP"))?;
-                let rendered: Vec<String> =
-                    args.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
+                let rendered: Vec<String> = args
+                    .iter()
+                    .map(|o| self.operand(o))
+                    .collect::<Result<_, _>>()?;
                 let a = call_args(p, t.params.iter().map(|q| q.ty), rendered.into_iter());
                 self.uses_s = true;
                 let call = format!("{}(cx, s, None{a})?", trp_fn(p, trp.0 as usize));
@@ -1331,13 +1409,20 @@ impl<'p> FnGen<'p> {
                 let bind = self.bind(*out);
                 self.uses_s = true;
                 if self.label_used(label) {
-                    let pat = if bind == "_" { "_".to_string() } else { format!("&{bind}") };
+                    let pat = if bind == "_" {
+                        "_".to_string()
+                    } else {
+                        format!("&{bind}")
+                    };
                     let _ = write!(s, "'l{label}: for {pat} in &s.landmarks {{\n{body}}}\n");
                 } else if bind == "_" {
                     // Nothing after the landmark can fail: the first one (if any) is the solution.
                     let _ = write!(s, "if !s.landmarks.is_empty() {{\n{body}}}\n");
                 } else {
-                    let _ = write!(s, "if let Some(&{bind}) = s.landmarks.first() {{\n{body}}}\n");
+                    let _ = write!(
+                        s,
+                        "if let Some(&{bind}) = s.landmarks.first() {{\n{body}}}\n"
+                    );
                 }
                 s.push_str(&self.fail_stmt(ctx, tail));
             }
@@ -1353,8 +1438,10 @@ impl<'p> FnGen<'p> {
                     .filter(|q| q.mode == PredMode::In)
                     .map(|q| q.ty)
                     .collect();
-                let rendered: Vec<String> =
-                    inputs.iter().map(|o| self.operand(o)).collect::<Result<_, _>>()?;
+                let rendered: Vec<String> = inputs
+                    .iter()
+                    .map(|o| self.operand(o))
+                    .collect::<Result<_, _>>()?;
                 let a = call_args(p, in_types.into_iter(), rendered.into_iter());
                 let mut out_types: Vec<RegType> = d
                     .params
@@ -1364,7 +1451,10 @@ impl<'p> FnGen<'p> {
                     .collect();
                 out_types.extend(d.result);
                 if out_types.len() != outputs.len() {
-                    return Err(bad(format!("a call of `{}` with the wrong outputs", d.name)));
+                    return Err(bad(format!(
+                        "a call of `{}` with the wrong outputs",
+                        d.name
+                    )));
                 }
                 let inner_ctx = Ctx {
                     level: ctx.level.clone(),

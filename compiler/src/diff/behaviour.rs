@@ -96,11 +96,7 @@ pub struct Comparison {
 impl Comparison {
     /// Compare `old`'s TRP and `new`'s TRP (each ticked with the state for every parameter;
     /// see [`Interpreter::new`] for why that can fail), keeping up to `max_examples` states.
-    pub fn new(
-        old: Interpreter,
-        new: Interpreter,
-        max_examples: usize,
-    ) -> Comparison {
+    pub fn new(old: Interpreter, new: Interpreter, max_examples: usize) -> Comparison {
         let (od, nd) = (old.new_decision(), new.new_decision());
         Comparison {
             old,
@@ -194,7 +190,11 @@ impl Comparison {
             for n in Action::ALL {
                 let states = self.agreement.get(o, n);
                 if states > 0 {
-                    table.push(Cell { old: o, new: n, states });
+                    table.push(Cell {
+                        old: o,
+                        new: n,
+                        states,
+                    });
                 }
             }
         }
@@ -236,7 +236,11 @@ mod tests {
 
     fn interp(src: &str) -> Interpreter {
         let c = crate::compile_source("t.trp", src);
-        assert!(!c.has_errors(), "{}", c.render(false, crate::MessageFormat::Human));
+        assert!(
+            !c.has_errors(),
+            "{}",
+            c.render(false, crate::MessageFormat::Human)
+        );
         let p = c.program.expect("program");
         let top = p.trp_by_name("wander").expect("wander");
         Interpreter::new(Arc::new(p), top).expect("interp")
@@ -275,9 +279,21 @@ mod tests {
         assert_eq!(
             b.table,
             vec![
-                Cell { old: Action::GoFwd, new: Action::GoFwd, states: 2 },
-                Cell { old: Action::GoFwd, new: Action::TurnLeft, states: 2 },
-                Cell { old: Action::TurnLeft, new: Action::TurnLeft, states: 1 },
+                Cell {
+                    old: Action::GoFwd,
+                    new: Action::GoFwd,
+                    states: 2
+                },
+                Cell {
+                    old: Action::GoFwd,
+                    new: Action::TurnLeft,
+                    states: 2
+                },
+                Cell {
+                    old: Action::TurnLeft,
+                    new: Action::TurnLeft,
+                    states: 1
+                },
             ]
         );
         assert_eq!(b.responsible.len(), 1);

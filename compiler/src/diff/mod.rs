@@ -152,14 +152,32 @@ pub struct Overtaken {
 #[serde(tag = "change", rename_all = "snake_case")]
 pub enum Change {
     /// Parameters or result type changed: both headers.
-    Signature { old: String, new: String },
-    VariantAdded { name: String },
-    VariantRemoved { name: String },
-    VariantRenamed { old: String, new: String },
-    ImportAdded { name: String },
-    ImportRemoved { name: String },
-    RuleAdded { rule: RuleRef },
-    RuleRemoved { rule: RuleRef },
+    Signature {
+        old: String,
+        new: String,
+    },
+    VariantAdded {
+        name: String,
+    },
+    VariantRemoved {
+        name: String,
+    },
+    VariantRenamed {
+        old: String,
+        new: String,
+    },
+    ImportAdded {
+        name: String,
+    },
+    ImportRemoved {
+        name: String,
+    },
+    RuleAdded {
+        rule: RuleRef,
+    },
+    RuleRemoved {
+        rule: RuleRef,
+    },
     /// The same rule at another place in the list; order matters (first match wins).
     RuleMoved {
         old: RuleRef,
@@ -174,9 +192,16 @@ pub enum Change {
         details: Vec<Detail>,
     },
     /// A `learn` block entry (or an extern predicate's body) added, removed or changed.
-    EntryAdded { text: String },
-    EntryRemoved { text: String },
-    EntryChanged { old: String, new: String },
+    EntryAdded {
+        text: String,
+    },
+    EntryRemoved {
+        text: String,
+    },
+    EntryChanged {
+        old: String,
+        new: String,
+    },
 }
 
 /// A change inside one rule.
@@ -184,7 +209,10 @@ pub enum Change {
 #[serde(tag = "detail", rename_all = "snake_case")]
 pub enum Detail {
     /// The action, value or clause head.
-    Head { old: String, new: String },
+    Head {
+        old: String,
+        new: String,
+    },
     /// The same comparison with another constant.
     Threshold {
         old: String,
@@ -197,11 +225,21 @@ pub enum Detail {
         old_quantity: String,
         new_quantity: String,
     },
-    LiteralChanged { old: String, new: String },
-    LiteralAdded { text: String },
-    LiteralRemoved { text: String },
+    LiteralChanged {
+        old: String,
+        new: String,
+    },
+    LiteralAdded {
+        text: String,
+    },
+    LiteralRemoved {
+        text: String,
+    },
     /// The same literals in another order (it decides which solution is found first).
-    LiteralsReordered { old: String, new: String },
+    LiteralsReordered {
+        old: String,
+        new: String,
+    },
 }
 
 /// Byte offsets to 1-based lines.
@@ -622,7 +660,10 @@ fn use_changes(
     old_lines: &Lines,
     new_lines: &Lines,
 ) -> Vec<ItemDiff> {
-    let (o, n) = (imports(old.module, Some(renames)), imports(new.module, None));
+    let (o, n) = (
+        imports(old.module, Some(renames)),
+        imports(new.module, None),
+    );
     let mut out = Vec::new();
     for (path, names, span) in &n {
         let before = o.iter().find(|(p, _, _)| p == path);

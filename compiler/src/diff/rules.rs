@@ -38,7 +38,11 @@ impl PartialEq for Key<'_> {
         self.hash == other.hash
             && self.head == other.head
             && self.body.len() == other.body.len()
-            && self.body.iter().zip(other.body).all(|(a, b)| EQ_RULE.eq(a, b))
+            && self
+                .body
+                .iter()
+                .zip(other.body)
+                .all(|(a, b)| EQ_RULE.eq(a, b))
     }
 }
 impl Eq for Key<'_> {}
@@ -177,7 +181,13 @@ pub fn diff(old: &[RuleView], new: &[RuleView]) -> Vec<Change> {
     }
     for (n, used) in used_new.iter().enumerate() {
         if !used && !kept.iter().any(|&(_, kn)| kn == n) {
-            out.push((n, 1, Change::RuleAdded { rule: rule_ref(new, n) }));
+            out.push((
+                n,
+                1,
+                Change::RuleAdded {
+                    rule: rule_ref(new, n),
+                },
+            ));
         }
     }
     for (o, used) in used_old.iter().enumerate() {
@@ -188,7 +198,13 @@ pub fn diff(old: &[RuleView], new: &[RuleView]) -> Vec<Change> {
                 .filter(|&&(po, _)| po < o)
                 .max_by_key(|&&(po, _)| po)
                 .map_or(0, |&(_, pn)| pn + 1);
-            out.push((anchor, 0, Change::RuleRemoved { rule: rule_ref(old, o) }));
+            out.push((
+                anchor,
+                0,
+                Change::RuleRemoved {
+                    rule: rule_ref(old, o),
+                },
+            ));
         }
     }
     out.sort_by_key(|(n, tie, _)| (*n, *tie));
@@ -199,7 +215,9 @@ fn shares_literal(a: &RuleView, b: &RuleView) -> bool {
     a.body_orig
         .iter()
         .any(|l| b.body_orig.iter().any(|m| EQ_RULE.eq(l, m)))
-        || a.body.iter().any(|l| b.body.iter().any(|m| EQ_RULE.eq(l, m)))
+        || a.body
+            .iter()
+            .any(|l| b.body.iter().any(|m| EQ_RULE.eq(l, m)))
 }
 
 /// A rule that moved, and the rules whose order against it flipped.
@@ -301,9 +319,9 @@ fn literal_details(
                     (new_index..new_index + new_len).map(Some).collect();
                 let mut left = Vec::new();
                 for &i in &olds {
-                    let hit = news.iter_mut().find(|j| {
-                        j.is_some_and(|j| threshold_pair(&a[i], &b[j]).is_some())
-                    });
+                    let hit = news
+                        .iter_mut()
+                        .find(|j| j.is_some_and(|j| threshold_pair(&a[i], &b[j]).is_some()));
                     match hit.and_then(Option::take) {
                         Some(j) => {
                             if let Some(d) = threshold_detail(&a[i], &b[j], &a_show[i], &b_show[j])
@@ -332,15 +350,16 @@ fn literal_details(
     // in a conjunction decides which solution is found first).
     if !removed.is_empty() && removed.len() == added.len() {
         let mut pending: Vec<usize> = added.clone();
-        let all_found = removed.iter().all(|&i| {
-            match pending.iter().position(|&j| ak[i] == bk[j]) {
-                Some(p) => {
-                    pending.remove(p);
-                    true
-                }
-                None => false,
-            }
-        });
+        let all_found =
+            removed
+                .iter()
+                .all(|&i| match pending.iter().position(|&j| ak[i] == bk[j]) {
+                    Some(p) => {
+                        pending.remove(p);
+                        true
+                    }
+                    None => false,
+                });
         if all_found {
             out.push(Detail::LiteralsReordered {
                 old: print_literals(a_show),
@@ -386,10 +405,25 @@ fn threshold_pair<'a>(a: &'a Literal, b: &'a Literal) -> Option<(&'a Term, &'a T
     (oa == ob && ra == rb && EQ_RULE.eq(ta, tb) && !EQ_RULE.eq(na, nb)).then_some((na, nb))
 }
 
-fn threshold_detail(a: &Literal, b: &Literal, a_show: &Literal, b_show: &Literal) -> Option<Detail> {
+fn threshold_detail(
+    a: &Literal,
+    b: &Literal,
+    a_show: &Literal,
+    b_show: &Literal,
+) -> Option<Detail> {
     let (na, nb) = threshold_pair(a, b)?;
-    let (Term::Number { value: va, unit: ua, .. }, Term::Number { value: vb, unit: ub, .. }) =
-        (na, nb)
+    let (
+        Term::Number {
+            value: va,
+            unit: ua,
+            ..
+        },
+        Term::Number {
+            value: vb,
+            unit: ub,
+            ..
+        },
+    ) = (na, nb)
     else {
         return None;
     };
@@ -404,4 +438,3 @@ fn threshold_detail(a: &Literal, b: &Literal, a_show: &Literal, b_show: &Literal
         new_quantity: print_quantity(*vb, *ub),
     })
 }
-

@@ -6,8 +6,14 @@ fn run(old: &str, new: &str) -> Diff {
     let (a, b) = (trp_grammar::parse(old), trp_grammar::parse(new));
     assert!(a.errors.is_empty() && b.errors.is_empty());
     diff(
-        Side { module: &a.module, text: old },
-        Side { module: &b.module, text: new },
+        Side {
+            module: &a.module,
+            text: old,
+        },
+        Side {
+            module: &b.module,
+            text: new,
+        },
     )
 }
 
@@ -70,7 +76,12 @@ fn a_swap_is_one_move_that_overtakes_the_other_rule() {
     let d = run(WANDER, &swapped);
     let changes = &d.items[0].changes;
     assert_eq!(changes.len(), 1, "{changes:#?}");
-    let Change::RuleMoved { overtaken, can_change_decisions, .. } = &changes[0] else {
+    let Change::RuleMoved {
+        overtaken,
+        can_change_decisions,
+        ..
+    } = &changes[0]
+    else {
         panic!("{changes:#?}")
     };
     assert_eq!(overtaken.len(), 1);
@@ -80,7 +91,9 @@ fn a_swap_is_one_move_that_overtakes_the_other_rule() {
 #[test]
 fn a_renamed_trp_and_its_references_are_one_rename() {
     let two = format!("{WANDER}trp top(S: State) -> Action {{\n    wander.\n}}\n");
-    let renamed = two.replace("trp wander", "trp roam").replace("    wander.", "    roam.");
+    let renamed = two
+        .replace("trp wander", "trp roam")
+        .replace("    wander.", "    roam.");
     let d = run(&two, &renamed);
     assert_eq!(d.items.len(), 1, "{d:#?}");
     assert_eq!(d.items[0].status, Status::Renamed);
@@ -94,16 +107,18 @@ fn a_renamed_variant_carries_over_to_its_uses() {
     assert_eq!(d.items.len(), 1, "{d:#?}");
     assert_eq!(
         d.items[0].changes,
-        vec![Change::VariantRenamed { old: "obstacle_free".into(), new: "clear".into() }]
+        vec![Change::VariantRenamed {
+            old: "obstacle_free".into(),
+            new: "clear".into()
+        }]
     );
 }
 
 #[test]
 fn an_added_literal_keeps_the_variables_by_name() {
-    let more = WANDER.replace("A <= -1.51 rad.", "A <= -1.51 rad, D2 <= 1 m.").replace(
-        "closest_obst(S, _, _, A)",
-        "closest_obst(S, _, D2, A)",
-    );
+    let more = WANDER
+        .replace("A <= -1.51 rad.", "A <= -1.51 rad, D2 <= 1 m.")
+        .replace("closest_obst(S, _, _, A)", "closest_obst(S, _, D2, A)");
     let d = run(WANDER, &more);
     let Change::RuleChanged { details, .. } = &d.items[0].changes[0] else {
         panic!("{d:#?}")
@@ -115,7 +130,9 @@ fn an_added_literal_keeps_the_variables_by_name() {
                 old: "closest_obst(S, _, _, A)".into(),
                 new: "closest_obst(S, _, D2, A)".into()
             },
-            Detail::LiteralAdded { text: "D2 <= 1 m".into() },
+            Detail::LiteralAdded {
+                text: "D2 <= 1 m".into()
+            },
         ]
     );
 }

@@ -81,7 +81,10 @@ fn per_scan(c: &mut Criterion) {
         return;
     };
     let reader = CarmenReader::new(file, path.display().to_string(), CarmenOptions::default());
-    let raws: Vec<_> = reader.take(500).filter_map(|r| r.ok().map(|(_, r)| r)).collect();
+    let raws: Vec<_> = reader
+        .take(500)
+        .filter_map(|r| r.ok().map(|(_, r)| r))
+        .collect();
     let params = trp_runtime::landmarks::LandmarkParams::default();
     let mut native = goto::Native::new("goto").expect("goto");
     let mut out = native.new_decision();

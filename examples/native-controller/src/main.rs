@@ -11,7 +11,10 @@ use std::process::ExitCode;
 use trp_sim::Skill;
 
 #[derive(Parser)]
-#[command(version, about = "Drive the compiled goto TRP through one simulated episode.")]
+#[command(
+    version,
+    about = "Drive the compiled goto TRP through one simulated episode."
+)]
 struct Args {
     /// A world file (YAML) or a ROS map_server YAML.
     #[arg(long, value_name = "FILE")]

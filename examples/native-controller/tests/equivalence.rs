@@ -72,7 +72,10 @@ fn check_example(file: &str, trp: &str, states: &[State]) -> Result<(), String> 
         (native.tick)(s, &mut b);
         let interp_gave_up = interp.fault() == Some(trp_compiler::interp::Fault::TooManySteps);
         if interp.fault().is_some() && !interp_gave_up {
-            return Err(format!("{file} {trp}: interpreter fault {:?}", interp.fault()));
+            return Err(format!(
+                "{file} {trp}: interpreter fault {:?}",
+                interp.fault()
+            ));
         }
         if a != b || interp_gave_up != (native.gave_up)() {
             return Err(format!(
@@ -159,7 +162,12 @@ fn random_programs_agree_on_awkward_states() {
             // `no_rule` and the chain then say so in both decisions.
             interp.tick_into(s, &mut a);
             native.tick_into(s, &mut b);
-            assert_eq!(a, b, "program {i}:\n{text}\non a state of {} landmarks", s.landmarks.len());
+            assert_eq!(
+                a,
+                b,
+                "program {i}:\n{text}\non a state of {} landmarks",
+                s.landmarks.len()
+            );
             if interp.fault() == Some(trp_compiler::interp::Fault::TooManySteps) {
                 assert!(b.no_rule);
                 gave_up += 1;
@@ -265,7 +273,12 @@ fn a_million_states_agree() {
     let mut total = 0usize;
     let mut interps: Vec<_> = ["goto", "orient", "wander"]
         .iter()
-        .map(|t| (interpreter_for_file("examples/nav/goto.trp", t), compiled("examples/nav/goto.trp", t)))
+        .map(|t| {
+            (
+                interpreter_for_file("examples/nav/goto.trp", t),
+                compiled("examples/nav/goto.trp", t),
+            )
+        })
         .collect();
     let mut a = Decision::with_chain_capacity(4);
     let mut b = Decision::with_chain_capacity(4);
@@ -289,9 +302,16 @@ fn a_million_states_agree() {
                 })
                 .collect();
             states.push(State {
-                robot: Pose { x: pick(&mut rng), y: pick(&mut rng), theta: pick(&mut rng) },
+                robot: Pose {
+                    x: pick(&mut rng),
+                    y: pick(&mut rng),
+                    theta: pick(&mut rng),
+                },
                 rear: rng.gen_bool(0.2),
-                goal: rng.gen_bool(0.8).then(|| Point { x: pick(&mut rng), y: pick(&mut rng) }),
+                goal: rng.gen_bool(0.8).then(|| Point {
+                    x: pick(&mut rng),
+                    y: pick(&mut rng),
+                }),
                 landmarks,
             });
         }
@@ -321,4 +341,27 @@ fn a_million_states_agree() {
         }
     }
     eprintln!("{total} states agree on goto, orient and wander");
+}
+
+/// `cargo run -p native-controller` gives the same episode as `trp sim` with the interpreter:
+/// the same summary and the same raw trace, record by record.
+#[test]
+fn the_compiled_goto_drives_the_same_episode_as_the_interpreter() {
+    let world = repo().join("examples/worlds/office.yaml");
+    let episode = native_controller::Episode {
+        world: &world,
+        seed: 3,
+        task: trp_sim::Skill::Goto,
+        ticks: Some(600),
+    };
+    let mut interp = interpreter_for_file("examples/nav/goto.trp", "goto");
+    let (s1, r1) = native_controller::run(&episode, &mut interp).unwrap();
+    let mut native = goto::Native::new("goto").unwrap();
+    let (s2, r2) = native_controller::run(&episode, &mut native).unwrap();
+    assert!(r1.len() > 100, "{} ticks", r1.len());
+    assert_eq!(r1, r2);
+    assert_eq!(
+        serde_json::to_string(&s1).unwrap(),
+        serde_json::to_string(&s2).unwrap()
+    );
 }

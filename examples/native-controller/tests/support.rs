@@ -22,7 +22,11 @@ pub fn interpreter_for_file(path: &str, trp: &str) -> Interpreter {
 /// The interpreter ticking `trp` of a program given as text (imports only `nav`).
 pub fn interpreter_for_source(text: &str, trp: &str) -> Interpreter {
     let c = compile_source("random.trp", text);
-    assert!(!c.has_errors(), "{text}\n{}", c.render(false, MessageFormat::Human));
+    assert!(
+        !c.has_errors(),
+        "{text}\n{}",
+        c.render(false, MessageFormat::Human)
+    );
     let program = Arc::new(c.program.expect("program"));
     let top = program.trp_by_name(trp).expect("trp");
     Interpreter::new(program, top).expect("interpreter")
