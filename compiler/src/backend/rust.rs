@@ -365,9 +365,8 @@ impl Gen<'_> {
         for &i in &tickable {
             let _ = writeln!(
                 arms,
-                "{i} => {}(&mut cx, s, Some(&mut chain){}),",
-                trp_fn(p, i),
-                ""
+                "{i} => {}(&mut cx, s, Some(&mut chain)),",
+                trp_fn(p, i)
             );
         }
         let _ = writeln!(
@@ -534,7 +533,7 @@ impl Gen<'_> {
                 }
                 let _ = writeln!(
                     self.out,
-                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant)]\n\
+                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
                      fn {}({cx}: &mut Cx, {s}: &{RT}::State, {chain}: Option<&mut Chain>{params}) -> Result<Option<{RT}::Action>, Fault> {{\n{body}{tail}\n}}",
                     doc_attr(&docs),
                     trp_fn(p, i)
@@ -585,7 +584,7 @@ impl Gen<'_> {
                 }
                 let _ = writeln!(
                     self.out,
-                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant)]\n\
+                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
                      fn {}({cx}: &mut Cx, {s}: &{RT}::State{params}) -> Result<Option<{result}>, Fault> {{\n{body}{tail}\n}}",
                     doc_attr(&docs),
                     concept_fn(p, i)
@@ -641,7 +640,7 @@ impl Gen<'_> {
                 k_params.extend(outs);
                 let _ = writeln!(
                     self.out,
-                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant)]\n\
+                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
                      fn {}<K>({cx}: &mut Cx, {s}: &{RT}::State{params}, {k}: K) -> Result<bool, Fault>\n\
                      where K: FnMut({}) -> Result<bool, Fault> {{\n{body}Ok(false)\n}}",
                     doc_attr(&docs),
