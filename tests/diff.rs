@@ -359,8 +359,60 @@ fn the_json_output_follows_its_schema_for_every_kind_of_change() {
     assert!(!validator.is_valid(&bad));
 }
 
+/// `text` without ANSI escape sequences (`ESC [ ... letter`).
+fn strip_ansi(text: &str) -> String {
+    let mut out = String::new();
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            for d in chars.by_ref() {
+                if d.is_ascii_alphabetic() {
+                    break;
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// `trp ARGS` in `dir` on a pseudo-terminal, with or without `NO_COLOR`: what a user sees.
+fn on_a_terminal(dir: &Path, args: &[&str], no_color: bool) -> String {
+    use portable_pty::{native_pty_system, CommandBuilder, PtySize};
+    use std::io::Read as _;
+    let pair = native_pty_system()
+        .openpty(PtySize {
+            rows: 60,
+            cols: 200,
+            pixel_width: 0,
+            pixel_height: 0,
+        })
+        .expect("a pty");
+    let mut cmd = CommandBuilder::new(env!("CARGO_BIN_EXE_trp"));
+    cmd.args(args);
+    cmd.cwd(dir);
+    cmd.env_remove("CLICOLOR_FORCE");
+    cmd.env_remove("CLICOLOR");
+    cmd.env("TERM", "xterm-256color");
+    if no_color {
+        cmd.env("NO_COLOR", "1");
+    } else {
+        cmd.env_remove("NO_COLOR");
+    }
+    let mut child = pair.slave.spawn_command(cmd).expect("spawn on the pty");
+    drop(pair.slave);
+    let mut reader = pair.master.try_clone_reader().expect("pty reader");
+    let mut out = Vec::new();
+    // The read ends with EIO once the child has gone and closed its side; what was read is
+    // kept.
+    let _ = reader.read_to_end(&mut out);
+    child.wait().expect("wait");
+    String::from_utf8_lossy(&out).replace("\r\n", "\n")
+}
+
 #[test]
-fn colour_only_on_request_when_piped_and_never_with_no_color() {
+fn colour_on_a_terminal_none_when_piped_or_with_no_color() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("old.trp"), WANDER).unwrap();
     std::fs::write(
@@ -368,19 +420,28 @@ fn colour_only_on_request_when_piped_and_never_with_no_color() {
         WANDER.replace("0.49 m", "0.5 m"),
     )
     .unwrap();
-    let piped = trp_in(dir.path(), &["diff", "old.trp", "new.trp"]);
-    assert!(!piped.stdout.contains(&0x1b), "no escapes when piped");
-    let forced = trp_in(
-        dir.path(),
-        &["diff", "old.trp", "new.trp", "--color", "always"],
+    let args = ["diff", "old.trp", "new.trp"];
+    let piped = String::from_utf8(trp_in(dir.path(), &args).stdout).unwrap();
+    assert!(!piped.contains('\u{1b}'), "no escapes when piped:\n{piped}");
+    let tty = on_a_terminal(dir.path(), &args, false);
+    assert!(tty.contains("\u{1b}["), "escapes on a terminal:\n{tty}");
+    // The colour is all the difference.
+    assert_eq!(strip_ansi(&tty), piped);
+    let no_color = on_a_terminal(dir.path(), &args, true);
+    assert!(!no_color.contains('\u{1b}'), "NO_COLOR:\n{no_color}");
+    assert_eq!(no_color, piped);
+    let forced = String::from_utf8(
+        trp_in(
+            dir.path(),
+            &["diff", "old.trp", "new.trp", "--color", "always"],
+        )
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(
+        forced, tty,
+        "--color always when piped is what a terminal gets"
     );
-    assert!(forced.stdout.contains(&0x1b), "escapes with --color always");
-    let plain = |o: &Output| {
-        String::from_utf8_lossy(&o.stdout)
-            .replace(|c: char| c == '\u{1b}', "")
-            .len()
-    };
-    assert!(plain(&forced) > plain(&piped) / 2);
 }
 
 fn git(dir: &Path, args: &[&str]) -> Output {
