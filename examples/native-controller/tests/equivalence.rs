@@ -342,3 +342,26 @@ fn a_million_states_agree() {
     }
     eprintln!("{total} states agree on goto, orient and wander");
 }
+
+/// `cargo run -p native-controller` gives the same episode as `trp sim` with the interpreter:
+/// the same summary and the same raw trace, record by record.
+#[test]
+fn the_compiled_goto_drives_the_same_episode_as_the_interpreter() {
+    let world = repo().join("examples/worlds/office.yaml");
+    let episode = native_controller::Episode {
+        world: &world,
+        seed: 3,
+        task: trp_sim::Skill::Goto,
+        ticks: Some(600),
+    };
+    let mut interp = interpreter_for_file("examples/nav/goto.trp", "goto");
+    let (s1, r1) = native_controller::run(&episode, &mut interp).unwrap();
+    let mut native = goto::Native::new("goto").unwrap();
+    let (s2, r2) = native_controller::run(&episode, &mut native).unwrap();
+    assert!(r1.len() > 100, "{} ticks", r1.len());
+    assert_eq!(r1, r2);
+    assert_eq!(
+        serde_json::to_string(&s1).unwrap(),
+        serde_json::to_string(&s2).unwrap()
+    );
+}
