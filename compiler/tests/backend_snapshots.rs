@@ -12,7 +12,7 @@ fn examples() -> PathBuf {
 /// Generate Rust for one example; the header names the file relative to the examples.
 pub fn generate(name: &str) -> (String, String) {
     let path = examples().join(name);
-    let c = compile_files(&[path.clone()]);
+    let c = compile_files(std::slice::from_ref(&path));
     assert!(!c.has_errors(), "{}", c.render(false, MessageFormat::Human));
     let program = c.program.expect("program");
     let text = std::fs::read_to_string(&path).expect("source");

@@ -36,8 +36,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     random.compile()?;
     index.push_str(&format!(
-        "/// Each random program: its source and a controller ticking its `top`.\n\
-         pub const PROGRAMS: [(&str, fn() -> Option<Box<dyn trp_runtime::Controller>>); {}] = [\n",
+        "/// Makes a controller ticking a random program's `top` (`None`: no such TRP).\n\
+         pub type MakeController = fn() -> Option<Box<dyn trp_runtime::Controller>>;\n\
+         /// Each random program: its source and a controller ticking its `top`.\n\
+         pub const PROGRAMS: [(&str, MakeController); {}] = [\n",
         programs.len()
     ));
     for i in 0..programs.len() {

@@ -40,7 +40,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     crate::output::refuse_same_file(&args.output, "--output", &[("PROGRAM", &args.program)])?;
-    let compilation = trp_compiler::compile_files(&[args.program.clone()]);
+    let compilation = trp_compiler::compile_files(std::slice::from_ref(&args.program));
     let color = std::io::stderr().is_terminal();
     eprint!("{}", compilation.render(color, MessageFormat::Human));
     let program = match compilation.program {

@@ -1,6 +1,7 @@
 //! A counting global allocator: a compiled tick through `Controller::tick_into` with a
 //! reused `Decision` allocates nothing, on states from empty to 10^5 landmarks.
 
+#[allow(dead_code)] // each test crate uses part of the shared helpers
 mod support;
 
 use native_controller::{follow, goto, hostile};

@@ -5,6 +5,7 @@
 //! a program that exhausts the step budget and the random checked programs compiled by
 //! build.rs.
 
+#[allow(dead_code)] // each test crate uses part of the shared helpers
 mod support;
 
 use native_controller::{follow, goto, hostile, leave_trap, orient, wander};
@@ -30,8 +31,10 @@ const EXAMPLES: &[(&str, &str)] = &[
 ];
 
 /// A compiled controller for an entry of [`EXAMPLES`], and whether its last tick gave up.
+type TickFn = Box<dyn FnMut(&State, &mut Decision)>;
+
 struct Compiled {
-    tick: Box<dyn FnMut(&State, &mut Decision)>,
+    tick: TickFn,
     gave_up: Box<dyn Fn() -> bool>,
 }
 
