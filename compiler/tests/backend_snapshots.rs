@@ -21,7 +21,11 @@ pub fn generate(name: &str) -> (String, String) {
         &[SourceFile::new(format!("examples/nav/{name}"), &text)],
     )
     .unwrap_or_else(|e| panic!("{name}: {e}"));
-    (text, code)
+    // The rules' comments name each file as it was given to the compiler (here an absolute
+    // path into this checkout); the snapshot names them as a user in the repository would.
+    let dir = std::fs::canonicalize(examples()).expect("the examples folder");
+    let dir = format!("{}/", dir.display());
+    (text, code.replace(&dir, "examples/nav/"))
 }
 
 #[test]
