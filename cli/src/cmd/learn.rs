@@ -10,8 +10,6 @@
 
 use super::learn_sequences;
 
-#[path = "learn_hierarchy.rs"]
-mod hierarchy;
 use crate::output::{self, Output};
 use anyhow::Context as _;
 use sha2::{Digest, Sha256};
@@ -134,8 +132,8 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
             })
         }
     };
-    if let Some(h) = hierarchy::detect(&root.ast, &problem) {
-        return hierarchy::run(&args, &file, &root.ast, problem, h);
+    if let Some(h) = super::learn_hierarchy::detect(&root.ast, &problem) {
+        return super::learn_hierarchy::run(&args, &file, &root.ast, problem, h);
     }
     let mut sources = Vec::new();
     for path in &args.examples {

@@ -6,7 +6,7 @@
 //! written with the TRP's rules replaced and the induced grammar stored beside it as a
 //! `grammar` block of the same name.
 
-use super::{fail, Bar, Learn, LEARNED_MARK};
+use super::learn::{fail, Bar, Learn, LEARNED_MARK};
 use crate::output::{self, Output};
 use std::io::Write as _;
 use std::process::ExitCode;

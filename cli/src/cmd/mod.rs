@@ -10,6 +10,7 @@ pub mod explain;
 pub mod fmt;
 pub mod info;
 pub mod learn;
+pub mod learn_hierarchy;
 pub mod learn_sequences;
 pub mod lsp;
 pub mod program;
