@@ -40,6 +40,14 @@ fn write_trace(path: &Path, n: usize, seed: u64, rear: bool) {
     std::fs::write(path, out).unwrap();
 }
 
+/// Runs `trp ARGS`, expecting exit 1 and `expected` in the error message.
+fn learn_fails_with(args: &[&str], expected: &str) {
+    let run = trp(args);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains(expected), "{stderr}");
+}
+
 #[test]
 fn learns_wander_from_a_trace_and_the_output_checks() {
     let dir = tempfile::tempdir().unwrap();
@@ -88,15 +96,15 @@ fn a_bad_example_record_names_file_line_and_field() {
     text.push_str(r#"{"t":1,"state":{"robot":{"x":0,"y":0,"theta":0},"rear":false,"goal":null,"landmarks":[]},"action":"fly"}"#);
     text.push('\n');
     std::fs::write(&trace, text).unwrap();
-    let run = trp(&[
-        "learn",
-        "examples/nav/wander.trp",
-        "--examples",
-        trace.to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(stderr.contains("bad.jsonl:4: field 'action'"), "{stderr}");
+    learn_fails_with(
+        &[
+            "learn",
+            "examples/nav/wander.trp",
+            "--examples",
+            trace.to_str().unwrap(),
+        ],
+        "bad.jsonl:4: field 'action'",
+    );
 }
 
 #[test]
@@ -108,17 +116,14 @@ fn a_goal_answer_is_not_a_demonstrated_action() {
         "{\"t\":0,\"state\":{\"robot\":{\"x\":0,\"y\":0,\"theta\":0},\"rear\":false,\"goal\":null,\"landmarks\":[]},\"action\":\"nil\"}\n",
     )
     .unwrap();
-    let run = trp(&[
-        "learn",
-        "examples/nav/wander.trp",
-        "--examples",
-        trace.to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        stderr.contains("nil.jsonl:1: field 'action': action `nil` is not one `wander` may answer"),
-        "{stderr}"
+    learn_fails_with(
+        &[
+            "learn",
+            "examples/nav/wander.trp",
+            "--examples",
+            trace.to_str().unwrap(),
+        ],
+        "nil.jsonl:1: field 'action': action `nil` is not one `wander` may answer",
     );
 }
 
@@ -127,19 +132,16 @@ fn an_unknown_target_lists_the_blocks() {
     let dir = tempfile::tempdir().unwrap();
     let trace = dir.path().join("t.jsonl");
     write_trace(&trace, 3, 1, true);
-    let run = trp(&[
-        "learn",
-        "examples/nav/wander.trp",
-        "--target",
-        "orient",
-        "--examples",
-        trace.to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        stderr.contains("examples/nav/wander.trp has no `learn orient` block (it has `wander`)"),
-        "{stderr}"
+    learn_fails_with(
+        &[
+            "learn",
+            "examples/nav/wander.trp",
+            "--target",
+            "orient",
+            "--examples",
+            trace.to_str().unwrap(),
+        ],
+        "examples/nav/wander.trp has no `learn orient` block (it has `wander`)",
     );
 }
 
@@ -149,17 +151,14 @@ fn a_mode_that_never_holds_names_its_entry() {
     let trace = dir.path().join("t.jsonl");
     // `rear` is false in every state written here.
     write_trace(&trace, 200, 1, false);
-    let run = trp(&[
-        "learn",
-        "examples/nav/wander.trp",
-        "--examples",
-        trace.to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        stderr.contains("examples/nav/wander.trp:28: body `rear` holds in no example"),
-        "{stderr}"
+    learn_fails_with(
+        &[
+            "learn",
+            "examples/nav/wander.trp",
+            "--examples",
+            trace.to_str().unwrap(),
+        ],
+        "examples/nav/wander.trp:28: body `rear` holds in no example",
     );
 }
 
