@@ -405,14 +405,12 @@ mod tests {
             value: v,
             unit: None,
             span: Span::new(0, 0),
+            id: trp_grammar::ast::AstId::DUMMY,
         }
     }
 
     fn sym(s: &str) -> Term {
-        Term::Symbol(Ident {
-            name: s.to_string(),
-            span: Span::new(0, 0),
-        })
+        Term::Symbol(Ident::new(s, Span::new(0, 0)))
     }
 
     fn info(name: &str) -> &'static SettingInfo {
@@ -464,6 +462,7 @@ mod tests {
             value: 5.0,
             unit: Some(Unit::M),
             span: Span::new(0, 0),
+            id: trp_grammar::ast::AstId::DUMMY,
         };
         assert_eq!(
             parse_value(info("minpos"), &metres).unwrap_err().found,

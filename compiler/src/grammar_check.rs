@@ -108,7 +108,7 @@ impl Outputs {
                 TrpRuleKind::Goal { .. } => {
                     out.insert(Action::Nil);
                 }
-                TrpRuleKind::Action { action, .. } => match res.get(def.module, action.name.span) {
+                TrpRuleKind::Action { action, .. } => match res.of(def.module, &action.name) {
                     Some(Res::Action(a)) => {
                         out.insert(a);
                     }
@@ -140,7 +140,10 @@ impl Cx<'_> {
         let mut reported: HashSet<(&str, &str)> = HashSet::new();
         for rule in &g.rules {
             for sym in &rule.body {
-                let GrammarSymbol::Terminal { trp, action, span } = sym else {
+                let GrammarSymbol::Terminal {
+                    trp, action, span, ..
+                } = sym
+                else {
                     continue;
                 };
                 let key = (trp.name.as_str(), action.name.as_str());

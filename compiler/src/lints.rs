@@ -621,7 +621,7 @@ fn may_find_no_rule(
         let Term::Call { name, .. } = call else {
             continue;
         };
-        let Some(def) = res.def(module, name.span) else {
+        let Some(def) = res.def(module, name) else {
             continue;
         };
         let total = match symbols.sig(def).result {

@@ -348,7 +348,7 @@ impl<'a> Lowerer<'a> {
     fn literal(&self, f: &mut Frame<'a>, lit: &'a Literal, ops: &mut Vec<Op>) {
         match lit {
             Literal::Call { name, args, .. } => {
-                let Some(def) = self.res.def(f.module, name.span) else {
+                let Some(def) = self.res.def(f.module, name) else {
                     ops.push(fail_op());
                     return;
                 };
@@ -417,7 +417,7 @@ impl<'a> Lowerer<'a> {
                 Term::Var(v) if !f.vars.contains_key(v.name.as_str()) => {
                     f.vars.insert(&v.name, r);
                 }
-                Term::Wildcard(_) => {}
+                Term::Wildcard { .. } => {}
                 other => tests.push((r, other)),
             }
         }
@@ -491,9 +491,9 @@ impl<'a> Lowerer<'a> {
                     Operand::Reg(r)
                 }
             },
-            Term::Wildcard(_) => Operand::Reg(f.fresh(expected)),
+            Term::Wildcard { .. } => Operand::Reg(f.fresh(expected)),
             Term::Number { .. } | Term::Symbol(_) => Operand::Const(self.constant(f.module, t)),
-            Term::Call { name, args, .. } => match self.res.def(f.module, name.span) {
+            Term::Call { name, args, .. } => match self.res.def(f.module, name) {
                 Some(def) => match self.call(f, def, args, ops, true) {
                     Some(r) => Operand::Reg(r),
                     None => Operand::Reg(f.fresh(expected)),
@@ -512,7 +512,7 @@ impl<'a> Lowerer<'a> {
                 Some(Unit::Deg) => value.to_radians(),
                 _ => *value,
             }),
-            Term::Symbol(s) => match self.res.get(module, s.span) {
+            Term::Symbol(s) => match self.res.of(module, s) {
                 Some(Res::Action(a)) => Value::Action(a),
                 Some(Res::Bool(b)) => Value::Bool(b),
                 Some(Res::Variant(e, i)) => match self.targets.get(&e) {
@@ -536,7 +536,7 @@ impl<'a> Lowerer<'a> {
         own: &DefSignature,
         cond: &mut Cond,
     ) -> ActionTarget {
-        match self.res.get(f.module, action.name.span) {
+        match self.res.of(f.module, &action.name) {
             Some(Res::Action(a)) => ActionTarget::Primitive(a),
             Some(Res::Def(def)) => {
                 let Some(Target::Trp(trp)) = self.targets.get(&def).copied() else {
@@ -593,7 +593,7 @@ impl<'a> Lowerer<'a> {
                         f.vars.insert(&v.name, r);
                     }
                 },
-                Term::Wildcard(_) => {}
+                Term::Wildcard { .. } => {}
                 other => {
                     let c = self.constant(module, other);
                     prologue.push(Op::Compare {

@@ -148,7 +148,7 @@ impl<'a> Cx<'a, '_> {
 
     fn literal(&mut self, lit: &'a Literal) {
         match lit {
-            Literal::Call { name, args, .. } => match self.res.def(self.module, name.span) {
+            Literal::Call { name, args, .. } => match self.res.def(self.module, name) {
                 Some(def) => self.call_args(def, args),
                 // Unresolved (already reported): assume it binds what it is given.
                 None => args.iter().for_each(|a| self.bind_all(a)),
@@ -171,7 +171,7 @@ impl<'a> Cx<'a, '_> {
                 self.input(lhs, Role::ComparisonSide);
                 self.input(rhs, Role::ComparisonSide);
             }
-            Literal::Not { body, span } => {
+            Literal::Not { body, span, .. } => {
                 let before = self.bound.clone();
                 self.body(body);
                 for v in self.bound.difference(&before) {
@@ -229,9 +229,9 @@ impl<'a> Cx<'a, '_> {
     fn is_bound(&self, t: &Term) -> bool {
         match t {
             Term::Var(v) => self.bound.contains(v.name.as_str()),
-            Term::Wildcard(_) => false,
+            Term::Wildcard { .. } => false,
             Term::Number { .. } | Term::Symbol(_) => true,
-            Term::Call { name, args, .. } => match self.res.def(self.module, name.span) {
+            Term::Call { name, args, .. } => match self.res.def(self.module, name) {
                 Some(def) => {
                     let sig = self.symbols.sig(def);
                     args.iter()
@@ -251,13 +251,13 @@ impl<'a> Cx<'a, '_> {
                     self.unbound(&v.name, v.span, role);
                 }
             }
-            Term::Wildcard(span) => self.diags.push(
+            Term::Wildcard { span, .. } => self.diags.push(
                 Diagnostic::error(codes::UNBOUND_VARIABLE, format!("`_` cannot be {role}"))
                     .at(self.file, *span, "never has a value")
                     .note("`_` stands for a value the literal binds and nobody reads; here a value must be given"),
             ),
             Term::Number { .. } | Term::Symbol(_) => {}
-            Term::Call { name, args, .. } => match self.res.def(self.module, name.span) {
+            Term::Call { name, args, .. } => match self.res.def(self.module, name) {
                 Some(def) => self.call_args(def, args),
                 None => args.iter().for_each(|a| self.bind_all(a)),
             },
@@ -337,7 +337,7 @@ impl<'a> Cx<'a, '_> {
                         v.name, v.name
                     )),
             ),
-            Term::Wildcard(span) => self.diags.push(
+            Term::Wildcard { span, .. } => self.diags.push(
                 Diagnostic::error(codes::OUTPUT_UNBOUND, format!("{what} is never bound"))
                     .at(self.file, *span, "`_` gives no value")
                     .help("name a variable and bind it in the body, or write a constant"),

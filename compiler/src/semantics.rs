@@ -3,31 +3,41 @@
 //!
 //! [`Semantics`] holds the checked trees ([`Loaded`]), every definition and scope
 //! ([`Symbols`]), what every name means and the type of every term ([`Resolutions`]), and the
-//! checked `learn` blocks ([`Bias`]). Its public keys are [`NodeId`]s: a node's position in a
-//! fixed preorder walk of its module's tree (items, parameters, rules and clauses, literals,
-//! terms, names), so a tree built in memory, whose spans are all empty, still gets one id per
-//! node. Lookups go both ways: [`Semantics::span`] from an id to its file and span,
-//! [`Semantics::node_at`] from a byte offset to the innermost node there (hover,
-//! go-to-definition).
+//! checked `learn` blocks ([`Bias`]). Every table is keyed by [`NodeId`]: a module and the
+//! node's [`AstId`], the number the parser (or the builder) gave it in one walk of the tree,
+//! never its span, so the nodes of a tree built in memory, whose spans are all empty, are
+//! told apart, and a tree built with `trp_grammar::build` and checked with
+//! [`crate::check_module`] is read with its own ids. Lookups go both ways: [`Semantics::span`]
+//! from an id to its file and span, [`Semantics::node_at`] from a byte offset to the innermost
+//! node there and [`Semantics::name_at`] from a token's span to its name (hover,
+//! go-to-definition, highlighting).
 //!
-//! The node table is built on first use, so `trp check` does not pay for it.
+//! The node table (kinds, spans, parents) is built on first use, so `trp check` does not pay
+//! for it; what names mean and the types of terms are looked up by id directly.
 
 use crate::bias::Bias;
 use crate::diagnostics::FileId;
 use crate::load::{Loaded, ModuleId};
 use crate::symbols::{CheckedType, DefId, Symbols};
 use crate::types::{Res, Resolutions};
+use std::collections::HashMap;
 use std::sync::OnceLock;
 use trp_grammar::ast::{
-    ActionRef, GrammarSymbol, ItemKind, LearnEntryKind, Literal, Module, PredBody, Span, Term,
-    TrpRuleKind, UseNames,
+    ActionRef, AstId, GrammarSymbol, Ident, ItemKind, LearnEntryKind, Literal, Module, PredBody,
+    Span, Term, TrpRuleKind, UseNames,
 };
 
-/// A node of a checked tree: its module and its index in the module's preorder walk.
+/// A node of a checked tree: its module and its id there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct NodeId {
     pub module: ModuleId,
-    pub index: u32,
+    pub node: AstId,
+}
+
+impl NodeId {
+    pub fn new(module: ModuleId, node: AstId) -> Self {
+        NodeId { module, node }
+    }
 }
 
 /// What a node is.
@@ -41,7 +51,8 @@ pub enum NodeKind {
     Rule,
     /// One literal of a condition.
     Literal,
-    /// A term: variable, `_`, number, constant or call.
+    /// A term: variable, `_`, number, constant or call (a variable's or constant's id is its
+    /// name's).
     Term,
     /// A name that is defined or refers to something: a definition's name, a called
     /// predicate, an action, an imported name, a `learn` target or mode declaration.
@@ -55,11 +66,25 @@ pub enum NodeKind {
 /// One node of the table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Node {
+    pub id: AstId,
     pub kind: NodeKind,
     /// Empty for nodes of a tree built in memory.
     pub span: Span,
     /// The enclosing node (`None` for items).
-    pub parent: Option<u32>,
+    pub parent: Option<AstId>,
+    /// How many nodes enclose it (0 for items).
+    pub depth: u32,
+}
+
+/// One module's node table.
+#[derive(Debug, Clone, Default)]
+struct Table {
+    /// In preorder.
+    nodes: Vec<Node>,
+    /// Position in `nodes` of each id (`u32::MAX`: no node of the table has it).
+    position: Vec<u32>,
+    /// Names and terms by span (non-empty spans only), for token lookups.
+    by_span: HashMap<Span, AstId>,
 }
 
 /// The semantic model of one compilation (see the module docs).
@@ -71,7 +96,7 @@ pub struct Semantics {
     /// The checked `learn` blocks, in module and item order.
     pub biases: Vec<Bias>,
     resolutions: Resolutions,
-    nodes: OnceLock<Vec<Vec<Node>>>,
+    tables: OnceLock<Vec<Table>>,
 }
 
 impl Semantics {
@@ -86,27 +111,33 @@ impl Semantics {
             symbols,
             biases,
             resolutions,
-            nodes: OnceLock::new(),
+            tables: OnceLock::new(),
         }
     }
 
-    /// Name resolution's raw results (keyed by module and span; prefer the lookups by node).
+    /// Name resolution's raw results (keyed by [`NodeId`]; the lookups below read them).
     pub fn resolutions(&self) -> &Resolutions {
         &self.resolutions
     }
 
-    fn tables(&self) -> &Vec<Vec<Node>> {
-        self.nodes
-            .get_or_init(|| self.loaded.modules.iter().map(|m| number(&m.ast)).collect())
+    fn tables(&self) -> &Vec<Table> {
+        self.tables
+            .get_or_init(|| self.loaded.modules.iter().map(|m| table(&m.ast)).collect())
     }
 
-    /// Every node of `module`, in preorder (index `i` is `NodeId { module, index: i }`).
+    fn table(&self, module: ModuleId) -> Option<&Table> {
+        self.tables().get(module)
+    }
+
+    /// Every node of `module`, in preorder.
     pub fn nodes(&self, module: ModuleId) -> &[Node] {
-        self.tables().get(module).map_or(&[], Vec::as_slice)
+        self.table(module).map_or(&[], |t| t.nodes.as_slice())
     }
 
     pub fn node(&self, id: NodeId) -> Option<&Node> {
-        self.nodes(id.module).get(id.index as usize)
+        let t = self.table(id.module)?;
+        let at = *t.position.get(id.node.index())?;
+        t.nodes.get(at as usize)
     }
 
     /// The module read from `file`.
@@ -124,24 +155,30 @@ impl Semantics {
     /// `offset` counts, so the cursor just after a name finds it).
     pub fn node_at(&self, file: FileId, offset: usize) -> Option<NodeId> {
         let module = self.module_of_file(file)?;
-        let mut best: Option<(usize, u32)> = None;
-        for (i, n) in self.nodes(module).iter().enumerate() {
+        let mut best: Option<(usize, u32, AstId)> = None;
+        for n in self.nodes(module) {
             let (start, end) = (n.span.start as usize, n.span.end as usize);
             if start <= offset && offset <= end && end > start {
                 let len = end - start;
-                // Later nodes in preorder are deeper: on equal length prefer them.
-                if best.is_none_or(|(l, _)| len <= l) {
-                    best = Some((len, i as u32));
+                // On equal length (a variable and its name) the deeper node wins.
+                if best.is_none_or(|(l, d, _)| len < l || (len == l && n.depth >= d)) {
+                    best = Some((len, n.depth, n.id));
                 }
             }
         }
-        best.map(|(_, index)| NodeId { module, index })
+        best.map(|(_, _, node)| NodeId { module, node })
+    }
+
+    /// The name or term of `module` whose span is exactly `span` (a token's): what an editor
+    /// asks of each name it highlights.
+    pub fn name_at(&self, module: ModuleId, span: Span) -> Option<NodeId> {
+        let node = *self.table(module)?.by_span.get(&span)?;
+        Some(NodeId { module, node })
     }
 
     /// What a name or constant means (a definition, an action, a Boolean, an enum value).
     pub fn resolution(&self, id: NodeId) -> Option<Res> {
-        let node = self.node(id)?;
-        self.resolutions.get(id.module, node.span)
+        self.resolutions.get(id)
     }
 
     /// The definition a name refers to.
@@ -155,44 +192,29 @@ impl Semantics {
     /// The node of a definition's name (go-to-definition's target).
     pub fn definition_node(&self, def: DefId) -> Option<NodeId> {
         let d = self.symbols.defs.get(def.index())?;
-        let index = self
-            .nodes(d.module)
-            .iter()
-            .position(|n| n.kind == NodeKind::Name && n.span == d.span)?;
         Some(NodeId {
             module: d.module,
-            index: index as u32,
+            node: d.name_id,
         })
     }
 
     /// Every name that refers to `def`, in module and source order.
     pub fn references(&self, def: DefId) -> Vec<NodeId> {
-        let mut out = Vec::new();
-        for (module, nodes) in self.tables().iter().enumerate() {
-            for (i, n) in nodes.iter().enumerate() {
-                if n.kind == NodeKind::Name
-                    && matches!(self.resolutions.get(module, n.span), Some(Res::Def(d)) if d == def)
-                {
-                    out.push(NodeId {
-                        module,
-                        index: i as u32,
-                    });
-                }
-            }
-        }
+        let mut out: Vec<NodeId> = self
+            .resolutions
+            .names
+            .iter()
+            .filter(|(_, r)| matches!(r, Res::Def(d) if *d == def))
+            .map(|(id, _)| *id)
+            .collect();
+        // Ids are numbered in preorder, which is source order.
+        out.sort_unstable();
         out
     }
 
     /// The checked type of a term (its unit is its type: `Meters`, `Radians`, `Real`).
     pub fn type_of(&self, id: NodeId) -> Option<CheckedType> {
-        let node = self.node(id)?;
-        if node.kind != NodeKind::Term {
-            return None;
-        }
-        self.resolutions
-            .term_types
-            .get(&(id.module, node.span))
-            .copied()
+        self.resolutions.type_of(id)
     }
 
     /// The checked bias of the `learn` block that is item `item` of `module`.
@@ -204,34 +226,34 @@ impl Semantics {
 }
 
 /// The node table of a tree: a preorder walk that visits every child in source order.
-fn number(module: &Module) -> Vec<Node> {
+fn table(module: &Module) -> Table {
     let mut n = Numbering { nodes: Vec::new() };
     for item in &module.items {
-        let at = n.push(NodeKind::Item, item.span, None);
+        let at = n.push(NodeKind::Item, item.id, item.span, None);
         match &item.kind {
             ItemKind::Use(u) => {
                 if let UseNames::Names(names) = &u.names {
                     for name in names {
-                        n.push(NodeKind::Name, name.span, Some(at));
+                        n.name(NodeKind::Name, name, at);
                     }
                 }
             }
             ItemKind::Enum(e) => {
-                n.push(NodeKind::Name, e.name.span, Some(at));
+                n.name(NodeKind::Name, &e.name, at);
                 for v in &e.variants {
-                    n.push(NodeKind::Name, v.name.span, Some(at));
+                    n.name(NodeKind::Name, &v.name, at);
                 }
             }
             ItemKind::Pred(p) => {
-                n.push(NodeKind::Name, p.name.span, Some(at));
+                n.name(NodeKind::Name, &p.name, at);
                 n.params(&p.params, at);
                 if let Some(r) = &p.result {
-                    n.push(NodeKind::Type, r.name.span, Some(at));
+                    n.name(NodeKind::Type, &r.name, at);
                 }
                 if let PredBody::Clauses { clauses, .. } = &p.body {
                     for c in clauses {
-                        let rule = n.push(NodeKind::Rule, c.span, Some(at));
-                        n.push(NodeKind::Name, c.head.span, Some(rule));
+                        let rule = n.push(NodeKind::Rule, c.id, c.span, Some(at));
+                        n.name(NodeKind::Name, &c.head, rule);
                         for t in c.args.iter().chain(&c.result) {
                             n.term(t, rule);
                         }
@@ -240,21 +262,21 @@ fn number(module: &Module) -> Vec<Node> {
                 }
             }
             ItemKind::Concept(c) => {
-                n.push(NodeKind::Name, c.name.span, Some(at));
+                n.name(NodeKind::Name, &c.name, at);
                 n.params(&c.params, at);
-                n.push(NodeKind::Type, c.result.name.span, Some(at));
+                n.name(NodeKind::Type, &c.result.name, at);
                 for r in &c.rules {
-                    let rule = n.push(NodeKind::Rule, r.span, Some(at));
+                    let rule = n.push(NodeKind::Rule, r.id, r.span, Some(at));
                     n.term(&r.value, rule);
                     n.literals(&r.body, rule);
                 }
             }
             ItemKind::Trp(t) => {
-                n.push(NodeKind::Name, t.name.span, Some(at));
+                n.name(NodeKind::Name, &t.name, at);
                 n.params(&t.params, at);
-                n.push(NodeKind::Type, t.result.name.span, Some(at));
+                n.name(NodeKind::Type, &t.result.name, at);
                 for r in &t.rules {
-                    let rule = n.push(NodeKind::Rule, r.span, Some(at));
+                    let rule = n.push(NodeKind::Rule, r.id, r.span, Some(at));
                     match &r.kind {
                         TrpRuleKind::Goal { condition } => n.literals(condition, rule),
                         TrpRuleKind::Action { action, condition } => {
@@ -265,24 +287,24 @@ fn number(module: &Module) -> Vec<Node> {
                 }
             }
             ItemKind::Learn(l) => {
-                n.push(NodeKind::Name, l.target.span, Some(at));
+                n.name(NodeKind::Name, &l.target, at);
                 for e in &l.entries {
-                    let entry = n.push(NodeKind::LearnEntry, e.span, Some(at));
+                    let entry = n.push(NodeKind::LearnEntry, e.id, e.span, Some(at));
                     match &e.kind {
                         LearnEntryKind::Head(m) | LearnEntryKind::Body(m) => {
-                            n.push(NodeKind::Name, m.name.span, Some(entry));
+                            n.name(NodeKind::Name, &m.name, entry);
                             for a in m.args.iter().chain(&m.result) {
-                                n.push(NodeKind::Type, a.ty.name.span, Some(entry));
+                                n.name(NodeKind::Type, &a.ty.name, entry);
                             }
                         }
                         LearnEntryKind::Compare(types) => {
                             for t in types {
-                                n.push(NodeKind::Type, t.name.span, Some(entry));
+                                n.name(NodeKind::Type, &t.name, entry);
                             }
                         }
                         LearnEntryKind::Set(settings) => {
                             for s in settings {
-                                n.push(NodeKind::Name, s.name.span, Some(entry));
+                                n.name(NodeKind::Name, &s.name, entry);
                                 n.term(&s.value, entry);
                             }
                         }
@@ -290,19 +312,24 @@ fn number(module: &Module) -> Vec<Node> {
                 }
             }
             ItemKind::Grammar(g) => {
-                n.push(NodeKind::Name, g.name.span, Some(at));
+                n.name(NodeKind::Name, &g.name, at);
                 for r in &g.rules {
-                    let rule = n.push(NodeKind::Rule, r.span, Some(at));
-                    n.push(NodeKind::Name, r.head.span, Some(rule));
+                    let rule = n.push(NodeKind::Rule, r.id, r.span, Some(at));
+                    n.name(NodeKind::Name, &r.head, rule);
                     for s in &r.body {
                         match s {
                             GrammarSymbol::NonTerminal(name) => {
-                                n.push(NodeKind::Name, name.span, Some(rule));
+                                n.name(NodeKind::Name, name, rule);
                             }
-                            GrammarSymbol::Terminal { trp, action, span } => {
-                                let t = n.push(NodeKind::Term, *span, Some(rule));
-                                n.push(NodeKind::Name, trp.span, Some(t));
-                                n.push(NodeKind::Name, action.span, Some(t));
+                            GrammarSymbol::Terminal {
+                                trp,
+                                action,
+                                span,
+                                id,
+                            } => {
+                                let t = n.push(NodeKind::Term, *id, *span, Some(rule));
+                                n.name(NodeKind::Name, trp, t);
+                                n.name(NodeKind::Name, action, t);
                             }
                         }
                     }
@@ -310,41 +337,87 @@ fn number(module: &Module) -> Vec<Node> {
             }
         }
     }
-    n.nodes
+    // Ids are `0..count` (`Module::number_nodes`); an unnumbered node is in no lookup.
+    let numbered = |node: &&Node| node.id != AstId::DUMMY;
+    let count = n
+        .nodes
+        .iter()
+        .filter(numbered)
+        .map(|node| node.id.index() + 1)
+        .max()
+        .unwrap_or(0);
+    let mut position = vec![u32::MAX; count];
+    let mut by_span = HashMap::new();
+    for (at, node) in n.nodes.iter().enumerate() {
+        if let Some(p) = position.get_mut(node.id.index()) {
+            *p = at as u32;
+        }
+        // Later (deeper) nodes win: a call's name over nothing, a variable's term over its
+        // name (they share the id anyway).
+        if node.id != AstId::DUMMY
+            && matches!(node.kind, NodeKind::Name | NodeKind::Term)
+            && node.span.end > node.span.start
+        {
+            by_span.insert(node.span, node.id);
+        }
+    }
+    Table {
+        nodes: n.nodes,
+        position,
+        by_span,
+    }
 }
 
 struct Numbering {
     nodes: Vec<Node>,
 }
 
+/// A pushed node, as the parent of the next ones.
+#[derive(Clone, Copy)]
+struct At {
+    id: AstId,
+    depth: u32,
+}
+
 impl Numbering {
-    fn push(&mut self, kind: NodeKind, span: Span, parent: Option<u32>) -> u32 {
-        self.nodes.push(Node { kind, span, parent });
-        (self.nodes.len() - 1) as u32
+    fn push(&mut self, kind: NodeKind, id: AstId, span: Span, parent: Option<At>) -> At {
+        let depth = parent.map_or(0, |p| p.depth + 1);
+        self.nodes.push(Node {
+            id,
+            kind,
+            span,
+            parent: parent.map(|p| p.id),
+            depth,
+        });
+        At { id, depth }
     }
 
-    fn params(&mut self, params: &[trp_grammar::ast::Param], parent: u32) {
+    fn name(&mut self, kind: NodeKind, name: &Ident, parent: At) {
+        self.push(kind, name.id, name.span, Some(parent));
+    }
+
+    fn params(&mut self, params: &[trp_grammar::ast::Param], parent: At) {
         for p in params {
-            let at = self.push(NodeKind::Param, p.span, Some(parent));
-            self.push(NodeKind::Type, p.ty.name.span, Some(at));
+            let at = self.push(NodeKind::Param, p.id, p.span, Some(parent));
+            self.name(NodeKind::Type, &p.ty.name, at);
         }
     }
 
-    fn action(&mut self, a: &ActionRef, parent: u32) {
-        self.push(NodeKind::Name, a.name.span, Some(parent));
+    fn action(&mut self, a: &ActionRef, parent: At) {
+        self.name(NodeKind::Name, &a.name, parent);
         for t in a.args.iter().flatten() {
             self.term(t, parent);
         }
     }
 
-    fn literals(&mut self, lits: &[Literal], parent: u32) {
+    fn literals(&mut self, lits: &[Literal], parent: At) {
         // Explicit stack: nesting is bounded by the parser, but a walk never recurses on data.
-        let mut stack: Vec<(&Literal, u32)> = lits.iter().rev().map(|l| (l, parent)).collect();
+        let mut stack: Vec<(&Literal, At)> = lits.iter().rev().map(|l| (l, parent)).collect();
         while let Some((lit, parent)) = stack.pop() {
-            let at = self.push(NodeKind::Literal, lit.span(), Some(parent));
+            let at = self.push(NodeKind::Literal, lit.id(), lit.span(), Some(parent));
             match lit {
                 Literal::Call { name, args, .. } => {
-                    self.push(NodeKind::Name, name.span, Some(at));
+                    self.name(NodeKind::Name, name, at);
                     for t in args {
                         self.term(t, at);
                     }
@@ -360,12 +433,12 @@ impl Numbering {
         }
     }
 
-    fn term(&mut self, t: &Term, parent: u32) {
+    fn term(&mut self, t: &Term, parent: At) {
         let mut stack = vec![(t, parent)];
         while let Some((t, parent)) = stack.pop() {
-            let at = self.push(NodeKind::Term, t.span(), Some(parent));
+            let at = self.push(NodeKind::Term, t.id(), t.span(), Some(parent));
             if let Term::Call { name, args, .. } = t {
-                self.push(NodeKind::Name, name.span, Some(at));
+                self.name(NodeKind::Name, name, at);
                 stack.extend(args.iter().rev().map(|a| (a, at)));
             }
         }

@@ -10,7 +10,7 @@ use crate::diagnostics::Diagnostic;
 use crate::load::{Loaded, ModuleId, ModuleKind};
 use crate::suggest;
 use std::collections::{HashMap, HashSet};
-use trp_grammar::ast::{ItemKind, Mode, PredBody, Span, TypeRef, UseNames};
+use trp_grammar::ast::{AstId, ItemKind, Mode, PredBody, Span, TypeRef, UseNames};
 
 /// Index of a definition in [`Symbols::defs`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -109,6 +109,8 @@ pub struct Def {
     pub item: usize,
     /// The span of the defining name.
     pub span: Span,
+    /// The id of the defining name (its node in [`crate::semantics`]).
+    pub name_id: AstId,
     /// The item had syntax errors: its body is not checked.
     pub broken: bool,
 }
@@ -470,6 +472,7 @@ pub fn collect(loaded: &Loaded, diags: &mut Vec<Diagnostic>) -> Symbols {
                 module: mid,
                 item: index,
                 span: name.span,
+                name_id: name.id,
                 broken: module.item_is_broken(item.span),
             });
             symbols.sigs.push(DefSignature::default());

@@ -85,10 +85,8 @@ fn every_node_is_found_at_its_own_span() {
     let nodes = sem.nodes(module);
     assert!(nodes.len() > 50, "{} nodes", nodes.len());
     for (i, n) in nodes.iter().enumerate() {
-        let id = NodeId {
-            module,
-            index: i as u32,
-        };
+        let id = NodeId::new(module, n.id);
+        assert_eq!(sem.node(id), Some(n));
         assert_eq!(sem.span(id), Some((file, n.span)));
         // The innermost node at a node's start lies within it.
         let found = sem.node_at(file, n.span.start as usize).expect("a node");
@@ -98,8 +96,9 @@ fn every_node_is_found_at_its_own_span() {
             "{i} {n:?}: {inner:?}"
         );
         if let Some(p) = n.parent {
-            let parent = nodes[p as usize].span;
-            assert!(parent.start <= n.span.start && n.span.end <= parent.end);
+            let parent = sem.node(NodeId::new(module, p)).expect("the parent");
+            assert!(parent.span.start <= n.span.start && n.span.end <= parent.span.end);
+            assert_eq!(parent.depth + 1, n.depth);
         }
     }
 }
@@ -148,11 +147,11 @@ fn a_built_module_is_checked_and_its_nodes_do_not_collide() -> Result<(), build:
     // The two uses of D are distinct nodes with distinct spans, both typed Meters (as is the
     // literal `0.5 m`).
     let text = c.files.source(root_file(&c, "built.trp"));
-    let typed: Vec<_> = (0..c.semantics.nodes(root).len() as u32)
-        .map(|index| NodeId {
-            module: root,
-            index,
-        })
+    let typed: Vec<_> = c
+        .semantics
+        .nodes(root)
+        .iter()
+        .map(|n| NodeId::new(root, n.id))
         .filter(|&id| c.semantics.type_of(id) == Some(CheckedType::Meters))
         .collect();
     assert_eq!(typed.len(), 3, "{typed:?}");
@@ -177,5 +176,130 @@ fn a_built_module_is_checked_and_its_nodes_do_not_collide() -> Result<(), build:
     let text = c.render(false, Default::default());
     assert!(text.contains("error[E0102]"), "{text}");
     assert!(text.contains("--> built.trp:2:"), "{text}");
+    Ok(())
+}
+
+/// Built nodes all have the empty span; the model tells them apart by id, and the ids of the
+/// built tree are the ids of the checked one, so a learner reads the model with its own tree.
+#[test]
+fn built_nodes_with_equal_spans_get_distinct_resolutions() -> Result<(), build::BuildError> {
+    use trp_grammar::ast::{ItemKind, Literal, Span, Term, TrpRuleKind};
+    let s = build::param(None, "S", "State")?;
+    let zone = |value: &str| -> Result<_, build::BuildError> {
+        Ok(build::compare(
+            build::apply("z", vec![build::var("S")?])?,
+            CmpOp::Eq,
+            build::symbol(value)?,
+        ))
+    };
+    let module = build::module(vec![
+        build::use_names(&["nav"], &["State", "closest_obst"])?,
+        build::enumeration("Zone", &["obstacle", "obstacle_free"])?,
+        build::concept(
+            "z",
+            vec![s.clone()],
+            "Zone",
+            vec![
+                build::value_rule(
+                    build::symbol("obstacle")?,
+                    vec![
+                        build::call(
+                            "closest_obst",
+                            vec![
+                                build::var("S")?,
+                                build::wildcard(),
+                                build::var("D")?,
+                                build::wildcard(),
+                            ],
+                        )?,
+                        build::compare(
+                            build::var("D")?,
+                            CmpOp::Le,
+                            build::quantity(0.5, Some(Unit::M))?,
+                        ),
+                    ],
+                ),
+                build::value_rule(build::symbol("obstacle_free")?, vec![]),
+            ],
+        )?,
+        build::trp(
+            "w",
+            vec![s],
+            vec![
+                build::action("turn_left", vec![zone("obstacle")?])?,
+                build::action("go_fwd", vec![zone("obstacle_free")?])?,
+            ],
+        )?,
+    ]);
+    let c = trp_compiler::check_module("built.trp", &module);
+    assert!(!c.has_errors(), "{}", c.render(false, Default::default()));
+    let sem = &c.semantics;
+    let root = sem
+        .module_of_file(root_file(&c, "built.trp"))
+        .expect("root");
+
+    // From the built tree: each TRP rule's action name and the constant it compares with.
+    let ItemKind::Trp(w) = &module.items[3].kind else {
+        panic!("item 3 is the TRP")
+    };
+    let mut actions = Vec::new();
+    let mut constants = Vec::new();
+    let mut calls = Vec::new();
+    for rule in &w.rules {
+        let TrpRuleKind::Action { action, condition } = &rule.kind else {
+            panic!("an action rule")
+        };
+        actions.push(&action.name);
+        let [Literal::Compare { lhs, rhs, .. }] = condition.as_slice() else {
+            panic!("one comparison")
+        };
+        let (Term::Call { name, .. }, Term::Symbol(value)) = (lhs, rhs) else {
+            panic!("z(S) = value")
+        };
+        calls.push(name);
+        constants.push(value);
+    }
+    // Equal spans: keyed by span, each pair would be one entry.
+    for pair in [&actions, &constants, &calls] {
+        assert_eq!(pair[0].span, Span::default());
+        assert_eq!(pair[0].span, pair[1].span);
+        assert_ne!(pair[0].id, pair[1].id);
+    }
+    let res = |name: &trp_grammar::ast::Ident| sem.resolution(NodeId::new(root, name.id));
+    let (Some(Res::Action(a0)), Some(Res::Action(a1))) = (res(actions[0]), res(actions[1])) else {
+        panic!("{:?} {:?}", res(actions[0]), res(actions[1]))
+    };
+    assert_eq!((a0.name(), a1.name()), ("turn_left", "go_fwd"));
+    let (Some(Res::Variant(e0, 0)), Some(Res::Variant(e1, 1))) =
+        (res(constants[0]), res(constants[1]))
+    else {
+        panic!("{:?} {:?}", res(constants[0]), res(constants[1]))
+    };
+    assert_eq!(e0, e1);
+    assert_eq!(sem.symbols.def(e0).name, "Zone");
+    // Both calls name the concept, and both are references to it.
+    let (Some(Res::Def(z0)), Some(Res::Def(z1))) = (res(calls[0]), res(calls[1])) else {
+        panic!("{:?} {:?}", res(calls[0]), res(calls[1]))
+    };
+    assert_eq!(z0, z1);
+    assert_eq!(sem.symbols.def(z0).kind, DefKind::Concept);
+    let refs = sem.references(z0);
+    assert_eq!(
+        refs,
+        vec![
+            NodeId::new(root, calls[0].id),
+            NodeId::new(root, calls[1].id)
+        ]
+    );
+    // Types by the built tree's ids: each constant typed by the enum.
+    let ty = |name: &trp_grammar::ast::Ident| sem.type_of(NodeId::new(root, name.id));
+    assert_eq!(ty(constants[0]), Some(CheckedType::Enum(e0)));
+    assert_eq!(ty(constants[1]), Some(CheckedType::Enum(e0)));
+    // And the checked tree's node of each built id is the same kind of node, with a real span.
+    let text = c.files.source(root_file(&c, "built.trp"));
+    for (name, word) in [(actions[0], "turn_left"), (constants[1], "obstacle_free")] {
+        let (_, span) = sem.span(NodeId::new(root, name.id)).expect("in the table");
+        assert_eq!(&text[span.range()], word);
+    }
     Ok(())
 }

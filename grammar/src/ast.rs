@@ -10,8 +10,14 @@
 //! names start with an upper-case letter or `_`; predicates, TRPs, enum values and actions start
 //! with a lower-case letter.
 //!
-//! Equality of trees ignores nothing: compare [`Module::without_spans`] when spans must not
-//! matter (the print/parse round trip).
+//! Every node the semantic model talks about (items, parameters, rules, literals, terms and
+//! names) has an [`AstId`]: its number within its module, given by one walk over the tree when
+//! it is parsed ([`crate::parse`]) or built ([`crate::build::module`]), or by
+//! [`Module::number_nodes`] after an edit. Ids, not spans, tell nodes apart: a built tree's
+//! spans are all empty, and an edit moves every span after it.
+//!
+//! Equality of trees ignores nothing: compare [`Module::without_spans`] when spans and ids
+//! must not matter (the print/parse round trip).
 
 /// A half-open byte range `start..end` into the source text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
@@ -41,12 +47,44 @@ impl Span {
     }
 }
 
+/// A node's identity within its module (see the module docs). [`AstId::DUMMY`] until the
+/// tree is numbered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct AstId(pub u32);
+
+impl AstId {
+    /// Not numbered yet: what every constructor gives before [`Module::number_nodes`].
+    pub const DUMMY: AstId = AstId(u32::MAX);
+
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl Default for AstId {
+    fn default() -> Self {
+        AstId::DUMMY
+    }
+}
+
 /// A name as written, with its span. Lower-case names are predicates, TRPs, enum values and
 /// actions; upper-case names are variables and types.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Ident {
     pub name: String,
     pub span: Span,
+    pub id: AstId,
+}
+
+impl Ident {
+    /// A name not numbered yet, at `span`.
+    pub fn new(name: impl Into<String>, span: Span) -> Ident {
+        Ident {
+            name: name.into(),
+            span,
+            id: AstId::DUMMY,
+        }
+    }
 }
 
 /// A `//` comment (text without the slashes, trimmed of one leading space).
@@ -103,6 +141,7 @@ pub struct Item {
     pub comments: Vec<Comment>,
     pub kind: ItemKind,
     pub span: Span,
+    pub id: AstId,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -172,6 +211,7 @@ pub struct Param {
     pub name: Ident,
     pub ty: TypeRef,
     pub span: Span,
+    pub id: AstId,
 }
 
 /// A relational predicate (background knowledge) or, with a `-> T` result, a function.
@@ -212,6 +252,7 @@ pub struct Clause {
     pub result: Option<Term>,
     pub body: Vec<Literal>,
     pub span: Span,
+    pub id: AstId,
 }
 
 /// `concept front_zone(S: State) -> Zone { obstacle :- ... . obstacle_free. }`: a function
@@ -234,6 +275,7 @@ pub struct ValueRule {
     pub value: Term,
     pub body: Vec<Literal>,
     pub span: Span,
+    pub id: AstId,
 }
 
 /// `trp wander(S: State) -> Action { goal ... . go_fwd :- ... . }`
@@ -253,6 +295,7 @@ pub struct TrpRule {
     pub comments: Vec<Comment>,
     pub kind: TrpRuleKind,
     pub span: Span,
+    pub id: AstId,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -289,6 +332,7 @@ pub struct LearnEntry {
     pub comments: Vec<Comment>,
     pub kind: LearnEntryKind,
     pub span: Span,
+    pub id: AstId,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -347,6 +391,7 @@ pub struct GrammarRule {
     /// At least one symbol.
     pub body: Vec<GrammarSymbol>,
     pub span: Span,
+    pub id: AstId,
 }
 
 /// One symbol of a grammar rule's body.
@@ -359,6 +404,7 @@ pub enum GrammarSymbol {
         trp: Ident,
         action: Ident,
         span: Span,
+        id: AstId,
     },
 }
 
@@ -379,6 +425,7 @@ pub enum Literal {
         name: Ident,
         args: Vec<Term>,
         span: Span,
+        id: AstId,
     },
     /// `D <= 0.49 m`, `front_zone(S) = obstacle`.
     Compare {
@@ -386,9 +433,14 @@ pub enum Literal {
         op: CmpOp,
         rhs: Term,
         span: Span,
+        id: AstId,
     },
     /// `not p(X)` or `not (p(X), X > 1 m)`: negation as failure.
-    Not { body: Vec<Literal>, span: Span },
+    Not {
+        body: Vec<Literal>,
+        span: Span,
+        id: AstId,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -440,12 +492,13 @@ pub enum Term {
     /// `S`, `Dist`: a variable (upper-case or `_`-prefixed name).
     Var(Ident),
     /// `_`: an anonymous variable, each occurrence distinct.
-    Wildcard(Span),
+    Wildcard { span: Span, id: AstId },
     /// `0.49 m`, `-1.51 rad`, `5`. `value` is the number as written (degrees stay degrees).
     Number {
         value: f64,
         unit: Option<Unit>,
         span: Span,
+        id: AstId,
     },
     /// `obstacle`, `go_fwd`, `true`: a lower-case constant (enum value, action, boolean).
     Symbol(Ident),
@@ -455,6 +508,7 @@ pub enum Term {
         name: Ident,
         args: Vec<Term>,
         span: Span,
+        id: AstId,
     },
 }
 
@@ -462,8 +516,17 @@ impl Term {
     pub fn span(&self) -> Span {
         match self {
             Term::Var(id) | Term::Symbol(id) => id.span,
-            Term::Wildcard(span) => *span,
-            Term::Number { span, .. } | Term::Call { span, .. } => *span,
+            Term::Wildcard { span, .. } | Term::Number { span, .. } | Term::Call { span, .. } => {
+                *span
+            }
+        }
+    }
+
+    /// The term's id (a variable's or constant's is its name's).
+    pub fn id(&self) -> AstId {
+        match self {
+            Term::Var(name) | Term::Symbol(name) => name.id,
+            Term::Wildcard { id, .. } | Term::Number { id, .. } | Term::Call { id, .. } => *id,
         }
     }
 }
@@ -474,6 +537,12 @@ impl Literal {
             Literal::Call { span, .. }
             | Literal::Compare { span, .. }
             | Literal::Not { span, .. } => *span,
+        }
+    }
+
+    pub fn id(&self) -> AstId {
+        match self {
+            Literal::Call { id, .. } | Literal::Compare { id, .. } | Literal::Not { id, .. } => *id,
         }
     }
 }

@@ -74,10 +74,7 @@ fn error(what: &'static str, text: &str, reason: impl Into<String>) -> BuildErro
 }
 
 fn ident(name: &str) -> Ident {
-    Ident {
-        name: name.to_string(),
-        span: Span::default(),
-    }
+    Ident::new(name, Span::default())
 }
 
 /// The kinds of name the language distinguishes by spelling.
@@ -175,7 +172,10 @@ pub fn var(name: &str) -> BuildResult<Term> {
 
 /// The anonymous variable `_`.
 pub fn wildcard() -> Term {
-    Term::Wildcard(Span::default())
+    Term::Wildcard {
+        span: Span::default(),
+        id: AstId::DUMMY,
+    }
 }
 
 /// A number, with or without a unit: `0.49 m`, `-90 deg`, `5`. It must be finite.
@@ -187,6 +187,7 @@ pub fn quantity(value: f64, unit: Option<Unit>) -> BuildResult<Term> {
         value,
         unit,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -206,6 +207,7 @@ pub fn apply(name: &str, args: Vec<Term>) -> BuildResult<Term> {
         name: lower("function name", name)?,
         args,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -218,6 +220,7 @@ pub fn call(name: &str, args: Vec<Term>) -> BuildResult<Literal> {
         name: lower("predicate name", name)?,
         args,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -228,6 +231,7 @@ pub fn compare(lhs: Term, op: CmpOp, rhs: Term) -> Literal {
         op,
         rhs,
         span: Span::default(),
+        id: AstId::DUMMY,
     }
 }
 
@@ -239,6 +243,7 @@ pub fn not(body: Vec<Literal>) -> BuildResult<Literal> {
     Ok(Literal::Not {
         body,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -255,6 +260,7 @@ pub fn clause(head: &str, args: Vec<Term>, body: Vec<Literal>) -> BuildResult<Cl
         result: None,
         body,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -278,6 +284,7 @@ pub fn value_rule(value: Term, body: Vec<Literal>) -> ValueRule {
         value,
         body,
         span: Span::default(),
+        id: AstId::DUMMY,
     }
 }
 
@@ -287,6 +294,7 @@ fn trp_rule(kind: TrpRuleKind) -> TrpRule {
         comments: Vec::new(),
         kind,
         span: Span::default(),
+        id: AstId::DUMMY,
     }
 }
 
@@ -330,6 +338,7 @@ pub fn param(mode: Option<Mode>, name: &str, ty: &str) -> BuildResult<Param> {
         name: checked("parameter name", name, Spelling::Upper)?,
         ty: type_ref(ty)?,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -339,6 +348,7 @@ fn item(kind: ItemKind) -> Item {
         comments: Vec::new(),
         kind,
         span: Span::default(),
+        id: AstId::DUMMY,
     }
 }
 
@@ -484,6 +494,7 @@ pub fn learn(target: &str, entries: Vec<LearnEntryKind>) -> BuildResult<Item> {
                 comments: Vec::new(),
                 kind,
                 span: Span::default(),
+                id: AstId::DUMMY,
             })
             .collect(),
         trailing_comments: Vec::new(),
@@ -515,6 +526,7 @@ pub fn grammar_rule(head: &str, body: Vec<GrammarSymbol>) -> BuildResult<Grammar
         head,
         body,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -533,6 +545,7 @@ pub fn terminal(trp: &str, action: &str) -> BuildResult<GrammarSymbol> {
         trp: lower("TRP name", trp)?,
         action: lower("action name", action)?,
         span: Span::default(),
+        id: AstId::DUMMY,
     })
 }
 
@@ -609,15 +622,18 @@ pub fn settings(settings: Vec<(&str, Term)>) -> BuildResult<LearnEntryKind> {
     ))
 }
 
-/// A module of these items, without module docs.
+/// A module of these items, without module docs, its nodes numbered
+/// ([`Module::number_nodes`]: the ids the parse of its printout gets too).
 pub fn module(items: Vec<Item>) -> Module {
-    Module {
+    let mut m = Module {
         docs: Vec::new(),
         items,
         trailing_comments: Vec::new(),
         errors: Vec::new(),
         span: Span::default(),
-    }
+    };
+    m.number_nodes();
+    m
 }
 
 // ---------------------------------------------------------------------------------------

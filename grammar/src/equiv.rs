@@ -193,7 +193,7 @@ pub trait Structural {
     /// of a variable in a term, and each parameter name), in source order.
     fn walk_mut<V: VisitMut>(&mut self, visit: &mut V);
 
-    /// Sets every span in the node to `Span::default()`.
+    /// Sets every span in the node to `Span::default()` and every id to [`AstId::DUMMY`].
     fn clear_spans(&mut self)
     where
         Self: Sized,
@@ -202,9 +202,11 @@ pub trait Structural {
     }
 }
 
-/// What [`Structural::walk_mut`] calls back; both do nothing unless overridden.
+/// What [`Structural::walk_mut`] calls back; each does nothing unless overridden.
 pub trait VisitMut {
     fn span(&mut self, _span: &mut Span) {}
+    /// A node's id, before its children's (so numbering in walk order is preorder).
+    fn id(&mut self, _id: &mut AstId) {}
     /// A variable occurrence (`Term::Var`) or a parameter name (the name, not its type).
     fn var(&mut self, _name: &mut Ident) {}
 }
@@ -214,6 +216,9 @@ struct ClearSpans;
 impl VisitMut for ClearSpans {
     fn span(&mut self, span: &mut Span) {
         *span = Span::default();
+    }
+    fn id(&mut self, id: &mut AstId) {
+        *id = AstId::DUMMY;
     }
 }
 
@@ -243,6 +248,17 @@ impl Structural for Span {
     fn hash_in<H: Hasher>(&self, _: &mut H, _: &mut HashCx) {}
     fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         visit.span(self);
+    }
+}
+
+/// Ids are where a node is, not what it is: never compared.
+impl Structural for AstId {
+    fn eq_in(&self, _: &Self, _: &mut EqCx) -> bool {
+        true
+    }
+    fn hash_in<H: Hasher>(&self, _: &mut H, _: &mut HashCx) {}
+    fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
+        visit.id(self);
     }
 }
 
@@ -332,7 +348,8 @@ fn hash_number<H: Hasher>(value: f64, unit: Option<Unit>, state: &mut H, mode: E
 // Structs: one line per struct, every field named with how it compares.
 //
 // `node`: recursively; `trivia`: docs and comments, compared only with `comments: true`;
-// `span`: never compared, cleared by `clear_spans`; `binder`: an `Ident` naming a variable
+// `span`: never compared, cleared by `clear_spans`; `id`: the same, listed first so that the
+// walk sees a node's id before its children's; `binder`: an `Ident` naming a variable
 // (a parameter), compared as a variable. `scope` before the struct makes it a variable
 // scope.
 
@@ -344,6 +361,10 @@ macro_rules! field_eq {
         !$cx.mode.comments || $a.eq_in($b, $cx)
     };
     (span, $a:expr, $b:expr, $cx:ident) => {{
+        let _ = ($a, $b);
+        true
+    }};
+    (id, $a:expr, $b:expr, $cx:ident) => {{
         let _ = ($a, $b);
         true
     }};
@@ -362,6 +383,9 @@ macro_rules! field_hash {
         }
     };
     (span, $a:expr, $state:ident, $cx:ident) => {
+        let _ = $a;
+    };
+    (id, $a:expr, $state:ident, $cx:ident) => {
         let _ = $a;
     };
     (binder, $a:expr, $state:ident, $cx:ident) => {
@@ -413,6 +437,7 @@ macro_rules! structural {
 }
 
 structural!(Ident {
+    id: id,
     name: node,
     span: span
 });
@@ -435,6 +460,7 @@ structural!(ErrorNode {
 structural!(
     #[scope]
     Item {
+        id: id,
         docs: trivia,
         comments: trivia,
         kind: node,
@@ -458,6 +484,7 @@ structural!(Variant {
 });
 structural!(TypeRef { name: node });
 structural!(Param {
+    id: id,
     mode: node,
     name: binder,
     ty: node,
@@ -472,6 +499,7 @@ structural!(PredDecl {
 structural!(
     #[scope]
     Clause {
+        id: id,
         docs: trivia,
         comments: trivia,
         head: node,
@@ -489,6 +517,7 @@ structural!(ConceptDecl {
     trailing_comments: trivia
 });
 structural!(ValueRule {
+    id: id,
     docs: trivia,
     comments: trivia,
     value: node,
@@ -503,6 +532,7 @@ structural!(TrpDecl {
     trailing_comments: trivia
 });
 structural!(TrpRule {
+    id: id,
     docs: trivia,
     comments: trivia,
     kind: node,
@@ -519,6 +549,7 @@ structural!(LearnDecl {
     trailing_comments: trivia
 });
 structural!(LearnEntry {
+    id: id,
     comments: trivia,
     kind: node,
     span: span
@@ -529,6 +560,7 @@ structural!(GrammarDecl {
     trailing_comments: trivia
 });
 structural!(GrammarRule {
+    id: id,
     docs: trivia,
     comments: trivia,
     head: node,
@@ -761,16 +793,25 @@ impl Structural for GrammarSymbol {
             GrammarSymbol::NonTerminal(a) => {
                 matches!(other, GrammarSymbol::NonTerminal(b) if a.eq_in(b, cx))
             }
-            GrammarSymbol::Terminal { trp, action, span } => {
+            GrammarSymbol::Terminal {
+                trp,
+                action,
+                span,
+                id,
+            } => {
                 let GrammarSymbol::Terminal {
                     trp: t2,
                     action: a2,
                     span: s2,
+                    id: i2,
                 } = other
                 else {
                     return false;
                 };
-                field_eq!(span, span, s2, cx) && trp.eq_in(t2, cx) && action.eq_in(a2, cx)
+                field_eq!(span, span, s2, cx)
+                    && field_eq!(id, id, i2, cx)
+                    && trp.eq_in(t2, cx)
+                    && action.eq_in(a2, cx)
             }
         }
     }
@@ -787,7 +828,13 @@ impl Structural for GrammarSymbol {
     fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
             GrammarSymbol::NonTerminal(a) => a.walk_mut(visit),
-            GrammarSymbol::Terminal { trp, action, span } => {
+            GrammarSymbol::Terminal {
+                trp,
+                action,
+                span,
+                id,
+            } => {
+                id.walk_mut(visit);
                 trp.walk_mut(visit);
                 action.walk_mut(visit);
                 span.walk_mut(visit);
@@ -827,71 +874,124 @@ impl Structural for LearnEntryKind {
 impl Structural for Literal {
     fn eq_in(&self, other: &Self, cx: &mut EqCx) -> bool {
         match self {
-            Literal::Call { name, args, span } => {
+            Literal::Call {
+                name,
+                args,
+                span,
+                id,
+            } => {
                 let Literal::Call {
                     name: n2,
                     args: a2,
                     span: s2,
+                    id: i2,
                 } = other
                 else {
                     return false;
                 };
-                field_eq!(span, span, s2, cx) && name.eq_in(n2, cx) && args.eq_in(a2, cx)
+                field_eq!(span, span, s2, cx)
+                    && field_eq!(id, id, i2, cx)
+                    && name.eq_in(n2, cx)
+                    && args.eq_in(a2, cx)
             }
-            Literal::Compare { lhs, op, rhs, span } => {
+            Literal::Compare {
+                lhs,
+                op,
+                rhs,
+                span,
+                id,
+            } => {
                 let Literal::Compare {
                     lhs: l2,
                     op: o2,
                     rhs: r2,
                     span: s2,
+                    id: i2,
                 } = other
                 else {
                     return false;
                 };
-                field_eq!(span, span, s2, cx) && lhs.eq_in(l2, cx) && op == o2 && rhs.eq_in(r2, cx)
+                field_eq!(span, span, s2, cx)
+                    && field_eq!(id, id, i2, cx)
+                    && lhs.eq_in(l2, cx)
+                    && op == o2
+                    && rhs.eq_in(r2, cx)
             }
-            Literal::Not { body, span } => {
-                let Literal::Not { body: b2, span: s2 } = other else {
+            Literal::Not { body, span, id } => {
+                let Literal::Not {
+                    body: b2,
+                    span: s2,
+                    id: i2,
+                } = other
+                else {
                     return false;
                 };
-                field_eq!(span, span, s2, cx) && body.eq_in(b2, cx)
+                field_eq!(span, span, s2, cx) && field_eq!(id, id, i2, cx) && body.eq_in(b2, cx)
             }
         }
     }
     fn hash_in<H: Hasher>(&self, state: &mut H, cx: &mut HashCx) {
         std::mem::discriminant(self).hash(state);
         match self {
-            Literal::Call { name, args, span } => {
+            Literal::Call {
+                name,
+                args,
+                span,
+                id,
+            } => {
                 field_hash!(span, span, state, cx);
+                field_hash!(id, id, state, cx);
                 name.hash_in(state, cx);
                 args.hash_in(state, cx);
             }
-            Literal::Compare { lhs, op, rhs, span } => {
+            Literal::Compare {
+                lhs,
+                op,
+                rhs,
+                span,
+                id,
+            } => {
                 field_hash!(span, span, state, cx);
+                field_hash!(id, id, state, cx);
                 lhs.hash_in(state, cx);
                 op.hash_in(state, cx);
                 rhs.hash_in(state, cx);
             }
-            Literal::Not { body, span } => {
+            Literal::Not { body, span, id } => {
                 field_hash!(span, span, state, cx);
+                field_hash!(id, id, state, cx);
                 body.hash_in(state, cx);
             }
         }
     }
     fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
         match self {
-            Literal::Call { name, args, span } => {
+            Literal::Call {
+                name,
+                args,
+                span,
+                id,
+            } => {
+                id.walk_mut(visit);
                 span.walk_mut(visit);
                 name.walk_mut(visit);
                 args.walk_mut(visit);
             }
-            Literal::Compare { lhs, op, rhs, span } => {
+            Literal::Compare {
+                lhs,
+                op,
+                rhs,
+                span,
+                id,
+            } => {
+                id.walk_mut(visit);
                 span.walk_mut(visit);
                 lhs.walk_mut(visit);
                 op.walk_mut(visit);
                 rhs.walk_mut(visit);
             }
-            Literal::Not { body, span } => {
+            Literal::Not { body, span, id } => {
+                id.walk_mut(visit);
                 span.walk_mut(visit);
                 body.walk_mut(visit);
             }
@@ -903,29 +1003,51 @@ impl Structural for Term {
     fn eq_in(&self, other: &Self, cx: &mut EqCx) -> bool {
         match self {
             Term::Var(a) => matches!(other, Term::Var(b) if cx.var(&a.name, &b.name)),
-            Term::Wildcard(_) => matches!(other, Term::Wildcard(_)),
-            Term::Number { value, unit, span } => {
+            Term::Wildcard { span, id } => {
+                let Term::Wildcard { span: s2, id: i2 } = other else {
+                    return false;
+                };
+                field_eq!(span, span, s2, cx) && field_eq!(id, id, i2, cx)
+            }
+            Term::Number {
+                value,
+                unit,
+                span,
+                id,
+            } => {
                 let Term::Number {
                     value: v2,
                     unit: u2,
                     span: s2,
+                    id: i2,
                 } = other
                 else {
                     return false;
                 };
-                field_eq!(span, span, s2, cx) && numbers_eq((*value, *unit), (*v2, *u2), cx.mode)
+                field_eq!(span, span, s2, cx)
+                    && field_eq!(id, id, i2, cx)
+                    && numbers_eq((*value, *unit), (*v2, *u2), cx.mode)
             }
             Term::Symbol(a) => matches!(other, Term::Symbol(b) if a.eq_in(b, cx)),
-            Term::Call { name, args, span } => {
+            Term::Call {
+                name,
+                args,
+                span,
+                id,
+            } => {
                 let Term::Call {
                     name: n2,
                     args: a2,
                     span: s2,
+                    id: i2,
                 } = other
                 else {
                     return false;
                 };
-                field_eq!(span, span, s2, cx) && name.eq_in(n2, cx) && args.eq_in(a2, cx)
+                field_eq!(span, span, s2, cx)
+                    && field_eq!(id, id, i2, cx)
+                    && name.eq_in(n2, cx)
+                    && args.eq_in(a2, cx)
             }
         }
     }
@@ -933,14 +1055,29 @@ impl Structural for Term {
         std::mem::discriminant(self).hash(state);
         match self {
             Term::Var(a) => cx.var(&a.name, state),
-            Term::Wildcard(_) => {}
-            Term::Number { value, unit, span } => {
+            Term::Wildcard { span, id } => {
                 field_hash!(span, span, state, cx);
+                field_hash!(id, id, state, cx);
+            }
+            Term::Number {
+                value,
+                unit,
+                span,
+                id,
+            } => {
+                field_hash!(span, span, state, cx);
+                field_hash!(id, id, state, cx);
                 hash_number(*value, *unit, state, cx.mode);
             }
             Term::Symbol(a) => a.hash_in(state, cx),
-            Term::Call { name, args, span } => {
+            Term::Call {
+                name,
+                args,
+                span,
+                id,
+            } => {
                 field_hash!(span, span, state, cx);
+                field_hash!(id, id, state, cx);
                 name.hash_in(state, cx);
                 args.hash_in(state, cx);
             }
@@ -953,13 +1090,26 @@ impl Structural for Term {
                 a.walk_mut(visit);
             }
             Term::Symbol(a) => a.walk_mut(visit),
-            Term::Wildcard(span) => span.walk_mut(visit),
+            Term::Wildcard { span, id } => {
+                id.walk_mut(visit);
+                span.walk_mut(visit);
+            }
             Term::Number {
                 value: _,
                 unit: _,
                 span,
-            } => span.walk_mut(visit),
-            Term::Call { name, args, span } => {
+                id,
+            } => {
+                id.walk_mut(visit);
+                span.walk_mut(visit);
+            }
+            Term::Call {
+                name,
+                args,
+                span,
+                id,
+            } => {
+                id.walk_mut(visit);
                 span.walk_mut(visit);
                 name.walk_mut(visit);
                 args.walk_mut(visit);
@@ -1048,15 +1198,19 @@ mod tests {
         let mode = Equivalence::STRUCTURAL;
         let zero = lit("D = 0 m");
         let minus_zero = match zero.clone() {
-            Literal::Compare { lhs, op, span, .. } => Literal::Compare {
+            Literal::Compare {
+                lhs, op, span, id, ..
+            } => Literal::Compare {
                 lhs,
                 op,
                 rhs: Term::Number {
                     value: -0.0,
                     unit: Some(Unit::M),
                     span,
+                    id,
                 },
                 span,
+                id,
             },
             other => other,
         };
@@ -1077,6 +1231,7 @@ mod tests {
             value: v,
             unit: None,
             span: Span::default(),
+            id: AstId::DUMMY,
         };
         assert!(mode.eq(&nan(f64::NAN), &nan(-f64::NAN)));
         assert_eq!(

@@ -17,6 +17,9 @@
 //! assert_eq!(broken.errors[0].message, "expected `}` or `,`, found `obstacle_free`");
 //! ```
 //!
+//! Every node the semantic model names has an [`ast::AstId`], numbered by [`parse`] and
+//! [`build::module`] (see [`ast`]).
+//!
 //! The grammar, comment attachment and layout rules are in `book/src/reference/syntax.md`.
 
 pub mod ast;
@@ -24,6 +27,7 @@ pub mod build;
 mod comments;
 pub mod equiv;
 pub mod error;
+mod ids;
 pub mod lexer;
 mod parser;
 pub mod printer;

@@ -140,6 +140,8 @@ pub fn parse(source: &str) -> Parsed {
         module.errors = crate::recover::error_nodes(&module, &tokens, &error_at);
     }
     comments::attach(&mut module, source, comment_toks, &block_opens);
+    // Ids last: error nodes' partial trees are numbered with the rest.
+    module.number_nodes();
 
     errors.sort_by_key(|e| (e.span.start, e.span.end));
     if errors.len() > MAX_ERRORS || more_errors > 0 {

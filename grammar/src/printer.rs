@@ -558,7 +558,7 @@ fn terms(ts: &[Term]) -> String {
 fn term(t: &Term) -> String {
     match t {
         Term::Var(id) | Term::Symbol(id) => id.name.clone(),
-        Term::Wildcard(_) => "_".to_string(),
+        Term::Wildcard { .. } => "_".to_string(),
         Term::Number { value, unit, .. } => print_quantity(*value, *unit),
         Term::Call { name, args, .. } => format!("{}({})", name.name, terms(args)),
     }

@@ -24,10 +24,7 @@ fn ok<T>(built: BuildResult<T>) -> T {
 }
 
 fn ident(name: String) -> Ident {
-    Ident {
-        name,
-        span: Span::default(),
-    }
+    Ident::new(name, Span::default())
 }
 
 fn lower() -> impl Strategy<Value = String> {

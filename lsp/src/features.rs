@@ -182,7 +182,7 @@ fn hover_text(a: &Analysis, offset: usize) -> Option<(String, Span)> {
 fn var_type(a: &Analysis, spans: &[Span]) -> Option<String> {
     let sem = &a.compilation.semantics;
     spans.iter().find_map(|s| {
-        let t = sem.resolutions().term_types.get(&(a.module, *s))?;
+        let t = sem.type_of(sem.name_at(a.module, *s)?)?;
         Some(t.display(&sem.symbols))
     })
 }
@@ -976,7 +976,6 @@ fn type_index(t: lt::SemanticTokenType) -> u32 {
 pub fn semantic_tokens(a: &Analysis) -> Vec<lt::SemanticToken> {
     use lt::SemanticTokenType as T;
     let sem = &a.compilation.semantics;
-    let res = sem.resolutions();
     let symbols = &sem.symbols;
     let defs_here: HashMap<Span, DefId> = symbols
         .ids()
@@ -1027,7 +1026,10 @@ pub fn semantic_tokens(a: &Analysis) -> Vec<lt::SemanticToken> {
                 {
                     Some(T::NAMESPACE)
                 } else {
-                    match res.get(a.module, t.span) {
+                    match sem
+                        .name_at(a.module, t.span)
+                        .and_then(|n| sem.resolution(n))
+                    {
                         Some(Res::Def(d)) => {
                             if a.def_is_nav(d) {
                                 modifiers |= 2;

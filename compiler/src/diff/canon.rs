@@ -183,7 +183,7 @@ impl Renames {
 
     fn term(&self, t: &mut Term) {
         match t {
-            Term::Var(_) | Term::Wildcard(_) | Term::Number { .. } => {}
+            Term::Var(_) | Term::Wildcard { .. } | Term::Number { .. } => {}
             Term::Symbol(id) => {
                 // A constant is an enum variant, an action or a boolean; a TRP delegated
                 // to by name is an action too.

@@ -638,6 +638,7 @@ fn imports(m: &Module, renames: Option<&Renames>) -> Vec<(String, BTreeSet<Strin
                 comments: Vec::new(),
                 kind: ItemKind::Use(u),
                 span: item.span,
+                id: item.id,
             };
             r.item(&mut wrapped);
             let ItemKind::Use(back) = wrapped.kind else {

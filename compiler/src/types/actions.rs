@@ -17,7 +17,7 @@ impl<'a> Cx<'a, '_> {
             }
             self.res
                 .names
-                .insert((self.module, name.span), Res::Action(a));
+                .insert(NodeId::new(self.module, name.id), Res::Action(a));
             if let Some(args) = &action.args {
                 self.diags.push(
                     Diagnostic::error(
@@ -123,7 +123,7 @@ impl<'a> Cx<'a, '_> {
         }
         if let Some(args) = &action.args {
             if Action::from_name(&name.name).is_none()
-                && !matches!(self.res.get(self.module, name.span), Some(Res::Def(_)))
+                && !matches!(self.res.of(self.module, name), Some(Res::Def(_)))
             {
                 for a in args {
                     self.synth(a);

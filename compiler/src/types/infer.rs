@@ -7,7 +7,9 @@ impl<'a> Cx<'a, '_> {
     /// Remember the type of a term for the semantic model (the error type is not a type).
     pub(super) fn note_type(&mut self, t: &Term, ty: Option<CheckedType>) {
         if let Some(ty) = ty.filter(|t| *t != CheckedType::Error) {
-            self.res.term_types.insert((self.module, t.span()), ty);
+            self.res
+                .term_types
+                .insert(NodeId::new(self.module, t.id()), ty);
         }
     }
 
@@ -21,10 +23,12 @@ impl<'a> Cx<'a, '_> {
     pub(super) fn synth_inner(&mut self, t: &'a Term) -> Option<CheckedType> {
         match t {
             Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
-            Term::Wildcard(_) => None,
+            Term::Wildcard { .. } => None,
             Term::Number { unit, .. } => Some(literal_type(*unit)),
             Term::Symbol(s) => self.symbol_any(s),
-            Term::Call { name, args, span } => Some(self.call_term(name, args, *span)),
+            Term::Call {
+                name, args, span, ..
+            } => Some(self.call_term(name, args, *span)),
         }
     }
 
@@ -67,14 +71,12 @@ impl<'a> Cx<'a, '_> {
         self.check_term_inner(t, expected);
         let ty = match t {
             Term::Var(v) => self.vars.get(v.name.as_str()).map(|i| i.ty),
-            Term::Wildcard(_) => Some(expected),
+            Term::Wildcard { .. } => Some(expected),
             Term::Number { unit, .. } => Some(literal_type(*unit)),
             Term::Symbol(_) | Term::Call { .. } => {
                 // Already noted by `synth` for a call; a constant has the expected type.
                 self.res
-                    .term_types
-                    .get(&(self.module, t.span()))
-                    .copied()
+                    .type_of(NodeId::new(self.module, t.id()))
                     .or(Some(expected))
             }
         };
@@ -128,8 +130,10 @@ impl<'a> Cx<'a, '_> {
                     );
                 }
             },
-            Term::Wildcard(_) => {}
-            Term::Number { value, unit, span } => {
+            Term::Wildcard { .. } => {}
+            Term::Number {
+                value, unit, span, ..
+            } => {
                 let found = literal_type(*unit);
                 if found.agrees(expected) {
                     return;
@@ -142,7 +146,9 @@ impl<'a> Cx<'a, '_> {
                 }
             }
             Term::Symbol(s) => self.check_symbol(s, expected),
-            Term::Call { name, args, span } => {
+            Term::Call {
+                name, args, span, ..
+            } => {
                 let found = self.call_term(name, args, *span);
                 self.note_type(t, Some(found));
                 if !found.agrees(expected) {
@@ -240,13 +246,16 @@ impl<'a> Cx<'a, '_> {
                     None
                 }
             }
-            Term::Wildcard(_) => None,
+            Term::Wildcard { .. } => None,
         }
     }
 
     /// Check one side of a comparison against the other side's type.
     pub(super) fn compare_side(&mut self, side: &'a Term, ty: CheckedType, other: &'a Term) {
-        if let Term::Number { value, unit, span } = side {
+        if let Term::Number {
+            value, unit, span, ..
+        } = side
+        {
             let found = literal_type(*unit);
             if !found.agrees(ty) && ty.is_numeric() {
                 let what = match other {

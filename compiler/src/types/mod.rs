@@ -15,6 +15,7 @@
 use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleId, ModuleKind, NAV_MODULE};
+use crate::semantics::NodeId;
 use crate::suggest;
 use crate::symbols::{
     Binding, CheckedType, DefId, DefKind, DefSignature, Lookup, Symbols, PRIMITIVE_ACTIONS,
@@ -51,19 +52,20 @@ pub struct Ref {
     pub as_action: bool,
 }
 
-/// The results of name resolution, keyed by module and span of the name or call.
+/// The results of name resolution, keyed by the [`NodeId`] of the name (a called name, a
+/// constant, an action).
 #[derive(Debug, Clone, Default)]
 pub struct Resolutions {
-    pub names: HashMap<(ModuleId, Span), Res>,
+    pub names: HashMap<NodeId, Res>,
     pub refs: Vec<Ref>,
     pub used_imports: HashSet<usize>,
     /// Definitions whose body was checked (not broken by syntax errors, not in `nav`).
     pub checked: HashSet<DefId>,
     /// Definitions named outside any definition (`learn` blocks).
     pub other_uses: HashSet<DefId>,
-    /// The type of every term checked (variables, numbers, constants, calls), keyed like
-    /// `names`; the semantic model ([`crate::semantics`]) serves it by node.
-    pub term_types: HashMap<(ModuleId, Span), CheckedType>,
+    /// The type of every term checked (variables, `_`, numbers, constants, calls), by the
+    /// term's id ([`trp_grammar::ast::Term::id`]: a variable's is its name's).
+    pub term_types: HashMap<NodeId, CheckedType>,
     /// "Did you mean" searches done so far: past [`SUGGESTION_BUDGET`] they are skipped, since
     /// only the first diagnostics of a file are shown and each search scans every name.
     suggestions: usize,
@@ -81,15 +83,27 @@ impl Resolutions {
 }
 
 impl Resolutions {
-    pub fn get(&self, module: ModuleId, span: Span) -> Option<Res> {
-        self.names.get(&(module, span)).copied()
+    /// What the name `id` means.
+    pub fn get(&self, id: NodeId) -> Option<Res> {
+        self.names.get(&id).copied()
     }
 
-    pub fn def(&self, module: ModuleId, span: Span) -> Option<DefId> {
-        match self.get(module, span)? {
+    /// What the name `name` of `module` means.
+    pub fn of(&self, module: ModuleId, name: &Ident) -> Option<Res> {
+        self.get(NodeId::new(module, name.id))
+    }
+
+    /// The definition the name `name` of `module` refers to.
+    pub fn def(&self, module: ModuleId, name: &Ident) -> Option<DefId> {
+        match self.of(module, name)? {
             Res::Def(d) => Some(d),
             _ => None,
         }
+    }
+
+    /// The checked type of term `id`.
+    pub fn type_of(&self, id: NodeId) -> Option<CheckedType> {
+        self.term_types.get(&id).copied()
     }
 }
 
@@ -283,7 +297,9 @@ impl<'a> Cx<'a, '_> {
 
     fn literal(&mut self, lit: &'a Literal) {
         match lit {
-            Literal::Call { name, args, span } => {
+            Literal::Call {
+                name, args, span, ..
+            } => {
                 let Some(def) = self.callee(name) else {
                     for a in args {
                         self.synth(a);
@@ -324,7 +340,9 @@ impl<'a> Cx<'a, '_> {
                 }
                 self.args(name, args, *span, sig);
             }
-            Literal::Compare { lhs, op, rhs, span } => self.compare(lhs, *op, rhs, *span),
+            Literal::Compare {
+                lhs, op, rhs, span, ..
+            } => self.compare(lhs, *op, rhs, *span),
             Literal::Not { body, .. } => {
                 // Variables first seen under `not` are local to it; their types are too.
                 let outer: HashSet<&str> = self.vars.keys().copied().collect();

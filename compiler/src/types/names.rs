@@ -12,7 +12,7 @@ impl<'a> Cx<'a, '_> {
         }
         self.res
             .names
-            .insert((self.module, name.span), Res::Def(b.def));
+            .insert(NodeId::new(self.module, name.id), Res::Def(b.def));
         self.res.refs.push(Ref {
             from: self.owner,
             to: b.def,
@@ -129,18 +129,22 @@ impl<'a> Cx<'a, '_> {
     /// value of that name in scope.
     pub(super) fn symbol_any(&mut self, s: &Ident) -> Option<CheckedType> {
         if let Some(a) = Action::from_name(&s.name) {
-            self.res.names.insert((self.module, s.span), Res::Action(a));
+            self.res
+                .names
+                .insert(NodeId::new(self.module, s.id), Res::Action(a));
             return Some(CheckedType::Action);
         }
         if let Some(b) = bool_value(&s.name) {
-            self.res.names.insert((self.module, s.span), Res::Bool(b));
+            self.res
+                .names
+                .insert(NodeId::new(self.module, s.id), Res::Bool(b));
             return Some(CheckedType::Bool);
         }
         let owners = self.enums_with_variant(&s.name);
         if let [(def, idx)] = owners[..] {
             self.res
                 .names
-                .insert((self.module, s.span), Res::Variant(def, idx));
+                .insert(NodeId::new(self.module, s.id), Res::Variant(def, idx));
             return Some(CheckedType::Enum(def));
         }
         None
@@ -164,13 +168,17 @@ impl<'a> Cx<'a, '_> {
             }
             CheckedType::Action => match Action::from_name(name) {
                 Some(a) => {
-                    self.res.names.insert((self.module, s.span), Res::Action(a));
+                    self.res
+                        .names
+                        .insert(NodeId::new(self.module, s.id), Res::Action(a));
                 }
                 None => self.unknown_value(s, expected, PRIMITIVE_ACTIONS.to_vec()),
             },
             CheckedType::Bool => match bool_value(name) {
                 Some(b) => {
-                    self.res.names.insert((self.module, s.span), Res::Bool(b));
+                    self.res
+                        .names
+                        .insert(NodeId::new(self.module, s.id), Res::Bool(b));
                 }
                 None => self.unknown_value(s, expected, vec!["true", "false"]),
             },
@@ -186,7 +194,7 @@ impl<'a> Cx<'a, '_> {
                     Some(i) => {
                         self.res
                             .names
-                            .insert((self.module, s.span), Res::Variant(def, i as u32));
+                            .insert(NodeId::new(self.module, s.id), Res::Variant(def, i as u32));
                     }
                     None => {
                         let names: Vec<&str> = variants.iter().map(|(n, _)| n.as_str()).collect();

@@ -7,14 +7,11 @@
 use super::{ArgTerm, BodyLit, Learned, LearnedRule, RegType, TargetKind, Value};
 use trp_compiler::ir::Program;
 use trp_grammar::ast::{
-    ActionRef, CmpOp, Ident, Literal, Span, Term, TrpRule, TrpRuleKind, Unit, ValueRule,
+    ActionRef, AstId, CmpOp, Ident, Literal, Span, Term, TrpRule, TrpRuleKind, Unit, ValueRule,
 };
 
 fn ident(name: &str) -> Ident {
-    Ident {
-        name: name.to_string(),
-        span: Span::default(),
-    }
+    Ident::new(name, Span::default())
 }
 
 /// The source name of a constant.
@@ -47,6 +44,7 @@ fn const_term(program: &Program, v: &Value, ty: Option<RegType>) -> Term {
             value: *x,
             unit: ty.and_then(unit),
             span: Span::default(),
+            id: AstId::DUMMY,
         },
         other => Term::Symbol(ident(&value_name(program, other))),
     }
@@ -113,7 +111,10 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
     let term = |t: &ArgTerm, ty: Option<RegType>| match t {
         ArgTerm::Head => Term::Var(ident(head)),
         ArgTerm::Var(v, _) => var(*v),
-        ArgTerm::Unused => Term::Wildcard(Span::default()),
+        ArgTerm::Unused => Term::Wildcard {
+            span: Span::default(),
+            id: AstId::DUMMY,
+        },
         ArgTerm::Const(c) => const_term(program, c, ty),
     };
     rule.body
@@ -129,6 +130,7 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
                 op: if *le { CmpOp::Le } else { CmpOp::Ge },
                 rhs: const_term(program, &Value::Num(*value), Some(*ty)),
                 span: Span::default(),
+                id: AstId::DUMMY,
             },
             BodyLit::Call { mode, args, result } => {
                 let m = learned.modes.get(*mode);
@@ -143,12 +145,14 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
                         name,
                         args: arg_terms,
                         span: Span::default(),
+                        id: AstId::DUMMY,
                     },
                     Some(r) => {
                         let call = Term::Call {
                             name,
                             args: arg_terms,
                             span: Span::default(),
+                            id: AstId::DUMMY,
                         };
                         let rty = m.and_then(|m| m.result).map(|a| a.ty);
                         match r {
@@ -158,12 +162,14 @@ fn body(learned: &Learned, rule: &LearnedRule, program: &Program) -> Vec<Literal
                                 op: CmpOp::Eq,
                                 rhs: call,
                                 span: Span::default(),
+                                id: AstId::DUMMY,
                             },
                             _ => Literal::Compare {
                                 lhs: call,
                                 op: CmpOp::Eq,
                                 rhs: term(r, rty),
                                 span: Span::default(),
+                                id: AstId::DUMMY,
                             },
                         }
                     }
@@ -209,6 +215,7 @@ pub fn trp_rules(learned: &Learned, program: &Program) -> Vec<TrpRule> {
                     condition: body(learned, r, program),
                 },
                 span: Span::default(),
+                id: AstId::DUMMY,
             }
         })
         .collect()
@@ -230,6 +237,7 @@ pub fn concept_rules(learned: &Learned, program: &Program) -> Vec<ValueRule> {
                 },
                 body: body(learned, r, program),
                 span: Span::default(),
+                id: AstId::DUMMY,
             }
         })
         .collect()
