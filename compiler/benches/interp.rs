@@ -1,37 +1,17 @@
 //! Interpreter speed: one tick of each example program of examples/nav on a state with a
 //! realistic number of landmarks (20, what a 361-beam scan of an office gives), seeded: `tick`
 //! (a fresh `Decision` each time) and `tick_into` (`NAME/into`: one reused, allocation-free).
+//! `examples/interp_ticks.rs` runs the same ticks for counting instructions (BENCHMARKS.md).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use std::path::PathBuf;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_runtime::{Controller, Landmark, LandmarkKind, Point, Pose, State};
+use trp_runtime::Controller;
 
-fn states(count: usize) -> Vec<State> {
-    let mut rng = ChaCha8Rng::seed_from_u64(42);
-    (0..count)
-        .map(|_| State {
-            robot: Pose {
-                x: rng.gen_range(-5.0..5.0),
-                y: rng.gen_range(-5.0..5.0),
-                theta: rng.gen_range(-3.1..3.1),
-            },
-            rear: rng.gen_bool(0.1),
-            goal: Some(Point { x: 4.0, y: -2.0 }),
-            landmarks: (0..20)
-                .map(|i| Landmark {
-                    dist: rng.gen_range(0.2..6.0),
-                    angle: rng.gen_range(-1.57..1.57),
-                    attr: rng.gen_range(0.0..3.0),
-                    kind: LandmarkKind::ALL[i % 4],
-                })
-                .collect(),
-        })
-        .collect()
-}
+#[path = "support/interp_states.rs"]
+mod interp_states;
+use interp_states::states;
 
 fn bench_examples(c: &mut Criterion) {
     let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/nav");

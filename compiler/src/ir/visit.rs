@@ -1,13 +1,72 @@
 //! One traversal of the IR, for every consumer that reads it: [`walk`] visits each body (TRP
 //! rule, concept rule, predicate clause) and, within it, each op in evaluation order, `not`
-//! blocks bracketed; [`Op::reads`] and [`Op::writes`] say what any op reads and binds, and
-//! [`Program::op_types`] the static types it reads and writes. The register typing check
-//! ([`Program::check_types`]) and the listing ([`std::fmt::Display`] for [`Program`]) are built
-//! on it, as a code generator is meant to be: a new op is one arm in each of these functions,
-//! and nothing else matches on ops to find their operands.
+//! blocks bracketed; [`Op::fold`] takes one op apart for an [`OpFold`] (a method per kind of
+//! op, with its operands), which is how the interpreter executes an op and how
+//! [`Op::reads`], [`Op::writes`] and [`Program::op_types`] say what any op reads and binds
+//! and the static types of both. The register typing check ([`Program::check_types`]) and the
+//! listing ([`std::fmt::Display`] for [`Program`]) are built on it, as a code generator is
+//! meant to be: a new op is one arm in [`Op::fold`] and one method of [`OpFold`], which every
+//! consumer must then implement.
 
 use super::*;
 use trp_runtime::nav::{NavMode, NavType};
+
+/// One op taken apart: a method per kind of [`Op`], given the op's fields. [`Op::fold`] is
+/// the match that calls them; `'o` is the op's lifetime, so a fold may return borrowed
+/// operands.
+pub trait OpFold<'o> {
+    type Out;
+    /// [`Op::CallBuiltin`]: a deterministic built-in.
+    fn call_builtin(
+        &mut self,
+        builtin: Builtin,
+        inputs: &'o [Operand],
+        outputs: &'o [Reg],
+    ) -> Self::Out;
+    /// [`Op::ForEachLandmark`]: the generator `landmark(S, L)`.
+    fn for_each_landmark(&mut self, state: &'o Operand, out: &'o Reg) -> Self::Out;
+    /// [`Op::CallPred`]: a clause-defined predicate (a generator).
+    fn call_pred(&mut self, pred: PredId, inputs: &'o [Operand], outputs: &'o [Reg]) -> Self::Out;
+    /// [`Op::EvalConcept`]: a concept's value.
+    fn eval_concept(&mut self, concept: ConceptId, args: &'o [Operand], out: &'o Reg) -> Self::Out;
+    /// [`Op::EvalTrp`]: a TRP's output as a value.
+    fn eval_trp(&mut self, trp: TrpId, args: &'o [Operand], out: &'o Reg) -> Self::Out;
+    /// [`Op::Compare`].
+    fn compare(&mut self, lhs: &'o Operand, op: CmpOp, rhs: &'o Operand) -> Self::Out;
+    /// [`Op::Move`].
+    fn move_to(&mut self, dst: &'o Reg, src: &'o Operand) -> Self::Out;
+    /// [`Op::Not`]: its inner condition (the fold decides whether to descend).
+    fn not(&mut self, inner: &'o Cond) -> Self::Out;
+    /// [`Op::Memo`].
+    fn memo(&mut self, slot: MemoId, outputs: &'o [Reg]) -> Self::Out;
+}
+
+impl Op {
+    /// Calls the method of `f` for this kind of op: the one match on [`Op`] outside the
+    /// backend (see the module docs).
+    #[inline]
+    pub fn fold<'o, F: OpFold<'o>>(&'o self, f: &mut F) -> F::Out {
+        match self {
+            Op::CallBuiltin {
+                builtin,
+                inputs,
+                outputs,
+            } => f.call_builtin(*builtin, inputs, outputs),
+            Op::ForEachLandmark { state, out } => f.for_each_landmark(state, out),
+            Op::CallPred {
+                pred,
+                inputs,
+                outputs,
+            } => f.call_pred(*pred, inputs, outputs),
+            Op::EvalConcept { concept, args, out } => f.eval_concept(*concept, args, out),
+            Op::EvalTrp { trp, args, out } => f.eval_trp(*trp, args, out),
+            Op::Compare { lhs, op, rhs } => f.compare(lhs, *op, rhs),
+            Op::Move { dst, src } => f.move_to(dst, src),
+            Op::Not(inner) => f.not(inner),
+            Op::Memo { slot, outputs } => f.memo(*slot, outputs),
+        }
+    }
+}
 
 /// Which body is being visited, with its frame.
 #[derive(Debug, Clone, Copy)]
@@ -185,32 +244,87 @@ fn cond(b: &Body<'_>, c: &Cond, v: &mut impl Visitor) {
     }
 }
 
+/// An op's operands: a list, then up to two single ones (all in reading order).
+type OperandsRead<'o> = (&'o [Operand], Option<&'o Operand>, Option<&'o Operand>);
+
+/// What an op reads itself.
+struct Reads;
+
+impl<'o> OpFold<'o> for Reads {
+    type Out = OperandsRead<'o>;
+    fn call_builtin(&mut self, _: Builtin, inputs: &'o [Operand], _: &'o [Reg]) -> Self::Out {
+        (inputs, None, None)
+    }
+    fn for_each_landmark(&mut self, state: &'o Operand, _: &'o Reg) -> Self::Out {
+        (&[], Some(state), None)
+    }
+    fn call_pred(&mut self, _: PredId, inputs: &'o [Operand], _: &'o [Reg]) -> Self::Out {
+        (inputs, None, None)
+    }
+    fn eval_concept(&mut self, _: ConceptId, args: &'o [Operand], _: &'o Reg) -> Self::Out {
+        (args, None, None)
+    }
+    fn eval_trp(&mut self, _: TrpId, args: &'o [Operand], _: &'o Reg) -> Self::Out {
+        (args, None, None)
+    }
+    fn compare(&mut self, lhs: &'o Operand, _: CmpOp, rhs: &'o Operand) -> Self::Out {
+        (&[], Some(lhs), Some(rhs))
+    }
+    fn move_to(&mut self, _: &'o Reg, src: &'o Operand) -> Self::Out {
+        (&[], Some(src), None)
+    }
+    fn not(&mut self, _: &'o Cond) -> Self::Out {
+        (&[], None, None)
+    }
+    fn memo(&mut self, _: MemoId, _: &'o [Reg]) -> Self::Out {
+        (&[], None, None)
+    }
+}
+
+/// What an op binds.
+struct Writes;
+
+impl<'o> OpFold<'o> for Writes {
+    type Out = &'o [Reg];
+    fn call_builtin(&mut self, _: Builtin, _: &'o [Operand], outputs: &'o [Reg]) -> Self::Out {
+        outputs
+    }
+    fn for_each_landmark(&mut self, _: &'o Operand, out: &'o Reg) -> Self::Out {
+        std::slice::from_ref(out)
+    }
+    fn call_pred(&mut self, _: PredId, _: &'o [Operand], outputs: &'o [Reg]) -> Self::Out {
+        outputs
+    }
+    fn eval_concept(&mut self, _: ConceptId, _: &'o [Operand], out: &'o Reg) -> Self::Out {
+        std::slice::from_ref(out)
+    }
+    fn eval_trp(&mut self, _: TrpId, _: &'o [Operand], out: &'o Reg) -> Self::Out {
+        std::slice::from_ref(out)
+    }
+    fn compare(&mut self, _: &'o Operand, _: CmpOp, _: &'o Operand) -> Self::Out {
+        &[]
+    }
+    fn move_to(&mut self, dst: &'o Reg, _: &'o Operand) -> Self::Out {
+        std::slice::from_ref(dst)
+    }
+    fn not(&mut self, _: &'o Cond) -> Self::Out {
+        &[]
+    }
+    fn memo(&mut self, _: MemoId, outputs: &'o [Reg]) -> Self::Out {
+        outputs
+    }
+}
+
 impl Op {
     /// The operands the op reads itself, in order (not those inside a `not`).
     pub fn reads(&self) -> impl Iterator<Item = &Operand> + '_ {
-        let (list, a, b): (&[Operand], Option<&Operand>, Option<&Operand>) = match self {
-            Op::CallBuiltin { inputs, .. } | Op::CallPred { inputs, .. } => (inputs, None, None),
-            Op::EvalConcept { args, .. } | Op::EvalTrp { args, .. } => (args, None, None),
-            Op::ForEachLandmark { state, .. } => (&[], Some(state), None),
-            Op::Compare { lhs, rhs, .. } => (&[], Some(lhs), Some(rhs)),
-            Op::Move { src, .. } => (&[], Some(src), None),
-            Op::Not(_) | Op::Memo { .. } => (&[], None, None),
-        };
+        let (list, a, b) = self.fold(&mut Reads);
         list.iter().chain(a).chain(b)
     }
 
     /// The registers the op binds, in order.
     pub fn writes(&self) -> &[Reg] {
-        match self {
-            Op::CallBuiltin { outputs, .. }
-            | Op::CallPred { outputs, .. }
-            | Op::Memo { outputs, .. } => outputs,
-            Op::ForEachLandmark { out, .. }
-            | Op::EvalConcept { out, .. }
-            | Op::EvalTrp { out, .. } => std::slice::from_ref(out),
-            Op::Move { dst, .. } => std::slice::from_ref(dst),
-            Op::Compare { .. } | Op::Not(_) => &[],
-        }
+        self.fold(&mut Writes)
     }
 }
 
@@ -256,54 +370,80 @@ fn builtin_types(b: trp_runtime::nav::Builtin) -> OpTypes {
     }
 }
 
+/// The static types of an op's operands, from the program's signatures.
+struct Types<'p>(&'p Program);
+
+impl Types<'_> {
+    fn params(ps: &[Param]) -> Vec<Option<RegType>> {
+        ps.iter().map(|p| Some(p.ty)).collect()
+    }
+}
+
+impl<'o> OpFold<'o> for Types<'_> {
+    type Out = Option<OpTypes>;
+    fn call_builtin(&mut self, builtin: Builtin, _: &'o [Operand], _: &'o [Reg]) -> Self::Out {
+        Some(builtin_types(builtin))
+    }
+    fn for_each_landmark(&mut self, _: &'o Operand, _: &'o Reg) -> Self::Out {
+        Some(OpTypes {
+            reads: vec![Some(RegType::State)],
+            writes: vec![RegType::Landmark],
+        })
+    }
+    fn call_pred(&mut self, pred: PredId, _: &'o [Operand], _: &'o [Reg]) -> Self::Out {
+        let p = self.0.pred(pred)?;
+        let of = |mode: PredMode| {
+            p.params
+                .iter()
+                .filter(move |q| q.mode == mode)
+                .map(|q| q.ty)
+        };
+        Some(OpTypes {
+            reads: of(PredMode::In).map(Some).collect(),
+            writes: of(PredMode::Out).chain(p.result).collect(),
+        })
+    }
+    fn eval_concept(&mut self, concept: ConceptId, _: &'o [Operand], _: &'o Reg) -> Self::Out {
+        let c = self.0.concept(concept)?;
+        Some(OpTypes {
+            reads: Self::params(&c.params),
+            writes: vec![c.result],
+        })
+    }
+    fn eval_trp(&mut self, trp: TrpId, _: &'o [Operand], _: &'o Reg) -> Self::Out {
+        Some(OpTypes {
+            reads: Self::params(&self.0.trp(trp)?.params),
+            writes: vec![RegType::Action],
+        })
+    }
+    fn compare(&mut self, _: &'o Operand, _: CmpOp, _: &'o Operand) -> Self::Out {
+        Some(OpTypes {
+            reads: vec![None, None],
+            writes: vec![],
+        })
+    }
+    fn move_to(&mut self, _: &'o Reg, _: &'o Operand) -> Self::Out {
+        // The source's type is the destination's, whatever it is.
+        Some(OpTypes {
+            reads: vec![None],
+            writes: vec![],
+        })
+    }
+    fn not(&mut self, _: &'o Cond) -> Self::Out {
+        Some(OpTypes::default())
+    }
+    fn memo(&mut self, slot: MemoId, _: &'o [Reg]) -> Self::Out {
+        Some(OpTypes {
+            reads: vec![],
+            writes: memo_types(self.0, &self.0.memo_slot(slot)?.call)?,
+        })
+    }
+}
+
 impl Program {
     /// The types `op` reads and writes, from the signature of what it calls; `None` when it
     /// names something the program does not have.
     pub fn op_types(&self, op: &Op) -> Option<OpTypes> {
-        let params = |ps: &[Param]| ps.iter().map(|p| Some(p.ty)).collect();
-        Some(match op {
-            Op::CallBuiltin { builtin, .. } => builtin_types(*builtin),
-            Op::ForEachLandmark { .. } => OpTypes {
-                reads: vec![Some(RegType::State)],
-                writes: vec![RegType::Landmark],
-            },
-            Op::CallPred { pred, .. } => {
-                let p = self.pred(*pred)?;
-                let of = |mode: PredMode| {
-                    p.params
-                        .iter()
-                        .filter(move |q| q.mode == mode)
-                        .map(|q| q.ty)
-                };
-                OpTypes {
-                    reads: of(PredMode::In).map(Some).collect(),
-                    writes: of(PredMode::Out).chain(p.result).collect(),
-                }
-            }
-            Op::EvalConcept { concept, .. } => {
-                let c = self.concept(*concept)?;
-                OpTypes {
-                    reads: params(&c.params),
-                    writes: vec![c.result],
-                }
-            }
-            Op::EvalTrp { trp, .. } => OpTypes {
-                reads: params(&self.trp(*trp)?.params),
-                writes: vec![RegType::Action],
-            },
-            Op::Compare { .. } => OpTypes {
-                reads: vec![None, None],
-                writes: vec![],
-            },
-            Op::Move { .. } => OpTypes {
-                reads: vec![None],
-                writes: vec![],
-            },
-            Op::Not(_) => OpTypes::default(),
-            Op::Memo { slot, .. } => OpTypes {
-                reads: vec![],
-                writes: memo_types(self, &self.memo_slot(*slot)?.call)?,
-            },
-        })
+        op.fold(&mut Types(self))
     }
 }
