@@ -1,12 +1,50 @@
-//! examples/learned/ is reproducible: `examples/learned/regenerate.sh wander` (record the
-//! cautious teacher on the training worlds, abstract, learn, all seeded) run here with this
-//! build's `trp` writes the committed examples/learned/wander.trp byte for byte.
+//! examples/learned/ is reproducible: sections of `examples/learned/regenerate.sh` (record
+//! the teachers on the training worlds, label, abstract, learn, all seeded) run here with this
+//! build's `trp` write the committed files byte for byte. The front_zone and wander sections
+//! run (the concept learned from ground-truth labels, then wander over it); the daring ones
+//! are the same script with the other style and are left to the full regeneration.
 
 use crate::support::root;
 use std::process::Command;
 
+/// Run `sections` of regenerate.sh into a temporary folder and compare each of `files` with
+/// the committed one.
+fn regenerate_and_compare(sections: &[&str], files: &[&str]) {
+    let out = tempfile::tempdir().unwrap();
+    let run = Command::new("bash")
+        .arg(root().join("examples/learned/regenerate.sh"))
+        .args(sections)
+        .env("TRP", env!("CARGO_BIN_EXE_trp"))
+        .env("OUT", out.path())
+        .current_dir(root())
+        .output()
+        .expect("run bash");
+    assert!(
+        run.status.success(),
+        "regenerate.sh {sections:?} failed:\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for file in files {
+        let got = std::fs::read_to_string(out.path().join(file)).unwrap();
+        let committed =
+            std::fs::read_to_string(root().join("examples/learned").join(file)).unwrap();
+        assert_eq!(
+            got, committed,
+            "examples/learned/{file} is stale: rerun examples/learned/regenerate.sh"
+        );
+    }
+}
+
 #[test]
-fn regenerating_wander_gives_the_committed_bytes() {
+fn regenerating_front_zone_and_wander_gives_the_committed_bytes() {
+    regenerate_and_compare(
+        &["front_zone", "wander"],
+        &["front_zone.trp", "wander.trp"],
+    );
+}
+
+#[test]
+fn wander_without_its_front_zone_is_refused_by_name() {
     let out = tempfile::tempdir().unwrap();
     let run = Command::new("bash")
         .arg(root().join("examples/learned/regenerate.sh"))
@@ -16,16 +54,11 @@ fn regenerating_wander_gives_the_committed_bytes() {
         .current_dir(root())
         .output()
         .expect("run bash");
+    assert_eq!(run.status.code(), Some(2));
     assert!(
-        run.status.success(),
-        "regenerate.sh failed:\n{}",
+        String::from_utf8_lossy(&run.stderr).contains("front_zone.trp is missing"),
+        "{}",
         String::from_utf8_lossy(&run.stderr)
-    );
-    let got = std::fs::read_to_string(out.path().join("wander.trp")).unwrap();
-    let committed = std::fs::read_to_string(root().join("examples/learned/wander.trp")).unwrap();
-    assert_eq!(
-        got, committed,
-        "examples/learned/wander.trp is stale: rerun examples/learned/regenerate.sh"
     );
 }
 

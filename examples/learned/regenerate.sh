@@ -4,7 +4,8 @@
 # high-level traces, and learn each program from its bias in examples/learned/bias/ with
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
-#   examples/learned/regenerate.sh [SECTION...]     # sections: wander follow (default: all)
+#   examples/learned/regenerate.sh [SECTION...]     # sections: front_zone wander
+#       front_zone_daring wander_daring follow (default: all, in that order)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -48,13 +49,59 @@ learn() {
         --examples "$WORK"/hl/"$target"-*.jsonl -o "$OUT/$out"
 }
 
-# ---- wander: the cautious teacher on every training world made for wander ----------------
-section_wander() {
-    for world in corridor_l rooms_doors cluttered traps people_hall; do
-        record wander "$world" 2 1
+# ---- wander and front_zone: the wander teacher on every training world made for wander ------
+# wander_demos STYLE: the STYLE teacher, two episodes on each world, recorded once per run
+# with `--label front_zone` into $WORK/STYLE/wander-WORLD-K.jsonl: labelled snapshots, i.e.
+# the high-level records `trp abstract` makes of each tick (state and action) with the
+# ground-truth `label` of the style's front zone. front_zone learns from the labels, wander
+# from the same records as a high-level trace.
+WANDER_WORLDS=(corridor_l rooms_doors cluttered traps people_hall)
+wander_demos() {
+    local style=$1
+    [ -d "$WORK/$style" ] && return 0
+    mkdir -p "$WORK/$style"
+    for world in "${WANDER_WORLDS[@]}"; do
+        local raw="$WORK/raw-$style-$world"
+        "$TRP" record --world "examples/worlds/$world.yaml" --demo wander --style "$style" \
+            --label front_zone --episodes 2 --seed 1 -o "$raw" >/dev/null 2>&1
+        local k=0
+        for snaps in "$raw"/front_zone-*.jsonl; do
+            mv "$snaps" "$WORK/$style/wander-$world-$k.jsonl"
+            k=$((k + 1))
+        done
+        rm -rf "$raw"
     done
-    learn wander.trp wander.trp wander
 }
+
+# learn_front_zone STYLE OUT: front_zone of bias/OUT from the STYLE teacher's labelled snapshots.
+learn_front_zone() {
+    local style=$1 out=$2
+    wander_demos "$style"
+    "$TRP" learn "examples/learned/bias/$out" --target front_zone \
+        --examples "$WORK/$style"/wander-*.jsonl -o "$OUT/$out"
+}
+
+# learn_wander STYLE BIAS ZONE: wander of bias/BIAS over the learned concept $OUT/ZONE (which
+# must exist: run its section first), put beside a copy of the bias so its `use` finds it.
+learn_wander() {
+    local style=$1 bias=$2 zone=$3
+    if [ ! -f "$OUT/$zone" ]; then
+        echo "regenerate.sh: $OUT/$zone is missing: run its section (${zone%.trp}) first" >&2
+        exit 2
+    fi
+    wander_demos "$style"
+    local dir="$WORK/program-$style"
+    mkdir -p "$dir"
+    cp "examples/learned/bias/$bias" "$dir/$bias"
+    cp "$OUT/$zone" "$dir/$zone"
+    "$TRP" learn "$dir/$bias" --target wander \
+        --examples "$WORK/$style"/wander-*.jsonl -o "$OUT/$bias"
+}
+
+section_front_zone() { learn_front_zone cautious front_zone.trp; }
+section_wander() { learn_wander cautious wander.trp front_zone.trp; }
+section_front_zone_daring() { learn_front_zone daring front_zone_daring.trp; }
+section_wander_daring() { learn_wander daring wander_daring.trp front_zone_daring.trp; }
 
 # ---- follow: the follow teacher behind the leader on the training world -------------------
 section_follow() {
@@ -62,13 +109,14 @@ section_follow() {
     learn follow.trp follow.trp follow
 }
 
-SECTIONS=(wander follow)
+ALL=(front_zone wander front_zone_daring wander_daring follow)
+SECTIONS=("${ALL[@]}")
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")
 fi
 for s in "${SECTIONS[@]}"; do
     if ! declare -F "section_$s" >/dev/null; then
-        echo "regenerate.sh: no section \`$s\` (have: wander follow)" >&2
+        echo "regenerate.sh: no section \`$s\` (have: ${ALL[*]})" >&2
         exit 2
     fi
     echo "== $s" >&2

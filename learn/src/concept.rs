@@ -2,7 +2,9 @@
 //!
 //! A labelled snapshot is a high-level record whose `label` names the concept's value in that
 //! state, e.g. `{"t": 0.1, "state": {...}, "label": "obstacle"}` (a user labelling states, or
-//! a demonstrator labelling them from ground truth). The learner is the ordered ILP learner
+//! a demonstrator labelling them from ground truth: `trp record --demo wander --label
+//! front_zone`). It may keep the record's `action` too, so a file of labelled snapshots is
+//! also a high-level trace. The learner is the ordered ILP learner
 //! ([`crate::ilp`]) with the concept's values as classes, so
 //! `learn front_zone { head front_zone(+State) -> #Zone; body closest_obst(...); compare Meters; }`
 //! gives e.g. `obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.` then the default value.
@@ -13,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::io::BufRead;
 use std::path::Path;
 use trp_compiler::ir::Program;
-use trp_runtime::State;
+use trp_runtime::{Action, State};
 
 /// One labelled snapshot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -22,6 +24,9 @@ pub struct LabelledRecord {
     #[serde(default)]
     pub t: Option<f64>,
     pub state: State,
+    /// The action taken in this state, when the snapshot comes from a demonstration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action: Option<Action>,
     /// The concept's value in this state (an enum value's name).
     pub label: String,
 }
@@ -36,15 +41,10 @@ impl JsonlRecord for LabelledRecord {
                 message: e.into_inner().to_string(),
             }
         })?;
-        for (field, v) in [
-            ("state.robot.x", r.state.robot.x),
-            ("state.robot.y", r.state.robot.y),
-            ("state.robot.theta", r.state.robot.theta),
-        ] {
-            if !v.is_finite() {
-                return Err(FieldError::new(field, "expected a finite number"));
-            }
+        if r.t.is_some_and(|t| !t.is_finite()) {
+            return Err(FieldError::new("t", "expected a finite number"));
         }
+        crate::trace::check_state(&r.state, "state.")?;
         Ok(r)
     }
 

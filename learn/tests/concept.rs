@@ -59,6 +59,7 @@ fn snapshots(n: usize, seed: u64) -> Vec<LabelledRecord> {
             LabelledRecord {
                 t: None,
                 state,
+                action: None,
                 label: label.into(),
             }
         })

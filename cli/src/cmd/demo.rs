@@ -8,6 +8,8 @@
 //!    its raw trace into high-level states (landmarks, action labels), and measure how often
 //!    the hand-written `goto` would have done what the teacher did.
 //! 4. Run the `wander` program closed-loop in a test world the teacher never saw.
+//! 5. Learn `front_zone` and `wander` from labelled wander demonstrations, show them beside
+//!    the hand-written ones and try both wanders in a test world ([`super::demo_learn`]).
 //!
 //! With `--out DIR` the demonstration's raw and high-level traces and SVG pictures of both
 //! episodes are written there.
@@ -121,6 +123,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     demonstrate(&mut out, &program, &args)?;
     writeln!(out, "\n== 4. run wander in a world it has never seen")?;
     run_program(&mut out, &program, &args)?;
+    // ---- learning (issue 9): front_zone and wander learned from demonstrations ----
+    writeln!(
+        out,
+        "\n== 5. learn front_zone and wander from demonstrations, and try them"
+    )?;
+    super::demo_learn::run(&mut out, args.seed, args.out.as_deref())?;
+    // ---- end of learning ----
     out.flush()?;
     Ok(ExitCode::SUCCESS)
 }

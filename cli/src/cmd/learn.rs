@@ -161,20 +161,55 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let progress = Bar(bar.clone());
-    let learned = match ilp::learn_with(&problem, &progress) {
-        Ok(l) => l,
-        Err(e) => {
-            bar.finish_and_clear();
-            return fail(format!(
-                "{file}: cannot learn `{}`: {e}",
-                problem.target.name
-            ));
-        }
-    };
+    let result = learn_program(&file, &root.ast, &problem, &sources, &FsLoader, &progress);
     bar.finish_and_clear();
+    let (out_text, learned) = match result {
+        Ok(done) => done,
+        Err(LearnFailure::Input(message)) => return fail(message),
+        Err(LearnFailure::Bug(message)) => anyhow::bail!(message),
+    };
 
+    summary(&learned, &problem);
+    match &args.output {
+        Some(path) => {
+            let mut out = Output::create(path)?;
+            out.write_all(out_text.as_bytes())?;
+            out.commit()?;
+        }
+        None => output::print(&out_text)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Why [`learn_program`] gave no program.
+pub(crate) enum LearnFailure {
+    /// The examples or the bias cannot be learned from (a message naming the file).
+    Input(String),
+    /// The learned program does not check: a bug in the learner (diagnostics already shown).
+    Bug(String),
+}
+
+/// Learn `problem` (examples read) and write `module`, the checked root tree of `file`, with
+/// the target's rules replaced and its docs naming `sources` (file name, hash, examples):
+/// the program's text through the one printer, checked with `loader` as `file` (so its
+/// `use`s resolve where it will live), and the rule list. Shared by `trp learn` and
+/// `trp demo`.
+pub(crate) fn learn_program(
+    file: &str,
+    module: &trp_grammar::ast::Module,
+    problem: &Problem,
+    sources: &[(String, String, usize)],
+    loader: &dyn trp_compiler::FileLoader,
+    progress: &dyn ilp::Progress,
+) -> Result<(String, ilp::Learned), LearnFailure> {
+    let learned = ilp::learn_with(problem, progress).map_err(|e| {
+        LearnFailure::Input(format!(
+            "{file}: cannot learn `{}`: {e}",
+            problem.target.name
+        ))
+    })?;
     // The item's docs: what was there before the last learned section, then this one.
-    let mut module = root.ast.clone();
+    let mut module = module.clone();
     let old_docs = module
         .items
         .iter()
@@ -200,32 +235,24 @@ fn run_program(args: Learn) -> anyhow::Result<ExitCode> {
     if !docs.is_empty() {
         docs.push(String::new());
     }
-    docs.extend(learned_docs(&learned, &sources));
+    docs.extend(learned_docs(&learned, sources));
     if !emit::replace_rules(&mut module, &learned, &problem.program, docs) {
-        return fail(format!(
+        return Err(LearnFailure::Input(format!(
             "{file}: `{}` is not a TRP or concept of this file",
             problem.target.name
-        ));
+        )));
     }
     let out_text = trp_grammar::print(&module);
 
     // The output must pass `trp check` (in the program's folder, so its `use`s resolve).
-    let check = trp_compiler::compile_source_with(&file, &out_text, &FsLoader);
+    let check = trp_compiler::compile_source_with(file, &out_text, loader);
     if check.has_errors() {
         eprint!("{}", check.render(false, MessageFormat::Human));
-        anyhow::bail!("the learned program does not check (a bug in trp learn)");
+        return Err(LearnFailure::Bug(
+            "the learned program does not check (a bug in trp learn)".into(),
+        ));
     }
-
-    summary(&learned, &problem);
-    match &args.output {
-        Some(path) => {
-            let mut out = Output::create(path)?;
-            out.write_all(out_text.as_bytes())?;
-            out.commit()?;
-        }
-        None => output::print(&out_text)?,
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok((out_text, learned))
 }
 
 pub(crate) struct Bar(pub(crate) indicatif::ProgressBar);
@@ -257,7 +284,7 @@ fn learned_docs(learned: &ilp::Learned, sources: &[(String, String, usize)]) -> 
     docs
 }
 
-fn summary(learned: &ilp::Learned, problem: &Problem) {
+pub(crate) fn summary(learned: &ilp::Learned, problem: &Problem) {
     eprintln!(
         "learned `{}` from {} examples:",
         problem.target.name, learned.examples

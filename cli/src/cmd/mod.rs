@@ -4,6 +4,7 @@ pub mod abstract_;
 pub mod check;
 pub mod compile;
 pub mod demo;
+pub mod demo_learn;
 pub mod diff;
 pub mod eval;
 pub mod explain;

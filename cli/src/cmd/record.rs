@@ -10,6 +10,12 @@
 //! back on standard output (each episode's `t` starts at 0) and the summaries on stderr.
 //! `--format mcap` writes `DIR/episode-000.mcap`, ... instead (MCAP: the ROS messages of every
 //! tick, the demonstrator's decisions and the world as a map, for Foxglove and `trp abstract`).
+//!
+//! `--label front_zone` (wander) also writes labelled snapshots for concept learning,
+//! `DIR/front_zone-000.jsonl`, ...: each tick's high-level record as `trp abstract` makes it
+//! from the raw trace (state and action) with a `label`, `obstacle` or `obstacle_free`, taken
+//! from ground truth: whether anything lies in the style's front zone by the simulator's exact
+//! ranges (`trp_sim::demo::front_zone_truth`), as a user labelling the states would say.
 
 use super::simargs::{
     parse_episodes, parse_goal, parse_pose, parse_skill, parse_style, parse_ticks,
@@ -17,14 +23,23 @@ use super::simargs::{
 use crate::output::{self, Output};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::cell::Cell;
+use std::collections::VecDeque;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::rc::Rc;
 use std::sync::Arc;
+use trp_learn::abstraction::{AbstractOptions, Abstractor};
+use trp_learn::concept::LabelledRecord;
 use trp_learn::rosbag::write::RawOutput;
-use trp_learn::trace::RawTraceWriter;
-use trp_runtime::{Decision, Point, Pose};
-use trp_sim::demo::{demonstrator, Skill, WanderStyle};
+use trp_learn::trace::{JsonlWriter, RawTraceWriter};
+use trp_runtime::trace::{RawRecord, TraceRecord};
+use trp_runtime::{Controller, Decision, Point, Pose, State};
+use trp_sim::demo::{
+    demonstrator, front_zone_truth, Demonstrator, FrontZone, Skill, Teacher, WanderStyle,
+    OBSTACLE, OBSTACLE_FREE,
+};
 use trp_sim::episode::{self, Driver, RunOptions};
 use trp_sim::{rng, Perception, Sim, World};
 
@@ -68,6 +83,124 @@ pub struct Args {
     /// Drive on after a collision instead of ending the demonstration there.
     #[arg(long)]
     pub keep_going: bool,
+    /// Also write labelled snapshots of a concept from ground truth, one file per episode
+    /// (`DIR/front_zone-000.jsonl`, ...): `front_zone`, whether anything lies in the wander
+    /// style's front zone. Only for --demo wander, not with `-o -`.
+    #[arg(long, value_name = "CONCEPT", value_parser = parse_label)]
+    pub label: Option<Label>,
+}
+
+/// A concept the simulator can label from ground truth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Label {
+    /// wander's front zone: `obstacle` or `obstacle_free`.
+    FrontZone,
+}
+
+impl Label {
+    fn name(self) -> &'static str {
+        match self {
+            Label::FrontZone => "front_zone",
+        }
+    }
+}
+
+fn parse_label(s: &str) -> Result<Label, String> {
+    match s {
+        "front_zone" => Ok(Label::FrontZone),
+        _ => Err(format!(
+            "unknown concept `{s}` to label (the simulator labels `front_zone`, wander's front zone)"
+        )),
+    }
+}
+
+/// A teacher that also notes, before each tick, the ground-truth label of the state it sees
+/// (shared with `trp demo`).
+pub(crate) struct Labelling<'a> {
+    pub(crate) teacher: &'a mut dyn Demonstrator,
+    /// The zone to label, when labelling.
+    pub(crate) zone: Option<FrontZone>,
+    /// The label of the tick under way (whether the zone holds an obstacle), read by the
+    /// record sink.
+    pub(crate) label: Rc<Cell<bool>>,
+}
+
+impl Teacher for Labelling<'_> {
+    fn observe(&mut self, sim: &Sim) {
+        if let Some(zone) = self.zone {
+            self.label.set(front_zone_truth(sim, zone));
+        }
+        self.teacher.observe(sim);
+    }
+}
+
+impl Controller for Labelling<'_> {
+    fn tick(&mut self, state: &State) -> Decision {
+        self.teacher.tick(state)
+    }
+    fn tick_into(&mut self, state: &State, out: &mut Decision) {
+        self.teacher.tick_into(state, out)
+    }
+    fn new_decision(&self) -> Decision {
+        self.teacher.new_decision()
+    }
+    fn trp_name(&self, trp: u32) -> &str {
+        self.teacher.trp_name(trp)
+    }
+    fn reset(&mut self) {
+        self.teacher.reset()
+    }
+}
+
+/// Labelled snapshots of one episode: raw records abstracted as `trp abstract` does by
+/// default, each paired with the label of its tick (matched by time).
+pub(crate) struct Snapshots {
+    abstractor: Abstractor,
+    /// Labels of the ticks not yet abstracted, oldest first: (time, obstacle).
+    pending: VecDeque<(f64, bool)>,
+    ready: Vec<TraceRecord>,
+}
+
+impl Snapshots {
+    pub(crate) fn new() -> Snapshots {
+        Snapshots {
+            abstractor: Abstractor::new(AbstractOptions::default()),
+            pending: VecDeque::new(),
+            ready: Vec::new(),
+        }
+    }
+
+    /// One tick's raw record and label; the snapshots ready go to `out`.
+    pub(crate) fn push(&mut self, raw: &RawRecord, obstacle: bool, out: &mut Vec<LabelledRecord>) {
+        self.pending.push_back((raw.t, obstacle));
+        self.abstractor.push(raw, &mut self.ready);
+        self.drain(out);
+    }
+
+    /// The episode ended: the last snapshots to `out`.
+    pub(crate) fn finish(&mut self, out: &mut Vec<LabelledRecord>) {
+        self.abstractor.finish(&mut self.ready);
+        self.drain(out);
+        self.pending.clear();
+    }
+
+    fn drain(&mut self, out: &mut Vec<LabelledRecord>) {
+        for r in self.ready.drain(..) {
+            // Each abstracted record comes from one raw record, in order, with its time.
+            while self.pending.front().is_some_and(|&(t, _)| t < r.t) {
+                self.pending.pop_front();
+            }
+            let Some(&(_, obstacle)) = self.pending.front().filter(|&&(t, _)| t == r.t) else {
+                continue;
+            };
+            out.push(LabelledRecord {
+                t: Some(r.t),
+                state: r.state,
+                action: Some(r.action),
+                label: if obstacle { OBSTACLE } else { OBSTACLE_FREE }.to_string(),
+            });
+        }
+    }
 }
 
 /// The format of the episodes' traces.
@@ -88,11 +221,14 @@ impl TraceFormat {
     }
 }
 
-/// Whether `name` is a trace `trp record` writes: `episode-NNN.jsonl` or `episode-NNN.mcap`
-/// (a folder never mixes two runs, whatever their formats).
+/// Whether `name` is a trace `trp record` writes: `episode-NNN.jsonl` or `episode-NNN.mcap`,
+/// or labelled snapshots `front_zone-NNN.jsonl` (a folder never mixes two runs, whatever
+/// their formats).
 fn is_episode_file(name: &str) -> bool {
+    let labels = name.strip_prefix("front_zone-").and_then(|n| n.strip_suffix(".jsonl"));
     name.strip_prefix("episode-")
         .and_then(|n| n.strip_suffix(".jsonl").or_else(|| n.strip_suffix(".mcap")))
+        .or(labels)
         .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
 }
 
@@ -146,6 +282,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (style, _) => style.unwrap_or(WanderStyle::Cautious),
     };
     let to_stdout = args.out.as_os_str() == "-";
+    if let Some(label) = args.label {
+        if args.demo != Skill::Wander {
+            anyhow::bail!(
+                "--label {} labels wander's front zone; give --demo wander (not {})",
+                label.name(),
+                args.demo.name()
+            );
+        }
+        if to_stdout {
+            anyhow::bail!(
+                "-o - --label {}: labelled snapshots are files (front_zone-000.jsonl, ...); give a folder",
+                label.name()
+            );
+        }
+    }
     if to_stdout && args.format == TraceFormat::Mcap {
         anyhow::bail!(
             "-o - --format mcap: MCAP episodes are files (episode-000.mcap, ...); give a folder"
@@ -173,6 +324,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let (start, goal) = episode::setup(&world, args.demo, args.start, args.goal, &mut rng)?;
         let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
         let mut teacher = demonstrator(args.demo, style, rng::split(&mut rng));
+        let label = Rc::new(Cell::new(false));
+        let mut labelling = Labelling {
+            teacher: teacher.as_mut(),
+            zone: args.label.map(|_| style.zone()),
+            label: Rc::clone(&label),
+        };
+        let mut snapshots = match args.label {
+            Some(l) => {
+                let path = args.out.join(format!("{}-{e:03}.jsonl", l.name()));
+                output::refuse_same_file(&path, "-o", &[("--world", &args.world)])?;
+                Some((Snapshots::new(), JsonlWriter::new(Output::file(&path)?)))
+            }
+            None => None,
+        };
+        let mut ready = Vec::new();
         let mut file = match &stream {
             Some(_) => None,
             None => {
@@ -194,18 +360,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         };
         let summary = episode::run_decided(
             &mut sim,
-            &mut Driver::Teacher(teacher.as_mut()),
+            &mut Driver::Teacher(&mut labelling),
             &mut Perception::without_landmarks(),
             &options,
             e,
-            |record, d: &Decision| match (&mut file, &mut stream) {
-                (Some(w), _) => w.write(record, names.tick(d, &mut chain)),
-                (None, Some(w)) => w.write(record),
-                (None, None) => Ok(()),
+            |record, d: &Decision| {
+                if let Some((s, w)) = &mut snapshots {
+                    s.push(record, label.get(), &mut ready);
+                    ready.drain(..).try_for_each(|r| w.write(&r))?;
+                }
+                match (&mut file, &mut stream) {
+                    (Some(w), _) => w.write(record, names.tick(d, &mut chain)),
+                    (None, Some(w)) => w.write(record),
+                    (None, None) => Ok(()),
+                }
             },
         )?;
         if let Some(w) = file {
             w.finish()?.commit()?;
+        }
+        if let Some((mut s, mut w)) = snapshots {
+            s.finish(&mut ready);
+            ready.drain(..).try_for_each(|r| w.write(&r))?;
+            w.into_inner().commit()?;
         }
         successes += usize::from(summary.success);
         let line = serde_json::to_string(&summary)?;

@@ -17,7 +17,9 @@ pub use follow::Follow;
 pub use goto::Goto;
 pub use leave_trap::LeaveTrap;
 pub use orient::{in_safe_zone, Orient};
-pub use wander::{Wander, WanderStyle};
+pub use wander::{
+    away_from_nearest, front_zone_truth, FrontZone, Wander, WanderStyle, OBSTACLE, OBSTACLE_FREE,
+};
 
 use crate::rng::gaussian;
 use crate::robot::RADIUS;

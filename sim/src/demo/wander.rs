@@ -1,21 +1,43 @@
-//! The wander teacher: drive forward while the corridor ahead is clear, otherwise turn on the
-//! spot towards the more open side until it is clear again (with a little hysteresis, as a
-//! person keeps turning a moment longer). Now and then, in open space, it turns aside for a
-//! moment out of curiosity, so its traces cover more than straight lines.
+//! The wander teacher: a person who reacts to what they see now. While the zone ahead of the
+//! robot is clear they drive forward; otherwise they turn on the spot away from the nearest
+//! thing they see (towards the more open side) until the zone is clear again.
+//!
+//! The decision is a function of the current scan alone: no turn is carried on from memory
+//! (a learner sees only the state, so a teacher that kept turning after the obstacle had gone,
+//! or turned aside at random, would teach labels no state explains). A person's imperfection
+//! stays ([`Human`]: a reaction delay and a wobbling threshold).
+//!
+//! The front zone is the corridor the robot sweeps driving forward: as wide as the robot plus
+//! a side margin each side, and as deep as the style's distance ahead of its front
+//! ([`FrontZone`]). [`front_zone_truth`] asks the same question of the simulator's exact,
+//! noise-free ranges: the ground truth `trp record --label front_zone` writes into labelled
+//! snapshots for concept learning.
 
-use super::{decision, front_gap, openness, Human, Teacher};
+use super::{decision, front_gap, Human, Teacher};
+use crate::geometry::pt;
 use crate::sim::Sim;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use trp_runtime::{Action, Controller, Decision, State};
+use trp_runtime::{Action, Controller, Decision, Scan, State};
 
 /// How much room a wandering person leaves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WanderStyle {
-    /// Turns 0.8 m before an obstacle and keeps 0.15 m beside the robot clear.
+    /// Turns when something is within 0.8 m ahead of the robot's front, in a corridor 0.15 m
+    /// wider than the robot each side.
     Cautious,
-    /// Turns 0.35 m before an obstacle and keeps 0.05 m beside the robot clear.
+    /// Turns when something is within 0.35 m ahead, in a corridor 0.05 m wider each side.
     Daring,
+}
+
+/// The corridor ahead of the robot that a wandering person keeps clear: every point less than
+/// `ahead` metres in front of the robot's front (its disc pushed forward) and less than
+/// `RADIUS + side` metres beside the line it drives along.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontZone {
+    /// Depth ahead of the robot's front, metres.
+    pub ahead: f64,
+    /// Margin beside the robot's disc, each side, metres.
+    pub side: f64,
 }
 
 impl WanderStyle {
@@ -32,20 +54,29 @@ impl WanderStyle {
             .find(|s| s.name() == name)
     }
 
-    /// (distance ahead, side margin), metres.
-    fn clearances(self) -> (f64, f64) {
+    /// The style's front zone.
+    pub fn zone(self) -> FrontZone {
         match self {
-            WanderStyle::Cautious => (0.8, 0.15),
-            WanderStyle::Daring => (0.35, 0.05),
+            WanderStyle::Cautious => FrontZone {
+                ahead: 0.8,
+                side: 0.15,
+            },
+            WanderStyle::Daring => FrontZone {
+                ahead: 0.35,
+                side: 0.05,
+            },
         }
     }
 }
 
+/// The concept's values as `trp record --label front_zone` writes them (the `Zone` enum of
+/// the wander programs).
+pub const OBSTACLE: &str = "obstacle";
+pub const OBSTACLE_FREE: &str = "obstacle_free";
+
 pub struct Wander {
     human: Human,
     style: WanderStyle,
-    /// The turn under way and, for a curious turn, the ticks left.
-    turning: Option<(Action, u32)>,
     decided: Action,
 }
 
@@ -54,50 +85,69 @@ impl Wander {
         Wander {
             human: Human::new(rng),
             style,
-            turning: None,
             decided: Action::Stop,
         }
     }
 
     /// The wander decision for the current scan (shared with orient, which wanders to a
-    /// safe zone first).
+    /// safe zone first): forward while the front zone is clear (the person judges its depth
+    /// with a few percent of wobble), else turn away from the nearest return.
     pub fn decide(&mut self, sim: &Sim) -> Action {
         let scan = sim.scan();
-        let (ahead, side) = self.style.clearances();
-        let gap = front_gap(scan, side);
-        let limit = self.human.about(ahead);
-        match self.turning {
-            // Blocked-turns continue until there is a margin beyond the threshold.
-            Some((turn, 0)) if gap < limit + 0.15 => return turn,
-            Some((turn, left)) if left > 0 && gap >= limit => {
-                self.turning = Some((turn, left - 1));
-                return turn;
-            }
-            _ => self.turning = None,
+        let zone = self.style.zone();
+        if front_gap(scan, zone.side) >= self.human.about(zone.ahead) {
+            Action::GoFwd
+        } else {
+            away_from_nearest(scan)
         }
-        if gap < limit {
-            let left = openness(scan, 0.2, std::f64::consts::FRAC_PI_2);
-            let right = openness(scan, -std::f64::consts::FRAC_PI_2, -0.2);
-            let turn = if left >= right {
-                Action::TurnLeft
-            } else {
-                Action::TurnRight
-            };
-            self.turning = Some((turn, 0));
-            return turn;
-        }
-        if gap > 2.0 && self.human.rng.gen_bool(0.02) {
-            let turn = if self.human.rng.gen_bool(0.5) {
-                Action::TurnLeft
-            } else {
-                Action::TurnRight
-            };
-            let ticks = self.human.rng.gen_range(4..15);
-            self.turning = Some((turn, ticks));
-            return turn;
-        }
-        Action::GoFwd
     }
+}
+
+/// Turn towards the side whose nearest return is farther (left on a tie). Turning on the spot
+/// keeps every return's distance, and turning away moves the nearest one further round to
+/// the side it is on, so the choice holds from tick to tick while the robot turns.
+pub fn away_from_nearest(scan: &Scan) -> Action {
+    let (mut right, mut left) = (f64::INFINITY, f64::INFINITY);
+    for (i, &r) in scan.ranges.iter().enumerate() {
+        if !scan.is_valid(i) {
+            continue;
+        }
+        if scan.angle(i) < 0.0 {
+            right = right.min(r);
+        } else {
+            left = left.min(r);
+        }
+    }
+    if right < left {
+        Action::TurnLeft
+    } else if left < right {
+        Action::TurnRight
+    } else {
+        Action::TurnLeft
+    }
+}
+
+/// Ground truth for labelling snapshots: whether anything (walls, boxes, people) lies in
+/// `zone` by the simulator's exact ranges along the laser's beams (no noise, no wobble).
+pub fn front_zone_truth(sim: &Sim, zone: FrontZone) -> bool {
+    let scan = sim.scan();
+    let p = sim.pose();
+    let origin = pt(p.x, p.y);
+    let mut exact = Scan {
+        angle_min: scan.angle_min,
+        angle_increment: scan.angle_increment,
+        range_min: scan.range_min,
+        range_max: scan.range_max,
+        ranges: Vec::with_capacity(scan.ranges.len()),
+    };
+    for i in 0..scan.ranges.len() {
+        let a = p.theta + scan.angle(i);
+        let (s, c) = a.sin_cos();
+        exact
+            .ranges
+            .push(sim.cast(origin, pt(c, s), scan.range_max));
+    }
+    front_gap(&exact, zone.side) < zone.ahead
 }
 
 impl Teacher for Wander {
@@ -122,6 +172,5 @@ impl Controller for Wander {
 
     fn reset(&mut self) {
         self.human.reset();
-        self.turning = None;
     }
 }
