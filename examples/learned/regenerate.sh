@@ -4,7 +4,7 @@
 # high-level traces, and learn each program from its bias in examples/learned/bias/ with
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
-#   examples/learned/regenerate.sh [SECTION...]     # sections: wander follow (default: all)
+#   examples/learned/regenerate.sh [SECTION...]     # sections: wander follow goto (default: all)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -62,13 +62,37 @@ section_follow() {
     learn follow.trp follow.trp follow
 }
 
-SECTIONS=(wander follow)
+# ---- goto: the goto teacher on every training world made for goto (issue 10) -------------
+# The hierarchy delegates to basic TRPs: the hand-written ones of examples/nav, copied to
+# basic/ (until learned basic TRPs replace them). Its bias is the `learn goto` block of
+# examples/learned/goto.trp itself: learning rewrites the TRP's rules and its `grammar`
+# block and keeps the rest, so the file is its own input.
+section_goto() {
+    mkdir -p "$OUT/basic"
+    for trp in orient wander leave_trap; do
+        cp "examples/nav/$trp.trp" "$OUT/basic/$trp.trp"
+    done
+    for world in corridor_l rooms_doors cluttered traps people_hall; do
+        record goto "$world" 4 1
+    done
+    local src="examples/learned/goto.trp"
+    if [ "$OUT" != "$ROOT/examples/learned" ]; then
+        cp "$src" "$OUT/goto.trp"
+        src="$OUT/goto.trp"
+    fi
+    "$TRP" learn "$src" --target goto --examples "$WORK"/hl/goto-*.jsonl -o "$WORK/goto.trp"
+    mv "$WORK/goto.trp" "$OUT/goto.trp"
+    "$TRP" check "$OUT/goto.trp" >/dev/null
+}
+
+ALL=(wander follow goto)
+SECTIONS=("${ALL[@]}")
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")
 fi
 for s in "${SECTIONS[@]}"; do
     if ! declare -F "section_$s" >/dev/null; then
-        echo "regenerate.sh: no section \`$s\` (have: wander follow)" >&2
+        echo "regenerate.sh: no section \`$s\` (have: ${ALL[*]})" >&2
         exit 2
     fi
     echo "== $s" >&2

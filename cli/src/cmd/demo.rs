@@ -8,6 +8,9 @@
 //!    its raw trace into high-level states (landmarks, action labels), and measure how often
 //!    the hand-written `goto` would have done what the teacher did.
 //! 4. Run the `wander` program closed-loop in a test world the teacher never saw.
+//! 5. Learn the hierarchical `goto` (FOSeq and the ILP learner) from three goto
+//!    demonstrations in the training world, delegating to the basic orient and wander
+//!    (embedded copies of `examples/learned/`), and print the learned rules.
 //!
 //! With `--out DIR` the demonstration's raw and high-level traces and SVG pictures of both
 //! episodes are written there.
@@ -121,6 +124,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     demonstrate(&mut out, &program, &args)?;
     writeln!(out, "\n== 4. run wander in a world it has never seen")?;
     run_program(&mut out, &program, &args)?;
+    writeln!(
+        out,
+        "\n== 5. learn goto from three demonstrations (FOSeq + ILP)"
+    )?;
+    learn_goto(&mut out, &args)?;
     out.flush()?;
     Ok(ExitCode::SUCCESS)
 }
@@ -301,5 +309,107 @@ fn tick_trace(
         "  {name} agrees with the demonstration on {agreed}/{} ticks",
         records.len()
     )?;
+    Ok(())
+}
+
+// ---- Stage 5 (issue 10): the learned goto -------------------------------------------------
+
+/// The learned goto and the basic TRPs it delegates to, embedded (its `learn goto` block is
+/// the bias).
+const LEARNED_GOTO: &[(&str, &str)] = &[
+    (
+        "examples/learned/goto.trp",
+        include_str!("../../../examples/learned/goto.trp"),
+    ),
+    (
+        "examples/learned/basic/orient.trp",
+        include_str!("../../../examples/learned/basic/orient.trp"),
+    ),
+    (
+        "examples/learned/basic/wander.trp",
+        include_str!("../../../examples/learned/basic/wander.trp"),
+    ),
+];
+
+/// Stage 5: record three goto demonstrations in the training world, abstract them, and learn
+/// the goto hierarchy from them with `trp learn --target goto`'s code; print the summary and
+/// the learned TRP.
+fn learn_goto(out: &mut impl Write, args: &Args) -> anyhow::Result<()> {
+    use super::learn_hierarchy::{self, Refused};
+    use trp_learn::foseq::hierarchy::Demo;
+
+    let world = embedded_world(TRAIN_WORLD)?;
+    let mut demos = Vec::new();
+    for k in 0..3 {
+        let mut rng = rng::episode_rng(args.seed, 100 + k);
+        let (start, goal) = episode::setup(&world, Skill::Goto, None, None, &mut rng)?;
+        let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+        let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
+        let options = RunOptions {
+            skill: Skill::Goto,
+            max_ticks: Skill::Goto.default_ticks(),
+            stop_on_collision: true,
+        };
+        let mut abstractor = Abstractor::new(AbstractOptions::default());
+        let mut high = Vec::new();
+        episode::run(
+            &mut sim,
+            &mut Driver::Teacher(teacher.as_mut()),
+            &mut Perception::without_landmarks(),
+            &options,
+            0,
+            |r| {
+                abstractor.push(r, &mut high);
+                Ok(())
+            },
+        )?;
+        abstractor.finish(&mut high);
+        demos.push(Demo {
+            name: format!("demonstration {}", k + 1),
+            steps: high.into_iter().map(|r| (r.state, r.action)).collect(),
+        });
+    }
+
+    let (file, _) = LEARNED_GOTO[0];
+    let loader = LEARNED_GOTO
+        .iter()
+        .fold(MemoryLoader::new(), |l, (name, text)| l.with(*name, *text));
+    let compiled = trp_compiler::compile_paths_with(&[PathBuf::from(file)], &loader);
+    let (Some(program), false) = (compiled.program.clone(), compiled.has_errors()) else {
+        eprint!("{}", compiled.render(false, MessageFormat::Human));
+        bail!("the embedded learned goto does not compile");
+    };
+    let root = (compiled.semantics.loaded.modules.iter())
+        .find(|m| m.kind == trp_compiler::load::ModuleKind::Root)
+        .context("the embedded learned goto was not loaded")?;
+    let block = trp_learn::ilp::bias::root_biases(&compiled)
+        .into_iter()
+        .find(|b| b.target_name == "goto")
+        .context("the embedded learned goto has no `learn goto` block")?;
+    let problem = trp_learn::ilp::bias::problem(&compiled, block, Arc::new(program))
+        .map_err(|e| anyhow::anyhow!("{file}: {}", e.message))?;
+    let hierarchy = learn_hierarchy::detect(&root.ast, &problem)
+        .context("the embedded `learn goto` block names no basic TRPs")?;
+    let learned = match learn_hierarchy::learn(
+        file, &root.ast, problem, &hierarchy, &demos, &loader, false,
+    ) {
+        Ok(l) => l,
+        Err(Refused::Input(m) | Refused::Bug(m)) => bail!("learning goto: {m}"),
+    };
+    // The labelling of each demonstration and the totals; the per-sequence lines are long.
+    for line in learned.summary.iter().filter(|l| !l.starts_with("  ")) {
+        writeln!(out, "{line}")?;
+    }
+    // The learned TRP itself (the grammar block is long; `trp learn` stores it).
+    let mut inside = false;
+    for line in learned.text.lines() {
+        inside |= line.starts_with("trp goto(");
+        if inside && !line.trim_start().starts_with("///") {
+            writeln!(out, "{line}")?;
+        }
+        if inside && line == "}" {
+            break;
+        }
+    }
     Ok(())
 }

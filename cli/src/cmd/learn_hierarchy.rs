@@ -12,7 +12,7 @@ use std::io::Write as _;
 use std::process::ExitCode;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_compiler::{FsLoader, MessageFormat};
+use trp_compiler::{FileLoader, FsLoader, MessageFormat};
 use trp_grammar::ast::{ItemKind, Module, TrpRule, TrpRuleKind};
 use trp_learn::foseq::applicable::Candidate;
 use trp_learn::foseq::hierarchy::{self, Demo};
@@ -57,11 +57,6 @@ pub(crate) fn run(
     problem: Problem,
     h: Hierarchy,
 ) -> anyhow::Result<ExitCode> {
-    let program = Arc::clone(&problem.program);
-    let target = problem.target.name.clone();
-    let Some(target_id) = program.trp_by_name(&target) else {
-        return fail(format!("{file}: `{target}` is not a TRP"));
-    };
     let mut demos = Vec::new();
     for path in &args.examples {
         let name = path.display().to_string();
@@ -75,14 +70,68 @@ pub(crate) fn run(
         }
         demos.push(Demo { name, steps });
     }
+    let learned = match learn(file, module, problem, &h, &demos, &FsLoader, true) {
+        Ok(l) => l,
+        Err(Refused::Input(message)) => return fail(message),
+        Err(Refused::Bug(message)) => anyhow::bail!(message),
+    };
+    for line in &learned.summary {
+        eprintln!("{line}");
+    }
+    match &args.output {
+        Some(path) => {
+            let mut out = Output::create(path)?;
+            out.write_all(learned.text.as_bytes())?;
+            out.commit()?;
+        }
+        None => output::print(&learned.text)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A learned hierarchy: the program's text and the summary (one line each).
+pub(crate) struct Learned {
+    pub(crate) text: String,
+    pub(crate) summary: Vec<String>,
+}
+
+/// Why [`learn`] gave up.
+pub(crate) enum Refused {
+    /// Bad input (a message naming the file).
+    Input(String),
+    /// The learned program does not check: a bug of `trp learn` (the diagnostics are printed).
+    Bug(String),
+}
+
+/// Learn the hierarchy `h` of `file` (its checked tree `module`, its bias `problem`) from
+/// `demos`; the output is checked with `loader` (the program's `use`s resolve through it).
+/// `bar_wanted` shows a progress bar for large problems.
+pub(crate) fn learn(
+    file: &str,
+    module: &Module,
+    problem: Problem,
+    h: &Hierarchy,
+    demos: &[Demo],
+    loader: &dyn FileLoader,
+    bar_wanted: bool,
+) -> Result<Learned, Refused> {
+    let input = |m: String| Refused::Input(m);
+    let program = Arc::clone(&problem.program);
+    let target = problem.target.name.clone();
+    let Some(target_id) = program.trp_by_name(&target) else {
+        return Err(input(format!("{file}: `{target}` is not a TRP")));
+    };
     let mut interps = Vec::new();
     for name in &h.uses {
         let Some(id) = program.trp_by_name(name) else {
-            return fail(format!("{file}: no TRP `{name}`"));
+            return Err(input(format!("{file}: no TRP `{name}`")));
         };
-        interps.push((name.clone(), Interpreter::new(Arc::clone(&program), id)?));
+        let interp = Interpreter::new(Arc::clone(&program), id)
+            .map_err(|e| input(format!("{file}: `{name}`: {e}")))?;
+        interps.push((name.clone(), interp));
     }
-    let mut goal_interp = Interpreter::new(Arc::clone(&program), target_id)?;
+    let mut goal_interp = Interpreter::new(Arc::clone(&program), target_id)
+        .map_err(|e| input(format!("{file}: `{target}`: {e}")))?;
     let goal_firing = Firing {
         trp: target_id.0,
         rule: 0,
@@ -95,13 +144,13 @@ pub(crate) fn run(
             controller: i as &mut dyn Controller,
         })
         .collect();
-    let seg = hierarchy::segment(&demos, &mut candidates, &mut goal, &LearnOptions::default());
+    let seg = hierarchy::segment(demos, &mut candidates, &mut goal, &LearnOptions::default());
     drop(candidates);
     let faults: u64 = interps.iter().map(|(_, i)| i.faults().0).sum::<u64>();
     if faults > 0 {
-        return fail(format!(
+        return Err(input(format!(
             "{faults} tick(s) of the basic TRPs faulted while labelling the demonstrations"
-        ));
+        )));
     }
     let problem = hierarchy::problem(problem, h.uses.len(), &seg);
 
@@ -110,23 +159,27 @@ pub(crate) fn run(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} states {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    if problem.examples.len() < 20_000 {
+    if !bar_wanted || problem.examples.len() < 20_000 {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let learned = match ilp::learn_with(&problem, &Bar(bar.clone())) {
         Ok(l) => l,
         Err(e) => {
             bar.finish_and_clear();
-            return fail(format!("{file}: cannot learn `{target}`: {e}"));
+            return Err(input(format!("{file}: cannot learn `{target}`: {e}")));
         }
     };
     bar.finish_and_clear();
 
     let rules = hierarchy::rules(h.goal.clone(), &learned, &h.uses, &program)
-        .map_err(|e| anyhow::anyhow!("a learned rule cannot be written: {e}"))?;
+        .map_err(|e| Refused::Bug(format!("a learned rule cannot be written: {e}")))?;
     let block = match grammar_block(&target, &seg.foseq.grammar, &seg.sequences, &seg.symbols) {
         Ok(b) => b,
-        Err(e) => return fail(format!("the induced grammar cannot be written: {e}")),
+        Err(e) => {
+            return Err(Refused::Bug(format!(
+                "the induced grammar cannot be written: {e}"
+            )))
+        }
     };
     let mut out_module = module.clone();
     let mut docs = vec![
@@ -170,7 +223,7 @@ pub(crate) fn run(
         }
     }
     if !replaced {
-        return fail(format!("{file}: `{target}` is not a TRP of this file"));
+        return Err(input(format!("{file}: `{target}` is not a TRP of this file")));
     }
     // The grammar replaces one of the same name, or goes last.
     let mut grammar_item = Some(block.item);
@@ -185,14 +238,17 @@ pub(crate) fn run(
         out_module.items.push(g);
     }
     let out_text = trp_grammar::print(&out_module);
-    let check = trp_compiler::compile_source_with(file, &out_text, &FsLoader);
+    let check = trp_compiler::compile_source_with(file, &out_text, loader);
     if check.has_errors() {
         eprint!("{}", check.render(false, MessageFormat::Human));
-        anyhow::bail!("the learned hierarchy does not check (a bug in trp learn)");
+        return Err(Refused::Bug(
+            "the learned hierarchy does not check (a bug in trp learn)".into(),
+        ));
     }
 
     // Summary: labelling, grammar sizes and scores, the delegation rules.
     let m = seg.sequences.len();
+    let mut summary = Vec::new();
     for (d, l) in demos.iter().zip(&seg.labelled) {
         let explained: Vec<String> = h
             .uses
@@ -200,7 +256,7 @@ pub(crate) fn run(
             .zip(&l.explained)
             .map(|(n, c)| format!("{n} {c}"))
             .collect();
-        eprintln!(
+        summary.push(format!(
             "{}: {} steps: {}, goal {}, unexplained {}, ties {}",
             d.name,
             d.steps.len(),
@@ -208,38 +264,33 @@ pub(crate) fn run(
             l.goal,
             l.unexplained,
             l.ties
-        );
+        ));
     }
     for (i, g) in seg.foseq.grammars.iter().enumerate() {
-        eprintln!(
+        summary.push(format!(
             "  sequence {}: {} terms, {} rule(s), size {}, eval {:.3} of {m}",
             i + 1,
             seg.sequences[i].len(),
             g.rules().len(),
             g.size(),
             seg.foseq.scores[i]
-        );
+        ));
     }
-    eprintln!(
+    summary.push(format!(
         "grammar `{target}`: {} rule(s), {} start rule(s), eval {:.3} of {m}, {} adaptation(s)",
         seg.foseq.grammar.rules().len() - block.dropped_rules,
         block.starts,
         seg.foseq.score,
         seg.foseq.adaptations.len()
-    );
-    eprintln!(
+    ));
+    summary.push(format!(
         "learned `{target}` from {} steps: {} rule(s) after the goal, training first-match accuracy {:.4}",
         learned.examples,
         learned.rules.len(),
         learned.accuracy()
-    );
-    match &args.output {
-        Some(path) => {
-            let mut out = Output::create(path)?;
-            out.write_all(out_text.as_bytes())?;
-            out.commit()?;
-        }
-        None => output::print(&out_text)?,
-    }
-    Ok(ExitCode::SUCCESS)
+    ));
+    Ok(Learned {
+        text: out_text,
+        summary,
+    })
 }
