@@ -4,7 +4,7 @@
 # high-level traces, and learn each program from its bias in examples/learned/bias/ with
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
-#   examples/learned/regenerate.sh [SECTION...]     # sections: wander follow (default: all)
+#   examples/learned/regenerate.sh [SECTION...]     # sections: wander orient leave_trap follow (default: all)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -56,19 +56,33 @@ section_wander() {
     learn wander.trp wander.trp wander
 }
 
+# ---- orient: the orient teacher on every training world made for orient --------------------
+section_orient() {
+    for world in corridor_l rooms_doors cluttered people_hall; do
+        record orient "$world" 5 1
+    done
+    learn orient.trp orient.trp orient
+}
+
+# ---- leave_trap: the leave_trap teacher in the dead ends of the training world ---------------
+section_leave_trap() {
+    record leave_trap traps 12 1
+    learn leave_trap.trp leave_trap.trp leave_trap
+}
+
 # ---- follow: the follow teacher behind the leader on the training world -------------------
 section_follow() {
-    record follow leader_loop 4 1
+    record follow leader_loop 8 1
     learn follow.trp follow.trp follow
 }
 
-SECTIONS=(wander follow)
+SECTIONS=(wander orient leave_trap follow)
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")
 fi
 for s in "${SECTIONS[@]}"; do
     if ! declare -F "section_$s" >/dev/null; then
-        echo "regenerate.sh: no section \`$s\` (have: wander follow)" >&2
+        echo "regenerate.sh: no section \`$s\` (have: wander orient leave_trap follow)" >&2
         exit 2
     fi
     echo "== $s" >&2

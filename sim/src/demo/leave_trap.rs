@@ -1,119 +1,85 @@
-//! The leave_trap teacher: in a narrow dead end, back out while both sides are close (or the
-//! way ahead is blocked), squaring up with the dead end's axis on the spot whenever it has
-//! drifted off it (it knows the trap's direction from the world), then turn towards the more
-//! open side until the way ahead is clear, then drive out.
+//! The leave_trap teacher: in a narrow dead end there is no room to drive round, so back out
+//! the way the robot came, squaring up with the dead end on the spot whenever it has turned
+//! off its axis (backing skewed, it would scrape a side wall), and once out where there is
+//! room, turn towards the more open side and drive off (the paper's Sec. V: "go backward and
+//! turn according to the available space and leave the trap").
+//!
+//! It decides from the perceived [`State`] alone, so that a learner given the same state can
+//! imitate it. The skew is read off the dead end's end wall: facing into the trap, the end
+//! wall's nearest point lies straight ahead when the robot is square with it, and at the
+//! bearing `-skew` when it is turned `skew` off (left positive).
 
-use super::{decision, front_gap, nearest, openness, Human, Teacher};
-use crate::geometry::pt;
-use crate::robot::RADIUS;
+use super::{decision, Human, Teacher};
+use crate::observe::Perception;
 use crate::sim::Sim;
-use crate::world_file::RegionKind;
 use rand_chacha::ChaCha8Rng;
-use std::f64::consts::FRAC_PI_2;
-use trp_runtime::nav::normalize_angle;
-use trp_runtime::{Action, Controller, Decision, State};
+use trp_runtime::nav::closest_obst;
+use trp_runtime::{Action, Controller, Decision, LandmarkKind, State};
 
-/// Side room (metres from the robot's centre, each side) below which a place is too narrow to
-/// turn comfortably.
-pub const NARROW: f64 = 0.75;
-/// The clear run ahead that ends the turn, metres.
-pub const CLEAR_AHEAD: f64 = 1.2;
-/// Heading error from the dead end's axis that makes it square up before backing on, radians.
-pub const SQUARE_UP: f64 = 0.05;
-/// Ticks to wait after each squaring-up nudge (longer than the longest reaction delay).
-pub const SETTLE_TICKS: u32 = 3;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Phase {
-    Backing,
-    Turning(Action),
-    Leaving,
-}
+/// A wall whose nearest point lies within this bearing of straight ahead is the end wall the
+/// robot faces, radians.
+pub const AHEAD: f64 = 0.5;
+/// The end wall's bearing beyond which it squares up before backing on, radians (a person
+/// reacts a few ticks late, so a finer tolerance would only make it swing to and fro).
+pub const SQUARE_UP: f64 = 0.1;
+/// The room (nearest landmark, metres) below which the robot backs rather than turns.
+pub const NARROW: f64 = 0.6;
 
 pub struct LeaveTrap {
     human: Human,
-    phase: Phase,
-    /// Ticks left to wait after a squaring-up nudge.
-    settle: u32,
-    decided: Action,
+    /// What a program would see this tick (the teachers' own copy of the perception).
+    perception: Perception,
+    seen: State,
 }
 
 impl LeaveTrap {
     pub fn new(rng: ChaCha8Rng) -> LeaveTrap {
         LeaveTrap {
             human: Human::new(rng),
-            phase: Phase::Backing,
-            settle: 0,
-            decided: Action::Stop,
+            perception: Perception::with_landmarks(),
+            seen: State::default(),
+        }
+    }
+
+    /// The action decided on `state` and the branch of the script that chose it (0 squaring
+    /// up, 1 backing, 2 turning to leave, 3 leaving).
+    fn decide(&mut self, state: &State) -> (Action, u32) {
+        let end_wall = state
+            .landmarks
+            .iter()
+            .filter(|l| l.kind == LandmarkKind::Wall && l.angle.abs() <= AHEAD)
+            .min_by(|a, b| a.dist.total_cmp(&b.dist));
+        let square = self.human.about(SQUARE_UP);
+        let closest = closest_obst(state);
+        let narrow = closest.is_some_and(|(_, d, _)| d <= self.human.about(NARROW));
+        match end_wall {
+            Some(w) if narrow && w.angle > square => (Action::TurnLeft, 0),
+            Some(w) if narrow && w.angle < -square => (Action::TurnRight, 0),
+            _ if narrow && !state.rear => (Action::GoBackward, 1),
+            // Room to turn: turn away from the nearest obstacle until it is beside or behind.
+            Some(_) => match closest {
+                Some((_, _, a)) if a < 0.0 => (Action::TurnLeft, 2),
+                _ => (Action::TurnRight, 2),
+            },
+            None => (Action::GoFwd, 3),
         }
     }
 }
 
 impl Teacher for LeaveTrap {
     fn observe(&mut self, sim: &Sim) {
-        let scan = sim.scan();
-        let left = nearest(scan, FRAC_PI_2 - 0.35, FRAC_PI_2);
-        let right = nearest(scan, -FRAC_PI_2, -FRAC_PI_2 + 0.35);
-        let narrow = self.human.about(NARROW);
-        let gap = front_gap(scan, 0.1);
-        if self.phase == Phase::Backing {
-            let cramped = left < narrow && right < narrow;
-            if !(cramped || gap < 0.3) || sim.rear() {
-                let l = openness(scan, 0.3, FRAC_PI_2);
-                let r = openness(scan, -FRAC_PI_2, -0.3);
-                self.phase = Phase::Turning(if l >= r {
-                    Action::TurnLeft
-                } else {
-                    Action::TurnRight
-                });
-            }
-        }
-        let p = sim.pose();
-        let axis = sim
-            .world()
-            .regions_of(RegionKind::Trap)
-            .find(|r| r.area.distance_to(pt(p.x, p.y)) < 0.6)
-            .and_then(|r| r.heading);
-        let off_axis = axis.map_or(0.0, |h| normalize_angle(h - p.theta));
-        if let Phase::Turning(_) = self.phase {
-            // Done turning when the way ahead is clear and it no longer faces into the trap.
-            let facing_out = axis.is_none() || off_axis.abs() > FRAC_PI_2;
-            if facing_out && gap >= self.human.about(CLEAR_AHEAD) {
-                self.phase = Phase::Leaving;
-            }
-        }
-        if self.phase == Phase::Leaving && gap < RADIUS {
-            self.phase = Phase::Turning(Action::TurnLeft);
-        }
-        // Squaring up is done a nudge at a time, waiting to see each nudge's effect (a person
-        // reacts late; turning on and on would overshoot).
-        let settling = self.settle > 0;
-        self.settle = self.settle.saturating_sub(1);
-        self.decided = match self.phase {
-            Phase::Backing if settling => Action::Stop,
-            Phase::Backing if off_axis.abs() > SQUARE_UP => {
-                self.settle = SETTLE_TICKS;
-                if off_axis > 0.0 {
-                    Action::TurnLeft
-                } else {
-                    Action::TurnRight
-                }
-            }
-            Phase::Backing => Action::GoBackward,
-            Phase::Turning(turn) => turn,
-            Phase::Leaving => Action::GoFwd,
-        };
+        self.seen = self.perception.state(sim);
     }
 }
 
 impl Controller for LeaveTrap {
+    /// Decides on what the teacher perceived in [`Teacher::observe`] (the same landmarks as
+    /// the state a program is given; the driver's state may lack them).
     fn tick(&mut self, _state: &State) -> Decision {
-        let branch = match self.phase {
-            Phase::Backing => 0,
-            Phase::Turning(_) => 1,
-            Phase::Leaving => 2,
-        };
-        decision(self.human.act(self.decided), branch)
+        let seen = std::mem::take(&mut self.seen);
+        let (decided, branch) = self.decide(&seen);
+        self.seen = seen;
+        decision(self.human.act(decided), branch)
     }
 
     fn trp_name(&self, _trp: u32) -> &str {
@@ -122,7 +88,6 @@ impl Controller for LeaveTrap {
 
     fn reset(&mut self) {
         self.human.reset();
-        self.phase = Phase::Backing;
-        self.settle = 0;
+        self.perception = Perception::with_landmarks();
     }
 }

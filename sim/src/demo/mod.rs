@@ -16,7 +16,7 @@ mod wander;
 pub use follow::Follow;
 pub use goto::Goto;
 pub use leave_trap::LeaveTrap;
-pub use orient::{in_safe_zone, Orient};
+pub use orient::Orient;
 pub use wander::{Wander, WanderStyle};
 
 use crate::rng::gaussian;

@@ -1,93 +1,94 @@
-//! The orient teacher: in a safe zone (room around the robot and a clear line towards the
-//! goal) turn on the spot to face the goal, then stop; otherwise wander until in one.
+//! The orient teacher: in a safe orientation zone turn on the spot to face the goal, then stop;
+//! otherwise wander until in one (the paper's Fig. 1: orient uses wander as an action).
+//!
+//! It decides from the perceived [`State`] alone, the landmarks and the goal's bearing a
+//! program sees, so that a learner given the same state can imitate it: the zone is safe when
+//! the front zone is free (no landmark within [`FRONT_ZONE`]) and no landmark within
+//! [`SAFE_LINE`] lies on the goal's side of the view (no wall between the robot and the goal);
+//! its wandering is the paper's wander rule over the same landmarks.
 
-use super::{decision, Human, Teacher, Wander, WanderStyle};
-use crate::geometry::pt;
+use super::{decision, Human, Teacher};
+use crate::observe::Perception;
 use crate::sim::Sim;
 use rand_chacha::ChaCha8Rng;
-use trp_runtime::nav::normalize_angle;
+use trp_runtime::nav::{closest_obst, goal_angle};
 use trp_runtime::{Action, Controller, Decision, State};
 
-/// How far along the line to the goal must be clear for the zone to be safe, metres.
+/// How far towards the goal's side the view must be clear of landmarks for the zone to be
+/// safe, metres.
 pub const SAFE_LINE: f64 = 1.5;
-/// Room around the robot for the zone to be safe, metres from its centre.
-pub const SAFE_ROOM: f64 = 0.5;
-/// Seconds of wandering after which the zone may be smaller ([`RELAXED_ROOM`],
-/// [`RELAXED_LINE`]).
-pub const PATIENT_S: f64 = 20.0;
-/// The smaller zone's room, metres from the robot's centre.
-pub const RELAXED_ROOM: f64 = 0.38;
-/// The smaller zone's clear line towards the goal, metres.
-pub const RELAXED_LINE: f64 = 0.8;
+/// The front zone is free when no landmark is nearer than this, metres (the paper's learned
+/// front_zone concept).
+pub const FRONT_ZONE: f64 = 0.49;
+/// Wandering, an obstacle at a bearing below this (on the right) makes it turn left, radians
+/// (the paper's learned wander).
+pub const WANDER_RIGHT: f64 = -1.51;
 /// The heading error a person accepts as "facing the goal", radians (about 6 deg).
 pub const FACING: f64 = 0.1;
 
 pub struct Orient {
     human: Human,
-    wander: Wander,
-    decided: Action,
+    /// What a program would see this tick (the teachers' own copy of the perception).
+    perception: Perception,
+    seen: State,
 }
 
 impl Orient {
-    pub fn new(mut rng: ChaCha8Rng) -> Orient {
-        let wander_rng = crate::rng::split(&mut rng);
+    pub fn new(rng: ChaCha8Rng) -> Orient {
         Orient {
             human: Human::new(rng),
-            wander: Wander::new(WanderStyle::Cautious, wander_rng),
-            decided: Action::Stop,
+            perception: Perception::with_landmarks(),
+            seen: State::default(),
         }
     }
-}
 
-/// Whether the robot stands where turning to the goal makes sense.
-pub fn in_safe_zone(sim: &Sim) -> bool {
-    let Some(goal) = sim.goal() else { return false };
-    let p = sim.pose();
-    let here = pt(p.x, p.y);
-    let to_goal = (goal.x - p.x).hypot(goal.y - p.y);
-    if to_goal < 1e-9 {
-        return true;
+    /// The action decided on `state` and the branch of the script that chose it (0 facing
+    /// the goal, 1 turning to it, 2 wandering).
+    fn decide(&mut self, state: &State) -> (Action, u32) {
+        let Some(g) = goal_angle(state) else {
+            return (Action::Stop, 0);
+        };
+        if g.abs() <= self.human.about(FACING) {
+            return (Action::Stop, 0);
+        }
+        let closest = closest_obst(state);
+        let free = closest.is_none_or(|(_, d, _)| d > self.human.about(FRONT_ZONE));
+        let line = self.human.about(SAFE_LINE);
+        let goal_side_clear = !state
+            .landmarks
+            .iter()
+            .any(|l| l.dist <= line && (l.angle >= 0.0) == (g > 0.0));
+        if free && goal_side_clear {
+            let turn = if g > 0.0 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            };
+            return (turn, 1);
+        }
+        let wander = match closest {
+            _ if free => Action::GoFwd,
+            Some((_, _, a)) if a <= WANDER_RIGHT => Action::TurnLeft,
+            _ => Action::TurnRight,
+        };
+        (wander, 2)
     }
-    let dir = pt((goal.x - p.x) / to_goal, (goal.y - p.y) / to_goal);
-    // Wandering long without finding such a zone (narrow aisles), a person settles for less:
-    // room to turn with a margin and a short clear line.
-    let (room, line) = if sim.time() > PATIENT_S {
-        (RELAXED_ROOM, RELAXED_LINE)
-    } else {
-        (SAFE_ROOM, SAFE_LINE)
-    };
-    let need = line.min(to_goal);
-    sim.world().clearance(here, room) >= room && sim.cast(here, dir, need) >= need
 }
 
 impl Teacher for Orient {
     fn observe(&mut self, sim: &Sim) {
-        let Some(goal) = sim.goal() else {
-            self.decided = Action::Stop;
-            return;
-        };
-        let p = sim.pose();
-        let err = normalize_angle((goal.y - p.y).atan2(goal.x - p.x) - p.theta);
-        self.decided = if !in_safe_zone(sim) {
-            self.wander.decide(sim)
-        } else if err.abs() <= self.human.about(FACING) {
-            Action::Stop
-        } else if err > 0.0 {
-            Action::TurnLeft
-        } else {
-            Action::TurnRight
-        };
+        self.seen = self.perception.state(sim);
     }
 }
 
 impl Controller for Orient {
+    /// Decides on what the teacher perceived in [`Teacher::observe`] (the same landmarks as
+    /// the state a program is given; the driver's state may lack them).
     fn tick(&mut self, _state: &State) -> Decision {
-        let branch = match self.decided {
-            Action::Stop => 0,
-            Action::TurnLeft | Action::TurnRight => 1,
-            _ => 2,
-        };
-        decision(self.human.act(self.decided), branch)
+        let seen = std::mem::take(&mut self.seen);
+        let (decided, branch) = self.decide(&seen);
+        self.seen = seen;
+        decision(self.human.act(decided), branch)
     }
 
     fn trp_name(&self, _trp: u32) -> &str {
@@ -96,6 +97,6 @@ impl Controller for Orient {
 
     fn reset(&mut self) {
         self.human.reset();
-        self.wander.reset();
+        self.perception = Perception::with_landmarks();
     }
 }
