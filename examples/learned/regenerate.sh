@@ -5,7 +5,7 @@
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
 #   examples/learned/regenerate.sh [SECTION...]     # sections: front_zone wander
-#       front_zone_daring wander_daring follow goto (default: all, in that order)
+#       front_zone_daring wander_daring orient leave_trap follow goto (default: all, in that order)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -103,9 +103,23 @@ section_wander() { learn_wander cautious wander.trp front_zone.trp; }
 section_front_zone_daring() { learn_front_zone daring front_zone_daring.trp; }
 section_wander_daring() { learn_wander daring wander_daring.trp front_zone_daring.trp; }
 
+# ---- orient: the orient teacher on every training world made for orient --------------------
+section_orient() {
+    for world in corridor_l rooms_doors cluttered people_hall; do
+        record orient "$world" 5 1
+    done
+    learn orient.trp orient.trp orient
+}
+
+# ---- leave_trap: the leave_trap teacher in the dead ends of the training world ---------------
+section_leave_trap() {
+    record leave_trap traps 12 1
+    learn leave_trap.trp leave_trap.trp leave_trap
+}
+
 # ---- follow: the follow teacher behind the leader on the training world -------------------
 section_follow() {
-    record follow leader_loop 4 1
+    record follow leader_loop 8 1
     learn follow.trp follow.trp follow
 }
 
@@ -132,7 +146,7 @@ section_goto() {
     "$TRP" check "$OUT/goto.trp" >/dev/null
 }
 
-ALL=(front_zone wander front_zone_daring wander_daring follow goto)
+ALL=(front_zone wander front_zone_daring wander_daring orient leave_trap follow goto)
 SECTIONS=("${ALL[@]}")
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")
