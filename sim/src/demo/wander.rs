@@ -1,6 +1,6 @@
 //! The wander teacher: a person who reacts to what they see now. While the zone ahead of the
-//! robot is clear they drive forward; otherwise they turn on the spot away from the nearest
-//! thing they see (towards the more open side) until the zone is clear again.
+//! robot is clear they drive forward; otherwise they turn on the spot until it is clear again:
+//! to the left when the left is clearly the more open side, else to the right ([`turn`]).
 //!
 //! The decision is a function of the current scan alone: no turn is carried on from memory
 //! (a learner sees only the state, so a teacher that kept turning after the obstacle had gone,
@@ -91,22 +91,33 @@ impl Wander {
 
     /// The wander decision for the current scan (shared with orient, which wanders to a
     /// safe zone first): forward while the front zone is clear (the person judges its depth
-    /// with a few percent of wobble), else turn away from the nearest return.
+    /// with a few percent of wobble), else [`turn`].
     pub fn decide(&mut self, sim: &Sim) -> Action {
         let scan = sim.scan();
         let zone = self.style.zone();
         if front_gap(scan, zone.side) >= self.human.about(zone.ahead) {
             Action::GoFwd
         } else {
-            away_from_nearest(scan)
+            turn(scan)
         }
     }
 }
 
-/// Turn towards the side whose nearest return is farther (left on a tie). Turning on the spot
-/// keeps every return's distance, and turning away moves the nearest one further round to
-/// the side it is on, so the choice holds from tick to tick while the robot turns.
-pub fn away_from_nearest(scan: &Scan) -> Action {
+/// How much nearer the nearest return on the right must be than the nearest on the left for
+/// the person to turn left (towards the clearly more open side); otherwise they turn right.
+pub const CLEARLY_NEARER: f64 = 0.4;
+
+/// The turn when the zone ahead is blocked: left when the nearest return on the right is less
+/// than [`CLEARLY_NEARER`] times as far as the nearest on the left (the left is clearly more
+/// open), otherwise right, the person's habit when neither side is clearly better.
+///
+/// Why not simply "away from the nearer side": turning moves what was beside the robot out of
+/// the laser's half circle, so the side turned away from soon looks the more open one, and a
+/// choice remade every tick flips back and forth on the spot in a narrow place (measured: the
+/// cautious teacher then succeeded in 90% of wander runs on willow_people, against 99% with
+/// this rule; one habit with an exception for clear cases is how a person without memory of
+/// their last turn stays decided).
+pub fn turn(scan: &Scan) -> Action {
     let (mut right, mut left) = (f64::INFINITY, f64::INFINITY);
     for (i, &r) in scan.ranges.iter().enumerate() {
         if !scan.is_valid(i) {
@@ -118,12 +129,10 @@ pub fn away_from_nearest(scan: &Scan) -> Action {
             left = left.min(r);
         }
     }
-    if right < left {
+    if right < CLEARLY_NEARER * left {
         Action::TurnLeft
-    } else if left < right {
-        Action::TurnRight
     } else {
-        Action::TurnLeft
+        Action::TurnRight
     }
 }
 
