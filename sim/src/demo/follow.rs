@@ -18,8 +18,9 @@ use trp_runtime::{Action, Controller, Decision, State};
 /// The follower drives on while the leader's nearest point is farther than this, metres
 /// (about 1 m centre to centre).
 pub const KEEP: f64 = 0.8;
-/// Bearing of the leader beyond which the follower turns towards it, radians (20 deg).
-pub const AIM: f64 = 0.35;
+/// Bearing of the leader beyond which the follower turns towards it, radians (about 9 deg:
+/// a metre behind the leader that is 0.15 m off its line, which a 1 m door leaves).
+pub const AIM: f64 = 0.15;
 
 pub struct Follow {
     human: Human,
@@ -31,7 +32,7 @@ pub struct Follow {
 impl Follow {
     pub fn new(rng: ChaCha8Rng) -> Follow {
         Follow {
-            human: Human::new(rng),
+            human: Human::attentive(rng),
             perception: Perception::with_landmarks(),
             seen: State::default(),
         }

@@ -19,9 +19,10 @@ use trp_runtime::{Action, Controller, Decision, LandmarkKind, State};
 /// A wall whose nearest point lies within this bearing of straight ahead is the end wall the
 /// robot faces, radians.
 pub const AHEAD: f64 = 0.5;
-/// The end wall's bearing beyond which it squares up before backing on, radians (a person
-/// reacts a few ticks late, so a finer tolerance would only make it swing to and fro).
-pub const SQUARE_UP: f64 = 0.1;
+/// The end wall's bearing beyond which it squares up before backing on, radians (backing
+/// 2 m this far off the axis drifts 0.14 m sideways, about the room either side; a finer
+/// tolerance would make it swing to and fro, a turn on the spot moving 0.06 rad a tick).
+pub const SQUARE_UP: f64 = 0.07;
 /// The room (nearest landmark, metres) below which the robot backs rather than turns.
 pub const NARROW: f64 = 0.6;
 
@@ -35,7 +36,7 @@ pub struct LeaveTrap {
 impl LeaveTrap {
     pub fn new(rng: ChaCha8Rng) -> LeaveTrap {
         LeaveTrap {
-            human: Human::new(rng),
+            human: Human::attentive(rng),
             perception: Perception::with_landmarks(),
             seen: State::default(),
         }

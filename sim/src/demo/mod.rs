@@ -104,6 +104,17 @@ impl Human {
         }
     }
 
+    /// A person concentrating on a fine manoeuvre (squaring up in a dead end, keeping a
+    /// leader dead ahead): reacts within a tick. With the usual delay of up to 3 ticks a turn
+    /// on the spot overshoots by up to 0.18 rad, more than such a manoeuvre's tolerance, and
+    /// the person would swing to and fro for ever.
+    pub fn attentive(rng: ChaCha8Rng) -> Human {
+        Human {
+            delay: 1,
+            ..Human::new(rng)
+        }
+    }
+
     /// `value` perturbed by the person's threshold noise.
     pub fn about(&mut self, value: f64) -> f64 {
         value * (1.0 + self.wobble * gaussian(&mut self.rng))

@@ -16,7 +16,7 @@ use trp_runtime::{Action, Controller, Decision, State};
 
 /// How far towards the goal's side the view must be clear of landmarks for the zone to be
 /// safe, metres.
-pub const SAFE_LINE: f64 = 1.5;
+pub const SAFE_LINE: f64 = 1.0;
 /// The front zone is free when no landmark is nearer than this, metres (the paper's learned
 /// front_zone concept).
 pub const FRONT_ZONE: f64 = 0.49;
