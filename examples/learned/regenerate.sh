@@ -117,9 +117,26 @@ section_leave_trap() {
     learn leave_trap.trp leave_trap.trp leave_trap
 }
 
-# ---- follow: the follow teacher behind the leader on the training world -------------------
+# ---- follow: the follow teacher behind the leader on the training worlds ------------------
+# (leader_loop's first 10 m are straight; leader_turns turns both ways within them)
+# Each world from the teacher's own start (1.2 m behind the leader's first point, facing it)
+# and turned 35 deg off it either way, so the demonstrations hold large bearings too.
 section_follow() {
-    record follow leader_loop 8 1
+    local world start k
+    mkdir -p "$WORK/hl"
+    for world in leader_loop:1.8,2.5 leader_turns:1.3,8.5; do
+        start=${world#*:}
+        world=${world%%:*}
+        k=0
+        for theta in 0 35 -35; do
+            "$TRP" record --world "examples/worlds/$world.yaml" --demo follow --episodes 2 \
+                --seed 1 --start "$start,$theta" -o "$WORK/raw-follow-$world-$k" >/dev/null 2>&1
+            for trace in "$WORK/raw-follow-$world-$k"/episode-*.jsonl; do
+                "$TRP" abstract "$trace" -o "$WORK/hl/follow-$world-$k.jsonl" >/dev/null 2>&1
+                k=$((k + 1))
+            done
+        done
+    done
     learn follow.trp follow.trp follow
 }
 

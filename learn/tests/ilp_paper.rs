@@ -113,3 +113,32 @@ fn the_same_input_gives_the_same_rules() {
     let b = ilp::learn(&paper::problem(1_617, 1)).expect("learns");
     assert_eq!(print(&a), print(&b));
 }
+
+#[test]
+fn the_users_goal_rule_stays_first_when_the_rules_are_replaced() {
+    let source = paper::WANDER
+        .replace("closest_obst, rear}", "closest_obst, rear, in_goal}")
+        .replace(
+            "trp wander(S: State) -> Action {\n",
+            "trp wander(S: State) -> Action {\n    goal in_goal(S).\n",
+        );
+    assert!(source.contains("goal in_goal(S)."), "{source}");
+    let compiled = trp_compiler::compile_source("wander.trp", &source);
+    let program = compiled.program.expect("compiles");
+    let learned = ilp::learn(&paper::problem(1_617, 1)).expect("learns");
+    let mut module = trp_grammar::parse(&source).module;
+    assert!(ilp::emit::replace_rules(
+        &mut module,
+        &learned,
+        &program,
+        vec![]
+    ));
+    let text = trp_grammar::print(&module);
+    let body = &text[text.find("trp wander").expect("printed")..];
+    assert!(
+        body.starts_with("trp wander(S: State) -> Action {\n    goal in_goal(S).\n"),
+        "{body}"
+    );
+    assert_eq!(body.matches("goal in_goal(S).").count(), 1, "{body}");
+    assert!(body.contains("go_fwd :- front_zone(S) = obstacle_free."), "{body}");
+}

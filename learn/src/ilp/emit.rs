@@ -236,7 +236,9 @@ pub fn concept_rules(learned: &Learned, program: &Program) -> Vec<ValueRule> {
 }
 
 /// Replace the rules of the learned item in `module` (the TRP or concept named by the
-/// target), keeping everything else. Returns whether the item was found.
+/// target), keeping everything else. A TRP's `goal` rule is the user's (the paper's goal
+/// predicate is given, not learned: demonstrations end where it holds, so they hold almost no
+/// examples of it) and stays first. Returns whether the item was found.
 pub fn replace_rules(
     module: &mut trp_grammar::ast::Module,
     learned: &Learned,
@@ -249,7 +251,12 @@ pub fn replace_rules(
             ItemKind::Trp(t)
                 if t.name.name == learned.target.name && learned.target.kind == TargetKind::Trp =>
             {
-                t.rules = trp_rules(learned, program);
+                let goal = t
+                    .rules
+                    .iter()
+                    .filter(|r| matches!(r.kind, trp_grammar::ast::TrpRuleKind::Goal { .. }))
+                    .cloned();
+                t.rules = goal.chain(trp_rules(learned, program)).collect();
                 item.docs = docs;
                 return true;
             }
