@@ -113,7 +113,7 @@ section_orient() {
 
 # ---- leave_trap: the leave_trap teacher in the dead ends of the training world ---------------
 section_leave_trap() {
-    record leave_trap traps 12 1
+    record leave_trap traps 30 1
     learn leave_trap.trp leave_trap.trp leave_trap
 }
 
