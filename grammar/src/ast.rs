@@ -95,6 +95,8 @@ pub enum ErrorNodeKind {
     TrpRule(TrpRule),
     ValueRule(ValueRule),
     Clause(Clause),
+    /// An entry of a `learn` block (`head`, `body`, `compare`, `set`).
+    LearnEntry(LearnEntry),
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -609,11 +609,13 @@ impl Structural for ErrorNodeKind {
             (ErrorNodeKind::TrpRule(a), ErrorNodeKind::TrpRule(b)) => a.eq_in(b, cx),
             (ErrorNodeKind::ValueRule(a), ErrorNodeKind::ValueRule(b)) => a.eq_in(b, cx),
             (ErrorNodeKind::Clause(a), ErrorNodeKind::Clause(b)) => a.eq_in(b, cx),
+            (ErrorNodeKind::LearnEntry(a), ErrorNodeKind::LearnEntry(b)) => a.eq_in(b, cx),
             (
                 ErrorNodeKind::Item(_)
                 | ErrorNodeKind::TrpRule(_)
                 | ErrorNodeKind::ValueRule(_)
-                | ErrorNodeKind::Clause(_),
+                | ErrorNodeKind::Clause(_)
+                | ErrorNodeKind::LearnEntry(_),
                 _,
             ) => false,
         }
@@ -636,6 +638,10 @@ impl Structural for ErrorNodeKind {
                 3u8.hash(state);
                 a.hash_in(state, cx)
             }
+            ErrorNodeKind::LearnEntry(a) => {
+                4u8.hash(state);
+                a.hash_in(state, cx)
+            }
         }
     }
     fn walk_mut<V: VisitMut>(&mut self, visit: &mut V) {
@@ -644,6 +650,7 @@ impl Structural for ErrorNodeKind {
             ErrorNodeKind::TrpRule(a) => a.walk_mut(visit),
             ErrorNodeKind::ValueRule(a) => a.walk_mut(visit),
             ErrorNodeKind::Clause(a) => a.walk_mut(visit),
+            ErrorNodeKind::LearnEntry(a) => a.walk_mut(visit),
         }
     }
 }

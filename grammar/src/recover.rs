@@ -57,45 +57,92 @@ fn enclosing_item(module: &Module, offset: usize) -> Option<usize> {
         .position(|i| (i.span.start as usize) < offset && offset < i.span.end as usize)
 }
 
-fn is_rule_end(t: &Token<'_>) -> bool {
-    matches!(t, Token::Dot | Token::LBrace | Token::RBrace)
+/// How the parts of one kind of block are written: the wrapper item a part is parsed in,
+/// what ends a part, and what may complete one.
+struct Block {
+    wrapper: &'static [Token<'static>],
+    /// What ends a part: `.` for rules and clauses, `;` for `learn` entries.
+    terminator: Token<'static>,
+    /// Tried as the one missing token at an error.
+    insertions: &'static [Token<'static>],
+    /// Tried in turn as a missing piece at the end of a kept prefix.
+    fillers: &'static [&'static [Token<'static>]],
 }
 
-/// A rule (or clause) of kept item `item` broken at `e`.
+impl Block {
+    fn is_end(&self, t: &Token<'_>) -> bool {
+        *t == self.terminator || matches!(t, Token::LBrace | Token::RBrace)
+    }
+}
+
+/// A missing term (`_`); in a `learn` entry also a missing type (`+State` without `State`),
+/// or a missing mode and type (after `->`). Fillers are never shown: their spans are empty
+/// and a filler type has an empty name.
+const RULE_FILLERS: &[&[Token<'static>]] = &[&[], &[Token::Wildcard]];
+const ENTRY_FILLERS: &[&[Token<'static>]] = &[
+    &[],
+    &[Token::Wildcard],
+    &[Token::Upper("")],
+    &[Token::Plus, Token::Upper("")],
+];
+
+const TRP_BLOCK: Block = Block {
+    wrapper: &[
+        Token::Trp,
+        Token::Lower("x"),
+        Token::LParen,
+        Token::RParen,
+        Token::Arrow,
+        Token::Upper("Action"),
+        Token::LBrace,
+    ],
+    terminator: Token::Dot,
+    insertions: &[Token::Comma, Token::RParen, Token::Dot],
+    fillers: RULE_FILLERS,
+};
+const CONCEPT_BLOCK: Block = Block {
+    wrapper: &[
+        Token::Concept,
+        Token::Lower("x"),
+        Token::LParen,
+        Token::RParen,
+        Token::Arrow,
+        Token::Upper("Action"),
+        Token::LBrace,
+    ],
+    ..TRP_BLOCK
+};
+const PRED_BLOCK: Block = Block {
+    wrapper: &[
+        Token::Pred,
+        Token::Lower("x"),
+        Token::LParen,
+        Token::RParen,
+        Token::LBrace,
+    ],
+    ..TRP_BLOCK
+};
+const LEARN_BLOCK: Block = Block {
+    wrapper: &[Token::Learn, Token::Lower("x"), Token::LBrace],
+    terminator: Token::Semi,
+    insertions: &[Token::Comma, Token::RParen, Token::Semi],
+    fillers: ENTRY_FILLERS,
+};
+
+/// A rule, clause or `learn` entry of kept item `item` broken at `e`.
 fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorNode> {
     let it = module.items.get(item)?;
-    let wrapper: &[Token<'static>] = match &it.kind {
-        ItemKind::Trp(_) => &[
-            Token::Trp,
-            Token::Lower("x"),
-            Token::LParen,
-            Token::RParen,
-            Token::Arrow,
-            Token::Upper("Action"),
-            Token::LBrace,
-        ],
-        ItemKind::Concept(_) => &[
-            Token::Concept,
-            Token::Lower("x"),
-            Token::LParen,
-            Token::RParen,
-            Token::Arrow,
-            Token::Upper("Action"),
-            Token::LBrace,
-        ],
-        ItemKind::Pred(p) if matches!(p.body, PredBody::Clauses { .. }) => &[
-            Token::Pred,
-            Token::Lower("x"),
-            Token::LParen,
-            Token::RParen,
-            Token::LBrace,
-        ],
+    let block = match &it.kind {
+        ItemKind::Trp(_) => &TRP_BLOCK,
+        ItemKind::Concept(_) => &CONCEPT_BLOCK,
+        ItemKind::Pred(p) if matches!(p.body, PredBody::Clauses { .. }) => &PRED_BLOCK,
+        ItemKind::Learn(_) => &LEARN_BLOCK,
         _ => return None,
     };
     let ti = tokens.partition_point(|t| t.0 < e);
     let rs = tokens[..ti]
         .iter()
-        .rposition(|t| is_rule_end(&t.1))
+        .rposition(|t| block.is_end(&t.1))
         .map_or(0, |i| i + 1);
     if rs >= ti {
         return None; // the error is the rule's first token: nothing of it to keep
@@ -106,58 +153,57 @@ fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> 
     }
     let re = tokens[ti..]
         .iter()
-        .position(|t| is_rule_end(&t.1))
+        .position(|t| block.is_end(&t.1))
         .map_or(tokens.len(), |i| ti + i);
     let end = tokens
         .get(re)
-        .filter(|t| matches!(t.1, Token::Dot))
+        .filter(|t| t.1 == block.terminator)
         .map_or_else(|| tokens[re - 1].2, |t| t.2);
     let prefix = &tokens[rs..ti];
+    let wrap = |p: usize| -> Vec<Spanned<'_>> {
+        block.wrapper.iter().map(|t| (p, *t, p)).collect()
+    };
+    let node = |kind| ErrorNode {
+        item: Some(item),
+        span: Span::new(start, end),
+        kind,
+    };
     // First, one missing token at the error (`,` between literals, `)`): the whole rule.
     let rest = &tokens[ti..re.min(tokens.len())];
-    for ins in INSERTIONS {
+    for ins in block.insertions {
         let p = prefix.last().map_or(start, |t| t.2);
-        let mut cand: Vec<Spanned<'_>> = wrapper.iter().map(|t| (start, *t, start)).collect();
+        let mut cand = wrap(start);
         cand.extend(prefix.iter().cloned());
-        cand.push((p, ins, p));
+        cand.push((p, *ins, p));
         cand.extend(rest.iter().cloned());
         let q = cand.last().map_or(p, |t| t.2);
-        cand.push((q, Token::Dot, q));
+        cand.push((q, block.terminator, q));
         cand.push((q, Token::RBrace, q));
         if let Some(kind) = parse_clean(cand).and_then(single_rule) {
-            return Some(ErrorNode {
-                item: Some(item),
-                span: Span::new(start, end),
-                kind,
-            });
+            return Some(node(kind));
         }
     }
     for keep in (1..=prefix.len()).rev().take(MAX_SHRINK) {
         let kept = &prefix[..keep];
-        for filler in [false, true] {
-            let mut cand: Vec<Spanned<'_>> = wrapper.iter().map(|t| (start, *t, start)).collect();
+        for filler in block.fillers {
+            let mut cand = wrap(start);
             cand.extend(kept.iter().cloned());
             let p = kept.last().map_or(start, |t| t.2);
             close(&mut cand, kept, filler, false, p);
-            cand.push((p, Token::Dot, p));
+            cand.push((p, block.terminator, p));
             cand.push((p, Token::RBrace, p));
-            let Some(kind) = parse_clean(cand).and_then(single_rule) else {
-                continue;
-            };
-            return Some(ErrorNode {
-                item: Some(item),
-                span: Span::new(start, end),
-                kind,
-            });
+            if let Some(kind) = parse_clean(cand).and_then(single_rule) {
+                return Some(node(kind));
+            }
         }
     }
     None
 }
 
-/// Tokens tried as the one missing at an error.
+/// Tokens tried as the one missing at an error of an item.
 const INSERTIONS: [Token<'static>; 3] = [Token::Comma, Token::RParen, Token::Dot];
 
-/// The one rule of a wrapper item.
+/// The one rule (clause, entry) of a wrapper item.
 fn single_rule(m: Module) -> Option<ErrorNodeKind> {
     let parsed = m.items.into_iter().next()?;
     match parsed.kind {
@@ -173,6 +219,9 @@ fn single_rule(m: Module) -> Option<ErrorNodeKind> {
             }
             _ => None,
         },
+        ItemKind::Learn(mut l) if l.entries.len() == 1 => {
+            Some(ErrorNodeKind::LearnEntry(l.entries.remove(0)))
+        }
         _ => None,
     }
 }
@@ -246,9 +295,20 @@ fn item_node(module: &Module, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorN
             }
         }
     }
+    // A `learn` block being typed may lack a type or a mode as well as a term.
+    let fillers = if matches!(prefix.first().map(|t| t.1), Some(Token::Learn)) {
+        ENTRY_FILLERS
+    } else {
+        RULE_FILLERS
+    };
     for keep in (1..=prefix.len()).rev().take(MAX_SHRINK) {
         let kept = &prefix[..keep];
-        for (filler, dot) in [(false, false), (false, true), (true, true), (true, false)] {
+        // Without a filler, first without an ending `.` (or `;`); after a filler, with one.
+        let tries = fillers.iter().flat_map(|f| {
+            let with_end_first = !f.is_empty();
+            [(*f, with_end_first), (*f, !with_end_first)]
+        });
+        for (filler, dot) in tries {
             let mut cand: Vec<Spanned<'_>> = kept.to_vec();
             let p = kept.last().map_or(start, |t| t.2);
             close(&mut cand, kept, filler, dot, p);
@@ -260,38 +320,53 @@ fn item_node(module: &Module, tokens: &[Spanned<'_>], e: usize) -> Option<ErrorN
     None
 }
 
-/// Complete `kept` (already in `cand`): optionally a `_` (a missing term), then a closer for
-/// every unclosed bracket, innermost first; before a `}` that closes a block, a `.` ends the
-/// unfinished rule when `dot` is set (or always after a `_`).
-fn close<'s>(cand: &mut Vec<Spanned<'s>>, kept: &[Spanned<'s>], filler: bool, dot: bool, p: usize) {
-    let mut stack: Vec<bool> = Vec::new(); // true: `{`
-    for t in kept {
+/// Complete `kept` (already in `cand`): `filler` (a missing term or type, maybe none), then a
+/// closer for every unclosed bracket, innermost first; before a `}` that closes a block, the
+/// unfinished part is ended when `dot` is set: with `;` in a `learn` block, `.` elsewhere.
+fn close<'s>(
+    cand: &mut Vec<Spanned<'s>>,
+    kept: &[Spanned<'s>],
+    filler: &[Token<'static>],
+    dot: bool,
+    p: usize,
+) {
+    #[derive(Clone, Copy)]
+    enum Open {
+        Paren,
+        Brace { learn: bool },
+    }
+    let mut stack: Vec<Open> = Vec::new();
+    for (i, t) in kept.iter().enumerate() {
         match t.1 {
-            Token::LParen => stack.push(false),
-            Token::LBrace => stack.push(true),
+            Token::LParen => stack.push(Open::Paren),
+            Token::LBrace => {
+                // `learn NAME {`
+                let learn = i >= 2 && matches!(kept[i - 2].1, Token::Learn);
+                stack.push(Open::Brace { learn });
+            }
             Token::RParen | Token::RBrace => {
                 stack.pop();
             }
             _ => {}
         }
     }
-    if filler {
-        cand.push((p, Token::Wildcard, p));
-    }
+    cand.extend(filler.iter().map(|t| (p, *t, p)));
     let mut first_brace = true;
-    while let Some(brace) = stack.pop() {
-        if brace {
-            let after_rule = matches!(
-                cand.last().map(|t| &t.1),
-                Some(Token::Dot | Token::LBrace | Token::Semi | Token::RBrace)
-            );
-            if first_brace && dot && !after_rule {
-                cand.push((p, Token::Dot, p));
+    while let Some(open) = stack.pop() {
+        match open {
+            Open::Brace { learn } => {
+                let after_rule = matches!(
+                    cand.last().map(|t| &t.1),
+                    Some(Token::Dot | Token::LBrace | Token::Semi | Token::RBrace)
+                );
+                if first_brace && dot && !after_rule {
+                    let end = if learn { Token::Semi } else { Token::Dot };
+                    cand.push((p, end, p));
+                }
+                first_brace = false;
+                cand.push((p, Token::RBrace, p));
             }
-            first_brace = false;
-            cand.push((p, Token::RBrace, p));
-        } else {
-            cand.push((p, Token::RParen, p));
+            Open::Paren => cand.push((p, Token::RParen, p)),
         }
     }
 }

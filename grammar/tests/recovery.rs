@@ -34,6 +34,30 @@ const CASES: &[(&str, &str)] = &[
         "trp w(S: State -> Action {\n    go_fwd.\n}\n\ntrp v(S: State) -> Action { stop. }\n",
     ),
     ("nothing_to_keep", "trp w(S: State) -> Action {\n    :- go_fwd.\n}\n"),
+    (
+        "learn_mode_being_typed",
+        "learn w {\n    head w(+State) -> #Action;\n    body closest_obst(+State, -\n}\n",
+    ),
+    (
+        "learn_result_being_typed",
+        "learn w {\n    head w(+State) -> \n}\n",
+    ),
+    (
+        "learn_setting_without_value",
+        "learn w {\n    head w(+State) -> #Action;\n    set noise = 0.05, minpos = \n}\n",
+    ),
+    (
+        "learn_compare_after_comma",
+        "learn w {\n    compare Meters, \n}\n",
+    ),
+    (
+        "learn_missing_semicolon_between_entries",
+        "learn w {\n    head w(+State) -> #Action\n    set noise = 0.05;\n}\n",
+    ),
+    (
+        "learn_block_not_closed",
+        "trp w(S: State) -> Action { go_fwd. }\n\nlearn w {\n    head w(+State) -> #Action;\n    body goal_dist(+State\n",
+    ),
 ];
 
 fn describe(src: &str, m: &Module) -> String {
@@ -45,6 +69,7 @@ fn describe(src: &str, m: &Module) -> String {
             ErrorNodeKind::TrpRule(r) => ("trp rule", trp_grammar::print_trp_rule(r)),
             ErrorNodeKind::ValueRule(r) => ("value rule", trp_grammar::print_value_rule(r)),
             ErrorNodeKind::Clause(c) => ("clause", trp_grammar::print_clause(c)),
+            ErrorNodeKind::LearnEntry(e) => ("learn entry", trp_grammar::print_learn_entry(e)),
         };
         out.push_str(&format!(
             "{kind} (in item {:?}) over {text:?}\n  {}\n",

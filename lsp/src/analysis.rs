@@ -483,6 +483,7 @@ fn tokens(text: &str) -> Vec<Tok> {
                 | Token::Trp
                 | Token::Goal
                 | Token::Learn
+                | Token::Grammar
                 | Token::Head
                 | Token::Body
                 | Token::Compare

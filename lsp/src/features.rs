@@ -110,6 +110,10 @@ fn code_block(s: &str) -> String {
 }
 
 fn hover_text(a: &Analysis, offset: usize) -> Option<(String, Span)> {
+    // In a `learn` entry, checked or being typed: its keyword, modes, types and settings.
+    if let Some(h) = crate::learn::hover(a, offset) {
+        return Some(h);
+    }
     let sem = &a.compilation.semantics;
     if let Some(v) = a.var_at(offset) {
         let span = *v.spans.iter().find(|s| contains(**s, offset))?;
@@ -443,6 +447,8 @@ enum Place {
     RuleHead,
     /// In a condition or a term.
     Condition,
+    /// In a `learn` block, not after a mode sign.
+    Learn(crate::learn::LearnPlace),
 }
 
 pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
@@ -502,6 +508,7 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
                 items.push(item(t, lt::CompletionItemKind::STRUCT, None, Some(doc)));
             }
         }
+        Place::Learn(lp) => items.extend(crate::learn::completion(a, lp, offset)),
         Place::RuleHead | Place::Condition => {
             if place == Place::RuleHead {
                 items.push(item("goal", lt::CompletionItemKind::KEYWORD, None, None));
@@ -632,6 +639,9 @@ fn place_at(a: &Analysis, offset: usize) -> Place {
     if stmt.starts_with("use nav::") {
         return Place::UseNav;
     }
+    if let Some(lp) = crate::learn::place(a, offset) {
+        return Place::Learn(lp);
+    }
     if matches!(prev_text, ":" | "->") {
         return Place::Type;
     }
@@ -639,6 +649,7 @@ fn place_at(a: &Analysis, offset: usize) -> Place {
         // In a learn block `+State`; elsewhere `+S: State` (a parameter name: nothing).
         return Place::Type;
     }
+
     let Some(item_index) = a.item_at(offset) else {
         // A `}` ends an item: after it, a new item.
         return Place::TopLevel;
@@ -722,13 +733,21 @@ pub fn document_symbols(a: &Analysis) -> Vec<lt::DocumentSymbol> {
                         r.value.span(),
                     ),
                     ErrorNodeKind::Clause(c) => (c.head.name.clone(), c.head.span),
+                    ErrorNodeKind::LearnEntry(entry) => {
+                        let (name, sel, _) = crate::learn::entry_outline(entry);
+                        (name, sel)
+                    }
                     ErrorNodeKind::Item(_) => continue,
+                };
+                let symbol_kind = match kind {
+                    ErrorNodeKind::LearnEntry(entry) => crate::learn::entry_outline(entry).2,
+                    _ => lt::SymbolKind::METHOD,
                 };
                 let child = symbol(
                     a,
                     name,
                     Some("(incomplete)".into()),
-                    lt::SymbolKind::METHOD,
+                    symbol_kind,
                     e.span,
                     sel,
                     Vec::new(),
@@ -926,15 +945,26 @@ fn item_symbol(a: &Analysis, item: &trp_grammar::ast::Item) -> lt::DocumentSymbo
                     children,
                 )
             }
-            ItemKind::Learn(l) => symbol(
-                a,
-                format!("learn {}", l.target.name),
-                None,
-                lt::SymbolKind::NAMESPACE,
-                item.span,
-                l.target.span,
-                Vec::new(),
-            ),
+            ItemKind::Learn(l) => {
+                let children = l
+                    .entries
+                    .iter()
+                    .map(|e| {
+                        let (name, sel, kind) = crate::learn::entry_outline(e);
+                        let detail = crate::learn::entry_detail(e);
+                        symbol(a, name, Some(detail), kind, e.span, sel, Vec::new())
+                    })
+                    .collect();
+                symbol(
+                    a,
+                    format!("learn {}", l.target.name),
+                    None,
+                    lt::SymbolKind::NAMESPACE,
+                    item.span,
+                    l.target.span,
+                    children,
+                )
+            }
         }
     }
 }

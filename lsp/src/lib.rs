@@ -10,6 +10,7 @@
 pub mod analysis;
 pub mod docs;
 pub mod features;
+pub mod learn;
 pub mod server;
 pub mod text;
 

@@ -236,3 +236,4 @@ macro_rules! session {
 session!(wander);
 session!(cross_file);
 session!(typing);
+session!(learn_typing);
