@@ -1,9 +1,10 @@
 //! One traversal of the IR, for every consumer that reads it: [`walk`] visits each body (TRP
 //! rule, concept rule, predicate clause) and, within it, each op in evaluation order, `not`
 //! blocks bracketed; [`Op::fold`] takes one op apart for an [`OpFold`] (a method per kind of
-//! op, with its operands), which is how the interpreter executes an op and how
-//! [`Op::reads`], [`Op::writes`] and [`Program::op_types`] say what any op reads and binds
-//! and the static types of both. The register typing check ([`Program::check_types`]) and the
+//! op, with its operands), which is how [`Op::reads`], [`Op::writes`] and
+//! [`Program::op_types`] say what any op reads and binds and the static types of both (the
+//! interpreter keeps its own match: through the fold a tick cost 5–30% more instructions,
+//! BENCHMARKS.md). The register typing check ([`Program::check_types`]) and the
 //! listing ([`std::fmt::Display`] for [`Program`]) are built on it, as a code generator is
 //! meant to be: a new op is one arm in [`Op::fold`] and one method of [`OpFold`], which every
 //! consumer must then implement.
