@@ -100,10 +100,10 @@ pub struct Tracker {
     spare: Vec<Frame>,
     /// Per current reading: evidence of motion.
     evidence: Vec<bool>,
-    /// Old readings that were vacated, in the current robot frame.
-    vacated: Vec<Vector2<f64>>,
-    /// The reference frame's readings in the current robot frame.
-    reference: Vec<Vector2<f64>>,
+    /// Old readings that were vacated, in the current robot frame, by bearing.
+    vacated: ByBearing,
+    /// The reference frame's readings in the current robot frame, by bearing.
+    reference: ByBearing,
     /// Moving clusters of the current scan as `(distance, reading)`: the nearest reading with
     /// evidence of each.
     moving: Vec<(f64, usize)>,
@@ -214,18 +214,15 @@ impl Tracker {
         // Current robot frame -> old robot frame, and back.
         let to_old = relative(old.pose, pose);
         let to_new = relative(pose, old.pose);
-        self.reference.clear();
         self.reference
-            .extend(old.points.iter().map(|q| to_new.apply(*q)));
+            .rebuild(old.points.iter().map(|q| to_new.apply(*q)));
         // Old readings the new scan sees through.
-        self.vacated.clear();
-        for q in &self.reference {
-            if in_free_space(scan, *q, p.margin) {
-                self.vacated.push(*q);
-            }
-        }
-        let explained2 = p.explained * p.explained;
-        let gate2 = p.gate * p.gate;
+        let reference = &self.reference;
+        self.vacated.rebuild(
+            reference
+                .points()
+                .filter(|q| in_free_space(scan, *q, p.margin)),
+        );
         self.evidence.clear();
         for (i, pt) in points.iter().enumerate() {
             // A surface seen nearly edge on changes range fast with bearing: a little pose
@@ -240,17 +237,10 @@ impl Tracker {
             // by no more than the gate (a wall revealed behind a person lies farther back).
             let follows = || {
                 behind(&old.scan, in_old).is_some_and(|b| b <= p.gate)
-                    && self
-                        .vacated
-                        .iter()
-                        .any(|v| (v - pt.p).norm_squared() <= gate2)
+                    && self.vacated.any_within(pt.p, p.gate)
             };
             let candidate = entered || follows();
-            let static_surface = || {
-                self.reference
-                    .iter()
-                    .any(|q| (q - pt.p).norm_squared() <= explained2)
-            };
+            let static_surface = || self.reference.any_within(pt.p, p.explained);
             self.evidence.push(candidate && !static_surface());
         }
         self.moving.clear();
@@ -292,6 +282,57 @@ impl Tracker {
                 }),
             }
         }
+    }
+}
+
+/// Points of the plane sorted by bearing from the origin (the robot), for the question the
+/// moving-landmark test asks of every candidate reading: is any of them within `d` of `p`?
+/// Every point within `d` of a `p` at range `r > d` lies within `asin(d / r)` of `p`'s
+/// bearing, so a binary search and a walk over that window answer it, where a scan over all
+/// the points did before (a few hundred per candidate; most of the tracker's time on FR079).
+#[derive(Debug, Default, Clone)]
+struct ByBearing {
+    /// `(bearing in [-π, π], point)`, by bearing.
+    items: Vec<(f64, Vector2<f64>)>,
+}
+
+impl ByBearing {
+    fn rebuild(&mut self, points: impl Iterator<Item = Vector2<f64>>) {
+        self.items.clear();
+        self.items.extend(points.map(|q| (q.y.atan2(q.x), q)));
+        self.items.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    }
+
+    fn points(&self) -> impl Iterator<Item = Vector2<f64>> + '_ {
+        self.items.iter().map(|&(_, q)| q)
+    }
+
+    /// Whether a point lies within `d` of `p`: the same answer as a scan over all of them.
+    fn any_within(&self, p: Vector2<f64>, d: f64) -> bool {
+        let d2 = d * d;
+        let near = |&(_, q): &(f64, Vector2<f64>)| (q - p).norm_squared() <= d2;
+        let r = p.norm();
+        if !(r > d && r.is_finite() && d >= 0.0) {
+            // The disc round `p` holds the robot (or the numbers are odd): every bearing.
+            return self.items.iter().any(near);
+        }
+        // Widened by a hair so that rounding never drops a point at the window's edge.
+        let half = (d / r).asin() + 1e-9;
+        let b = p.y.atan2(p.x);
+        let window = |lo: f64, hi: f64| {
+            let start = self.items.partition_point(|&(a, _)| a < lo);
+            self.items
+                .get(start..)
+                .unwrap_or_default()
+                .iter()
+                .take_while(|&&(a, _)| a <= hi)
+                .any(near)
+        };
+        let (pi, tau) = (std::f64::consts::PI, std::f64::consts::TAU);
+        // The window may run over the seam at ±π.
+        window(b - half, b + half)
+            || (b - half < -pi && window(b - half + tau, pi))
+            || (b + half > pi && window(-pi, b + half - tau))
     }
 }
 
@@ -582,6 +623,33 @@ mod tests {
             tracker.perceive(5.0, Pose::default(), &Scan::default(), &params, &mut out);
         }
         assert!(tracker.frames.len() <= MAX_FRAMES);
+    }
+
+    proptest::proptest! {
+        /// The bearing-sorted search answers as a scan over every point does, for points and
+        /// queries anywhere (round the seam at ±π, at the robot, far off).
+        #[test]
+        fn the_bearing_search_is_the_linear_search(
+            pts in proptest::collection::vec((-6.0f64..6.0, -6.0f64..6.0), 0..80),
+            queries in proptest::collection::vec((-6.0f64..6.0, -6.0f64..6.0, 0.0f64..1.5), 1..40),
+        ) {
+            let points: Vec<Vector2<f64>> = pts.iter().map(|&(x, y)| Vector2::new(x, y)).collect();
+            let mut sorted = ByBearing::default();
+            sorted.rebuild(points.iter().copied());
+            for &(x, y, d) in &queries {
+                let p = Vector2::new(x, y);
+                let linear = points.iter().any(|q| (q - p).norm_squared() <= d * d);
+                proptest::prop_assert_eq!(sorted.any_within(p, d), linear, "p {:?} d {}", p, d);
+                // A query placed exactly at distance d of a point, and just past it.
+                if let Some(q) = points.first() {
+                    let dir = Vector2::new(x.cos(), x.sin());
+                    for at in [*q + dir * d, *q + dir * (d * 1.000001 + 1e-9)] {
+                        let linear = points.iter().any(|q| (q - at).norm_squared() <= d * d);
+                        proptest::prop_assert_eq!(sorted.any_within(at, d), linear);
+                    }
+                }
+            }
+        }
     }
 
     #[test]

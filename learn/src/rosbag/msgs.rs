@@ -175,10 +175,10 @@ pub fn decode(kind: Kind, data: &[u8], encoding: Encoding) -> WireResult<Msg> {
             Msg::LaserScan(scan)
         }
         Kind::Odometry => Msg::Odometry(odometry(&mut r)?),
-        Kind::Twist => Msg::Twist(twist(&mut r, "")?),
+        Kind::Twist => Msg::Twist(twist(&mut r, ["linear", "angular"])?),
         Kind::TwistStamped => {
             let h = header(&mut r)?;
-            Msg::TwistStamped(h, twist(&mut r, "twist.")?)
+            Msg::TwistStamped(h, twist(&mut r, ["twist.linear", "twist.angular"])?)
         }
         Kind::Tick => return decode_tick(data, encoding),
         Kind::Tf => {
@@ -273,10 +273,12 @@ fn quaternion(r: &mut Reader<'_>, field: &str) -> WireResult<Quaternion> {
     })
 }
 
-fn twist(r: &mut Reader<'_>, prefix: &str) -> WireResult<Twist> {
+/// A Twist, its two fields named `fields` in errors (`linear`, `angular` with the path of the
+/// enclosing message: static, so decoding allocates nothing for the names).
+fn twist(r: &mut Reader<'_>, fields: [&str; 2]) -> WireResult<Twist> {
     Ok(Twist {
-        linear: vector3(r, &format!("{prefix}linear"))?,
-        angular: vector3(r, &format!("{prefix}angular"))?,
+        linear: vector3(r, fields[0])?,
+        angular: vector3(r, fields[1])?,
     })
 }
 
@@ -286,7 +288,7 @@ fn odometry(r: &mut Reader<'_>) -> WireResult<Odometry> {
     let position = vector3(r, "pose.pose.position")?;
     let orientation = quaternion(r, "pose.pose.orientation")?;
     r.skip_f64s("pose.covariance", 36)?;
-    let twist = twist(r, "twist.twist.")?;
+    let twist = twist(r, ["twist.twist.linear", "twist.twist.angular"])?;
     r.skip_f64s("twist.covariance", 36)?;
     Ok(Odometry {
         header,

@@ -1,6 +1,8 @@
 //! rosbag2's SQLite storage (`.db3`): a `topics` table (id, name, type, serialization_format)
-//! and a `messages` table (topic_id, timestamp in ns, data), read in timestamp order; the
-//! bytes of messages of types trp does not decode are not fetched (they are delivered empty). Opened
+//! and a `messages` table (topic_id, timestamp in ns, data), read in timestamp order (ties by
+//! rowid; the table is read front to back in rowid order when that is the same order, as it is
+//! when rosbag2 wrote the rows as messages arrived); the bytes of messages of types trp does
+//! not decode are not fetched (they are delivered empty). Opened
 //! read-only and immutable, so nothing is written next to the bag (it may be on a read-only
 //! disk).
 
@@ -72,15 +74,26 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
         .map(|(&id, _)| id)
         .collect();
     wanted.sort_unstable();
-    let ids = wanted
-        .iter()
-        .map(i64::to_string)
-        .collect::<Vec<_>>()
-        .join(",");
-    let query = format!(
-        "SELECT topic_id, timestamp, CASE WHEN topic_id IN ({ids}) THEN data END \
-         FROM messages ORDER BY timestamp, id"
-    );
+    // A CASE of plain comparisons: `topic_id IN (...)` made SQLite seek an ephemeral index for
+    // every row, a tenth of the whole reading.
+    let fetch = if wanted.is_empty() {
+        "NULL".to_string()
+    } else {
+        let whens: String = wanted
+            .iter()
+            .map(|id| format!(" WHEN {id} THEN data"))
+            .collect();
+        format!("CASE topic_id{whens} END")
+    };
+    let order = if rowid_order_is_time_order(&conn).map_err(|e| sink.error(e))? {
+        "id"
+    } else {
+        "timestamp, id"
+    };
+    let query = format!("SELECT topic_id, timestamp, {fetch} FROM messages ORDER BY {order}");
+    // Topic ids to topics, by binary search (a bag has a few dozen topics at most).
+    let mut topics: Vec<(i64, usize)> = topics.into_iter().collect();
+    topics.sort_unstable();
     let mut stmt = conn
         .prepare(&query)
         .map_err(|e| sink.error(format!("sqlite: table 'messages': {e}")))?;
@@ -96,7 +109,8 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
         let topic_id: i64 = row
             .get(0)
             .map_err(|e| sink.error(format!("sqlite: column 'topic_id': {e}")))?;
-        let Some(&topic) = topics.get(&topic_id) else {
+        let found = topics.binary_search_by_key(&topic_id, |&(id, _)| id);
+        let Some(&(_, topic)) = found.ok().and_then(|i| topics.get(i)) else {
             return Err(sink.error(format!(
                 "sqlite: a message of topic id {topic_id}, which the 'topics' table lacks"
             )));
@@ -122,4 +136,34 @@ pub fn read(path: &Path, sink: &mut Sink<'_>) -> Result<(), BagError> {
         sink.message(topic, time, data)?;
     }
     Ok(())
+}
+
+/// Whether reading the messages in rowid order gives them in time order (ties by rowid), as
+/// it does when rosbag2 wrote them as they arrived. Then the table is read front to back,
+/// page after page; otherwise `ORDER BY timestamp` walks the index and seeks the table once
+/// per row, which cost about as much as the rest of the reading. The check reads the two
+/// integer columns only: from `timestamp_idx` alone where the bag has it, else by a sort.
+fn rowid_order_is_time_order(conn: &Connection) -> Result<bool, String> {
+    let mut stmt = conn
+        .prepare("SELECT id FROM messages ORDER BY timestamp, id")
+        .map_err(|e| format!("sqlite: table 'messages': {e}"))?;
+    let mut rows = stmt
+        .query([])
+        .map_err(|e| format!("sqlite: table 'messages': {e}"))?;
+    let mut last = i64::MIN;
+    loop {
+        match rows.next() {
+            Ok(Some(row)) => {
+                let id: i64 = row
+                    .get(0)
+                    .map_err(|e| format!("sqlite: column 'id': {e}"))?;
+                if id < last {
+                    return Ok(false);
+                }
+                last = id;
+            }
+            Ok(None) => return Ok(true),
+            Err(e) => return Err(format!("sqlite: table 'messages': {e}")),
+        }
+    }
 }

@@ -107,6 +107,7 @@ impl<'a> Reader<'a> {
         self.data.len().saturating_sub(self.pos)
     }
 
+    #[inline]
     fn align(&mut self, size: usize, field: &str) -> WireResult<()> {
         if self.aligned && size > 1 {
             let rel = self.pos - self.origin;
@@ -119,43 +120,68 @@ impl<'a> Reader<'a> {
         Ok(())
     }
 
+    /// The next `N` bytes (1, 2, 4 or 8) after CDR alignment, in little-endian order. Inlined
+    /// into every field read, with the error built out of line: this is most of decoding.
+    #[inline]
     fn take<const N: usize>(&mut self, field: &str) -> WireResult<[u8; N]> {
-        self.align(N, field)?;
-        let Some(bytes) = self.data.get(self.pos..self.pos + N) else {
-            return err(
-                field,
-                format!(
-                    "the message ends: {N} bytes needed at offset {}, {} left",
-                    self.pos,
-                    self.remaining()
-                ),
-            );
+        // Padding up to a multiple of N from the origin; N is a power of two.
+        let pad = if self.aligned {
+            (self.pos - self.origin).wrapping_neg() % N
+        } else {
+            0
+        };
+        let start = self.pos + pad;
+        let Some(bytes) = self.data.get(start..start + N) else {
+            return Err(self.short(N, pad, field));
         };
         let mut out = [0u8; N];
         out.copy_from_slice(bytes);
         if self.big_endian {
             out.reverse();
         }
-        self.pos += N;
+        self.pos = start + N;
         Ok(out)
     }
 
+    #[cold]
+    #[inline(never)]
+    fn short(&self, n: usize, pad: usize, field: &str) -> WireError {
+        let message = if pad > self.remaining() {
+            "the message ends inside alignment padding".to_string()
+        } else {
+            format!(
+                "the message ends: {n} bytes needed at offset {}, {} left",
+                self.pos + pad,
+                self.remaining() - pad
+            )
+        };
+        WireError {
+            field: field.to_string(),
+            message,
+        }
+    }
+
+    #[inline]
     pub fn u8(&mut self, field: &str) -> WireResult<u8> {
         Ok(self.take::<1>(field)?[0])
     }
 
+    #[inline]
     pub fn u32(&mut self, field: &str) -> WireResult<u32> {
         Ok(u32::from_le_bytes(self.take(field)?))
     }
 
+    #[inline]
     pub fn i32(&mut self, field: &str) -> WireResult<i32> {
         Ok(i32::from_le_bytes(self.take(field)?))
     }
 
+    #[inline]
     pub fn f32(&mut self, field: &str) -> WireResult<f32> {
         Ok(f32::from_le_bytes(self.take(field)?))
     }
 
+    #[inline]
     pub fn f64(&mut self, field: &str) -> WireResult<f64> {
         Ok(f64::from_le_bytes(self.take(field)?))
     }
@@ -163,28 +189,35 @@ impl<'a> Reader<'a> {
     /// A length prefix of a sequence of `count` elements of `size` bytes each (for a
     /// structure, a lower bound of its size), checked against the bytes that remain (after
     /// the first element's alignment, for a primitive of 2, 4 or 8 bytes).
+    #[inline]
     pub fn seq_len(&mut self, field: &str, size: usize) -> WireResult<usize> {
         let n = self.u32(field)? as usize;
         let pad = if self.aligned && matches!(size, 2 | 4 | 8) && n > 0 {
-            (size - (self.pos - self.origin) % size) % size
+            (self.pos - self.origin).wrapping_neg() % size
         } else {
             0
         };
         let need = n.checked_mul(size).and_then(|b| b.checked_add(pad));
         match need {
             Some(need) if need <= self.remaining() => Ok(n),
-            _ => err(
-                field,
-                format!(
-                    "claims {n} elements ({} bytes each) but only {} bytes remain",
-                    size,
-                    self.remaining()
-                ),
+            _ => Err(self.too_long(field, n, size)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn too_long(&self, field: &str, n: usize, size: usize) -> WireError {
+        WireError {
+            field: field.to_string(),
+            message: format!(
+                "claims {n} elements ({size} bytes each) but only {} bytes remain",
+                self.remaining()
             ),
         }
     }
 
     /// A string: CDR counts its NUL terminator, ROS 1 has none.
+    #[inline]
     pub fn string(&mut self, field: &str) -> WireResult<String> {
         let n = self.seq_len(field, 1)?;
         let bytes = self.data.get(self.pos..self.pos + n).unwrap_or_default();
@@ -205,18 +238,18 @@ impl<'a> Reader<'a> {
     pub fn f32_seq_into(&mut self, field: &str, out: &mut Vec<f32>) -> WireResult<()> {
         let n = self.seq_len(field, 4)?;
         out.clear();
-        out.reserve(n);
         self.align(4, field)?;
         let bytes = self
             .data
             .get(self.pos..self.pos + 4 * n)
             .unwrap_or_default();
-        for c in bytes.chunks_exact(4) {
-            let mut b = [c[0], c[1], c[2], c[3]];
-            if self.big_endian {
-                b.reverse();
-            }
-            out.push(f32::from_le_bytes(b));
+        // One exact-size extend per byte order (no per-element growth check or branch), which
+        // the compiler turns into a plain copy loop: the ranges are most of a bag's bytes.
+        let word = |c: &[u8]| [c[0], c[1], c[2], c[3]];
+        if self.big_endian {
+            out.extend(bytes.chunks_exact(4).map(|c| f32::from_be_bytes(word(c))));
+        } else {
+            out.extend(bytes.chunks_exact(4).map(|c| f32::from_le_bytes(word(c))));
         }
         self.pos += 4 * n;
         Ok(())
