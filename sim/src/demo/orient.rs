@@ -2,10 +2,11 @@
 //! otherwise wander until in one (the paper's Fig. 1: orient uses wander as an action).
 //!
 //! It decides from the perceived [`State`] alone, the landmarks and the goal's bearing a
-//! program sees, so that a learner given the same state can imitate it: the zone is safe when
-//! the front zone is free (no landmark within [`FRONT_ZONE`]) and no landmark within
+//! program sees (its own copy of the perception), so that a learner given the same state can
+//! imitate it: the zone is safe when no landmark is within [`SAFE_ROOM`] and none within
 //! [`SAFE_LINE`] lies on the goal's side of the view (no wall between the robot and the goal);
-//! its wandering is the paper's wander rule over the same landmarks.
+//! its wandering is the paper's wander rule over the same landmarks (forward while the front
+//! zone, [`FRONT_ZONE`], is free).
 
 use super::{decision, Human, Teacher};
 use crate::observe::Perception;
@@ -16,7 +17,11 @@ use trp_runtime::{Action, Controller, Decision, State};
 
 /// How far towards the goal's side the view must be clear of landmarks for the zone to be
 /// safe, metres.
-pub const SAFE_LINE: f64 = 1.0;
+pub const SAFE_LINE: f64 = 0.9;
+/// Room around the robot for the zone to be safe: no landmark nearer, metres. Turning to the
+/// goal as soon as the front zone is free, a robot that has just turned away from an obstacle
+/// turns back to it and wanders at once again, for ever.
+pub const SAFE_ROOM: f64 = 0.8;
 /// The front zone is free when no landmark is nearer than this, metres (the paper's learned
 /// front_zone concept).
 pub const FRONT_ZONE: f64 = 0.49;
@@ -53,12 +58,13 @@ impl Orient {
         }
         let closest = closest_obst(state);
         let free = closest.is_none_or(|(_, d, _)| d > self.human.about(FRONT_ZONE));
+        let roomy = closest.is_none_or(|(_, d, _)| d > self.human.about(SAFE_ROOM));
         let line = self.human.about(SAFE_LINE);
         let goal_side_clear = !state
             .landmarks
             .iter()
             .any(|l| l.dist <= line && (l.angle >= 0.0) == (g > 0.0));
-        if free && goal_side_clear {
+        if roomy && goal_side_clear {
             let turn = if g > 0.0 {
                 Action::TurnLeft
             } else {
