@@ -37,10 +37,7 @@ fn regenerate_and_compare(sections: &[&str], files: &[&str]) {
 
 #[test]
 fn regenerating_front_zone_and_wander_gives_the_committed_bytes() {
-    regenerate_and_compare(
-        &["front_zone", "wander"],
-        &["front_zone.trp", "wander.trp"],
-    );
+    regenerate_and_compare(&["front_zone", "wander"], &["front_zone.trp", "wander.trp"]);
 }
 
 #[test]

@@ -5,7 +5,7 @@
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
 #   examples/learned/regenerate.sh [SECTION...]     # sections: front_zone wander
-#       front_zone_daring wander_daring orient leave_trap follow (default: all, in that order)
+#       front_zone_daring wander_daring orient leave_trap follow goto (default: all, in that order)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -140,7 +140,30 @@ section_follow() {
     learn follow.trp follow.trp follow
 }
 
-ALL=(front_zone wander front_zone_daring wander_daring orient leave_trap follow)
+# ---- goto: the goto teacher on every training world made for goto (issue 10) -------------
+# The hierarchy delegates to basic TRPs: the hand-written ones of examples/nav, copied to
+# basic/ (until learned basic TRPs replace them). Its bias is the `learn goto` block of
+# examples/learned/goto.trp itself: learning rewrites the TRP's rules and its `grammar`
+# block and keeps the rest, so the file is its own input.
+section_goto() {
+    mkdir -p "$OUT/basic"
+    for trp in orient wander leave_trap; do
+        cp "examples/nav/$trp.trp" "$OUT/basic/$trp.trp"
+    done
+    for world in corridor_l rooms_doors cluttered traps people_hall; do
+        record goto "$world" 4 1
+    done
+    local src="examples/learned/goto.trp"
+    if [ "$OUT" != "$ROOT/examples/learned" ]; then
+        cp "$src" "$OUT/goto.trp"
+        src="$OUT/goto.trp"
+    fi
+    "$TRP" learn "$src" --target goto --examples "$WORK"/hl/goto-*.jsonl -o "$WORK/goto.trp"
+    mv "$WORK/goto.trp" "$OUT/goto.trp"
+    "$TRP" check "$OUT/goto.trp" >/dev/null
+}
+
+ALL=(front_zone wander front_zone_daring wander_daring orient leave_trap follow goto)
 SECTIONS=("${ALL[@]}")
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")
