@@ -2,7 +2,9 @@
 //! the teachers on the training worlds, label, abstract, learn, all seeded) run here with this
 //! build's `trp` write the committed files byte for byte. The front_zone and wander sections
 //! run (the concept learned from ground-truth labels, then wander over it); the daring ones
-//! are the same script with the other style and are left to the full regeneration.
+//! are the same script with the other style and are left to the full regeneration. Of the
+//! skills, leave_trap (the shortest demonstrations) runs; orient and follow are the same steps
+//! on other teachers and worlds.
 
 use crate::support::root;
 use std::process::Command;
@@ -71,4 +73,9 @@ fn an_unknown_section_is_refused_by_name() {
         .expect("run bash");
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("no section `nosuch`"));
+}
+
+#[test]
+fn regenerating_leave_trap_gives_the_committed_bytes() {
+    regenerate_and_compare(&["leave_trap"], &["leave_trap.trp"]);
 }
