@@ -69,7 +69,7 @@ section_follow() {
 # block and keeps the rest, so the file is its own input.
 section_goto() {
     mkdir -p "$OUT/basic"
-    for trp in orient wander leave_trap; do
+    for trp in orient wander; do
         cp "examples/nav/$trp.trp" "$OUT/basic/$trp.trp"
     done
     for world in corridor_l rooms_doors cluttered traps people_hall; do
