@@ -223,7 +223,9 @@ pub(crate) fn learn(
         }
     }
     if !replaced {
-        return Err(input(format!("{file}: `{target}` is not a TRP of this file")));
+        return Err(input(format!(
+            "{file}: `{target}` is not a TRP of this file"
+        )));
     }
     // The grammar replaces one of the same name, or goes last.
     let mut grammar_item = Some(block.item);

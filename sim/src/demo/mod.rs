@@ -16,8 +16,11 @@ mod wander;
 pub use follow::Follow;
 pub use goto::Goto;
 pub use leave_trap::LeaveTrap;
-pub use orient::{in_safe_zone, Orient};
-pub use wander::{Wander, WanderStyle};
+pub use orient::Orient;
+pub use wander::{
+    front_zone_truth, turn, FrontZone, Wander, WanderStyle, CLEARLY_NEARER, OBSTACLE,
+    OBSTACLE_FREE,
+};
 
 use crate::rng::gaussian;
 use crate::robot::RADIUS;
@@ -99,6 +102,17 @@ impl Human {
             queue: VecDeque::new(),
             delay,
             wobble: 0.05,
+        }
+    }
+
+    /// A person concentrating on a fine manoeuvre (squaring up in a dead end, keeping a
+    /// leader dead ahead): reacts within a tick. With the usual delay of up to 3 ticks a turn
+    /// on the spot overshoots by up to 0.18 rad, more than such a manoeuvre's tolerance, and
+    /// the person would swing to and fro for ever.
+    pub fn attentive(rng: ChaCha8Rng) -> Human {
+        Human {
+            delay: 1,
+            ..Human::new(rng)
         }
     }
 
