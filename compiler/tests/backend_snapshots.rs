@@ -42,3 +42,23 @@ fn generated_rust_for_the_example_programs() {
         insta::assert_snapshot!(format!("backend_{}", name.trim_end_matches(".trp")), shown);
     }
 }
+
+/// The hierarchy of each example as SVG (`trp compile --emit svg`), source above drawing.
+#[test]
+fn svg_of_the_example_hierarchies() {
+    use trp_compiler::backend::graph::Hierarchy;
+    for (name, top) in [
+        ("goto.trp", "goto"),
+        ("wander.trp", "wander"),
+        ("leave_trap.trp", "leave_trap"),
+    ] {
+        let path = examples().join(name);
+        let c = compile_files(std::slice::from_ref(&path));
+        let program = c.program.expect("program");
+        let root = program.trp_by_name(top).expect("top TRP");
+        let svg = Hierarchy::of(&program, &[root]).svg();
+        let text = std::fs::read_to_string(&path).expect("source");
+        let shown = format!("{text}\n// ---- svg ----\n\n{svg}");
+        insta::assert_snapshot!(format!("svg_{}", name.trim_end_matches(".trp")), shown);
+    }
+}

@@ -82,27 +82,8 @@ pub fn label(v: f64, w: f64, options: &AbstractOptions) -> Action {
 /// sonar the laser is used where it covers that sector (360-degree scans), else false.
 /// Distances are from the robot's centre.
 pub fn rear_obstacle(scan: &Scan, sonar: Option<&[f64]>, options: &AbstractOptions) -> bool {
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-    let behind = |bearing: f64| PI - crate::carmen::wrap_angle(bearing).abs() < FRAC_PI_4 - 1e-9;
-    let near = |r: f64| r.is_finite() && r > 0.0 && r < options.rear_distance;
-    match sonar {
-        Some(ring) if !ring.is_empty() => {
-            let n = ring.len();
-            ring.iter().enumerate().any(|(i, &r)| {
-                let bearing = if n > 1 {
-                    FRAC_PI_2 + PI * i as f64 / (n - 1) as f64
-                } else {
-                    PI
-                };
-                behind(bearing) && near(r)
-            })
-        }
-        _ => (0..scan.ranges.len()).any(|i| {
-            scan.is_valid(i)
-                && behind(scan.angle(i))
-                && scan.ranges.get(i).is_some_and(|&r| near(r))
-        }),
-    }
+    // One definition, in the runtime, shared with the standalone controller (`trp build`).
+    trp_runtime::tracker::rear_obstacle(scan, sonar, options.rear_distance)
 }
 
 /// Most records held back for the window, and most kept behind for it: far more than any real

@@ -17,17 +17,26 @@ pub const GOAL_TOLERANCE: f64 = 0.5;
 /// The nearest landmark and its distance and bearing; `None` when there is no landmark with a
 /// comparable (non-NaN) distance. Ties go to the first in the state's order.
 pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
-    let mut best: Option<&Landmark> = None;
-    for lm in &state.landmarks {
-        if lm.dist.is_nan() {
-            continue;
-        }
-        match best {
-            Some(b) if b.dist <= lm.dist => {}
-            _ => best = Some(lm),
+    // Two passes, for speed (this runs on every tick of most programs): the least distance,
+    // kept in four independent running minima so no branch depends on the data (a NaN never
+    // compares less, so it is skipped); then the first landmark at that distance, which is
+    // the first of the nearest (-0 and 0 are equal, as they are to `<=`). A lone infinite
+    // distance is found by the second pass too; with no comparable distance it finds none.
+    let lms = &state.landmarks;
+    let mut least = [f64::INFINITY; 4];
+    let mut quads = lms.chunks_exact(4);
+    for q in quads.by_ref() {
+        for (m, lm) in least.iter_mut().zip(q) {
+            *m = if lm.dist < *m { lm.dist } else { *m };
         }
     }
-    best.map(|lm| (*lm, lm.dist, lm.angle))
+    for (m, lm) in least.iter_mut().zip(quads.remainder()) {
+        *m = if lm.dist < *m { lm.dist } else { *m };
+    }
+    let [a, b, c, d] = least;
+    let least = a.min(b).min(c.min(d));
+    let lm = lms.iter().find(|lm| lm.dist == least)?;
+    Some((*lm, lm.dist, lm.angle))
 }
 
 /// The nearest landmark seen to move ([`LandmarkKind::Moving`], marked by
@@ -97,7 +106,27 @@ pub fn in_goal(state: &State) -> bool {
 
 /// The goal is within `tolerance` metres of the robot (false without a goal or with a NaN).
 pub fn in_goal_within(state: &State, tolerance: f64) -> bool {
-    goal_dist(state).is_some_and(|d| d <= tolerance)
+    let Some(goal) = state.goal else {
+        return false;
+    };
+    let (dx, dy) = (goal.x - state.robot.x, goal.y - state.robot.y);
+    // The answer is `hypot(dx, dy) <= tolerance`; hypot is slow (it guards against overflow
+    // and rounds carefully). The squared distance is within a few ulps of the true square, so
+    // away from the boundary (a relative margin of 1e-9, far above those errors and hypot's)
+    // it gives the same answer at a fraction of the cost; at the boundary, for NaN or infinite
+    // coordinates (the comparisons are false) and for a tolerance whose square is not a normal
+    // number, hypot decides.
+    if tolerance > 1e-150 && tolerance < 1e150 {
+        let squared = dx * dx + dy * dy;
+        let limit = tolerance * tolerance;
+        if squared < limit * (1.0 - 1e-9) {
+            return true;
+        }
+        if squared > limit * (1.0 + 1e-9) {
+            return false;
+        }
+    }
+    math::hypot(dx, dy) <= tolerance
 }
 
 /// An obstacle is close behind the robot (the rear sonar ring).
@@ -561,6 +590,67 @@ mod tests {
         assert!(in_goal_within(&far, 1.0));
         assert!(!in_goal_within(&far, f64::NAN));
         assert!(!in_goal(&state(vec![], None)));
+    }
+
+    proptest::proptest! {
+        /// The two-pass search finds the landmark the plain first-minimum loop finds.
+        #[test]
+        fn closest_obst_is_the_first_nearest(
+            dists in proptest::collection::vec(
+                proptest::prop_oneof![
+                    proptest::num::f64::ANY,
+                    proptest::sample::select(vec![0.0, -0.0, 0.5, f64::INFINITY, f64::NAN]),
+                ],
+                0..12,
+            ),
+        ) {
+            let s = state(
+                dists.iter().enumerate().map(|(i, &d)| lm(d, i as f64, LandmarkKind::Wall)).collect(),
+                None,
+            );
+            let mut best: Option<&Landmark> = None;
+            for l in &s.landmarks {
+                if l.dist.is_nan() {
+                    continue;
+                }
+                match best {
+                    Some(b) if b.dist <= l.dist => {}
+                    _ => best = Some(l),
+                }
+            }
+            // The bearing is the index: the same landmark, not just the same distance.
+            proptest::prop_assert_eq!(
+                closest_obst(&s).map(|(l, _, a)| (l.angle, a)),
+                best.map(|l| (l.angle, l.angle))
+            );
+        }
+
+        /// The squared-distance shortcut answers as `hypot(dx, dy) <= tolerance` does,
+        /// on the boundary and off it, with huge, tiny and non-finite numbers.
+        #[test]
+        fn in_goal_within_is_the_hypot_test(
+            x in proptest::num::f64::ANY,
+            y in proptest::num::f64::ANY,
+            near in -1.0e-6f64..1.0e-6,
+            angle in 0.0f64..6.3,
+            tolerance in proptest::prop_oneof![
+                proptest::num::f64::ANY,
+                proptest::strategy::Just(0.5),
+                1e-160f64..1e160,
+            ],
+        ) {
+            let hypot = |s: &State| {
+                let g = s.goal.unwrap();
+                math::hypot(g.x - s.robot.x, g.y - s.robot.y) <= tolerance
+            };
+            let anywhere = state(vec![], Some(Point { x, y }));
+            proptest::prop_assert_eq!(in_goal_within(&anywhere, tolerance), hypot(&anywhere));
+            // Within a millionth (relative) of the boundary, from the robot at (1, 1).
+            let r = tolerance.abs() * (1.0 + near);
+            let (x, y) = (1.0 + r * angle.cos(), 1.0 + r * angle.sin());
+            let edge = state(vec![], Some(Point { x, y }));
+            proptest::prop_assert_eq!(in_goal_within(&edge, tolerance), hypot(&edge));
+        }
     }
 
     #[test]

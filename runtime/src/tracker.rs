@@ -36,6 +36,46 @@ use crate::{Landmark, LandmarkKind, Pose, Scan};
 use nalgebra::Vector2;
 use std::collections::VecDeque;
 
+/// Whether an obstacle is close behind the robot: nearer than `rear_distance` metres to its
+/// centre, in the sector less than 45 degrees from straight back.
+///
+/// A sonar ring covers the back half of the robot, as the simulator's does: transducer `i` of
+/// `n` faces `pi/2 + pi * i / (n - 1)` (from the left side round the back to the right side; a
+/// single one faces straight back). Without sonar the laser is used where it covers that
+/// sector (360-degree scans), else the answer is false. Shared by the abstraction of recorded
+/// traces and the standalone controller (`trp build`), so both see the same `rear`.
+pub fn rear_obstacle(scan: &Scan, sonar: Option<&[f64]>, rear_distance: f64) -> bool {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let wrap = |a: f64| {
+        let w = a.rem_euclid(2.0 * PI);
+        if w > PI {
+            w - 2.0 * PI
+        } else {
+            w
+        }
+    };
+    let behind = |bearing: f64| PI - wrap(bearing).abs() < FRAC_PI_4 - 1e-9;
+    let near = |r: f64| r.is_finite() && r > 0.0 && r < rear_distance;
+    match sonar {
+        Some(ring) if !ring.is_empty() => {
+            let n = ring.len();
+            ring.iter().enumerate().any(|(i, &r)| {
+                let bearing = if n > 1 {
+                    FRAC_PI_2 + PI * i as f64 / (n - 1) as f64
+                } else {
+                    PI
+                };
+                behind(bearing) && near(r)
+            })
+        }
+        _ => (0..scan.ranges.len()).any(|i| {
+            scan.is_valid(i)
+                && behind(scan.angle(i))
+                && scan.ranges.get(i).is_some_and(|&r| near(r))
+        }),
+    }
+}
+
 /// Parameters of the moving-landmark test. [`Default`] gives the documented values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackerParams {

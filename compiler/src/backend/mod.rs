@@ -5,11 +5,13 @@
 //! buffer, the interpreter's step budget, no heap, no `unsafe` (see [`rust`](self::rust) for
 //! the translation scheme). The text is parsed back with `syn` (so a bug here is an error, not
 //! broken output) and laid out by `prettyplease`. [`graph`] is the hierarchy as data for
-//! drawing (`trp compile --emit dot|svg`). Pure: no I/O.
+//! drawing: `dot()` for Graphviz and `svg()` (laid out here, `svg.rs`) for
+//! `trp compile --emit dot|svg`. Pure: no I/O.
 
 pub mod graph;
 pub mod names;
 mod rust;
+mod svg;
 
 use crate::ir::Program;
 use sha2::{Digest, Sha256};

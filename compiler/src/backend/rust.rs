@@ -241,6 +241,31 @@ fn kind_path(k: LandmarkKind) -> String {
     format!("{RT}::LandmarkKind::{v}")
 }
 
+/// Some value of type `ty`, constant, for a memo slot's place before it is computed.
+fn default_expr(p: &Program, ty: RegType) -> Result<String, BackendError> {
+    let zero = f64_lit(0.0);
+    Ok(match ty {
+        RegType::State => return Err(bad("a shared subterm of type State")),
+        RegType::Landmark => format!(
+            "{RT}::Landmark {{ dist: {zero}, angle: {zero}, attr: {zero}, kind: {} }}",
+            kind_path(LandmarkKind::Left)
+        ),
+        RegType::Pose => format!("{RT}::Pose {{ x: {zero}, y: {zero}, theta: {zero} }}"),
+        RegType::Point => format!("{RT}::Point {{ x: {zero}, y: {zero} }}"),
+        RegType::Meters | RegType::Radians | RegType::Real => zero,
+        RegType::Bool => "false".into(),
+        RegType::Action => action_path(Action::Stop),
+        RegType::LandmarkKind => kind_path(LandmarkKind::Left),
+        RegType::Enum(e) => {
+            let i = e.0 as usize;
+            if p.enums.get(i).is_none_or(|e| e.variants.is_empty()) {
+                return Err(bad("a shared subterm of an enum without variants"));
+            }
+            format!("{}::{}", enum_name(p, i), variant_name(p, i, 0))
+        }
+    })
+}
+
 /// A constant as a Rust expression (`None` for the state, which is `s`).
 fn const_expr(p: &Program, v: &Value) -> String {
     match v {
@@ -283,6 +308,20 @@ fn source_line(s: &Source) -> String {
     format!("`{}` ({}:{})", s.text, s.file, s.line)
 }
 
+/// A definition's documentation lines: its header, then each rule (or clause) numbered as in
+/// the chain of fired rules, with where it is written.
+fn def_docs<'a>(
+    header: &Source,
+    what: &str,
+    parts: impl Iterator<Item = &'a Source>,
+) -> Vec<String> {
+    let mut docs = vec![source_line(header)];
+    for (k, part) in parts.enumerate() {
+        docs.push(format!("{what} {k}: {}", source_line(part)));
+    }
+    docs
+}
+
 /// A tuple type or pattern of `items` (`T` for one, `(A, B)` for more).
 fn tuple(items: &[String]) -> String {
     match items {
@@ -313,6 +352,32 @@ impl Gen<'_> {
              pub const TRP_NAMES: [&str; {n}] = [{}];",
             names.join(", ")
         );
+        let rules: Vec<String> = p
+            .trps
+            .iter()
+            .map(|t| {
+                let each: Vec<String> = t
+                    .rules
+                    .iter()
+                    .map(|r| {
+                        format!(
+                            "({}, {}, {})",
+                            str_lit(&r.source.text),
+                            str_lit(&r.source.file),
+                            r.source.line
+                        )
+                    })
+                    .collect();
+                format!("&[{}]", each.join(", "))
+            })
+            .collect();
+        let _ = writeln!(
+            o,
+            "/// Per TRP (as in [`TRP_NAMES`]), per rule (as in [`{RT}::Firing::rule`]): its source\n\
+             /// text, file and line, to explain a decision.\n\
+             pub const RULES: [&[(&str, &str, u32)]; {n}] = [{}];",
+            rules.join(", ")
+        );
         let _ = writeln!(
             o,
             "/// The longest chain of fired rules a tick records (from the program's delegation depth).\n\
@@ -322,7 +387,7 @@ impl Gen<'_> {
         );
         o.push_str(RUNTIME_ITEMS.replace("$RT", RT).as_str());
         if self.reach.memos.iter().any(|&m| m) {
-            o.push_str(SLOT_ITEM);
+            o.push_str(SLOT_ITEMS);
         }
         // User enums.
         for (i, e) in p.enums.iter().enumerate() {
@@ -350,8 +415,9 @@ impl Gen<'_> {
                 continue;
             }
             let tys = self.memo_types(i)?;
-            let _ = writeln!(o, "    m{i}: Slot<{}>,", tuple_or_unit(&tys));
-            let _ = write!(init, " m{i}: Slot::Unset,");
+            let defaults = self.memo_defaults(i)?;
+            let _ = writeln!(o, "    s{i}: u8,\n    m{i}: {},", tuple_or_unit(&tys));
+            let _ = write!(init, " s{i}: UNSET, m{i}: {},", tuple_or_unit(&defaults));
         }
         o.push_str("}\n");
         let _ = writeln!(
@@ -416,6 +482,20 @@ impl Gen<'_> {
             .collect()
     }
 
+    /// A value of each output type of memo slot `slot`, for its place in `Cx` before it is
+    /// computed (never read then: its state byte says so).
+    fn memo_defaults(&self, slot: usize) -> Result<Vec<String>, BackendError> {
+        let p = self.p;
+        let op = Op::Memo {
+            slot: crate::ir::MemoId(slot as u32),
+            outputs: Vec::new(),
+        };
+        let types = p
+            .op_types(&op)
+            .ok_or_else(|| bad(format!("memo slot {slot} names something missing")))?;
+        types.writes.iter().map(|t| default_expr(p, *t)).collect()
+    }
+
     fn memo_fns(&mut self) -> Result<(), BackendError> {
         let p = self.p;
         for (i, slot) in p.memo_slots.iter().enumerate() {
@@ -455,18 +535,22 @@ impl Gen<'_> {
                     format!("{}(cx, s, None{args})?", trp_fn(p, trp.0 as usize))
                 }
             };
+            // The ready case is a byte test inlined at each use; the rest is out of line.
             let _ = writeln!(
                 self.out,
                 "/// Shared subterm {i}, computed at most once per tick.\n\
+                 #[inline(always)]\n\
                  fn memo{i}(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
-                 match cx.m{i} {{\n\
-                 Slot::Ready(v) => return Ok(Some(v)),\n\
-                 Slot::Failed => return Ok(None),\n\
-                 Slot::Busy => return Err(Fault::MemoCycle),\n\
-                 Slot::Unset => {{}}\n}}\n\
-                 cx.m{i} = Slot::Busy;\n\
+                 if cx.s{i} == READY {{ Ok(Some(cx.m{i})) }} else {{ memo{i}_compute(cx, s) }}\n}}\n\
+                 /// Shared subterm {i} when not computed yet (or failed, or being computed).\n\
+                 fn memo{i}_compute(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
+                 match cx.s{i} {{\n\
+                 FAILED => return Ok(None),\n\
+                 BUSY => return Err(Fault::MemoCycle),\n\
+                 _ => {{}}\n}}\n\
+                 cx.s{i} = BUSY;\n\
                  let v = {compute};\n\
-                 cx.m{i} = match v {{ Some(v) => Slot::Ready(v), None => Slot::Failed }};\n\
+                 match v {{ Some(v) => {{ cx.m{i} = v; cx.s{i} = READY; }} None => cx.s{i} = FAILED }}\n\
                  Ok(v)\n}}"
             );
         }
@@ -524,13 +608,7 @@ impl Gen<'_> {
                 } else {
                     "mut chain"
                 };
-                let mut docs = vec![format!(
-                    "`{}` ({}:{})",
-                    t.source.text, t.source.file, t.source.line
-                )];
-                for (k, r) in t.rules.iter().enumerate() {
-                    docs.push(format!("rule {k}: {}", source_line(&r.source)));
-                }
+                let docs = def_docs(&t.source, "rule", t.rules.iter().map(|r| &r.source));
                 let _ = writeln!(
                     self.out,
                     "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
@@ -575,13 +653,7 @@ impl Gen<'_> {
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
-                let mut docs = vec![format!(
-                    "`{}` ({}:{})",
-                    c.source.text, c.source.file, c.source.line
-                )];
-                for (k, r) in c.rules.iter().enumerate() {
-                    docs.push(format!("rule {k}: {}", source_line(&r.source)));
-                }
+                let docs = def_docs(&c.source, "rule", c.rules.iter().map(|r| &r.source));
                 let _ = writeln!(
                     self.out,
                     "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
@@ -628,13 +700,7 @@ impl Gen<'_> {
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
                 let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
-                let mut docs = vec![format!(
-                    "`{}` ({}:{})",
-                    d.source.text, d.source.file, d.source.line
-                )];
-                for (c, cl) in d.clauses.iter().enumerate() {
-                    docs.push(format!("clause {c}: {}", source_line(&cl.source)));
-                }
+                let mut docs = def_docs(&d.source, "clause", d.clauses.iter().map(|c| &c.source));
                 docs.push("Calls `k` with each solution in turn until `k` accepts one.".into());
                 let mut k_params = vec!["&mut Cx".to_string()];
                 k_params.extend(outs);
@@ -653,16 +719,16 @@ impl Gen<'_> {
     }
 }
 
-/// The memo slot type, when the program has memo slots.
-const SLOT_ITEM: &str = r#"
-/// A shared subterm's value in this tick.
-#[derive(Clone, Copy)]
-enum Slot<T: Copy> {
-    Unset,
-    Busy,
-    Failed,
-    Ready(T),
-}
+/// The states of a memo slot, when the program has memo slots.
+const SLOT_ITEMS: &str = r#"
+/// A shared subterm not computed yet in this tick.
+const UNSET: u8 = 0;
+/// A shared subterm being computed (needing itself would be a cycle).
+const BUSY: u8 = 1;
+/// A shared subterm that has no value in this tick.
+const FAILED: u8 = 2;
+/// A shared subterm whose value is kept.
+const READY: u8 = 3;
 "#;
 
 /// The comparison helpers, each emitted when used (`!(a < b)` reads wrongly to clippy).

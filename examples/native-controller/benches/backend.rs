@@ -1,6 +1,8 @@
 //! The backend's benchmark: one tick of goto (wander and orient below it) on states with 30
 //! landmarks, compiled and interpreted in the same run; and the standalone controller's work
-//! per real FR079 scan (landmark extraction by the runtime + the compiled decision).
+//! per real FR079 scan: landmark extraction by the runtime + the compiled decision, and the
+//! whole of a `trp build` controller's loop (parse the CARMEN line, extract, decide, write the
+//! JSON line).
 //!
 //! `cargo bench -p native-controller --bench backend`
 
@@ -36,6 +38,15 @@ fn states() -> Vec<State> {
         .collect()
 }
 
+/// The next state's index (a compare, not a division: the harness should cost little).
+fn next(i: usize, n: usize) -> usize {
+    if i + 1 >= n {
+        0
+    } else {
+        i + 1
+    }
+}
+
 fn interpreter() -> Interpreter {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../nav/goto.trp");
     let c = trp_compiler::compile_files(&[path]);
@@ -52,7 +63,7 @@ fn goto_tick(c: &mut Criterion) {
     let mut i = 0usize;
     group.bench_function("compiled", |b| {
         b.iter(|| {
-            i = (i + 1) % states.len();
+            i = next(i, states.len());
             native.tick_into(black_box(&states[i]), &mut out);
             black_box(out.action)
         })
@@ -61,7 +72,7 @@ fn goto_tick(c: &mut Criterion) {
     let mut out = interp.new_decision();
     group.bench_function("interpreted", |b| {
         b.iter(|| {
-            i = (i + 1) % states.len();
+            i = next(i, states.len());
             interp.tick_into(black_box(&states[i]), &mut out);
             black_box(out.action)
         })
@@ -110,5 +121,60 @@ fn per_scan(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, goto_tick, per_scan);
+/// The standalone controller's loop (`trp_standalone::run`, what `trp build` links) over
+/// FR079's lines: parse, extract, decide, write the JSON line; per scan.
+fn standalone_per_scan(c: &mut Criterion) {
+    use std::io::Read;
+    let dir = std::env::var_os("TRP_REAL_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    let path = dir.join("logs/freiburg-079-corrected.log.gz");
+    let Ok(mut file) = trp_learn::input::open(&path, None) else {
+        eprintln!("skipping standalone_per_scan: {} missing", path.display());
+        return;
+    };
+    let mut text = String::new();
+    file.read_to_string(&mut text).expect("FR079");
+    // 200 scans and the lines between them.
+    let mut chunk = String::new();
+    let mut scans = 0u64;
+    for line in text.lines() {
+        if line.starts_with("FLASER") {
+            if scans == 200 {
+                break;
+            }
+            scans += 1;
+        }
+        chunk.push_str(line);
+        chunk.push('\n');
+    }
+    let program = trp_standalone::Program {
+        trp_names: &goto::TRP_NAMES,
+        rules: &goto::RULES,
+    };
+    let options = trp_standalone::Options {
+        explain: true,
+        goal: Some(Point { x: 5.0, y: 0.0 }),
+    };
+    let mut group = c.benchmark_group("fr079_standalone");
+    group.throughput(criterion::Throughput::Elements(scans));
+    group.bench_function("line_to_json_200_scans", |b| {
+        b.iter(|| {
+            let mut native = goto::Native::new("goto").expect("goto");
+            let summary = trp_standalone::run(
+                &mut native,
+                &program,
+                &options,
+                &mut chunk.as_bytes(),
+                &mut std::io::sink(),
+                &mut std::io::sink(),
+            )
+            .expect("run");
+            assert_eq!(summary.decided, scans);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, goto_tick, per_scan, standalone_per_scan);
 criterion_main!(benches);

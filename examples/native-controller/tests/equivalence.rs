@@ -265,85 +265,86 @@ pub fn fr079_states(limit: usize) -> Option<Vec<State>> {
     Some(states)
 }
 
-/// The long run of the issue: 1,000,000 random states through goto, orient and wander and every
-/// random program. `cargo test --release -p native-controller --test equivalence -- --ignored`.
+/// The long run of the issue, in release: `cargo test --release -p native-controller --test
+/// equivalence -- --ignored a_million`. 1,000,000 states drawn by the proptest strategy of the
+/// tests above (NaN, infinities, empty and crowded states) through goto, orient and wander;
+/// the recorded traces (the demo's, and three simulated goto episodes) and every FR079 scan
+/// through all ten example TRPs; 10,000 of the states through every random program. Each
+/// comparison is the action, the chain of fired rules, `no_rule` and giving up.
 #[test]
-#[ignore = "long: 10^6 states; run in release with --ignored"]
+#[ignore = "long: over 10^6 states, minutes even in release; run with --release --ignored"]
 fn a_million_states_agree() {
-    use rand::{Rng, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let mut states = Vec::with_capacity(1000);
-    let mut total = 0usize;
-    let mut interps: Vec<_> = ["goto", "orient", "wander"]
-        .iter()
-        .map(|t| {
-            (
-                interpreter_for_file("examples/nav/goto.trp", t),
-                compiled("examples/nav/goto.trp", t),
-            )
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let strategy = state();
+    let mut sample = Vec::new();
+    let mut drawn = 0usize;
+    let goto_trps = ["goto", "orient", "wander"];
+    while drawn < 1_000_000 {
+        let batch: Vec<State> = (0..10_000)
+            .map(|_| strategy.new_tree(&mut runner).expect("a state").current())
+            .collect();
+        for trp in goto_trps {
+            check_example("examples/nav/goto.trp", trp, &batch).unwrap();
+        }
+        if sample.is_empty() {
+            sample = batch.clone();
+        }
+        drawn += batch.len();
+    }
+    // Recorded traces: the demo's, and the states of three simulated goto episodes.
+    let mut recorded: Vec<State> = std::fs::read_to_string(repo().join("cli/src/demo/trace.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<trp_runtime::trace::TraceRecord>(l)
+                .unwrap()
+                .state
         })
         .collect();
-    let mut a = Decision::with_chain_capacity(4);
-    let mut b = Decision::with_chain_capacity(4);
-    while total < 1_000_000 {
-        states.clear();
-        for _ in 0..1000 {
-            let n = rng.gen_range(0..40);
-            let pick = |rng: &mut rand_chacha::ChaCha8Rng| -> f64 {
-                match rng.gen_range(0..20) {
-                    0 => f64::NAN,
-                    1 => 0.49,
-                    _ => rng.gen_range(-4.0..8.0),
-                }
-            };
-            let landmarks = (0..n)
-                .map(|_| Landmark {
-                    dist: pick(&mut rng).abs(),
-                    angle: pick(&mut rng) * 0.8,
-                    attr: pick(&mut rng),
-                    kind: LandmarkKind::ALL[rng.gen_range(0..6)],
-                })
-                .collect();
-            states.push(State {
-                robot: Pose {
-                    x: pick(&mut rng),
-                    y: pick(&mut rng),
-                    theta: pick(&mut rng),
-                },
-                rear: rng.gen_bool(0.2),
-                goal: rng.gen_bool(0.8).then(|| Point {
-                    x: pick(&mut rng),
-                    y: pick(&mut rng),
-                }),
-                landmarks,
-            });
-        }
-        for s in &states {
-            for (interp, native) in interps.iter_mut() {
-                interp.tick_into(s, &mut a);
-                (native.tick)(s, &mut b);
-                assert_eq!(a, b, "{s:?}");
-            }
-        }
-        total += states.len();
+    for seed in 1..=3 {
+        let mut interp = interpreter_for_file("examples/nav/goto.trp", "goto");
+        let episode = native_controller::Episode {
+            world: &repo().join("examples/worlds/office.yaml"),
+            seed,
+            task: trp_sim::Skill::Goto,
+            ticks: Some(1000),
+        };
+        let (_, records) = native_controller::run(&episode, &mut interp).unwrap();
+        let mut abstractor = trp_learn::abstraction::Abstractor::new(Default::default());
+        recorded.extend(records.iter().map(|r| abstractor.state_of(r)));
     }
-    if let Some(real) = fr079_states(usize::MAX) {
+    for (file, trp) in EXAMPLES {
+        check_example(file, trp, &recorded).unwrap();
+    }
+    let real = fr079_states(usize::MAX);
+    if let Some(real) = &real {
         assert!(real.len() > 4000, "{} scans", real.len());
         for (file, trp) in EXAMPLES {
-            check_example(file, trp, &real).unwrap();
+            check_example(file, trp, real).unwrap();
         }
-        total += real.len();
     }
+    let mut a = Decision::with_chain_capacity(4);
+    let mut b = Decision::with_chain_capacity(4);
     for (i, (text, make)) in random::PROGRAMS.iter().enumerate() {
         let mut interp = interpreter_for_source(text, "top");
         let mut native = make().expect("top");
-        for s in &states {
-            interp.tick_into(s, &mut a);
-            native.tick_into(s, &mut b);
-            assert_eq!(a, b, "program {i}");
+        for s in &sample {
+            let r = same_tick(&mut interp, native.as_mut(), &|_| false, &mut a, &mut b, s);
+            assert!(r.is_ok(), "program {i}:\n{text}\n{}", r.unwrap_err());
         }
     }
-    eprintln!("{total} states agree on goto, orient and wander");
+    let real = real.map_or(0, |r| r.len());
+    eprintln!(
+        "agree: {drawn} proptest states x 3 TRPs; {} recorded states and {real} FR079 scans x {} \
+         TRPs; {} states x {} random programs; {} states in all",
+        recorded.len(),
+        EXAMPLES.len(),
+        sample.len(),
+        random::PROGRAMS.len(),
+        drawn + recorded.len() + real + sample.len() * random::PROGRAMS.len()
+    );
 }
 
 /// `cargo run -p native-controller` gives the same episode as `trp sim` with the interpreter:
