@@ -1,6 +1,7 @@
 //! End-to-end tests of the `trp` binary and the pipeline, one test binary for the whole
 //! repository (see cli/Cargo.toml). Each module owns one area.
 
+mod build;
 mod cli;
 mod demo;
 mod diagnostics;

@@ -53,6 +53,8 @@ enum Command {
     Lsp(cmd::lsp::Args),
     /// Compile a program to a Rust controller, its IR, or a drawing of its hierarchy.
     Compile(cmd::compile::Args),
+    /// Build a standalone native controller: scans on stdin, one JSON decision per scan out.
+    Build(cmd::build::Args),
     /// Explain a diagnostic code, e.g. `trp explain E0101`.
     Explain(cmd::explain::Args),
     /// Tick a TRP over states and print each decision and the rules that fired.
@@ -93,6 +95,7 @@ fn main() -> ExitCode {
         Command::Explain(args) => cmd::explain::run(args),
         Command::Tick(args) => cmd::tick::run(args),
         Command::Compile(args) => cmd::compile::run(args),
+        Command::Build(args) => cmd::build::run(args),
         Command::Abstract(args) => cmd::abstract_::run(args),
         Command::Info(args) => cmd::info::run(args),
         Command::Render(args) => cmd::render::run(args),

@@ -1,9 +1,10 @@
-//! `trp compile PROGRAM --emit rust|ir|dot [-o OUT]`: the program through the back end.
+//! `trp compile PROGRAM --emit rust|ir|dot|svg [-o OUT]`: the program through the back end.
 //!
 //! `rust` is the generated controller module (as `trp_compiler::Build` writes it for
-//! `include!`), `ir` the decision IR listing with register types, `dot` the TRP hierarchy as
-//! Graphviz text in the manner of the paper's Fig. 1 (`dot -Tsvg` draws it). Diagnostics go
-//! to stderr; a program with errors exits 1 and writes nothing.
+//! `include!`), `ir` the decision IR listing with register types, `dot` and `svg` the TRP
+//! hierarchy in the manner of the paper's Fig. 1: `dot` as Graphviz text, `svg` drawn by trp
+//! itself (no Graphviz needed). Diagnostics go to stderr; a program with errors exits 1 and
+//! writes nothing.
 
 use crate::output::Output;
 use std::io::{IsTerminal, Write};
@@ -20,6 +21,8 @@ pub enum Emit {
     Ir,
     /// The TRP hierarchy as Graphviz dot.
     Dot,
+    /// The TRP hierarchy drawn as SVG (as the paper's Fig. 1).
+    Svg,
 }
 
 #[derive(clap::Args)]
@@ -30,7 +33,7 @@ pub struct Args {
     /// What to write.
     #[arg(long, value_enum)]
     pub emit: Emit,
-    /// For --emit dot: draw only the hierarchy below this TRP (default: every TRP).
+    /// For --emit dot and svg: draw only the hierarchy below this TRP (default: every TRP).
     #[arg(long, value_name = "NAME")]
     pub trp: Option<String>,
     /// Where to write (`-` for standard output).
@@ -59,12 +62,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 .map_err(|e| anyhow::anyhow!("{}: {e}", args.program.display()))?
         }
         Emit::Ir => format!("{program:#}"),
-        Emit::Dot => {
+        Emit::Dot | Emit::Svg => {
             let roots = match &args.trp {
                 Some(name) => vec![super::program::find_trp(&program, &args.program, name)?],
                 None => Vec::new(),
             };
-            Hierarchy::of(&program, &roots).dot()
+            let hierarchy = Hierarchy::of(&program, &roots);
+            if args.emit == Emit::Dot {
+                hierarchy.dot()
+            } else {
+                hierarchy.svg()
+            }
         }
     };
     let mut out = Output::create(&args.output)?;

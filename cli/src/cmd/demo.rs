@@ -8,6 +8,9 @@
 //!    its raw trace into high-level states (landmarks, action labels), and measure how often
 //!    the hand-written `goto` would have done what the teacher did.
 //! 4. Run the `wander` program closed-loop in a test world the teacher never saw.
+//! 5. Tick the goto hierarchy compiled to Rust (by this crate's build script, see
+//!    [`compiled`]) beside the interpreter: the same decisions, and the time of a tick of each
+//!    (on stderr, as it differs from run to run; stdout stays byte-identical).
 //!
 //! With `--out DIR` the demonstration's raw and high-level traces and SVG pictures of both
 //! episodes are written there.
@@ -121,8 +124,97 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     demonstrate(&mut out, &program, &args)?;
     writeln!(out, "\n== 4. run wander in a world it has never seen")?;
     run_program(&mut out, &program, &args)?;
+    writeln!(out, "\n== 5. goto compiled to Rust, beside the interpreter")?;
+    compiled::step(&mut out, &program, &records)?;
     out.flush()?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Step 5 (issue 11): the goto hierarchy as native code. Compiling a crate inside the demo
+/// would take a minute, so the code is generated when `trp` itself is built: `build.rs` runs
+/// `trp_compiler::Build` on examples/nav/goto.trp, the file embedded above, and the module is
+/// included here; what is timed is exactly what `trp build` and a build script produce.
+mod compiled {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    #[allow(dead_code)] // the generated module offers more than the demo uses
+    mod goto {
+        include!(concat!(env!("OUT_DIR"), "/goto.rs"));
+    }
+
+    /// Mean time of one tick over `states`, the median of five runs of about 40 ms each.
+    fn time_tick(controller: &mut dyn Controller, states: &[&trp_runtime::State]) -> f64 {
+        let mut decision = controller.new_decision();
+        let mut runs = Vec::new();
+        for _ in 0..5 {
+            let (start, mut ticks) = (Instant::now(), 0u64);
+            while start.elapsed() < Duration::from_millis(40) {
+                for s in states {
+                    controller.tick_into(std::hint::black_box(s), &mut decision);
+                    std::hint::black_box(decision.action);
+                }
+                ticks += states.len() as u64;
+            }
+            runs.push(start.elapsed().as_nanos() as f64 / ticks.max(1) as f64);
+        }
+        runs.sort_by(f64::total_cmp);
+        runs[runs.len() / 2]
+    }
+
+    pub fn step(
+        out: &mut impl Write,
+        program: &Arc<Program>,
+        records: &[TraceRecord],
+    ) -> anyhow::Result<()> {
+        let top = program
+            .trp_by_name("goto")
+            .context("the examples define no TRP `goto`")?;
+        let mut interp = Interpreter::new(Arc::clone(program), top)?;
+        let mut native =
+            goto::Native::new("goto").context("the compiled module has no TRP `goto`")?;
+        writeln!(
+            out,
+            "goto, wander and orient were compiled to Rust when trp was built (trp_compiler::Build, as `trp build` does)"
+        )?;
+        let states: Vec<&trp_runtime::State> = records.iter().map(|r| &r.state).collect();
+        let mut same = 0;
+        for s in &states {
+            let (a, b) = (interp.tick(s), native.tick(s));
+            // Firings name TRPs by index: compare them by name, the two programs number apart.
+            let names = |d: &trp_runtime::Decision, c: &dyn Controller| -> Vec<(String, u32)> {
+                d.chain
+                    .iter()
+                    .map(|f| (c.trp_name(f.trp).to_string(), f.rule))
+                    .collect()
+            };
+            if a.action == b.action
+                && a.no_rule == b.no_rule
+                && names(&a, &interp) == names(&b, &native)
+            {
+                same += 1;
+            }
+        }
+        writeln!(
+            out,
+            "compiled and interpreted goto decide alike (action and rules fired) on {same}/{} states of the embedded trace",
+            states.len()
+        )?;
+        if same != states.len() {
+            bail!("the compiled goto disagrees with the interpreter (a compiler bug)");
+        }
+        let interpreted = time_tick(&mut interp, &states);
+        let native_ns = time_tick(&mut native, &states);
+        writeln!(
+            out,
+            "the time of a tick is on stderr (it changes from run to run)"
+        )?;
+        eprintln!(
+            "tick of goto, mean over the trace's states (this run, this machine): interpreter {interpreted:.0} ns, compiled {native_ns:.0} ns, {:.1}x faster",
+            interpreted / native_ns.max(1e-9)
+        );
+        Ok(())
+    }
 }
 
 fn embedded_world((name, text): (&str, &str)) -> anyhow::Result<Arc<World>> {

@@ -1,6 +1,7 @@
 //! One module per subcommand; each has `Args` and `run(Args) -> anyhow::Result<ExitCode>`.
 
 pub mod abstract_;
+pub mod build;
 pub mod check;
 pub mod compile;
 pub mod demo;
