@@ -239,8 +239,8 @@ fn clause_key(clause: &[CLit]) -> String {
         .iter()
         .map(|l| match l {
             CLit::Call { inst, consts } => format!("c{inst}{consts:?}"),
-            // The cut is a function of the other literals, so var and side identify it.
-            CLit::Cmp { var, le, .. } => format!("k{var}{le}"),
+            // A threshold may be cut at several points (`Space::cuts`), so its value counts.
+            CLit::Cmp { var, le, c } => format!("k{var}{le}{:x}", c.to_bits()),
         })
         .collect();
     parts.sort();
@@ -518,23 +518,34 @@ impl Space<'_> {
             .unwrap_or_default()
     }
 
-    /// The best cut `var <= c` (`le`) or `var >= c` refining `parent_clause` (covering
-    /// `parent`), or `None` when no cut separates anything.
-    fn best_cut(
+    /// The cuts `var <= c` (`le`) or `var >= c` refining `parent_clause` (covering `parent`):
+    /// the best one first, then the widest cuts keeping [`KEEP_POSITIVES`] of the parent's
+    /// positives (those that differ from the best and from each other); empty when no cut
+    /// separates anything.
+    ///
+    /// The best cut alone is not enough for a rule with several thresholds: a literal that is
+    /// only half of an interval (`D <= 0.9 m` of "some landmark within 0.9 m and 0.45 rad of
+    /// straight ahead") scores badly on its own, so the best cut of the first threshold is a
+    /// narrow one and the interval is never reached. The wider cuts give the search those
+    /// halves to refine.
+    fn cuts(
         &self,
         parent: &FixedBitSet,
         parent_clause: &[CLit],
         var: u32,
         le: bool,
         pos: &FixedBitSet,
-    ) -> Option<Found> {
+    ) -> Vec<Found> {
         let comp = self.component_of(parent_clause, var);
         let vals = self.sorted_extremes(&comp, var, le);
         let total = parent.count_ones(..);
+        let positives = parent.intersection_count(pos);
         let len = parent_clause.len() + 1;
         let (mut p, mut n) = (0usize, 0usize);
         // (acceptable, score, coverage, index in `vals` of the last kept example)
         let mut best: Option<(bool, f64, usize, usize)> = None;
+        // Per share of KEEP_POSITIVES, the first cut keeping that share (an index in `vals`).
+        let mut wide: Vec<Option<usize>> = vec![None; KEEP_POSITIVES.len()];
         // The examples of `parent`, in the order the comparison keeps them.
         let mut it = vals
             .iter()
@@ -571,27 +582,45 @@ impl Space<'_> {
             if better {
                 best = Some((acc, score, p + n, last));
             }
-        }
-        let (_, _, _, last) = best?;
-        let inner = vals[last].1;
-        let outer = vals[last + 1..]
-            .iter()
-            .find(|(e, _)| parent.contains(*e as usize))
-            .map(|(_, x)| *x);
-        let c = match outer {
-            Some(outer) if le => simplest_at_least(inner, outer),
-            Some(outer) => -simplest_at_least(-inner, -outer),
-            None => inner,
-        };
-        let mut covered = FixedBitSet::with_capacity(self.facts.len());
-        for (e, _) in &vals[..=last] {
-            if parent.contains(*e as usize) {
-                covered.insert(*e as usize);
+            for (share, slot) in KEEP_POSITIVES.iter().zip(wide.iter_mut()) {
+                if slot.is_none() && p as f64 >= share * positives as f64 && p > 0 {
+                    *slot = Some(last);
+                }
             }
         }
-        let mut clause = parent_clause.to_vec();
-        clause.push(CLit::Cmp { var, le, c });
-        Some(self.found(clause, covered, pos))
+        let Some((_, _, _, best_last)) = best else {
+            return Vec::new();
+        };
+        let mut lasts = vec![best_last];
+        for last in wide.into_iter().flatten() {
+            if !lasts.contains(&last) {
+                lasts.push(last);
+            }
+        }
+        lasts
+            .into_iter()
+            .map(|last| {
+                let inner = vals[last].1;
+                let outer = vals[last + 1..]
+                    .iter()
+                    .find(|(e, _)| parent.contains(*e as usize))
+                    .map(|(_, x)| *x);
+                let c = match outer {
+                    Some(outer) if le => simplest_at_least(inner, outer),
+                    Some(outer) => -simplest_at_least(-inner, -outer),
+                    None => inner,
+                };
+                let mut covered = FixedBitSet::with_capacity(self.facts.len());
+                for (e, _) in &vals[..=last] {
+                    if parent.contains(*e as usize) {
+                        covered.insert(*e as usize);
+                    }
+                }
+                let mut clause = parent_clause.to_vec();
+                clause.push(CLit::Cmp { var, le, c });
+                self.found(clause, covered, pos)
+            })
+            .collect()
     }
 
     /// The children of a clause.
@@ -689,17 +718,10 @@ impl Space<'_> {
                 if dup {
                     continue;
                 }
-                let mut probe = node.clause.clone();
-                probe.push(CLit::Cmp {
-                    var: v as u32,
-                    le,
-                    c: 0.0,
-                });
-                if !seen.insert(clause_key(&probe)) {
-                    continue;
-                }
-                if let Some(f) = self.best_cut(&node.covered, &node.clause, v as u32, le, pos) {
-                    out.push(f);
+                for f in self.cuts(&node.covered, &node.clause, v as u32, le, pos) {
+                    if seen.insert(clause_key(&f.clause)) {
+                        out.push(f);
+                    }
                 }
             }
         }
@@ -772,6 +794,10 @@ impl Space<'_> {
         best
     }
 }
+
+/// The shares of a clause's positives that the wider cuts of a threshold keep (besides the
+/// best cut): see `Space::cuts`.
+pub const KEEP_POSITIVES: [f64; 3] = [0.75, 0.9, 1.0];
 
 /// `x`'s bits mapped so that unsigned order is `f64::total_cmp` order.
 fn ordered_bits(x: f64) -> u64 {
