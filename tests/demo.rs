@@ -20,6 +20,10 @@ fn demo_runs_every_stage_and_is_deterministic() {
         "teacher in rooms_doors: \"goal\"",
         "== 4. run wander",
         "\"outcome\":\"completed\"",
+        "== 5. learn front_zone and wander from demonstrations",
+        "front_zone, learned:",
+        "wander, learned:",
+        "learned wander ",
     ] {
         assert!(stdout.contains(stage), "missing {stage:?} in:\n{stdout}");
     }

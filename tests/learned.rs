@@ -75,3 +75,53 @@ fn an_unknown_section_is_refused_by_name() {
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("no section `nosuch`"));
 }
+
+/// Issue 12's check on the learned pair: the wanders learned from the cautious and from the
+/// daring teacher differ, in structure and in behaviour on a recorded test-world trace (the
+/// cautious teacher in office, which neither was learned in).
+#[test]
+fn cautious_and_daring_wanders_differ_in_structure_and_behaviour() {
+    let dir = tempfile::tempdir().unwrap();
+    for f in [
+        "wander.trp",
+        "wander_daring.trp",
+        "front_zone.trp",
+        "front_zone_daring.trp",
+    ] {
+        std::fs::copy(root().join("examples/learned").join(f), dir.path().join(f)).unwrap();
+    }
+    let trp = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_trp"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .expect("run trp")
+    };
+    let world = root().join("examples/worlds/office.yaml");
+    let world = world.to_str().unwrap();
+    let rec = trp(&[
+        "record", "--world", world, "--demo", "wander", "--episodes", "1", "--seed", "7", "-o",
+        "raw",
+    ]);
+    assert!(rec.status.success(), "{}", String::from_utf8_lossy(&rec.stderr));
+    let abs = trp(&["abstract", "raw/episode-000.jsonl", "-o", "office.jsonl"]);
+    assert!(abs.status.success(), "{}", String::from_utf8_lossy(&abs.stderr));
+    let diff = trp(&[
+        "diff",
+        "wander.trp",
+        "wander_daring.trp",
+        "--states",
+        "office.jsonl",
+    ]);
+    assert_eq!(diff.status.code(), Some(1), "the two wanders differ");
+    insta::assert_snapshot!(
+        "cautious_against_daring_wander",
+        String::from_utf8_lossy(&diff.stdout)
+    );
+    let zones = trp(&["diff", "front_zone.trp", "front_zone_daring.trp"]);
+    assert_eq!(zones.status.code(), Some(1), "the two front zones differ");
+    insta::assert_snapshot!(
+        "cautious_against_daring_front_zone",
+        String::from_utf8_lossy(&zones.stdout)
+    );
+}
