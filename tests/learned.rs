@@ -37,10 +37,7 @@ fn regenerate_and_compare(sections: &[&str], files: &[&str]) {
 
 #[test]
 fn regenerating_front_zone_and_wander_gives_the_committed_bytes() {
-    regenerate_and_compare(
-        &["front_zone", "wander"],
-        &["front_zone.trp", "wander.trp"],
-    );
+    regenerate_and_compare(&["front_zone", "wander"], &["front_zone.trp", "wander.trp"]);
 }
 
 #[test]
@@ -100,12 +97,29 @@ fn cautious_and_daring_wanders_differ_in_structure_and_behaviour() {
     let world = root().join("examples/worlds/office.yaml");
     let world = world.to_str().unwrap();
     let rec = trp(&[
-        "record", "--world", world, "--demo", "wander", "--episodes", "1", "--seed", "7", "-o",
+        "record",
+        "--world",
+        world,
+        "--demo",
+        "wander",
+        "--episodes",
+        "1",
+        "--seed",
+        "7",
+        "-o",
         "raw",
     ]);
-    assert!(rec.status.success(), "{}", String::from_utf8_lossy(&rec.stderr));
+    assert!(
+        rec.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rec.stderr)
+    );
     let abs = trp(&["abstract", "raw/episode-000.jsonl", "-o", "office.jsonl"]);
-    assert!(abs.status.success(), "{}", String::from_utf8_lossy(&abs.stderr));
+    assert!(
+        abs.status.success(),
+        "{}",
+        String::from_utf8_lossy(&abs.stderr)
+    );
     let diff = trp(&[
         "diff",
         "wander.trp",

@@ -37,8 +37,8 @@ use trp_learn::trace::{JsonlWriter, RawTraceWriter};
 use trp_runtime::trace::{RawRecord, TraceRecord};
 use trp_runtime::{Controller, Decision, Point, Pose, State};
 use trp_sim::demo::{
-    demonstrator, front_zone_truth, Demonstrator, FrontZone, Skill, Teacher, WanderStyle,
-    OBSTACLE, OBSTACLE_FREE,
+    demonstrator, front_zone_truth, Demonstrator, FrontZone, Skill, Teacher, WanderStyle, OBSTACLE,
+    OBSTACLE_FREE,
 };
 use trp_sim::episode::{self, Driver, RunOptions};
 use trp_sim::{rng, Perception, Sim, World};
@@ -225,7 +225,9 @@ impl TraceFormat {
 /// or labelled snapshots `front_zone-NNN.jsonl` (a folder never mixes two runs, whatever
 /// their formats).
 fn is_episode_file(name: &str) -> bool {
-    let labels = name.strip_prefix("front_zone-").and_then(|n| n.strip_suffix(".jsonl"));
+    let labels = name
+        .strip_prefix("front_zone-")
+        .and_then(|n| n.strip_suffix(".jsonl"));
     name.strip_prefix("episode-")
         .and_then(|n| n.strip_suffix(".jsonl").or_else(|| n.strip_suffix(".mcap")))
         .or(labels)
