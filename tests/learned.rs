@@ -2,7 +2,9 @@
 //! the teachers on the training worlds, label, abstract, learn, all seeded) run here with this
 //! build's `trp` write the committed files byte for byte. The front_zone and wander sections
 //! run (the concept learned from ground-truth labels, then wander over it); the daring ones
-//! are the same script with the other style and are left to the full regeneration.
+//! are the same script with the other style and are left to the full regeneration. Of the
+//! skills, leave_trap (the shortest demonstrations) runs; orient and follow are the same steps
+//! on other teachers and worlds.
 
 use crate::support::root;
 use std::process::Command;
@@ -138,4 +140,9 @@ fn cautious_and_daring_wanders_differ_in_structure_and_behaviour() {
         "cautious_against_daring_front_zone",
         String::from_utf8_lossy(&zones.stdout)
     );
+}
+
+#[test]
+fn regenerating_leave_trap_gives_the_committed_bytes() {
+    regenerate_and_compare(&["leave_trap"], &["leave_trap.trp"]);
 }

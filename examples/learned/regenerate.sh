@@ -5,7 +5,7 @@
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
 #   examples/learned/regenerate.sh [SECTION...]     # sections: front_zone wander
-#       front_zone_daring wander_daring follow (default: all, in that order)
+#       front_zone_daring wander_daring orient leave_trap follow goto (default: all, in that order)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -103,13 +103,67 @@ section_wander() { learn_wander cautious wander.trp front_zone.trp; }
 section_front_zone_daring() { learn_front_zone daring front_zone_daring.trp; }
 section_wander_daring() { learn_wander daring wander_daring.trp front_zone_daring.trp; }
 
-# ---- follow: the follow teacher behind the leader on the training world -------------------
+# ---- orient: the orient teacher on every training world made for orient --------------------
+section_orient() {
+    for world in corridor_l rooms_doors cluttered people_hall; do
+        record orient "$world" 5 1
+    done
+    learn orient.trp orient.trp orient
+}
+
+# ---- leave_trap: the leave_trap teacher in the dead ends of the training world ---------------
+section_leave_trap() {
+    record leave_trap traps 30 1
+    learn leave_trap.trp leave_trap.trp leave_trap
+}
+
+# ---- follow: the follow teacher behind the leader on the training worlds ------------------
+# (leader_loop's first 10 m are straight; leader_turns turns both ways within them)
+# Each world from the teacher's own start (1.2 m behind the leader's first point, facing it)
+# and turned 35 deg off it either way, so the demonstrations hold large bearings too.
 section_follow() {
-    record follow leader_loop 4 1
+    local world start k
+    mkdir -p "$WORK/hl"
+    for world in leader_loop:1.8,2.5 leader_turns:1.3,8.5; do
+        start=${world#*:}
+        world=${world%%:*}
+        k=0
+        for theta in 0 35 -35; do
+            "$TRP" record --world "examples/worlds/$world.yaml" --demo follow --episodes 2 \
+                --seed 1 --start "$start,$theta" -o "$WORK/raw-follow-$world-$k" >/dev/null 2>&1
+            for trace in "$WORK/raw-follow-$world-$k"/episode-*.jsonl; do
+                "$TRP" abstract "$trace" -o "$WORK/hl/follow-$world-$k.jsonl" >/dev/null 2>&1
+                k=$((k + 1))
+            done
+        done
+    done
     learn follow.trp follow.trp follow
 }
 
-ALL=(front_zone wander front_zone_daring wander_daring follow)
+# ---- goto: the goto teacher on every training world made for goto (issue 10) -------------
+# The hierarchy delegates to basic TRPs: the hand-written ones of examples/nav, copied to
+# basic/ (until learned basic TRPs replace them). Its bias is the `learn goto` block of
+# examples/learned/goto.trp itself: learning rewrites the TRP's rules and its `grammar`
+# block and keeps the rest, so the file is its own input.
+section_goto() {
+    mkdir -p "$OUT/basic"
+    for trp in orient wander; do
+        cp "examples/nav/$trp.trp" "$OUT/basic/$trp.trp"
+    done
+    for world in corridor_l rooms_doors cluttered traps people_hall; do
+        record goto "$world" 4 1
+    done
+    local src="examples/learned/goto.trp"
+    if [ "$OUT" != "$ROOT/examples/learned" ]; then
+        cp "$src" "$OUT/goto.trp"
+        src="$OUT/goto.trp"
+    fi
+    "$TRP" learn "$src" --target goto --examples "$WORK"/hl/goto-*.jsonl -o "$WORK/goto.trp"
+    mv "$WORK/goto.trp" "$OUT/goto.trp"
+    "$TRP" check "$OUT/goto.trp" >/dev/null
+}
+
+ALL=(front_zone wander front_zone_daring wander_daring orient leave_trap follow goto)
 SECTIONS=("${ALL[@]}")
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")

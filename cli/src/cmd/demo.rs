@@ -10,6 +10,12 @@
 //! 4. Run the `wander` program closed-loop in a test world the teacher never saw.
 //! 5. Learn `front_zone` and `wander` from labelled wander demonstrations, show them beside
 //!    the hand-written ones and try both wanders in a test world ([`super::demo_learn`]).
+//! 6. Learn the hierarchical `goto` (FOSeq and the ILP learner) from three goto
+//!    demonstrations in the training world, delegating to the basic orient and wander
+//!    (embedded copies of `examples/learned/`), and print the learned rules.
+//! 7. Tick the goto hierarchy compiled to Rust (by this crate's build script, see
+//!    [`compiled`]) beside the interpreter: the same decisions, and the time of a tick of each
+//!    (on stderr, as it differs from run to run; stdout stays byte-identical).
 //!
 //! With `--out DIR` the demonstration's raw and high-level traces and SVG pictures of both
 //! episodes are written there.
@@ -130,8 +136,104 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     super::demo_learn::run(&mut out, args.seed, args.out.as_deref())?;
     // ---- end of learning ----
+    // ---- hierarchy learning (issue 10): goto learned with FOSeq ----
+    writeln!(
+        out,
+        "\n== 6. learn goto from three demonstrations (FOSeq + ILP)"
+    )?;
+    learn_goto(&mut out, &args)?;
+    // ---- end of hierarchy learning ----
+    writeln!(out, "\n== 7. goto compiled to Rust, beside the interpreter")?;
+    compiled::step(&mut out, &program, &records)?;
     out.flush()?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Step 5 (issue 11): the goto hierarchy as native code. Compiling a crate inside the demo
+/// would take a minute, so the code is generated when `trp` itself is built: `build.rs` runs
+/// `trp_compiler::Build` on examples/nav/goto.trp, the file embedded above, and the module is
+/// included here; what is timed is exactly what `trp build` and a build script produce.
+mod compiled {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    #[allow(dead_code)] // the generated module offers more than the demo uses
+    mod goto {
+        include!(concat!(env!("OUT_DIR"), "/goto.rs"));
+    }
+
+    /// Mean time of one tick over `states`, the median of five runs of about 40 ms each.
+    fn time_tick(controller: &mut dyn Controller, states: &[&trp_runtime::State]) -> f64 {
+        let mut decision = controller.new_decision();
+        let mut runs = Vec::new();
+        for _ in 0..5 {
+            let (start, mut ticks) = (Instant::now(), 0u64);
+            while start.elapsed() < Duration::from_millis(40) {
+                for s in states {
+                    controller.tick_into(std::hint::black_box(s), &mut decision);
+                    std::hint::black_box(decision.action);
+                }
+                ticks += states.len() as u64;
+            }
+            runs.push(start.elapsed().as_nanos() as f64 / ticks.max(1) as f64);
+        }
+        runs.sort_by(f64::total_cmp);
+        runs[runs.len() / 2]
+    }
+
+    pub fn step(
+        out: &mut impl Write,
+        program: &Arc<Program>,
+        records: &[TraceRecord],
+    ) -> anyhow::Result<()> {
+        let top = program
+            .trp_by_name("goto")
+            .context("the examples define no TRP `goto`")?;
+        let mut interp = Interpreter::new(Arc::clone(program), top)?;
+        let mut native =
+            goto::Native::new("goto").context("the compiled module has no TRP `goto`")?;
+        writeln!(
+            out,
+            "goto, wander and orient were compiled to Rust when trp was built (trp_compiler::Build, as `trp build` does)"
+        )?;
+        let states: Vec<&trp_runtime::State> = records.iter().map(|r| &r.state).collect();
+        let mut same = 0;
+        for s in &states {
+            let (a, b) = (interp.tick(s), native.tick(s));
+            // Firings name TRPs by index: compare them by name, the two programs number apart.
+            let names = |d: &trp_runtime::Decision, c: &dyn Controller| -> Vec<(String, u32)> {
+                d.chain
+                    .iter()
+                    .map(|f| (c.trp_name(f.trp).to_string(), f.rule))
+                    .collect()
+            };
+            if a.action == b.action
+                && a.no_rule == b.no_rule
+                && names(&a, &interp) == names(&b, &native)
+            {
+                same += 1;
+            }
+        }
+        writeln!(
+            out,
+            "compiled and interpreted goto decide alike (action and rules fired) on {same}/{} states of the embedded trace",
+            states.len()
+        )?;
+        if same != states.len() {
+            bail!("the compiled goto disagrees with the interpreter (a compiler bug)");
+        }
+        let interpreted = time_tick(&mut interp, &states);
+        let native_ns = time_tick(&mut native, &states);
+        writeln!(
+            out,
+            "the time of a tick is on stderr (it changes from run to run)"
+        )?;
+        eprintln!(
+            "tick of goto, mean over the trace's states (this run, this machine): interpreter {interpreted:.0} ns, compiled {native_ns:.0} ns, {:.1}x faster",
+            interpreted / native_ns.max(1e-9)
+        );
+        Ok(())
+    }
 }
 
 fn embedded_world((name, text): (&str, &str)) -> anyhow::Result<Arc<World>> {
@@ -310,5 +412,107 @@ fn tick_trace(
         "  {name} agrees with the demonstration on {agreed}/{} ticks",
         records.len()
     )?;
+    Ok(())
+}
+
+// ---- Stage 5 (issue 10): the learned goto -------------------------------------------------
+
+/// The learned goto and the basic TRPs it delegates to, embedded (its `learn goto` block is
+/// the bias).
+const LEARNED_GOTO: &[(&str, &str)] = &[
+    (
+        "examples/learned/goto.trp",
+        include_str!("../../../examples/learned/goto.trp"),
+    ),
+    (
+        "examples/learned/basic/orient.trp",
+        include_str!("../../../examples/learned/basic/orient.trp"),
+    ),
+    (
+        "examples/learned/basic/wander.trp",
+        include_str!("../../../examples/learned/basic/wander.trp"),
+    ),
+];
+
+/// Stage 5: record three goto demonstrations in the training world, abstract them, and learn
+/// the goto hierarchy from them with `trp learn --target goto`'s code; print the summary and
+/// the learned TRP.
+fn learn_goto(out: &mut impl Write, args: &Args) -> anyhow::Result<()> {
+    use super::learn_hierarchy::{self, Refused};
+    use trp_learn::foseq::hierarchy::Demo;
+
+    let world = embedded_world(TRAIN_WORLD)?;
+    let mut demos = Vec::new();
+    for k in 0..3 {
+        let mut rng = rng::episode_rng(args.seed, 100 + k);
+        let (start, goal) = episode::setup(&world, Skill::Goto, None, None, &mut rng)?;
+        let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+        let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
+        let options = RunOptions {
+            skill: Skill::Goto,
+            max_ticks: Skill::Goto.default_ticks(),
+            stop_on_collision: true,
+        };
+        let mut abstractor = Abstractor::new(AbstractOptions::default());
+        let mut high = Vec::new();
+        episode::run(
+            &mut sim,
+            &mut Driver::Teacher(teacher.as_mut()),
+            &mut Perception::without_landmarks(),
+            &options,
+            0,
+            |r| {
+                abstractor.push(r, &mut high);
+                Ok(())
+            },
+        )?;
+        abstractor.finish(&mut high);
+        demos.push(Demo {
+            name: format!("demonstration {}", k + 1),
+            steps: high.into_iter().map(|r| (r.state, r.action)).collect(),
+        });
+    }
+
+    let (file, _) = LEARNED_GOTO[0];
+    let loader = LEARNED_GOTO
+        .iter()
+        .fold(MemoryLoader::new(), |l, (name, text)| l.with(*name, *text));
+    let compiled = trp_compiler::compile_paths_with(&[PathBuf::from(file)], &loader);
+    let (Some(program), false) = (compiled.program.clone(), compiled.has_errors()) else {
+        eprint!("{}", compiled.render(false, MessageFormat::Human));
+        bail!("the embedded learned goto does not compile");
+    };
+    let root = (compiled.semantics.loaded.modules.iter())
+        .find(|m| m.kind == trp_compiler::load::ModuleKind::Root)
+        .context("the embedded learned goto was not loaded")?;
+    let block = trp_learn::ilp::bias::root_biases(&compiled)
+        .into_iter()
+        .find(|b| b.target_name == "goto")
+        .context("the embedded learned goto has no `learn goto` block")?;
+    let problem = trp_learn::ilp::bias::problem(&compiled, block, Arc::new(program))
+        .map_err(|e| anyhow::anyhow!("{file}: {}", e.message))?;
+    let hierarchy = learn_hierarchy::detect(&root.ast, &problem)
+        .context("the embedded `learn goto` block names no basic TRPs")?;
+    let learned = match learn_hierarchy::learn(
+        file, &root.ast, problem, &hierarchy, &demos, &loader, false,
+    ) {
+        Ok(l) => l,
+        Err(Refused::Input(m) | Refused::Bug(m)) => bail!("learning goto: {m}"),
+    };
+    // The labelling of each demonstration and the totals; the per-sequence lines are long.
+    for line in learned.summary.iter().filter(|l| !l.starts_with("  ")) {
+        writeln!(out, "{line}")?;
+    }
+    // The learned TRP itself (the grammar block is long; `trp learn` stores it).
+    let mut inside = false;
+    for line in learned.text.lines() {
+        inside |= line.starts_with("trp goto(");
+        if inside && !line.trim_start().starts_with("///") {
+            writeln!(out, "{line}")?;
+        }
+        if inside && line == "}" {
+            break;
+        }
+    }
     Ok(())
 }
