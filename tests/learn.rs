@@ -241,7 +241,7 @@ fn wander_from_the_first_70_percent_of_fr079_ticked_on_the_rest() {
     let out = dir.path().join("wander.trp");
     let run = trp(&[
         "learn",
-        "examples/learned/bias/wander.trp",
+        "examples/learned/bias/wander_fr079.trp",
         "--examples",
         train_path.to_str().unwrap(),
         "-o",
