@@ -140,5 +140,8 @@ fn the_users_goal_rule_stays_first_when_the_rules_are_replaced() {
         "{body}"
     );
     assert_eq!(body.matches("goal in_goal(S).").count(), 1, "{body}");
-    assert!(body.contains("go_fwd :- front_zone(S) = obstacle_free."), "{body}");
+    assert!(
+        body.contains("go_fwd :- front_zone(S) = obstacle_free."),
+        "{body}"
+    );
 }

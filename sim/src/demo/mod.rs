@@ -18,8 +18,7 @@ pub use goto::Goto;
 pub use leave_trap::LeaveTrap;
 pub use orient::Orient;
 pub use wander::{
-    front_zone_truth, turn, FrontZone, Wander, WanderStyle, CLEARLY_NEARER, OBSTACLE,
-    OBSTACLE_FREE,
+    front_zone_truth, turn, FrontZone, Wander, WanderStyle, CLEARLY_NEARER, OBSTACLE, OBSTACLE_FREE,
 };
 
 use crate::rng::gaussian;
