@@ -60,6 +60,8 @@ fn leave_trap_gets_out() {
 
 #[test]
 fn follow_keeps_up_with_the_leader() {
-    let (n, ok, _) = rate(Skill::Follow, WanderStyle::Cautious, 30);
+    // Every episode starts the same way behind the leader (only the teacher's wobble differs),
+    // and the teacher runs its own perception, slow in a debug build: a few per world.
+    let (n, ok, _) = rate(Skill::Follow, WanderStyle::Cautious, 6);
     assert!(ok as f64 >= 0.9 * n as f64, "{ok}/{n} followed");
 }
