@@ -37,20 +37,6 @@
 //! pair's key only gets worse, an entry found stale on top is pushed again with its current key
 //! (lazy update), and new pairs are pushed once after the pass that made them. Every change is
 //! O(1) plus heap operations, O(n log n) over the whole induction.
-//!
-//! # Dead pairs
-//!
-//! Adjacency changes only where a replacement merges two positions into the *newest* symbol,
-//! so a pair of two older symbols never gains an occurrence again: a pair whose support is
-//! below `t` after the pass that made it (or at the start, or when the heap finds it so) can
-//! never become a rule. Such a pair is killed: its positions forget it (`pair_at = NIL`, the
-//! same as the sequence's last position) and its record is recycled. Later replacements next
-//! to those positions then skip the occurrence-list unlinking, which is where the cost of a
-//! long induction goes (each unlink touches two positions at random places in the sequence);
-//! and the pair table stays the size of the live pairs rather than of every pair ever made.
-//! A killed pair has no heap entry (the heap holds at most one entry per pair: an entry is
-//! pushed when a pair is made or found stale, and popped before it is pushed again), so its
-//! id can be reused safely.
 
 use super::{Grammar, Sym, Terminal};
 use std::cmp::Reverse;
@@ -118,8 +104,6 @@ struct Engine {
     with_right: Vec<(u32, u32)>,
     /// The pairs made by the current pass (kept to reuse the allocation).
     made: Vec<u32>,
-    /// Ids of killed pairs, reused by [`Engine::fresh`].
-    free: Vec<u32>,
     terminals: u32,
     min_support: u32,
 }
@@ -141,8 +125,6 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     while let Some((support, Reverse(head), id)) = e.heap.pop() {
         let p = &e.pairs[id as usize];
         if p.support < min_support {
-            // Fell below `t` since it was pushed: it can never recover.
-            e.kill(id);
             continue;
         }
         if p.support != support || p.head != head {
@@ -159,7 +141,6 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         };
         rules.push((p.left, p.right));
         e.replace(id, x);
-        e.free.push(id);
     }
     e.finish(&rules, options.flatten)
 }
@@ -190,7 +171,6 @@ impl Engine {
             with_left: Vec::new(),
             with_right: Vec::new(),
             made: Vec::new(),
-            free: Vec::new(),
             terminals,
             min_support,
         };
@@ -243,31 +223,12 @@ impl Engine {
                 e.pairs[id as usize].support += e.pos[i].run_len / 2;
             }
         }
-        for id in 0..e.pairs.len() as u32 {
-            let p = &e.pairs[id as usize];
+        for (id, p) in e.pairs.iter().enumerate() {
             if p.support >= min_support {
-                e.heap.push((p.support, Reverse(p.head), id));
-            } else {
-                e.kill(id);
+                e.heap.push((p.support, Reverse(p.head), id as u32));
             }
         }
         e
-    }
-
-    /// Forget a pair that can never reach `t` (see the module docs): its positions no longer
-    /// hold an occurrence and its id goes to the free list.
-    fn kill(&mut self, id: u32) {
-        let p = &mut self.pairs[id as usize];
-        let mut i = p.head;
-        p.head = NIL;
-        p.tail = NIL;
-        p.support = 0;
-        while i != NIL {
-            let at = &mut self.pos[i as usize];
-            at.pair_at = NIL;
-            i = at.occ_next;
-        }
-        self.free.push(id);
     }
 
     fn append(&mut self, id: u32, i: u32) {
@@ -316,24 +277,15 @@ impl Engine {
         if slot.0 == x {
             return slot.1;
         }
+        let id = self.pairs.len() as u32;
         let (left, right) = if right_side { (x, c) } else { (c, x) };
-        let pair = Pair {
+        self.pairs.push(Pair {
             left,
             right,
             support: 0,
             head: NIL,
             tail: NIL,
-        };
-        let id = match self.free.pop() {
-            Some(id) => {
-                self.pairs[id as usize] = pair;
-                id
-            }
-            None => {
-                self.pairs.push(pair);
-                self.pairs.len() as u32 - 1
-            }
-        };
+        });
         table[c as usize] = (x, id);
         made.push(id);
         id
@@ -415,8 +367,6 @@ impl Engine {
             let p = &self.pairs[id as usize];
             if p.support >= self.min_support {
                 self.heap.push((p.support, Reverse(p.head), id));
-            } else {
-                self.kill(id);
             }
         }
         self.made = made;

@@ -11,12 +11,12 @@
 //! instead of turning back and forth towards the route.
 
 use super::{decision, front_gap, openness, Human, Teacher};
-use std::f64::consts::PI;
 use crate::geometry::{dist, pt, Disc};
 use crate::planner::Planner;
 use crate::robot::RADIUS;
 use crate::sim::Sim;
 use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
 use trp_runtime::nav::normalize_angle;
 use trp_runtime::{Action, Controller, Decision, Point, State};
 
@@ -273,7 +273,10 @@ impl Teacher for Goto {
             // route is how it got stuck): the target's side unless the other is much more
             // open.
             let scan = sim.scan();
-            let (left, right) = (openness(scan, 0.0, PI / 2.0), openness(scan, -PI / 2.0, 0.0));
+            let (left, right) = (
+                openness(scan, 0.0, PI / 2.0),
+                openness(scan, -PI / 2.0, 0.0),
+            );
             let towards_left = if (left - right).abs() > 0.5 {
                 left > right
             } else {
