@@ -148,7 +148,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(d) => d.clone(),
         None => default_target_dir()?,
     };
-    let project = target.join("trp-build").join(project_name(&args.program, &args.trp));
+    let project = target
+        .join("trp-build")
+        .join(project_name(&args.program, &args.trp));
     std::fs::create_dir_all(project.join("src"))
         .with_context(|| format!("cannot create {}", project.display()))?;
     let manifest = format!(

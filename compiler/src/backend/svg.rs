@@ -211,7 +211,11 @@ impl Layout {
                         .iter()
                         .map(|l| text_width(l, TEXT_SIZE))
                         .fold(0.0, f64::max);
-                    (Kind::Label(e), w + 12.0, lines.len() as f64 * TEXT_SIZE * LINE)
+                    (
+                        Kind::Label(e),
+                        w + 12.0,
+                        lines.len() as f64 * TEXT_SIZE * LINE,
+                    )
                 } else {
                     (Kind::Bend(e), 8.0, 0.0)
                 };
@@ -633,7 +637,10 @@ mod tests {
         // Both want 0: they share the violation equally.
         assert_eq!(separated(&[0.0, 0.0], &[10.0]), [-5.0, 5.0]);
         let x = separated(&[5.0, 0.0, 3.0], &[4.0, 4.0]);
-        assert!(x[1] - x[0] >= 4.0 - 1e-9 && x[2] - x[1] >= 4.0 - 1e-9, "{x:?}");
+        assert!(
+            x[1] - x[0] >= 4.0 - 1e-9 && x[2] - x[1] >= 4.0 - 1e-9,
+            "{x:?}"
+        );
     }
 
     #[test]

@@ -76,7 +76,10 @@ fn raw_trace_lines_are_read_as_trp_abstract_reads_them() {
             let Ok(text) = String::from_utf8(bytes) else {
                 continue; // not UTF-8: refused by both before parsing
             };
-            for line in text.lines().map(|l| l.trim_start_matches('\u{feff}').trim()) {
+            for line in text
+                .lines()
+                .map(|l| l.trim_start_matches('\u{feff}').trim())
+            {
                 if line.is_empty() || !line.starts_with('{') {
                     continue;
                 }
@@ -102,5 +105,8 @@ fn raw_trace_lines_are_read_as_trp_abstract_reads_them() {
             }
         }
     }
-    assert!(lines > 20 && refused > 5, "{lines} lines, {refused} refused");
+    assert!(
+        lines > 20 && refused > 5,
+        "{lines} lines, {refused} refused"
+    );
 }

@@ -263,7 +263,10 @@ impl Fields<'_> {
             .get(i)
             .ok_or_else(|| LineError::new(self.field(name), "missing (the line ends early)"))?;
         let n = text.parse::<usize>().map_err(|_| {
-            LineError::new(self.field(name), format!("expected a count, found {text:?}"))
+            LineError::new(
+                self.field(name),
+                format!("expected a count, found {text:?}"),
+            )
         })?;
         // No laser has more beams; a larger count is a damaged line (and keeps the index
         // arithmetic far from overflow).
@@ -314,7 +317,10 @@ mod tests {
         // goes on; 50.0 is a new clock that continues from the previous time.
         assert_eq!(ts, [0.0, 0.5, 0.5, 1.0, 1.0, 1.5, 1.5, 2.0]);
         let mut s = Stream::default();
-        let ts: Vec<f64> = [0.0, 1.0, 5000.0, 5001.0].iter().map(|&r| s.time(r)).collect();
+        let ts: Vec<f64> = [0.0, 1.0, 5000.0, 5001.0]
+            .iter()
+            .map(|&r| s.time(r))
+            .collect();
         // A jump the next scan confirms: held once, then carried on from there.
         assert_eq!(ts, [0.0, 1.0, 1.0, 2.0]);
     }

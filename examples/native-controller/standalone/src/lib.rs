@@ -402,7 +402,10 @@ mod tests {
 
     const PROGRAM: Program<'static> = Program {
         trp_names: &["near"],
-        rules: &[&[("go_fwd.", "near.trp", 1), ("turn_left :- x.", "near.trp", 2)]],
+        rules: &[&[
+            ("go_fwd.", "near.trp", 1),
+            ("turn_left :- x.", "near.trp", 2),
+        ]],
     };
 
     fn drive(input: &str, options: &Options) -> (String, String, Summary) {
@@ -459,7 +462,10 @@ mod tests {
                 skipped: 1
             }
         );
-        assert!(err.starts_with("<stdin>:6: skipped: field 'FLASER."), "{err}");
+        assert!(
+            err.starts_with("<stdin>:6: skipped: field 'FLASER."),
+            "{err}"
+        );
     }
 
     #[test]
