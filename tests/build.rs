@@ -106,33 +106,39 @@ fn a_built_controller_decides_as_trp_tick_on_a_trace_and_on_fr079() {
 
     // A recorded raw trace: a goto episode in the office world.
     let raw = tmp.path().join("raw.jsonl");
-    ok(
-        &trp(&[
-            "sim",
-            "--world",
-            "examples/worlds/office.yaml",
-            "--program",
-            "examples/nav/goto.trp",
-            "--trp",
-            "goto",
-            "--seed",
-            "3",
-            "--ticks",
-            "300",
-            "--trace",
-            raw.to_str().expect("path"),
-        ]),
-        "trp sim",
+    let sim = trp(&[
+        "sim",
+        "--world",
+        "examples/worlds/office.yaml",
+        "--program",
+        "examples/nav/goto.trp",
+        "--trp",
+        "goto",
+        "--seed",
+        "3",
+        "--ticks",
+        "300",
+        "--trace",
+        raw.to_str().expect("path"),
+    ]);
+    // 3: the episode ended without reaching the goal, which is fine for a trace.
+    assert!(
+        matches!(sim.status.code(), Some(0 | 3)),
+        "trp sim: {}\n{}",
+        sim.status,
+        String::from_utf8_lossy(&sim.stderr)
     );
     let text = std::fs::read(&raw).expect("the trace");
     let expected = ticked(&raw, &[], tmp.path());
     let got = decided(&control(&bin, &["--explain"], &text));
-    assert_eq!(got.len(), 300);
+    let records = String::from_utf8_lossy(&text).lines().count();
+    assert!(records > 100, "{records} records");
+    assert_eq!(got.len(), records);
     assert_eq!(got, expected);
     // Without --explain the lines carry no chain, the same actions.
     let plain = control(&bin, &[], &text);
     assert!(!plain.contains("\"chain\""));
-    assert_eq!(plain.lines().count(), 300);
+    assert_eq!(plain.lines().count(), records);
 
     // FR079 (real data): the first 6000 lines of the CARMEN log, with a goal 5 m ahead.
     let Some(data) = real_data() else { return };
