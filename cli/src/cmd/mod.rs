@@ -5,6 +5,7 @@ pub mod build;
 pub mod check;
 pub mod compile;
 pub mod demo;
+pub mod demo_learn;
 pub mod diff;
 pub mod eval;
 pub mod explain;
