@@ -143,8 +143,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     learn_goto(&mut out, &args)?;
     // ---- end of hierarchy learning ----
+    // ---- native controller (issue 11): the compiled goto beside the interpreter ----
     writeln!(out, "\n== 7. goto compiled to Rust, beside the interpreter")?;
     compiled::step(&mut out, &program, &records)?;
+    // ---- end of native controller ----
     out.flush()?;
     Ok(ExitCode::SUCCESS)
 }
