@@ -504,6 +504,12 @@ impl Gen<'_> {
             }
             let tys = self.memo_types(i)?;
             let ty = tuple_or_unit(&tys);
+            // A test's slot holds `()`: name the value, not the (unit) field.
+            let ready = if tys.is_empty() {
+                "()".to_string()
+            } else {
+                format!("cx.m{i}")
+            };
             let compute = match &slot.call {
                 MemoCall::Builtin { builtin, inputs } => {
                     let ins: Vec<String> = inputs.iter().map(|v| const_expr(p, v)).collect();
@@ -541,7 +547,7 @@ impl Gen<'_> {
                 "/// Shared subterm {i}, computed at most once per tick.\n\
                  #[inline(always)]\n\
                  fn memo{i}(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
-                 if cx.s{i} == READY {{ Ok(Some(cx.m{i})) }} else {{ memo{i}_compute(cx, s) }}\n}}\n\
+                 if cx.s{i} == READY {{ Ok(Some({ready})) }} else {{ memo{i}_compute(cx, s) }}\n}}\n\
                  /// Shared subterm {i} when not computed yet (or failed, or being computed).\n\
                  fn memo{i}_compute(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
                  match cx.s{i} {{\n\

@@ -12,8 +12,8 @@
 //! [`trp_runtime::tracker::rear_obstacle`], the goal from the record or `--goal`.
 //!
 //! A line that is not a scan is reported on standard error with its line number and field
-//! and skipped (no output line; each output line names its input line); the exit code is then
-//! 1. The crate is a library so that the generated `main` is a few lines and this loop is
+//! and skipped (no output line; each output line names its input line), and the controller
+//! then exits with 1. The crate is a library so that the generated `main` is a few lines and this loop is
 //! compiled and tested with the workspace.
 
 pub mod carmen;
