@@ -12,8 +12,8 @@
 //! [`trp_runtime::tracker::rear_obstacle`], the goal from the record or `--goal`.
 //!
 //! A line that is not a scan is reported on standard error with its line number and field
-//! and skipped (no output line; each output line names its input line); the exit code is then
-//! 1. The crate is a library so that the generated `main` is a few lines and this loop is
+//! and skipped (no output line; each output line names its input line), and the controller
+//! then exits with 1. The crate is a library so that the generated `main` is a few lines and this loop is
 //! compiled and tested with the workspace.
 
 pub mod carmen;
@@ -402,7 +402,10 @@ mod tests {
 
     const PROGRAM: Program<'static> = Program {
         trp_names: &["near"],
-        rules: &[&[("go_fwd.", "near.trp", 1), ("turn_left :- x.", "near.trp", 2)]],
+        rules: &[&[
+            ("go_fwd.", "near.trp", 1),
+            ("turn_left :- x.", "near.trp", 2),
+        ]],
     };
 
     fn drive(input: &str, options: &Options) -> (String, String, Summary) {
@@ -459,7 +462,10 @@ mod tests {
                 skipped: 1
             }
         );
-        assert!(err.starts_with("<stdin>:6: skipped: field 'FLASER."), "{err}");
+        assert!(
+            err.starts_with("<stdin>:6: skipped: field 'FLASER."),
+            "{err}"
+        );
     }
 
     #[test]
