@@ -304,12 +304,21 @@ impl<'a> Prepared<'a> {
     }
 }
 
+/// Structural hashes with foldhash's fixed seed: the walk feeds many small pieces, which
+/// SipHash made the better part of the shadowing lint's time.
+fn structural_hash<T: trp_grammar::Structural>(t: &T) -> u64 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = crate::types::FastHash::default().build_hasher();
+    SAME.hash(t, &mut h);
+    h.finish()
+}
+
 fn lit_hash(l: &Literal) -> u64 {
-    SAME.hash_u64(l)
+    structural_hash(l)
 }
 
 fn term_hash(t: &Term) -> u64 {
-    SAME.hash_u64(t)
+    structural_hash(t)
 }
 
 /// The literals of a later rule, indexed by structural hash when there are many, so that
@@ -638,7 +647,7 @@ fn may_find_no_rule(
 }
 
 fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
-    let mut used: HashSet<DefId> = res.other_uses.clone();
+    let mut used: HashSet<DefId, crate::types::FastHash> = res.other_uses.clone();
     for r in &res.refs {
         if r.from != r.to {
             used.insert(r.to);

@@ -51,19 +51,27 @@ pub struct Ref {
     pub as_action: bool,
 }
 
+/// The hasher of the resolution tables: foldhash with its fixed seed. The keys are small
+/// integers (module, span), and the standard library's SipHash was a quarter of the time of a
+/// check of 10,000 rules; a fixed seed keeps every run the same.
+pub type FastHash = foldhash::fast::FixedState;
+
+/// A table keyed by module and span (names, term types).
+pub type SpanMap<V> = HashMap<(ModuleId, Span), V, FastHash>;
+
 /// The results of name resolution, keyed by module and span of the name or call.
 #[derive(Debug, Clone, Default)]
 pub struct Resolutions {
-    pub names: HashMap<(ModuleId, Span), Res>,
+    pub names: SpanMap<Res>,
     pub refs: Vec<Ref>,
-    pub used_imports: HashSet<usize>,
+    pub used_imports: HashSet<usize, FastHash>,
     /// Definitions whose body was checked (not broken by syntax errors, not in `nav`).
-    pub checked: HashSet<DefId>,
+    pub checked: HashSet<DefId, FastHash>,
     /// Definitions named outside any definition (`learn` blocks).
-    pub other_uses: HashSet<DefId>,
+    pub other_uses: HashSet<DefId, FastHash>,
     /// The type of every term checked (variables, numbers, constants, calls), keyed like
     /// `names`; the semantic model ([`crate::semantics`]) serves it by node.
-    pub term_types: HashMap<(ModuleId, Span), CheckedType>,
+    pub term_types: SpanMap<CheckedType>,
     /// "Did you mean" searches done so far: past [`SUGGESTION_BUDGET`] they are skipped, since
     /// only the first diagnostics of a file are shown and each search scans every name.
     suggestions: usize,
