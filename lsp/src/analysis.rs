@@ -1,4 +1,4 @@
-//! One document, checked: its text, its tokens and the compiler's [`Compilation`] of it (with
+//! One document, checked: its text, its tokens (lexed on first use) and the compiler's [`Compilation`] of it (with
 //! the `use`d files read from the editor's open buffers first, then from disk), and the
 //! lookups every request shares (which item and rule a byte is in, what a name means, the
 //! variables of a rule).
@@ -82,7 +82,8 @@ pub struct Analysis {
     /// The document's file and module in the compilation.
     pub file: FileId,
     pub module: ModuleId,
-    pub tokens: Vec<Tok>,
+    /// The document's tokens, lexed on first use (see [`Analysis::tokens`]).
+    tokens: std::sync::OnceLock<Vec<Tok>>,
 }
 
 impl Analysis {
@@ -104,9 +105,8 @@ impl Analysis {
             .modules
             .get(module)
             .map_or(0, |m| m.file);
-        // Build the node table now: the first hover should not pay for it.
-        let _ = compilation.semantics.nodes(module);
-        let tokens = tokens(&text);
+        // The token list and the node table are built on first use (or by `warm` when the
+        // server is idle): diagnostics need neither, and they are what an edit waits for.
         Analysis {
             path,
             index: LineIndex::new(&text),
@@ -114,8 +114,20 @@ impl Analysis {
             compilation,
             file,
             module,
-            tokens,
+            tokens: std::sync::OnceLock::new(),
         }
+    }
+
+    /// The document's tokens, comments included.
+    pub fn tokens(&self) -> &[Tok] {
+        self.tokens.get_or_init(|| tokens(&self.text))
+    }
+
+    /// Build what requests read (the tokens, the node table) now, so that the first request
+    /// after an edit does not pay for it; the server calls this when it has nothing to do.
+    pub fn warm(&self) {
+        let _ = self.tokens();
+        let _ = self.compilation.semantics.nodes(self.module);
     }
 
     pub fn ast(&self) -> &trp_grammar::ast::Module {
@@ -279,9 +291,9 @@ impl Analysis {
         let (start, end) = self.rule_extent(offset);
         let types = self.type_names();
         let first = self
-            .tokens
+            .tokens()
             .partition_point(|t| (t.span.start as usize) < start);
-        for t in &self.tokens[first..] {
+        for t in &self.tokens()[first..] {
             if t.span.start as usize >= end {
                 break;
             }
@@ -308,14 +320,14 @@ impl Analysis {
             t.kind == TokKind::Punct && matches!(self.slice(t.span), "." | "{" | "}" | ";")
         };
         let before = self
-            .tokens
+            .tokens()
             .partition_point(|t| (t.span.end as usize) <= offset);
-        let start = self.tokens[..before]
+        let start = self.tokens()[..before]
             .iter()
             .rev()
             .find(|t| is_stop(t))
             .map_or(0, |t| t.span.end as usize);
-        let end = self.tokens[before..]
+        let end = self.tokens()[before..]
             .iter()
             .find(|t| is_stop(t))
             .map_or(self.text.len(), |t| t.span.start as usize);
@@ -325,9 +337,9 @@ impl Analysis {
     /// The code tokens (no comments) that end at or before `offset`, last first.
     pub fn tokens_before(&self, offset: usize) -> impl Iterator<Item = &Tok> {
         let before = self
-            .tokens
+            .tokens()
             .partition_point(|t| (t.span.end as usize) <= offset);
-        self.tokens[..before]
+        self.tokens()[..before]
             .iter()
             .rev()
             .filter(|t| t.kind != TokKind::Comment)
@@ -342,7 +354,7 @@ impl Analysis {
         use trp_compiler::symbols::Lookup;
         use trp_compiler::types::Res;
         let t = self
-            .tokens
+            .tokens()
             .iter()
             .find(|t| contains(t.span, offset) && t.kind == TokKind::Lower)?;
         let name = self.slice(t.span);

@@ -1022,7 +1022,7 @@ pub fn semantic_tokens(a: &Analysis) -> Vec<lt::SemanticToken> {
     let mut out = Vec::new();
     let (mut last_line, mut last_col) = (0u32, 0u32);
     let mut prev: Option<(TokKind, &str)> = None;
-    for t in &a.tokens {
+    for t in a.tokens() {
         let word = a.slice(t.span);
         let mut modifiers = 0u32;
         let ty = match t.kind {
@@ -1148,7 +1148,7 @@ pub fn folding(a: &Analysis) -> Vec<lt::FoldingRange> {
     }
     // Runs of comment tokens on consecutive lines.
     let mut run: Option<(u32, u32)> = None;
-    for t in a.tokens.iter().filter(|t| t.kind == TokKind::Comment) {
+    for t in a.tokens().iter().filter(|t| t.kind == TokKind::Comment) {
         let l = line(t.span.start);
         run = match run {
             Some((s, e)) if l == e + 1 => Some((s, l)),

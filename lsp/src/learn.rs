@@ -265,7 +265,7 @@ pub fn entry_at(a: &Analysis, offset: usize) -> Option<&LearnEntry> {
 pub fn hover(a: &Analysis, offset: usize) -> Option<(String, Span)> {
     let entry = entry_at(a, offset)?;
     let tok = a
-        .tokens
+        .tokens()
         .iter()
         .find(|t| contains(t.span, offset) && t.kind != TokKind::Comment)?;
     let word = a.slice(tok.span);

@@ -115,6 +115,10 @@ pub fn serve(connection: Connection) -> anyhow::Result<()> {
             }
             Some(Message::Response(_)) => {}
         }
+        // Idle: build what the next requests will read (after publishing, not before).
+        if connection.receiver.is_empty() {
+            server.warm();
+        }
     }
     Ok(())
 }
@@ -133,6 +137,35 @@ pub struct Server {
     sender: Sender<Message>,
     docs: HashMap<lt::Url, Doc>,
     debounce: Duration,
+    /// Where stale analyses go to be dropped (see [`Dropper`]).
+    dropper: Dropper,
+}
+
+/// Frees stale analyses on a thread of its own: a large program's trees and tables take
+/// milliseconds to free (6 % of a check of 10,000 rules), time the next diagnostics should not
+/// wait for. Without the thread (it could not be started) they are dropped in place.
+struct Dropper {
+    tx: Option<std::sync::mpsc::Sender<Analysis>>,
+}
+
+impl Dropper {
+    fn new() -> Self {
+        let (tx, rx) = std::sync::mpsc::channel::<Analysis>();
+        let started = std::thread::Builder::new()
+            .name("trp-lsp-drop".into())
+            .spawn(move || rx.into_iter().for_each(drop));
+        Dropper {
+            tx: started.is_ok().then_some(tx),
+        }
+    }
+
+    /// Drop `a` off this thread if nothing else holds it (a request still may).
+    fn drop_later(&self, a: Rc<Analysis>) {
+        if let (Some(tx), Ok(a)) = (&self.tx, Rc::try_unwrap(a)) {
+            // A closed channel (the thread is gone) hands the analysis back: dropped here.
+            let _ = tx.send(a);
+        }
+    }
 }
 
 impl Server {
@@ -141,6 +174,7 @@ impl Server {
             sender,
             docs: HashMap::new(),
             debounce,
+            dropper: Dropper::new(),
         }
     }
 
@@ -162,6 +196,15 @@ impl Server {
         due.sort();
         for uri in due {
             self.publish(&uri);
+        }
+    }
+
+    /// Build the lookup tables of every checked document (see [`Analysis::warm`]).
+    pub fn warm(&self) {
+        for d in self.docs.values() {
+            if let Some(a) = &d.analysis {
+                a.warm();
+            }
         }
     }
 
@@ -246,7 +289,9 @@ impl Server {
     fn touch_all(&mut self) {
         let due = Instant::now() + self.debounce;
         for d in self.docs.values_mut() {
-            d.analysis = None;
+            if let Some(a) = d.analysis.take() {
+                self.dropper.drop_later(a);
+            }
             d.due = Some(due);
         }
     }
@@ -295,7 +340,9 @@ impl Server {
             }
             DidCloseTextDocument::METHOD => {
                 let p: lt::DidCloseTextDocumentParams = params(n.params)?;
-                self.docs.remove(&p.text_document.uri);
+                if let Some(a) = self.docs.remove(&p.text_document.uri).and_then(|d| d.analysis) {
+                    self.dropper.drop_later(a);
+                }
                 // Its diagnostics go with it.
                 self.notify::<PublishDiagnostics>(lt::PublishDiagnosticsParams {
                     uri: p.text_document.uri,
