@@ -160,9 +160,8 @@ fn rule_node(module: &Module, item: usize, tokens: &[Spanned<'_>], e: usize) -> 
         .filter(|t| t.1 == block.terminator)
         .map_or_else(|| tokens[re - 1].2, |t| t.2);
     let prefix = &tokens[rs..ti];
-    let wrap = |p: usize| -> Vec<Spanned<'_>> {
-        block.wrapper.iter().map(|t| (p, *t, p)).collect()
-    };
+    let wrap =
+        |p: usize| -> Vec<Spanned<'_>> { block.wrapper.iter().map(|t| (p, *t, p)).collect() };
     let node = |kind| ErrorNode {
         item: Some(item),
         span: Span::new(start, end),

@@ -99,12 +99,10 @@ pub fn place(a: &Analysis, offset: usize) -> Option<LearnPlace> {
         ("body", 1) => LearnPlace::BodyName,
         ("compare", _) if matches!(prev, "compare" | ",") => LearnPlace::CompareType,
         ("set", _) if matches!(prev, "set" | ",") => LearnPlace::SettingName,
-        ("set", n) if prev == "=" && n >= 3 => {
-            match trp_compiler::bias::setting(entry[n - 2]) {
-                Some(info) => LearnPlace::SettingValue(info),
-                None => LearnPlace::Other,
-            }
-        }
+        ("set", n) if prev == "=" && n >= 3 => match trp_compiler::bias::setting(entry[n - 2]) {
+            Some(info) => LearnPlace::SettingValue(info),
+            None => LearnPlace::Other,
+        },
         _ => LearnPlace::Other,
     })
 }
@@ -255,9 +253,7 @@ pub fn entry_at(a: &Analysis, offset: usize) -> Option<&LearnEntry> {
         ErrorNodeKind::LearnEntry(entry) => Some(entry),
         _ => None,
     });
-    in_blocks
-        .chain(partial)
-        .find(|e| contains(e.span, offset))
+    in_blocks.chain(partial).find(|e| contains(e.span, offset))
 }
 
 /// Hover over a part of a `learn` entry: its keyword, the declared predicate, a mode, a type,
@@ -324,7 +320,10 @@ fn mode_decl_hover(
             "constant: the learner puts a value found in the examples here (a threshold, an action)",
         ),
     };
-    Some((format!("{}\n\n{doc}", code_block(&format!("mode {shown}"))), sign))
+    Some((
+        format!("{}\n\n{doc}", code_block(&format!("mode {shown}"))),
+        sign,
+    ))
 }
 
 fn type_hover(a: &Analysis, name: &str) -> Option<String> {

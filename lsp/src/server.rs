@@ -340,7 +340,11 @@ impl Server {
             }
             DidCloseTextDocument::METHOD => {
                 let p: lt::DidCloseTextDocumentParams = params(n.params)?;
-                if let Some(a) = self.docs.remove(&p.text_document.uri).and_then(|d| d.analysis) {
+                if let Some(a) = self
+                    .docs
+                    .remove(&p.text_document.uri)
+                    .and_then(|d| d.analysis)
+                {
                     self.dropper.drop_later(a);
                 }
                 // Its diagnostics go with it.
