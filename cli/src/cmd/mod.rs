@@ -1,9 +1,11 @@
 //! One module per subcommand; each has `Args` and `run(Args) -> anyhow::Result<ExitCode>`.
 
 pub mod abstract_;
+pub mod build;
 pub mod check;
 pub mod compile;
 pub mod demo;
+pub mod demo_learn;
 pub mod diff;
 pub mod eval;
 pub mod explain;
