@@ -52,20 +52,25 @@ pub struct Ref {
     pub as_action: bool,
 }
 
+/// The hasher of the resolution tables: foldhash with its fixed seed. The keys are small
+/// integers (node ids), and the standard library's SipHash was a quarter of the time of a
+/// check of 10,000 rules; a fixed seed keeps every run the same.
+pub type FastHash = foldhash::fast::FixedState;
+
 /// The results of name resolution, keyed by the [`NodeId`] of the name (a called name, a
 /// constant, an action).
 #[derive(Debug, Clone, Default)]
 pub struct Resolutions {
-    pub names: HashMap<NodeId, Res>,
+    pub names: HashMap<NodeId, Res, FastHash>,
     pub refs: Vec<Ref>,
-    pub used_imports: HashSet<usize>,
+    pub used_imports: HashSet<usize, FastHash>,
     /// Definitions whose body was checked (not broken by syntax errors, not in `nav`).
-    pub checked: HashSet<DefId>,
+    pub checked: HashSet<DefId, FastHash>,
     /// Definitions named outside any definition (`learn` blocks).
-    pub other_uses: HashSet<DefId>,
+    pub other_uses: HashSet<DefId, FastHash>,
     /// The type of every term checked (variables, `_`, numbers, constants, calls), by the
     /// term's id ([`trp_grammar::ast::Term::id`]: a variable's is its name's).
-    pub term_types: HashMap<NodeId, CheckedType>,
+    pub term_types: HashMap<NodeId, CheckedType, FastHash>,
     /// "Did you mean" searches done so far: past [`SUGGESTION_BUDGET`] they are skipped, since
     /// only the first diagnostics of a file are shown and each search scans every name.
     suggestions: usize,
