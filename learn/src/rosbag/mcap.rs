@@ -496,8 +496,11 @@ mod tests {
         out.into_inner()
     }
 
-    /// (topic, index, time, payload) of every message, read back.
-    fn messages(bytes: &[u8]) -> Result<Vec<(usize, u64, i64, Vec<u8>)>, BagError> {
+    /// (topic, index, time, payload) of one message.
+    type Read = (usize, u64, i64, Vec<u8>);
+
+    /// Every message, read back.
+    fn messages(bytes: &[u8]) -> Result<Vec<Read>, BagError> {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("t.mcap");
         std::fs::write(&path, bytes).unwrap();
@@ -510,7 +513,7 @@ mod tests {
     }
 
     /// The messages as the `mcap` crate's own reader sees them, in the same form.
-    fn crate_messages(bytes: &[u8]) -> Vec<(usize, u64, i64, Vec<u8>)> {
+    fn crate_messages(bytes: &[u8]) -> Vec<Read> {
         let mut counts = [0u64; 2];
         mcap::MessageStream::new(bytes)
             .unwrap()
