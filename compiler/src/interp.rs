@@ -5,10 +5,7 @@
 //! the chain of fired rules. Conditions run exactly as the IR orders them (see [`crate::ir`]):
 //! deterministic ops in a loop, generators and clause-defined predicates as nested loops with
 //! early exit on the first solution, written in continuation-passing style so a predicate's
-//! later solutions are tried when the rest of the caller's condition fails. Each op is taken
-//! apart by the IR's one fold ([`Op::fold`] with an [`OpFold`], here `Exec`), as the
-//! validator, the type check and the listing do; the interpreter has no match of its own on
-//! ops.
+//! later solutions are tried when the rest of the caller's condition fails.
 //!
 //! Robustness: the checker rejects recursion and ill-typed programs, but the interpreter never
 //! trusts that. Nesting is bounded by [`MAX_CALL_NESTING`], work per tick by [`MAX_STEPS`], and an op
@@ -20,10 +17,9 @@
 //! caller's [`Decision`], whose chain [`Controller::new_decision`] sizes from the program's
 //! static delegation depth ([`crate::depth::chain_depths`]).
 
-use crate::ir::visit::OpFold;
 use crate::ir::{
-    ActionTarget, CmpOp, ConceptId, Cond, MemoCall, MemoId, Op, Operand, PredId, Program, Reg,
-    RegType, RuleKind, TrpId, Value,
+    ActionTarget, CmpOp, ConceptId, MemoCall, MemoId, Op, Operand, Program, Reg, RegType, RuleKind,
+    TrpId, Value,
 };
 use std::sync::Arc;
 use trp_runtime::nav::{Builtin, NavValue};
@@ -396,19 +392,64 @@ impl Machine {
             if !self.step() {
                 return false;
             }
-            let mut exec = Exec {
-                m: self,
-                prog,
-                state,
-                frame,
-                rest,
-                k: &mut *k,
+            let held = match op {
+                Op::Compare { lhs, op, rhs } => {
+                    match (self.read(frame, lhs), self.read(frame, rhs)) {
+                        (Some(l), Some(r)) => compare(l, *op, r),
+                        _ => false,
+                    }
+                }
+                Op::Move { dst, src } => match self.read(frame, src) {
+                    Some(v) => self.write(frame, *dst, v),
+                    None => false,
+                },
+                Op::CallBuiltin {
+                    builtin,
+                    inputs,
+                    outputs,
+                } => {
+                    if builtin.is_generator() {
+                        self.fail(Fault::MalformedIr)
+                    } else {
+                        self.call_builtin_in(state, *builtin, inputs, frame, 0, outputs)
+                    }
+                }
+                Op::EvalConcept { concept, args, out } => {
+                    match self.eval_concept(prog, state, *concept, Args::Operands(args, frame)) {
+                        Some(v) => self.write(frame, *out, v),
+                        None => false,
+                    }
+                }
+                Op::EvalTrp { trp, args, out } => {
+                    match self.run_trp(prog, state, *trp, Args::Operands(args, frame), None) {
+                        Some(a) => self.write(frame, *out, Value::Action(a)),
+                        None => false,
+                    }
+                }
+                Op::Not(inner) => {
+                    if !self.enter() {
+                        return false;
+                    }
+                    let inner_held = self.solve(prog, state, &inner.ops, frame, &mut |_| true);
+                    self.leave();
+                    !inner_held && self.fault.is_none()
+                }
+                Op::Memo { slot, outputs } => self.read_memo(prog, state, *slot, outputs, frame),
+                Op::ForEachLandmark { state: s, out } => {
+                    return self.for_each_landmark(prog, state, s, *out, rest, frame, k);
+                }
+                Op::CallPred {
+                    pred,
+                    inputs,
+                    outputs,
+                } => {
+                    return self.call_pred(prog, state, *pred, inputs, outputs, rest, frame, k);
+                }
             };
-            match op.fold(&mut exec) {
-                Step::Held => ops = rest,
-                Step::Failed => return false,
-                Step::Done(found) => return found,
+            if !held {
+                return false;
             }
+            ops = rest;
         }
     }
 
@@ -452,7 +493,7 @@ impl Machine {
         &mut self,
         prog: &Program,
         state: &State,
-        pred: PredId,
+        pred: crate::ir::PredId,
         inputs: &[Operand],
         outputs: &[Reg],
         rest: &[Op],
@@ -747,128 +788,6 @@ impl Machine {
             (Some(_), None) => self.fail(Fault::MalformedIr),
             (None, _) => false,
         }
-    }
-}
-
-/// What one op did in [`Machine::solve`].
-enum Step {
-    /// It held: go on with the rest of the condition.
-    Held,
-    /// It failed (or faulted): no solution from here.
-    Failed,
-    /// A generator ran the rest of the condition itself: whether a solution was accepted.
-    Done(bool),
-}
-
-impl From<bool> for Step {
-    fn from(held: bool) -> Step {
-        if held {
-            Step::Held
-        } else {
-            Step::Failed
-        }
-    }
-}
-
-/// One op executed, through the IR's fold ([`crate::ir::visit::OpFold`]): the machine, where
-/// it runs, and what follows it (generators run the rest themselves, once per solution).
-struct Exec<'e, 'p, 'k> {
-    m: &'e mut Machine,
-    prog: &'p Program,
-    state: &'p State,
-    frame: Frame,
-    rest: &'p [Op],
-    k: &'e mut (dyn FnMut(&mut Machine) -> bool + 'k),
-}
-
-impl<'o> OpFold<'o> for Exec<'_, '_, '_> {
-    type Out = Step;
-
-    #[inline]
-    fn call_builtin(
-        &mut self,
-        builtin: Builtin,
-        inputs: &'o [Operand],
-        outputs: &'o [Reg],
-    ) -> Step {
-        if builtin.is_generator() {
-            self.m.fail(Fault::MalformedIr);
-            return Step::Failed;
-        }
-        self.m
-            .call_builtin_in(self.state, builtin, inputs, self.frame, 0, outputs)
-            .into()
-    }
-
-    #[inline]
-    fn for_each_landmark(&mut self, source: &'o Operand, out: &'o Reg) -> Step {
-        let (prog, state, rest) = (self.prog, self.state, self.rest);
-        Step::Done(
-            self.m
-                .for_each_landmark(prog, state, source, *out, rest, self.frame, self.k),
-        )
-    }
-
-    #[inline]
-    fn call_pred(&mut self, pred: PredId, inputs: &'o [Operand], outputs: &'o [Reg]) -> Step {
-        let (prog, state, rest) = (self.prog, self.state, self.rest);
-        Step::Done(
-            self.m
-                .call_pred(prog, state, pred, inputs, outputs, rest, self.frame, self.k),
-        )
-    }
-
-    #[inline]
-    fn eval_concept(&mut self, concept: ConceptId, args: &'o [Operand], out: &'o Reg) -> Step {
-        let args = Args::Operands(args, self.frame);
-        match self.m.eval_concept(self.prog, self.state, concept, args) {
-            Some(v) => self.m.write(self.frame, *out, v).into(),
-            None => Step::Failed,
-        }
-    }
-
-    #[inline]
-    fn eval_trp(&mut self, trp: TrpId, args: &'o [Operand], out: &'o Reg) -> Step {
-        let args = Args::Operands(args, self.frame);
-        match self.m.run_trp(self.prog, self.state, trp, args, None) {
-            Some(a) => self.m.write(self.frame, *out, Value::Action(a)).into(),
-            None => Step::Failed,
-        }
-    }
-
-    #[inline]
-    fn compare(&mut self, lhs: &'o Operand, op: CmpOp, rhs: &'o Operand) -> Step {
-        match (self.m.read(self.frame, lhs), self.m.read(self.frame, rhs)) {
-            (Some(l), Some(r)) => compare(l, op, r).into(),
-            _ => Step::Failed,
-        }
-    }
-
-    #[inline]
-    fn move_to(&mut self, dst: &'o Reg, src: &'o Operand) -> Step {
-        match self.m.read(self.frame, src) {
-            Some(v) => self.m.write(self.frame, *dst, v).into(),
-            None => Step::Failed,
-        }
-    }
-
-    #[inline]
-    fn not(&mut self, inner: &'o Cond) -> Step {
-        if !self.m.enter() {
-            return Step::Failed;
-        }
-        let held = self
-            .m
-            .solve(self.prog, self.state, &inner.ops, self.frame, &mut |_| true);
-        self.m.leave();
-        (!held && self.m.fault.is_none()).into()
-    }
-
-    #[inline]
-    fn memo(&mut self, slot: MemoId, outputs: &'o [Reg]) -> Step {
-        self.m
-            .read_memo(self.prog, self.state, slot, outputs, self.frame)
-            .into()
     }
 }
 
