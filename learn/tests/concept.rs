@@ -82,11 +82,13 @@ fn front_zone_is_learned_from_labelled_snapshots() {
         vec![]
     ));
     let text = trp_grammar::print(&module);
-    assert!(
-        text.contains("obstacle :- closest_obst(S, _, D, _), D <= 0.49 m."),
-        "{text}"
-    );
-    assert!(text.contains("    obstacle_free.\n}"), "{text}");
+    // The same cut either way round: obstacle within 0.49 m, else free; or free from
+    // 0.49 m on, else obstacle (the learner may take either value as the default).
+    let obstacle_first = text.contains("obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.")
+        && text.contains("    obstacle_free.\n}");
+    let free_first = text.contains("obstacle_free :- closest_obst(S, _, D, _), D >= 0.49 m.")
+        && text.contains("    obstacle.\n}");
+    assert!(obstacle_first || free_first, "{text}");
     assert_eq!(learned.rules.len(), 2, "{text}");
 }
 
