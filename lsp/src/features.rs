@@ -591,7 +591,8 @@ fn matches_typed(label: &str, typed: &str) -> bool {
         .all(|t| rest.any(|c| c == t))
 }
 
-fn item(
+/// A completion item with Markdown documentation (shared with the `learn` block's completion).
+pub(crate) fn item(
     label: &str,
     kind: lt::CompletionItemKind,
     detail: Option<String>,

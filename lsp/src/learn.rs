@@ -8,7 +8,7 @@
 
 use crate::analysis::{contains, Analysis, TokKind};
 use crate::docs;
-use crate::features::{def_hover, signature};
+use crate::features::{def_hover, item, signature};
 use lsp_types as lt;
 use trp_compiler::bias::{EvalFn, SettingInfo, SettingKind, SETTINGS};
 use trp_compiler::symbols::{DefKind, Lookup};
@@ -199,26 +199,6 @@ pub fn completion(a: &Analysis, place: LearnPlace, offset: usize) -> Vec<lt::Com
         LearnPlace::Other => {}
     }
     items
-}
-
-fn item(
-    label: &str,
-    kind: lt::CompletionItemKind,
-    detail: Option<String>,
-    doc: Option<&str>,
-) -> lt::CompletionItem {
-    lt::CompletionItem {
-        label: label.to_string(),
-        kind: Some(kind),
-        detail,
-        documentation: doc.map(|d| {
-            lt::Documentation::MarkupContent(lt::MarkupContent {
-                kind: lt::MarkupKind::Markdown,
-                value: d.to_string(),
-            })
-        }),
-        ..Default::default()
-    }
 }
 
 /// Every `learn` block of the document: the kept items and the items the parser could only
