@@ -99,6 +99,79 @@ pub fn goal_angle(state: &State) -> Option<f64> {
     Some(normalize_angle(world - state.robot.theta))
 }
 
+/// Bounds on [`goal_angle`] found without `atan2`, for generated code that only compares the
+/// angle with constants: most comparisons are then decided by the bounds, and the angle itself
+/// is computed only when a constant lies between them.
+///
+/// `None` exactly when [`goal_angle`] is `None` (no goal). Otherwise either `(lo, hi)`, finite,
+/// with `lo <= goal_angle(state) <= hi` (an interval [`GOAL_ANGLE_SLACK`] either side of an
+/// estimate), or `(NaN, NaN)` when there is no cheap bound: non-finite, huge or tiny offsets
+/// to the goal, a heading beyond 16 rad, or a bearing near the wrap at +-pi. Every comparison
+/// with NaN is false, so a caller's test of the bounds then decides nothing.
+pub fn goal_angle_bounds(state: &State) -> Option<(f64, f64)> {
+    use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+    let goal = state.goal?;
+    let unknown = Some((f64::NAN, f64::NAN));
+    let (dx, dy) = (goal.x - state.robot.x, goal.y - state.robot.y);
+    let theta = state.robot.theta;
+    // `abs` by hand: the runtime builds without std (NaN stays NaN and fails the test below).
+    let (ax, ay) = (
+        if dx < 0.0 { -dx } else { dx },
+        if dy < 0.0 { -dy } else { dy },
+    );
+    let (small, big) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    // The comparisons are false for NaN: non-finite input has no cheap bound.
+    if !(big > 1e-150 && big < 1e150 && (-16.0..=16.0).contains(&theta)) {
+        return unknown;
+    }
+    // atan(small / big) in [0, pi/4]: past tan(pi/8) through atan(t) = pi/4 + atan((t-1)/(t+1)),
+    // so that |u| <= tan(pi/8) + a few ulps < 0.4143 either way.
+    let past = small > 0.414_213_562_373_095_03 * big;
+    let (num, den, base) = if past {
+        (small - big, small + big, FRAC_PI_4)
+    } else {
+        (small, big, 0.0)
+    };
+    let u = num / den;
+    let u2 = u * u;
+    // atan's Taylor series to u^11: alternating with falling terms for |u| < 1, so the error is
+    // below the first term left out, |u|^13 / 13 < 8.2e-7 (the float rounding here, in the
+    // subtraction and in the wrap below is under 1e-13 for these magnitudes).
+    let poly = u
+        * (1.0
+            + u2 * (-1.0 / 3.0
+                + u2 * (1.0 / 5.0 + u2 * (-1.0 / 7.0 + u2 * (1.0 / 9.0 + u2 * (-1.0 / 11.0))))));
+    let mut world = base + poly;
+    if ay > ax {
+        world = FRAC_PI_2 - world;
+    }
+    if dx < 0.0 {
+        world = PI - world;
+    }
+    if dy.is_sign_negative() {
+        world = -world;
+    }
+    // `normalize_angle(a)` is `a` less a whole number of turns plus a few ulps, and jumps only
+    // at odd multiples of pi: away from those, the estimate wraps by the same turns.
+    // |a| < 20 here: at most four turns either way.
+    let mut wrapped = world - theta;
+    while wrapped > PI {
+        wrapped -= TAU;
+    }
+    while wrapped < -PI {
+        wrapped += TAU;
+    }
+    let edge = PI - 16.0 * GOAL_ANGLE_SLACK;
+    if !(wrapped > -edge && wrapped < edge) {
+        return unknown;
+    }
+    Some((wrapped - GOAL_ANGLE_SLACK, wrapped + GOAL_ANGLE_SLACK))
+}
+
+/// How far (radians) [`goal_angle_bounds`] reaches either side of its estimate: more than twice
+/// the estimate's worst error (8.2e-7 from the series, under 1e-13 from rounding).
+pub const GOAL_ANGLE_SLACK: f64 = 2e-6;
+
 /// The goal is within [`GOAL_TOLERANCE`] of the robot.
 pub fn in_goal(state: &State) -> bool {
     in_goal_within(state, GOAL_TOLERANCE)
@@ -141,7 +214,8 @@ pub fn normalize_angle(a: f64) -> f64 {
         return f64::NAN;
     }
     // `a.rem_euclid(TAU)` ([0, 2pi)), written out as std does it so no_std computes the same.
-    let r = a % TAU;
+    // Below a turn `a % TAU` is `a` exactly (fmod is exact): skip the call, the usual case.
+    let r = if a > -TAU && a < TAU { a } else { a % TAU };
     let wrapped = if r < 0.0 { r + TAU } else { r };
     if wrapped > PI {
         wrapped - TAU
@@ -650,6 +724,128 @@ mod tests {
             let (x, y) = (1.0 + r * angle.cos(), 1.0 + r * angle.sin());
             let edge = state(vec![], Some(Point { x, y }));
             proptest::prop_assert_eq!(in_goal_within(&edge, tolerance), hypot(&edge));
+        }
+    }
+
+    /// `goal_angle` lies between `goal_angle_bounds`, or the bounds are NaN (no cheap bound);
+    /// both are `None` together.
+    fn bounds_hold(s: &State) -> Result<(), String> {
+        match (goal_angle(s), goal_angle_bounds(s)) {
+            (None, None) => Ok(()),
+            (Some(v), Some((lo, hi))) if lo.is_nan() && hi.is_nan() => {
+                let _ = v;
+                Ok(())
+            }
+            (Some(v), Some((lo, hi)))
+                if lo <= v && v <= hi && hi - lo <= 4.0 * GOAL_ANGLE_SLACK =>
+            {
+                Ok(())
+            }
+            other => Err(format!("{other:?} for {:?} to {:?}", s.robot, s.goal)),
+        }
+    }
+
+    fn posed(x: f64, y: f64, theta: f64, goal: Point) -> State {
+        State {
+            robot: Pose { x, y, theta },
+            rear: false,
+            goal: Some(goal),
+            landmarks: vec![],
+        }
+    }
+
+    #[test]
+    fn goal_angle_bounds_hold_on_a_dense_ring_and_at_the_edges() {
+        // Every 1/4096 turn around the robot, at three ranges, and at each octant's edge and a
+        // few ulps either side of it; headings across several turns.
+        let mut bounded = 0;
+        let mut total = 0;
+        for theta in [0.0, 0.3, -2.9, PI, -PI, 7.0, -12.5, 16.0] {
+            for k in 0..4096 {
+                let phi = k as f64 * (2.0 * PI / 4096.0);
+                for r in [1e-3, 1.0, 1e4] {
+                    let (gx, gy) = (r * phi.cos(), r * phi.sin());
+                    for g in [(gx, gy), (gx, f64::from_bits(gy.to_bits() + 1)), (gy, gx)] {
+                        let s = posed(0.0, 0.0, theta, Point { x: g.0, y: g.1 });
+                        bounds_hold(&s).unwrap();
+                        total += 1;
+                        if !goal_angle_bounds(&s).unwrap().0.is_nan() {
+                            bounded += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // Only bearings near the wrap have no bound.
+        assert!(bounded * 100 > total * 99, "{bounded} of {total} bounded");
+        for (x, y) in [
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (1.0, -0.0),
+            (-1.0, -0.0),
+            (0.0, 1.0),
+            (-0.0, -1.0),
+        ] {
+            for theta in [0.0, 1.0, -1.0, 3.0] {
+                bounds_hold(&posed(0.0, 0.0, theta, Point { x, y })).unwrap();
+            }
+        }
+        // On the goal, non-finite or out of range: no bound, but a value (or none) alike.
+        for s in [
+            posed(1.0, 1.0, 0.0, Point { x: 1.0, y: 1.0 }),
+            posed(0.0, 0.0, f64::NAN, Point { x: 1.0, y: 1.0 }),
+            posed(0.0, 0.0, 100.0, Point { x: 1.0, y: 1.0 }),
+            posed(
+                0.0,
+                0.0,
+                0.0,
+                Point {
+                    x: f64::INFINITY,
+                    y: 1.0,
+                },
+            ),
+            posed(0.0, 0.0, 0.0, Point { x: 1e300, y: 1.0 }),
+        ] {
+            bounds_hold(&s).unwrap();
+            assert!(goal_angle_bounds(&s).unwrap().0.is_nan());
+        }
+        assert_eq!(goal_angle_bounds(&state(vec![], None)), None);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn goal_angle_bounds_hold_the_angle(
+            x in proptest::prop_oneof![-10.0f64..10.0, proptest::num::f64::ANY],
+            y in proptest::prop_oneof![-10.0f64..10.0, proptest::num::f64::ANY],
+            gx in -10.0f64..10.0,
+            gy in proptest::prop_oneof![-10.0f64..10.0, proptest::sample::select(vec![0.0, -0.0])],
+            theta in proptest::prop_oneof![-20.0f64..20.0, proptest::num::f64::ANY],
+        ) {
+            let s = posed(x, y, theta, Point { x: gx, y: gy });
+            proptest::prop_assert_eq!(bounds_hold(&s), Ok(()));
+            // Near the robot's own axis and its diagonals, where the reduction switches.
+            for d in [gx, -gx] {
+                let s = posed(0.0, 0.0, theta, Point { x: gx, y: d });
+                proptest::prop_assert_eq!(bounds_hold(&s), Ok(()));
+                let s = posed(0.0, 0.0, theta, Point { x: gx, y: d * 0.414_213_562_373_095 });
+                proptest::prop_assert_eq!(bounds_hold(&s), Ok(()));
+            }
+        }
+
+        /// Skipping `%` below a turn changes nothing.
+        #[test]
+        fn normalize_angle_is_the_remainder_form(a in proptest::prop_oneof![
+            -7.0f64..7.0, proptest::num::f64::ANY,
+        ]) {
+            let old = |a: f64| {
+                if !a.is_finite() {
+                    return f64::NAN;
+                }
+                let r = a % core::f64::consts::TAU;
+                let w = if r < 0.0 { r + core::f64::consts::TAU } else { r };
+                if w > PI { w - core::f64::consts::TAU } else { w }
+            };
+            proptest::prop_assert_eq!(normalize_angle(a).to_bits(), old(a).to_bits());
         }
     }
 
