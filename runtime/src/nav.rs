@@ -17,25 +17,49 @@ pub const GOAL_TOLERANCE: f64 = 0.5;
 /// The nearest landmark and its distance and bearing; `None` when there is no landmark with a
 /// comparable (non-NaN) distance. Ties go to the first in the state's order.
 pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
-    // Two passes, for speed (this runs on every tick of most programs): the least distance,
-    // kept in four independent running minima so no branch depends on the data (a NaN never
-    // compares less, so it is skipped); then the first landmark at that distance, which is
-    // the first of the nearest (-0 and 0 are equal, as they are to `<=`). A lone infinite
-    // distance is found by the second pass too; with no comparable distance it finds none.
+    // One pass, for speed (this runs on every tick of most programs), with no branch that
+    // depends on the data: four lanes, each keeping its least distance and the first index at
+    // it (a NaN never compares less, so it is skipped). The answer is the least of the lanes'
+    // least distances at the smallest index among the lanes that reach it: the first of the
+    // nearest (-0 and 0 are equal, as they are to `<=`). When nothing is below infinity, the
+    // first infinite distance (if any) is the answer, found by a second pass.
     let lms = &state.landmarks;
     let mut least = [f64::INFINITY; 4];
+    let mut at = [usize::MAX; 4];
     let mut quads = lms.chunks_exact(4);
+    let mut base = 0usize;
     for q in quads.by_ref() {
-        for (m, lm) in least.iter_mut().zip(q) {
-            *m = if lm.dist < *m { lm.dist } else { *m };
+        for (k, ((m, i), lm)) in least.iter_mut().zip(at.iter_mut()).zip(q).enumerate() {
+            let better = lm.dist < *m;
+            *m = if better { lm.dist } else { *m };
+            *i = if better { base + k } else { *i };
         }
+        base += 4;
     }
-    for (m, lm) in least.iter_mut().zip(quads.remainder()) {
-        *m = if lm.dist < *m { lm.dist } else { *m };
+    for (k, ((m, i), lm)) in least
+        .iter_mut()
+        .zip(at.iter_mut())
+        .zip(quads.remainder())
+        .enumerate()
+    {
+        let better = lm.dist < *m;
+        *m = if better { lm.dist } else { *m };
+        *i = if better { base + k } else { *i };
     }
     let [a, b, c, d] = least;
-    let least = a.min(b).min(c.min(d));
-    let lm = lms.iter().find(|lm| lm.dist == least)?;
+    let min = a.min(b).min(c.min(d));
+    let first = if min < f64::INFINITY {
+        least
+            .iter()
+            .zip(at)
+            .filter(|&(&m, _)| m == min)
+            .map(|(_, i)| i)
+            .min()
+            .and_then(|i| lms.get(i))
+    } else {
+        lms.iter().find(|lm| lm.dist == f64::INFINITY)
+    };
+    let lm = first?;
     Some((*lm, lm.dist, lm.angle))
 }
 
@@ -106,7 +130,7 @@ pub fn goal_angle(state: &State) -> Option<f64> {
 /// `None` exactly when [`goal_angle`] is `None` (no goal). Otherwise either `(lo, hi)`, finite,
 /// with `lo <= goal_angle(state) <= hi` (an interval [`GOAL_ANGLE_SLACK`] either side of an
 /// estimate), or `(NaN, NaN)` when there is no cheap bound: non-finite, huge or tiny offsets
-/// to the goal, a heading beyond 16 rad, or a bearing near the wrap at +-pi. Every comparison
+/// to the goal, a heading beyond 6.25 rad, or a bearing near the wrap at +-pi. Every comparison
 /// with NaN is false, so a caller's test of the bounds then decides nothing.
 pub fn goal_angle_bounds(state: &State) -> Option<(f64, f64)> {
     use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
@@ -120,57 +144,53 @@ pub fn goal_angle_bounds(state: &State) -> Option<(f64, f64)> {
         if dy < 0.0 { -dy } else { dy },
     );
     let (small, big) = if ay > ax { (ax, ay) } else { (ay, ax) };
-    // The comparisons are false for NaN: non-finite input has no cheap bound.
-    if !(big > 1e-150 && big < 1e150 && (-16.0..=16.0).contains(&theta)) {
+    // The comparisons are false for NaN: non-finite input has no cheap bound. A heading within
+    // a turn keeps the wrap below to one turn either way.
+    if !(big > 1e-150 && big < 1e150 && (-6.25..=6.25).contains(&theta)) {
         return unknown;
     }
+    // Every choice below follows the data (half the states go each way): selects, not
+    // branches, which would be mispredicted at the end of a long chain of float latency.
     // atan(small / big) in [0, pi/4]: past tan(pi/8) through atan(t) = pi/4 + atan((t-1)/(t+1)),
-    // so that |u| <= tan(pi/8) + a few ulps < 0.4143 either way.
+    // so that |u| <= tan(pi/8) + a few ulps < 0.4143 either way (x - 0 and x + 0 are x).
     let past = small > 0.414_213_562_373_095_03 * big;
-    let (num, den, base) = if past {
-        (small - big, small + big, FRAC_PI_4)
-    } else {
-        (small, big, 0.0)
-    };
-    let u = num / den;
+    let u = (small - pick(past, big, 0.0)) / (big + pick(past, small, 0.0));
+    // atan's Taylor series to u^7: alternating with falling terms for |u| < 1, so the error is
+    // below the first term left out, |u|^9 / 9 < 4.1e-5 (the float rounding here, in the
+    // subtraction and in the wrap below is under 1e-13 for these magnitudes). Few terms, in
+    // two independent halves: this sits on the tick's critical path.
     let u2 = u * u;
-    // atan's Taylor series to u^11: alternating with falling terms for |u| < 1, so the error is
-    // below the first term left out, |u|^13 / 13 < 8.2e-7 (the float rounding here, in the
-    // subtraction and in the wrap below is under 1e-13 for these magnitudes).
-    let poly = u
-        * (1.0
-            + u2 * (-1.0 / 3.0
-                + u2 * (1.0 / 5.0 + u2 * (-1.0 / 7.0 + u2 * (1.0 / 9.0 + u2 * (-1.0 / 11.0))))));
-    let mut world = base + poly;
-    if ay > ax {
-        world = FRAC_PI_2 - world;
-    }
-    if dx < 0.0 {
-        world = PI - world;
-    }
-    if dy.is_sign_negative() {
-        world = -world;
-    }
+    let u4 = u2 * u2;
+    let poly = u * ((1.0 - u2 * (1.0 / 3.0)) + u4 * (1.0 / 5.0 - u2 * (1.0 / 7.0)));
+    let r = pick(past, FRAC_PI_4, 0.0) + poly;
+    let r = pick(ay > ax, FRAC_PI_2 - r, r);
+    let r = pick(dx < 0.0, PI - r, r);
+    // r is in [0, pi]: the bearing takes the sign of dy, -0 included, as atan2 does.
+    let world = f64::from_bits(r.to_bits() ^ (dy.to_bits() & (1 << 63)));
     // `normalize_angle(a)` is `a` less a whole number of turns plus a few ulps, and jumps only
-    // at odd multiples of pi: away from those, the estimate wraps by the same turns.
-    // |a| < 20 here: at most four turns either way.
-    let mut wrapped = world - theta;
-    while wrapped > PI {
-        wrapped -= TAU;
-    }
-    while wrapped < -PI {
-        wrapped += TAU;
-    }
-    let edge = PI - 16.0 * GOAL_ANGLE_SLACK;
+    // at odd multiples of pi: away from those, the estimate wraps by the same turns. Here
+    // |a| < 3 pi, so one turn either way is enough.
+    let a = world - theta;
+    let wrapped = a - pick(a > PI, TAU, 0.0) + pick(a < -PI, TAU, 0.0);
+    let edge = PI - 4.0 * GOAL_ANGLE_SLACK;
     if !(wrapped > -edge && wrapped < edge) {
         return unknown;
     }
     Some((wrapped - GOAL_ANGLE_SLACK, wrapped + GOAL_ANGLE_SLACK))
 }
 
+/// `if c { a } else { b }` as bit masks: no branch for the optimiser to choose.
+#[inline(always)]
+fn pick(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
 /// How far (radians) [`goal_angle_bounds`] reaches either side of its estimate: more than twice
-/// the estimate's worst error (8.2e-7 from the series, under 1e-13 from rounding).
-pub const GOAL_ANGLE_SLACK: f64 = 2e-6;
+/// the estimate's worst error (4.1e-5 from the series, under 1e-13 from rounding). A comparison
+/// with a constant this close to the angle computes the angle itself: about one tick in
+/// 10,000 for goto's comparisons.
+pub const GOAL_ANGLE_SLACK: f64 = 1e-4;
 
 /// The goal is within [`GOAL_TOLERANCE`] of the robot.
 pub fn in_goal(state: &State) -> bool {
@@ -667,7 +687,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// The two-pass search finds the landmark the plain first-minimum loop finds.
+        /// The lane search finds the landmark the plain first-minimum loop finds.
         #[test]
         fn closest_obst_is_the_first_nearest(
             dists in proptest::collection::vec(
@@ -675,7 +695,7 @@ mod tests {
                     proptest::num::f64::ANY,
                     proptest::sample::select(vec![0.0, -0.0, 0.5, f64::INFINITY, f64::NAN]),
                 ],
-                0..12,
+                0..40,
             ),
         ) {
             let s = state(
@@ -760,7 +780,7 @@ mod tests {
         // few ulps either side of it; headings across several turns.
         let mut bounded = 0;
         let mut total = 0;
-        for theta in [0.0, 0.3, -2.9, PI, -PI, 7.0, -12.5, 16.0] {
+        for theta in [0.0, 0.3, -2.9, PI, -PI, 5.0, -6.2, 6.25] {
             for k in 0..4096 {
                 let phi = k as f64 * (2.0 * PI / 4096.0);
                 for r in [1e-3, 1.0, 1e4] {
@@ -795,6 +815,7 @@ mod tests {
             posed(1.0, 1.0, 0.0, Point { x: 1.0, y: 1.0 }),
             posed(0.0, 0.0, f64::NAN, Point { x: 1.0, y: 1.0 }),
             posed(0.0, 0.0, 100.0, Point { x: 1.0, y: 1.0 }),
+            posed(0.0, 0.0, -7.0, Point { x: 1.0, y: 1.0 }),
             posed(
                 0.0,
                 0.0,

@@ -40,6 +40,8 @@ pub fn items(program: &Program) -> Result<String, BackendError> {
         out: String::new(),
         error: None,
         helpers: std::collections::BTreeSet::new(),
+        bound_uses: std::collections::BTreeSet::new(),
+        cx_at: 0,
         reach: Reach::default(),
     };
     g.reach = reachable(program);
@@ -48,7 +50,14 @@ pub fn items(program: &Program) -> Result<String, BackendError> {
     if let Some(e) = g.error {
         return Err(e);
     }
+    // `Cx` holds what the bodies turned out to need (the bounds of some slots): written last,
+    // in its place after the prelude's enums.
+    let cx = g.cx_items()?;
+    g.out.insert_str(g.cx_at, &cx);
     g.memo_fns()?;
+    if !g.bound_uses.is_empty() {
+        g.out.push_str(BOUNDED_ITEM);
+    }
     for (name, text) in HELPERS {
         if g.helpers.contains(name) {
             g.out.push_str(text);
@@ -63,6 +72,10 @@ struct Gen<'p> {
     error: Option<BackendError>,
     /// The comparison helpers some body calls.
     helpers: std::collections::BTreeSet<&'static str>,
+    /// The bounded comparisons some body makes: (memo slot, helper), see [`bounded_regs`].
+    bound_uses: std::collections::BTreeSet<(usize, &'static str)>,
+    /// Where in `out` the per-tick context `Cx` goes.
+    cx_at: usize,
     /// What a tick can reach; nothing else is generated (it would be dead code).
     reach: Reach,
 }
@@ -407,25 +420,9 @@ impl Gen<'_> {
             }
             o.push_str("}\n");
         }
-        // The per-tick context: the step count and one slot per shared subterm.
-        o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far.\nstruct Cx {\n    steps: u64,\n");
-        let mut init = String::from("steps: 0,");
-        for (i, _) in p.memo_slots.iter().enumerate() {
-            if !self.reach.memos.get(i).copied().unwrap_or(false) {
-                continue;
-            }
-            let tys = self.memo_types(i)?;
-            let defaults = self.memo_defaults(i)?;
-            let _ = writeln!(o, "    s{i}: u8,\n    m{i}: {},", tuple_or_unit(&tys));
-            let _ = write!(init, " s{i}: UNSET, m{i}: {},", tuple_or_unit(&defaults));
-        }
-        o.push_str("}\n");
-        let _ = writeln!(
-            o,
-            "impl Cx {{\n    const fn new() -> Self {{ Cx {{ {init} }} }}\n\
-             #[inline(always)]\n    fn step(&mut self) -> Result<(), Fault> {{\n\
-             self.steps += 1;\n if self.steps > MAX_STEPS {{ Err(Fault::TooManySteps) }} else {{ Ok(()) }}\n}}\n}}"
-        );
+        self.out.push_str(&o);
+        self.cx_at = self.out.len();
+        let mut o = String::new();
         // The entry point.
         let mut arms = String::new();
         for &i in &tickable {
@@ -447,7 +444,8 @@ impl Gen<'_> {
              let mut chain = Chain::new();\n\
              let result = match trp {{\n{arms}_ => Ok(None),\n}};\n\
              out.chain.clear();\n\
-             out.chain.extend_from_slice(chain.as_slice());\n\
+             // One push each: a call of `memcpy` costs more than these few firings.\n\
+             for &firing in chain.as_slice() {{ out.chain.push(firing); }}\n\
              match result {{\n\
              Ok(Some(action)) => {{ out.action = action; out.no_rule = false; Ok(()) }}\n\
              Ok(None) => {{ out.action = {RT}::Action::Stop; out.no_rule = true; Ok(()) }}\n\
@@ -464,6 +462,36 @@ impl Gen<'_> {
         );
         self.out.push_str(&o);
         Ok(())
+    }
+
+    /// The per-tick context: the step count, one slot per shared subterm, and the bounds of
+    /// the slots that bodies compare with constants only.
+    fn cx_items(&self) -> Result<String, BackendError> {
+        let p = self.p;
+        let mut o = String::new();
+        o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far.\nstruct Cx {\n    steps: u64,\n");
+        let mut init = String::from("steps: 0,");
+        for (i, _) in p.memo_slots.iter().enumerate() {
+            if !self.reach.memos.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let tys = self.memo_types(i)?;
+            let defaults = self.memo_defaults(i)?;
+            let _ = writeln!(o, "    s{i}: u8,\n    m{i}: {},", tuple_or_unit(&tys));
+            let _ = write!(init, " s{i}: UNSET, m{i}: {},", tuple_or_unit(&defaults));
+            if self.bound_uses.iter().any(|&(slot, _)| slot == i) {
+                let _ = writeln!(o, "    g{i}: (f64, f64),");
+                let _ = write!(init, " g{i}: (0.0, 0.0),");
+            }
+        }
+        o.push_str("}\n");
+        let _ = writeln!(
+            o,
+            "impl Cx {{\n    const fn new() -> Self {{ Cx {{ {init} }} }}\n\
+             #[inline(always)]\n    fn step(&mut self) -> Result<(), Fault> {{\n\
+             self.steps += 1;\n if self.steps > MAX_STEPS {{ Err(Fault::TooManySteps) }} else {{ Ok(()) }}\n}}\n}}"
+        );
+        Ok(o)
     }
 
     fn memo_types(&self, slot: usize) -> Result<Vec<String>, BackendError> {
@@ -559,8 +587,61 @@ impl Gen<'_> {
                  match v {{ Some(v) => {{ cx.m{i} = v; cx.s{i} = READY; }} None => cx.s{i} = FAILED }}\n\
                  Ok(v)\n}}"
             );
+            self.bounded_fns(i);
         }
         Ok(())
+    }
+
+    /// For a `goal_angle` slot that bodies compare with constants only (see [`bounded_regs`]):
+    /// its bounds, computed once per tick without `atan2`, and one function per comparison
+    /// made, which tests the bounds and computes the angle only when they do not decide.
+    fn bounded_fns(&mut self, i: usize) {
+        let ops: Vec<&'static str> = self
+            .bound_uses
+            .iter()
+            .filter(|&&(slot, _)| slot == i)
+            .map(|&(_, op)| op)
+            .collect();
+        if ops.is_empty() {
+            return;
+        }
+        // A built-in's slot is never busy and has a value once bounded: the NaN of
+        // `memo{i}_value` is never used.
+        let _ = writeln!(
+            self.out,
+            "/// Shared subterm {i} (`goal_angle`) where it is only compared with constants: its\n\
+             /// bounds, from [`{RT}::nav::goal_angle_bounds`], once per tick; `false` when it has\n\
+             /// no value (no goal), as [`memo{i}`] would fail.\n\
+             #[inline(always)]\n\
+             fn memo{i}_bounded(cx: &mut Cx, s: &{RT}::State) -> bool {{\n\
+             if cx.s{i} == UNSET {{\n\
+             match {RT}::nav::goal_angle_bounds(s) {{ Some(b) => {{ cx.g{i} = b; cx.s{i} = BOUNDED; }} None => cx.s{i} = FAILED }}\n}}\n\
+             cx.s{i} != FAILED\n}}\n\
+             /// Shared subterm {i}'s value, once [`memo{i}_bounded`] found it has one.\n\
+             fn memo{i}_value(cx: &mut Cx, s: &{RT}::State) -> f64 {{\n\
+             match memo{i}(cx, s) {{ Ok(Some(v)) => v, _ => f64::NAN }}\n}}"
+        );
+        for op in ops {
+            // When the bounds hold the value (finite), `yes` implies the comparison and
+            // `no` its negation; NaN bounds decide neither.
+            let (yes, no) = match op {
+                "lt" => ("hi < c", "lo >= c"),
+                "le" => ("hi <= c", "lo > c"),
+                "gt" => ("lo > c", "hi <= c"),
+                _ => ("lo >= c", "hi < c"),
+            };
+            let _ = writeln!(
+                self.out,
+                "/// `{op}(memo{i}, c)` by the bounds when they decide it, else by the value.\n\
+                 #[inline(always)]\n\
+                 fn memo{i}_{op}(cx: &mut Cx, s: &{RT}::State, c: f64) -> bool {{\n\
+                 if cx.s{i} == BOUNDED {{\n\
+                 let (lo, hi) = cx.g{i};\n\
+                 if {yes} {{ return true; }}\n\
+                 if {no} {{ return false; }}\n}}\n\
+                 {op}(memo{i}_value(cx, s), c)\n}}"
+            );
+        }
     }
 
     fn def(&mut self, def: Def<'_>) -> Result<(), BackendError> {
@@ -609,6 +690,7 @@ impl Gen<'_> {
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
+                self.bound_uses.extend(f.bound_uses.iter().copied());
                 let chain = if t.rules.is_empty() {
                     "_chain"
                 } else {
@@ -659,6 +741,7 @@ impl Gen<'_> {
                 let tail = if f.ended { "" } else { "Ok(None)" };
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
+                self.bound_uses.extend(f.bound_uses.iter().copied());
                 let docs = def_docs(&c.source, "rule", c.rules.iter().map(|r| &r.source));
                 let _ = writeln!(
                     self.out,
@@ -705,6 +788,7 @@ impl Gen<'_> {
                 }
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
+                self.bound_uses.extend(f.bound_uses.iter().copied());
                 let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
                 let mut docs = def_docs(&d.source, "clause", d.clauses.iter().map(|c| &c.source));
                 docs.push("Calls `k` with each solution in turn until `k` accepts one.".into());
@@ -736,6 +820,10 @@ const FAILED: u8 = 2;
 /// A shared subterm whose value is kept.
 const READY: u8 = 3;
 "#;
+
+/// The state of a slot whose bounds are known but not its value, when some slot has bounds.
+const BOUNDED_ITEM: &str =
+    "/// A shared subterm whose bounds are kept, not its value yet.\nconst BOUNDED: u8 = 4;\n";
 
 /// The comparison helpers, each emitted when used (`!(a < b)` reads wrongly to clippy).
 const HELPERS: [(&str, &str); 5] = [
@@ -894,6 +982,108 @@ fn reads_of(ops: &[Op], out: &mut Vec<Reg>) {
     }
 }
 
+/// The registers of a body that hold a `goal_angle` memo slot and that the body only compares
+/// with numbers (`<`, `<=`, `>`, `>=`), each written once and read by nothing after the
+/// condition: those comparisons can test the slot's cheap bounds first and compute the angle
+/// only when a number lies between them (see `nav::goal_angle_bounds`). By register: the slot.
+fn bounded_regs(p: &Program, ops: &[Op], after: &[Operand], n: usize) -> Vec<Option<usize>> {
+    fn all_ops<'a>(ops: &'a [Op], out: &mut Vec<&'a Op>) {
+        for op in ops {
+            out.push(op);
+            if let Op::Not(inner) = op {
+                all_ops(&inner.ops, out);
+            }
+        }
+    }
+    let mut list = Vec::new();
+    all_ops(ops, &mut list);
+    let mut slot_of: Vec<Option<usize>> = vec![None; n];
+    let mut writes = vec![0u32; n];
+    for op in &list {
+        for r in op.writes() {
+            if let Some(w) = writes.get_mut(r.0 as usize) {
+                *w += 1;
+            }
+        }
+        if let Op::Memo { slot, outputs } = op {
+            let is_angle = matches!(
+                p.memo_slots.get(slot.0 as usize).map(|m| &m.call),
+                Some(MemoCall::Builtin {
+                    builtin: Builtin::GoalAngle,
+                    ..
+                })
+            );
+            if let ([r], true) = (outputs.as_slice(), is_angle) {
+                if let Some(x) = slot_of.get_mut(r.0 as usize) {
+                    *x = Some(slot.0 as usize);
+                }
+            }
+        }
+    }
+    let mut ok: Vec<bool> = slot_of.iter().map(|s| s.is_some()).collect();
+    for (r, w) in writes.iter().enumerate() {
+        if *w != 1 {
+            if let Some(x) = ok.get_mut(r) {
+                *x = false;
+            }
+        }
+    }
+    for o in after {
+        if let Some(x) = reg_of(o).and_then(|r| ok.get_mut(r.0 as usize)) {
+            *x = false;
+        }
+    }
+    for op in &list {
+        let numeric_compare = matches!(
+            op,
+            Op::Compare {
+                lhs: Operand::Reg(_),
+                op: CmpOp::Lt | CmpOp::Le | CmpOp::Gt | CmpOp::Ge,
+                rhs: Operand::Const(Value::Num(_))
+            } | Op::Compare {
+                lhs: Operand::Const(Value::Num(_)),
+                op: CmpOp::Lt | CmpOp::Le | CmpOp::Gt | CmpOp::Ge,
+                rhs: Operand::Reg(_)
+            }
+        );
+        if numeric_compare {
+            continue;
+        }
+        for o in op.reads() {
+            if let Some(x) = reg_of(o).and_then(|r| ok.get_mut(r.0 as usize)) {
+                *x = false;
+            }
+        }
+    }
+    slot_of
+        .into_iter()
+        .zip(ok)
+        .map(|(s, ok)| if ok { s } else { None })
+        .collect()
+}
+
+/// The most steps one pass over `ops` takes (one per op, a `not`'s inside included), when
+/// nothing in them counts steps of its own: tests, moves, built-ins and built-in memo slots
+/// only (no generator, concept, TRP or predicate, whose steps are not bounded here).
+fn flat_steps(p: &Program, ops: &[Op]) -> Option<u64> {
+    let mut n = 0u64;
+    for op in ops {
+        n += match op {
+            Op::Compare { .. } | Op::Move { .. } | Op::CallBuiltin { .. } => 1,
+            Op::Memo { slot, .. } => match p.memo_slots.get(slot.0 as usize).map(|m| &m.call) {
+                Some(MemoCall::Builtin { .. }) => 1,
+                _ => return None,
+            },
+            Op::Not(inner) => 1 + flat_steps(p, &inner.ops)?,
+            Op::ForEachLandmark { .. }
+            | Op::EvalConcept { .. }
+            | Op::EvalTrp { .. }
+            | Op::CallPred { .. } => return None,
+        };
+    }
+    Some(n)
+}
+
 /// What a built-in call is in Rust.
 enum BuiltinExpr {
     /// `Option<outputs>`.
@@ -998,6 +1188,13 @@ struct FnGen<'p> {
     // Per body:
     regs: Vec<RegType>,
     read: Vec<bool>,
+    /// Per register: the `goal_angle` memo slot it holds, when the body only compares it with
+    /// constants (it is then never bound; see [`bounded_regs`]).
+    bounded: Vec<Option<usize>>,
+    /// The bounded comparisons made: (memo slot, helper).
+    bound_uses: std::collections::BTreeSet<(usize, &'static str)>,
+    /// Steps are counted without a test: inside a landmark loop that fits the budget.
+    unchecked: bool,
     finish: Option<Finish>,
     after: Vec<Operand>,
 }
@@ -1014,6 +1211,9 @@ impl<'p> FnGen<'p> {
             helpers: std::collections::BTreeSet::new(),
             regs: Vec::new(),
             read: Vec::new(),
+            bounded: Vec::new(),
+            bound_uses: std::collections::BTreeSet::new(),
+            unchecked: false,
             finish: None,
             after: Vec::new(),
         }
@@ -1053,9 +1253,41 @@ impl<'p> FnGen<'p> {
         self.read.get(r.0 as usize).copied().unwrap_or(false)
     }
 
+    fn bounded_slot(&self, r: Reg) -> Option<usize> {
+        self.bounded.get(r.0 as usize).copied().flatten()
+    }
+
+    /// A comparison of a bounded register with a number: (slot, helper, the number), the
+    /// comparison turned round when the number comes first.
+    fn bounded_compare(
+        &self,
+        lhs: &Operand,
+        cmp: CmpOp,
+        rhs: &Operand,
+    ) -> Option<(usize, &'static str, f64)> {
+        let (r, c, flipped) = match (lhs, rhs) {
+            (Operand::Reg(r), Operand::Const(Value::Num(c))) => (*r, *c, false),
+            (Operand::Const(Value::Num(c)), Operand::Reg(r)) => (*r, *c, true),
+            _ => return None,
+        };
+        let slot = self.bounded_slot(r)?;
+        let helper = match (cmp, flipped) {
+            (CmpOp::Lt, false) | (CmpOp::Gt, true) => "lt",
+            (CmpOp::Le, false) | (CmpOp::Ge, true) => "le",
+            (CmpOp::Gt, false) | (CmpOp::Lt, true) => "gt",
+            (CmpOp::Ge, false) | (CmpOp::Le, true) => "ge",
+            (CmpOp::Eq | CmpOp::Ne, _) => return None,
+        };
+        Some((slot, helper, c))
+    }
+
     fn step(&mut self) -> &'static str {
         self.uses_cx = true;
-        "cx.step()?;\n"
+        if self.unchecked {
+            "cx.steps += 1;\n"
+        } else {
+            "cx.step()?;\n"
+        }
     }
 
     /// An operand as an expression.
@@ -1122,6 +1354,7 @@ impl<'p> FnGen<'p> {
                 *x = true;
             }
         }
+        self.bounded = bounded_regs(self.p, &b.cond().ops, &self.after, self.regs.len());
         let mut text = String::new();
         match b {
             Body::TrpRule {
@@ -1355,6 +1588,21 @@ impl<'p> FnGen<'p> {
         let p = self.p;
         let mut s = String::from(self.step());
         match op {
+            Op::Compare { lhs, op: cmp, rhs } if self.bounded_compare(lhs, *cmp, rhs).is_some() => {
+                let (slot, helper, c) = self
+                    .bounded_compare(lhs, *cmp, rhs)
+                    .ok_or_else(|| bad("a bounded comparison"))?;
+                self.uses_s = true;
+                self.helpers.insert(helper);
+                self.bound_uses.insert((slot, helper));
+                let f = self.fail_stmt(ctx, false);
+                let _ = write!(
+                    s,
+                    "if !memo{slot}_{helper}(cx, s, {}) {{\n{f}}}\n",
+                    f64_lit(c)
+                );
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
             Op::Compare { lhs, op: cmp, rhs } => {
                 let (lt, rt) = (self.operand_ty(lhs)?, self.operand_ty(rhs)?);
                 let (l, r) = (self.operand(lhs)?, self.operand(rhs)?);
@@ -1417,6 +1665,17 @@ impl<'p> FnGen<'p> {
                 self.uses_s = true;
                 let expr = builtin_expr(*builtin, &ins)?;
                 s.push_str(&self.bind_option(expr, outputs, ctx)?);
+                s.push_str(&self.seq(rest, ctx, tail)?);
+            }
+            Op::Memo { slot, outputs }
+                if outputs.len() == 1
+                    && outputs
+                        .first()
+                        .is_some_and(|r| self.bounded_slot(*r) == Some(slot.0 as usize)) =>
+            {
+                self.uses_s = true;
+                let f = self.fail_stmt(ctx, false);
+                let _ = write!(s, "if !memo{}_bounded(cx, s) {{\n{f}}}\n", slot.0);
                 s.push_str(&self.seq(rest, ctx, tail)?);
             }
             Op::Memo { slot, outputs } => {
@@ -1485,7 +1744,24 @@ impl<'p> FnGen<'p> {
                     } else {
                         format!("&{bind}")
                     };
-                    let _ = write!(s, "'l{label}: for {pat} in &s.landmarks {{\n{body}}}\n");
+                    let each = format!("'l{label}: for {pat} in &s.landmarks {{\n{body}}}\n");
+                    match (self.unchecked, flat_steps(p, rest)) {
+                        (false, Some(k)) => {
+                            // Each pass takes at most `k` steps and calls nothing that counts
+                            // steps: when the whole walk fits the budget, a copy that counts
+                            // without testing (the same count, the same outcome).
+                            self.unchecked = true;
+                            let fast = self.seq(rest, &inner_ctx, false);
+                            self.unchecked = false;
+                            let fast = fast?;
+                            let _ = write!(
+                                s,
+                                "if cx.steps <= MAX_STEPS.saturating_sub({k}u64.saturating_mul(s.landmarks.len() as u64)) {{\n\
+                                 'l{label}: for {pat} in &s.landmarks {{\n{fast}}}\n}} else {{\n{each}}}\n"
+                            );
+                        }
+                        _ => s.push_str(&each),
+                    }
                 } else if bind == "_" {
                     // Nothing after the landmark can fail: the first one (if any) is the solution.
                     let _ = write!(s, "if !s.landmarks.is_empty() {{\n{body}}}\n");
