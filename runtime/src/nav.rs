@@ -5,6 +5,10 @@
 //! name, its signature (what the checker declares in the embedded `nav.trp`) and a uniform,
 //! allocation-free way to call it ([`Builtin::call`]).
 //!
+//! The state built-ins are `#[inline]`: generated code, in another crate, then keeps their
+//! answers in registers or writes them straight into its memo slots, instead of copying a
+//! returned tuple through the stack (a store-forwarding stall on every tick).
+//!
 //! Conventions: distances in metres, angles in radians, 0 straight ahead, positive to the left.
 //! A landmark whose distance is not a number (NaN) is never "closest": comparisons with NaN are
 //! false, so it cannot win against any other landmark, and alone it is skipped.
@@ -16,6 +20,7 @@ pub const GOAL_TOLERANCE: f64 = 0.5;
 
 /// The nearest landmark and its distance and bearing; `None` when there is no landmark with a
 /// comparable (non-NaN) distance. Ties go to the first in the state's order.
+#[inline]
 pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
     // One pass, for speed (this runs on every tick of most programs), with no branch that
     // depends on the data: four lanes, each keeping its least distance and the first index at
@@ -30,9 +35,7 @@ pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
     let mut base = 0usize;
     for q in quads.by_ref() {
         for (k, ((m, i), lm)) in least.iter_mut().zip(at.iter_mut()).zip(q).enumerate() {
-            let better = lm.dist < *m;
-            *m = if better { lm.dist } else { *m };
-            *i = if better { base + k } else { *i };
+            keep_less(lm.dist, base + k, m, i);
         }
         base += 4;
     }
@@ -42,9 +45,7 @@ pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
         .zip(quads.remainder())
         .enumerate()
     {
-        let better = lm.dist < *m;
-        *m = if better { lm.dist } else { *m };
-        *i = if better { base + k } else { *i };
+        keep_less(lm.dist, base + k, m, i);
     }
     let [a, b, c, d] = least;
     let min = a.min(b).min(c.min(d));
@@ -63,9 +64,22 @@ pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
     Some((*lm, lm.dist, lm.angle))
 }
 
+/// One lane's step of [`closest_obst`]: `d` at index `k` replaces the lane's least `m` (at
+/// `i`) when less. Bit masks, not `if`: the optimiser turns a select into a branch, and
+/// whether a landmark is the nearest so far is a coin toss it would mispredict.
+#[inline(always)]
+fn keep_less(d: f64, k: usize, m: &mut f64, i: &mut usize) {
+    let less = (d < *m) as u64;
+    let bits = less.wrapping_neg();
+    *m = f64::from_bits((d.to_bits() & bits) | (m.to_bits() & !bits));
+    let wide = (less as usize).wrapping_neg();
+    *i = (k & wide) | (*i & !wide);
+}
+
 /// The nearest landmark seen to move ([`LandmarkKind::Moving`], marked by
 /// [`crate::tracker`]), its distance and bearing; `None` when nothing moves. This is what
 /// `follow` follows: the nearest landmark is usually a wall.
+#[inline]
 pub fn closest_moving(state: &State) -> Option<(Landmark, f64, f64)> {
     let mut best: Option<&Landmark> = None;
     for lm in state
@@ -110,6 +124,7 @@ pub fn kind(lm: &Landmark) -> LandmarkKind {
 }
 
 /// Euclidean distance from the robot to its goal, metres; `None` without a goal.
+#[inline]
 pub fn goal_dist(state: &State) -> Option<f64> {
     let goal = state.goal?;
     Some(math::hypot(goal.x - state.robot.x, goal.y - state.robot.y))
@@ -117,6 +132,7 @@ pub fn goal_dist(state: &State) -> Option<f64> {
 
 /// Bearing of the goal relative to the robot's heading, radians in `(-pi, pi]`; `None` without
 /// a goal. When the robot stands on the goal the bearing is that of `atan2(0, 0) = 0`.
+#[inline]
 pub fn goal_angle(state: &State) -> Option<f64> {
     let goal = state.goal?;
     let world = math::atan2(goal.y - state.robot.y, goal.x - state.robot.x);
@@ -132,6 +148,7 @@ pub fn goal_angle(state: &State) -> Option<f64> {
 /// estimate), or `(NaN, NaN)` when there is no cheap bound: non-finite, huge or tiny offsets
 /// to the goal, a heading beyond 6.25 rad, or a bearing near the wrap at +-pi. Every comparison
 /// with NaN is false, so a caller's test of the bounds then decides nothing.
+#[inline]
 pub fn goal_angle_bounds(state: &State) -> Option<(f64, f64)> {
     use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
     let goal = state.goal?;
@@ -193,11 +210,13 @@ fn pick(c: bool, a: f64, b: f64) -> f64 {
 pub const GOAL_ANGLE_SLACK: f64 = 1e-4;
 
 /// The goal is within [`GOAL_TOLERANCE`] of the robot.
+#[inline]
 pub fn in_goal(state: &State) -> bool {
     in_goal_within(state, GOAL_TOLERANCE)
 }
 
 /// The goal is within `tolerance` metres of the robot (false without a goal or with a NaN).
+#[inline]
 pub fn in_goal_within(state: &State, tolerance: f64) -> bool {
     let Some(goal) = state.goal else {
         return false;

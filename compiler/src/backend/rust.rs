@@ -41,10 +41,13 @@ pub fn items(program: &Program) -> Result<String, BackendError> {
         error: None,
         helpers: std::collections::BTreeSet::new(),
         bound_uses: std::collections::BTreeSet::new(),
+        replays: std::collections::BTreeSet::new(),
+        replay_of: Vec::new(),
         cx_at: 0,
         reach: Reach::default(),
     };
     g.reach = reachable(program);
+    g.replay_of = replay_slots(program, &g.reach);
     g.prelude()?;
     walk(program, &mut g);
     if let Some(e) = g.error {
@@ -74,6 +77,10 @@ struct Gen<'p> {
     helpers: std::collections::BTreeSet<&'static str>,
     /// The bounded comparisons some body makes: (memo slot, helper), see [`bounded_regs`].
     bound_uses: std::collections::BTreeSet<(usize, &'static str)>,
+    /// The TRP memo slots whose firings and steps a delegation replays (see [`replay_slots`]).
+    replays: std::collections::BTreeSet<usize>,
+    /// By TRP: the reachable memo slot of that TRP on the state, if any.
+    replay_of: Vec<Option<usize>>,
     /// Where in `out` the per-tick context `Cx` goes.
     cx_at: usize,
     /// What a tick can reach; nothing else is generated (it would be dead code).
@@ -471,6 +478,10 @@ impl Gen<'_> {
         let mut o = String::new();
         o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far.\nstruct Cx {\n    steps: u64,\n");
         let mut init = String::from("steps: 0,");
+        if !self.replays.is_empty() {
+            o.push_str("    inner: u64,\n");
+            init.push_str(" inner: 0,");
+        }
         for (i, _) in p.memo_slots.iter().enumerate() {
             if !self.reach.memos.get(i).copied().unwrap_or(false) {
                 continue;
@@ -482,6 +493,10 @@ impl Gen<'_> {
             if self.bound_uses.iter().any(|&(slot, _)| slot == i) {
                 let _ = writeln!(o, "    g{i}: (f64, f64),");
                 let _ = write!(init, " g{i}: (0.0, 0.0),");
+            }
+            if self.replays.contains(&i) {
+                let _ = writeln!(o, "    c{i}: Chain,\n    d{i}: u64,");
+                let _ = write!(init, " c{i}: Chain::new(), d{i}: 0,");
             }
         }
         o.push_str("}\n");
@@ -566,8 +581,34 @@ impl Gen<'_> {
                         t.params.iter().map(|q| q.ty),
                         args.iter().map(|v| const_expr(p, v)),
                     );
-                    format!("{}(cx, s, None{args})?", trp_fn(p, trp.0 as usize))
+                    let chain = if self.replays.contains(&i) {
+                        "Some(&mut chain)"
+                    } else {
+                        "None"
+                    };
+                    format!("{}(cx, s, {chain}{args})?", trp_fn(p, trp.0 as usize))
                 }
+            };
+            // With replays, each slot that counts steps keeps `inner` (the steps spent in
+            // subterms, outermost ones only) and a replayed slot its firings and the steps a
+            // second run would take: this run's less those of the subterms it computed first.
+            // The firings are copied one by one, as they were pushed: a wider copy would read
+            // across several recent stores and stall.
+            let counts = !self.replays.is_empty() && !matches!(slot.call, MemoCall::Builtin { .. });
+            let compute = if self.replays.contains(&i) {
+                format!(
+                    "{{\nlet (s0, i0) = (cx.steps, cx.inner);\nlet mut chain = Chain::new();\n\
+                     let v = {compute};\n\
+                     cx.d{i} = (cx.steps - s0).saturating_sub(cx.inner.saturating_sub(i0));\n\
+                     cx.c{i}.len = 0;\ncx.c{i}.extend(&chain);\ncx.inner = i0 + (cx.steps - s0);\nv\n}}"
+                )
+            } else if counts {
+                format!(
+                    "{{\nlet (s0, i0) = (cx.steps, cx.inner);\nlet v = {compute};\n\
+                     cx.inner = i0 + (cx.steps - s0);\nv\n}}"
+                )
+            } else {
+                compute
             };
             // The ready case is a byte test inlined at each use; the rest is out of line.
             let _ = writeln!(
@@ -588,6 +629,32 @@ impl Gen<'_> {
                  Ok(v)\n}}"
             );
             self.bounded_fns(i);
+            if self.replays.contains(&i) {
+                let (trp, ty) = match &slot.call {
+                    MemoCall::Trp { trp, .. } => (trp_fn(p, trp.0 as usize), tuple_or_unit(&tys)),
+                    _ => return Err(bad("a replay of a memo slot that is not a TRP")),
+                };
+                let _ = writeln!(
+                    self.out,
+                    "/// A delegation to `{trp}` on the state: when shared subterm {i} (the same\n\
+                     /// call) is known, its firings and its steps replayed, the same as running it\n\
+                     /// again (it would read only known subterms) unless that would pass\n\
+                     /// [`MAX_STEPS`]; else run.\n\
+                     #[inline(always)]\n\
+                     fn memo{i}_delegate(cx: &mut Cx, s: &{RT}::State, chain: Option<&mut Chain>) -> Result<Option<{ty}>, Fault> {{\n\
+                     let known = cx.s{i} == READY || cx.s{i} == FAILED;\n\
+                     if known && cx.steps <= MAX_STEPS.saturating_sub(cx.d{i}) {{\n\
+                     cx.steps += cx.d{i};\n\
+                     if let Some(c) = chain {{ c.extend(&cx.c{i}); }}\n\
+                     return Ok(if cx.s{i} == READY {{ Some(cx.m{i}) }} else {{ None }});\n}}\n\
+                     {trp}(cx, s, chain)\n}}"
+                );
+            }
+        }
+        if !self.replays.is_empty() {
+            self.out.push_str(
+                "impl Chain {\n    /// Append `other`'s firings (as many as fit, as pushing them would).\n    #[inline]\n    fn extend(&mut self, other: &Chain) {\n        for &f in other.as_slice() {\n            self.push(f);\n        }\n    }\n}\n",
+            );
         }
         Ok(())
     }
@@ -674,6 +741,7 @@ impl Gen<'_> {
                     }
                 }
                 let mut f = FnGen::new(p);
+                f.replay_of = self.replay_of.clone();
                 let mut body = String::new();
                 for (index, rule) in t.rules.iter().enumerate() {
                     let b = Body::TrpRule {
@@ -691,6 +759,7 @@ impl Gen<'_> {
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
                 self.bound_uses.extend(f.bound_uses.iter().copied());
+                self.replays.extend(f.replays.iter().copied());
                 let chain = if t.rules.is_empty() {
                     "_chain"
                 } else {
@@ -726,6 +795,7 @@ impl Gen<'_> {
                     }
                 }
                 let mut f = FnGen::new(p);
+                f.replay_of = self.replay_of.clone();
                 let mut body = String::new();
                 for (index, rule) in c.rules.iter().enumerate() {
                     let b = Body::ConceptRule {
@@ -742,6 +812,7 @@ impl Gen<'_> {
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
                 self.bound_uses.extend(f.bound_uses.iter().copied());
+                self.replays.extend(f.replays.iter().copied());
                 let docs = def_docs(&c.source, "rule", c.rules.iter().map(|r| &r.source));
                 let _ = writeln!(
                     self.out,
@@ -776,6 +847,7 @@ impl Gen<'_> {
                     );
                 }
                 let mut f = FnGen::new(p);
+                f.replay_of = self.replay_of.clone();
                 let mut body = String::new();
                 for (index, clause) in d.clauses.iter().enumerate() {
                     let b = Body::Clause {
@@ -789,6 +861,7 @@ impl Gen<'_> {
                 let (cx, s) = f.fn_params();
                 self.helpers.extend(f.helpers.iter().copied());
                 self.bound_uses.extend(f.bound_uses.iter().copied());
+                self.replays.extend(f.replays.iter().copied());
                 let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
                 let mut docs = def_docs(&d.source, "clause", d.clauses.iter().map(|c| &c.source));
                 docs.push("Calls `k` with each solution in turn until `k` accepts one.".into());
@@ -847,6 +920,7 @@ pub enum Fault {
     MemoCycle,
 }
 /// The chain of fired rules of one tick, in a fixed buffer.
+#[derive(Clone, Copy)]
 struct Chain {
     buf: [$RT::Firing; CHAIN_CAPACITY],
     len: usize,
@@ -1062,6 +1136,25 @@ fn bounded_regs(p: &Program, ops: &[Op], after: &[Operand], n: usize) -> Vec<Opt
         .collect()
 }
 
+/// By TRP: the reachable memo slot that holds that TRP on the state (all its arguments the
+/// state), which a delegation to it may replay once known.
+fn replay_slots(p: &Program, reach: &Reach) -> Vec<Option<usize>> {
+    let mut of = vec![None; p.trps.len()];
+    for (i, slot) in p.memo_slots.iter().enumerate() {
+        if !reach.memos.get(i).copied().unwrap_or(false) {
+            continue;
+        }
+        if let MemoCall::Trp { trp, args } = &slot.call {
+            if args.iter().all(|a| *a == Value::State) {
+                if let Some(x) = of.get_mut(trp.0 as usize) {
+                    x.get_or_insert(i);
+                }
+            }
+        }
+    }
+    of
+}
+
 /// The most steps one pass over `ops` takes (one per op, a `not`'s inside included), when
 /// nothing in them counts steps of its own: tests, moves, built-ins and built-in memo slots
 /// only (no generator, concept, TRP or predicate, whose steps are not bounded here).
@@ -1195,6 +1288,10 @@ struct FnGen<'p> {
     bound_uses: std::collections::BTreeSet<(usize, &'static str)>,
     /// Steps are counted without a test: inside a landmark loop that fits the budget.
     unchecked: bool,
+    /// As [`Gen::replay_of`].
+    replay_of: Vec<Option<usize>>,
+    /// The memo slots a delegation here replays.
+    replays: std::collections::BTreeSet<usize>,
     finish: Option<Finish>,
     after: Vec<Operand>,
 }
@@ -1214,6 +1311,8 @@ impl<'p> FnGen<'p> {
             bounded: Vec::new(),
             bound_uses: std::collections::BTreeSet::new(),
             unchecked: false,
+            replay_of: Vec::new(),
+            replays: std::collections::BTreeSet::new(),
             finish: None,
             after: Vec::new(),
         }
@@ -1465,10 +1564,20 @@ impl<'p> FnGen<'p> {
                             call_args(p, t.params.iter().map(|q| q.ty), vals.iter().cloned());
                         self.uses_cx = true;
                         self.uses_s = true;
-                        push + &ret(format!(
-                            "{}(cx, s, chain{args})",
-                            trp_fn(p, callee.0 as usize)
-                        ))
+                        let on_state = t.params.iter().all(|q| q.ty == RegType::State);
+                        let slot = self.replay_of.get(callee.0 as usize).copied().flatten();
+                        match slot {
+                            Some(i) if on_state => {
+                                self.replays.insert(i);
+                                push + &ret(format!("memo{i}_delegate(cx, s, chain)"))
+                            }
+                            _ => {
+                                push + &ret(format!(
+                                    "{}(cx, s, chain{args})",
+                                    trp_fn(p, callee.0 as usize)
+                                ))
+                            }
+                        }
                     }
                 }
             }
