@@ -152,6 +152,69 @@ fn examples_agree_on_awkward_states_and_ten_thousand_landmarks() {
     }
 }
 
+/// States whose goal bearing sits on, or just off, a constant that orient compares it with
+/// (0, +-0.1 rad) and near the wrap at +-pi: there the compiled code cannot decide by the
+/// bearing's cheap bounds (`nav::goal_angle_bounds`) and computes the bearing itself, and
+/// just outside the bounds' reach it decides by them. Headings from several turns.
+#[test]
+fn goal_bearings_at_the_compared_constants_agree() {
+    let offsets = [
+        0.0, 1e-300, -1e-300, 1e-15, -1e-15, 1e-9, -1e-9, 5e-5, -5e-5, 9.9e-5, -9.9e-5, 1e-4,
+        -1e-4, 1.01e-4, -1.01e-4, 3e-4, -3e-4, 1e-2, -1e-2,
+    ];
+    let far = |angle: f64| Landmark {
+        dist: 4.0,
+        angle,
+        attr: 1.0,
+        kind: LandmarkKind::Wall,
+    };
+    let mut states = Vec::new();
+    for c in [0.0, 0.1, -0.1, std::f64::consts::PI, -std::f64::consts::PI] {
+        for d in offsets {
+            for theta in [0.0, 1.0, -2.5, 6.2, -6.2, 7.0] {
+                // The goal at bearing c + d from a robot at (1, -2) heading theta.
+                let world = theta + c + d;
+                let goal = Point {
+                    x: 1.0 + 3.0 * world.cos(),
+                    y: -2.0 + 3.0 * world.sin(),
+                };
+                for landmarks in [vec![], vec![far(0.5), far(-0.5)]] {
+                    states.push(State {
+                        robot: Pose {
+                            x: 1.0,
+                            y: -2.0,
+                            theta,
+                        },
+                        rear: false,
+                        goal: Some(goal),
+                        landmarks,
+                    });
+                }
+            }
+        }
+    }
+    // The bounds straddle a compared constant on many of them: the slow path ran.
+    let straddled = states
+        .iter()
+        .filter(|s| {
+            let Some((lo, hi)) = trp_runtime::nav::goal_angle_bounds(s) else {
+                return false;
+            };
+            [0.0, 0.1, -0.1].iter().any(|&c| lo <= c && c <= hi)
+        })
+        .count();
+    assert!(
+        straddled >= 100,
+        "only {straddled} states straddle a constant"
+    );
+    for (file, trp) in [
+        ("examples/nav/goto.trp", "goto"),
+        ("examples/nav/orient.trp", "orient"),
+    ] {
+        check_example(file, trp, &states).unwrap();
+    }
+}
+
 #[test]
 fn random_programs_agree_on_awkward_states() {
     let states = awkward_states();
