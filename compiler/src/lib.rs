@@ -49,6 +49,7 @@ pub mod lower;
 pub mod modes;
 pub mod nav_decls;
 pub mod semantics;
+mod shown;
 mod suggest;
 pub mod symbols;
 pub mod types;
@@ -170,13 +171,10 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
         .filter(|d| d.is_error())
         .filter_map(|d| d.primary.as_ref().map(|l| l.file))
         .collect();
-    let mut lint_diags = Vec::new();
-    lints::run(&loaded, &symbols, &res, &mut lint_diags);
-    diagnostics.extend(lint_diags.into_iter().filter(|d| {
-        d.primary
-            .as_ref()
-            .is_none_or(|l| !broken_files.contains(&l.file))
-    }));
+    let mut findings = Vec::new();
+    lints::run(&loaded, &symbols, &res, &mut findings);
+    findings.retain(|f| !broken_files.contains(&f.place().0));
+    let lints_at = diagnostics.len();
     let mut program = (!has_errors).then(|| lower::lower(&loaded, &symbols, &res, &files));
     // Nesting the interpreter would refuse at run time is an error now (see `depth`).
     if let Some(p) = &program {
@@ -184,8 +182,7 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
             program = None;
         }
     }
-    sort_diagnostics(&mut diagnostics);
-    let (diagnostics, hidden) = cap_per_file(diagnostics);
+    let (diagnostics, hidden) = shown::shown(diagnostics, lints_at, &findings);
     let checked_modules = loaded
         .modules
         .iter()
@@ -205,54 +202,3 @@ fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilati
 /// Most diagnostics kept per file: past that, one more says how many were left out (a file
 /// with thousands of errors is not a program with a typo, and printing them all helps nobody).
 pub const MAX_DIAGNOSTICS_PER_FILE: usize = 100;
-
-/// The kept diagnostics and how many errors and warnings were left out.
-fn cap_per_file(diagnostics: Vec<Diagnostic>) -> (Vec<Diagnostic>, (usize, usize)) {
-    let mut hidden = (0, 0);
-    let mut per_file: std::collections::HashMap<Option<usize>, usize> = Default::default();
-    let mut out = Vec::new();
-    let mut dropped: std::collections::BTreeMap<Option<usize>, (usize, bool)> = Default::default();
-    for d in diagnostics {
-        let file = d.primary.as_ref().map(|l| l.file);
-        let n = per_file.entry(file).or_insert(0);
-        *n += 1;
-        if *n <= MAX_DIAGNOSTICS_PER_FILE {
-            out.push(d);
-        } else {
-            let e = dropped.entry(file).or_insert((0, false));
-            e.0 += 1;
-            e.1 |= d.is_error();
-            if d.is_error() {
-                hidden.0 += 1;
-            } else {
-                hidden.1 += 1;
-            }
-        }
-    }
-    for (file, (count, any_error)) in dropped {
-        let mut d = if any_error {
-            Diagnostic::error(
-                codes::TOO_MANY_DIAGNOSTICS,
-                format!("{count} more diagnostics in this file are not shown"),
-            )
-        } else {
-            Diagnostic::warning(
-                codes::TOO_MANY_DIAGNOSTICS,
-                format!("{count} more warnings in this file are not shown"),
-            )
-        };
-        if let Some(f) = file {
-            d = d.at(f, trp_grammar::ast::Span::new(0, 0), "in this file");
-        }
-        out.push(d.note(format!("only the first {MAX_DIAGNOSTICS_PER_FILE} diagnostics of a file are shown; fix those first")));
-    }
-    (out, hidden)
-}
-
-/// By file, then position, errors before warnings at the same place; stable otherwise.
-fn sort_diagnostics(diagnostics: &mut [Diagnostic]) {
-    diagnostics.sort_by_key(|d| match &d.primary {
-        Some(l) => (0, l.file, l.span.start, std::cmp::Reverse(d.severity)),
-        None => (0, 0, 0, std::cmp::Reverse(d.severity)),
-    });
-}

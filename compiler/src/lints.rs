@@ -9,6 +9,11 @@
 //!   named by the user are entry points and never reported);
 //! * W0004 an import is never used;
 //! * W0005 a variable appears once in a rule (a typo, or write `_` / `_Name`).
+//!
+//! The passes report [`Finding`]s, a few words each, not [`Diagnostic`]s: a generated file can
+//! have a finding on every one of 20,000 rules, of which the per-file cap shows 100, and the
+//! text of a diagnostic (message, labels, notes, help, fix) is about a kilobyte. The caller
+//! renders only the findings it shows ([`Finding::render`]).
 
 use crate::codes;
 use crate::diagnostics::{Diagnostic, FileId};
@@ -19,7 +24,143 @@ use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{CmpOp, ItemKind, Literal, PredBody, Span, Term, TrpRuleKind, Unit};
 use trp_grammar::{Equivalence, Structurally};
 
-pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
+/// A lint found, with what its diagnostic needs and nothing rendered yet.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Finding<'a> {
+    /// W0001: `rule` can never fire, because the earlier rule `by` always fires first.
+    Shadowed {
+        file: FileId,
+        rule: Span,
+        by: Span,
+        /// `by` has no condition at all.
+        by_unconditional: bool,
+    },
+    /// W0002: the TRP or concept `name` may find no rule that applies.
+    NoRuleMayApply {
+        file: FileId,
+        name: &'a str,
+        at: Span,
+        concept: bool,
+    },
+    /// W0003: a definition that nothing uses.
+    UnusedDefinition {
+        file: FileId,
+        at: Span,
+        kind: DefKind,
+        name: &'a str,
+    },
+    /// W0004: an import that nothing uses; `name` is `None` for a `*` import.
+    UnusedImport {
+        file: FileId,
+        at: Span,
+        name: Option<&'a str>,
+    },
+    /// W0005: the variable `name` appears once in its rule.
+    Singleton {
+        file: FileId,
+        at: Span,
+        name: &'a str,
+    },
+}
+
+impl Finding<'_> {
+    /// The file and the span the diagnostic points at (what diagnostics are sorted by).
+    pub fn place(&self) -> (FileId, Span) {
+        match *self {
+            Finding::Shadowed { file, rule, .. } => (file, rule),
+            Finding::NoRuleMayApply { file, at, .. }
+            | Finding::UnusedDefinition { file, at, .. }
+            | Finding::UnusedImport { file, at, .. }
+            | Finding::Singleton { file, at, .. } => (file, at),
+        }
+    }
+
+    /// The finding's diagnostic, every lint a warning.
+    pub fn render(&self) -> Diagnostic {
+        match *self {
+            Finding::Shadowed {
+                file,
+                rule,
+                by,
+                by_unconditional,
+            } => {
+                let why = if by_unconditional {
+                    "this rule has no condition, so it always fires"
+                } else {
+                    "whenever the later condition holds, this one holds too"
+                };
+                Diagnostic::warning(codes::SHADOWED_RULE, "this rule can never fire")
+                    .at(file, rule, "never reached")
+                    .label(file, by, why)
+                    .note("rules are tried top-down and the first whose condition holds fires")
+                    .help("move the more specific rule above the more general one, or remove it")
+            }
+            Finding::NoRuleMayApply {
+                file,
+                name,
+                at,
+                concept,
+            } => {
+                let d = if concept {
+                    Diagnostic::warning(
+                        codes::NO_RULE_MAY_APPLY,
+                        format!("concept `{name}` may have no value"),
+                    )
+                } else {
+                    Diagnostic::warning(
+                        codes::NO_RULE_MAY_APPLY,
+                        format!("TRP `{name}` may find no rule that applies"),
+                    )
+                };
+                let d = d.at(file, at, "no rule applies when every condition fails");
+                if concept {
+                    d.note("then every condition that reads the concept fails")
+                        .help("end the concept with an unconditional rule, e.g. `obstacle_free.`")
+                } else {
+                    d.note("then the tick answers `stop` and flags `no_rule`")
+                        .help("end the TRP with an unconditional rule, e.g. `stop.`")
+                }
+            }
+            Finding::UnusedDefinition {
+                file,
+                at,
+                kind,
+                name,
+            } => Diagnostic::warning(
+                codes::UNUSED_DEFINITION,
+                format!("{} `{name}` is never used", kind.describe()),
+            )
+            .at(file, at, "defined here")
+            .help("remove it, or use it"),
+            Finding::UnusedImport { file, at, name } => {
+                let what = match name {
+                    Some(name) => format!("`{name}` is imported but never used"),
+                    None => "nothing imported by this `*` is used".to_string(),
+                };
+                Diagnostic::warning(codes::UNUSED_IMPORT, what)
+                    .at(file, at, "unused import")
+                    .help("remove it from the `use`")
+            }
+            Finding::Singleton { file, at, name } => Diagnostic::warning(
+                codes::SINGLETON,
+                format!("variable `{name}` is used only once"),
+            )
+            .at(file, at, "singleton variable")
+            .help(format!(
+                "if no other literal needs it, write `_` or `_{name}`"
+            ))
+            .fix(file, at, underscored(name)),
+        }
+    }
+}
+
+/// Every lint of the checked definitions, in the order the passes find them.
+pub fn run<'a>(
+    loaded: &'a Loaded,
+    symbols: &'a Symbols,
+    res: &Resolutions,
+    diags: &mut Vec<Finding<'a>>,
+) {
     let mut ids: Vec<DefId> = res.checked.iter().copied().collect();
     ids.sort_unstable();
     for &id in &ids {
@@ -47,19 +188,12 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
                     .collect();
                 shadowed(file, &rules, diags);
                 if may_find_no_rule(def.module, symbols, res, &rules) {
-                    diags.push(
-                        Diagnostic::warning(
-                            codes::NO_RULE_MAY_APPLY,
-                            format!("TRP `{}` may find no rule that applies", t.name.name),
-                        )
-                        .at(
-                            file,
-                            t.name.span,
-                            "no rule applies when every condition fails",
-                        )
-                        .note("then the tick answers `stop` and flags `no_rule`")
-                        .help("end the TRP with an unconditional rule, e.g. `stop.`"),
-                    );
+                    diags.push(Finding::NoRuleMayApply {
+                        file,
+                        name: &t.name.name,
+                        at: t.name.span,
+                        concept: false,
+                    });
                 }
                 for r in &t.rules {
                     let mut counts = Counts::default();
@@ -81,19 +215,12 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
                     .collect();
                 shadowed(file, &rules, diags);
                 if may_find_no_rule(def.module, symbols, res, &rules) {
-                    diags.push(
-                        Diagnostic::warning(
-                            codes::NO_RULE_MAY_APPLY,
-                            format!("concept `{}` may have no value", c.name.name),
-                        )
-                        .at(
-                            file,
-                            c.name.span,
-                            "no rule applies when every condition fails",
-                        )
-                        .note("then every condition that reads the concept fails")
-                        .help("end the concept with an unconditional rule, e.g. `obstacle_free.`"),
-                    );
+                    diags.push(Finding::NoRuleMayApply {
+                        file,
+                        name: &c.name.name,
+                        at: c.name.span,
+                        concept: true,
+                    });
                 }
                 for r in &c.rules {
                     let mut counts = Counts::default();
@@ -122,13 +249,13 @@ pub fn run(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Ve
 
 /// Occurrences of named variables in one rule.
 #[derive(Default)]
-struct Counts {
-    seen: HashMap<String, (usize, Span)>,
-    order: Vec<String>,
+struct Counts<'a> {
+    seen: HashMap<&'a str, (usize, Span)>,
+    order: Vec<&'a str>,
 }
 
-impl Counts {
-    fn body(&mut self, body: &[Literal]) {
+impl<'a> Counts<'a> {
+    fn body(&mut self, body: &'a [Literal]) {
         for lit in body {
             match lit {
                 Literal::Call { args, .. } => args.iter().for_each(|a| self.term(a)),
@@ -141,11 +268,11 @@ impl Counts {
         }
     }
 
-    fn term(&mut self, t: &Term) {
+    fn term(&mut self, t: &'a Term) {
         match t {
             Term::Var(v) if !v.name.starts_with('_') => {
-                let e = self.seen.entry(v.name.clone()).or_insert_with(|| {
-                    self.order.push(v.name.clone());
+                let e = self.seen.entry(v.name.as_str()).or_insert_with(|| {
+                    self.order.push(v.name.as_str());
                     (0, v.span)
                 });
                 e.0 += 1;
@@ -155,23 +282,13 @@ impl Counts {
         }
     }
 
-    fn report(&self, file: FileId, params: &HashSet<&str>, diags: &mut Vec<Diagnostic>) {
-        for name in &self.order {
-            if params.contains(name.as_str()) {
+    fn report(&self, file: FileId, params: &HashSet<&str>, diags: &mut Vec<Finding<'a>>) {
+        for &name in &self.order {
+            if params.contains(name) {
                 continue;
             }
-            if let Some(&(1, span)) = self.seen.get(name) {
-                diags.push(
-                    Diagnostic::warning(
-                        codes::SINGLETON,
-                        format!("variable `{name}` is used only once"),
-                    )
-                    .at(file, span, "singleton variable")
-                    .help(format!(
-                        "if no other literal needs it, write `_` or `_{name}`"
-                    ))
-                    .fix(file, span, underscored(name)),
-                );
+            if let Some(&(1, at)) = self.seen.get(name) {
+                diags.push(Finding::Singleton { file, at, name });
             }
         }
     }
@@ -377,7 +494,7 @@ impl<'p, 'a> LaterIndex<'p, 'a> {
 /// contain mine?" is answered by the group's widest intervals ([`Reach`]). Only a group that
 /// may shadow is scanned, in rule order, with the exact test, so the earliest shadowing rule is
 /// the one reported.
-fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnostic>) {
+fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Finding<'_>>) {
     let prepared: Vec<Vec<Prepared>> = rules
         .iter()
         .map(|(lits, _)| lits.iter().map(Prepared::new).collect())
@@ -410,18 +527,12 @@ fn shadowed(file: FileId, rules: &[(&[Literal], Span)], diags: &mut Vec<Diagnost
                 .min(),
         };
         if let Some(i) = shadow {
-            let why = if prepared[i].is_empty() {
-                "this rule has no condition, so it always fires".to_string()
-            } else {
-                "whenever the later condition holds, this one holds too".to_string()
-            };
-            diags.push(
-                Diagnostic::warning(codes::SHADOWED_RULE, "this rule can never fire")
-                    .at(file, *later_span, "never reached")
-                    .label(file, rules[i].1, why)
-                    .note("rules are tried top-down and the first whose condition holds fires")
-                    .help("move the more specific rule above the more general one, or remove it"),
-            );
+            diags.push(Finding::Shadowed {
+                file,
+                rule: *later_span,
+                by: rules[i].1,
+                by_unconditional: prepared[i].is_empty(),
+            });
         }
         let g = *group_of.entry(&mine.skeleton).or_insert_with(|| {
             groups.push(Group::new(mine.skeleton.clone()));
@@ -646,7 +757,12 @@ fn may_find_no_rule(
     !covered.values().any(|(total, seen)| seen.len() >= *total)
 }
 
-fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut Vec<Diagnostic>) {
+fn unused_defs<'a>(
+    loaded: &Loaded,
+    symbols: &'a Symbols,
+    res: &Resolutions,
+    diags: &mut Vec<Finding<'a>>,
+) {
     let mut used: HashSet<DefId, crate::types::FastHash> = res.other_uses.clone();
     for r in &res.refs {
         if r.from != r.to {
@@ -679,22 +795,20 @@ fn unused_defs(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mu
         if entry_point {
             continue;
         }
-        diags.push(
-            Diagnostic::warning(
-                codes::UNUSED_DEFINITION,
-                format!("{} `{}` is never used", def.kind.describe(), def.name),
-            )
-            .at(module.file, def.span, "defined here")
-            .help("remove it, or use it"),
-        );
+        diags.push(Finding::UnusedDefinition {
+            file: module.file,
+            at: def.span,
+            kind: def.kind,
+            name: &def.name,
+        });
     }
 }
 
-fn unused_imports(
+fn unused_imports<'a>(
     loaded: &Loaded,
-    symbols: &Symbols,
+    symbols: &'a Symbols,
     res: &Resolutions,
-    diags: &mut Vec<Diagnostic>,
+    diags: &mut Vec<Finding<'a>>,
 ) {
     let type_uses = symbols.used_type_imports.borrow();
     for (i, imp) in symbols.imports.iter().enumerate() {
@@ -703,16 +817,16 @@ fn unused_imports(
         {
             continue;
         }
-        let what = match imp.kind {
+        let name = match imp.kind {
             ImportKind::BuiltinType => continue,
-            ImportKind::Def(_) => format!("`{}` is imported but never used", imp.name),
-            ImportKind::Glob(_) => "nothing imported by this `*` is used".to_string(),
+            ImportKind::Def(_) => Some(imp.name.as_str()),
+            ImportKind::Glob(_) => None,
         };
-        diags.push(
-            Diagnostic::warning(codes::UNUSED_IMPORT, what)
-                .at(module.file, imp.span, "unused import")
-                .help("remove it from the `use`"),
-        );
+        diags.push(Finding::UnusedImport {
+            file: module.file,
+            at: imp.span,
+            name,
+        });
     }
 }
 
