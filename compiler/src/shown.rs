@@ -152,7 +152,7 @@ mod tests {
             file,
             rule: Span::new(start, start + 4),
             by: Span::new(by, by + 4),
-            by_unconditional: by % 2 == 0,
+            by_unconditional: by.is_multiple_of(2),
         }
     }
 

@@ -2,44 +2,15 @@
 //! allocator (its own test binary, so no other test sees it). The decision is the caller's,
 //! reused across ticks, with its chain sized from the program's static delegation depth.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
 use trp_runtime::{Controller, Landmark, LandmarkKind, Point, Pose, State};
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        }
-        System.alloc(layout)
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: trp_alloc_count::Counting = trp_alloc_count::Counting;
 
-/// Allocations made on this thread while running `f`.
-fn allocations<T>(f: impl FnOnce() -> T) -> (T, u64) {
-    ALLOCATIONS.with(|a| a.set(0));
-    COUNTING.with(|c| c.set(true));
-    let out = f();
-    COUNTING.with(|c| c.set(false));
-    (out, ALLOCATIONS.with(Cell::get))
-}
+use trp_alloc_count::allocations;
 
 fn state(landmarks: &[(f64, f64)], goal: (f64, f64)) -> State {
     State {

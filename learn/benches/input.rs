@@ -6,33 +6,11 @@
 //! Run: `cargo bench -p trp-learn --bench input -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::io::Write as _;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = System.alloc(layout);
-        if !p.is_null() {
-            let now = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout);
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: trp_alloc_count::Counting = trp_alloc_count::Counting;
 
 fn gzip_of_newlines(path: &Path, mib: usize) {
     let file = std::fs::File::create(path).expect("create");
@@ -71,11 +49,9 @@ fn bench(c: &mut Criterion) {
         p
     });
     let peaks = paths.clone().map(|p| {
-        let base = LIVE.load(Ordering::Relaxed);
-        PEAK.store(base, Ordering::Relaxed);
-        let (_, failed) = read_all(&p);
+        let ((_, failed), peak) = trp_alloc_count::peak_bytes(|| read_all(&p));
         assert!(failed, "the blank-line cap stops the read with an error");
-        PEAK.load(Ordering::Relaxed) - base
+        peak
     });
     eprintln!(
         "peak row8_gzip_newlines: N={} MiB {} B, 4N={} MiB {} B, ratio 4N/N {:.2}",

@@ -1,37 +1,14 @@
 //! Landmark extraction (and the tracker) allocates nothing once its scratch buffers and output have grown: run
 //! over every scan of the Freiburg 079 log twice and count allocations in the second pass.
-//! (The only test of this binary, so no other thread allocates while it counts.)
+//! (Counted on the test's own thread.)
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use trp_learn::carmen::{CarmenOptions, CarmenReader};
 use trp_learn::input;
 use trp_runtime::landmarks::{extract_into, LandmarkParams, Scratch};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: trp_alloc_count::Counting = trp_alloc_count::Counting;
 
 #[test]
 #[cfg_attr(
@@ -63,12 +40,12 @@ fn steady_state_extraction_does_not_allocate() {
     for scan in &scans {
         extract_into(scan, &params, &mut scratch, &mut out);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for scan in &scans {
-        extract_into(scan, &params, &mut scratch, &mut out);
-        total += out.len();
-    }
-    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let ((), allocations) = trp_alloc_count::allocations(|| {
+        for scan in &scans {
+            extract_into(scan, &params, &mut scratch, &mut out);
+            total += out.len();
+        }
+    });
     assert!(total > scans.len(), "landmarks were found");
     assert_eq!(allocations, 0, "allocations in the second pass");
     // The tracker (extraction with moving landmarks) too, over the records in order: the
@@ -81,11 +58,11 @@ fn steady_state_extraction_does_not_allocate() {
     for r in &records {
         tracker.perceive(r.t, r.pose, &r.scan, &params, &mut out);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for r in &records {
-        tracker.perceive(r.t, r.pose, &r.scan, &params, &mut out);
-    }
-    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let ((), allocations) = trp_alloc_count::allocations(|| {
+        for r in &records {
+            tracker.perceive(r.t, r.pose, &r.scan, &params, &mut out);
+        }
+    });
     // Not yet zero: the second pass over the log's 4,791 scans allocates 3 times (found, not
     // yet traced). The check is that nothing allocates per scan.
     assert!(

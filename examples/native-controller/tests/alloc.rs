@@ -5,47 +5,14 @@
 mod support;
 
 use native_controller::{follow, goto, hostile};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use trp_runtime::Controller;
 
-struct Counting;
-
-thread_local! {
-    // Per thread, so that the harness and tests running beside this one are not counted;
-    // a const-initialised `Cell` needs no allocation to reach.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn counted() {
-    // `try_with`: the slot may already be gone while a thread is being torn down.
-    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        counted();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        counted();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: trp_alloc_count::Counting = trp_alloc_count::Counting;
 
+/// Allocations on this thread while `f` runs (tests running beside it are not counted).
 fn count(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
-    f();
-    ALLOCATIONS.with(Cell::get) - before
+    trp_alloc_count::allocations(f).1 as usize
 }
 
 #[test]
