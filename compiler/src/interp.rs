@@ -5,7 +5,11 @@
 //! the chain of fired rules. Conditions run exactly as the IR orders them (see [`crate::ir`]):
 //! deterministic ops in a loop, generators and clause-defined predicates as nested loops with
 //! early exit on the first solution, written in continuation-passing style so a predicate's
-//! later solutions are tried when the rest of the caller's condition fails.
+//! later solutions are tried when the rest of the caller's condition fails. Each op is taken
+//! apart by the IR's one fold ([`Op::fold`], here with the folder `Exec`), as the validator,
+//! the type check and the listing do: the interpreter has no match of its own on ops. The
+//! fold runs one op; the two generators come back to [`Machine::solve`] as a [`Step`], which
+//! runs the rest of the condition once per solution.
 //!
 //! Robustness: the checker rejects recursion and ill-typed programs, but the interpreter never
 //! trusts that. Nesting is bounded by [`MAX_CALL_NESTING`], work per tick by [`MAX_STEPS`], and an op
@@ -17,9 +21,10 @@
 //! caller's [`Decision`], whose chain [`Controller::new_decision`] sizes from the program's
 //! static delegation depth ([`crate::depth::chain_depths`]).
 
+use crate::ir::visit::OpFold;
 use crate::ir::{
-    ActionTarget, CmpOp, ConceptId, MemoCall, MemoId, Op, Operand, Program, Reg, RegType, RuleKind,
-    TrpId, Value,
+    ActionTarget, CmpOp, ConceptId, Cond, MemoCall, MemoId, Op, Operand, PredId, Program, Reg,
+    RegType, RuleKind, TrpId, Value,
 };
 use std::sync::Arc;
 use trp_runtime::nav::{Builtin, NavValue};
@@ -392,58 +397,24 @@ impl Machine {
             if !self.step() {
                 return false;
             }
-            let held = match op {
-                Op::Compare { lhs, op, rhs } => {
-                    match (self.read(frame, lhs), self.read(frame, rhs)) {
-                        (Some(l), Some(r)) => compare(l, *op, r),
-                        _ => false,
-                    }
+            let mut exec = Exec {
+                m: self,
+                prog,
+                state,
+                frame,
+            };
+            let held = match op.fold(&mut exec) {
+                Step::Held(held) => held,
+                // A generator runs the rest of the condition itself, once per solution.
+                Step::Landmarks { source, out } => {
+                    return self.for_each_landmark(prog, state, source, out, rest, frame, k);
                 }
-                Op::Move { dst, src } => match self.read(frame, src) {
-                    Some(v) => self.write(frame, *dst, v),
-                    None => false,
-                },
-                Op::CallBuiltin {
-                    builtin,
-                    inputs,
-                    outputs,
-                } => {
-                    if builtin.is_generator() {
-                        self.fail(Fault::MalformedIr)
-                    } else {
-                        self.call_builtin_in(state, *builtin, inputs, frame, 0, outputs)
-                    }
-                }
-                Op::EvalConcept { concept, args, out } => {
-                    match self.eval_concept(prog, state, *concept, Args::Operands(args, frame)) {
-                        Some(v) => self.write(frame, *out, v),
-                        None => false,
-                    }
-                }
-                Op::EvalTrp { trp, args, out } => {
-                    match self.run_trp(prog, state, *trp, Args::Operands(args, frame), None) {
-                        Some(a) => self.write(frame, *out, Value::Action(a)),
-                        None => false,
-                    }
-                }
-                Op::Not(inner) => {
-                    if !self.enter() {
-                        return false;
-                    }
-                    let inner_held = self.solve(prog, state, &inner.ops, frame, &mut |_| true);
-                    self.leave();
-                    !inner_held && self.fault.is_none()
-                }
-                Op::Memo { slot, outputs } => self.read_memo(prog, state, *slot, outputs, frame),
-                Op::ForEachLandmark { state: s, out } => {
-                    return self.for_each_landmark(prog, state, s, *out, rest, frame, k);
-                }
-                Op::CallPred {
+                Step::Pred {
                     pred,
                     inputs,
                     outputs,
                 } => {
-                    return self.call_pred(prog, state, *pred, inputs, outputs, rest, frame, k);
+                    return self.call_pred(prog, state, pred, inputs, outputs, rest, frame, k);
                 }
             };
             if !held {
@@ -493,7 +464,7 @@ impl Machine {
         &mut self,
         prog: &Program,
         state: &State,
-        pred: crate::ir::PredId,
+        pred: PredId,
         inputs: &[Operand],
         outputs: &[Reg],
         rest: &[Op],
@@ -553,6 +524,7 @@ impl Machine {
     }
 
     /// Call a deterministic built-in with operands from `frame`, writing its outputs there.
+    #[inline]
     fn call_builtin_in(
         &mut self,
         state: &State,
@@ -679,6 +651,7 @@ impl Machine {
     }
 
     /// `Op::Memo`: copy slot `id`'s outputs into `outputs`, computing them first if needed.
+    #[inline]
     fn read_memo(
         &mut self,
         prog: &Program,
@@ -734,6 +707,7 @@ impl Machine {
         true
     }
 
+    #[inline]
     fn compute_memo(
         &mut self,
         prog: &Program,
@@ -791,7 +765,135 @@ impl Machine {
     }
 }
 
+/// What one op did, as [`Exec`] reports it to [`Machine::solve`].
+enum Step<'o> {
+    /// A deterministic op held (or failed, or faulted: `false`).
+    Held(bool),
+    /// The generator `landmark(S, L)`: the caller runs the rest once per landmark.
+    Landmarks { source: &'o Operand, out: Reg },
+    /// A clause-defined predicate: the caller runs the rest once per solution.
+    Pred {
+        pred: PredId,
+        inputs: &'o [Operand],
+        outputs: &'o [Reg],
+    },
+}
+
+/// One op executed through the IR's fold ([`OpFold`]): the machine and where it runs.
+struct Exec<'e, 'p> {
+    m: &'e mut Machine,
+    prog: &'p Program,
+    state: &'p State,
+    frame: Frame,
+}
+
+impl<'o> OpFold<'o> for Exec<'_, '_> {
+    type Out = Step<'o>;
+
+    #[inline(always)]
+    fn call_builtin(
+        &mut self,
+        builtin: Builtin,
+        inputs: &'o [Operand],
+        outputs: &'o [Reg],
+    ) -> Step<'o> {
+        Step::Held(if builtin.is_generator() {
+            self.m.fail(Fault::MalformedIr)
+        } else {
+            self.m
+                .call_builtin_in(self.state, builtin, inputs, self.frame, 0, outputs)
+        })
+    }
+
+    #[inline(always)]
+    fn for_each_landmark(&mut self, state: &'o Operand, out: &'o Reg) -> Step<'o> {
+        Step::Landmarks {
+            source: state,
+            out: *out,
+        }
+    }
+
+    #[inline(always)]
+    fn call_pred(&mut self, pred: PredId, inputs: &'o [Operand], outputs: &'o [Reg]) -> Step<'o> {
+        Step::Pred {
+            pred,
+            inputs,
+            outputs,
+        }
+    }
+
+    #[inline(always)]
+    fn eval_concept(&mut self, concept: ConceptId, args: &'o [Operand], out: &'o Reg) -> Step<'o> {
+        let frame = self.frame;
+        Step::Held(
+            match self
+                .m
+                .eval_concept(self.prog, self.state, concept, Args::Operands(args, frame))
+            {
+                Some(v) => self.m.write(frame, *out, v),
+                None => false,
+            },
+        )
+    }
+
+    #[inline(always)]
+    fn eval_trp(&mut self, trp: TrpId, args: &'o [Operand], out: &'o Reg) -> Step<'o> {
+        let frame = self.frame;
+        Step::Held(
+            match self.m.run_trp(
+                self.prog,
+                self.state,
+                trp,
+                Args::Operands(args, frame),
+                None,
+            ) {
+                Some(a) => self.m.write(frame, *out, Value::Action(a)),
+                None => false,
+            },
+        )
+    }
+
+    #[inline(always)]
+    fn compare(&mut self, lhs: &'o Operand, op: CmpOp, rhs: &'o Operand) -> Step<'o> {
+        Step::Held(
+            match (self.m.read(self.frame, lhs), self.m.read(self.frame, rhs)) {
+                (Some(l), Some(r)) => compare(l, op, r),
+                _ => false,
+            },
+        )
+    }
+
+    #[inline(always)]
+    fn move_to(&mut self, dst: &'o Reg, src: &'o Operand) -> Step<'o> {
+        Step::Held(match self.m.read(self.frame, src) {
+            Some(v) => self.m.write(self.frame, *dst, v),
+            None => false,
+        })
+    }
+
+    #[inline(always)]
+    fn not(&mut self, inner: &'o Cond) -> Step<'o> {
+        if !self.m.enter() {
+            return Step::Held(false);
+        }
+        let inner_held = self
+            .m
+            .solve(self.prog, self.state, &inner.ops, self.frame, &mut |_| true);
+        self.m.leave();
+        Step::Held(!inner_held && self.m.fault.is_none())
+    }
+
+    #[inline(always)]
+    fn memo(&mut self, slot: MemoId, outputs: &'o [Reg]) -> Step<'o> {
+        Step::Held(
+            self.m
+                .read_memo(self.prog, self.state, slot, outputs, self.frame),
+        )
+    }
+}
+
 /// `lhs op rhs` on values (see [`Op::Compare`]).
+#[inline]
 fn compare(lhs: Value, op: CmpOp, rhs: Value) -> bool {
     match (lhs, rhs) {
         (Value::Num(a), Value::Num(b)) => match op {
