@@ -22,58 +22,26 @@ pub const GOAL_TOLERANCE: f64 = 0.5;
 /// comparable (non-NaN) distance. Ties go to the first in the state's order.
 #[inline]
 pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
-    // One pass, for speed (this runs on every tick of most programs), with no branch that
-    // depends on the data: four lanes, each keeping its least distance and the first index at
-    // it (a NaN never compares less, so it is skipped). The answer is the least of the lanes'
-    // least distances at the smallest index among the lanes that reach it: the first of the
-    // nearest (-0 and 0 are equal, as they are to `<=`). When nothing is below infinity, the
-    // first infinite distance (if any) is the answer, found by a second pass.
+    // Two passes, for speed (this runs on every tick of most programs): the least distance,
+    // kept in four independent running minima so no branch depends on the data (a NaN never
+    // compares less, so it is skipped); then the first landmark at that distance, which is
+    // the first of the nearest (-0 and 0 are equal, as they are to `<=`). A lone infinite
+    // distance is found by the second pass too; with no comparable distance it finds none.
     let lms = &state.landmarks;
     let mut least = [f64::INFINITY; 4];
-    let mut at = [usize::MAX; 4];
     let mut quads = lms.chunks_exact(4);
-    let mut base = 0usize;
     for q in quads.by_ref() {
-        for (k, ((m, i), lm)) in least.iter_mut().zip(at.iter_mut()).zip(q).enumerate() {
-            keep_less(lm.dist, base + k, m, i);
+        for (m, lm) in least.iter_mut().zip(q) {
+            *m = if lm.dist < *m { lm.dist } else { *m };
         }
-        base += 4;
     }
-    for (k, ((m, i), lm)) in least
-        .iter_mut()
-        .zip(at.iter_mut())
-        .zip(quads.remainder())
-        .enumerate()
-    {
-        keep_less(lm.dist, base + k, m, i);
+    for (m, lm) in least.iter_mut().zip(quads.remainder()) {
+        *m = if lm.dist < *m { lm.dist } else { *m };
     }
     let [a, b, c, d] = least;
-    let min = a.min(b).min(c.min(d));
-    let first = if min < f64::INFINITY {
-        least
-            .iter()
-            .zip(at)
-            .filter(|&(&m, _)| m == min)
-            .map(|(_, i)| i)
-            .min()
-            .and_then(|i| lms.get(i))
-    } else {
-        lms.iter().find(|lm| lm.dist == f64::INFINITY)
-    };
-    let lm = first?;
+    let least = a.min(b).min(c.min(d));
+    let lm = lms.iter().find(|lm| lm.dist == least)?;
     Some((*lm, lm.dist, lm.angle))
-}
-
-/// One lane's step of [`closest_obst`]: `d` at index `k` replaces the lane's least `m` (at
-/// `i`) when less. Bit masks, not `if`: the optimiser turns a select into a branch, and
-/// whether a landmark is the nearest so far is a coin toss it would mispredict.
-#[inline(always)]
-fn keep_less(d: f64, k: usize, m: &mut f64, i: &mut usize) {
-    let less = (d < *m) as u64;
-    let bits = less.wrapping_neg();
-    *m = f64::from_bits((d.to_bits() & bits) | (m.to_bits() & !bits));
-    let wide = (less as usize).wrapping_neg();
-    *i = (k & wide) | (*i & !wide);
 }
 
 /// The nearest landmark seen to move ([`LandmarkKind::Moving`], marked by
@@ -706,7 +674,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// The lane search finds the landmark the plain first-minimum loop finds.
+        /// The two-pass search finds the landmark the plain first-minimum loop finds.
         #[test]
         fn closest_obst_is_the_first_nearest(
             dists in proptest::collection::vec(
