@@ -110,19 +110,38 @@ impl Compilation {
 /// Compile files from disk.
 pub fn compile_files(paths: &[PathBuf]) -> Compilation {
     let roots: Vec<load::Root<'_>> = paths.iter().map(|p| load::Root::Path(p)).collect();
-    compile_roots(&roots, &FsLoader)
+    compile_roots(roots, &FsLoader)
 }
 
 /// Compile files through a loader (roots and their imports are read from it).
 pub fn compile_paths_with(paths: &[PathBuf], loader: &dyn FileLoader) -> Compilation {
     let roots: Vec<load::Root<'_>> = paths.iter().map(|p| load::Root::Path(p)).collect();
-    compile_roots(&roots, loader)
+    compile_roots(roots, loader)
 }
 
 /// Compile one source text named `name`; its `use`d modules are read through `loader`
 /// relative to `name`.
 pub fn compile_source_with(name: &str, text: &str, loader: &dyn FileLoader) -> Compilation {
-    compile_roots(&[load::Root::Source { name, text }], loader)
+    compile_roots(vec![load::Root::Source { name, text }], loader)
+}
+
+/// [`compile_source_with`] for a text whose parse the caller has already: `parsed` must be
+/// `trp_grammar::parse(&text)` (an editor that re-parsed only the item an edit touched, and
+/// checked that the pieces are what a whole parse gives). The result is then the same.
+pub fn compile_parsed_with(
+    name: &str,
+    text: String,
+    parsed: trp_grammar::Parsed,
+    loader: &dyn FileLoader,
+) -> Compilation {
+    compile_roots(
+        vec![load::Root::Parsed {
+            name,
+            text,
+            parsed: Box::new(parsed),
+        }],
+        loader,
+    )
 }
 
 /// Compile one source text that imports nothing but `nav` (any other `use` is reported as
@@ -153,7 +172,7 @@ pub fn check_module(name: &str, module: &trp_grammar::ast::Module) -> Compilatio
     check_module_with(name, module, &MemoryLoader::new())
 }
 
-fn compile_roots(roots: &[load::Root<'_>], loader: &dyn FileLoader) -> Compilation {
+fn compile_roots(roots: Vec<load::Root<'_>>, loader: &dyn FileLoader) -> Compilation {
     let mut files = SourceFiles::new();
     let mut diagnostics = Vec::new();
     let loaded = load::load(roots, loader, &mut files, &mut diagnostics);

@@ -131,15 +131,25 @@ pub struct Loaded {
     pub unreadable_roots: usize,
 }
 
-/// A root given to [`load`]: a path to read, or a name with its text already in hand.
+/// A root given to [`load`]: a path to read, a name with its text already in hand, or a name
+/// with its text and that text's parse (an editor that re-parsed only what an edit touched).
 pub enum Root<'a> {
     Path(&'a Path),
-    Source { name: &'a str, text: &'a str },
+    Source {
+        name: &'a str,
+        text: &'a str,
+    },
+    /// `parsed` must be what `trp_grammar::parse(&text)` gives; it is used as that.
+    Parsed {
+        name: &'a str,
+        text: String,
+        parsed: Box<trp_grammar::Parsed>,
+    },
 }
 
 /// Load the roots and, transitively, every module they `use`.
 pub fn load(
-    roots: &[Root<'_>],
+    roots: Vec<Root<'_>>,
     loader: &dyn FileLoader,
     files: &mut SourceFiles,
     diags: &mut Vec<Diagnostic>,
@@ -152,11 +162,12 @@ pub fn load(
         diags,
         PathBuf::from("<nav>"),
         NAV_SOURCE.to_string(),
+        None,
         ModuleKind::Nav,
     );
     let mut queue: Vec<ModuleId> = Vec::new();
     for root in roots {
-        let (path, text) = match root {
+        let (path, text, parsed) = match root {
             Root::Path(path) => {
                 let key = normalize(path);
                 if let Some(&id) = by_path.get(&key) {
@@ -164,7 +175,7 @@ pub fn load(
                     continue;
                 }
                 match read_source(loader, path) {
-                    Ok(text) => (key, text),
+                    Ok(text) => (key, text, None),
                     Err(why) => {
                         let mut d = Diagnostic::error(
                             why.code,
@@ -184,7 +195,8 @@ pub fn load(
                     }
                 }
             }
-            Root::Source { name, text } => (normalize(Path::new(name)), text.to_string()),
+            Root::Source { name, text } => (normalize(Path::new(name)), text.to_string(), None),
+            Root::Parsed { name, text, parsed } => (normalize(Path::new(name)), text, Some(*parsed)),
         };
         let id = add_module(
             &mut loaded,
@@ -192,6 +204,7 @@ pub fn load(
             diags,
             path.clone(),
             text,
+            parsed,
             ModuleKind::Root,
         );
         let m = &loaded.modules[id];
@@ -252,6 +265,7 @@ pub fn load(
                         diags,
                         target.clone(),
                         text,
+                        None,
                         ModuleKind::Imported,
                     );
                     by_path.insert(target, new);
@@ -332,9 +346,10 @@ fn add_module(
     diags: &mut Vec<Diagnostic>,
     path: PathBuf,
     text: String,
+    parsed: Option<trp_grammar::Parsed>,
     kind: ModuleKind,
 ) -> ModuleId {
-    let parsed = trp_grammar::parse(&text);
+    let parsed = parsed.unwrap_or_else(|| trp_grammar::parse(&text));
     let file = files.add(path.display().to_string(), text);
     let mut syntax_errors = Vec::new();
     for e in &parsed.errors {

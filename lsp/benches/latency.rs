@@ -8,42 +8,13 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use lsp_server::{Message, Notification, Request, RequestId};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde_json::json;
-use std::fmt::Write as _;
 use std::time::Duration;
 use trp_lsp::Server;
 
-/// 1,000 TRPs of 10 rules, thresholds from a seeded generator, each TRP delegating to the
-/// previous one in hierarchies ten deep (the same shape as the compiler's check bench).
-fn program(rules: usize) -> String {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let mut s = String::from(
-        "use nav::{State, closest_obst, goal_dist, goal_angle, in_goal, landmark, dist, kind};\n\n\
-         enum Zone { obstacle, obstacle_free }\n\n\
-         concept front_zone(S: State) -> Zone {\n    obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.\n    obstacle_free.\n}\n\n",
-    );
-    for t in 0..rules / 10 {
-        let _ = writeln!(s, "trp t{t}(S: State) -> Action {{\n    goal in_goal(S).");
-        for r in 0..8 {
-            let d: f64 = rng.gen_range(0.1..3.0);
-            let a: f64 = rng.gen_range(-3.0..3.0);
-            let action = ["go_fwd", "turn_left", "turn_right", "go_backward"][r % 4];
-            let _ = match r % 3 {
-                0 => writeln!(s, "    {action} :- front_zone(S) = obstacle, closest_obst(S, _, D, A), D <= {d:.2} m, A > {a:.2} rad."),
-                1 => writeln!(s, "    {action} :- goal_dist(S) > {d:.2} m, goal_angle(S) < {a:.2} rad."),
-                _ => writeln!(s, "    {action} :- landmark(S, L), kind(L) = corner, dist(L) < {d:.2} m."),
-            };
-        }
-        if t % 10 == 0 {
-            let _ = writeln!(s, "    stop.\n}}\n");
-        } else {
-            let _ = writeln!(s, "    t{}.\n}}\n", t - 1);
-        }
-    }
-    s
-}
+#[path = "program.rs"]
+mod program;
+use program::program;
 
 fn bench(c: &mut Criterion) {
     let text = program(10_000);
@@ -88,7 +59,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("baseline_compile_source", |b| {
         b.iter(|| trp_compiler::compile_source("bench.trp", &text))
     });
-    group.bench_function("diagnostics_after_edit", |b| {
+    let mut edit = |b: &mut criterion::Bencher, server: &mut Server| {
         b.iter(|| {
             version += 1;
             // Alternate one digit, so every iteration is a real change of the text.
@@ -107,7 +78,14 @@ fn bench(c: &mut Criterion) {
             let published = rx.try_iter().count();
             assert_eq!(published, 1);
         })
+    };
+    group.bench_function("diagnostics_after_edit", |b| edit(b, &mut server));
+    // The same edits with every check parsing the whole text: what the re-parse saves.
+    server.set_incremental(false);
+    group.bench_function("diagnostics_after_edit_whole_parse", |b| {
+        edit(b, &mut server)
     });
+    server.set_incremental(true);
     // Hover a built-in and complete in a condition, on the checked document.
     let cond = text
         .lines()

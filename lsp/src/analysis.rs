@@ -92,6 +92,26 @@ impl Analysis {
         let path = trp_compiler::load::normalize(path);
         let name = path.to_string_lossy().into_owned();
         let compilation = trp_compiler::compile_source_with(&name, &text, &Overlay { open });
+        Self::from_compilation(path, text, compilation)
+    }
+
+    /// [`Analysis::new`] for a text whose parse is in hand (`parsed` must be
+    /// `trp_grammar::parse(&text)`; see [`crate::reparse`]): the same analysis, without
+    /// parsing the text again.
+    pub fn with_parse(
+        path: &Path,
+        text: String,
+        parsed: trp_grammar::Parsed,
+        open: &HashMap<PathBuf, String>,
+    ) -> Self {
+        let path = trp_compiler::load::normalize(path);
+        let name = path.to_string_lossy().into_owned();
+        let compilation =
+            trp_compiler::compile_parsed_with(&name, text.clone(), parsed, &Overlay { open });
+        Self::from_compilation(path, text, compilation)
+    }
+
+    fn from_compilation(path: PathBuf, text: String, compilation: Compilation) -> Self {
         let module = compilation
             .semantics
             .loaded
@@ -116,6 +136,30 @@ impl Analysis {
             module,
             tokens: std::sync::OnceLock::new(),
         }
+    }
+
+    /// Take the document's text and tree out of this (stale) analysis, if the text parsed
+    /// without syntax errors: the next check re-parses only what an edit changed in it.
+    /// The analysis is left without its tree; it is only fit to be dropped.
+    pub fn take_clean_parse(&mut self) -> Option<(String, trp_grammar::ast::Module)> {
+        let m = self
+            .compilation
+            .semantics
+            .loaded
+            .modules
+            .get_mut(self.module)?;
+        if m.kind != ModuleKind::Root || !m.syntax_errors.is_empty() || !m.ast.errors.is_empty() {
+            return None;
+        }
+        let empty = trp_grammar::ast::Module {
+            docs: Vec::new(),
+            items: Vec::new(),
+            trailing_comments: Vec::new(),
+            errors: Vec::new(),
+            span: Span::default(),
+        };
+        let module = std::mem::replace(&mut m.ast, empty);
+        Some((std::mem::take(&mut self.text), module))
     }
 
     /// The document's tokens, comments included.

@@ -5,12 +5,14 @@
 //! compiler and answers the lookups every request needs; [`features`] turns those into the
 //! protocol's answers (diagnostics, hover, definition, references, rename, completion,
 //! outline, semantic tokens, folding, formatting, code actions); [`text`] converts between
-//! byte offsets and the protocol's UTF-16 positions.
+//! byte offsets and the protocol's UTF-16 positions; [`reparse`] re-parses only the item an edit
+//! touched.
 
 pub mod analysis;
 pub mod docs;
 pub mod features;
 pub mod learn;
+pub mod reparse;
 pub mod server;
 pub mod text;
 

@@ -8,6 +8,7 @@
 //! user pauses for [`DEFAULT_DEBOUNCE`] (or at once when a request needs them).
 
 use crate::analysis::Analysis;
+use crate::reparse::Changed;
 use crate::features::{self, Refusal};
 use crate::text::{self, LineIndex};
 use crossbeam_channel::{RecvTimeoutError, Sender};
@@ -130,6 +131,31 @@ struct Doc {
     analysis: Option<Rc<Analysis>>,
     /// When to re-check and publish (set by edits, cleared by publishing).
     due: Option<Instant>,
+    /// The last clean parse of this document, kept from its stale analysis for the next check
+    /// to re-parse only what the edits since then touched (see [`crate::reparse`]).
+    reuse: Option<Reuse>,
+}
+
+/// A clean parse and the text it is the parse of, and where the document's text differs
+/// from that text now (`None`: nowhere).
+struct Reuse {
+    text: String,
+    module: trp_grammar::ast::Module,
+    changed: Option<Changed>,
+}
+
+impl Reuse {
+    /// The parse of `text` (the document's text now), if it can be had without parsing the
+    /// whole of it.
+    fn parse(self, text: &str) -> Option<trp_grammar::Parsed> {
+        match self.changed {
+            None => (self.text == text).then_some(trp_grammar::Parsed {
+                module: self.module,
+                errors: Vec::new(),
+            }),
+            Some(changed) => crate::reparse::reparse(&self.text, self.module, changed, text),
+        }
+    }
 }
 
 /// The open documents and the outgoing channel.
@@ -139,6 +165,9 @@ pub struct Server {
     debounce: Duration,
     /// Where stale analyses go to be dropped (see [`Dropper`]).
     dropper: Dropper,
+    /// Re-parse only what an edit touched (see [`crate::reparse`]); off, every check parses
+    /// the whole text (`TRP_LSP_FULL_CHECK=1`, or [`Server::set_incremental`]).
+    incremental: bool,
 }
 
 /// Frees stale analyses on a thread of its own: a large program's trees and tables take
@@ -168,6 +197,29 @@ impl Dropper {
     }
 }
 
+/// Make `doc` stale: its analysis goes to the dropper, and its clean parse (if it had one,
+/// and nothing else still holds the analysis) into `doc.reuse`.
+fn retire(doc: &mut Doc, dropper: &Dropper, incremental: bool) {
+    let Some(a) = doc.analysis.take() else {
+        return;
+    };
+    if !incremental {
+        dropper.drop_later(a);
+        return;
+    }
+    match Rc::try_unwrap(a) {
+        Ok(mut a) => {
+            doc.reuse = a.take_clean_parse().map(|(text, module)| Reuse {
+                text,
+                module,
+                changed: None,
+            });
+            dropper.drop_later(Rc::new(a));
+        }
+        Err(a) => dropper.drop_later(a),
+    }
+}
+
 impl Server {
     pub fn new(sender: Sender<Message>, debounce: Duration) -> Self {
         Server {
@@ -175,7 +227,13 @@ impl Server {
             docs: HashMap::new(),
             debounce,
             dropper: Dropper::new(),
+            incremental: std::env::var_os("TRP_LSP_FULL_CHECK").is_none_or(|v| v == "0"),
         }
+    }
+
+    /// Turn incremental re-parsing on or off (benches and tests compare the two).
+    pub fn set_incremental(&mut self, on: bool) {
+        self.incremental = on;
     }
 
     /// The earliest time a stale document is due.
@@ -280,7 +338,11 @@ impl Server {
         }
         let open = self.open_texts();
         let doc = self.docs.get_mut(uri)?;
-        let a = Rc::new(Analysis::new(&doc.path, doc.text.clone(), &open));
+        let parsed = doc.reuse.take().and_then(|r| r.parse(&doc.text));
+        let a = Rc::new(match parsed {
+            Some(parsed) => Analysis::with_parse(&doc.path, doc.text.clone(), parsed, &open),
+            None => Analysis::new(&doc.path, doc.text.clone(), &open),
+        });
         doc.analysis = Some(a.clone());
         Some(a)
     }
@@ -289,9 +351,7 @@ impl Server {
     fn touch_all(&mut self) {
         let due = Instant::now() + self.debounce;
         for d in self.docs.values_mut() {
-            if let Some(a) = d.analysis.take() {
-                self.dropper.drop_later(a);
-            }
+            retire(d, &self.dropper, self.incremental);
             d.due = Some(due);
         }
     }
@@ -323,6 +383,7 @@ impl Server {
                         version: p.text_document.version,
                         analysis: None,
                         due: None,
+                        reuse: None,
                     },
                 );
                 self.touch_all();
@@ -332,8 +393,18 @@ impl Server {
                 let Some(doc) = self.docs.get_mut(&p.text_document.uri) else {
                     return Err(format!("{} is not open", p.text_document.uri));
                 };
+                retire(doc, &self.dropper, self.incremental);
                 for change in &p.content_changes {
-                    text::apply_change(&mut doc.text, change);
+                    let edit = text::apply_change(&mut doc.text, change);
+                    doc.reuse = doc.reuse.take().and_then(|mut r| {
+                        // A whole-text replacement leaves nothing to reuse.
+                        let (start, end, len) = edit?;
+                        r.changed = Some(match r.changed {
+                            None => Changed::edit(start, end, len),
+                            Some(c) => c.then(start, end, len),
+                        });
+                        Some(r)
+                    });
                 }
                 doc.version = p.text_document.version;
                 self.touch_all();

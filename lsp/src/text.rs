@@ -75,15 +75,23 @@ pub fn floor_boundary(text: &str, offset: usize) -> usize {
     b
 }
 
-/// Apply one `didChange` content change (a whole-text replacement or a range edit).
-pub fn apply_change(text: &mut String, change: &TextDocumentContentChangeEvent) {
+/// Apply one `didChange` content change (a whole-text replacement or a range edit); for a
+/// range edit, the bytes `start..end` that were replaced and the length of what replaced them.
+pub fn apply_change(
+    text: &mut String,
+    change: &TextDocumentContentChangeEvent,
+) -> Option<(usize, usize, usize)> {
     match change.range {
-        None => text.clone_from(&change.text),
+        None => {
+            text.clone_from(&change.text);
+            None
+        }
         Some(range) => {
             let index = LineIndex::new(text);
             let start = index.offset(text, range.start);
             let end = index.offset(text, range.end).max(start);
             text.replace_range(start..end, &change.text);
+            Some((start, end, change.text.len()))
         }
     }
 }
