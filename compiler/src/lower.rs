@@ -21,7 +21,7 @@ use crate::ir::{
 };
 use crate::load::{Loaded, ModuleId, ModuleKind};
 use crate::symbols::{CheckedType, DefId, DefKind, DefSignature, Symbols};
-use crate::types::{Res, Resolutions};
+use crate::types::{FastHash, Res, Resolutions};
 use std::collections::HashMap;
 use trp_grammar::ast::{
     ActionRef, CmpOp, ItemKind, Literal, Mode, PredBody, Span, Term, TrpRuleKind, Unit,
@@ -46,7 +46,7 @@ pub fn lower(
     res: &Resolutions,
     files: &SourceFiles,
 ) -> Program {
-    let mut targets: HashMap<DefId, Target> = HashMap::new();
+    let mut targets: HashMap<DefId, Target, FastHash> = HashMap::default();
     let mut counts = [0u32; 4];
     for id in symbols.ids() {
         let def = symbols.def(id);
@@ -202,7 +202,7 @@ fn bump(n: &mut u32) -> u32 {
 struct Frame<'a> {
     module: ModuleId,
     /// Variables by name, borrowed from the syntax tree (no allocation per variable).
-    vars: HashMap<&'a str, Reg>,
+    vars: HashMap<&'a str, Reg, FastHash>,
     next: u32,
     /// The type of each register so far (`None`: lowering could not tell).
     types: Vec<Option<ir::RegType>>,
@@ -260,7 +260,7 @@ struct Lowerer<'a> {
     symbols: &'a Symbols,
     res: &'a Resolutions,
     files: &'a SourceFiles,
-    targets: HashMap<DefId, Target>,
+    targets: HashMap<DefId, Target, FastHash>,
 }
 
 /// A condition that never holds (for names lowering cannot place; the checker prevents them).
@@ -570,7 +570,7 @@ impl<'a> Lowerer<'a> {
     ) -> PredClause {
         let mut f = Frame {
             module,
-            vars: HashMap::new(),
+            vars: HashMap::default(),
             next: 0,
             types: Vec::new(),
         };

@@ -12,7 +12,7 @@ use crate::diagnostics::{Diagnostic, FileId};
 use crate::load::{Loaded, ModuleId};
 use crate::suggest;
 use crate::symbols::{DefId, Symbols};
-use crate::types::Resolutions;
+use crate::types::{FastHash, Resolutions};
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{CmpOp, ItemKind, Literal, Mode, PredBody, Span, Term, TrpRuleKind};
 
@@ -32,9 +32,9 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, res: &Resolutions, diags: &mut 
             res,
             module: def.module,
             file: module.file,
-            bound: HashSet::new(),
-            not_local: HashMap::new(),
-            pending: HashMap::new(),
+            bound: HashSet::default(),
+            not_local: HashMap::default(),
+            pending: HashMap::default(),
             diags: &mut *diags,
         };
         match &item.kind {
@@ -124,12 +124,12 @@ struct Cx<'a, 'd> {
     res: &'a Resolutions,
     module: ModuleId,
     file: FileId,
-    bound: HashSet<&'a str>,
+    bound: HashSet<&'a str, FastHash>,
     /// Variables bound only under a `not`, with the span of that `not`.
-    not_local: HashMap<&'a str, Span>,
+    not_local: HashMap<&'a str, Span, FastHash>,
     /// Unbound uses already reported, by variable: index of the diagnostic, to add the place
     /// where the variable is bound later.
-    pending: HashMap<&'a str, usize>,
+    pending: HashMap<&'a str, usize, FastHash>,
     diags: &'d mut Vec<Diagnostic>,
 }
 

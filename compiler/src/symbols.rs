@@ -9,6 +9,7 @@ use crate::codes;
 use crate::diagnostics::Diagnostic;
 use crate::load::{Loaded, ModuleId, ModuleKind};
 use crate::suggest;
+use crate::types::FastHash;
 use std::collections::{HashMap, HashSet};
 use trp_grammar::ast::{AstId, ItemKind, Mode, PredBody, Span, TypeRef, UseNames};
 
@@ -162,7 +163,7 @@ pub struct Binding {
 /// The names visible in one module.
 #[derive(Debug, Clone, Default)]
 pub struct Scope {
-    pub names: HashMap<String, Binding>,
+    pub names: HashMap<String, Binding, FastHash>,
     pub globs: Vec<ImportId>,
     /// Names imported from modules that failed to load: their uses are not reported again.
     pub poisoned: HashSet<String>,
@@ -197,7 +198,7 @@ pub struct Symbols {
     /// "Did you mean" searches for types so far (see [`crate::types::SUGGESTION_BUDGET`]).
     pub type_suggestions: std::cell::Cell<usize>,
     /// Every enum value name: the enums that have it, with its index in each.
-    pub variant_index: HashMap<String, Vec<(DefId, u32)>>,
+    pub variant_index: HashMap<String, Vec<(DefId, u32)>, FastHash>,
 }
 
 impl Symbols {

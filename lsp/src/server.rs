@@ -179,6 +179,10 @@ struct Dropper {
 
 impl Dropper {
     fn new() -> Self {
+        // `TRP_LSP_DROP_IN_PLACE=1`: no thread, for measuring what the thread saves.
+        if std::env::var_os("TRP_LSP_DROP_IN_PLACE").is_some_and(|v| v != "0") {
+            return Dropper { tx: None };
+        }
         let (tx, rx) = std::sync::mpsc::channel::<Analysis>();
         let started = std::thread::Builder::new()
             .name("trp-lsp-drop".into())

@@ -131,7 +131,7 @@ pub fn check(loaded: &Loaded, symbols: &Symbols, diags: &mut Vec<Diagnostic>) ->
             module: def.module,
             file: module.file,
             owner: id,
-            vars: HashMap::new(),
+            vars: HashMap::default(),
             res: &mut res,
             diags: &mut *diags,
         };
@@ -265,7 +265,7 @@ struct Cx<'a, 'd> {
     file: FileId,
     owner: DefId,
     /// Variables by name, borrowed from the syntax tree.
-    vars: HashMap<&'a str, VarInfo>,
+    vars: HashMap<&'a str, VarInfo, FastHash>,
     res: &'a mut Resolutions,
     diags: &'d mut Vec<Diagnostic>,
 }
