@@ -182,6 +182,17 @@ pub fn lower(
 
 /// `text` with every run of whitespace collapsed to one space, trimmed.
 fn one_line(text: &str) -> String {
+    // Most rules are one line with single spaces already: a byte scan instead of the
+    // Unicode-aware split (it was a tenth of lowering's instructions on 10,000 rules).
+    let b = text.as_bytes();
+    let plain = text.is_ascii()
+        && b.first() != Some(&b' ')
+        && b.last() != Some(&b' ')
+        && !b.windows(2).any(|w| w == b"  ")
+        && !b.iter().any(|&c| c != b' ' && c.is_ascii_whitespace());
+    if plain {
+        return text.to_string();
+    }
     let mut out = String::with_capacity(text.len());
     for word in text.split_whitespace() {
         if !out.is_empty() {
@@ -190,6 +201,23 @@ fn one_line(text: &str) -> String {
         out.push_str(word);
     }
     out
+}
+
+#[cfg(test)]
+mod one_line_tests {
+    use super::one_line;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The fast path gives what the general one gives.
+        #[test]
+        fn one_line_is_the_words_joined_by_single_spaces(
+            text in "[a-z :(),.\t\n\u{a0}\u{e9}]{0,40}",
+        ) {
+            let words: Vec<&str> = text.split_whitespace().collect();
+            prop_assert_eq!(one_line(&text), words.join(" "));
+        }
+    }
 }
 
 fn bump(n: &mut u32) -> u32 {

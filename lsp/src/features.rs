@@ -454,9 +454,12 @@ enum Place {
 pub fn completion(a: &Analysis, offset: usize) -> Vec<lt::CompletionItem> {
     let offset = crate::text::floor_boundary(&a.text, offset);
     // The word being typed is not context: look before it.
+    // After the character that ends the word, which may be wider than a byte (`é`).
     let word_start = a.text[..offset]
-        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-        .map_or(0, |i| i + 1);
+        .char_indices()
+        .rev()
+        .find(|&(_, c)| !(c.is_ascii_alphanumeric() || c == '_'))
+        .map_or(0, |(i, c)| i + c.len_utf8());
     let place = place_at(a, word_start);
     let typed = &a.text[word_start..offset];
     let mut items = Vec::new();
@@ -1234,4 +1237,30 @@ pub fn code_actions(a: &Analysis, uri: &lt::Url, range: lt::Range) -> Vec<lt::Co
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    /// A word typed after a character wider than a byte (found by the fuzz test: the word's
+    /// start was taken one byte after `é`, inside it).
+    #[test]
+    fn completion_after_a_multibyte_character() {
+        let text = "//! caf\u{e9}go\ntrp a(S: State) -> Action {\n    \u{e9}go_f\n    stop.\n}\n";
+        let a = crate::Analysis::new(
+            std::path::Path::new("/tmp/c.trp"),
+            text.to_string(),
+            &std::collections::HashMap::new(),
+        );
+        for at in [text.find("go\n").expect("go"), text.find("o_f").expect("o_f")] {
+            // No panic, and the word typed is what follows `é`.
+            let items = super::completion(&a, at + 1);
+            assert!(items.iter().all(|i| !i.label.is_empty()));
+        }
+        let items = super::completion(&a, text.find("_f\n").expect("_f") + 2);
+        assert!(
+            items.iter().any(|i| i.label == "go_fwd"),
+            "{:?}",
+            items.iter().map(|i| &i.label).collect::<Vec<_>>()
+        );
+    }
 }

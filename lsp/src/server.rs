@@ -163,65 +163,31 @@ pub struct Server {
     sender: Sender<Message>,
     docs: HashMap<lt::Url, Doc>,
     debounce: Duration,
-    /// Where stale analyses go to be dropped (see [`Dropper`]).
-    dropper: Dropper,
+    /// Stale analyses, freed once the next diagnostics are sent (see [`Server::publish`]).
+    stale: Vec<Analysis>,
     /// Re-parse only what an edit touched (see [`crate::reparse`]); off, every check parses
     /// the whole text (`TRP_LSP_FULL_CHECK=1`, or [`Server::set_incremental`]).
     incremental: bool,
 }
 
-/// Frees stale analyses on a thread of its own: a large program's trees and tables take
-/// milliseconds to free (6 % of a check of 10,000 rules), time the next diagnostics should not
-/// wait for. Without the thread (it could not be started) they are dropped in place.
-struct Dropper {
-    tx: Option<std::sync::mpsc::Sender<Analysis>>,
-}
-
-impl Dropper {
-    fn new() -> Self {
-        // `TRP_LSP_DROP_IN_PLACE=1`: no thread, for measuring what the thread saves.
-        if std::env::var_os("TRP_LSP_DROP_IN_PLACE").is_some_and(|v| v != "0") {
-            return Dropper { tx: None };
-        }
-        let (tx, rx) = std::sync::mpsc::channel::<Analysis>();
-        let started = std::thread::Builder::new()
-            .name("trp-lsp-drop".into())
-            .spawn(move || rx.into_iter().for_each(drop));
-        Dropper {
-            tx: started.is_ok().then_some(tx),
-        }
-    }
-
-    /// Drop `a` off this thread if nothing else holds it (a request still may).
-    fn drop_later(&self, a: Rc<Analysis>) {
-        if let (Some(tx), Ok(a)) = (&self.tx, Rc::try_unwrap(a)) {
-            // A closed channel (the thread is gone) hands the analysis back: dropped here.
-            let _ = tx.send(a);
-        }
-    }
-}
-
-/// Make `doc` stale: its analysis goes to the dropper, and its clean parse (if it had one,
-/// and nothing else still holds the analysis) into `doc.reuse`.
-fn retire(doc: &mut Doc, dropper: &Dropper, incremental: bool) {
+/// Make `doc` stale: its clean parse (if it had one, and nothing else still holds the
+/// analysis) goes into `doc.reuse`, the rest of its analysis into `stale`.
+fn retire(doc: &mut Doc, stale: &mut Vec<Analysis>, incremental: bool) {
     let Some(a) = doc.analysis.take() else {
         return;
     };
-    if !incremental {
-        dropper.drop_later(a);
+    // Still held elsewhere (a request's answer being built): whoever holds it last frees it.
+    let Ok(mut a) = Rc::try_unwrap(a) else {
         return;
+    };
+    if incremental {
+        doc.reuse = a.take_clean_parse().map(|(text, module)| Reuse {
+            text,
+            module,
+            changed: None,
+        });
     }
-    match Rc::try_unwrap(a) {
-        Ok(mut a) => {
-            doc.reuse = a.take_clean_parse().map(|(text, module)| Reuse {
-                text,
-                module,
-                changed: None,
-            });
-            dropper.drop_later(Rc::new(a));
-        }
-        Err(a) => dropper.drop_later(a),
-    }
+    stale.push(a);
 }
 
 impl Server {
@@ -230,7 +196,7 @@ impl Server {
             sender,
             docs: HashMap::new(),
             debounce,
-            dropper: Dropper::new(),
+            stale: Vec::new(),
             incremental: std::env::var_os("TRP_LSP_FULL_CHECK").is_none_or(|v| v == "0"),
         }
     }
@@ -311,6 +277,11 @@ impl Server {
                 panic_message(&*panic)
             )),
         }
+        // Free the analyses this check replaced now that its diagnostics are out: a large
+        // program's trees and tables take milliseconds to free (about 6 % of an edit's
+        // instructions for 10,000 rules). Here, not on a thread of their own: on two loaded
+        // cores a freeing thread competed with the next check (BENCHMARKS.md).
+        self.stale.clear();
     }
 
     fn notify<N: lt::notification::Notification>(&self, params: N::Params) {
@@ -355,7 +326,7 @@ impl Server {
     fn touch_all(&mut self) {
         let due = Instant::now() + self.debounce;
         for d in self.docs.values_mut() {
-            retire(d, &self.dropper, self.incremental);
+            retire(d, &mut self.stale, self.incremental);
             d.due = Some(due);
         }
     }
@@ -397,7 +368,7 @@ impl Server {
                 let Some(doc) = self.docs.get_mut(&p.text_document.uri) else {
                     return Err(format!("{} is not open", p.text_document.uri));
                 };
-                retire(doc, &self.dropper, self.incremental);
+                retire(doc, &mut self.stale, self.incremental);
                 for change in &p.content_changes {
                     let edit = text::apply_change(&mut doc.text, change);
                     doc.reuse = doc.reuse.take().and_then(|mut r| {
@@ -420,7 +391,9 @@ impl Server {
                     .remove(&p.text_document.uri)
                     .and_then(|d| d.analysis)
                 {
-                    self.dropper.drop_later(a);
+                    if let Ok(a) = Rc::try_unwrap(a) {
+                        self.stale.push(a);
+                    }
                 }
                 // Its diagnostics go with it.
                 self.notify::<PublishDiagnostics>(lt::PublishDiagnosticsParams {
