@@ -196,7 +196,9 @@ pub fn load(
                 }
             }
             Root::Source { name, text } => (normalize(Path::new(name)), text.to_string(), None),
-            Root::Parsed { name, text, parsed } => (normalize(Path::new(name)), text, Some(*parsed)),
+            Root::Parsed { name, text, parsed } => {
+                (normalize(Path::new(name)), text, Some(*parsed))
+            }
         };
         let id = add_module(
             &mut loaded,

@@ -34,4 +34,3 @@ pub fn program(rules: usize) -> String {
     }
     s
 }
-

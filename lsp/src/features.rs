@@ -1251,7 +1251,10 @@ mod tests {
             text.to_string(),
             &std::collections::HashMap::new(),
         );
-        for at in [text.find("go\n").expect("go"), text.find("o_f").expect("o_f")] {
+        for at in [
+            text.find("go\n").expect("go"),
+            text.find("o_f").expect("o_f"),
+        ] {
             // No panic, and the word typed is what follows `é`.
             let items = super::completion(&a, at + 1);
             assert!(items.iter().all(|i| !i.label.is_empty()));

@@ -259,7 +259,11 @@ mod tests {
     }
 
     fn edit() -> impl Strategy<Value = (f64, usize, usize)> {
-        (0.0..1.0f64, prop_oneof![3 => Just(0usize), 1 => 1..12usize], 0..64usize)
+        (
+            0.0..1.0f64,
+            prop_oneof![3 => Just(0usize), 1 => 1..12usize],
+            0..64usize,
+        )
     }
 
     proptest! {

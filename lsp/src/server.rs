@@ -8,8 +8,8 @@
 //! user pauses for [`DEFAULT_DEBOUNCE`] (or at once when a request needs them).
 
 use crate::analysis::Analysis;
-use crate::reparse::Changed;
 use crate::features::{self, Refusal};
+use crate::reparse::Changed;
 use crate::text::{self, LineIndex};
 use crossbeam_channel::{RecvTimeoutError, Sender};
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
@@ -163,16 +163,18 @@ pub struct Server {
     sender: Sender<Message>,
     docs: HashMap<lt::Url, Doc>,
     debounce: Duration,
-    /// Stale analyses, freed once the next diagnostics are sent (see [`Server::publish`]).
-    stale: Vec<Analysis>,
     /// Re-parse only what an edit touched (see [`crate::reparse`]); off, every check parses
     /// the whole text (`TRP_LSP_FULL_CHECK=1`, or [`Server::set_incremental`]).
     incremental: bool,
 }
 
 /// Make `doc` stale: its clean parse (if it had one, and nothing else still holds the
-/// analysis) goes into `doc.reuse`, the rest of its analysis into `stale`.
-fn retire(doc: &mut Doc, stale: &mut Vec<Analysis>, incremental: bool) {
+/// analysis) goes into `doc.reuse`, and the rest of its analysis is freed now, on this
+/// thread. Now: an edit starts the debounce, so in an editor the freeing (a few milliseconds
+/// for 10,000 rules) happens while the server waits anyway, and the next check reuses the
+/// memory. On this thread: a thread of its own to free it, or freeing after the next check,
+/// made the next check slower, not faster (BENCHMARKS.md, "Language server").
+fn retire(doc: &mut Doc, incremental: bool) {
     let Some(a) = doc.analysis.take() else {
         return;
     };
@@ -187,7 +189,7 @@ fn retire(doc: &mut Doc, stale: &mut Vec<Analysis>, incremental: bool) {
             changed: None,
         });
     }
-    stale.push(a);
+    drop(a);
 }
 
 impl Server {
@@ -196,7 +198,6 @@ impl Server {
             sender,
             docs: HashMap::new(),
             debounce,
-            stale: Vec::new(),
             incremental: std::env::var_os("TRP_LSP_FULL_CHECK").is_none_or(|v| v == "0"),
         }
     }
@@ -277,11 +278,6 @@ impl Server {
                 panic_message(&*panic)
             )),
         }
-        // Free the analyses this check replaced now that its diagnostics are out: a large
-        // program's trees and tables take milliseconds to free (about 6 % of an edit's
-        // instructions for 10,000 rules). Here, not on a thread of their own: on two loaded
-        // cores a freeing thread competed with the next check (BENCHMARKS.md).
-        self.stale.clear();
     }
 
     fn notify<N: lt::notification::Notification>(&self, params: N::Params) {
@@ -326,7 +322,7 @@ impl Server {
     fn touch_all(&mut self) {
         let due = Instant::now() + self.debounce;
         for d in self.docs.values_mut() {
-            retire(d, &mut self.stale, self.incremental);
+            retire(d, self.incremental);
             d.due = Some(due);
         }
     }
@@ -368,7 +364,7 @@ impl Server {
                 let Some(doc) = self.docs.get_mut(&p.text_document.uri) else {
                     return Err(format!("{} is not open", p.text_document.uri));
                 };
-                retire(doc, &mut self.stale, self.incremental);
+                retire(doc, self.incremental);
                 for change in &p.content_changes {
                     let edit = text::apply_change(&mut doc.text, change);
                     doc.reuse = doc.reuse.take().and_then(|mut r| {
@@ -386,15 +382,7 @@ impl Server {
             }
             DidCloseTextDocument::METHOD => {
                 let p: lt::DidCloseTextDocumentParams = params(n.params)?;
-                if let Some(a) = self
-                    .docs
-                    .remove(&p.text_document.uri)
-                    .and_then(|d| d.analysis)
-                {
-                    if let Ok(a) = Rc::try_unwrap(a) {
-                        self.stale.push(a);
-                    }
-                }
+                self.docs.remove(&p.text_document.uri);
                 // Its diagnostics go with it.
                 self.notify::<PublishDiagnostics>(lt::PublishDiagnosticsParams {
                     uri: p.text_document.uri,
