@@ -203,23 +203,6 @@ fn one_line(text: &str) -> String {
     out
 }
 
-#[cfg(test)]
-mod one_line_tests {
-    use super::one_line;
-    use proptest::prelude::*;
-
-    proptest! {
-        /// The fast path gives what the general one gives.
-        #[test]
-        fn one_line_is_the_words_joined_by_single_spaces(
-            text in "[a-z :(),.\t\n\u{a0}\u{e9}]{0,40}",
-        ) {
-            let words: Vec<&str> = text.split_whitespace().collect();
-            prop_assert_eq!(one_line(&text), words.join(" "));
-        }
-    }
-}
-
 fn bump(n: &mut u32) -> u32 {
     let v = *n;
     *n += 1;
@@ -655,6 +638,23 @@ impl<'a> Lowerer<'a> {
             outputs,
             regs,
             source: self.source(module, clause.span),
+        }
+    }
+}
+
+#[cfg(test)]
+mod one_line_tests {
+    use super::one_line;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The fast path gives what the general one gives.
+        #[test]
+        fn one_line_is_the_words_joined_by_single_spaces(
+            text in "[a-z :(),.\t\n\u{a0}\u{e9}]{0,40}",
+        ) {
+            let words: Vec<&str> = text.split_whitespace().collect();
+            prop_assert_eq!(one_line(&text), words.join(" "));
         }
     }
 }
