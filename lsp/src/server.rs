@@ -308,8 +308,13 @@ impl Server {
             return Some(a);
         }
         let open = self.open_texts();
+        let incremental = self.incremental;
         let doc = self.docs.get_mut(uri)?;
-        let parsed = doc.reuse.take().and_then(|r| r.parse(&doc.text));
+        let parsed = doc
+            .reuse
+            .take()
+            .filter(|_| incremental)
+            .and_then(|r| r.parse(&doc.text));
         let a = Rc::new(match parsed {
             Some(parsed) => Analysis::with_parse(&doc.path, doc.text.clone(), parsed, &open),
             None => Analysis::new(&doc.path, doc.text.clone(), &open),

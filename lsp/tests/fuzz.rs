@@ -2,7 +2,8 @@
 //! the server as incremental `didChange`s with requests in between. No request may fail with
 //! an internal error (a caught panic), the server's text must be the edited text, and the
 //! diagnostics it publishes at the end must be those of `trp check` (the compiler on the
-//! final file from disk).
+//! final file from disk). And a server that re-parses only the edited item publishes, after
+//! every edit, exactly what one that parses the whole text publishes.
 
 use crossbeam_channel::Receiver;
 use lsp_server::{Message, Notification, Request, RequestId};
@@ -240,5 +241,84 @@ proptest! {
     #[test]
     fn edits_never_crash_and_end_as_trp_check(example in 0..5usize, ops in prop::collection::vec(op(), 1..30)) {
         run(example, &ops)?;
+    }
+}
+
+/// Every `publishDiagnostics` for `uri` in what the server sent, in order.
+fn published_for(rx: &Receiver<Message>, uri: &lt::Url) -> Vec<serde_json::Value> {
+    rx.try_iter()
+        .filter_map(|m| match m {
+            Message::Notification(n)
+                if n.method == "textDocument/publishDiagnostics" && n.params["uri"] == json!(uri) =>
+            {
+                Some(n.params)
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The same edits sent to a server that re-parses only the edited item and to one that
+/// parses the whole text every time: after every edit both publish the same diagnostics,
+/// every field of every one (ranges, messages, related information).
+fn incremental_equals_from_scratch(example: usize, ops: &[Op]) -> Result<(), TestCaseError> {
+    let files = examples();
+    let source = &files[example % files.len()];
+    let dir = tempfile::tempdir().expect("tempdir");
+    for f in &files {
+        std::fs::copy(f, dir.path().join(f.file_name().expect("name"))).expect("copy");
+    }
+    let path = dir.path().join(source.file_name().expect("name"));
+    let uri = lt::Url::from_file_path(&path).expect("url");
+    let mut text = std::fs::read_to_string(&path).expect("read");
+    let mut servers: Vec<(Server, Receiver<Message>)> = [true, false]
+        .into_iter()
+        .map(|incremental| {
+            let (tx, rx) = crossbeam_channel::unbounded();
+            let mut s = Server::new(tx, Duration::ZERO);
+            s.set_incremental(incremental);
+            s.notification(Notification::new(
+                "textDocument/didOpen".into(),
+                json!({ "textDocument": { "uri": uri, "languageId": "trp", "version": 0, "text": text } }),
+            ));
+            s.publish_all_pending();
+            (s, rx)
+        })
+        .collect();
+    for (version, op) in ops.iter().enumerate() {
+        let chars = text.chars().count();
+        let at = |f: f64| ((f * chars as f64) as usize).min(chars);
+        let (start, end, insert) = match op {
+            Op::Insert(f, p) => (at(*f), at(*f), PIECES[*p]),
+            Op::Delete(f, n) => (at(*f), (at(*f) + n).min(chars), ""),
+            Op::Ask(..) => continue,
+        };
+        let range = lt::Range::new(position(&text, start), position(&text, end));
+        let (bs, be) = (byte_of(&text, start), byte_of(&text, end));
+        text.replace_range(bs..be, insert);
+        let mut got = Vec::new();
+        for (server, rx) in &mut servers {
+            server.notification(Notification::new(
+                "textDocument/didChange".into(),
+                json!({
+                    "textDocument": { "uri": uri, "version": version as i32 + 1 },
+                    "contentChanges": [{ "range": range, "text": insert }],
+                }),
+            ));
+            server.publish_all_pending();
+            got.push(published_for(rx, &uri));
+        }
+        prop_assert_eq!(got[0].len(), 1);
+        prop_assert_eq!(&got[0], &got[1], "text:\n{}", text);
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn incremental_diagnostics_equal_from_scratch(example in 0..5usize, ops in prop::collection::vec(op(), 1..20)) {
+        incremental_equals_from_scratch(example, &ops)?;
     }
 }
