@@ -249,7 +249,8 @@ fn published_for(rx: &Receiver<Message>, uri: &lt::Url) -> Vec<serde_json::Value
     rx.try_iter()
         .filter_map(|m| match m {
             Message::Notification(n)
-                if n.method == "textDocument/publishDiagnostics" && n.params["uri"] == json!(uri) =>
+                if n.method == "textDocument/publishDiagnostics"
+                    && n.params["uri"] == json!(uri) =>
             {
                 Some(n.params)
             }
@@ -271,7 +272,7 @@ fn incremental_equals_from_scratch(example: usize, ops: &[Op]) -> Result<(), Tes
     let path = dir.path().join(source.file_name().expect("name"));
     let uri = lt::Url::from_file_path(&path).expect("url");
     let mut text = std::fs::read_to_string(&path).expect("read");
-    let mut servers: Vec<(Server, Receiver<Message>)> = [true, false]
+    let opened: Vec<(Server, Receiver<Message>, Vec<serde_json::Value>)> = [true, false]
         .into_iter()
         .map(|incremental| {
             let (tx, rx) = crossbeam_channel::unbounded();
@@ -282,9 +283,14 @@ fn incremental_equals_from_scratch(example: usize, ops: &[Op]) -> Result<(), Tes
                 json!({ "textDocument": { "uri": uri, "languageId": "trp", "version": 0, "text": text } }),
             ));
             s.publish_all_pending();
-            (s, rx)
+            // The diagnostics of the opened text, compared with the rest below.
+            let opened = published_for(&rx, &uri);
+            (s, rx, opened)
         })
         .collect();
+    prop_assert_eq!(&opened[0].2, &opened[1].2);
+    let mut servers: Vec<(Server, Receiver<Message>)> =
+        opened.into_iter().map(|(s, rx, _)| (s, rx)).collect();
     for (version, op) in ops.iter().enumerate() {
         let chars = text.chars().count();
         let at = |f: f64| ((f * chars as f64) as usize).min(chars);
