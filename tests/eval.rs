@@ -305,3 +305,94 @@ fn sample_runs_are_drawn_and_bad_command_lines_and_inputs_say_why() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("bad.json"), "{}", stderr(&o));
 }
+
+/// A building drawn as outlines on a larger sheet (most of the sheet is outside), with a
+/// door-less hollow wall across it and a sealed 1 m closet: the floor plan on which, before
+/// `trp sim` and `trp record` drew their starts as `trp eval` does, most random starts lay
+/// outside the building.
+const OUTLINE_PLAN: &str = r#"
+name: outline_plan
+bounds: {min: [0, 0], max: [20, 16]}
+walls:
+  - {from: [5, 4], to: [15, 4]}
+  - {from: [15, 4], to: [15, 12]}
+  - {from: [15, 12], to: [5, 12]}
+  - {from: [5, 12], to: [5, 4]}
+  - {from: [10, 4], to: [10, 9]}
+  - {from: [10.3, 4], to: [10.3, 9]}
+  - {from: [10, 9], to: [10.3, 9]}
+  - {from: [6, 10], to: [7, 10]}
+  - {from: [7, 10], to: [7, 11]}
+  - {from: [7, 11], to: [6, 11]}
+  - {from: [6, 11], to: [6, 10]}
+"#;
+
+/// Whether a summary's start lies in the plan's main free space: inside the outer wall with
+/// room, not in the hollow wall, not in the closet.
+fn inside_the_plan(start: &serde_json::Value) -> bool {
+    let (x, y) = (start["x"].as_f64().unwrap(), start["y"].as_f64().unwrap());
+    let inside = x > 5.25 && x < 14.75 && y > 4.25 && y < 11.75;
+    let hollow = x > 9.75 && x < 10.55 && y < 9.25;
+    let closet = x > 5.75 && x < 7.25 && y > 9.75 && y < 11.25;
+    inside && !hollow && !closet
+}
+
+/// `trp sim` and `trp record` without `--start` draw their starts as `trp eval` does: on a
+/// floor plan drawn as outlines, never outside the building, in a hollow wall or a closet, and
+/// `trp sim --seed S` starts where `trp eval --seed S`'s first run does.
+#[test]
+fn sim_and_record_start_inside_the_building_as_eval_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = dir.path().join("plan.yaml");
+    std::fs::write(&world, OUTLINE_PLAN).unwrap();
+    let world = world.to_str().unwrap();
+    for task in ["wander", "goto"] {
+        let out = dir.path().join(format!("rec-{task}"));
+        let o = trp(&[
+            "record",
+            "--world",
+            world,
+            "--demo",
+            task,
+            "--episodes",
+            "30",
+            "--ticks",
+            "1",
+            "--seed",
+            "5",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "record: {}", stderr(&o));
+        let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), 30);
+        for l in &lines {
+            assert!(inside_the_plan(&l["start"]), "record {task}: {l}");
+        }
+    }
+    for seed in 0..6 {
+        let seed = seed.to_string();
+        let o = trp(&[
+            "sim", "--world", world, "--demo", "goto", "--ticks", "1", "--seed", &seed,
+        ]);
+        assert!(
+            o.status.code() == Some(0) || o.status.code() == Some(3),
+            "sim: {}",
+            stderr(&o)
+        );
+        let sim: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(inside_the_plan(&sim["start"]), "sim seed {seed}: {sim}");
+        let report = eval(
+            &["--demo", "goto", "--ticks", "1", "--seed", &seed],
+            "goto",
+            &[world.to_owned()],
+            1,
+        );
+        let run = &report["runs"][0];
+        assert_eq!(run["start"], sim["start"], "seed {seed}");
+        assert_eq!(run["goal"], sim["goal"], "seed {seed}");
+    }
+}

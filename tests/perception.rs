@@ -808,7 +808,7 @@ impl MovingStats {
     }
 }
 
-/// On the follow worlds (driven by the follow teacher) and the worlds with people (by the
+/// On every follow world (driven by the follow teacher) and the worlds with people (by the
 /// wander teacher), the leader is marked moving in at least 95% of the scans where it is
 /// visible, and nothing but a mover is ever marked moving.
 #[test]
@@ -818,6 +818,8 @@ fn moving_landmarks_are_the_leader_and_people_never_walls() {
     let mut worlds = vec![
         (dir.join("leader_corridor.yaml"), Skill::Follow),
         (dir.join("leader_loop.yaml"), Skill::Follow),
+        (dir.join("leader_turns.yaml"), Skill::Follow),
+        (dir.join("leader_doors.yaml"), Skill::Follow),
         (dir.join("people_hall.yaml"), Skill::Wander),
         (dir.join("office.yaml"), Skill::Wander),
         (dir.join("warehouse.yaml"), Skill::Wander),

@@ -321,10 +321,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     bar.set_prefix(format!("{} on {}", args.demo.name(), world.name));
     let mut successes = 0;
+    let mut arena = None;
     for e in 0..args.episodes {
-        let mut rng = rng::episode_rng(args.seed, e);
-        let (start, goal) = episode::setup(&world, args.demo, args.start, args.goal, &mut rng)?;
-        let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+        // A random start is drawn as `trp eval`'s run `e` of the same seed draws it.
+        let (mut sim, mut rng) = trp_sim::eval::start_episode(
+            &world, &mut arena, args.demo, args.seed, e, args.start, args.goal,
+        )?;
         let mut teacher = demonstrator(args.demo, style, rng::split(&mut rng));
         let label = Rc::new(Cell::new(false));
         let mut labelling = Labelling {

@@ -25,7 +25,7 @@ use trp_learn::rosbag::write::{is_mcap_name, FiredRule, OccupancyMap, RawOutput,
 use trp_runtime::{Decision, Point, Pose};
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions, Summary};
-use trp_sim::{rng, Perception, Sim, World};
+use trp_sim::{rng, Perception, World};
 
 #[derive(clap::Args)]
 #[command(group(clap::ArgGroup::new("driver").required(true).args(["program", "demo"])))]
@@ -115,9 +115,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .or(args.demo)
         .or_else(|| args.trp.as_deref().and_then(Skill::from_name))
         .unwrap_or(Skill::Goto);
-    let mut rng = rng::episode_rng(args.seed, 0);
-    let (start, goal) = episode::setup(&world, task, args.start, args.goal, &mut rng)?;
-    let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+    // A random start is drawn as `trp eval`'s run 0 of the same seed draws it.
+    let (mut sim, mut rng) =
+        trp_sim::eval::start_episode(&world, &mut None, task, args.seed, 0, args.start, args.goal)?;
     let options = RunOptions {
         skill: task,
         max_ticks: args.ticks.unwrap_or(task.default_ticks()),

@@ -129,11 +129,7 @@ pub fn draw_setup(
                 });
                 let Some(g) = goal else { continue };
                 let theta = if skill == Skill::Orient {
-                    // At least ORIENT_MIN_ERROR off the goal's bearing, either side.
-                    let bearing = (g.y - p.y).atan2(g.x - p.x);
-                    let off = rng.gen_range(ORIENT_MIN_ERROR..PI);
-                    let side = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
-                    trp_runtime::nav::normalize_angle(bearing + side * off)
+                    orient_heading(p, g, rng)
                 } else {
                     heading(rng)
                 };
@@ -265,6 +261,71 @@ fn follow_setup(world: &World, rng: &mut ChaCha8Rng) -> Result<Setup> {
         world,
         "no free start behind the leader along its route".into(),
     ))
+}
+
+/// The simulator at the start of a run drawn as `setup` (the leader put on its route).
+fn begin(world: &Arc<World>, setup: Setup, rng: &mut ChaCha8Rng) -> Sim {
+    let mut sim = Sim::new(Arc::clone(world), setup.start, setup.goal, rng);
+    if let Some((pos, next)) = setup.leader {
+        sim.place_leader(pos, next);
+    }
+    sim
+}
+
+/// How `trp sim` and `trp record` start episode `index` of a session seeded `seed`, and the
+/// generator the episode goes on with (its teacher is split from it).
+///
+/// Without a start (neither `start` nor the world's own), the start is drawn exactly as
+/// `trp eval`'s run `index` of an experiment seeded `seed` draws it ([`draw_setup`] on the
+/// world's [`Arena`], seeded by [`run_seed`]): inside the building, in the main free
+/// component, never in a laser-streak cone or a sealed closet. A given `goal` (or the
+/// world's, for goto and orient) replaces the drawn one and must be reachable; an orient
+/// start then faces at least [`ORIENT_MIN_ERROR`] off it. `arena` is built on first need and
+/// kept for the next episode. With a start, the episode begins as it always has
+/// ([`episode::setup`], seeded by [`crate::rng::episode_rng`]), so given starts replay as
+/// before.
+pub fn start_episode(
+    world: &Arc<World>,
+    arena: &mut Option<Arena>,
+    skill: Skill,
+    seed: u64,
+    index: u64,
+    start: Option<Pose>,
+    goal: Option<Point>,
+) -> Result<(Sim, ChaCha8Rng)> {
+    if start.or(world.robot_start).is_some() {
+        let mut rng = crate::rng::episode_rng(seed, index);
+        let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
+        let sim = Sim::new(Arc::clone(world), start, goal, &mut rng);
+        return Ok((sim, rng));
+    }
+    let arena = arena.get_or_insert_with(|| Arena::new(world));
+    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(seed, index));
+    let mut setup = draw_setup(world, arena, skill, &mut rng)?;
+    let wanted = goal.or(if matches!(skill, Skill::Goto | Skill::Orient) {
+        world.goal
+    } else {
+        None
+    });
+    if let Some(g) = wanted {
+        let p = pt(setup.start.x, setup.start.y);
+        if skill == Skill::Orient {
+            setup.start.theta = orient_heading(p, g, &mut rng);
+        }
+        // The given goal is checked (inside the world, free, reachable) as `trp sim` always has.
+        let (_, goal) = episode::setup(world, skill, Some(setup.start), Some(g), &mut rng)?;
+        setup.goal = goal;
+    }
+    let sim = begin(world, setup, &mut rng);
+    Ok((sim, rng))
+}
+
+/// orient: a heading at least [`ORIENT_MIN_ERROR`] off the bearing from `p` to `g`, either side.
+fn orient_heading(p: Point, g: Point, rng: &mut ChaCha8Rng) -> f64 {
+    let bearing = (g.y - p.y).atan2(g.x - p.x);
+    let off = rng.gen_range(ORIENT_MIN_ERROR..PI);
+    let side = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+    trp_runtime::nav::normalize_angle(bearing + side * off)
 }
 
 /// The operator: watches a run and, when the robot is stuck (it has stayed within
@@ -436,10 +497,7 @@ pub fn run_one(
     let own = run_seed(seed, index);
     let mut rng = ChaCha8Rng::seed_from_u64(own);
     let setup = draw_setup(world, arena, skill, &mut rng)?;
-    let mut sim = Sim::new(Arc::clone(world), setup.start, setup.goal, &mut rng);
-    if let Some((pos, next)) = setup.leader {
-        sim.place_leader(pos, next);
-    }
+    let mut sim = begin(world, setup, &mut rng);
     let agent_rng = crate::rng::split(&mut rng);
     let operator_rng = crate::rng::split(&mut rng);
     let mut agent = agent(agent_rng)?;
@@ -611,6 +669,68 @@ mod tests {
             }
         }
         let _ = Path::new("");
+    }
+
+    /// The office case: a robot stuck beside the corridor's wall was put down 1 m away in an
+    /// office on the other side of the (thin) wall. Wherever the robot stands beside a wall of
+    /// the office, the operator's pose is one it could have driven to: a route of at most the
+    /// operator's range (the planner's distance field, a route through cells the robot fits,
+    /// measured independently of the operator's own search) leads there.
+    #[test]
+    fn the_operator_never_puts_the_robot_down_beyond_a_wall() {
+        let w = Arc::new(example("office.yaml"));
+        let a = Arena::new(&w);
+        let doors = [2.5, 7.5, 12.5, 17.5];
+        let far = MOVE_RANGE[MOVE_RANGE.len() - 1].1;
+        let mut checked = 0;
+        // Beside both corridor walls and along the offices' side walls, outside door openings.
+        let mut poses = Vec::new();
+        for i in 2..39 {
+            let x = f64::from(i) * 0.5;
+            if doors.iter().any(|d| (x - d).abs() < 0.8) {
+                continue;
+            }
+            poses.extend([pt(x, 4.3), pt(x, 5.7), pt(x, 3.7), pt(x, 6.3)]);
+        }
+        for y in [1.0, 2.0, 3.0, 7.0, 8.0, 9.0] {
+            for x in [5.0, 10.0, 15.0] {
+                poses.extend([pt(x - 0.3, y), pt(x + 0.3, y)]);
+            }
+        }
+        for (n, &here) in poses.iter().enumerate() {
+            if !w.place_is_free(here, RADIUS + 0.02) || !clear_of_movers(&w, here) {
+                continue;
+            }
+            for s in 0..4 {
+                let mut rng = ChaCha8Rng::seed_from_u64(run_seed(8, (n * 4 + s) as u64));
+                let start = Pose {
+                    x: here.x,
+                    y: here.y,
+                    theta: 0.0,
+                };
+                let mut sim = Sim::new(Arc::clone(&w), start, None, &mut rng);
+                let mut op = Operator::new(&w, &a, &sim, crate::rng::split(&mut rng));
+                op.intervene(&mut sim);
+                let p = sim.pose();
+                let to = pt(p.x, p.y);
+                let field = a.planner.distance_field(to, RADIUS + 0.01);
+                // From the cells beside the robot's (it stands nearer a wall than a route
+                // passes, so its own cell may be too tight for the field).
+                let (gw, gh) = a.planner.dims();
+                let route = (0..gw * gh)
+                    .filter(|&k| dist(a.planner.cell_centre(k), here) <= 0.16)
+                    .map(|k| f64::from(field[k]) + dist(a.planner.cell_centre(k), here))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    route <= far + 0.3,
+                    "from {here:?} the operator put the robot down at {to:?}, {:.2} m away in \
+                     a straight line but {route:.2} m to drive",
+                    dist(here, to)
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 300, "{checked} interventions checked");
     }
 
     #[test]

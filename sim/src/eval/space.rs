@@ -169,8 +169,10 @@ impl Arena {
         None
     }
 
-    /// A random point between `near` and `far` metres from `from` in the main component, with
-    /// `clearance`, that `accept` takes (the operator's nearby free pose).
+    /// A random point the robot could drive to from `from` by a route of between `near` and
+    /// `far` metres, with `clearance`, that `accept` takes (the operator's nearby free pose).
+    /// The route, not the straight line, is measured ([`Arena::drivable_from`]): a point 1 m
+    /// away on the other side of a wall is as far as the way round through the door.
     pub fn draw_near(
         &self,
         world: &World,
@@ -180,15 +182,72 @@ impl Arena {
         rng: &mut ChaCha8Rng,
         mut accept: impl FnMut(Point) -> bool,
     ) -> Option<Point> {
+        let reach = self.drivable_from(from, far);
+        let cells: Vec<usize> = reach
+            .iter()
+            .filter(|&(_, &d)| d >= near)
+            .map(|(&k, _)| k)
+            .collect();
+        if cells.is_empty() {
+            return None;
+        }
+        let h = 0.5 * self.planner.cell();
         for _ in 0..600 {
-            let r = rng.gen_range(near..far);
-            let a = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
-            let p = pt(from.x + r * a.cos(), from.y + r * a.sin());
-            if self.in_main(p) && world.place_is_free(p, clearance) && accept(p) {
+            let c = self
+                .planner
+                .cell_centre(cells[rng.gen_range(0..cells.len())]);
+            let p = pt(c.x + rng.gen_range(-h..h), c.y + rng.gen_range(-h..h));
+            // The jittered point stays in a cell of the route search (it may have left it).
+            let drivable = self
+                .planner
+                .cell_at(p)
+                .and_then(|k| reach.get(&k))
+                .is_some_and(|&d| d <= far);
+            if drivable && world.place_is_free(p, clearance) && accept(p) {
                 return Some(p);
             }
         }
         None
+    }
+
+    /// The cells the robot could drive to from `from` by a route of at most `limit` metres,
+    /// each with its route's length (Dijkstra over the grid, 8-connected without corner
+    /// cutting, as the planner moves): through the main free component, and within
+    /// [`NEAR_START`] of `from` through any cell half the robot's radius from an obstacle, so
+    /// that a robot stuck nearer a wall than a route would pass can leave it. Never through a
+    /// wall: a cell a wall crosses has less clearance than that.
+    pub fn drivable_from(&self, from: Point, limit: f64) -> std::collections::BTreeMap<usize, f64> {
+        let mut best = std::collections::BTreeMap::new();
+        let Some(start) = self.planner.cell_at(from) else {
+            return best;
+        };
+        let squeeze = (0.5 * RADIUS).max(self.planner.cell());
+        let passable = |k: usize| {
+            self.main[k]
+                || (self.planner.cell_clearance(k) >= squeeze
+                    && dist(self.planner.cell_centre(k), from) < NEAR_START)
+        };
+        let mut heap = std::collections::BinaryHeap::new();
+        best.insert(start, 0.0);
+        heap.push(Step(0.0, start));
+        while let Some(Step(d, k)) = heap.pop() {
+            if best.get(&k).is_some_and(|&b| d > b) {
+                continue;
+            }
+            for (nk, diagonal) in self.planner.neighbours(k, &passable) {
+                let step = if diagonal {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                } * self.planner.cell();
+                let nd = d + step;
+                if nd <= limit && best.get(&nk).is_none_or(|&b| nd < b) {
+                    best.insert(nk, nd);
+                    heap.push(Step(nd, nk));
+                }
+            }
+        }
+        best
     }
 
     /// The straight-line distance from `p` to the nearest main-component cell centre, for
@@ -199,6 +258,28 @@ impl Arena {
             .filter(|&k| self.main[k])
             .map(|k| dist(self.planner.cell_centre(k), p))
             .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Within this distance of a stuck robot, metres, [`Arena::drivable_from`] lets it through
+/// cells tighter than a route would take (as the planner does near a start).
+pub const NEAR_START: f64 = 0.6;
+
+/// A route search's entry: the shortest first (a min-heap on the length), ties by cell.
+#[derive(PartialEq)]
+struct Step(f64, usize);
+
+impl Eq for Step {}
+
+impl Ord for Step {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+impl PartialOrd for Step {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
     }
 }
 
