@@ -337,9 +337,9 @@ fn inside_the_plan(start: &serde_json::Value) -> bool {
     inside && !hollow && !closet
 }
 
-/// `trp sim` and `trp record` without `--start` draw their starts as `trp eval` does: on a
-/// floor plan drawn as outlines, never outside the building, in a hollow wall or a closet, and
-/// `trp sim --seed S` starts where `trp eval --seed S`'s first run does.
+/// `trp sim` and `trp record` without `--start` start only where `trp eval` could: on a floor
+/// plan drawn as outlines, never outside the building, in a hollow wall or a closet; and
+/// `trp sim --seed S` starts (and aims) where `trp eval --seed S`'s first run does.
 #[test]
 fn sim_and_record_start_inside_the_building_as_eval_does() {
     let dir = tempfile::tempdir().unwrap();

@@ -323,8 +323,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut successes = 0;
     let mut arena = None;
     for e in 0..args.episodes {
-        // A random start is drawn as `trp eval`'s run `e` of the same seed draws it.
-        let (mut sim, mut rng) = trp_sim::eval::start_episode(
+        // A random start is redrawn where `trp eval` could not have drawn it.
+        let (mut sim, mut rng) = trp_sim::eval::record_start(
             &world, &mut arena, args.demo, args.seed, e, args.start, args.goal,
         )?;
         let mut teacher = demonstrator(args.demo, style, rng::split(&mut rng));

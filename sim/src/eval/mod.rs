@@ -320,6 +320,51 @@ pub fn start_episode(
     Ok((sim, rng))
 }
 
+/// How `trp record` starts episode `index` of a session seeded `seed`: drawn as it always has
+/// been ([`episode::setup`], seeded by [`crate::rng::episode_rng`]), but a random start (or
+/// goal) that `trp eval` could not have drawn, outside the map's main free component
+/// ([`Arena::in_main`]: outside a floor plan drawn as outlines, in a laser-streak cone, in a
+/// sealed closet), is drawn again from the same generator. A demonstration whose start was
+/// already a place a robot can be is byte for byte what it was, so the learned programs of
+/// examples/learned/, recorded on the training worlds, replay unchanged. follow's start (behind
+/// the leader's first point) and leave_trap's (in a `trap` region) are the world's and kept.
+pub fn record_start(
+    world: &Arc<World>,
+    arena: &mut Option<Arena>,
+    skill: Skill,
+    seed: u64,
+    index: u64,
+    start: Option<Pose>,
+    goal: Option<Point>,
+) -> Result<(Sim, ChaCha8Rng)> {
+    let mut rng = crate::rng::episode_rng(seed, index);
+    let random = start.or(world.robot_start).is_none()
+        && !matches!(skill, Skill::Follow | Skill::LeaveTrap);
+    if !random {
+        let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
+        return Ok((Sim::new(Arc::clone(world), start, goal, &mut rng), rng));
+    }
+    let arena = arena.get_or_insert_with(|| Arena::new(world));
+    for _ in 0..RECORD_TRIES {
+        let (s, g) = episode::setup(world, skill, None, goal, &mut rng)?;
+        // A given goal is the user's; a drawn one is reachable from the start already.
+        if arena.in_main(pt(s.x, s.y)) {
+            return Ok((Sim::new(Arc::clone(world), s, g, &mut rng), rng));
+        }
+    }
+    Err(no_room(
+        world,
+        format!(
+            "no random start in the main free space in {RECORD_TRIES} tries ({} cells with {} m of clearance)",
+            arena.room_cells(),
+            ROOM
+        ),
+    ))
+}
+
+/// How many random starts [`record_start`] draws before it gives up.
+const RECORD_TRIES: usize = 200;
+
 /// orient: a heading at least [`ORIENT_MIN_ERROR`] off the bearing from `p` to `g`, either side.
 fn orient_heading(p: Point, g: Point, rng: &mut ChaCha8Rng) -> f64 {
     let bearing = (g.y - p.y).atan2(g.x - p.x);
