@@ -1,8 +1,10 @@
 //! End-to-end tests of `trp eval`: controllers that cannot do a task fail it on every world
 //! (spinning, driving straight ahead, stopping at once), the teachers succeed on every world
 //! of their task, runs replay byte for byte whatever the threads, the JSON validates against
-//! the schema the book documents, four merged shards equal one whole run, and bad command
-//! lines and inputs exit 2 and 1 with messages that say why.
+//! the schema the book documents, four merged shards equal one whole run, bad command
+//! lines and inputs exit 2 and 1 with messages that say why, the operator puts the robot down
+//! only where it could have driven (office run 0, where it once went through a wall), and
+//! `trp sim` and `trp record` start only where `trp eval` could.
 //!
 //! CI time matters: few runs, short episodes; the 100-run tables come from a release run (the
 //! command is in book/src/reference/eval.md).
@@ -395,4 +397,86 @@ fn sim_and_record_start_inside_the_building_as_eval_does() {
         assert_eq!(run["start"], sim["start"], "seed {seed}");
         assert_eq!(run["goal"], sim["goal"], "seed {seed}");
     }
+}
+
+/// The operator moves drawn in a run's picture, (from, to): an orange ring where it lifted the
+/// robot, then a dashed line, then an orange dot where it put it down.
+fn operator_moves(svg: &str) -> Vec<((f64, f64), (f64, f64))> {
+    let attr = |s: &str, name: &str| -> f64 {
+        let at = s.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        s[at..at + s[at..].find('"').unwrap()].parse().unwrap()
+    };
+    svg.split("<circle")
+        .skip(1)
+        .filter(|c| c.contains("#fb8c00"))
+        .collect::<Vec<_>>()
+        .chunks(2)
+        .map(|pair| {
+            let (ring, dot) = (pair[0], pair[1]);
+            assert!(ring.contains("fill=\"none\"") && !dot.contains("fill=\"none\""));
+            (
+                (attr(ring, "cx"), attr(ring, "cy")),
+                (attr(dot, "cx"), attr(dot, "cy")),
+            )
+        })
+        .collect()
+}
+
+/// The run the operator defect was found in (BENCHMARKS.md, goto after issue 10): office run 0
+/// of the hand-written goto, seed 1, where the operator put the robot down 1 m away through a
+/// wall, in the next room. Every move of that run, and of the next few, goes where the robot
+/// could have driven: the planner's route from where it was lifted is within the operator's
+/// range (2 m, and a cell's slack).
+#[test]
+fn the_operator_of_office_run_0_puts_the_robot_down_where_it_could_drive() {
+    use trp_sim::eval::space::Arena;
+    let dir = tempfile::tempdir().unwrap();
+    let svgs = dir.path().join("svg");
+    let o = trp(&[
+        "eval",
+        "--task",
+        "goto",
+        "--program",
+        "examples/nav/goto.trp",
+        "--trp",
+        "goto",
+        "--worlds",
+        "examples/worlds/office.yaml",
+        "--runs",
+        "4",
+        "--seed",
+        "1",
+        "--svg-dir",
+        svgs.to_str().unwrap(),
+        "--svg-samples",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let world = trp_sim::World::load(&root().join("examples/worlds/office.yaml")).unwrap();
+    let arena = Arena::new(&world);
+    let planner = &arena.planner;
+    let (w, h) = planner.dims();
+    let mut moves = 0;
+    for entry in std::fs::read_dir(&svgs).unwrap() {
+        let svg = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+        for ((fx, fy), (tx, ty)) in operator_moves(&svg) {
+            let (from, to) = (
+                trp_runtime::Point { x: fx, y: fy },
+                trp_runtime::Point { x: tx, y: ty },
+            );
+            let field = planner.distance_field(to, trp_sim::robot::RADIUS + 0.01);
+            let d = |p: trp_runtime::Point, q: trp_runtime::Point| (p.x - q.x).hypot(p.y - q.y);
+            let route = (0..w * h)
+                .filter(|&k| d(planner.cell_centre(k), from) <= 0.16)
+                .map(|k| f64::from(field[k]) + d(planner.cell_centre(k), from))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                route <= 2.3,
+                "the operator lifted the robot at ({fx}, {fy}) and put it down at ({tx}, {ty}): \
+                 {route:.2} m to drive"
+            );
+            moves += 1;
+        }
+    }
+    assert!(moves > 0, "no operator moves to check");
 }

@@ -338,8 +338,8 @@ pub fn record_start(
     goal: Option<Point>,
 ) -> Result<(Sim, ChaCha8Rng)> {
     let mut rng = crate::rng::episode_rng(seed, index);
-    let random = start.or(world.robot_start).is_none()
-        && !matches!(skill, Skill::Follow | Skill::LeaveTrap);
+    let random =
+        start.or(world.robot_start).is_none() && !matches!(skill, Skill::Follow | Skill::LeaveTrap);
     if !random {
         let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
         return Ok((Sim::new(Arc::clone(world), start, goal, &mut rng), rng));
