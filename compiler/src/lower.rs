@@ -21,7 +21,7 @@ use crate::ir::{
 };
 use crate::load::{Loaded, ModuleId, ModuleKind};
 use crate::symbols::{CheckedType, DefId, DefKind, DefSignature, Symbols};
-use crate::types::{Res, Resolutions};
+use crate::types::{FastHash, Res, Resolutions};
 use std::collections::HashMap;
 use trp_grammar::ast::{
     ActionRef, CmpOp, ItemKind, Literal, Mode, PredBody, Span, Term, TrpRuleKind, Unit,
@@ -46,7 +46,7 @@ pub fn lower(
     res: &Resolutions,
     files: &SourceFiles,
 ) -> Program {
-    let mut targets: HashMap<DefId, Target> = HashMap::new();
+    let mut targets: HashMap<DefId, Target, FastHash> = HashMap::default();
     let mut counts = [0u32; 4];
     for id in symbols.ids() {
         let def = symbols.def(id);
@@ -182,6 +182,17 @@ pub fn lower(
 
 /// `text` with every run of whitespace collapsed to one space, trimmed.
 fn one_line(text: &str) -> String {
+    // Most rules are one line with single spaces already: a byte scan instead of the
+    // Unicode-aware split (it was a tenth of lowering's instructions on 10,000 rules).
+    let b = text.as_bytes();
+    let plain = text.is_ascii()
+        && b.first() != Some(&b' ')
+        && b.last() != Some(&b' ')
+        && !b.windows(2).any(|w| w == b"  ")
+        && !b.iter().any(|&c| c != b' ' && c.is_ascii_whitespace());
+    if plain {
+        return text.to_string();
+    }
     let mut out = String::with_capacity(text.len());
     for word in text.split_whitespace() {
         if !out.is_empty() {
@@ -202,7 +213,7 @@ fn bump(n: &mut u32) -> u32 {
 struct Frame<'a> {
     module: ModuleId,
     /// Variables by name, borrowed from the syntax tree (no allocation per variable).
-    vars: HashMap<&'a str, Reg>,
+    vars: HashMap<&'a str, Reg, FastHash>,
     next: u32,
     /// The type of each register so far (`None`: lowering could not tell).
     types: Vec<Option<ir::RegType>>,
@@ -260,7 +271,7 @@ struct Lowerer<'a> {
     symbols: &'a Symbols,
     res: &'a Resolutions,
     files: &'a SourceFiles,
-    targets: HashMap<DefId, Target>,
+    targets: HashMap<DefId, Target, FastHash>,
 }
 
 /// A condition that never holds (for names lowering cannot place; the checker prevents them).
@@ -570,7 +581,7 @@ impl<'a> Lowerer<'a> {
     ) -> PredClause {
         let mut f = Frame {
             module,
-            vars: HashMap::new(),
+            vars: HashMap::default(),
             next: 0,
             types: Vec::new(),
         };
@@ -627,6 +638,23 @@ impl<'a> Lowerer<'a> {
             outputs,
             regs,
             source: self.source(module, clause.span),
+        }
+    }
+}
+
+#[cfg(test)]
+mod one_line_tests {
+    use super::one_line;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The fast path gives what the general one gives.
+        #[test]
+        fn one_line_is_the_words_joined_by_single_spaces(
+            text in "[a-z :(),.\t\n\u{a0}\u{e9}]{0,40}",
+        ) {
+            let words: Vec<&str> = text.split_whitespace().collect();
+            prop_assert_eq!(one_line(&text), words.join(" "));
         }
     }
 }

@@ -9,6 +9,7 @@
 
 use crate::analysis::Analysis;
 use crate::features::{self, Refusal};
+use crate::reparse::Changed;
 use crate::text::{self, LineIndex};
 use crossbeam_channel::{RecvTimeoutError, Sender};
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
@@ -130,6 +131,31 @@ struct Doc {
     analysis: Option<Rc<Analysis>>,
     /// When to re-check and publish (set by edits, cleared by publishing).
     due: Option<Instant>,
+    /// The last clean parse of this document, kept from its stale analysis for the next check
+    /// to re-parse only what the edits since then touched (see [`crate::reparse`]).
+    reuse: Option<Reuse>,
+}
+
+/// A clean parse and the text it is the parse of, and where the document's text differs
+/// from that text now (`None`: nowhere).
+struct Reuse {
+    text: String,
+    module: trp_grammar::ast::Module,
+    changed: Option<Changed>,
+}
+
+impl Reuse {
+    /// The parse of `text` (the document's text now), if it can be had without parsing the
+    /// whole of it.
+    fn parse(self, text: &str) -> Option<trp_grammar::Parsed> {
+        match self.changed {
+            None => (self.text == text).then_some(trp_grammar::Parsed {
+                module: self.module,
+                errors: Vec::new(),
+            }),
+            Some(changed) => crate::reparse::reparse(&self.text, self.module, changed, text),
+        }
+    }
 }
 
 /// The open documents and the outgoing channel.
@@ -137,35 +163,33 @@ pub struct Server {
     sender: Sender<Message>,
     docs: HashMap<lt::Url, Doc>,
     debounce: Duration,
-    /// Where stale analyses go to be dropped (see [`Dropper`]).
-    dropper: Dropper,
+    /// Re-parse only what an edit touched (see [`crate::reparse`]); off, every check parses
+    /// the whole text (`TRP_LSP_FULL_CHECK=1`, or [`Server::set_incremental`]).
+    incremental: bool,
 }
 
-/// Frees stale analyses on a thread of its own: a large program's trees and tables take
-/// milliseconds to free (6 % of a check of 10,000 rules), time the next diagnostics should not
-/// wait for. Without the thread (it could not be started) they are dropped in place.
-struct Dropper {
-    tx: Option<std::sync::mpsc::Sender<Analysis>>,
-}
-
-impl Dropper {
-    fn new() -> Self {
-        let (tx, rx) = std::sync::mpsc::channel::<Analysis>();
-        let started = std::thread::Builder::new()
-            .name("trp-lsp-drop".into())
-            .spawn(move || rx.into_iter().for_each(drop));
-        Dropper {
-            tx: started.is_ok().then_some(tx),
-        }
+/// Make `doc` stale: its clean parse (if it had one, and nothing else still holds the
+/// analysis) goes into `doc.reuse`, and the rest of its analysis is freed now, on this
+/// thread. Now: an edit starts the debounce, so in an editor the freeing (a few milliseconds
+/// for 10,000 rules) happens while the server waits anyway, and the next check reuses the
+/// memory. On this thread: a thread of its own to free it, or freeing after the next check,
+/// made the next check slower, not faster (BENCHMARKS.md, "Language server").
+fn retire(doc: &mut Doc, incremental: bool) {
+    let Some(a) = doc.analysis.take() else {
+        return;
+    };
+    // Still held elsewhere (a request's answer being built): whoever holds it last frees it.
+    let Ok(mut a) = Rc::try_unwrap(a) else {
+        return;
+    };
+    if incremental {
+        doc.reuse = a.take_clean_parse().map(|(text, module)| Reuse {
+            text,
+            module,
+            changed: None,
+        });
     }
-
-    /// Drop `a` off this thread if nothing else holds it (a request still may).
-    fn drop_later(&self, a: Rc<Analysis>) {
-        if let (Some(tx), Ok(a)) = (&self.tx, Rc::try_unwrap(a)) {
-            // A closed channel (the thread is gone) hands the analysis back: dropped here.
-            let _ = tx.send(a);
-        }
-    }
+    drop(a);
 }
 
 impl Server {
@@ -174,8 +198,13 @@ impl Server {
             sender,
             docs: HashMap::new(),
             debounce,
-            dropper: Dropper::new(),
+            incremental: std::env::var_os("TRP_LSP_FULL_CHECK").is_none_or(|v| v == "0"),
         }
+    }
+
+    /// Turn incremental re-parsing on or off (benches and tests compare the two).
+    pub fn set_incremental(&mut self, on: bool) {
+        self.incremental = on;
     }
 
     /// The earliest time a stale document is due.
@@ -279,8 +308,17 @@ impl Server {
             return Some(a);
         }
         let open = self.open_texts();
+        let incremental = self.incremental;
         let doc = self.docs.get_mut(uri)?;
-        let a = Rc::new(Analysis::new(&doc.path, doc.text.clone(), &open));
+        let parsed = doc
+            .reuse
+            .take()
+            .filter(|_| incremental)
+            .and_then(|r| r.parse(&doc.text));
+        let a = Rc::new(match parsed {
+            Some(parsed) => Analysis::with_parse(&doc.path, doc.text.clone(), parsed, &open),
+            None => Analysis::new(&doc.path, doc.text.clone(), &open),
+        });
         doc.analysis = Some(a.clone());
         Some(a)
     }
@@ -289,9 +327,7 @@ impl Server {
     fn touch_all(&mut self) {
         let due = Instant::now() + self.debounce;
         for d in self.docs.values_mut() {
-            if let Some(a) = d.analysis.take() {
-                self.dropper.drop_later(a);
-            }
+            retire(d, self.incremental);
             d.due = Some(due);
         }
     }
@@ -323,6 +359,7 @@ impl Server {
                         version: p.text_document.version,
                         analysis: None,
                         due: None,
+                        reuse: None,
                     },
                 );
                 self.touch_all();
@@ -332,21 +369,25 @@ impl Server {
                 let Some(doc) = self.docs.get_mut(&p.text_document.uri) else {
                     return Err(format!("{} is not open", p.text_document.uri));
                 };
+                retire(doc, self.incremental);
                 for change in &p.content_changes {
-                    text::apply_change(&mut doc.text, change);
+                    let edit = text::apply_change(&mut doc.text, change);
+                    doc.reuse = doc.reuse.take().and_then(|mut r| {
+                        // A whole-text replacement leaves nothing to reuse.
+                        let (start, end, len) = edit?;
+                        r.changed = Some(match r.changed {
+                            None => Changed::edit(start, end, len),
+                            Some(c) => c.then(start, end, len),
+                        });
+                        Some(r)
+                    });
                 }
                 doc.version = p.text_document.version;
                 self.touch_all();
             }
             DidCloseTextDocument::METHOD => {
                 let p: lt::DidCloseTextDocumentParams = params(n.params)?;
-                if let Some(a) = self
-                    .docs
-                    .remove(&p.text_document.uri)
-                    .and_then(|d| d.analysis)
-                {
-                    self.dropper.drop_later(a);
-                }
+                self.docs.remove(&p.text_document.uri);
                 // Its diagnostics go with it.
                 self.notify::<PublishDiagnostics>(lt::PublishDiagnosticsParams {
                     uri: p.text_document.uri,
