@@ -1,8 +1,10 @@
 //! End-to-end tests of `trp eval`: controllers that cannot do a task fail it on every world
 //! (spinning, driving straight ahead, stopping at once), the teachers succeed on every world
 //! of their task, runs replay byte for byte whatever the threads, the JSON validates against
-//! the schema the book documents, four merged shards equal one whole run, and bad command
-//! lines and inputs exit 2 and 1 with messages that say why.
+//! the schema the book documents, four merged shards equal one whole run, bad command
+//! lines and inputs exit 2 and 1 with messages that say why, the operator puts the robot down
+//! only where it could have driven (office run 0, where it once went through a wall), and
+//! `trp sim` and `trp record` start only where `trp eval` could.
 //!
 //! CI time matters: few runs, short episodes; the 100-run tables come from a release run (the
 //! command is in book/src/reference/eval.md).
@@ -304,4 +306,176 @@ fn sample_runs_are_drawn_and_bad_command_lines_and_inputs_say_why() {
     let o = trp(&["eval", "merge", not_json.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("bad.json"), "{}", stderr(&o));
+}
+
+/// A building drawn as outlines on a larger sheet (most of the sheet is outside), with a
+/// door-less hollow wall across it and a sealed 1 m closet: the floor plan on which, before
+/// `trp sim` and `trp record` drew their starts as `trp eval` does, most random starts lay
+/// outside the building.
+const OUTLINE_PLAN: &str = r#"
+name: outline_plan
+bounds: {min: [0, 0], max: [20, 16]}
+walls:
+  - {from: [5, 4], to: [15, 4]}
+  - {from: [15, 4], to: [15, 12]}
+  - {from: [15, 12], to: [5, 12]}
+  - {from: [5, 12], to: [5, 4]}
+  - {from: [10, 4], to: [10, 9]}
+  - {from: [10.3, 4], to: [10.3, 9]}
+  - {from: [10, 9], to: [10.3, 9]}
+  - {from: [6, 10], to: [7, 10]}
+  - {from: [7, 10], to: [7, 11]}
+  - {from: [7, 11], to: [6, 11]}
+  - {from: [6, 11], to: [6, 10]}
+"#;
+
+/// Whether a summary's start lies in the plan's main free space: inside the outer wall with
+/// room, not in the hollow wall, not in the closet.
+fn inside_the_plan(start: &serde_json::Value) -> bool {
+    let (x, y) = (start["x"].as_f64().unwrap(), start["y"].as_f64().unwrap());
+    let inside = x > 5.25 && x < 14.75 && y > 4.25 && y < 11.75;
+    let hollow = x > 9.75 && x < 10.55 && y < 9.25;
+    let closet = x > 5.75 && x < 7.25 && y > 9.75 && y < 11.25;
+    inside && !hollow && !closet
+}
+
+/// `trp sim` and `trp record` without `--start` start only where `trp eval` could: on a floor
+/// plan drawn as outlines, never outside the building, in a hollow wall or a closet; and
+/// `trp sim --seed S` starts (and aims) where `trp eval --seed S`'s first run does.
+#[test]
+fn sim_and_record_start_inside_the_building_as_eval_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = dir.path().join("plan.yaml");
+    std::fs::write(&world, OUTLINE_PLAN).unwrap();
+    let world = world.to_str().unwrap();
+    for task in ["wander", "goto"] {
+        let out = dir.path().join(format!("rec-{task}"));
+        let o = trp(&[
+            "record",
+            "--world",
+            world,
+            "--demo",
+            task,
+            "--episodes",
+            "30",
+            "--ticks",
+            "1",
+            "--seed",
+            "5",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "record: {}", stderr(&o));
+        let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), 30);
+        for l in &lines {
+            assert!(inside_the_plan(&l["start"]), "record {task}: {l}");
+        }
+    }
+    for seed in 0..6 {
+        let seed = seed.to_string();
+        let o = trp(&[
+            "sim", "--world", world, "--demo", "goto", "--ticks", "1", "--seed", &seed,
+        ]);
+        assert!(
+            o.status.code() == Some(0) || o.status.code() == Some(3),
+            "sim: {}",
+            stderr(&o)
+        );
+        let sim: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(inside_the_plan(&sim["start"]), "sim seed {seed}: {sim}");
+        let report = eval(
+            &["--demo", "goto", "--ticks", "1", "--seed", &seed],
+            "goto",
+            &[world.to_owned()],
+            1,
+        );
+        let run = &report["runs"][0];
+        assert_eq!(run["start"], sim["start"], "seed {seed}");
+        assert_eq!(run["goal"], sim["goal"], "seed {seed}");
+    }
+}
+
+/// The operator moves drawn in a run's picture, (from, to): an orange ring where it lifted the
+/// robot, then a dashed line, then an orange dot where it put it down.
+fn operator_moves(svg: &str) -> Vec<((f64, f64), (f64, f64))> {
+    let attr = |s: &str, name: &str| -> f64 {
+        let at = s.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        s[at..at + s[at..].find('"').unwrap()].parse().unwrap()
+    };
+    svg.split("<circle")
+        .skip(1)
+        .filter(|c| c.contains("#fb8c00"))
+        .collect::<Vec<_>>()
+        .chunks(2)
+        .map(|pair| {
+            let (ring, dot) = (pair[0], pair[1]);
+            assert!(ring.contains("fill=\"none\"") && !dot.contains("fill=\"none\""));
+            (
+                (attr(ring, "cx"), attr(ring, "cy")),
+                (attr(dot, "cx"), attr(dot, "cy")),
+            )
+        })
+        .collect()
+}
+
+/// The run the operator defect was found in (BENCHMARKS.md, goto after issue 10): office run 0
+/// of the hand-written goto, seed 1, where the operator put the robot down 1 m away through a
+/// wall, in the next room. Every move of that run goes where the robot could have driven: the planner's route from where it was lifted is within the operator's
+/// range (2 m, and a cell's slack).
+#[test]
+fn the_operator_of_office_run_0_puts_the_robot_down_where_it_could_drive() {
+    use trp_sim::eval::space::Arena;
+    let dir = tempfile::tempdir().unwrap();
+    let svgs = dir.path().join("svg");
+    let o = trp(&[
+        "eval",
+        "--task",
+        "goto",
+        "--program",
+        "examples/nav/goto.trp",
+        "--trp",
+        "goto",
+        "--worlds",
+        "examples/worlds/office.yaml",
+        "--runs",
+        "1",
+        "--seed",
+        "1",
+        "--svg-dir",
+        svgs.to_str().unwrap(),
+        "--svg-samples",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let world = trp_sim::World::load(&root().join("examples/worlds/office.yaml")).unwrap();
+    let arena = Arena::new(&world);
+    let planner = &arena.planner;
+    let (w, h) = planner.dims();
+    let mut moves = 0;
+    for entry in std::fs::read_dir(&svgs).unwrap() {
+        let svg = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+        for ((fx, fy), (tx, ty)) in operator_moves(&svg) {
+            let (from, to) = (
+                trp_runtime::Point { x: fx, y: fy },
+                trp_runtime::Point { x: tx, y: ty },
+            );
+            let field = planner.distance_field(to, trp_sim::robot::RADIUS + 0.01);
+            let d = |p: trp_runtime::Point, q: trp_runtime::Point| (p.x - q.x).hypot(p.y - q.y);
+            let route = (0..w * h)
+                .filter(|&k| d(planner.cell_centre(k), from) <= 0.16)
+                .map(|k| f64::from(field[k]) + d(planner.cell_centre(k), from))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                route <= 2.3,
+                "the operator lifted the robot at ({fx}, {fy}) and put it down at ({tx}, {ty}): \
+                 {route:.2} m to drive"
+            );
+            moves += 1;
+        }
+    }
+    assert!(moves > 0, "no operator moves to check");
 }
