@@ -21,10 +21,10 @@
 use super::names::{camel, f64_lit, snake, str_lit};
 use super::BackendError;
 use crate::interp::MAX_STEPS;
-use crate::ir::visit::{walk, Body, Def, Visitor};
+use crate::ir::visit::{walk, Body, Def, OpFold, Visitor};
 use crate::ir::{
-    ActionTarget, CmpOp, MemoCall, Op, Operand, PredMode, Program, Reg, RegType, RuleKind, Source,
-    Value,
+    ActionTarget, CmpOp, ConceptId, Cond, MemoCall, MemoId, Op, Operand, PredId, PredMode, Program,
+    Reg, RegType, RuleKind, Source, TrpId, Value,
 };
 use std::fmt::Write as _;
 use trp_runtime::nav::Builtin;
@@ -1296,6 +1296,80 @@ struct FnGen<'p> {
     after: Vec<Operand>,
 }
 
+/// What follows an op in [`FnGen::seq`]: the rest of its condition, the level it is in, and
+/// whether its code is the function's tail.
+#[derive(Clone, Copy)]
+struct Next<'a> {
+    rest: &'a [Op],
+    ctx: &'a Ctx,
+    tail: bool,
+}
+
+/// One op's code, through the IR's one fold ([`OpFold`], as the interpreter, the validator
+/// and the listing take ops apart): each method hands the op's fields, what follows it and
+/// the step count written before it to the `FnGen` method that writes its code.
+struct OpCode<'g, 'p, 'a> {
+    g: &'g mut FnGen<'p>,
+    next: Next<'a>,
+    /// The code before the op (its step count).
+    s: String,
+}
+
+impl<'o> OpFold<'o> for OpCode<'_, '_, '_> {
+    type Out = Result<String, BackendError>;
+
+    fn call_builtin(
+        &mut self,
+        builtin: Builtin,
+        inputs: &'o [Operand],
+        outputs: &'o [Reg],
+    ) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g
+            .call_builtin_code(&builtin, inputs, outputs, self.next, s)
+    }
+
+    fn for_each_landmark(&mut self, _state: &'o Operand, out: &'o Reg) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.for_each_landmark_code(out, self.next, s)
+    }
+
+    fn call_pred(&mut self, pred: PredId, inputs: &'o [Operand], outputs: &'o [Reg]) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.call_pred_code(&pred, inputs, outputs, self.next, s)
+    }
+
+    fn eval_concept(&mut self, concept: ConceptId, args: &'o [Operand], out: &'o Reg) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.eval_concept_code(&concept, args, out, self.next, s)
+    }
+
+    fn eval_trp(&mut self, trp: TrpId, args: &'o [Operand], out: &'o Reg) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.eval_trp_code(&trp, args, out, self.next, s)
+    }
+
+    fn compare(&mut self, lhs: &'o Operand, op: CmpOp, rhs: &'o Operand) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.compare_code(lhs, &op, rhs, self.next, s)
+    }
+
+    fn move_to(&mut self, dst: &'o Reg, src: &'o Operand) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.move_to_code(dst, src, self.next, s)
+    }
+
+    fn not(&mut self, inner: &'o Cond) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.not_code(inner, self.next, s)
+    }
+
+    fn memo(&mut self, slot: MemoId, outputs: &'o [Reg]) -> Self::Out {
+        let s = std::mem::take(&mut self.s);
+        self.g.memo_code(&slot, outputs, self.next, s)
+    }
+}
+
 impl<'p> FnGen<'p> {
     fn new(p: &'p Program) -> Self {
         FnGen {
@@ -1694,248 +1768,348 @@ impl<'p> FnGen<'p> {
         let Some((op, rest)) = ops.split_first() else {
             return self.success(ctx, tail);
         };
-        let p = self.p;
-        let mut s = String::from(self.step());
-        match op {
-            Op::Compare { lhs, op: cmp, rhs } if self.bounded_compare(lhs, *cmp, rhs).is_some() => {
-                let (slot, helper, c) = self
-                    .bounded_compare(lhs, *cmp, rhs)
-                    .ok_or_else(|| bad("a bounded comparison"))?;
-                self.uses_s = true;
+        let s = String::from(self.step());
+        op.fold(&mut OpCode {
+            g: self,
+            next: Next { rest, ctx, tail },
+            s,
+        })
+    }
+
+    /// [`Op::Compare`]: a test that fails the level, against a bounded bearing where it can.
+    fn compare_code(
+        &mut self,
+        lhs: &Operand,
+        cmp: &CmpOp,
+        rhs: &Operand,
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+        if self.bounded_compare(lhs, *cmp, rhs).is_some() {
+            let (slot, helper, c) = self
+                .bounded_compare(lhs, *cmp, rhs)
+                .ok_or_else(|| bad("a bounded comparison"))?;
+            self.uses_s = true;
+            self.helpers.insert(helper);
+            self.bound_uses.insert((slot, helper));
+            let f = self.fail_stmt(ctx, false);
+            let _ = write!(
+                s,
+                "if !memo{slot}_{helper}(cx, s, {}) {{\n{f}}}\n",
+                f64_lit(c)
+            );
+            s.push_str(&self.seq(rest, ctx, tail)?);
+            return Ok(s);
+        }
+
+        let (lt, rt) = (self.operand_ty(lhs)?, self.operand_ty(rhs)?);
+        let (l, r) = (self.operand(lhs)?, self.operand(rhs)?);
+        let test = if lt.is_numeric() && rt.is_numeric() {
+            let helper = match cmp {
+                CmpOp::Lt => "lt",
+                CmpOp::Le => "le",
+                CmpOp::Gt => "gt",
+                CmpOp::Ge => "ge",
+                CmpOp::Eq | CmpOp::Ne => "",
+            };
+            if !helper.is_empty() {
                 self.helpers.insert(helper);
-                self.bound_uses.insert((slot, helper));
-                let f = self.fail_stmt(ctx, false);
-                let _ = write!(
-                    s,
-                    "if !memo{slot}_{helper}(cx, s, {}) {{\n{f}}}\n",
-                    f64_lit(c)
-                );
-                s.push_str(&self.seq(rest, ctx, tail)?);
             }
-            Op::Compare { lhs, op: cmp, rhs } => {
-                let (lt, rt) = (self.operand_ty(lhs)?, self.operand_ty(rhs)?);
-                let (l, r) = (self.operand(lhs)?, self.operand(rhs)?);
-                let test = if lt.is_numeric() && rt.is_numeric() {
-                    let helper = match cmp {
-                        CmpOp::Lt => "lt",
-                        CmpOp::Le => "le",
-                        CmpOp::Gt => "gt",
-                        CmpOp::Ge => "ge",
-                        CmpOp::Eq | CmpOp::Ne => "",
-                    };
-                    if !helper.is_empty() {
-                        self.helpers.insert(helper);
-                    }
-                    match cmp {
-                        CmpOp::Eq => format!("{l} != {r}"),
-                        CmpOp::Ne => format!("{l} == {r}"),
-                        _ => format!("!{helper}({l}, {r})"),
-                    }
-                } else if lt == rt && lt != RegType::State && !lt.is_numeric() {
-                    match cmp {
-                        CmpOp::Eq => format!("{l} != {r}"),
-                        CmpOp::Ne => format!("{l} == {r}"),
-                        _ => {
-                            self.helpers.insert("fixed");
-                            "!fixed(false)".into()
-                        }
-                    }
-                } else {
-                    // Values of the state (always equal) or of different types (never equal).
-                    let equal = lt == RegType::State && rt == RegType::State;
-                    let holds = match cmp {
-                        CmpOp::Eq => equal,
-                        CmpOp::Ne => !equal,
-                        _ => false,
-                    };
+            match cmp {
+                CmpOp::Eq => format!("{l} != {r}"),
+                CmpOp::Ne => format!("{l} == {r}"),
+                _ => format!("!{helper}({l}, {r})"),
+            }
+        } else if lt == rt && lt != RegType::State && !lt.is_numeric() {
+            match cmp {
+                CmpOp::Eq => format!("{l} != {r}"),
+                CmpOp::Ne => format!("{l} == {r}"),
+                _ => {
                     self.helpers.insert("fixed");
-                    format!("!fixed({holds})")
-                };
-                let f = self.fail_stmt(ctx, false);
-                let _ = write!(s, "if {test} {{\n{f}}}\n");
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::Move { dst, src } => {
-                if self.ty(*dst)? != RegType::State && self.is_read(*dst) {
-                    let v = self.operand(src)?;
-                    let _ = writeln!(s, "let r{} = {v};", dst.0);
+                    "!fixed(false)".into()
                 }
-                s.push_str(&self.seq(rest, ctx, tail)?);
             }
-            Op::CallBuiltin {
-                builtin,
-                inputs,
-                outputs,
-            } => {
-                let ins: Vec<String> = inputs
-                    .iter()
-                    .map(|o| self.operand(o))
-                    .collect::<Result<_, _>>()?;
-                self.uses_s = true;
-                let expr = builtin_expr(*builtin, &ins)?;
-                s.push_str(&self.bind_option(expr, outputs, ctx)?);
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::Memo { slot, outputs }
-                if outputs.len() == 1
-                    && outputs
-                        .first()
-                        .is_some_and(|r| self.bounded_slot(*r) == Some(slot.0 as usize)) =>
-            {
-                self.uses_s = true;
-                let f = self.fail_stmt(ctx, false);
-                let _ = write!(s, "if !memo{}_bounded(cx, s) {{\n{f}}}\n", slot.0);
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::Memo { slot, outputs } => {
-                self.uses_s = true;
-                let call = format!("memo{}(cx, s)?", slot.0);
-                s.push_str(&self.bind_option(BuiltinExpr::Option(call), outputs, ctx)?);
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::EvalConcept { concept, args, out } => {
-                let c = p
-                    .concept(*concept)
-                    .ok_or_else(|| bad("a missing concept"))?;
-                let rendered: Vec<String> = args
-                    .iter()
-                    .map(|o| self.operand(o))
-                    .collect::<Result<_, _>>()?;
-                let a = call_args(p, c.params.iter().map(|q| q.ty), rendered.into_iter());
-                self.uses_s = true;
-                let call = format!("{}(cx, s{a})?", concept_fn(p, concept.0 as usize));
-                s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::EvalTrp { trp, args, out } => {
-                let t = p.trp(*trp).ok_or_else(|| bad("a missing TRP"))?;
-                let rendered: Vec<String> = args
-                    .iter()
-                    .map(|o| self.operand(o))
-                    .collect::<Result<_, _>>()?;
-                let a = call_args(p, t.params.iter().map(|q| q.ty), rendered.into_iter());
-                self.uses_s = true;
-                let call = format!("{}(cx, s, None{a})?", trp_fn(p, trp.0 as usize));
-                s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::Not(inner) => {
-                let label = self.label();
-                let var = format!("held{label}");
-                let inner_ctx = Ctx {
-                    level: Level::Not {
-                        var: var.clone(),
-                        label,
-                    },
-                    in_closure: false,
-                    fail: Fail::Break(label),
-                };
-                let body = self.seq(&inner.ops, &inner_ctx, false)?;
-                let f = self.fail_stmt(ctx, false);
-                let _ = write!(
-                    s,
-                    "let mut {var} = false;\n'b{label}: {{\n{body}}}\nif {var} {{\n{f}}}\n"
-                );
-                s.push_str(&self.seq(rest, ctx, tail)?);
-            }
-            Op::ForEachLandmark { out, .. } => {
-                let label = self.label();
-                let inner_ctx = Ctx {
-                    fail: Fail::Continue(label),
-                    ..ctx.clone()
-                };
-                let body = self.seq(rest, &inner_ctx, false)?;
-                let bind = self.bind(*out);
-                self.uses_s = true;
-                if self.label_used(label) {
-                    let pat = if bind == "_" {
-                        "_".to_string()
-                    } else {
-                        format!("&{bind}")
-                    };
-                    let each = format!("'l{label}: for {pat} in &s.landmarks {{\n{body}}}\n");
-                    match (self.unchecked, flat_steps(p, rest)) {
-                        (false, Some(k)) => {
-                            // Each pass takes at most `k` steps and calls nothing that counts
-                            // steps: when the whole walk fits the budget, a copy that counts
-                            // without testing (the same count, the same outcome).
-                            self.unchecked = true;
-                            let fast = self.seq(rest, &inner_ctx, false);
-                            self.unchecked = false;
-                            let fast = fast?;
-                            let _ = write!(
-                                s,
-                                "if cx.steps <= MAX_STEPS.saturating_sub({k}u64.saturating_mul(s.landmarks.len() as u64)) {{\n\
-                                 'l{label}: for {pat} in &s.landmarks {{\n{fast}}}\n}} else {{\n{each}}}\n"
-                            );
-                        }
-                        _ => s.push_str(&each),
-                    }
-                } else if bind == "_" {
-                    // Nothing after the landmark can fail: the first one (if any) is the solution.
-                    let _ = write!(s, "if !s.landmarks.is_empty() {{\n{body}}}\n");
-                } else {
+        } else {
+            // Values of the state (always equal) or of different types (never equal).
+            let equal = lt == RegType::State && rt == RegType::State;
+            let holds = match cmp {
+                CmpOp::Eq => equal,
+                CmpOp::Ne => !equal,
+                _ => false,
+            };
+            self.helpers.insert("fixed");
+            format!("!fixed({holds})")
+        };
+        let f = self.fail_stmt(ctx, false);
+        let _ = write!(s, "if {test} {{\n{f}}}\n");
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::Move`]: a `let` when the destination is read.
+    fn move_to_code(
+        &mut self,
+        dst: &Reg,
+        src: &Operand,
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+
+        if self.ty(*dst)? != RegType::State && self.is_read(*dst) {
+            let v = self.operand(src)?;
+            let _ = writeln!(s, "let r{} = {v};", dst.0);
+        }
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::CallBuiltin`]: the built-in's expression, its outputs bound.
+    fn call_builtin_code(
+        &mut self,
+        builtin: &Builtin,
+        inputs: &[Operand],
+        outputs: &[Reg],
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+
+        let ins: Vec<String> = inputs
+            .iter()
+            .map(|o| self.operand(o))
+            .collect::<Result<_, _>>()?;
+        self.uses_s = true;
+        let expr = builtin_expr(*builtin, &ins)?;
+        s.push_str(&self.bind_option(expr, outputs, ctx)?);
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::Memo`]: the slot's value (a bounded bearing's test where the slot is one).
+    fn memo_code(
+        &mut self,
+        slot: &MemoId,
+        outputs: &[Reg],
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+        if outputs.len() == 1
+            && outputs
+                .first()
+                .is_some_and(|r| self.bounded_slot(*r) == Some(slot.0 as usize))
+        {
+            self.uses_s = true;
+            let f = self.fail_stmt(ctx, false);
+            let _ = write!(s, "if !memo{}_bounded(cx, s) {{\n{f}}}\n", slot.0);
+            s.push_str(&self.seq(rest, ctx, tail)?);
+            return Ok(s);
+        }
+
+        self.uses_s = true;
+        let call = format!("memo{}(cx, s)?", slot.0);
+        s.push_str(&self.bind_option(BuiltinExpr::Option(call), outputs, ctx)?);
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::EvalConcept`]: a call of the concept's function.
+    fn eval_concept_code(
+        &mut self,
+        concept: &ConceptId,
+        args: &[Operand],
+        out: &Reg,
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+        let p = self.p;
+
+        let c = p
+            .concept(*concept)
+            .ok_or_else(|| bad("a missing concept"))?;
+        let rendered: Vec<String> = args
+            .iter()
+            .map(|o| self.operand(o))
+            .collect::<Result<_, _>>()?;
+        let a = call_args(p, c.params.iter().map(|q| q.ty), rendered.into_iter());
+        self.uses_s = true;
+        let call = format!("{}(cx, s{a})?", concept_fn(p, concept.0 as usize));
+        s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::EvalTrp`]: a call of the TRP's function, without a chain.
+    fn eval_trp_code(
+        &mut self,
+        trp: &TrpId,
+        args: &[Operand],
+        out: &Reg,
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+        let p = self.p;
+
+        let t = p.trp(*trp).ok_or_else(|| bad("a missing TRP"))?;
+        let rendered: Vec<String> = args
+            .iter()
+            .map(|o| self.operand(o))
+            .collect::<Result<_, _>>()?;
+        let a = call_args(p, t.params.iter().map(|q| q.ty), rendered.into_iter());
+        self.uses_s = true;
+        let call = format!("{}(cx, s, None{a})?", trp_fn(p, trp.0 as usize));
+        s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::Not`]: the inner condition in a labelled block; holding fails the level.
+    fn not_code(
+        &mut self,
+        inner: &Cond,
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+
+        let label = self.label();
+        let var = format!("held{label}");
+        let inner_ctx = Ctx {
+            level: Level::Not {
+                var: var.clone(),
+                label,
+            },
+            in_closure: false,
+            fail: Fail::Break(label),
+        };
+        let body = self.seq(&inner.ops, &inner_ctx, false)?;
+        let f = self.fail_stmt(ctx, false);
+        let _ = write!(
+            s,
+            "let mut {var} = false;\n'b{label}: {{\n{body}}}\nif {var} {{\n{f}}}\n"
+        );
+        s.push_str(&self.seq(rest, ctx, tail)?);
+        Ok(s)
+    }
+
+    /// [`Op::ForEachLandmark`]: the rest of the condition in a loop over the landmarks.
+    fn for_each_landmark_code(
+        &mut self,
+        out: &Reg,
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+        let p = self.p;
+
+        let label = self.label();
+        let inner_ctx = Ctx {
+            fail: Fail::Continue(label),
+            ..ctx.clone()
+        };
+        let body = self.seq(rest, &inner_ctx, false)?;
+        let bind = self.bind(*out);
+        self.uses_s = true;
+        if self.label_used(label) {
+            let pat = if bind == "_" {
+                "_".to_string()
+            } else {
+                format!("&{bind}")
+            };
+            let each = format!("'l{label}: for {pat} in &s.landmarks {{\n{body}}}\n");
+            match (self.unchecked, flat_steps(p, rest)) {
+                (false, Some(k)) => {
+                    // Each pass takes at most `k` steps and calls nothing that counts
+                    // steps: when the whole walk fits the budget, a copy that counts
+                    // without testing (the same count, the same outcome).
+                    self.unchecked = true;
+                    let fast = self.seq(rest, &inner_ctx, false);
+                    self.unchecked = false;
+                    let fast = fast?;
                     let _ = write!(
-                        s,
-                        "if let Some(&{bind}) = s.landmarks.first() {{\n{body}}}\n"
-                    );
+                            s,
+                            "if cx.steps <= MAX_STEPS.saturating_sub({k}u64.saturating_mul(s.landmarks.len() as u64)) {{\n\
+                             'l{label}: for {pat} in &s.landmarks {{\n{fast}}}\n}} else {{\n{each}}}\n"
+                        );
                 }
-                s.push_str(&self.fail_stmt(ctx, tail));
+                _ => s.push_str(&each),
             }
-            Op::CallPred {
-                pred,
-                inputs,
-                outputs,
-            } => {
-                let d = p.pred(*pred).ok_or_else(|| bad("a missing predicate"))?;
-                let in_types: Vec<RegType> = d
-                    .params
-                    .iter()
-                    .filter(|q| q.mode == PredMode::In)
-                    .map(|q| q.ty)
-                    .collect();
-                let rendered: Vec<String> = inputs
-                    .iter()
-                    .map(|o| self.operand(o))
-                    .collect::<Result<_, _>>()?;
-                let a = call_args(p, in_types.into_iter(), rendered.into_iter());
-                let mut out_types: Vec<RegType> = d
-                    .params
-                    .iter()
-                    .filter(|q| q.mode == PredMode::Out)
-                    .map(|q| q.ty)
-                    .collect();
-                out_types.extend(d.result);
-                if out_types.len() != outputs.len() {
-                    return Err(bad(format!(
-                        "a call of `{}` with the wrong outputs",
-                        d.name
-                    )));
-                }
-                let inner_ctx = Ctx {
-                    level: ctx.level.clone(),
-                    in_closure: true,
-                    fail: Fail::ReturnFalse,
-                };
-                let body = self.seq(rest, &inner_ctx, true)?;
-                let needs_cx = !rest.is_empty() || matches!(self.finish, Some(Finish::Clause));
-                let mut params = vec![format!("{}: &mut Cx", if needs_cx { "cx" } else { "_" })];
-                for (r, t) in outputs.iter().zip(&out_types) {
-                    if let Some(ty) = rust_ty(p, *t) {
-                        params.push(format!("{}: {ty}", self.bind(*r)));
-                    }
-                }
-                self.uses_s = true;
-                let prop = self.propagate(ctx, tail)?;
-                let f = self.fail_stmt(ctx, tail);
-                let _ = write!(
-                    s,
-                    "if {}(cx, s{a}, |{}| -> Result<bool, Fault> {{\n{body}}})? {{\n{prop}}}\n{f}",
-                    pred_fn(p, pred.0 as usize),
-                    params.join(", ")
-                );
+        } else if bind == "_" {
+            // Nothing after the landmark can fail: the first one (if any) is the solution.
+            let _ = write!(s, "if !s.landmarks.is_empty() {{\n{body}}}\n");
+        } else {
+            let _ = write!(
+                s,
+                "if let Some(&{bind}) = s.landmarks.first() {{\n{body}}}\n"
+            );
+        }
+        s.push_str(&self.fail_stmt(ctx, tail));
+        Ok(s)
+    }
+
+    /// [`Op::CallPred`]: the rest of the condition as the continuation of the predicate's function.
+    fn call_pred_code(
+        &mut self,
+        pred: &PredId,
+        inputs: &[Operand],
+        outputs: &[Reg],
+        next: Next<'_>,
+        mut s: String,
+    ) -> Result<String, BackendError> {
+        let Next { rest, ctx, tail } = next;
+        let p = self.p;
+
+        let d = p.pred(*pred).ok_or_else(|| bad("a missing predicate"))?;
+        let in_types: Vec<RegType> = d
+            .params
+            .iter()
+            .filter(|q| q.mode == PredMode::In)
+            .map(|q| q.ty)
+            .collect();
+        let rendered: Vec<String> = inputs
+            .iter()
+            .map(|o| self.operand(o))
+            .collect::<Result<_, _>>()?;
+        let a = call_args(p, in_types.into_iter(), rendered.into_iter());
+        let mut out_types: Vec<RegType> = d
+            .params
+            .iter()
+            .filter(|q| q.mode == PredMode::Out)
+            .map(|q| q.ty)
+            .collect();
+        out_types.extend(d.result);
+        if out_types.len() != outputs.len() {
+            return Err(bad(format!(
+                "a call of `{}` with the wrong outputs",
+                d.name
+            )));
+        }
+        let inner_ctx = Ctx {
+            level: ctx.level.clone(),
+            in_closure: true,
+            fail: Fail::ReturnFalse,
+        };
+        let body = self.seq(rest, &inner_ctx, true)?;
+        let needs_cx = !rest.is_empty() || matches!(self.finish, Some(Finish::Clause));
+        let mut params = vec![format!("{}: &mut Cx", if needs_cx { "cx" } else { "_" })];
+        for (r, t) in outputs.iter().zip(&out_types) {
+            if let Some(ty) = rust_ty(p, *t) {
+                params.push(format!("{}: {ty}", self.bind(*r)));
             }
         }
+        self.uses_s = true;
+        let prop = self.propagate(ctx, tail)?;
+        let f = self.fail_stmt(ctx, tail);
+        let _ = write!(
+            s,
+            "if {}(cx, s{a}, |{}| -> Result<bool, Fault> {{\n{body}}})? {{\n{prop}}}\n{f}",
+            pred_fn(p, pred.0 as usize),
+            params.join(", ")
+        );
         Ok(s)
     }
 

@@ -3,10 +3,12 @@
 //! blocks bracketed; [`Op::fold`] takes one op apart for an [`OpFold`] (a method per kind of
 //! op, with its operands), which is how [`Op::reads`], [`Op::writes`] and
 //! [`Program::op_types`] say what any op reads and binds and the static types of both. The
-//! interpreter executes ops through it (`interp::Exec`), and the register typing check
+//! interpreter executes ops through it (`interp::Exec`), the Rust backend writes each op's
+//! code through it (`backend::rust::OpCode`), and the register typing check
 //! ([`Program::check_types`]) and the listing ([`std::fmt::Display`] for [`Program`]) are
-//! built on it, as a code generator is meant to be: a new op is one arm in [`Op::fold`] and one
-//! method of [`OpFold`], which every consumer must then implement. [`Op::fold`] is
+//! built on it. A new op is one arm in [`Op::fold`] and one method of [`OpFold`], which every
+//! consumer must then implement (queries that pick out a few kinds of op, such as a call's
+//! callee, still match on the ones they want). [`Op::fold`] is
 //! `#[inline(always)]` so that a folder's methods compile to the arms of one match (the
 //! interpreter's tick costs the same instructions as with a match of its own, BENCHMARKS.md).
 
@@ -44,8 +46,8 @@ pub trait OpFold<'o> {
 }
 
 impl Op {
-    /// Calls the method of `f` for this kind of op: the one match on [`Op`] outside the
-    /// backend (see the module docs).
+    /// Calls the method of `f` for this kind of op: the one match on [`Op`] (see the module
+    /// docs).
     #[inline(always)]
     pub fn fold<'o, F: OpFold<'o>>(&'o self, f: &mut F) -> F::Out {
         match self {
