@@ -10,10 +10,18 @@
 //! counts as tied and the tie goes to the simplest: stopping, then fewer literals, then the
 //! candidate leaving the larger majority to the default (rules name the exceptions), then the
 //! better score, then the class declared first.
+//!
+//! A concept's default is fixed before the search: the value most examples take, and rules are
+//! searched for the other values only (Aleph learns a concept the same way: clauses for the
+//! positive class, the closed world for the rest). A rule for the common value would be an
+//! existential claim true almost everywhere, "some landmark is far away: the zone is free",
+//! which fits the training states and says nothing about the thing ahead.
 
 use super::bottom::{Facts, Instances};
 use super::search::{CLit, Found, Space};
-use super::{ArgMode, ArgTerm, BodyLit, LearnError, Learned, LearnedRule, Problem, Progress};
+use super::{
+    ArgMode, ArgTerm, BodyLit, LearnError, Learned, LearnedRule, Problem, Progress, TargetKind,
+};
 use fixedbitset::FixedBitSet;
 
 /// Most rules a list may have before the default.
@@ -62,13 +70,22 @@ pub fn cover(
     };
     let mut remaining = FixedBitSet::with_capacity(n);
     remaining.insert_range(..);
+    // A concept's default value, fixed up front (see the module doc); a TRP's is whatever the
+    // rules leave.
+    let fixed = (problem.target.kind == TargetKind::Concept).then(|| majority(&remaining).0);
+    let default_of = |set: &FixedBitSet| -> (u32, usize) {
+        match fixed.and_then(|c| pos.get(c as usize).map(|p| (c, p))) {
+            Some((c, p)) => (c, set.intersection_count(p)),
+            None => majority(set),
+        }
+    };
     let mut rules: Vec<LearnedRule> = Vec::new();
     let mut clauses: Vec<Vec<CLit>> = Vec::new();
     let mut correct = 0usize;
     while rules.len() < MAX_RULES && remaining.count_ones(..) > 0 {
         space.new_step();
         let left = remaining.count_ones(..);
-        let (_, stay) = majority(&remaining);
+        let (_, stay) = default_of(&remaining);
         let mut cands = vec![Candidate {
             class: u32::MAX,
             found: None,
@@ -76,6 +93,9 @@ pub fn cover(
             default_count: stay,
         }];
         for (c, p) in pos.iter().enumerate() {
+            if fixed == Some(c as u32) {
+                continue;
+            }
             let mut mine = remaining.clone();
             mine.intersect_with(p);
             if mine.count_ones(..) < minpos {
@@ -87,7 +107,7 @@ pub fn cover(
             if let Some(f) = space.best_rule(&remaining, p, seed) {
                 let mut rest = remaining.clone();
                 rest.difference_with(&f.covered);
-                let (_, d) = majority(&rest);
+                let (_, d) = default_of(&rest);
                 cands.push(Candidate {
                     class: c as u32,
                     correct: f.p + d,
@@ -129,13 +149,14 @@ pub fn cover(
         clauses.push(f.clause.clone());
         progress.rule(rules.len() - 1);
     }
-    // The default: the majority of what no rule took (of everything when nothing is left).
+    // The default: a concept's fixed value, else the majority of what no rule took (of
+    // everything when nothing is left).
     let (default, dp) = if remaining.count_ones(..) > 0 {
-        majority(&remaining)
+        default_of(&remaining)
     } else {
         let mut all = FixedBitSet::with_capacity(n);
         all.insert_range(..);
-        (majority(&all).0, 0)
+        (default_of(&all).0, 0)
     };
     correct += dp;
     rules.push(LearnedRule {

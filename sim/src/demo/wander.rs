@@ -7,14 +7,18 @@
 //! or turned aside at random, would teach labels no state explains). A person's imperfection
 //! stays ([`Human`]: a reaction delay and a wobbling threshold).
 //!
-//! The front zone is the corridor the robot sweeps driving forward: as wide as the robot plus
-//! a side margin each side, and as deep as the style's distance ahead of its front
-//! ([`FrontZone`]). [`front_zone_truth`] asks the same question of the simulator's exact,
+//! The front zone is the corridor the robot sweeps driving forward (as wide as the robot plus
+//! a side margin each side, and as deep as the style's distance ahead of its front) together
+//! with a ring of clearance round the robot, the nearness a person keeps from anything beside
+//! it ([`FrontZone`]). The ring is what the landmarks can show of a wall met at a slant: a
+//! wall's landmark is its nearest point, which lies off to the side of a wall crossing the
+//! corridor obliquely, but its distance is the wall's nearness. [`front_zone_truth`] asks the same question of the simulator's exact,
 //! noise-free ranges: the ground truth `trp record --label front_zone` writes into labelled
 //! snapshots for concept learning.
 
-use super::{decision, front_gap, Human, Teacher};
+use super::{decision, front_gap, nearest, Human, Teacher};
 use crate::geometry::pt;
+use crate::robot::RADIUS;
 use crate::sim::Sim;
 use rand_chacha::ChaCha8Rng;
 use trp_runtime::{Action, Controller, Decision, Scan, State};
@@ -22,22 +26,35 @@ use trp_runtime::{Action, Controller, Decision, Scan, State};
 /// How much room a wandering person leaves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WanderStyle {
-    /// Turns when something is within 0.8 m ahead of the robot's front, in a corridor 0.15 m
-    /// wider than the robot each side.
+    /// Turns when something is within 0.8 m ahead of the robot's front, in the corridor it
+    /// sweeps, or within 0.2 m of its body anywhere the laser sees.
     Cautious,
-    /// Turns when something is within 0.35 m ahead, in a corridor 0.05 m wider each side.
+    /// Turns when something is within 0.35 m ahead, in the corridor it sweeps, or within
+    /// 0.1 m of its body.
     Daring,
 }
 
-/// The corridor ahead of the robot that a wandering person keeps clear: every point less than
-/// `ahead` metres in front of the robot's front (its disc pushed forward) and less than
-/// `RADIUS + side` metres beside the line it drives along.
+/// What a wandering person keeps clear: the corridor ahead of the robot, every point less
+/// than `ahead` metres in front of the robot's front (its disc pushed forward) and less than
+/// `RADIUS + side` metres beside the line it drives along; and every point the laser sees
+/// less than `near` metres from the robot's centre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrontZone {
     /// Depth ahead of the robot's front, metres.
     pub ahead: f64,
     /// Margin beside the robot's disc, each side, metres.
     pub side: f64,
+    /// Clearance kept round the robot, from its centre (its radius plus a margin), metres.
+    pub near: f64,
+}
+
+impl FrontZone {
+    /// Whether `scan` shows something in the zone; `ahead` and `near` as the person judges
+    /// them this tick.
+    fn blocked(&self, scan: &Scan, ahead: f64, near: f64) -> bool {
+        front_gap(scan, self.side) < ahead
+            || nearest(scan, -std::f64::consts::PI, std::f64::consts::PI) < near
+    }
 }
 
 impl WanderStyle {
@@ -59,11 +76,13 @@ impl WanderStyle {
         match self {
             WanderStyle::Cautious => FrontZone {
                 ahead: 0.8,
-                side: 0.15,
+                side: 0.0,
+                near: RADIUS + 0.2,
             },
             WanderStyle::Daring => FrontZone {
                 ahead: 0.35,
-                side: 0.05,
+                side: 0.0,
+                near: RADIUS + 0.1,
             },
         }
     }
@@ -89,16 +108,16 @@ impl Wander {
         }
     }
 
-    /// The wander decision for the current scan (shared with orient, which wanders to a
-    /// safe zone first): forward while the front zone is clear (the person judges its depth
-    /// with a few percent of wobble), else [`turn`].
+    /// The wander decision for the current scan: forward while the front zone is clear (the person judges its depth
+    /// and clearance with a few percent of wobble), else [`turn`].
     pub fn decide(&mut self, sim: &Sim) -> Action {
         let scan = sim.scan();
         let zone = self.style.zone();
-        if front_gap(scan, zone.side) >= self.human.about(zone.ahead) {
-            Action::GoFwd
-        } else {
+        let (ahead, near) = (self.human.about(zone.ahead), self.human.about(zone.near));
+        if zone.blocked(scan, ahead, near) {
             turn(scan)
+        } else {
+            Action::GoFwd
         }
     }
 }
@@ -156,7 +175,7 @@ pub fn front_zone_truth(sim: &Sim, zone: FrontZone) -> bool {
             .ranges
             .push(sim.cast(origin, pt(c, s), scan.range_max));
     }
-    front_gap(&exact, zone.side) < zone.ahead
+    zone.blocked(&exact, zone.ahead, zone.near)
 }
 
 impl Teacher for Wander {
