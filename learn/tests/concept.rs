@@ -82,13 +82,14 @@ fn front_zone_is_learned_from_labelled_snapshots() {
         vec![]
     ));
     let text = trp_grammar::print(&module);
-    // The same cut either way round: obstacle within 0.49 m, else free; or free from
-    // 0.49 m on, else obstacle (the learner may take either value as the default).
-    let obstacle_first = text.contains("obstacle :- closest_obst(S, _, D, _), D <= 0.49 m.")
-        && text.contains("    obstacle_free.\n}");
-    let free_first = text.contains("obstacle_free :- closest_obst(S, _, D, _), D >= 0.49 m.")
-        && text.contains("    obstacle.\n}");
-    assert!(obstacle_first || free_first, "{text}");
+    // The concept's rules name the rarer value (obstacle, 840 of 2,000) at the labels' cut;
+    // the commonest is the default. (The rule also bounds the bearing at 1.562 rad, a cut
+    // that sheds a few flipped labels at the edge of the half circle.)
+    assert!(
+        text.contains("obstacle :- closest_obst(S, _, D, A), A <= 1.562 rad, D <= 0.49 m."),
+        "{text}"
+    );
+    assert!(text.contains("    obstacle_free.\n}"), "{text}");
     assert_eq!(learned.rules.len(), 2, "{text}");
 }
 
@@ -149,4 +150,45 @@ fn no_positives_is_an_error() {
         ilp::learn(&p),
         Err(LearnError::NoPositives { .. })
     ));
+}
+
+/// Over every landmark (a generator), a concept's rules name its rarer value and the
+/// commonest is the default: no existential rule "some landmark is far: free" for the value
+/// nearly every state takes.
+#[test]
+fn over_every_landmark_a_concept_names_its_rarer_value() {
+    const BIAS: &str = "\
+use nav::{State, Landmark, Meters, landmark, dist};
+
+enum Zone { obstacle, obstacle_free }
+
+concept front_zone(S: State) -> Zone {
+    obstacle_free.
+}
+
+learn front_zone {
+    head front_zone(+State) -> #Zone;
+    body landmark(+State, -Landmark);
+    body dist(+Landmark) -> -Meters;
+    compare Meters;
+    set noise = 0.05, minpos = 5;
+}
+";
+    let mut p = problem(BIAS);
+    let snaps = snapshots(2_000, 11);
+    let obstacles = snaps.iter().filter(|r| r.label == "obstacle").count();
+    for r in snaps {
+        concept::add(&mut p, r).expect("a Zone value");
+    }
+    let learned = ilp::learn(&p).expect("learns");
+    let common = u32::from(obstacles * 2 < 2_000);
+    let (default, rules) = learned.rules.split_last().expect("a default");
+    assert_eq!(default.class, common, "the default is the commonest value");
+    assert!(!rules.is_empty());
+    assert!(
+        rules.iter().all(|r| r.class != common),
+        "every rule names the rarer value"
+    );
+    // Deterministic: the same problem learns the same list.
+    assert_eq!(ilp::learn(&p).expect("learns").rules, learned.rules);
 }
