@@ -1,6 +1,7 @@
 //! `trp demo`'s learning stage (issue 9): the paper's Sec. V end to end, in memory.
 //!
-//! 1. The cautious wander teacher drives one episode in each of three training worlds; every
+//! 1. The cautious wander teacher drives two episodes in each of the five training worlds
+//!    made for wander; every
 //!    tick is abstracted (as `trp abstract` does) and labelled from ground truth with whether
 //!    something lies in its front zone (as `trp record --label front_zone` does).
 //! 2. `front_zone` is learned from the labelled snapshots with the bias of
@@ -34,7 +35,8 @@ use trp_sim::episode::{self, Driver, RunOptions};
 use trp_sim::eval::{self, space::Arena, Agent};
 use trp_sim::{rng, Perception, Sim, World};
 
-/// Where the demonstrations are recorded (training worlds), one episode each.
+/// Where the demonstrations are recorded: the five training worlds made for wander, as
+/// `examples/learned/regenerate.sh` records them.
 const TRAIN_WORLDS: &[(&str, &str)] = &[
     (
         "examples/worlds/corridor_l.yaml",
@@ -48,7 +50,19 @@ const TRAIN_WORLDS: &[(&str, &str)] = &[
         "examples/worlds/cluttered.yaml",
         include_str!("../../../examples/worlds/cluttered.yaml"),
     ),
+    (
+        "examples/worlds/traps.yaml",
+        include_str!("../../../examples/worlds/traps.yaml"),
+    ),
+    (
+        "examples/worlds/people_hall.yaml",
+        include_str!("../../../examples/worlds/people_hall.yaml"),
+    ),
 ];
+
+/// Episodes recorded in each training world (the learner needs the teacher's rare close
+/// calls, the ring of its front zone, which one episode a world rarely holds).
+const EPISODES: u64 = 2;
 
 /// Where both wanders are tried (a test world).
 const TEST_WORLD: (&str, &str) = (
@@ -81,10 +95,12 @@ const RUNS: u64 = 5;
 pub(crate) fn run(out: &mut impl Write, seed: u64, dir: Option<&Path>) -> anyhow::Result<()> {
     // 1. Demonstrations, labelled.
     let mut files: Vec<(String, Vec<LabelledRecord>)> = Vec::new();
-    for (k, world) in TRAIN_WORLDS.iter().enumerate() {
+    for world in TRAIN_WORLDS {
         let world = Arc::new(World::from_text(Path::new(world.0), world.1)?);
-        let snaps = demonstrate(&world, seed, k as u64)?;
-        files.push((format!("wander-{}-0.jsonl", world.name), snaps));
+        for episode in 0..EPISODES {
+            let snaps = demonstrate(&world, seed, episode)?;
+            files.push((format!("wander-{}-{episode}.jsonl", world.name), snaps));
+        }
     }
     let total: usize = files.iter().map(|(_, s)| s.len()).sum();
     let obstacles: usize = files
@@ -95,10 +111,10 @@ pub(crate) fn run(out: &mut impl Write, seed: u64, dir: Option<&Path>) -> anyhow
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     writeln!(
         out,
-        "the cautious wander teacher drove in {} training worlds ({}): {total} states, \
-         {obstacles} of them labelled `obstacle` from ground truth (something in the 0.8 m \
-         front zone)",
-        files.len(),
+        "the cautious wander teacher drove {EPISODES} episodes in each of {} training worlds \
+         ({}): {total} states, {obstacles} of them labelled `obstacle` from ground truth \
+         (something in the 0.8 m corridor ahead or within 0.2 m of the robot)",
+        TRAIN_WORLDS.len(),
         names.join(", ")
     )?;
     let texts: Vec<(String, String)> = files
