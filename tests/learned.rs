@@ -3,8 +3,8 @@
 //! build's `trp` write the committed files byte for byte. The front_zone and wander sections
 //! run (the concept learned from ground-truth labels, then wander over it); the daring ones
 //! are the same script with the other style and are left to the full regeneration. Of the
-//! skills, leave_trap (the shortest demonstrations) runs; orient and follow are the same steps
-//! on other teachers and worlds.
+//! skills, leave_trap and follow (the shortest demonstrations) run; orient is the same steps
+//! on another teacher and other worlds.
 
 use crate::support::root;
 use std::process::Command;
@@ -145,4 +145,11 @@ fn cautious_and_daring_wanders_differ_in_structure_and_behaviour() {
 #[test]
 fn regenerating_leave_trap_gives_the_committed_bytes() {
     regenerate_and_compare(&["leave_trap"], &["leave_trap.trp"]);
+}
+
+/// Follow too: a merge once left the committed follow.trp as `go_fwd.` while the script wrote
+/// four rules, and nothing compared them.
+#[test]
+fn regenerating_follow_gives_the_committed_bytes() {
+    regenerate_and_compare(&["follow"], &["follow.trp"]);
 }
