@@ -1763,6 +1763,11 @@ impl<'p> FnGen<'p> {
         }
     }
 
+    /// Each operand as a Rust expression, in order.
+    fn operands(&mut self, ops: &[Operand]) -> Result<Vec<String>, BackendError> {
+        ops.iter().map(|o| self.operand(o)).collect()
+    }
+
     /// `ops` in `ctx`: statements that always end by diverging (success or failure).
     fn seq(&mut self, ops: &[Op], ctx: &Ctx, tail: bool) -> Result<String, BackendError> {
         let Some((op, rest)) = ops.split_first() else {
@@ -1856,7 +1861,6 @@ impl<'p> FnGen<'p> {
         mut s: String,
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
-
         if self.ty(*dst)? != RegType::State && self.is_read(*dst) {
             let v = self.operand(src)?;
             let _ = writeln!(s, "let r{} = {v};", dst.0);
@@ -1875,11 +1879,7 @@ impl<'p> FnGen<'p> {
         mut s: String,
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
-
-        let ins: Vec<String> = inputs
-            .iter()
-            .map(|o| self.operand(o))
-            .collect::<Result<_, _>>()?;
+        let ins = self.operands(inputs)?;
         self.uses_s = true;
         let expr = builtin_expr(*builtin, &ins)?;
         s.push_str(&self.bind_option(expr, outputs, ctx)?);
@@ -1926,14 +1926,10 @@ impl<'p> FnGen<'p> {
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
         let p = self.p;
-
         let c = p
             .concept(*concept)
             .ok_or_else(|| bad("a missing concept"))?;
-        let rendered: Vec<String> = args
-            .iter()
-            .map(|o| self.operand(o))
-            .collect::<Result<_, _>>()?;
+        let rendered = self.operands(args)?;
         let a = call_args(p, c.params.iter().map(|q| q.ty), rendered.into_iter());
         self.uses_s = true;
         let call = format!("{}(cx, s{a})?", concept_fn(p, concept.0 as usize));
@@ -1953,12 +1949,8 @@ impl<'p> FnGen<'p> {
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
         let p = self.p;
-
         let t = p.trp(*trp).ok_or_else(|| bad("a missing TRP"))?;
-        let rendered: Vec<String> = args
-            .iter()
-            .map(|o| self.operand(o))
-            .collect::<Result<_, _>>()?;
+        let rendered = self.operands(args)?;
         let a = call_args(p, t.params.iter().map(|q| q.ty), rendered.into_iter());
         self.uses_s = true;
         let call = format!("{}(cx, s, None{a})?", trp_fn(p, trp.0 as usize));
@@ -1975,7 +1967,6 @@ impl<'p> FnGen<'p> {
         mut s: String,
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
-
         let label = self.label();
         let var = format!("held{label}");
         let inner_ctx = Ctx {
@@ -2005,7 +1996,6 @@ impl<'p> FnGen<'p> {
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
         let p = self.p;
-
         let label = self.label();
         let inner_ctx = Ctx {
             fail: Fail::Continue(label),
@@ -2062,7 +2052,6 @@ impl<'p> FnGen<'p> {
     ) -> Result<String, BackendError> {
         let Next { rest, ctx, tail } = next;
         let p = self.p;
-
         let d = p.pred(*pred).ok_or_else(|| bad("a missing predicate"))?;
         let in_types: Vec<RegType> = d
             .params
@@ -2070,10 +2059,7 @@ impl<'p> FnGen<'p> {
             .filter(|q| q.mode == PredMode::In)
             .map(|q| q.ty)
             .collect();
-        let rendered: Vec<String> = inputs
-            .iter()
-            .map(|o| self.operand(o))
-            .collect::<Result<_, _>>()?;
+        let rendered = self.operands(inputs)?;
         let a = call_args(p, in_types.into_iter(), rendered.into_iter());
         let mut out_types: Vec<RegType> = d
             .params
