@@ -12,7 +12,9 @@ use serde_json::json;
 use std::time::Duration;
 use trp_lsp::Server;
 
-#[path = "program.rs"]
+#[path = "support/edit.rs"]
+mod edit;
+#[path = "../../compiler/benches/support/program.rs"]
 mod program;
 use program::program;
 
@@ -42,17 +44,7 @@ fn bench(c: &mut Criterion) {
         .count();
     assert_eq!(errors, 0, "the bench program should check without errors");
     // An edit in the middle of the file: a threshold of the TRP t500, line found by search.
-    let line = text
-        .lines()
-        .position(|l| l.starts_with("trp t500("))
-        .expect("t500")
-        + 2;
-    let col = text
-        .lines()
-        .nth(line)
-        .and_then(|l| l.find("<= "))
-        .expect("a threshold")
-        + 3;
+    let (line, col) = edit::edit_place(&text);
     let mut version = 1;
     let mut group = c.benchmark_group("lsp_10k_rules");
     group.sample_size(20);

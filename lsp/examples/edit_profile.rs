@@ -13,7 +13,9 @@
 //! `TRP_LSP_FULL_CHECK=1` in the environment turns the server's incremental reparse off, for
 //! the from-scratch figures of the same run.
 
-#[path = "../benches/program.rs"]
+#[path = "../benches/support/edit.rs"]
+mod edit;
+#[path = "../../compiler/benches/support/program.rs"]
 mod program;
 
 use lsp_server::Notification;
@@ -48,17 +50,7 @@ fn main() {
     ));
     server.publish_all_pending();
     let _ = rx.try_iter().count();
-    let line = text
-        .lines()
-        .position(|l| l.starts_with("trp t500("))
-        .expect("t500")
-        + 2;
-    let col = text
-        .lines()
-        .nth(line)
-        .and_then(|l| l.find("<= "))
-        .expect("a threshold")
-        + 3;
+    let (line, col) = edit::edit_place(&text);
     for version in 2..2 + edits as i32 {
         let digit = if version % 2 == 0 { "9" } else { "1" };
         let n = Notification::new(
