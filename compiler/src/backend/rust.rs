@@ -23,8 +23,8 @@ use super::BackendError;
 use crate::interp::MAX_STEPS;
 use crate::ir::visit::{walk, Body, Def, OpFold, Visitor};
 use crate::ir::{
-    ActionTarget, CmpOp, ConceptId, Cond, MemoCall, MemoId, Op, Operand, PredId, PredMode, Program,
-    Reg, RegType, RuleKind, Source, TrpId, Value,
+    ActionTarget, CmpOp, ConceptId, Cond, MemoCall, MemoId, Op, Operand, Param, PredId, PredMode,
+    Program, Reg, RegType, RuleKind, Source, TrpId, Value,
 };
 use std::fmt::Write as _;
 use trp_runtime::nav::Builtin;
@@ -1763,6 +1763,21 @@ impl<'p> FnGen<'p> {
         }
     }
 
+    /// `f(cx, s{extra}, args...)?`: a call of a concept's or TRP's function with `args` for
+    /// its `params` (`extra` is what follows the state: a TRP's `None` for no chain).
+    fn call_expr(
+        &mut self,
+        f: &str,
+        extra: &str,
+        params: &[Param],
+        args: &[Operand],
+    ) -> Result<String, BackendError> {
+        let rendered = self.operands(args)?;
+        let a = call_args(self.p, params.iter().map(|q| q.ty), rendered.into_iter());
+        self.uses_s = true;
+        Ok(format!("{f}(cx, s{extra}{a})?"))
+    }
+
     /// Each operand as a Rust expression, in order.
     fn operands(&mut self, ops: &[Operand]) -> Result<Vec<String>, BackendError> {
         ops.iter().map(|o| self.operand(o)).collect()
@@ -1929,10 +1944,8 @@ impl<'p> FnGen<'p> {
         let c = p
             .concept(*concept)
             .ok_or_else(|| bad("a missing concept"))?;
-        let rendered = self.operands(args)?;
-        let a = call_args(p, c.params.iter().map(|q| q.ty), rendered.into_iter());
-        self.uses_s = true;
-        let call = format!("{}(cx, s{a})?", concept_fn(p, concept.0 as usize));
+        let f = concept_fn(p, concept.0 as usize);
+        let call = self.call_expr(&f, "", &c.params, args)?;
         s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
         s.push_str(&self.seq(rest, ctx, tail)?);
         Ok(s)
@@ -1950,10 +1963,8 @@ impl<'p> FnGen<'p> {
         let Next { rest, ctx, tail } = next;
         let p = self.p;
         let t = p.trp(*trp).ok_or_else(|| bad("a missing TRP"))?;
-        let rendered = self.operands(args)?;
-        let a = call_args(p, t.params.iter().map(|q| q.ty), rendered.into_iter());
-        self.uses_s = true;
-        let call = format!("{}(cx, s, None{a})?", trp_fn(p, trp.0 as usize));
+        let f = trp_fn(p, trp.0 as usize);
+        let call = self.call_expr(&f, ", None", &t.params, args)?;
         s.push_str(&self.bind_option(BuiltinExpr::Option(call), &[*out], ctx)?);
         s.push_str(&self.seq(rest, ctx, tail)?);
         Ok(s)
