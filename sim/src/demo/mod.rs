@@ -17,9 +17,7 @@ pub use follow::Follow;
 pub use goto::Goto;
 pub use leave_trap::LeaveTrap;
 pub use orient::Orient;
-pub use wander::{
-    front_zone_truth, turn, FrontZone, Wander, WanderStyle, CLEARLY_NEARER, OBSTACLE, OBSTACLE_FREE,
-};
+pub use wander::{front_zone_truth, turn, FrontZone, Wander, WanderStyle, OBSTACLE, OBSTACLE_FREE};
 
 use crate::rng::gaussian;
 use crate::robot::RADIUS;

@@ -1,24 +1,34 @@
 //! The wander teacher: a person who reacts to what they see now. While the zone ahead of the
-//! robot is clear they drive forward; otherwise they turn on the spot until it is clear again:
-//! to the left when the left is clearly the more open side, else to the right ([`turn`]).
+//! robot is clear they drive forward; otherwise they turn on the spot towards the nearest
+//! heading whose zone is clear ([`turn`]), and keep turning that way until the zone is clear.
 //!
-//! The decision is a function of the current scan alone: no turn is carried on from memory
-//! (a learner sees only the state, so a teacher that kept turning after the obstacle had gone,
-//! or turned aside at random, would teach labels no state explains). A person's imperfection
-//! stays ([`Human`]: a reaction delay and a wobbling threshold).
+//! Whether to drive or turn is a function of the current scan alone: no turn is carried on
+//! from memory once the zone is clear (a learner sees only the state, so a teacher that kept
+//! turning after the obstacle had gone, or turned aside at random, would teach labels no state
+//! explains). Only the way of a turn is remembered: chosen from the scan when the zone becomes
+//! blocked, kept until it is clear, as a person turning away from something does not turn back
+//! because it has left the corner of their eye. A person's imperfection stays ([`Human`]: a
+//! reaction delay and a wobbling threshold).
 //!
-//! The front zone is the corridor the robot sweeps driving forward (as wide as the robot plus
-//! a side margin each side, and as deep as the style's distance ahead of its front) together
-//! with a ring of clearance round the robot, the nearness a person keeps from anything beside
-//! it ([`FrontZone`]). The ring is what the landmarks can show of a wall met at a slant: a
-//! wall's landmark is its nearest point, which lies off to the side of a wall crossing the
-//! corridor obliquely, but its distance is the wall's nearness. [`front_zone_truth`] asks the same question of the simulator's exact,
-//! noise-free ranges: the ground truth `trp record --label front_zone` writes into labelled
-//! snapshots for concept learning.
+//! The front zone ([`FrontZone`]) is the corridor the robot sweeps driving forward (as wide
+//! as the robot plus a side margin each side, and as deep as the style's distance ahead of its
+//! front), and the clearance a person keeps from anything near: the zone is blocked when the
+//! next tick forward would bring the robot nearer than that clearance to something, and nearer
+//! to it than the robot now is to anything it sees. The clearance is a bound on where the person goes,
+//! not on where they are: already close beside a wall (a warehouse aisle, a 1 m gap between a
+//! wall and a shelf) they walk on along it or away from it, and only stop walking towards it.
+//! A clearance that counted everything near wherever it lay blocked "forward" beside a
+//! parallel wall, and in a narrow passage every heading, so the teacher turned on the spot
+//! until the operator lifted it. The clearance is also what the landmarks can show of a wall
+//! met at a slant: a wall's landmark is its nearest point, which lies off to the side of a
+//! wall crossing the corridor obliquely, but its distance is the wall's nearness.
+//! [`front_zone_truth`] asks the same question of the simulator's exact, noise-free ranges:
+//! the ground truth `trp record --label front_zone` writes into labelled snapshots for
+//! concept learning.
 
-use super::{decision, front_gap, nearest, Human, Teacher};
+use super::{decision, Human, Teacher};
 use crate::geometry::pt;
-use crate::robot::RADIUS;
+use crate::robot::{FORWARD_SPEED, RADIUS, TICK, TURN_RATE};
 use crate::sim::Sim;
 use rand_chacha::ChaCha8Rng;
 use trp_runtime::{Action, Controller, Decision, Scan, State};
@@ -27,17 +37,19 @@ use trp_runtime::{Action, Controller, Decision, Scan, State};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WanderStyle {
     /// Turns when something is within 0.8 m ahead of the robot's front, in the corridor it
-    /// sweeps, or within 0.2 m of its body anywhere the laser sees.
+    /// sweeps, or when driving on would bring it within 0.2 m of something.
     Cautious,
-    /// Turns when something is within 0.35 m ahead, in the corridor it sweeps, or within
-    /// 0.1 m of its body.
+    /// Turns when something is within 0.35 m ahead, in the corridor it sweeps, or when
+    /// driving on would bring it within 0.1 m of something.
     Daring,
 }
 
 /// What a wandering person keeps clear: the corridor ahead of the robot, every point less
 /// than `ahead` metres in front of the robot's front (its disc pushed forward) and less than
-/// `RADIUS + side` metres beside the line it drives along; and every point the laser sees
-/// less than `near` metres from the robot's centre.
+/// `RADIUS + side` metres beside the line it drives along; and a clearance of `near` metres
+/// from the robot's centre that driving forward may not cut into: the zone is blocked when
+/// one tick forward would bring the centre nearer than `near` to a point the laser sees, and
+/// nearer to it than the centre now is to any of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrontZone {
     /// Depth ahead of the robot's front, metres.
@@ -48,12 +60,57 @@ pub struct FrontZone {
     pub near: f64,
 }
 
+/// How far the robot drives in one tick, metres: the look-ahead of the clearance (the person
+/// decides again every tick).
+const STEP: f64 = FORWARD_SPEED * TICK;
+
+/// The valid returns of `scan` as points in the robot's frame (x ahead, y to the left).
+fn points(scan: &Scan) -> Vec<(f64, f64)> {
+    (0..scan.ranges.len())
+        .filter(|&i| scan.is_valid(i))
+        .filter_map(|i| {
+            let (s, c) = scan.angle(i).sin_cos();
+            scan.ranges.get(i).map(|&r| (r * c, r * s))
+        })
+        .collect()
+}
+
 impl FrontZone {
     /// Whether `scan` shows something in the zone; `ahead` and `near` as the person judges
     /// them this tick.
     fn blocked(&self, scan: &Scan, ahead: f64, near: f64) -> bool {
-        front_gap(scan, self.side) < ahead
-            || nearest(scan, -std::f64::consts::PI, std::f64::consts::PI) < near
+        self.blocked_towards(&points(scan), 0.0, ahead, near)
+    }
+
+    /// Whether the zone would be blocked were the robot turned `bearing` radians (left
+    /// positive) on the spot, judged from `points` (the robot's frame, as [`points`] gives).
+    fn blocked_towards(&self, points: &[(f64, f64)], bearing: f64, ahead: f64, near: f64) -> bool {
+        let (s, c) = bearing.sin_cos();
+        let half = RADIUS + self.side;
+        // The clearance now and the least during the next tick's move (the segment of STEP
+        // ahead): blocked when the move cuts into `near` and into the clearance the robot has.
+        let (mut now, mut soon) = (f64::INFINITY, f64::INFINITY);
+        for &(px, py) in points {
+            let (x, y) = (px * c + py * s, py * c - px * s);
+            let side = y.abs();
+            if x > 0.0 && side < half {
+                // How far the robot's front can advance before its disc meets this point.
+                let reach = x - (RADIUS * RADIUS - side.min(RADIUS).powi(2)).sqrt();
+                if reach < ahead {
+                    return true;
+                }
+            }
+            let d = x.hypot(y);
+            now = now.min(d);
+            soon = soon.min(if x <= 0.0 {
+                d
+            } else if x >= STEP {
+                (x - STEP).hypot(y)
+            } else {
+                side
+            });
+        }
+        soon < near && soon < now
     }
 }
 
@@ -97,6 +154,8 @@ pub struct Wander {
     human: Human,
     style: WanderStyle,
     decided: Action,
+    /// The way the person is turning, from the tick the zone became blocked until it is clear.
+    turning: Option<Action>,
 }
 
 impl Wander {
@@ -105,54 +164,64 @@ impl Wander {
             human: Human::new(rng),
             style,
             decided: Action::Stop,
+            turning: None,
         }
     }
 
-    /// The wander decision for the current scan: forward while the front zone is clear (the person judges its depth
-    /// and clearance with a few percent of wobble), else [`turn`].
+    /// The wander decision for the current scan: forward while the front zone is clear (the
+    /// person judges its depth and clearance with a few percent of wobble), else a turn, the
+    /// way [`turn`] chose when the zone became blocked.
     pub fn decide(&mut self, sim: &Sim) -> Action {
         let scan = sim.scan();
         let zone = self.style.zone();
         let (ahead, near) = (self.human.about(zone.ahead), self.human.about(zone.near));
         if zone.blocked(scan, ahead, near) {
-            turn(scan)
+            let way = match self.turning {
+                Some(way) => way,
+                None => turn(scan, &zone, ahead, near),
+            };
+            self.turning = Some(way);
+            way
         } else {
+            self.turning = None;
             Action::GoFwd
         }
     }
 }
 
-/// How much nearer the nearest return on the right must be than the nearest on the left for
-/// the person to turn left (towards the clearly more open side); otherwise they turn right.
-pub const CLEARLY_NEARER: f64 = 0.4;
-
-/// The turn when the zone ahead is blocked: left when the nearest return on the right is less
-/// than [`CLEARLY_NEARER`] times as far as the nearest on the left (the left is clearly more
-/// open), otherwise right, the person's habit when neither side is clearly better.
+/// The way to turn when the zone ahead becomes blocked: towards the nearest heading, either
+/// side, whose zone is clear as the scan shows it (the headings a whole number of ticks of
+/// turning away, within the laser's field of view; right first when two are as near), or
+/// right, the person's habit, when the laser shows none. [`Wander`] keeps turning that way
+/// until the zone is clear.
 ///
-/// Why not simply "away from the nearer side": turning moves what was beside the robot out of
-/// the laser's half circle, so the side turned away from soon looks the more open one, and a
-/// choice remade every tick flips back and forth on the spot in a narrow place (measured: the
-/// cautious teacher then succeeded in 90% of wander runs on willow_people, against 99% with
-/// this rule; one habit with an exception for clear cases is how a person without memory of
-/// their last turn stays decided).
-pub fn turn(scan: &Scan) -> Action {
-    let (mut right, mut left) = (f64::INFINITY, f64::INFINITY);
-    for (i, &r) in scan.ranges.iter().enumerate() {
-        if !scan.is_valid(i) {
-            continue;
+/// Why the nearest clear heading: it is the least turning that lets the robot drive on, and
+/// never a turn towards what blocked it. The rule it replaces (left only when the nearest
+/// return on the right was less than 0.4 times as far as the nearest on the left, else right)
+/// turned towards the obstacle as often as away from it, sweeping up to a full turn in a tight
+/// place, and flipped from tick to tick where the two distances stood near that ratio (a robot
+/// 0.42 m from one shelf of a 1.5 m aisle). Why kept: the laser sees a half circle, so turning
+/// away from something soon hides it, and a choice remade every tick then turns back towards
+/// it; in a tight place the robot swung to and fro until the operator had to lift it.
+pub fn turn(scan: &Scan, zone: &FrontZone, ahead: f64, near: f64) -> Action {
+    let points = points(scan);
+    let step = TURN_RATE * TICK;
+    let (lo, hi) = (
+        scan.angle_min,
+        scan.angle(scan.ranges.len().saturating_sub(1)),
+    );
+    let mut k = 1.0;
+    while -k * step >= lo || k * step <= hi {
+        let b = k * step;
+        if -b >= lo && !zone.blocked_towards(&points, -b, ahead, near) {
+            return Action::TurnRight;
         }
-        if scan.angle(i) < 0.0 {
-            right = right.min(r);
-        } else {
-            left = left.min(r);
+        if b <= hi && !zone.blocked_towards(&points, b, ahead, near) {
+            return Action::TurnLeft;
         }
+        k += 1.0;
     }
-    if right < CLEARLY_NEARER * left {
-        Action::TurnLeft
-    } else {
-        Action::TurnRight
-    }
+    Action::TurnRight
 }
 
 /// Ground truth for labelling snapshots: whether anything (walls, boxes, people) lies in
@@ -200,5 +269,6 @@ impl Controller for Wander {
 
     fn reset(&mut self) {
         self.human.reset();
+        self.turning = None;
     }
 }
