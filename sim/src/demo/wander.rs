@@ -172,9 +172,14 @@ impl Wander {
     /// person judges its depth and clearance with a few percent of wobble), else a turn, the
     /// way [`turn`] chose when the zone became blocked.
     pub fn decide(&mut self, sim: &Sim) -> Action {
-        let scan = sim.scan();
         let zone = self.style.zone();
         let (ahead, near) = (self.human.about(zone.ahead), self.human.about(zone.near));
+        self.choose(sim.scan(), ahead, near)
+    }
+
+    /// The decision for `scan` with the zone's depth and clearance judged as `ahead` and `near`.
+    fn choose(&mut self, scan: &Scan, ahead: f64, near: f64) -> Action {
+        let zone = self.style.zone();
         if zone.blocked(scan, ahead, near) {
             let way = match self.turning {
                 Some(way) => way,
@@ -270,5 +275,147 @@ impl Controller for Wander {
     fn reset(&mut self) {
         self.human.reset();
         self.turning = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// A noise-free 361-beam, 180 deg scan of straight walls, each `(a, b)` in the robot's
+    /// frame (x ahead, y to the left).
+    fn scan_of(walls: &[((f64, f64), (f64, f64))]) -> Scan {
+        let n = 361;
+        let inc = std::f64::consts::PI / (n - 1) as f64;
+        let ranges = (0..n)
+            .map(|i| {
+                let (s, c) = (-FRAC_PI_2 + i as f64 * inc).sin_cos();
+                walls
+                    .iter()
+                    .filter_map(|&((ax, ay), (bx, by))| {
+                        // Solve t (c, s) = a + u (b - a) for t > 0, u in [0, 1].
+                        let (ex, ey) = (bx - ax, by - ay);
+                        let det = ex * s - ey * c;
+                        if det.abs() < 1e-12 {
+                            return None;
+                        }
+                        let t = (ex * ay - ey * ax) / det;
+                        let u = (c * ay - s * ax) / det;
+                        (t > 0.0 && (0.0..=1.0).contains(&u)).then_some(t)
+                    })
+                    .fold(8.0, f64::min)
+            })
+            .collect();
+        Scan {
+            angle_min: -FRAC_PI_2,
+            angle_increment: inc,
+            range_min: 0.02,
+            range_max: 8.0,
+            ranges,
+        }
+    }
+
+    /// A wall on the right, `d` metres from the centre, its line turned `slant` radians towards
+    /// the robot's path (negative: away from it).
+    fn wall_on_the_right(d: f64, slant: f64) -> Scan {
+        let (s, c) = slant.sin_cos();
+        let foot = (0.0, -d);
+        scan_of(&[(
+            (foot.0 - 5.0 * c, foot.1 - 5.0 * s),
+            (foot.0 + 5.0 * c, foot.1 + 5.0 * s),
+        )])
+    }
+
+    fn cautious_blocked(scan: &Scan) -> bool {
+        let z = WanderStyle::Cautious.zone();
+        z.blocked(scan, z.ahead, z.near)
+    }
+
+    #[test]
+    fn a_wall_beside_the_robot_blocks_only_when_the_robot_drives_towards_it() {
+        let near = WanderStyle::Cautious.zone().near;
+        let d = near - 0.03;
+        assert!(
+            !cautious_blocked(&wall_on_the_right(d, -0.05)),
+            "driving away"
+        );
+        assert!(
+            cautious_blocked(&wall_on_the_right(d, 0.05)),
+            "driving towards"
+        );
+        // Farther than the clearance, a slant towards the wall is no reason to turn yet.
+        assert!(!cautious_blocked(&wall_on_the_right(near + 0.05, 0.05)));
+    }
+
+    #[test]
+    fn a_one_metre_passage_off_its_centre_line_is_driven_along() {
+        // 0.42 m from the right wall, 0.58 m from the left, heading slightly away from the right.
+        let (s, c) = (-0.03f64).sin_cos();
+        let scan = scan_of(&[
+            ((-5.0 * c, -0.42 - 5.0 * s), (5.0 * c, -0.42 + 5.0 * s)),
+            ((-5.0 * c, 0.58 - 5.0 * s), (5.0 * c, 0.58 + 5.0 * s)),
+        ]);
+        assert!(!cautious_blocked(&scan));
+    }
+
+    #[test]
+    fn something_in_the_corridor_ahead_blocks() {
+        let wall_ahead = scan_of(&[((1.0, -3.0), (1.0, 3.0))]);
+        assert!(cautious_blocked(&wall_ahead));
+        let far_ahead = scan_of(&[((1.2, -3.0), (1.2, 3.0))]);
+        assert!(!cautious_blocked(&far_ahead));
+    }
+
+    #[test]
+    fn the_turn_is_away_from_what_blocks_and_as_short_as_it_can_be() {
+        let z = WanderStyle::Cautious.zone();
+        let (ahead, near) = (z.ahead, z.near);
+        // Approaching a wall on the right: turn left, away from it.
+        let right = wall_on_the_right(near - 0.05, 0.3);
+        assert!(z.blocked(&right, ahead, near));
+        assert_eq!(turn(&right, &z, ahead, near), Action::TurnLeft);
+        // The same on the left: turn right.
+        let mut left = right.clone();
+        left.ranges.reverse();
+        assert!(z.blocked(&left, ahead, near));
+        assert_eq!(turn(&left, &z, ahead, near), Action::TurnRight);
+        // A wall across the way, open to the left only: left, though right is the habit.
+        let corner = scan_of(&[((0.9, -3.0), (0.9, 0.6)), ((0.9, -0.6), (-1.0, -0.6))]);
+        assert!(z.blocked(&corner, ahead, near));
+        assert_eq!(turn(&corner, &z, ahead, near), Action::TurnLeft);
+        // Boxed in on every side the laser sees: the habit, right.
+        let boxed = scan_of(&[
+            ((0.5, -3.0), (0.5, 3.0)),
+            ((-1.0, 0.4), (1.0, 0.4)),
+            ((-1.0, -0.4), (1.0, -0.4)),
+        ]);
+        assert_eq!(turn(&boxed, &z, ahead, near), Action::TurnRight);
+    }
+
+    /// The teacher's decision for `scan`, judged with the style's thresholds exactly.
+    fn way(w: &mut Wander, scan: &Scan) -> Action {
+        let z = w.style.zone();
+        w.choose(scan, z.ahead, z.near)
+    }
+
+    #[test]
+    fn a_turn_keeps_its_way_until_the_zone_is_clear() {
+        use rand::SeedableRng;
+        let mut w = Wander::new(WanderStyle::Cautious, ChaCha8Rng::seed_from_u64(1));
+        let near = WanderStyle::Cautious.zone().near;
+        assert_eq!(
+            way(&mut w, &wall_on_the_right(near - 0.05, 0.3)),
+            Action::TurnLeft
+        );
+        // The scan alone would now say right (the wall is on the left), but the turn goes on.
+        let mut mirrored = wall_on_the_right(near - 0.05, 0.3);
+        mirrored.ranges.reverse();
+        assert_eq!(way(&mut w, &mirrored), Action::TurnLeft);
+        assert_eq!(way(&mut w, &scan_of(&[])), Action::GoFwd);
+        // Clear once, the way is chosen afresh.
+        assert_eq!(way(&mut w, &mirrored), Action::TurnRight);
+        w.reset();
+        assert_eq!(w.turning, None);
     }
 }
