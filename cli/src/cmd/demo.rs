@@ -35,7 +35,7 @@ use trp_runtime::Action;
 use trp_runtime::Controller;
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions};
-use trp_sim::{rng, Perception, Sim, World};
+use trp_sim::{eval, rng, Perception, Sim, World};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -245,9 +245,9 @@ fn embedded_world((name, text): (&str, &str)) -> anyhow::Result<Arc<World>> {
 /// Stage 3: the teacher drives, the trace is abstracted, the program is compared with it.
 fn demonstrate(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> anyhow::Result<()> {
     let world = embedded_world(TRAIN_WORLD)?;
-    let mut rng = rng::episode_rng(args.seed, 0);
-    let (start, goal) = episode::setup(&world, Skill::Goto, None, None, &mut rng)?;
-    let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+    // Starts and goals are drawn as `trp eval`'s runs of the same seed draw them.
+    let (mut sim, mut rng) =
+        eval::start_episode(&world, &mut None, Skill::Goto, args.seed, 0, None, None)?;
     let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
     let options = RunOptions {
         skill: Skill::Goto,
@@ -330,9 +330,8 @@ fn demonstrate(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> any
 /// Stage 4: the program drives in a test world.
 fn run_program(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> anyhow::Result<()> {
     let world = embedded_world(TEST_WORLD)?;
-    let mut rng = rng::episode_rng(args.seed, 1);
-    let (start, goal) = episode::setup(&world, Skill::Wander, None, None, &mut rng)?;
-    let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+    let (mut sim, _) =
+        eval::start_episode(&world, &mut None, Skill::Wander, args.seed, 1, None, None)?;
     let top = program
         .trp_by_name("wander")
         .context("the examples define no TRP `wander`")?;
@@ -445,10 +444,10 @@ fn learn_goto(out: &mut impl Write, args: &Args) -> anyhow::Result<()> {
 
     let world = embedded_world(TRAIN_WORLD)?;
     let mut demos = Vec::new();
+    let mut arena = None;
     for k in 0..3 {
-        let mut rng = rng::episode_rng(args.seed, 100 + k);
-        let (start, goal) = episode::setup(&world, Skill::Goto, None, None, &mut rng)?;
-        let mut sim = Sim::new(Arc::clone(&world), start, goal, &mut rng);
+        let (mut sim, mut rng) =
+            eval::start_episode(&world, &mut arena, Skill::Goto, args.seed, 100 + k, None, None)?;
         let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
         let options = RunOptions {
             skill: Skill::Goto,

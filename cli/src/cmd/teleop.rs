@@ -35,7 +35,7 @@ use std::time::{Duration, Instant};
 use trp_learn::rosbag::write::{is_mcap_name, RawOutput, Tick};
 use trp_runtime::{Action, Point, Pose};
 use trp_sim::demo::Skill;
-use trp_sim::{episode, rng, Sim, World};
+use trp_sim::{Sim, World};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -155,9 +155,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let world = Arc::new(World::load(&args.world)?);
-    let mut rng = rng::episode_rng(args.seed, 0);
-    let (start, _) = episode::setup(&world, Skill::Wander, args.start, None, &mut rng)?;
-    let sim = Sim::new(Arc::clone(&world), start, args.goal, &mut rng);
+    // A random start is drawn as `trp eval`'s run 0 of the same seed draws it (as `trp sim`).
+    let (sim, _) = trp_sim::eval::start_episode(
+        &world,
+        &mut None,
+        Skill::Wander,
+        args.seed,
+        0,
+        args.start,
+        args.goal,
+    )?;
     let mcap = is_mcap_name(&args.out);
     let map = mcap.then(|| super::sim::occupancy_map(&world));
     let output = RawOutput::new(Output::file(&args.out)?, mcap, map.as_ref())?;
@@ -523,7 +530,7 @@ mod tests {
             y: 6.0,
             theta: 0.0,
         };
-        let sim = Sim::new(world, start, None, &mut rng::episode_rng(0, 0));
+        let sim = Sim::new(world, start, None, &mut trp_sim::rng::episode_rng(0, 0));
         let mut session = Session::new(sim, Vec::new());
         session.action = Action::GoFwd;
         session.tick().unwrap();
