@@ -446,8 +446,15 @@ fn learn_goto(out: &mut impl Write, args: &Args) -> anyhow::Result<()> {
     let mut demos = Vec::new();
     let mut arena = None;
     for k in 0..3 {
-        let (mut sim, mut rng) =
-            eval::start_episode(&world, &mut arena, Skill::Goto, args.seed, 100 + k, None, None)?;
+        let (mut sim, mut rng) = eval::start_episode(
+            &world,
+            &mut arena,
+            Skill::Goto,
+            args.seed,
+            100 + k,
+            None,
+            None,
+        )?;
         let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
         let options = RunOptions {
             skill: Skill::Goto,
