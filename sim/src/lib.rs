@@ -21,6 +21,7 @@ pub mod error;
 pub mod eval;
 pub mod geometry;
 pub mod grid;
+pub mod guide;
 pub mod observe;
 pub mod planner;
 pub mod rng;

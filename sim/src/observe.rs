@@ -54,7 +54,7 @@ impl Perception {
         State {
             robot: sim.pose(),
             rear: sim.rear(),
-            goal: sim.goal(),
+            goal: sim.target(),
             landmarks,
         }
     }

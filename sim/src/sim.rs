@@ -8,6 +8,7 @@
 
 use crate::bvh::Fan;
 use crate::geometry::{dist, pt, Disc};
+use crate::guide::Guide;
 use crate::rng::{split, Normal};
 use crate::robot::{self, RADIUS, TICK};
 use crate::world::{Motion, MoverSpec, World};
@@ -58,6 +59,9 @@ pub struct Sim {
     world: Arc<World>,
     pose: Pose,
     goal: Option<Point>,
+    /// Route guidance to the goal, and this tick's waypoint ([`Sim::target`]).
+    guide: Option<Arc<Guide>>,
+    waypoint: Option<Point>,
     movers: Vec<Mover>,
     leader: Option<Mover>,
     noise: Normal,
@@ -131,6 +135,8 @@ impl Sim {
             world,
             pose: start,
             goal,
+            guide: None,
+            waypoint: None,
             movers,
             leader,
             noise,
@@ -155,8 +161,29 @@ impl Sim {
     pub fn pose(&self) -> Pose {
         self.pose
     }
+    /// The task's goal, on which the episode is judged.
     pub fn goal(&self) -> Option<Point> {
         self.goal
+    }
+
+    /// Guide the robot to its goal along the map's route ([`crate::guide`]): from now on the
+    /// robot is told [`Sim::target`], the waypoint, instead of the goal.
+    pub fn set_guide(&mut self, guide: Option<Arc<Guide>>) {
+        self.guide = guide;
+        self.update_waypoint();
+    }
+
+    /// Where the robot is told to go: the guide's waypoint when guided, else the goal. The
+    /// State's `goal` and the raw trace's.
+    pub fn target(&self) -> Option<Point> {
+        self.waypoint.or(self.goal)
+    }
+
+    fn update_waypoint(&mut self) {
+        self.waypoint = self
+            .guide
+            .as_ref()
+            .map(|g| g.waypoint(pt(self.pose.x, self.pose.y)));
     }
     pub fn tick(&self) -> u64 {
         self.tick
@@ -229,6 +256,7 @@ impl Sim {
 
     /// Read the laser and the sonar ring at the current pose.
     pub fn sense(&mut self) {
+        self.update_waypoint();
         let (s, c) = self.pose.theta.sin_cos();
         let origin = pt(self.pose.x, self.pose.y);
         let max = self.world.laser.max_range;
@@ -298,7 +326,7 @@ impl Sim {
             odom: self.odom,
             scan: self.scan.clone(),
             sonar: Some(self.sonar.clone()),
-            goal: self.goal,
+            goal: self.target(),
             action,
         }
     }

@@ -347,7 +347,15 @@ fn try_in(
                 .map_err(|e| trp_sim::SimError::NoRoom(e.to_string()))?;
             Ok(Agent::Program(Box::new(Wandering(i))))
         };
-        let f = eval::run_one(world, arena, Skill::Wander, seed, index, None, &agent)?;
+        let f = eval::run_one(
+            world,
+            arena,
+            Skill::Wander,
+            seed,
+            index,
+            eval::Protocol::default(),
+            &agent,
+        )?;
         ok += usize::from(f.record.success);
         interventions += f.record.interventions;
         if !f.record.success {

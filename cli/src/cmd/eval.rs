@@ -8,7 +8,7 @@
 //! Exit codes: 0 when the experiment ran (whatever its success rate), 1 on an error (a bad
 //! world or program, a fault), 2 on a bad command line.
 
-use super::simargs::{parse_skill, parse_style};
+use super::simargs::{parse_guidance, parse_skill, parse_style};
 use crate::output;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,6 +22,7 @@ use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::eval::report::{parse_shard, shard_indices};
 use trp_sim::eval::space::Arena;
 use trp_sim::eval::{self, Agent, Experiment, Finished, Report};
+use trp_sim::guide::Guidance;
 use trp_sim::World;
 
 #[derive(clap::Args)]
@@ -67,6 +68,11 @@ pub struct Args {
     /// Episode length, ticks (10 per second); the task's default when not given.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub ticks: Option<u64>,
+    /// goto and orient: `route` tells the program (or teacher) a waypoint along the map's
+    /// route to the goal instead of the goal itself, as a robot's navigation layer would;
+    /// success is still judged on the goal.
+    #[arg(long, default_value = "none", value_name = "none|route", value_parser = parse_guidance)]
+    pub guide: Guidance,
     /// Write the JSON report here.
     #[arg(long, value_name = "OUT.json")]
     pub json: Option<PathBuf>,
@@ -265,6 +271,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         runs,
         worlds: names,
         ticks: args.ticks.unwrap_or(task.default_ticks()),
+        guidance: args.guide,
         shard: args.shard.map(|(k, n)| format!("{k}/{n}")),
     };
     let indices: Vec<u64> = match args.shard {
@@ -282,7 +289,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .progress_chars("=> "),
     );
     bar.set_prefix(format!("eval {}", task.name()));
-    let ticks = Some(experiment.ticks);
+    let protocol = eval::Protocol {
+        ticks: Some(experiment.ticks),
+        guidance: experiment.guidance,
+    };
     let one = |i: u64| -> anyhow::Result<Finished> {
         let (world, arena) = &worlds[(i % worlds.len() as u64) as usize];
         Ok(eval::run_one(
@@ -291,7 +301,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             task,
             args.seed,
             i,
-            ticks,
+            protocol,
             agent.as_ref(),
         )?)
     };
@@ -347,10 +357,13 @@ fn draw_samples(
             .filter(move |r| r.success == ok)
             .take(args.svg_samples)
     };
-    let ticks = Some(report.experiment.ticks);
+    let protocol = eval::Protocol {
+        ticks: Some(report.experiment.ticks),
+        guidance: report.experiment.guidance,
+    };
     for r in pick(true).chain(pick(false)) {
         let (world, arena) = &worlds[(r.index % worlds.len() as u64) as usize];
-        let f = eval::run_one(world, arena, task, args.seed, r.index, ticks, agent)?;
+        let f = eval::run_one(world, arena, task, args.seed, r.index, protocol, agent)?;
         let name = format!(
             "{}-{:05}-{}-{}.svg",
             task.name(),

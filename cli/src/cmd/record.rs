@@ -18,7 +18,7 @@
 //! ranges (`trp_sim::demo::front_zone_truth`), as a user labelling the states would say.
 
 use super::simargs::{
-    parse_episodes, parse_goal, parse_pose, parse_skill, parse_style, parse_ticks,
+    parse_episodes, parse_goal, parse_guidance, parse_pose, parse_skill, parse_style, parse_ticks,
 };
 use crate::output::{self, Output};
 use anyhow::Context;
@@ -41,6 +41,7 @@ use trp_sim::demo::{
     OBSTACLE_FREE,
 };
 use trp_sim::episode::{self, Driver, RunOptions};
+use trp_sim::guide::Guidance;
 use trp_sim::{rng, Perception, Sim, World};
 
 #[derive(clap::Args)]
@@ -80,6 +81,10 @@ pub struct Args {
     /// Goal `X,Y` (metres) instead of a random reachable one.
     #[arg(long, value_parser = parse_goal, allow_hyphen_values = true)]
     pub goal: Option<Point>,
+    /// goto: `route` tells the robot a waypoint along the map's route to the goal instead of
+    /// the goal itself, as a robot's navigation layer would (`trp eval --guide`).
+    #[arg(long, default_value = "none", value_name = "none|route", value_parser = parse_guidance)]
+    pub guide: Guidance,
     /// Drive on after a collision instead of ending the demonstration there.
     #[arg(long)]
     pub keep_going: bool,
@@ -327,6 +332,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let (mut sim, mut rng) = trp_sim::eval::record_start(
             &world, &mut arena, args.demo, args.seed, e, args.start, args.goal,
         )?;
+        trp_sim::eval::apply_guidance(&mut sim, &mut arena, args.guide);
         let mut teacher = demonstrator(args.demo, style, rng::split(&mut rng));
         let label = Rc::new(Cell::new(false));
         let mut labelling = Labelling {

@@ -13,7 +13,9 @@
 //! Exit codes: 0 the episode succeeded, 3 it ran and failed its task (a scripted caller can
 //! tell the two apart), 1 an error (a bad world or program, a faulted tick), 2 usage.
 
-use super::simargs::{parse_goal, parse_pose, parse_skill, parse_style, parse_ticks};
+use super::simargs::{
+    parse_goal, parse_guidance, parse_pose, parse_skill, parse_style, parse_ticks,
+};
 use crate::output::{self, Output};
 use anyhow::bail;
 use serde::Serialize;
@@ -25,6 +27,7 @@ use trp_learn::rosbag::write::{is_mcap_name, FiredRule, OccupancyMap, RawOutput,
 use trp_runtime::{Decision, Point, Pose};
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions, Summary};
+use trp_sim::guide::Guidance;
 use trp_sim::{rng, Perception, World};
 
 #[derive(clap::Args)]
@@ -56,6 +59,10 @@ pub struct Args {
     /// Goal `X,Y` (metres) instead of a random reachable one.
     #[arg(long, value_parser = parse_goal, allow_hyphen_values = true)]
     pub goal: Option<Point>,
+    /// goto: `route` tells the robot a waypoint along the map's route to the goal instead of
+    /// the goal itself, as a robot's navigation layer would (`trp eval --guide`).
+    #[arg(long, default_value = "none", value_name = "none|route", value_parser = parse_guidance)]
+    pub guide: Guidance,
     /// Seed of the episode's random numbers (start, goal, sensor noise, movers).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -116,8 +123,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .or_else(|| args.trp.as_deref().and_then(Skill::from_name))
         .unwrap_or(Skill::Goto);
     // A random start is drawn as `trp eval`'s run 0 of the same seed draws it.
-    let (mut sim, mut rng) =
-        trp_sim::eval::start_episode(&world, &mut None, task, args.seed, 0, args.start, args.goal)?;
+    let mut arena = None;
+    let (mut sim, mut rng) = trp_sim::eval::start_episode(
+        &world, &mut arena, task, args.seed, 0, args.start, args.goal,
+    )?;
+    trp_sim::eval::apply_guidance(&mut sim, &mut arena, args.guide);
     let options = RunOptions {
         skill: task,
         max_ticks: args.ticks.unwrap_or(task.default_ticks()),

@@ -2,6 +2,7 @@
 
 use trp_runtime::{Point, Pose};
 use trp_sim::demo::{Skill, WanderStyle};
+use trp_sim::guide::Guidance;
 
 fn numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
@@ -102,6 +103,11 @@ pub fn parse_skill(s: &str) -> Result<Skill, String> {
 pub fn parse_style(s: &str) -> Result<WanderStyle, String> {
     WanderStyle::from_name(s)
         .ok_or_else(|| format!("unknown style `{s}` (expected cautious or daring)"))
+}
+
+/// `--guide none|route` ([`trp_sim::guide`]).
+pub fn parse_guidance(s: &str) -> Result<Guidance, String> {
+    Guidance::from_name(s).ok_or_else(|| format!("unknown guidance `{s}` (have: none, route)"))
 }
 
 #[cfg(test)]

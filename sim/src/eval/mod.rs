@@ -15,6 +15,7 @@ use crate::demo::{Demonstrator, Skill};
 use crate::episode::{self, Driver, Outcome, RunOptions, Summary, Watcher};
 use crate::error::{Result, SimError};
 use crate::geometry::{dist, pt, Aabb};
+use crate::guide::{Guidance, Guide};
 use crate::observe::Perception;
 use crate::robot::RADIUS;
 use crate::sim::Sim;
@@ -362,6 +363,18 @@ pub fn record_start(
     ))
 }
 
+/// Guide `sim`'s robot along the route to its goal when `guidance` says so (and there is a
+/// goal), over `arena`'s planner (built on first need and kept), as `trp eval` does.
+pub fn apply_guidance(sim: &mut Sim, arena: &mut Option<Arena>, guidance: Guidance) {
+    if guidance != Guidance::Route {
+        return;
+    }
+    if let Some(goal) = sim.goal() {
+        let arena = arena.get_or_insert_with(|| Arena::new(sim.world()));
+        sim.set_guide(Some(Arc::new(Guide::new(&arena.planner, goal))));
+    }
+}
+
 /// How many random starts [`record_start`] draws before it gives up.
 const RECORD_TRIES: usize = 200;
 
@@ -527,22 +540,36 @@ pub struct Finished {
     pub moves: Vec<(Point, Point)>,
 }
 
+/// How the runs of an experiment go, beyond the task: the episode length and goto's route
+/// guidance.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Protocol {
+    /// Overrides the task's episode length, ticks.
+    pub ticks: Option<u64>,
+    /// Whether a program (or teacher) is told waypoints along the route instead of the goal.
+    pub guidance: Guidance,
+}
+
 /// One run of an experiment: run `index` of `skill` in `world` (with its `arena`), seeded from
-/// `seed`, driven by what `agent` builds from the run's generator. `ticks` overrides the task's
-/// episode length. The controller is built inside, so nothing is shared between runs.
+/// `seed`, driven by what `agent` builds from the run's generator, as `protocol` says. The
+/// controller is built inside, so nothing is shared between runs.
 pub fn run_one(
     world: &Arc<World>,
     arena: &Arena,
     skill: Skill,
     seed: u64,
     index: u64,
-    ticks: Option<u64>,
+    protocol: Protocol,
     agent: &dyn Fn(ChaCha8Rng) -> Result<Agent>,
 ) -> Result<Finished> {
+    let ticks = protocol.ticks;
     let own = run_seed(seed, index);
     let mut rng = ChaCha8Rng::seed_from_u64(own);
     let setup = draw_setup(world, arena, skill, &mut rng)?;
     let mut sim = begin(world, setup, &mut rng);
+    if let (Guidance::Route, Some(goal)) = (protocol.guidance, setup.goal) {
+        sim.set_guide(Some(Arc::new(Guide::new(&arena.planner, goal))));
+    }
     let agent_rng = crate::rng::split(&mut rng);
     let operator_rng = crate::rng::split(&mut rng);
     let mut agent = agent(agent_rng)?;

@@ -7,6 +7,7 @@
 //! exactly the bytes of one whole run.
 
 use crate::episode::Outcome;
+use crate::guide::Guidance;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use trp_runtime::{Point, Pose};
@@ -25,6 +26,9 @@ pub struct Experiment {
     pub worlds: Vec<String>,
     /// The episode length, ticks.
     pub ticks: u64,
+    /// goto's route guidance ([`crate::guide`]); absent when the robot is told the goal.
+    #[serde(default, skip_serializing_if = "Guidance::is_none")]
+    pub guidance: Guidance,
     /// `K/N` in a shard's report; absent in a whole (or merged) one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<String>,
@@ -236,7 +240,7 @@ impl Report {
             };
             if this != whole {
                 return Err(format!(
-                    "{name}: not a shard of the same experiment as {first_name} (task, driver, seed, runs, worlds and ticks must agree)"
+                    "{name}: not a shard of the same experiment as {first_name} (task, driver, seed, runs, worlds, ticks and guidance must agree)"
                 ));
             }
             if *part != Report::new(part.experiment.clone(), part.runs.clone()) {
@@ -346,6 +350,7 @@ mod tests {
             runs,
             worlds: vec!["a".into(), "b".into()],
             ticks: 10,
+            guidance: Guidance::None,
             shard: None,
         }
     }
