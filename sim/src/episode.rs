@@ -442,7 +442,7 @@ fn check_goal(
     if let Some(what) = world.obstacle_at(g) {
         return fail(format!("is inside an obstacle ({what})"), false);
     }
-    let inflate = crate::demo::goto::LENIENT_INFLATE;
+    let inflate = crate::route::LENIENT_INFLATE;
     let clearance = planner.clearance_at(g);
     if clearance < inflate {
         return fail(

@@ -26,6 +26,7 @@ pub mod observe;
 pub mod planner;
 pub mod rng;
 pub mod robot;
+pub mod route;
 pub mod sim;
 pub mod world;
 pub mod world_file;

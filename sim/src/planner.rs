@@ -147,38 +147,6 @@ impl Planner {
         d.into_iter().map(|v| v as f32).collect()
     }
 
-    /// The cost of the cheapest route from every cell to `to` through cells of at least
-    /// `inflate` clearance, with [`Planner::plan`]'s costs (steps near walls cost more, so
-    /// routes keep to the middle of corridors and doors); `INFINITY` where none. The field
-    /// route guidance descends ([`crate::guide`]).
-    pub fn cost_field(&self, to: Point, inflate: f64) -> Vec<f32> {
-        let n = self.width * self.height;
-        let mut d = vec![f64::INFINITY; n];
-        let Some(goal) = self.cell_of(to) else {
-            return vec![f32::INFINITY; n];
-        };
-        let passable = |c: usize| f64::from(self.clearance[c]) >= inflate;
-        if !passable(goal) {
-            return vec![f32::INFINITY; n];
-        }
-        let mut heap = BinaryHeap::new();
-        d[goal] = 0.0;
-        heap.push(Open { f: 0.0, k: goal });
-        while let Some(Open { f, k }) = heap.pop() {
-            if f > d[k] {
-                continue;
-            }
-            for (nk, diagonal) in self.neighbours(k, &passable) {
-                let nd = f + self.step_cost(nk, diagonal);
-                if nd < d[nk] {
-                    d[nk] = nd;
-                    heap.push(Open { f: nd, k: nk });
-                }
-            }
-        }
-        d.into_iter().map(|v| v as f32).collect()
-    }
-
     /// The cost of a step into cell `k`: its length, more near walls.
     fn step_cost(&self, k: usize, diagonal: bool) -> f64 {
         let step = if diagonal {

@@ -60,7 +60,7 @@ pub struct Sim {
     pose: Pose,
     goal: Option<Point>,
     /// Route guidance to the goal, and this tick's waypoint ([`Sim::target`]).
-    guide: Option<Arc<Guide>>,
+    guide: Option<Guide>,
     waypoint: Option<Point>,
     movers: Vec<Mover>,
     leader: Option<Mover>,
@@ -168,7 +168,7 @@ impl Sim {
 
     /// Guide the robot to its goal along the map's route ([`crate::guide`]): from now on the
     /// robot is told [`Sim::target`], the waypoint, instead of the goal.
-    pub fn set_guide(&mut self, guide: Option<Arc<Guide>>) {
+    pub fn set_guide(&mut self, guide: Option<Guide>) {
         self.guide = guide;
         self.update_waypoint();
     }
@@ -179,11 +179,14 @@ impl Sim {
         self.waypoint.or(self.goal)
     }
 
+    /// The guide's waypoint, when the robot is guided ([`Sim::set_guide`]).
+    pub fn waypoint(&self) -> Option<Point> {
+        self.waypoint
+    }
+
     fn update_waypoint(&mut self) {
-        self.waypoint = self
-            .guide
-            .as_ref()
-            .map(|g| g.waypoint(pt(self.pose.x, self.pose.y)));
+        let here = pt(self.pose.x, self.pose.y);
+        self.waypoint = self.guide.as_mut().map(|g| g.waypoint(&self.world, here));
     }
     pub fn tick(&self) -> u64 {
         self.tick

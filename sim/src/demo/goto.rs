@@ -5,43 +5,33 @@
 //! in the way, and plans around them if they stay and the way round is not much longer.
 //!
 //! Like a person who knows the building, it takes a narrow door (the route with the least
-//! clearance, [`LENIENT_INFLATE`]) when the comfortable route is much longer ([`DETOUR`]),
+//! clearance, [`crate::route::LENIENT_INFLATE`]) when the comfortable route is much longer ([`DETOUR`]),
 //! and when it finds itself pressed against something the map did not show (a chair, a
 //! speckle of a real map) it commits to one way out, backing off first when it is touching,
 //! instead of turning back and forth towards the route.
+//!
+//! The route itself (planning, progress, the steering point) is [`crate::route`]'s, shared
+//! with route guidance ([`crate::guide`]): a guided robot is told where this teacher steers.
 
 use super::{decision, front_gap, openness, Human, Teacher};
 use crate::geometry::{dist, pt, Disc};
-use crate::planner::Planner;
 use crate::robot::RADIUS;
+use crate::route::{length, RouteFollower};
 use crate::sim::Sim;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use trp_runtime::nav::normalize_angle;
-use trp_runtime::{Action, Controller, Decision, Point, State};
+use trp_runtime::{Action, Controller, Decision, State};
 
-/// Route clearance from static obstacles, metres from the robot's centre.
-pub const INFLATE: f64 = RADIUS + 0.15;
-/// The least route clearance it accepts when [`INFLATE`] finds no way (a narrow door);
-/// [`crate::episode::setup`] checks a given goal is reachable with it.
-pub const LENIENT_INFLATE: f64 = RADIUS + 0.05;
-/// How far along the route the steering point lies, metres.
-pub const LOOKAHEAD: f64 = 0.6;
+use crate::route::{DETOUR, DETOUR_SLACK};
+
 /// Heading error that starts a turn, radians; a turn goes on until within a third of it.
 pub const TURN_AT: f64 = 0.3;
 /// A free run ahead shorter than this (metres; 3 ticks of reaction at full speed plus a
 /// margin) makes it turn away at once.
 pub const EMERGENCY: f64 = 0.15;
-/// Ticks between attempts to plan when no route is found.
-pub const RETRY: u32 = 20;
 /// Ticks to wait for a person in the way before planning around them.
 pub const PATIENCE: u32 = 15;
-/// A route is "much longer" than another when longer than this factor times it plus
-/// [`DETOUR_SLACK`] metres: then the narrow route is taken, or a person is waited for rather
-/// than walked round.
-pub const DETOUR: f64 = 1.3;
-/// See [`DETOUR`], metres.
-pub const DETOUR_SLACK: f64 = 3.0;
 /// Ticks it waits for a person at most before walking round them however long the way.
 pub const MAX_WAIT: u32 = 150;
 /// A free run ahead shorter than this (metres) while escaping means touching: back off.
@@ -51,17 +41,11 @@ pub const EDGE_TICKS: u32 = 5;
 
 pub struct Goto {
     human: Human,
-    planner: Option<Planner>,
-    route: Vec<Point>,
-    /// Index of the route point the robot is nearest to (it only moves forward).
-    progress: usize,
-    planned_for: Option<Point>,
+    route: RouteFollower,
     turning: bool,
     waited: u32,
     /// Ticks left of a detour around people, during which only a blocked front stops it.
     detour: u32,
-    /// Ticks until a failed plan is tried again.
-    retry: u32,
     /// The turn it committed to when the front got too close, until the front is clear.
     escape: Option<Action>,
     /// Ticks left of edging forward after an escape.
@@ -69,95 +53,25 @@ pub struct Goto {
     decided: Action,
 }
 
-/// The length of a route from `here`, metres.
-fn length(here: Point, route: &[Point]) -> f64 {
-    let mut last = here;
-    let mut total = 0.0;
-    for &q in route {
-        total += dist(last, q);
-        last = q;
-    }
-    total
-}
-
 impl Goto {
     pub fn new(rng: ChaCha8Rng) -> Goto {
         Goto {
             human: Human::new(rng),
-            planner: None,
-            route: Vec::new(),
-            progress: 0,
-            planned_for: None,
+            route: RouteFollower::new(None),
             turning: false,
             waited: 0,
             detour: 0,
-            retry: 0,
             escape: None,
             edging: 0,
             decided: Action::Stop,
         }
     }
 
-    /// Plan from the robot's pose, round the `avoid` discs: the comfortable route unless the
-    /// narrow one is much shorter. Returns whether a route round `avoid` was found.
+    /// Plan from the robot's pose round the `avoid` discs ([`RouteFollower::replan`]).
     fn replan(&mut self, sim: &Sim, avoid: &[Disc]) -> bool {
-        let planner = self
-            .planner
-            .get_or_insert_with(|| Planner::new(sim.world(), 0.1));
         let p = sim.pose();
-        let here = pt(p.x, p.y);
         let Some(goal) = sim.goal() else { return false };
-        // Near the robot the planner lets a route squeeze by with as little clearance as
-        // the robot has where it stands (so it can leave a tight spot), but no less: a
-        // squeeze it does not need is where it gets stuck against what the map shows.
-        let fit = (planner.clearance_at(here) - 0.02).clamp(RADIUS + 0.01, LENIENT_INFLATE);
-        let wide = planner.plan(here, goal, INFLATE, fit, avoid);
-        let narrow = planner.plan(here, goal, LENIENT_INFLATE, fit, avoid);
-        let chosen = match (wide, narrow) {
-            (Some(w), Some(n)) => {
-                if length(here, &w) > DETOUR * length(here, &n) + DETOUR_SLACK {
-                    Some(n)
-                } else {
-                    Some(w)
-                }
-            }
-            (w, n) => w.or(n),
-        };
-        let found = chosen.is_some();
-        // People blocking every way: keep the route through them and wait for them to go.
-        self.route = chosen
-            .or_else(|| planner.plan(here, goal, LENIENT_INFLATE, fit, &[]))
-            .unwrap_or_default();
-        self.progress = 0;
-        self.planned_for = Some(goal);
-        found
-    }
-
-    fn steer_point(&mut self, here: Point) -> Option<Point> {
-        let end = (self.progress + 10).min(self.route.len());
-        if let Some((k, _)) = self.route[self.progress..end]
-            .iter()
-            .enumerate()
-            .min_by(|a, b| dist(*a.1, here).total_cmp(&dist(*b.1, here)))
-        {
-            self.progress += k;
-        }
-        let mut along = 0.0;
-        for w in self.progress..self.route.len() {
-            let next = self.route[w];
-            along += dist(
-                if w == self.progress {
-                    here
-                } else {
-                    self.route[w - 1]
-                },
-                next,
-            );
-            if along >= LOOKAHEAD {
-                return Some(next);
-            }
-        }
-        self.route.last().copied()
+        self.route.replan(sim.world(), pt(p.x, p.y), goal, avoid)
     }
 }
 
@@ -169,30 +83,22 @@ impl Teacher for Goto {
         };
         let p = sim.pose();
         let here = pt(p.x, p.y);
-        if self.planned_for != Some(goal) || (self.route.is_empty() && self.retry == 0) {
-            self.replan(sim, &[]);
-            if self.route.is_empty() {
-                // No way from here: try again a little later, not at every tick.
-                self.retry = RETRY;
-            }
-        }
-        self.retry = self.retry.saturating_sub(1);
+        self.route.keep_planned(sim.world(), here, goal);
         if dist(here, goal) <= trp_runtime::nav::GOAL_TOLERANCE * 0.6 {
             self.decided = Action::Stop;
             return;
         }
-        let Some(target) = self.steer_point(here) else {
+        let Some(route_point) = self.route.steer_point(here) else {
             self.decided = Action::Stop;
             return;
         };
-        // Off the route (pushed aside, or a replan went stale): plan again from here.
-        if self
-            .route
-            .get(self.progress)
-            .is_some_and(|&q| dist(q, here) > 0.8)
-        {
-            self.replan(sim, &[]);
-        }
+        // Guided, it steers for the waypoint the robot is told (the same route's point,
+        // unless it is walking round a person), as the program it teaches must.
+        let target = match sim.waypoint() {
+            Some(w) if self.detour == 0 => w,
+            _ => route_point,
+        };
+        self.route.rejoin(sim.world(), here, goal);
         let err = normalize_angle((target.y - p.y).atan2(target.x - p.x) - p.theta);
         // Escaping from something too close ahead: keep the committed turn (backing off
         // while touching) until the front is clear, then edge forward before steering again.
@@ -251,16 +157,16 @@ impl Teacher for Goto {
             if self.waited > PATIENCE && self.waited % PATIENCE == 1 {
                 // Walk round them if that is not much longer than the way through (or if
                 // they have stood there too long); otherwise wait on, as a person would.
-                let through = length(here, &self.route[self.progress.min(self.route.len())..]);
-                let kept = (std::mem::take(&mut self.route), self.progress);
+                let through = self.route.remaining(here);
+                let kept = (std::mem::take(&mut self.route.route), self.route.progress);
                 let avoid: Vec<Disc> = sim.movers().iter().map(|m| m.disc()).collect();
                 let round = self.replan(sim, &avoid);
-                let longer = length(here, &self.route) > DETOUR * through + DETOUR_SLACK;
+                let longer = length(here, &self.route.route) > DETOUR * through + DETOUR_SLACK;
                 if round && (!longer || self.waited > MAX_WAIT) {
                     self.waited = 0;
                     self.detour = 40;
                 } else {
-                    (self.route, self.progress) = kept;
+                    (self.route.route, self.route.progress) = kept;
                 }
             }
             self.decided = Action::Stop;
@@ -312,12 +218,10 @@ impl Controller for Goto {
 
     fn reset(&mut self) {
         self.human.reset();
-        self.route.clear();
-        self.planned_for = None;
+        self.route.reset();
         self.turning = false;
         self.waited = 0;
         self.detour = 0;
-        self.retry = 0;
         self.escape = None;
         self.edging = 0;
     }

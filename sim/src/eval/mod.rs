@@ -371,7 +371,7 @@ pub fn apply_guidance(sim: &mut Sim, arena: &mut Option<Arena>, guidance: Guidan
     }
     if let Some(goal) = sim.goal() {
         let arena = arena.get_or_insert_with(|| Arena::new(sim.world()));
-        sim.set_guide(Some(Arc::new(Guide::new(&arena.planner, goal))));
+        sim.set_guide(Some(Guide::new(Arc::clone(&arena.planner), goal)));
     }
 }
 
@@ -568,7 +568,7 @@ pub fn run_one(
     let setup = draw_setup(world, arena, skill, &mut rng)?;
     let mut sim = begin(world, setup, &mut rng);
     if let (Guidance::Route, Some(goal)) = (protocol.guidance, setup.goal) {
-        sim.set_guide(Some(Arc::new(Guide::new(&arena.planner, goal))));
+        sim.set_guide(Some(Guide::new(Arc::clone(&arena.planner), goal)));
     }
     let agent_rng = crate::rng::split(&mut rng);
     let operator_rng = crate::rng::split(&mut rng);

@@ -23,13 +23,14 @@ use crate::world::World;
 use crate::world_file::RegionKind;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 use trp_runtime::Point;
 
 /// The grid's cell size, metres (the goto teacher plans on the same cells).
 pub const CELL: f64 = 0.1;
 /// Clearance a cell needs to be part of the space the robot moves through, metres from its
 /// centre: the robot's radius and the goto teacher's most lenient margin.
-pub const PASS: f64 = crate::demo::goto::LENIENT_INFLATE;
+pub const PASS: f64 = crate::route::LENIENT_INFLATE;
 /// Clearance of a start or goal, metres from the robot's centre (its radius and 0.15 m).
 pub const ROOM: f64 = RADIUS + 0.15;
 /// Clearance of a start inside a trap (traps are narrow: 0.8 m leaves 0.4 m), metres.
@@ -37,7 +38,7 @@ pub const TRAP_ROOM: f64 = RADIUS + 0.08;
 
 /// The sampled free space of one world; built once per world and shared by every run.
 pub struct Arena {
-    pub planner: Planner,
+    pub planner: Arc<Planner>,
     /// Per cell: part of the main free component.
     main: Vec<bool>,
     /// The main component's cells with [`ROOM`] of clearance.
@@ -108,7 +109,7 @@ impl Arena {
             .filter(|&k| main[k] && planner.cell_clearance(k) >= ROOM)
             .collect();
         Arena {
-            planner,
+            planner: Arc::new(planner),
             main,
             room,
             outside_cells,
