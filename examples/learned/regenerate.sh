@@ -5,7 +5,8 @@
 # `trp learn`. Every step is seeded, so a rerun writes byte-identical files.
 #
 #   examples/learned/regenerate.sh [SECTION...]     # sections: front_zone wander
-#       front_zone_daring wander_daring orient leave_trap follow goto (default: all, in that order)
+#       front_zone_daring wander_daring orient leave_trap follow goto goto_guided (default: all,
+#       in that order)
 #
 # Environment: TRP (the trp binary; default target/release/trp, built if missing),
 # OUT (where the learned programs go; default examples/learned). Traces are written to a
@@ -26,17 +27,20 @@ mkdir -p "$OUT"
 WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
 
-# record SKILL WORLD EPISODES SEED: raw traces in $WORK/raw-SKILL-WORLD, then each abstracted
-# to $WORK/hl/SKILL-WORLD-K.jsonl (the file names the learned docs list).
+# record SKILL WORLD EPISODES SEED [NAME [FLAG...]]: raw traces in $WORK/raw-NAME-WORLD, then
+# each abstracted to $WORK/hl/NAME-WORLD-K.jsonl (the file names the learned docs list); NAME
+# is SKILL unless given, and the FLAGs go to `trp record` (e.g. `--guide route`).
 record() {
     local skill=$1 world=$2 episodes=$3 seed=$4
-    local raw="$WORK/raw-$skill-$world"
+    local name=${5:-$skill}
+    shift $(($# < 5 ? $# : 5))
+    local raw="$WORK/raw-$name-$world"
     "$TRP" record --world "examples/worlds/$world.yaml" --demo "$skill" \
-        --episodes "$episodes" --seed "$seed" -o "$raw" >/dev/null 2>&1
+        --episodes "$episodes" --seed "$seed" "$@" -o "$raw" >/dev/null 2>&1
     mkdir -p "$WORK/hl"
     local k=0
     for trace in "$raw"/episode-*.jsonl; do
-        "$TRP" abstract "$trace" -o "$WORK/hl/$skill-$world-$k.jsonl" >/dev/null 2>&1
+        "$TRP" abstract "$trace" -o "$WORK/hl/$name-$world-$k.jsonl" >/dev/null 2>&1
         k=$((k + 1))
     done
 }
@@ -163,7 +167,35 @@ section_goto() {
     "$TRP" check "$OUT/goto.trp" >/dev/null
 }
 
-ALL=(front_zone wander front_zone_daring wander_daring orient leave_trap follow goto)
+# ---- goto_guided: goto with route guidance (the robot has the building's map) -------------
+# The goto teacher recorded with `--guide route`: the State's goal is the waypoint the route
+# guidance gives (where the teacher steers), so the learned hierarchy learns to steer for it.
+# It delegates to face (examples/nav: turn to the goal, wherever the walls are) and to the
+# learned daring wander (which keeps the robot off what the map did not show), copied to basic/.
+section_goto_guided() {
+    if [ ! -f "$OUT/wander_daring.trp" ] || [ ! -f "$OUT/front_zone_daring.trp" ]; then
+        echo "regenerate.sh: $OUT/wander_daring.trp is missing: run its sections (front_zone_daring wander_daring) first" >&2
+        exit 2
+    fi
+    mkdir -p "$OUT/basic"
+    cp examples/nav/face.trp "$OUT/basic/face.trp"
+    cp "$OUT/wander_daring.trp" "$OUT/basic/wander_daring.trp"
+    cp "$OUT/front_zone_daring.trp" "$OUT/basic/front_zone_daring.trp"
+    for world in corridor_l rooms_doors cluttered traps people_hall; do
+        record goto "$world" 4 1 goto_guided --guide route
+    done
+    local src="examples/learned/goto_guided.trp"
+    if [ "$OUT" != "$ROOT/examples/learned" ]; then
+        cp "$src" "$OUT/goto_guided.trp"
+        src="$OUT/goto_guided.trp"
+    fi
+    "$TRP" learn "$src" --target goto --examples "$WORK"/hl/goto_guided-*.jsonl \
+        -o "$WORK/goto_guided.trp"
+    mv "$WORK/goto_guided.trp" "$OUT/goto_guided.trp"
+    "$TRP" check "$OUT/goto_guided.trp" >/dev/null
+}
+
+ALL=(front_zone wander front_zone_daring wander_daring orient leave_trap follow goto goto_guided)
 SECTIONS=("${ALL[@]}")
 if [ $# -gt 0 ]; then
     SECTIONS=("$@")
