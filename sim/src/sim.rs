@@ -8,6 +8,7 @@
 
 use crate::bvh::Fan;
 use crate::geometry::{dist, pt, Disc};
+use crate::guide::Guide;
 use crate::rng::{split, Normal};
 use crate::robot::{self, RADIUS, TICK};
 use crate::world::{Motion, MoverSpec, World};
@@ -58,6 +59,9 @@ pub struct Sim {
     world: Arc<World>,
     pose: Pose,
     goal: Option<Point>,
+    /// Route guidance to the goal, and this tick's waypoint ([`Sim::target`]).
+    guide: Option<Guide>,
+    waypoint: Option<Point>,
     movers: Vec<Mover>,
     leader: Option<Mover>,
     noise: Normal,
@@ -131,6 +135,8 @@ impl Sim {
             world,
             pose: start,
             goal,
+            guide: None,
+            waypoint: None,
             movers,
             leader,
             noise,
@@ -155,8 +161,32 @@ impl Sim {
     pub fn pose(&self) -> Pose {
         self.pose
     }
+    /// The task's goal, on which the episode is judged.
     pub fn goal(&self) -> Option<Point> {
         self.goal
+    }
+
+    /// Guide the robot to its goal along the map's route ([`crate::guide`]): from now on the
+    /// robot is told [`Sim::target`], the waypoint, instead of the goal.
+    pub fn set_guide(&mut self, guide: Option<Guide>) {
+        self.guide = guide;
+        self.update_waypoint();
+    }
+
+    /// Where the robot is told to go: the guide's waypoint when guided, else the goal. The
+    /// State's `goal` and the raw trace's.
+    pub fn target(&self) -> Option<Point> {
+        self.waypoint.or(self.goal)
+    }
+
+    /// The guide's waypoint, when the robot is guided ([`Sim::set_guide`]).
+    pub fn waypoint(&self) -> Option<Point> {
+        self.waypoint
+    }
+
+    fn update_waypoint(&mut self) {
+        let here = pt(self.pose.x, self.pose.y);
+        self.waypoint = self.guide.as_mut().map(|g| g.waypoint(&self.world, here));
     }
     pub fn tick(&self) -> u64 {
         self.tick
@@ -229,6 +259,7 @@ impl Sim {
 
     /// Read the laser and the sonar ring at the current pose.
     pub fn sense(&mut self) {
+        self.update_waypoint();
         let (s, c) = self.pose.theta.sin_cos();
         let origin = pt(self.pose.x, self.pose.y);
         let max = self.world.laser.max_range;
@@ -298,7 +329,7 @@ impl Sim {
             odom: self.odom,
             scan: self.scan.clone(),
             sonar: Some(self.sonar.clone()),
-            goal: self.goal,
+            goal: self.target(),
             action,
         }
     }
