@@ -283,9 +283,11 @@ mod tests {
     use super::*;
     use std::f64::consts::FRAC_PI_2;
 
-    /// A noise-free 361-beam, 180 deg scan of straight walls, each `(a, b)` in the robot's
-    /// frame (x ahead, y to the left).
-    fn scan_of(walls: &[((f64, f64), (f64, f64))]) -> Scan {
+    /// A wall from one end to the other, in the robot's frame (x ahead, y to the left).
+    type Wall = ((f64, f64), (f64, f64));
+
+    /// A noise-free 361-beam, 180 deg scan of straight walls.
+    fn scan_of(walls: &[Wall]) -> Scan {
         let n = 361;
         let inc = std::f64::consts::PI / (n - 1) as f64;
         let ranges = (0..n)
