@@ -86,19 +86,6 @@ pub fn attr(lm: &Landmark) -> f64 {
     lm.attr
 }
 
-/// How far ahead of the robot the landmark lies, along its heading (negative behind), metres:
-/// with [`lateral`], the landmark in the robot's frame, so that a concept can test the
-/// corridor the robot sweeps, not only a sector of distance and bearing.
-pub fn ahead(lm: &Landmark) -> f64 {
-    lm.dist * math::cos(lm.angle)
-}
-
-/// How far to the left of the robot's heading line the landmark lies (negative to the right),
-/// metres; see [`ahead`].
-pub fn lateral(lm: &Landmark) -> f64 {
-    lm.dist * math::sin(lm.angle)
-}
-
 /// The landmark's type.
 pub fn kind(lm: &Landmark) -> LandmarkKind {
     lm.kind
@@ -254,22 +241,6 @@ mod math {
     pub fn atan2(y: f64, x: f64) -> f64 {
         y.atan2(x)
     }
-    #[cfg(feature = "std")]
-    pub fn cos(a: f64) -> f64 {
-        a.cos()
-    }
-    #[cfg(feature = "std")]
-    pub fn sin(a: f64) -> f64 {
-        a.sin()
-    }
-    #[cfg(not(feature = "std"))]
-    pub fn cos(a: f64) -> f64 {
-        libm::cos(a)
-    }
-    #[cfg(not(feature = "std"))]
-    pub fn sin(a: f64) -> f64 {
-        libm::sin(a)
-    }
     #[cfg(not(feature = "std"))]
     pub fn hypot(x: f64, y: f64) -> f64 {
         libm::hypot(x, y)
@@ -369,8 +340,6 @@ pub enum Builtin {
     Dist,
     Angle,
     Attr,
-    Ahead,
-    Lateral,
     Kind,
     GoalDist,
     GoalAngle,
@@ -400,14 +369,12 @@ const STATE_IN: [NavParam; 1] = [input("S", NavType::State)];
 const LANDMARK_IN: [NavParam; 1] = [input("L", NavType::Landmark)];
 
 impl Builtin {
-    pub const ALL: [Builtin; 14] = [
+    pub const ALL: [Builtin; 12] = [
         Self::ClosestObst,
         Self::Landmark,
         Self::Dist,
         Self::Angle,
         Self::Attr,
-        Self::Ahead,
-        Self::Lateral,
         Self::Kind,
         Self::GoalDist,
         Self::GoalAngle,
@@ -425,8 +392,6 @@ impl Builtin {
             Self::Dist => "dist",
             Self::Angle => "angle",
             Self::Attr => "attr",
-            Self::Ahead => "ahead",
-            Self::Lateral => "lateral",
             Self::Kind => "kind",
             Self::GoalDist => "goal_dist",
             Self::GoalAngle => "goal_angle",
@@ -457,7 +422,7 @@ impl Builtin {
             Self::Landmark => (&LANDMARK, None),
             Self::Dist => (&LANDMARK_IN, Some(NavType::Meters)),
             Self::Angle => (&LANDMARK_IN, Some(NavType::Radians)),
-            Self::Attr | Self::Ahead | Self::Lateral => (&LANDMARK_IN, Some(NavType::Meters)),
+            Self::Attr => (&LANDMARK_IN, Some(NavType::Meters)),
             Self::Kind => (&LANDMARK_IN, Some(NavType::LandmarkKind)),
             Self::GoalDist => (&STATE_IN, Some(NavType::Meters)),
             Self::GoalAngle => (&STATE_IN, Some(NavType::Radians)),
@@ -476,8 +441,6 @@ impl Builtin {
             Self::Dist => "The landmark's distance from the robot.",
             Self::Angle => "The landmark's bearing, 0 ahead, positive to the left.",
             Self::Attr => "The landmark's depth (discontinuities), length (walls) or extent (obstacles, moving).",
-            Self::Ahead => "How far ahead of the robot the landmark lies, along its heading (negative behind).",
-            Self::Lateral => "How far left of the robot's heading line the landmark lies (negative to the right).",
             Self::Kind => "The landmark's type: left, right, corner, wall, obstacle or moving.",
             Self::GoalDist => "Distance to the goal; fails when there is no goal.",
             Self::GoalAngle => "Bearing of the goal relative to the heading, in (-pi, pi]; fails when there is no goal.",
@@ -552,8 +515,6 @@ impl Builtin {
             Self::Dist => put(&[NavValue::Num(dist(&landmark_input()?))]),
             Self::Angle => put(&[NavValue::Num(angle(&landmark_input()?))]),
             Self::Attr => put(&[NavValue::Num(attr(&landmark_input()?))]),
-            Self::Ahead => put(&[NavValue::Num(ahead(&landmark_input()?))]),
-            Self::Lateral => put(&[NavValue::Num(lateral(&landmark_input()?))]),
             Self::Kind => put(&[NavValue::Kind(kind(&landmark_input()?))]),
             Self::GoalDist => {
                 state_input()?;
@@ -628,20 +589,6 @@ mod tests {
         );
         let (l, d, a) = closest_obst(&s).unwrap();
         assert_eq!((d, a, l.kind), (0.4, -1.6, LandmarkKind::Right));
-    }
-
-    #[test]
-    fn ahead_and_lateral_are_the_landmark_in_the_robot_frame() {
-        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
-        let front = lm(2.0, 0.0, LandmarkKind::Wall);
-        assert!(close(ahead(&front), 2.0) && close(lateral(&front), 0.0));
-        let left = lm(0.5, PI / 2.0, LandmarkKind::Corner);
-        assert!(close(ahead(&left), 0.0) && close(lateral(&left), 0.5));
-        let behind_right = lm(1.0, -3.0 * PI / 4.0, LandmarkKind::Obstacle);
-        let h = 1.0 / 2f64.sqrt();
-        assert!(close(ahead(&behind_right), -h) && close(lateral(&behind_right), -h));
-        let nan = lm(f64::NAN, 0.3, LandmarkKind::Wall);
-        assert!(ahead(&nan).is_nan() && lateral(&nan).is_nan());
     }
 
     #[test]

@@ -1206,8 +1206,6 @@ fn builtin_expr(b: Builtin, args: &[String]) -> Result<BuiltinExpr, BackendError
         Builtin::Dist => BuiltinExpr::Value(format!("{nav}::dist(&{})", arg(0)?)),
         Builtin::Angle => BuiltinExpr::Value(format!("{nav}::angle(&{})", arg(0)?)),
         Builtin::Attr => BuiltinExpr::Value(format!("{nav}::attr(&{})", arg(0)?)),
-        Builtin::Ahead => BuiltinExpr::Value(format!("{nav}::ahead(&{})", arg(0)?)),
-        Builtin::Lateral => BuiltinExpr::Value(format!("{nav}::lateral(&{})", arg(0)?)),
         Builtin::Kind => BuiltinExpr::Value(format!("{nav}::kind(&{})", arg(0)?)),
         Builtin::Landmark => {
             return Err(bad(
