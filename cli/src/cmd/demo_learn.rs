@@ -113,7 +113,8 @@ pub(crate) fn run(out: &mut impl Write, seed: u64, dir: Option<&Path>) -> anyhow
         out,
         "the cautious wander teacher drove {EPISODES} episodes in each of {} training worlds \
          ({}): {total} states, {obstacles} of them labelled `obstacle` from ground truth \
-         (something in the 0.8 m corridor ahead or within 0.2 m of the robot)",
+         (something in the 0.8 m corridor ahead, or that driving on would bring within 0.2 m \
+         of the robot)",
         TRAIN_WORLDS.len(),
         names.join(", ")
     )?;
