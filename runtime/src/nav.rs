@@ -22,77 +22,26 @@ pub const GOAL_TOLERANCE: f64 = 0.5;
 /// comparable (non-NaN) distance. Ties go to the first in the state's order.
 #[inline]
 pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
-    // One pass, for speed (this runs on every tick of most programs): four independent lanes
-    // (landmark `4g + l` goes to lane `l`), each keeping its least distance and the group `g`
-    // where it was first seen, with selects rather than branches so no branch depends on the
-    // data (a NaN never compares less, so it is skipped; a strict `<` keeps the first of
-    // equals, -0 and 0 included). The lanes' winners are then merged, the least distance
-    // and on a tie the lowest index. Only +inf is never less than the lanes' start: when no
-    // lane holds a landmark, the first at +inf (if any) is the nearest.
+    // Two passes, for speed (this runs on every tick of most programs): the least distance,
+    // kept in four independent running minima so no branch depends on the data (a NaN never
+    // compares less, so it is skipped); then the first landmark at that distance, which is
+    // the first of the nearest (-0 and 0 are equal, as they are to `<=`). A lone infinite
+    // distance is found by the second pass too; with no comparable distance it finds none.
     let lms = &state.landmarks;
-    // Four scalar lanes, not an array: as an array the optimiser packs two lanes into a
-    // vector and moves its masks through memory to select the groups.
-    let (mut m0, mut m1, mut m2, mut m3) =
-        (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
-    let (mut g0, mut g1, mut g2, mut g3) = (usize::MAX, usize::MAX, usize::MAX, usize::MAX);
+    let mut least = [f64::INFINITY; 4];
     let mut quads = lms.chunks_exact(4);
-    let mut g = 0usize;
     for q in quads.by_ref() {
-        if let [a, b, c, d] = q {
-            keep_less(&mut m0, &mut g0, a.dist, g);
-            keep_less(&mut m1, &mut g1, b.dist, g);
-            keep_less(&mut m2, &mut g2, c.dist, g);
-            keep_less(&mut m3, &mut g3, d.dist, g);
+        for (m, lm) in least.iter_mut().zip(q) {
+            *m = if lm.dist < *m { lm.dist } else { *m };
         }
-        g += 1;
     }
-    let rest = quads.remainder();
-    if let Some(a) = rest.first() {
-        keep_less(&mut m0, &mut g0, a.dist, g);
+    for (m, lm) in least.iter_mut().zip(quads.remainder()) {
+        *m = if lm.dist < *m { lm.dist } else { *m };
     }
-    if let Some(b) = rest.get(1) {
-        keep_less(&mut m1, &mut g1, b.dist, g);
-    }
-    if let Some(c) = rest.get(2) {
-        keep_less(&mut m2, &mut g2, c.dist, g);
-    }
-    // A lane that holds nothing has index `usize::MAX` and distance +inf: it loses to every
-    // lane that holds a landmark, whose distance is below +inf.
-    let lane = |m: f64, at: usize, l: usize| {
-        let i = if at == usize::MAX {
-            usize::MAX
-        } else {
-            at.wrapping_mul(4).wrapping_add(l)
-        };
-        (m, i)
-    };
-    let better = |a: (f64, usize), b: (f64, usize)| {
-        let b_wins = b.0 < a.0 || (b.0 == a.0 && b.1 < a.1);
-        if b_wins {
-            b
-        } else {
-            a
-        }
-    };
-    let (_, i) = better(
-        better(lane(m0, g0, 0), lane(m1, g1, 1)),
-        better(lane(m2, g2, 2), lane(m3, g3, 3)),
-    );
-    let lm = if i == usize::MAX {
-        lms.iter().find(|lm| lm.dist == f64::INFINITY)?
-    } else {
-        lms.get(i)?
-    };
+    let [a, b, c, d] = least;
+    let least = a.min(b).min(c.min(d));
+    let lm = lms.iter().find(|lm| lm.dist == least)?;
     Some((*lm, lm.dist, lm.angle))
-}
-
-/// One lane of [`closest_obst`]: keep `d` and its group `g` when `d` is less than the lane's
-/// least so far (never for NaN), as selects.
-#[inline(always)]
-fn keep_less(m: &mut f64, at: &mut usize, d: f64, g: usize) {
-    let less = d < *m;
-    *at = if less { g } else { *at };
-    *m = if less { d } else { *m };
 }
 
 /// The nearest landmark seen to move ([`LandmarkKind::Moving`], marked by
@@ -725,7 +674,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// The four-lane search finds the landmark the plain first-minimum loop finds.
+        /// The two-pass search finds the landmark the plain first-minimum loop finds.
         #[test]
         fn closest_obst_is_the_first_nearest(
             dists in proptest::collection::vec(

@@ -8,35 +8,14 @@
 
 use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
 use native_controller::goto;
-use rand::{Rng, SeedableRng};
 use std::path::PathBuf;
 use std::sync::Arc;
 use trp_compiler::interp::Interpreter;
-use trp_runtime::{Controller, Landmark, LandmarkKind, Point, Pose, State};
+use trp_runtime::{Controller, Point, State};
 
-/// 64 states of 30 landmarks each, a goal, seeded: a mix that reaches every rule of goto.
-fn states() -> Vec<State> {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(30);
-    (0..64)
-        .map(|_| State {
-            robot: Pose {
-                x: rng.gen_range(-5.0..5.0),
-                y: rng.gen_range(-5.0..5.0),
-                theta: rng.gen_range(-3.0..3.0),
-            },
-            rear: false,
-            goal: Some(Point { x: 4.0, y: 2.0 }),
-            landmarks: (0..30)
-                .map(|_| Landmark {
-                    dist: rng.gen_range(0.3..6.0),
-                    angle: rng.gen_range(-2.0..2.0),
-                    attr: rng.gen_range(0.1..3.0),
-                    kind: LandmarkKind::ALL[rng.gen_range(0..5)],
-                })
-                .collect(),
-        })
-        .collect()
-}
+#[path = "support/tick_states.rs"]
+mod tick_states;
+use tick_states::states;
 
 /// The next state's index (a compare, not a division: the harness should cost little).
 fn next(i: usize, n: usize) -> usize {
