@@ -10,6 +10,7 @@
 
 pub mod graph;
 pub mod names;
+mod budget;
 mod rust;
 mod svg;
 

@@ -432,13 +432,32 @@ impl Gen<'_> {
         let mut o = String::new();
         // The entry point.
         let mut arms = String::new();
+        let mut bounded = false;
         for &i in &tickable {
+            // Where the tick's static step bound (see `budget`) fits the budget on this
+            // state, a copy of the code that counts no steps.
+            let bound = super::budget::tick_bound(p, crate::ir::TrpId(i as u32));
+            if let Some(b) = bound {
+                bounded = true;
+                let coeffs: Vec<String> = b.0.iter().map(|c| format!("{c}")).collect();
+                let _ = writeln!(
+                    arms,
+                    "{i} if fits(&[{}], n) => {}(&mut Cx::<false>::new(), s, Some(&mut chain)),",
+                    coeffs.join(", "),
+                    trp_fn(p, i)
+                );
+            }
             let _ = writeln!(
                 arms,
-                "{i} => {}(&mut cx, s, Some(&mut chain)),",
+                "{i} => {}(&mut Cx::<true>::new(), s, Some(&mut chain)),",
                 trp_fn(p, i)
             );
         }
+        let n = if bounded {
+            "// The state's size, for the step bounds.\nlet n = s.landmarks.len() as u64;\n"
+        } else {
+            ""
+        };
         let _ = writeln!(
             o,
             "/// Tick TRP number `trp` (an index into [`TRP_NAMES`]) on `s` into `out`: the action,\n\
@@ -447,8 +466,7 @@ impl Gen<'_> {
              /// tick gives up (the returned fault). Allocates nothing once `out.chain` has room for\n\
              /// [`CHAIN_CAPACITY`] firings.\n\
              pub fn decide(trp: u32, s: &{RT}::State, out: &mut {RT}::Decision) -> Result<(), Fault> {{\n\
-             let mut cx = Cx::new();\n\
-             let mut chain = Chain::new();\n\
+             {n}let mut chain = Chain::new();\n\
              let result = match trp {{\n{arms}_ => Ok(None),\n}};\n\
              out.chain.clear();\n\
              // One push each: a call of `memcpy` costs more than these few firings.\n\
@@ -459,6 +477,15 @@ impl Gen<'_> {
              Err(fault) => {{ out.action = {RT}::Action::Stop; out.no_rule = true; Err(fault) }}\n\
              }}\n}}"
         );
+        if bounded {
+            let _ = writeln!(
+                o,
+                "/// Whether a tick whose steps are at most `bound` (a polynomial in the number of\n\
+                 /// landmarks, lowest power first) on a state of `n` landmarks fits [`MAX_STEPS`].\n\
+                 fn fits(bound: &[u64], n: u64) -> bool {{\n\
+                 bound.iter().rev().fold(0u64, |acc, &c| acc.saturating_mul(n).saturating_add(c)) <= MAX_STEPS\n}}"
+            );
+        }
         let tick_list: Vec<String> = tickable.iter().map(|i| i.to_string()).collect();
         let _ = writeln!(
             o,
@@ -476,7 +503,7 @@ impl Gen<'_> {
     fn cx_items(&self) -> Result<String, BackendError> {
         let p = self.p;
         let mut o = String::new();
-        o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far.\nstruct Cx {\n    steps: u64,\n");
+        o.push_str("/// What one tick keeps: its step count and the shared subterms computed so far. `B`: the\n/// tick counts steps against [`MAX_STEPS`]; `false` where [`decide`] proved the budget cannot\n/// be reached on the state (then nothing reads the count).\nstruct Cx<const B: bool> {\n    steps: u64,\n");
         let mut init = String::from("steps: 0,");
         if !self.replays.is_empty() {
             o.push_str("    inner: u64,\n");
@@ -500,11 +527,19 @@ impl Gen<'_> {
             }
         }
         o.push_str("}\n");
+        // The bodies are written by now: `tally` only where a loop counts without testing.
+        let tally = if self.out.contains("cx.tally();") {
+            "/// One step known to fit the budget (nothing when not counting).\n\
+             #[inline(always)]\n    fn tally(&mut self) {\n if B { self.steps += 1; }\n}\n"
+        } else {
+            ""
+        };
         let _ = writeln!(
             o,
-            "impl Cx {{\n    const fn new() -> Self {{ Cx {{ {init} }} }}\n\
+            "impl<const B: bool> Cx<B> {{\n    const fn new() -> Self {{ Cx {{ {init} }} }}\n\
+             /// One step, failing past the budget (nothing when not counting).\n\
              #[inline(always)]\n    fn step(&mut self) -> Result<(), Fault> {{\n\
-             self.steps += 1;\n if self.steps > MAX_STEPS {{ Err(Fault::TooManySteps) }} else {{ Ok(()) }}\n}}\n}}"
+             if B {{\n self.steps += 1;\n if self.steps > MAX_STEPS {{ return Err(Fault::TooManySteps); }}\n}}\nOk(())\n}}\n{tally}}}"
         );
         Ok(o)
     }
@@ -599,13 +634,15 @@ impl Gen<'_> {
                 format!(
                     "{{\nlet (s0, i0) = (cx.steps, cx.inner);\nlet mut chain = Chain::new();\n\
                      let v = {compute};\n\
+                     if B {{\n\
                      cx.d{i} = (cx.steps - s0).saturating_sub(cx.inner.saturating_sub(i0));\n\
-                     cx.c{i}.len = 0;\ncx.c{i}.extend(&chain);\ncx.inner = i0 + (cx.steps - s0);\nv\n}}"
+                     cx.inner = i0 + (cx.steps - s0);\n}}\n\
+                     cx.c{i}.len = 0;\ncx.c{i}.extend(&chain);\nv\n}}"
                 )
             } else if counts {
                 format!(
                     "{{\nlet (s0, i0) = (cx.steps, cx.inner);\nlet v = {compute};\n\
-                     cx.inner = i0 + (cx.steps - s0);\nv\n}}"
+                     if B {{ cx.inner = i0 + (cx.steps - s0); }}\nv\n}}"
                 )
             } else {
                 compute
@@ -615,10 +652,10 @@ impl Gen<'_> {
                 self.out,
                 "/// Shared subterm {i}, computed at most once per tick.\n\
                  #[inline(always)]\n\
-                 fn memo{i}(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
+                 fn memo{i}<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
                  if cx.s{i} == READY {{ Ok(Some({ready})) }} else {{ memo{i}_compute(cx, s) }}\n}}\n\
                  /// Shared subterm {i} when not computed yet (or failed, or being computed).\n\
-                 fn memo{i}_compute(cx: &mut Cx, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
+                 fn memo{i}_compute<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
                  match cx.s{i} {{\n\
                  FAILED => return Ok(None),\n\
                  BUSY => return Err(Fault::MemoCycle),\n\
@@ -641,10 +678,10 @@ impl Gen<'_> {
                      /// again (it would read only known subterms) unless that would pass\n\
                      /// [`MAX_STEPS`]; else run.\n\
                      #[inline(always)]\n\
-                     fn memo{i}_delegate(cx: &mut Cx, s: &{RT}::State, chain: Option<&mut Chain>) -> Result<Option<{ty}>, Fault> {{\n\
+                     fn memo{i}_delegate<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State, chain: Option<&mut Chain>) -> Result<Option<{ty}>, Fault> {{\n\
                      let known = cx.s{i} == READY || cx.s{i} == FAILED;\n\
-                     if known && cx.steps <= MAX_STEPS.saturating_sub(cx.d{i}) {{\n\
-                     cx.steps += cx.d{i};\n\
+                     if known && (!B || cx.steps <= MAX_STEPS.saturating_sub(cx.d{i})) {{\n\
+                     if B {{ cx.steps += cx.d{i}; }}\n\
                      if let Some(c) = chain {{ c.extend(&cx.c{i}); }}\n\
                      return Ok(if cx.s{i} == READY {{ Some(cx.m{i}) }} else {{ None }});\n}}\n\
                      {trp}(cx, s, chain)\n}}"
@@ -680,12 +717,12 @@ impl Gen<'_> {
              /// bounds, from [`{RT}::nav::goal_angle_bounds`], once per tick; `false` when it has\n\
              /// no value (no goal), as [`memo{i}`] would fail.\n\
              #[inline(always)]\n\
-             fn memo{i}_bounded(cx: &mut Cx, s: &{RT}::State) -> bool {{\n\
+             fn memo{i}_bounded<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> bool {{\n\
              if cx.s{i} == UNSET {{\n\
              match {RT}::nav::goal_angle_bounds(s) {{ Some(b) => {{ cx.g{i} = b; cx.s{i} = BOUNDED; }} None => cx.s{i} = FAILED }}\n}}\n\
              cx.s{i} != FAILED\n}}\n\
              /// Shared subterm {i}'s value, once [`memo{i}_bounded`] found it has one.\n\
-             fn memo{i}_value(cx: &mut Cx, s: &{RT}::State) -> f64 {{\n\
+             fn memo{i}_value<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> f64 {{\n\
              match memo{i}(cx, s) {{ Ok(Some(v)) => v, _ => f64::NAN }}\n}}"
         );
         for op in ops {
@@ -701,7 +738,7 @@ impl Gen<'_> {
                 self.out,
                 "/// `{op}(memo{i}, c)` by the bounds when they decide it, else by the value.\n\
                  #[inline(always)]\n\
-                 fn memo{i}_{op}(cx: &mut Cx, s: &{RT}::State, c: f64) -> bool {{\n\
+                 fn memo{i}_{op}<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State, c: f64) -> bool {{\n\
                  if cx.s{i} == BOUNDED {{\n\
                  let (lo, hi) = cx.g{i};\n\
                  if {yes} {{ return true; }}\n\
@@ -769,7 +806,7 @@ impl Gen<'_> {
                 let _ = writeln!(
                     self.out,
                     "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
-                     fn {}({cx}: &mut Cx, {s}: &{RT}::State, {chain}: Option<&mut Chain>{params}) -> Result<Option<{RT}::Action>, Fault> {{\n{body}{tail}\n}}",
+                     fn {}<const B: bool>({cx}: &mut Cx<B>, {s}: &{RT}::State, {chain}: Option<&mut Chain>{params}) -> Result<Option<{RT}::Action>, Fault> {{\n{body}{tail}\n}}",
                     doc_attr(&docs),
                     trp_fn(p, i)
                 );
@@ -817,7 +854,7 @@ impl Gen<'_> {
                 let _ = writeln!(
                     self.out,
                     "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
-                     fn {}({cx}: &mut Cx, {s}: &{RT}::State{params}) -> Result<Option<{result}>, Fault> {{\n{body}{tail}\n}}",
+                     fn {}<const B: bool>({cx}: &mut Cx<B>, {s}: &{RT}::State{params}) -> Result<Option<{result}>, Fault> {{\n{body}{tail}\n}}",
                     doc_attr(&docs),
                     concept_fn(p, i)
                 );
@@ -865,12 +902,12 @@ impl Gen<'_> {
                 let k = if d.clauses.is_empty() { "_k" } else { "mut k" };
                 let mut docs = def_docs(&d.source, "clause", d.clauses.iter().map(|c| &c.source));
                 docs.push("Calls `k` with each solution in turn until `k` accepts one.".into());
-                let mut k_params = vec!["&mut Cx".to_string()];
+                let mut k_params = vec!["&mut Cx<B>".to_string()];
                 k_params.extend(outs);
                 let _ = writeln!(
                     self.out,
                     "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
-                     fn {}<K>({cx}: &mut Cx, {s}: &{RT}::State{params}, {k}: K) -> Result<bool, Fault>\n\
+                     fn {}<const B: bool, K>({cx}: &mut Cx<B>, {s}: &{RT}::State{params}, {k}: K) -> Result<bool, Fault>\n\
                      where K: FnMut({}) -> Result<bool, Fault> {{\n{body}Ok(false)\n}}",
                     doc_attr(&docs),
                     pred_fn(p, i),
@@ -1457,7 +1494,7 @@ impl<'p> FnGen<'p> {
     fn step(&mut self) -> &'static str {
         self.uses_cx = true;
         if self.unchecked {
-            "cx.steps += 1;\n"
+            "cx.tally();\n"
         } else {
             "cx.step()?;\n"
         }
@@ -2033,7 +2070,7 @@ impl<'p> FnGen<'p> {
                     let fast = fast?;
                     let _ = write!(
                             s,
-                            "if cx.steps <= MAX_STEPS.saturating_sub({k}u64.saturating_mul(s.landmarks.len() as u64)) {{\n\
+                            "if !B || cx.steps <= MAX_STEPS.saturating_sub({k}u64.saturating_mul(s.landmarks.len() as u64)) {{\n\
                              'l{label}: for {pat} in &s.landmarks {{\n{fast}}}\n}} else {{\n{each}}}\n"
                         );
                 }
@@ -2092,7 +2129,7 @@ impl<'p> FnGen<'p> {
         };
         let body = self.seq(rest, &inner_ctx, true)?;
         let needs_cx = !rest.is_empty() || matches!(self.finish, Some(Finish::Clause));
-        let mut params = vec![format!("{}: &mut Cx", if needs_cx { "cx" } else { "_" })];
+        let mut params = vec![format!("{}: &mut Cx<B>", if needs_cx { "cx" } else { "_" })];
         for (r, t) in outputs.iter().zip(&out_types) {
             if let Some(ty) = rust_ty(p, *t) {
                 params.push(format!("{}: {ty}", self.bind(*r)));
