@@ -157,6 +157,11 @@ impl Interpreter {
         (self.faulted_ticks, self.first_fault)
     }
 
+    /// How many steps (ops run) the last tick took, counted against [`MAX_STEPS`].
+    pub fn steps(&self) -> u64 {
+        self.machine.steps
+    }
+
     /// How many times a nav built-in has been called since the interpreter was built (each
     /// solution of a generator counts once). Memoised results are not counted again.
     pub fn builtin_calls(&self) -> u64 {

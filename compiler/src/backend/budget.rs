@@ -82,7 +82,6 @@ impl Poly {
     }
 
     /// The value at `n`, saturating (as the generated `fits` computes it).
-    #[cfg(test)]
     pub fn eval(&self, n: u64) -> u64 {
         self.0
             .iter()
@@ -220,9 +219,7 @@ impl<'p> Bounds<'p> {
             }
         };
         Some(SeqCost {
-            steps: Poly::constant(1)
-                .add(&own)
-                .add(&times.mul(&rest.steps)?),
+            steps: Poly::constant(1).add(&own).add(&times.mul(&rest.steps)?),
             sols: times.mul(&rest.sols)?,
         })
     }

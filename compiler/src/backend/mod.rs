@@ -8,9 +8,9 @@
 //! drawing: `dot()` for Graphviz and `svg()` (laid out here, `svg.rs`) for
 //! `trp compile --emit dot|svg`. Pure: no I/O.
 
+pub mod budget;
 pub mod graph;
 pub mod names;
-mod budget;
 mod rust;
 mod svg;
 

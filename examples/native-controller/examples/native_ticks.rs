@@ -69,7 +69,8 @@ fn quantile(xs: &mut [f64], q: f64) -> f64 {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: native_ticks count compiled|interpreted TICKS | native_ticks probe [BATCHES]";
+    let usage =
+        "usage: native_ticks count compiled|interpreted TICKS | native_ticks probe [BATCHES]";
     let states = tick_states::states();
     let Some(native) = goto::Native::new("goto") else {
         eprintln!("the compiled program has no TRP goto");
@@ -84,7 +85,10 @@ fn main() -> ExitCode {
         }
     };
     let mut out = native.new_decision();
-    match (args.get(1).map(String::as_str), args.get(2).map(String::as_str)) {
+    match (
+        args.get(1).map(String::as_str),
+        args.get(2).map(String::as_str),
+    ) {
         (Some("count"), Some(which)) => {
             let Some(Ok(ticks)) = args.get(3).map(|t| t.parse::<usize>()) else {
                 eprintln!("{usage}");

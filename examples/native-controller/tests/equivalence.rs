@@ -144,6 +144,72 @@ proptest! {
     }
 }
 
+/// The steps one tick takes (the interpreter's count) never pass the static bound the
+/// compiled `decide` trusts to skip counting (`trp_compiler::backend::budget`), on the
+/// examples and the random programs, on the awkward states and on `n` landmarks for many `n`.
+/// Were a bound too low, the compiled tick could go on where the interpreter gives up.
+fn check_step_bounds(interp: &mut trp_compiler::interp::Interpreter, states: &[State]) -> usize {
+    let Some(bound) = trp_compiler::backend::budget::tick_bound(interp.program(), interp.top())
+    else {
+        return 0;
+    };
+    let mut out = interp.new_decision();
+    for s in states {
+        interp.tick_into(s, &mut out);
+        let n = s.landmarks.len() as u64;
+        assert!(
+            interp.steps() <= bound.eval(n),
+            "{} steps, above the bound {:?} = {} at n = {n}",
+            interp.steps(),
+            bound.0,
+            bound.eval(n)
+        );
+    }
+    states.len()
+}
+
+/// States of 0..=60 landmarks near the robot, half to each side, and the awkward states: the
+/// loops of `not (landmark ...)` literals then run over all or most of them.
+fn bound_states() -> Vec<State> {
+    let mut states = awkward_states();
+    for n in 0..=60usize {
+        states.push(State {
+            robot: Pose::default(),
+            rear: n % 2 == 0,
+            goal: Some(Point {
+                x: 1.0,
+                y: (n as f64) - 30.0,
+            }),
+            landmarks: (0..n)
+                .map(|i| Landmark {
+                    dist: 0.3 + (i % 7) as f64 * 0.5,
+                    angle: if i % 2 == 0 { 0.4 } else { -0.4 },
+                    attr: 1.0,
+                    kind: LandmarkKind::ALL[i % 6],
+                })
+                .collect(),
+        });
+    }
+    states
+}
+
+#[test]
+fn the_step_bounds_hold() {
+    let states = bound_states();
+    let mut bounded = 0;
+    for (file, trp) in EXAMPLES {
+        bounded += check_step_bounds(&mut interpreter_for_file(file, trp), &states);
+    }
+    for (text, _) in random::PROGRAMS.iter() {
+        bounded += check_step_bounds(&mut interpreter_for_source(text, "top"), &states);
+    }
+    // Most programs have a bound, so the compiled code mostly runs without counting.
+    assert!(
+        bounded > states.len() * EXAMPLES.len(),
+        "only {bounded} ticks had a bound"
+    );
+}
+
 #[test]
 fn examples_agree_on_awkward_states_and_ten_thousand_landmarks() {
     let states = awkward_states();
