@@ -16,7 +16,10 @@
 //! Registers are typed locals (`f64`, `Landmark`, a generated enum, ...); registers of type
 //! `State` disappear (there is one state per tick, `s`). Every op first counts a step against
 //! the interpreter's [`MAX_STEPS`] budget, in the interpreter's order, so both give up on the
-//! same states. Nesting needs no run-time check: [`crate::depth`] has already bounded it.
+//! same states. Every function is generic over `const B: bool` (`Cx<B>`): `decide` runs the
+//! counting copy (`true`) only on states where the tick's static step bound
+//! ([`super::budget`]) does not fit the budget; elsewhere no fault of the budget is possible
+//! and the copy that counts nothing runs. Nesting needs no run-time check: [`crate::depth`] has already bounded it.
 
 use super::names::{camel, f64_lit, snake, str_lit};
 use super::BackendError;
