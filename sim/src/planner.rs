@@ -147,6 +147,17 @@ impl Planner {
         d.into_iter().map(|v| v as f32).collect()
     }
 
+    /// The cost of a step into cell `k`: its length, more near walls.
+    fn step_cost(&self, k: usize, diagonal: bool) -> f64 {
+        let step = if diagonal {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        } * self.cell;
+        let c = f64::from(self.clearance[k]);
+        step * (1.0 + 4.0 * (COMFORT - c).max(0.0))
+    }
+
     /// `Some(why)` when the world was too large for cells of `asked` metres within
     /// [`MAX_CELLS`] and the grid had to be coarsened beyond the robot's radius, so that it
     /// would miss walls and doors: no plan on it can be trusted.
@@ -289,14 +300,7 @@ impl Planner {
                 return Some(route);
             }
             for (nk, diagonal) in self.neighbours(k, &passable) {
-                let step = if diagonal {
-                    std::f64::consts::SQRT_2
-                } else {
-                    1.0
-                } * self.cell;
-                let c = f64::from(self.clearance[nk]);
-                let cost = step * (1.0 + 4.0 * (COMFORT - c).max(0.0));
-                let ng = g[k] + cost;
+                let ng = g[k] + self.step_cost(nk, diagonal);
                 if ng < g[nk] {
                     g[nk] = ng;
                     parent[nk] = k;
