@@ -19,7 +19,8 @@
 //! same states. Every function is generic over `const B: bool` (`Cx<B>`): `decide` runs the
 //! counting copy (`true`) only on states where the tick's static step bound
 //! ([`super::budget`]) does not fit the budget; elsewhere no fault of the budget is possible
-//! and the copy that counts nothing runs. Nesting needs no run-time check: [`crate::depth`] has already bounded it.
+//! and the copy that counts nothing runs. Nesting needs no run-time check: [`crate::depth`]
+//! has already bounded it.
 
 use super::names::{camel, f64_lit, snake, str_lit};
 use super::BackendError;
