@@ -1,10 +1,5 @@
 //! FOSeq grammar induction (`trp_learn::foseq::induce`) on sequences of 10^4, 10^5 and 10^6
-//! symbols, two kinds of input, both from a seeded ChaCha8 stream:
-//!
-//! * `structured`: a demonstration-like sequence over 32 terms: motifs of 2 to 6 terms (turning
-//!   towards a goal, wandering around an obstacle, ...) drawn at random, with one term in ten
-//!   replaced by a random one;
-//! * `random`: 32 terms drawn uniformly (little structure: the most rules per symbol).
+//! symbols, two kinds of input (`structured`, `random`: see `support/foseq_inputs.rs`).
 //!
 //! Baseline in the same run, `count_pairs/N`: one pass counting the sequence's adjacent pairs in
 //! a hash map, the least any pair-based induction must do once.
@@ -13,40 +8,12 @@
 //! the unoptimised profile) only the 10^4 size is run, to keep CI quick.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 use trp_learn::foseq::{induce, InduceOptions};
 
-const ALPHABET: u32 = 32;
-
-fn structured(n: usize, seed: u64) -> Vec<u32> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let motifs: Vec<Vec<u32>> = (0..12)
-        .map(|_| {
-            let len = rng.gen_range(2..=6);
-            (0..len).map(|_| rng.gen_range(0..ALPHABET)).collect()
-        })
-        .collect();
-    let mut out = Vec::with_capacity(n + 6);
-    while out.len() < n {
-        let m = &motifs[rng.gen_range(0..motifs.len())];
-        for &t in m {
-            out.push(if rng.gen_bool(0.1) {
-                rng.gen_range(0..ALPHABET)
-            } else {
-                t
-            });
-        }
-    }
-    out.truncate(n);
-    out
-}
-
-fn random(n: usize, seed: u64) -> Vec<u32> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..n).map(|_| rng.gen_range(0..ALPHABET)).collect()
-}
+#[path = "support/foseq_inputs.rs"]
+mod inputs;
+use inputs::{random, structured};
 
 fn count_pairs(seq: &[u32]) -> usize {
     let mut counts: HashMap<(u32, u32), u32> = HashMap::new();
@@ -56,7 +23,40 @@ fn count_pairs(seq: &[u32]) -> usize {
     counts.len()
 }
 
+/// `FOSEQ_ONCE=KIND/N` (KIND `structured` or `random`): one induction and exit, for
+/// `valgrind --tool=callgrind --toggle-collect='*foseq*induce*'` instruction counts per symbol.
+fn once(spec: &str) -> bool {
+    let Some((kind, n)) = spec.split_once('/') else {
+        return false;
+    };
+    let Ok(n) = n.parse::<usize>() else {
+        return false;
+    };
+    let seq = match kind {
+        "structured" => structured(n, 7),
+        "random" => random(n, 11),
+        _ => return false,
+    };
+    let started = std::time::Instant::now();
+    let g = induce(black_box(&seq), &InduceOptions::default());
+    let took = started.elapsed();
+    println!(
+        "{kind}/{n}: {} rules, |S| = {}, {:.1} ms",
+        g.rules().len(),
+        g.start().len(),
+        took.as_secs_f64() * 1e3
+    );
+    true
+}
+
 fn bench(c: &mut Criterion) {
+    if let Ok(spec) = std::env::var("FOSEQ_ONCE") {
+        if once(&spec) {
+            return;
+        }
+        eprintln!("FOSEQ_ONCE={spec}: expected structured/N or random/N");
+        std::process::exit(2);
+    }
     let mut group = c.benchmark_group("foseq");
     group.sample_size(10);
     let measuring = std::env::args().any(|a| a == "--bench");

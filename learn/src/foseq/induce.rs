@@ -27,20 +27,33 @@
 //!
 //! # Data structures and cost
 //!
-//! The sequence is a doubly linked list over the input positions. Each position holds at most
-//! one pair occurrence (with its right neighbour); each pair keeps a doubly linked list of its
-//! occurrences in position order (threaded through the positions, so a position's links, symbol
-//! and occurrence share one cache line), its support and its first position. Replacing one occurrence
-//! touches only the two neighbouring pairs (their supports drop by one, or for runs `x x` by
-//! what the shrunken run loses) and creates the two pairs with the new non-terminal. A max-heap
-//! keyed by (support, leftmost first position) holds one entry per live pair; since an existing
-//! pair's key only gets worse, an entry found stale on top is pushed again with its current key
-//! (lazy update), and new pairs are pushed once after the pass that made them. Every change is
-//! O(1) plus heap operations, O(n log n) over the whole induction.
+//! The sequence is a doubly linked list over the input positions, one 16-byte record each
+//! (symbol, neighbours, and the id of the pair whose occurrence starts there). Replacing one
+//! occurrence touches only the two neighbouring pairs (their supports drop by one, or for runs
+//! `x x` by what the shrunken run loses) and creates the two pairs with the new non-terminal.
+//! All of a pair's occurrences arise in one pass (the input's in the first, a pair with the
+//! new symbol `x` in `x`'s pass), left to right; so once a pass is over, the occurrences of each
+//! pair it made that reached support `t` are written, in position order, to one contiguous
+//! segment of an arena (a counting sort of the pass's appends). Pairs below `t` then are dead:
+//! a pair of two existing symbols never gains an occurrence, so they keep only their support
+//! counter (4 bytes). Occurrences are deleted lazily: a segment entry counts only while its
+//! position still records that pair, so losing an occurrence costs nothing beyond the position
+//! record the replacement touches anyway, and a pass reads its pair's positions from an array
+//! instead of chasing list links. A max-heap keyed by (support, leftmost occurrence) holds one
+//! entry per pair of support `≥ t`; an existing pair's key only gets worse, so an entry found
+//! stale on top is pushed again with its current key (lazy update). Every change is O(1) plus
+//! heap operations, O(n log n) over the whole induction; the heap stays small (its pairs are
+//! the repeated ones), and what grows with `n` is the cache misses of touching positions at
+//! random places (BENCHMARKS.md).
 
 use super::{Grammar, Sym, Terminal};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
+
+#[cfg(test)]
+mod oracle;
+#[cfg(test)]
+mod tests;
 
 /// Parameters of the induction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,48 +75,59 @@ impl Default for InduceOptions {
 
 const NIL: u32 = u32::MAX;
 
-/// A pair of symbols (terminals and rule symbols in one id space) and its occurrences.
-#[derive(Debug, Clone)]
-struct Pair {
-    left: u32,
-    right: u32,
-    /// Non-overlapping occurrences (for `x x`, `⌊len/2⌋` summed over runs).
-    support: u32,
-    head: u32,
-    tail: u32,
-}
+/// The longest sequence induced: positions and pair ids are u32, and a sequence of `n` symbols
+/// makes at most `3n` pairs (`n - 1` adjacencies, two new pairs per replacement, at most
+/// `n - 1` replacements). Longer input is cut here; it would not fit the rest of the pipeline.
+const MAX_LEN: usize = (u32::MAX / 3 - 1) as usize;
 
-/// Everything about one input position, in one aligned 32-byte record: replacing an
-/// occurrence touches a handful of positions spread over the sequence, and one cache line
-/// each is what keeps a million-symbol induction fast. (Lazy deletion from singly linked
-/// lists in a separate node arena, tried instead, was 1.45x slower: traversals then touch
-/// the arena and the positions both.)
+/// One live input position (a merged-away one keeps `pair_at == NIL` and is never reached).
+/// Four to a cache line: the neighbours a replacement touches are usually in the same one.
 #[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
+#[repr(C, align(16))]
 struct Pos {
-    /// Symbol at this live position: terminals below `terminals`, rule `k` at `terminals + k`.
+    /// Terminals below `terminals`, rule `k` at `terminals + k`.
     sym: u32,
     prev: u32,
     next: u32,
-    /// The pair whose occurrence starts here (with `next`), or NIL.
+    /// The pair whose occurrence starts here (with `next`), or NIL at the last position.
     pair_at: u32,
-    occ_prev: u32,
-    occ_next: u32,
-    /// For runs of one symbol, valid at the run's two ends: its length and the other end.
-    run_len: u32,
-    run_other: u32,
+}
+
+/// A pair that reached support `t`: its symbols and its occurrences `occ[cursor..end]` (the
+/// entries before `cursor` are known to be stale).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    pair: u32,
+    left: u32,
+    right: u32,
+    cursor: u32,
+    end: u32,
 }
 
 struct Engine {
     pos: Vec<Pos>,
-    pairs: Vec<Pair>,
+    /// For runs of one symbol of length at least 2, at the run's two ends: its length and
+    /// the other end. Elsewhere stale or zero; a run is recognised by its symbols first.
+    runs: Vec<[u32; 2]>,
+    /// The support of every pair ever made, by pair id (non-overlapping occurrences; for
+    /// `x x`, `⌊len/2⌋` summed over runs). Only candidates' supports matter once their pass
+    /// is over.
+    support: Vec<u32>,
+    candidates: Vec<Candidate>,
+    /// The candidates' occurrence segments.
+    occ: Vec<u32>,
+    /// Max-heap of (support, leftmost occurrence, candidate index).
     heap: BinaryHeap<(u32, Reverse<u32>, u32)>,
     /// Pairs `(c, X)` and `(X, c)` of the rule symbol `X` being made, indexed by `c`; a slot
     /// is valid when its stamp is `X`.
     with_left: Vec<(u32, u32)>,
     with_right: Vec<(u32, u32)>,
-    /// The pairs made by the current pass (kept to reuse the allocation).
-    made: Vec<u32>,
+    /// The current pass: the symbols of the pairs it made (ids from `base` on), and its
+    /// appends (pair id, position) in order.
+    made: Vec<(u32, u32)>,
+    appends: Vec<(u32, u32)>,
+    /// Scratch for the counting sort of appends.
+    counts: Vec<u32>,
     terminals: u32,
     min_support: u32,
 }
@@ -112,9 +136,7 @@ struct Engine {
 /// `min_support` times (non-overlapping) in its start sequence.
 pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     let min_support = options.min_support.max(2);
-    // Positions are u32; a longer sequence is cut into u32-sized blocks would be needed, but a
-    // sequence of 4 billion terms does not fit the rest of the pipeline either.
-    let n = seq.len().min(NIL as usize - 1);
+    let n = seq.len().min(MAX_LEN);
     let seq = &seq[..n];
     if n < 2 {
         return Grammar::from_parts(Vec::new(), seq.iter().map(|&t| Sym::T(t)).collect());
@@ -122,14 +144,17 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     let terminals = seq.iter().copied().max().map_or(0, |m| m.saturating_add(1));
     let mut e = Engine::new(seq, terminals, min_support);
     let mut rules: Vec<(u32, u32)> = Vec::new();
-    while let Some((support, Reverse(head), id)) = e.heap.pop() {
-        let p = &e.pairs[id as usize];
-        if p.support < min_support {
+    while let Some((support, Reverse(head), c)) = e.heap.pop() {
+        let Some(&cand) = e.candidates.get(c as usize) else {
+            continue;
+        };
+        let now = e.support[cand.pair as usize];
+        if now < min_support {
             continue;
         }
-        if p.support != support || p.head != head {
-            let key = (p.support, Reverse(p.head), id);
-            e.heap.push(key);
+        let first = e.head(c);
+        if now != support || first != head {
+            e.heap.push((now, Reverse(first), c));
             continue;
         }
         let Some(x) = u32::try_from(rules.len())
@@ -139,8 +164,8 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         else {
             break;
         };
-        rules.push((p.left, p.right));
-        e.replace(id, x);
+        rules.push((cand.left, cand.right));
+        e.replace(c, x);
     }
     e.finish(&rules, options.flatten)
 }
@@ -148,6 +173,7 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
 impl Engine {
     fn new(seq: &[Terminal], terminals: u32, min_support: u32) -> Self {
         let n = seq.len();
+        let last = (n - 1) as u32;
         let mut e = Engine {
             pos: seq
                 .iter()
@@ -157,34 +183,33 @@ impl Engine {
                     Pos {
                         sym,
                         prev: i.wrapping_sub(1),
-                        next: i + 1,
+                        next: if i == last { NIL } else { i + 1 },
                         pair_at: NIL,
-                        occ_prev: NIL,
-                        occ_next: NIL,
-                        run_len: 1,
-                        run_other: i,
                     }
                 })
                 .collect(),
-            pairs: Vec::new(),
+            runs: vec![[0, 0]; n],
+            support: Vec::new(),
+            candidates: Vec::new(),
+            occ: Vec::new(),
             heap: BinaryHeap::new(),
             with_left: Vec::new(),
             with_right: Vec::new(),
             made: Vec::new(),
+            appends: Vec::new(),
+            counts: Vec::new(),
             terminals,
             min_support,
         };
-        e.pos[0].prev = NIL;
-        e.pos[n - 1].next = NIL;
-        // Runs of equal symbols.
+        // Runs of equal symbols (length 2 or more).
         let mut start = 0;
         for i in 1..=n {
             if i == n || seq[i] != seq[start] {
-                let len = (i - start) as u32;
-                e.pos[start].run_len = len;
-                e.pos[i - 1].run_len = len;
-                e.pos[start].run_other = (i - 1) as u32;
-                e.pos[i - 1].run_other = start as u32;
+                if i - start >= 2 {
+                    let len = (i - start) as u32;
+                    e.runs[start] = [len, (i - 1) as u32];
+                    e.runs[i - 1] = [len, start as u32];
+                }
                 start = i;
             }
         }
@@ -205,66 +230,64 @@ impl Engine {
                 ids.entry(key).or_insert(NIL)
             };
             if *slot == NIL {
-                *slot = e.pairs.len() as u32;
-                e.pairs.push(Pair {
-                    left: key.0,
-                    right: key.1,
-                    support: 0,
-                    head: NIL,
-                    tail: NIL,
-                });
+                *slot = e.support.len() as u32;
+                e.support.push(0);
+                e.made.push(key);
             }
             let id = *slot;
-            e.append(id, i as u32);
+            e.pos[i].pair_at = id;
             if key.0 != key.1 {
-                e.pairs[id as usize].support += 1;
-            } else if e.pos[i].run_other > i as u32 {
+                e.support[id as usize] += 1;
+            } else if i == 0 || seq[i - 1] != key.0 {
                 // i starts a run of key.0.
-                e.pairs[id as usize].support += e.pos[i].run_len / 2;
+                e.support[id as usize] += e.runs[i][0] / 2;
             }
         }
-        for (id, p) in e.pairs.iter().enumerate() {
-            if p.support >= min_support {
-                e.heap.push((p.support, Reverse(p.head), id as u32));
-            }
-        }
+        let pos = &e.pos;
+        let appends = (0..n - 1).map(|i| (pos[i].pair_at, i as u32));
+        index_pass(
+            0,
+            appends,
+            &mut e.counts,
+            &mut e.occ,
+            &e.support,
+            &e.made,
+            min_support,
+            &mut e.candidates,
+        );
+        e.made.clear();
+        e.push_candidates(0);
         e
     }
 
-    fn append(&mut self, id: u32, i: u32) {
-        let p = &mut self.pairs[id as usize];
-        self.pos[i as usize].pair_at = id;
-        self.pos[i as usize].occ_next = NIL;
-        self.pos[i as usize].occ_prev = p.tail;
-        if p.tail == NIL {
-            p.head = i;
-        } else {
-            self.pos[p.tail as usize].occ_next = i;
+    /// The leftmost remaining occurrence of candidate `c` (skipping the stale entries for good).
+    fn head(&mut self, c: u32) -> u32 {
+        let Some(cand) = self.candidates.get_mut(c as usize) else {
+            return NIL;
+        };
+        while cand.cursor < cand.end {
+            let i = self.occ[cand.cursor as usize];
+            if self.pos[i as usize].pair_at == cand.pair {
+                return i;
+            }
+            cand.cursor += 1;
         }
-        p.tail = i;
+        NIL
     }
 
-    /// Unlink the occurrence at `i`, returning its pair.
-    fn unlink(&mut self, i: u32) -> u32 {
-        let id = self.pos[i as usize].pair_at;
-        let (op, on) = (self.pos[i as usize].occ_prev, self.pos[i as usize].occ_next);
-        let p = &mut self.pairs[id as usize];
-        if op == NIL {
-            p.head = on;
-        } else {
-            self.pos[op as usize].occ_next = on;
+    /// Push the candidates from index `from` on into the heap.
+    fn push_candidates(&mut self, from: usize) {
+        for c in from..self.candidates.len() {
+            let c = c as u32;
+            let head = self.head(c);
+            let pair = self.candidates[c as usize].pair;
+            self.heap
+                .push((self.support[pair as usize], Reverse(head), c));
         }
-        if on == NIL {
-            p.tail = op;
-        } else {
-            self.pos[on as usize].occ_prev = op;
-        }
-        self.pos[i as usize].pair_at = NIL;
-        id
     }
 
     /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`.
-    fn fresh(&mut self, x: u32, c: u32, right_side: bool, made: &mut Vec<u32>) -> u32 {
+    fn fresh(&mut self, x: u32, c: u32, right_side: bool) -> u32 {
         let table = if right_side {
             &mut self.with_right
         } else {
@@ -277,113 +300,124 @@ impl Engine {
         if slot.0 == x {
             return slot.1;
         }
-        let id = self.pairs.len() as u32;
-        let (left, right) = if right_side { (x, c) } else { (c, x) };
-        self.pairs.push(Pair {
-            left,
-            right,
-            support: 0,
-            head: NIL,
-            tail: NIL,
-        });
+        let id = self.support.len() as u32;
+        self.support.push(0);
+        self.made.push(if right_side { (x, c) } else { (c, x) });
         table[c as usize] = (x, id);
-        made.push(id);
         id
     }
 
-    /// Replace every occurrence of pair `id`, left to right, by the new symbol `x`.
-    fn replace(&mut self, id: u32, x: u32) {
-        let (a, b) = {
-            let p = &self.pairs[id as usize];
-            (p.left, p.right)
+    /// Replace every occurrence of candidate `c`, left to right, by the new symbol `x`.
+    fn replace(&mut self, c: u32, x: u32) {
+        let Some(&Candidate {
+            pair: id,
+            left: a,
+            right: b,
+            cursor,
+            end,
+        }) = self.candidates.get(c as usize)
+        else {
+            return;
         };
-        let mut made = std::mem::take(&mut self.made);
-        made.clear();
-        loop {
-            let i = self.pairs[id as usize].head;
-            if i == NIL {
-                break;
+        let base = self.support.len() as u32;
+        self.made.clear();
+        self.appends.clear();
+        for k in cursor..end {
+            let i = self.occ[k as usize];
+            if self.pos[i as usize].pair_at != id {
+                // Lost since it was recorded (for `x x`: consumed with the one before it).
+                continue;
             }
-            let j = self.pos[i as usize].next;
-            let p = self.pos[i as usize].prev;
+            let Pos {
+                prev: p, next: j, ..
+            } = self.pos[i as usize];
             let q = self.pos[j as usize].next;
-            self.unlink(i);
             // The left neighbour's pair (s[p], a) loses this occurrence.
             if p != NIL && self.pos[p as usize].pair_at != NIL {
-                let lp = self.unlink(p);
+                let lp = self.pos[p as usize].pair_at;
                 if self.pos[p as usize].sym == a {
                     // a != b here (for a == b, i starts its run): the run of a ends at i.
-                    let start = self.pos[i as usize].run_other;
+                    let start = self.runs[i as usize][1];
                     self.shrink_run(lp, start, p);
                 } else {
-                    self.pairs[lp as usize].support -= 1;
+                    self.support[lp as usize] -= 1;
                 }
             }
             // The right neighbour's pair (b, s[q]) loses this occurrence.
-            if q != NIL && self.pos[j as usize].pair_at != NIL {
-                let rp = self.unlink(j);
+            let rp = self.pos[j as usize].pair_at;
+            if q != NIL && rp != NIL {
                 if rp == id {
                     // The overlapping next occurrence of `x x` in a run: consumed with it.
                 } else if self.pos[q as usize].sym == b {
                     // The run of b starts at j.
-                    let end = self.pos[j as usize].run_other;
+                    let end = self.runs[j as usize][1];
                     self.shrink_run(rp, end, q);
                 } else {
-                    self.pairs[rp as usize].support -= 1;
+                    self.support[rp as usize] -= 1;
                 }
             }
             // Merge j into i.
+            self.pos[j as usize].pair_at = NIL;
             self.pos[i as usize].sym = x;
             self.pos[i as usize].next = q;
+            self.pos[i as usize].pair_at = NIL;
             if q != NIL {
                 self.pos[q as usize].prev = i;
             }
-            self.pos[i as usize].run_len = 1;
-            self.pos[i as usize].run_other = i;
             if p != NIL {
-                let c = self.pos[p as usize].sym;
-                let np = self.fresh(x, c, false, &mut made);
-                self.append(np, p);
-                if c == x {
+                let cp = self.pos[p as usize].sym;
+                let np = self.fresh(x, cp, false);
+                self.pos[p as usize].pair_at = np;
+                self.appends.push((np, p));
+                if cp == x {
                     // p ends the run of x made so far; extend it to i.
-                    let start = self.pos[p as usize].run_other;
-                    let len = self.pos[p as usize].run_len;
+                    let pp = self.pos[p as usize].prev;
+                    let [len, start] = if pp != NIL && self.pos[pp as usize].sym == x {
+                        self.runs[p as usize]
+                    } else {
+                        [1, p]
+                    };
                     // An odd run made even gains one occurrence.
-                    self.pairs[np as usize].support += len % 2;
+                    self.support[np as usize] += len % 2;
                     self.set_run(start, i, len + 1);
                 } else {
-                    self.pairs[np as usize].support += 1;
+                    self.support[np as usize] += 1;
                 }
             }
             if q != NIL {
-                let c = self.pos[q as usize].sym;
-                let nq = self.fresh(x, c, true, &mut made);
-                self.append(nq, i);
-                self.pairs[nq as usize].support += 1;
+                let cq = self.pos[q as usize].sym;
+                let nq = self.fresh(x, cq, true);
+                self.pos[i as usize].pair_at = nq;
+                self.appends.push((nq, i));
+                self.support[nq as usize] += 1;
             }
         }
-        self.pairs[id as usize].support = 0;
-        for &id in &made {
-            let p = &self.pairs[id as usize];
-            if p.support >= self.min_support {
-                self.heap.push((p.support, Reverse(p.head), id));
-            }
-        }
-        self.made = made;
+        self.support[id as usize] = 0;
+        let from = self.candidates.len();
+        let appends = self.appends.iter().copied();
+        index_pass(
+            base,
+            appends,
+            &mut self.counts,
+            &mut self.occ,
+            &self.support,
+            &self.made,
+            self.min_support,
+            &mut self.candidates,
+        );
+        self.push_candidates(from);
     }
 
     /// A run of one symbol loses the end opposite `keep_end` and now ends at `new_end`.
     fn shrink_run(&mut self, pair: u32, keep_end: u32, new_end: u32) {
-        let len = self.pos[keep_end as usize].run_len;
-        self.pairs[pair as usize].support -= len / 2 - (len - 1) / 2;
+        let len = self.runs[keep_end as usize][0];
+        self.support[pair as usize] -= len / 2 - (len - 1) / 2;
         self.set_run(keep_end, new_end, len - 1);
     }
 
     fn set_run(&mut self, one: u32, other: u32, len: u32) {
-        self.pos[one as usize].run_len = len;
-        self.pos[other as usize].run_len = len;
-        self.pos[one as usize].run_other = other;
-        self.pos[other as usize].run_other = one;
+        self.runs[one as usize] = [len, other];
+        self.runs[other as usize] = [len, one];
     }
 
     /// The grammar: rules in creation order, single-use rules inlined into bodies if asked.
@@ -404,6 +438,53 @@ impl Engine {
             inline_single_use(bodies, start)
         } else {
             Grammar::from_parts(bodies, start)
+        }
+    }
+}
+
+/// The end of a pass: the pairs it made (ids `base..`, symbols in `made`) that reached
+/// `min_support` become candidates, their occurrences copied from the pass's `appends` (in
+/// position order per pair) into one segment each of `occ`, by a counting sort.
+#[allow(clippy::too_many_arguments)]
+fn index_pass(
+    base: u32,
+    appends: impl Iterator<Item = (u32, u32)> + Clone,
+    counts: &mut Vec<u32>,
+    occ: &mut Vec<u32>,
+    support: &[u32],
+    made: &[(u32, u32)],
+    min_support: u32,
+    candidates: &mut Vec<Candidate>,
+) {
+    let live = |id: u32| support[id as usize] >= min_support;
+    counts.clear();
+    counts.resize(made.len(), 0);
+    for (id, _) in appends.clone() {
+        if live(id) {
+            counts[(id - base) as usize] += 1;
+        }
+    }
+    let mut total = occ.len() as u32;
+    for (k, (count, &(left, right))) in counts.iter_mut().zip(made).enumerate() {
+        let pair = base + k as u32;
+        if live(pair) {
+            candidates.push(Candidate {
+                pair,
+                left,
+                right,
+                cursor: total,
+                end: total + *count,
+            });
+            *count = total;
+            total += candidates.last().map_or(0, |c| c.end - c.cursor);
+        }
+    }
+    occ.resize(total as usize, 0);
+    for (id, i) in appends {
+        if live(id) {
+            let slot = &mut counts[(id - base) as usize];
+            occ[*slot as usize] = i;
+            *slot += 1;
         }
     }
 }
