@@ -74,14 +74,20 @@ impl Default for InduceOptions {
 }
 
 const NIL: u32 = u32::MAX;
+/// `Pos::pair_at` of an occurrence whose pair ended its pass below `t`: it can never be
+/// chosen, so its support is no longer kept.
+const DEAD: u32 = u32::MAX - 1;
+/// `Pos::pair_at` of an occurrence of pair `k` made by the current pass: `PASS + k`.
+const PASS: u32 = 1 << 31;
 
-/// The longest sequence induced: positions and pair ids are u32, and a sequence of `n` symbols
-/// makes at most `3n` pairs (`n - 1` adjacencies, two new pairs per replacement, at most
-/// `n - 1` replacements). Longer input is cut here; it would not fit the rest of the pipeline.
-const MAX_LEN: usize = (u32::MAX / 3 - 1) as usize;
+/// The longest sequence induced: a sequence of `n` symbols makes at most `3n` pairs (`n - 1`
+/// adjacencies, two new pairs per replacement, at most `n - 1` replacements), and pair and
+/// candidate numbers must stay below [`PASS`]. Longer input is cut here; it would not fit the
+/// rest of the pipeline.
+const MAX_LEN: usize = (PASS / 3 - 2) as usize;
 
-/// One live input position (a merged-away one keeps `pair_at == NIL` and is never reached).
-/// Four to a cache line: the neighbours a replacement touches are usually in the same one.
+/// One input position (a merged-away one keeps `pair_at == NIL` and is never reached again).
+/// Four to a cache line: the neighbours a replacement touches are often in the same one.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(16))]
 struct Pos {
@@ -89,19 +95,28 @@ struct Pos {
     sym: u32,
     prev: u32,
     next: u32,
-    /// The pair whose occurrence starts here (with `next`), or NIL at the last position.
+    /// The pair whose occurrence starts here (with `next`): a candidate's index, [`DEAD`],
+    /// `PASS + k` during the pass that made it, or NIL (the last position).
     pair_at: u32,
 }
 
-/// A pair that reached support `t`: its symbols and its occurrences `occ[cursor..end]` (the
-/// entries before `cursor` are known to be stale).
+/// A pair that reached support `t` at the end of its pass: its symbols and its occurrences
+/// `occ[cursor..end]`, in position order (the entries before `cursor` are known stale).
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    pair: u32,
     left: u32,
     right: u32,
     cursor: u32,
     end: u32,
+}
+
+/// A candidate's key. `support` counts non-overlapping occurrences (for `x x`, `⌊len/2⌋`
+/// summed over runs); `head` is its leftmost occurrence, or NIL once that is lost (found
+/// again, when asked for, from the candidate's segment).
+#[derive(Debug, Clone, Copy)]
+struct Stat {
+    support: u32,
+    head: u32,
 }
 
 struct Engine {
@@ -109,11 +124,10 @@ struct Engine {
     /// For runs of one symbol of length at least 2, at the run's two ends: its length and
     /// the other end. Elsewhere stale or zero; a run is recognised by its symbols first.
     runs: Vec<[u32; 2]>,
-    /// The support of every pair ever made, by pair id (non-overlapping occurrences; for
-    /// `x x`, `⌊len/2⌋` summed over runs). Only candidates' supports matter once their pass
-    /// is over.
-    support: Vec<u32>,
     candidates: Vec<Candidate>,
+    /// The candidates' supports and first occurrences, by index: what every replacement and
+    /// every heap entry checks, kept apart from the rest so that it stays in the cache.
+    stat: Vec<Stat>,
     /// The candidates' occurrence segments.
     occ: Vec<u32>,
     /// Max-heap of (support, leftmost occurrence, candidate index).
@@ -122,12 +136,13 @@ struct Engine {
     /// is valid when its stamp is `X`.
     with_left: Vec<(u32, u32)>,
     with_right: Vec<(u32, u32)>,
-    /// The current pass: the symbols of the pairs it made (ids from `base` on), and its
-    /// appends (pair id, position) in order.
+    /// The current pass: the symbols and supports of the pairs it made (`k` for `PASS + k`),
+    /// and its appends (`PASS + k`, position) in order.
     made: Vec<(u32, u32)>,
+    made_support: Vec<u32>,
     appends: Vec<(u32, u32)>,
-    /// Scratch for the counting sort of appends.
-    counts: Vec<u32>,
+    /// Scratch for the end of a pass: per made pair, its new `pair_at` and its appends.
+    remap: Vec<(u32, u32)>,
     terminals: u32,
     min_support: u32,
 }
@@ -148,7 +163,7 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         let Some(&cand) = e.candidates.get(c as usize) else {
             continue;
         };
-        let now = e.support[cand.pair as usize];
+        let now = e.stat[c as usize].support;
         if now < min_support {
             continue;
         }
@@ -160,7 +175,7 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         let Some(x) = u32::try_from(rules.len())
             .ok()
             .and_then(|k| terminals.checked_add(k))
-            .filter(|&x| x != NIL)
+            .filter(|&x| x < DEAD)
         else {
             break;
         };
@@ -189,15 +204,16 @@ impl Engine {
                 })
                 .collect(),
             runs: vec![[0, 0]; n],
-            support: Vec::new(),
             candidates: Vec::new(),
+            stat: Vec::new(),
             occ: Vec::new(),
             heap: BinaryHeap::new(),
             with_left: Vec::new(),
             with_right: Vec::new(),
             made: Vec::new(),
+            made_support: Vec::new(),
             appends: Vec::new(),
-            counts: Vec::new(),
+            remap: Vec::new(),
             terminals,
             min_support,
         };
@@ -213,8 +229,9 @@ impl Engine {
                 start = i;
             }
         }
-        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋. Pair ids come
-        // from a dense table for alphabets of up to 2048 terms, else from a hash map.
+        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋. The input's
+        // pairs are the first pass's; their numbers come from a dense table for alphabets of
+        // up to 2048 terms, else from a hash map.
         let dense = terminals <= 2048;
         let mut table: Vec<u32> = if dense {
             vec![NIL; (terminals * terminals) as usize]
@@ -230,44 +247,39 @@ impl Engine {
                 ids.entry(key).or_insert(NIL)
             };
             if *slot == NIL {
-                *slot = e.support.len() as u32;
-                e.support.push(0);
+                *slot = e.made.len() as u32;
                 e.made.push(key);
+                e.made_support.push(0);
             }
-            let id = *slot;
-            e.pos[i].pair_at = id;
+            let k = *slot;
+            e.pos[i].pair_at = PASS + k;
             if key.0 != key.1 {
-                e.support[id as usize] += 1;
+                e.made_support[k as usize] += 1;
             } else if i == 0 || seq[i - 1] != key.0 {
                 // i starts a run of key.0.
-                e.support[id as usize] += e.runs[i][0] / 2;
+                e.made_support[k as usize] += e.runs[i][0] / 2;
             }
         }
-        let pos = &e.pos;
-        let appends = (0..n - 1).map(|i| (pos[i].pair_at, i as u32));
-        index_pass(
-            0,
-            appends,
-            &mut e.counts,
-            &mut e.occ,
-            &e.support,
-            &e.made,
-            min_support,
-            &mut e.candidates,
-        );
-        e.made.clear();
-        e.push_candidates(0);
+        e.end_pass(None);
         e
     }
 
-    /// The leftmost remaining occurrence of candidate `c` (skipping the stale entries for good).
+    /// The leftmost remaining occurrence of candidate `c` (skipping the stale entries of its
+    /// segment for good when the one known is lost).
     fn head(&mut self, c: u32) -> u32 {
-        let Some(cand) = self.candidates.get_mut(c as usize) else {
+        let (Some(stat), Some(cand)) = (
+            self.stat.get_mut(c as usize),
+            self.candidates.get_mut(c as usize),
+        ) else {
             return NIL;
         };
+        if stat.head != NIL {
+            return stat.head;
+        }
         while cand.cursor < cand.end {
             let i = self.occ[cand.cursor as usize];
-            if self.pos[i as usize].pair_at == cand.pair {
+            if self.pos[i as usize].pair_at == c {
+                stat.head = i;
                 return i;
             }
             cand.cursor += 1;
@@ -275,18 +287,8 @@ impl Engine {
         NIL
     }
 
-    /// Push the candidates from index `from` on into the heap.
-    fn push_candidates(&mut self, from: usize) {
-        for c in from..self.candidates.len() {
-            let c = c as u32;
-            let head = self.head(c);
-            let pair = self.candidates[c as usize].pair;
-            self.heap
-                .push((self.support[pair as usize], Reverse(head), c));
-        }
-    }
-
-    /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`.
+    /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`, as its
+    /// `pair_at` value `PASS + k`.
     fn fresh(&mut self, x: u32, c: u32, right_side: bool) -> u32 {
         let table = if right_side {
             &mut self.with_right
@@ -300,17 +302,40 @@ impl Engine {
         if slot.0 == x {
             return slot.1;
         }
-        let id = self.support.len() as u32;
-        self.support.push(0);
+        let v = PASS + self.made.len() as u32;
         self.made.push(if right_side { (x, c) } else { (c, x) });
-        table[c as usize] = (x, id);
-        id
+        self.made_support.push(0);
+        table[c as usize] = (x, v);
+        v
+    }
+
+    /// The pair of `pair_at` value `v` (not NIL) loses its occurrence at `i`, and `by` of its
+    /// support (a dead pair's is not kept).
+    #[inline]
+    fn lose(&mut self, v: u32, i: u32, by: u32) {
+        if v < PASS {
+            if let Some(stat) = self.stat.get_mut(v as usize) {
+                stat.support = stat.support.wrapping_sub(by);
+                if stat.head == i {
+                    stat.head = NIL;
+                }
+            }
+        } else if let Some(s) = self.made_support.get_mut(v.wrapping_sub(PASS) as usize) {
+            *s = s.wrapping_sub(by);
+        }
+    }
+
+    /// The pair `PASS + k` made by this pass gains `by` of support.
+    #[inline]
+    fn gain(&mut self, v: u32, by: u32) {
+        if let Some(s) = self.made_support.get_mut(v.wrapping_sub(PASS) as usize) {
+            *s += by;
+        }
     }
 
     /// Replace every occurrence of candidate `c`, left to right, by the new symbol `x`.
     fn replace(&mut self, c: u32, x: u32) {
         let Some(&Candidate {
-            pair: id,
             left: a,
             right: b,
             cursor,
@@ -319,12 +344,23 @@ impl Engine {
         else {
             return;
         };
-        let base = self.support.len() as u32;
         self.made.clear();
+        self.made_support.clear();
         self.appends.clear();
         for k in cursor..end {
+            // Two stages: the record of the occurrence PREFETCH ahead, and the neighbours of
+            // the one half as far ahead (whose record should have arrived by now).
+            if let Some(&ahead) = self.occ.get((k + PREFETCH) as usize) {
+                prefetch(&self.pos, ahead);
+            }
+            if let Some(&near) = self.occ.get((k + PREFETCH / 2) as usize) {
+                if let Some(r) = self.pos.get(near as usize) {
+                    prefetch(&self.pos, r.prev);
+                    prefetch(&self.pos, r.next.wrapping_add(1));
+                }
+            }
             let i = self.occ[k as usize];
-            if self.pos[i as usize].pair_at != id {
+            if self.pos[i as usize].pair_at != c {
                 // Lost since it was recorded (for `x x`: consumed with the one before it).
                 continue;
             }
@@ -338,22 +374,22 @@ impl Engine {
                 if self.pos[p as usize].sym == a {
                     // a != b here (for a == b, i starts its run): the run of a ends at i.
                     let start = self.runs[i as usize][1];
-                    self.shrink_run(lp, start, p);
+                    self.shrink_run(lp, p, start, p);
                 } else {
-                    self.support[lp as usize] -= 1;
+                    self.lose(lp, p, 1);
                 }
             }
             // The right neighbour's pair (b, s[q]) loses this occurrence.
             let rp = self.pos[j as usize].pair_at;
             if q != NIL && rp != NIL {
-                if rp == id {
+                if rp == c {
                     // The overlapping next occurrence of `x x` in a run: consumed with it.
                 } else if self.pos[q as usize].sym == b {
                     // The run of b starts at j.
                     let end = self.runs[j as usize][1];
-                    self.shrink_run(rp, end, q);
+                    self.shrink_run(rp, j, end, q);
                 } else {
-                    self.support[rp as usize] -= 1;
+                    self.lose(rp, j, 1);
                 }
             }
             // Merge j into i.
@@ -378,10 +414,10 @@ impl Engine {
                         [1, p]
                     };
                     // An odd run made even gains one occurrence.
-                    self.support[np as usize] += len % 2;
+                    self.gain(np, len % 2);
                     self.set_run(start, i, len + 1);
                 } else {
-                    self.support[np as usize] += 1;
+                    self.gain(np, 1);
                 }
             }
             if q != NIL {
@@ -389,29 +425,87 @@ impl Engine {
                 let nq = self.fresh(x, cq, true);
                 self.pos[i as usize].pair_at = nq;
                 self.appends.push((nq, i));
-                self.support[nq as usize] += 1;
+                self.gain(nq, 1);
             }
         }
-        self.support[id as usize] = 0;
-        let from = self.candidates.len();
-        let appends = self.appends.iter().copied();
-        index_pass(
-            base,
-            appends,
-            &mut self.counts,
-            &mut self.occ,
-            &self.support,
-            &self.made,
-            self.min_support,
-            &mut self.candidates,
-        );
-        self.push_candidates(from);
+        self.stat[c as usize].support = 0;
+        let appends = std::mem::take(&mut self.appends);
+        self.end_pass(Some(&appends));
+        self.appends = appends;
     }
 
-    /// A run of one symbol loses the end opposite `keep_end` and now ends at `new_end`.
-    fn shrink_run(&mut self, pair: u32, keep_end: u32, new_end: u32) {
+    /// The end of a pass: the pairs it made that reached `t` become candidates (numbered in
+    /// the order made, pushed into the heap), the others dead; their live occurrences, from
+    /// the pass's `appends` (the whole input for the first pass, `None`), are relabelled, and
+    /// the candidates' are copied in position order to a segment of `occ` each (a counting
+    /// sort).
+    fn end_pass(&mut self, appends: Option<&[(u32, u32)]>) {
+        let count = match appends {
+            Some(a) => a.len(),
+            None => self.pos.len() - 1,
+        };
+        let append = |pos: &[Pos], i: usize| match appends {
+            Some(a) => a[i],
+            None => (pos[i].pair_at, i as u32),
+        };
+        // Upper bounds of the segments: the appends, live or not by now.
+        self.remap.clear();
+        self.remap.resize(self.made.len(), (DEAD, 0));
+        for i in 0..count {
+            let (v, _) = append(&self.pos, i);
+            self.remap[(v - PASS) as usize].1 += 1;
+        }
+        let first = self.candidates.len();
+        let mut total = self.occ.len() as u32;
+        for (k, slot) in self.remap.iter_mut().enumerate() {
+            let s = self.made_support[k];
+            if s >= self.min_support {
+                let (left, right) = self.made[k];
+                slot.0 = self.candidates.len() as u32;
+                self.candidates.push(Candidate {
+                    left,
+                    right,
+                    cursor: total,
+                    end: total,
+                });
+                self.stat.push(Stat {
+                    support: s,
+                    head: NIL,
+                });
+                total += slot.1;
+            }
+        }
+        self.occ.resize(total as usize, 0);
+        for i in 0..count {
+            let (v, p) = append(&self.pos, i);
+            let at = &mut self.pos[p as usize].pair_at;
+            if *at != v {
+                continue;
+            }
+            let to = self.remap[(v - PASS) as usize].0;
+            *at = to;
+            if to != DEAD {
+                let cand = &mut self.candidates[to as usize];
+                self.occ[cand.end as usize] = p;
+                cand.end += 1;
+            }
+        }
+        for c in first..self.candidates.len() {
+            let cand = self.candidates[c];
+            if cand.cursor < cand.end {
+                let head = self.occ[cand.cursor as usize];
+                self.stat[c].head = head;
+                self.heap
+                    .push((self.stat[c].support, Reverse(head), c as u32));
+            }
+        }
+    }
+
+    /// A run of one symbol loses the end opposite `keep_end` (and its pair the occurrence at
+    /// `lost`), and now ends at `new_end`.
+    fn shrink_run(&mut self, pair: u32, lost: u32, keep_end: u32, new_end: u32) {
         let len = self.runs[keep_end as usize][0];
-        self.support[pair as usize] -= len / 2 - (len - 1) / 2;
+        self.lose(pair, lost, len / 2 - (len - 1) / 2);
         self.set_run(keep_end, new_end, len - 1);
     }
 
@@ -442,51 +536,22 @@ impl Engine {
     }
 }
 
-/// The end of a pass: the pairs it made (ids `base..`, symbols in `made`) that reached
-/// `min_support` become candidates, their occurrences copied from the pass's `appends` (in
-/// position order per pair) into one segment each of `occ`, by a counting sort.
-#[allow(clippy::too_many_arguments)]
-fn index_pass(
-    base: u32,
-    appends: impl Iterator<Item = (u32, u32)> + Clone,
-    counts: &mut Vec<u32>,
-    occ: &mut Vec<u32>,
-    support: &[u32],
-    made: &[(u32, u32)],
-    min_support: u32,
-    candidates: &mut Vec<Candidate>,
-) {
-    let live = |id: u32| support[id as usize] >= min_support;
-    counts.clear();
-    counts.resize(made.len(), 0);
-    for (id, _) in appends.clone() {
-        if live(id) {
-            counts[(id - base) as usize] += 1;
-        }
+/// How many occurrences ahead a pass asks for the position records it will read: the pass
+/// reads them from an array, so their cache misses can overlap instead of coming one by one.
+const PREFETCH: u32 = 16;
+
+/// Ask for `pos[i]`'s cache line without waiting for it (a hint: no effect on results).
+#[inline(always)]
+fn prefetch(pos: &[Pos], i: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(p) = pos.get(i as usize) {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // SAFETY: SSE is part of the x86_64 baseline, and a prefetch is only a hint: it never
+        // faults and reads nothing the program sees (the pointer comes from a live reference).
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(std::ptr::from_ref(p).cast::<i8>()) };
     }
-    let mut total = occ.len() as u32;
-    for (k, (count, &(left, right))) in counts.iter_mut().zip(made).enumerate() {
-        let pair = base + k as u32;
-        if live(pair) {
-            candidates.push(Candidate {
-                pair,
-                left,
-                right,
-                cursor: total,
-                end: total + *count,
-            });
-            *count = total;
-            total += candidates.last().map_or(0, |c| c.end - c.cursor);
-        }
-    }
-    occ.resize(total as usize, 0);
-    for (id, i) in appends {
-        if live(id) {
-            let slot = &mut counts[(id - base) as usize];
-            occ[*slot as usize] = i;
-            *slot += 1;
-        }
-    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (pos, i);
 }
 
 /// Inline every rule referenced exactly once, from another rule's body, into that body; keep
