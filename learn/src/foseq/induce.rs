@@ -47,11 +47,12 @@
 //! random places (BENCHMARKS.md).
 
 use super::{Grammar, Sym, Terminal};
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use queue::{key, unkey, Queue};
+use std::collections::HashMap;
 
 #[cfg(test)]
 mod oracle;
+mod queue;
 #[cfg(test)]
 mod tests;
 
@@ -130,8 +131,21 @@ struct Engine {
     stat: Vec<Stat>,
     /// The candidates' occurrence segments.
     occ: Vec<u32>,
-    /// Max-heap of (support, leftmost occurrence, candidate index).
-    heap: BinaryHeap<(u32, Reverse<u32>, u32)>,
+    /// The candidates of support at least [`HIGH`]: a max-heap keyed by (support, leftmost
+    /// occurrence, index), lazily updated.
+    heap: Queue,
+    /// The candidates of support `s` below [`HIGH`], once the heap is empty, one level at a
+    /// time from the top: `buckets[s]` holds every candidate whose support was `s` when it
+    /// was put there (its support may have dropped since: it moves down when next seen).
+    buckets: Vec<Vec<u32>>,
+    /// The level being taken (0 while the heap is not empty): its candidates sorted by
+    /// leftmost occurrence when it began (`sweep`, as `head << 32 | index`, read from
+    /// `sweep_at`), and those that joined it or whose leftmost occurrence moved since (`side`,
+    /// keyed like the heap).
+    level: u32,
+    sweep: Vec<u64>,
+    sweep_at: usize,
+    side: Queue,
     /// Pairs `(c, X)` and `(X, c)` of the rule symbol `X` being made, indexed by `c`; a slot
     /// is valid when its stamp is `X`.
     with_left: Vec<(u32, u32)>,
@@ -159,7 +173,7 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     let terminals = seq.iter().copied().max().map_or(0, |m| m.saturating_add(1));
     let mut e = Engine::new(seq, terminals, min_support);
     let mut rules: Vec<(u32, u32)> = Vec::new();
-    while let Some((support, Reverse(head), c)) = e.heap.pop() {
+    while let Some((support, head, c)) = e.next_entry() {
         let Some(&cand) = e.candidates.get(c as usize) else {
             continue;
         };
@@ -169,7 +183,8 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         }
         let first = e.head(c);
         if now != support || first != head {
-            e.heap.push((now, Reverse(first), c));
+            // Its key got worse since the entry was made: enter it again as it is now.
+            e.schedule(c);
             continue;
         }
         let Some(x) = u32::try_from(rules.len())
@@ -207,7 +222,12 @@ impl Engine {
             candidates: Vec::new(),
             stat: Vec::new(),
             occ: Vec::new(),
-            heap: BinaryHeap::new(),
+            heap: Queue::default(),
+            buckets: vec![Vec::new(); HIGH as usize],
+            level: 0,
+            sweep: Vec::new(),
+            sweep_at: 0,
+            side: Queue::default(),
             with_left: Vec::new(),
             with_right: Vec::new(),
             made: Vec::new(),
@@ -262,6 +282,90 @@ impl Engine {
         }
         e.end_pass(None);
         e
+    }
+
+    /// Enter candidate `c` (of support at least `t`, leftmost occurrence known) in the queue
+    /// by its current key.
+    fn schedule(&mut self, c: u32) {
+        let Some(&Stat { support, head }) = self.stat.get(c as usize) else {
+            return;
+        };
+        if support >= HIGH {
+            self.heap.push(key(support, head, c));
+        } else if support == self.level {
+            self.side.push(key(support, head, c));
+        } else if let Some(bucket) = self.buckets.get_mut(support as usize) {
+            bucket.push(c);
+        }
+    }
+
+    /// The entry of greatest key, as (support, leftmost occurrence, candidate); it may be
+    /// out of date (the caller checks it against the candidate's current key).
+    fn next_entry(&mut self) -> Option<(u32, u32, u32)> {
+        if let Some(k) = self.heap.pop() {
+            return Some(unkey(k));
+        }
+        loop {
+            if self.level == 0 {
+                // The heap is spent: no support reaches HIGH any more.
+                self.level = HIGH;
+            } else {
+                // The least leftmost occurrence among the level's sweep and side entries.
+                let front = self.sweep.get(self.sweep_at).copied();
+                let side = self.side.peek().map(unkey);
+                match (front, side) {
+                    (Some(f), Some((_, h, _))) if (f >> 32) as u32 > h => {}
+                    (Some(f), _) => {
+                        self.sweep_at += 1;
+                        return Some((self.level, (f >> 32) as u32, f as u32));
+                    }
+                    (None, Some(_)) => {}
+                    (None, None) => {
+                        if self.level <= self.min_support {
+                            return None;
+                        }
+                        self.level -= 1;
+                        self.begin_level();
+                        continue;
+                    }
+                }
+                return self.side.pop().map(unkey);
+            }
+            self.level -= 1;
+            self.begin_level();
+        }
+    }
+
+    /// Start taking the level `self.level`: its bucket's candidates still of that support,
+    /// sorted by leftmost occurrence; the others move down to their bucket (or drop out).
+    fn begin_level(&mut self) {
+        let level = self.level;
+        let Some(bucket) = self.buckets.get_mut(level as usize).map(std::mem::take) else {
+            return;
+        };
+        self.sweep.clear();
+        self.sweep_at = 0;
+        for &c in &bucket {
+            let support = self.stat.get(c as usize).map_or(0, |s| s.support);
+            if support < self.min_support {
+                continue;
+            }
+            if support < level {
+                if let Some(lower) = self.buckets.get_mut(support as usize) {
+                    lower.push(c);
+                }
+                continue;
+            }
+            let head = self.head(c);
+            self.sweep.push((u64::from(head) << 32) | u64::from(c));
+        }
+        self.sweep.sort_unstable();
+        // Keep the allocation for the next time this level fills.
+        let mut bucket = bucket;
+        bucket.clear();
+        if let Some(slot) = self.buckets.get_mut(level as usize) {
+            *slot = bucket;
+        }
     }
 
     /// The leftmost remaining occurrence of candidate `c` (skipping the stale entries of its
@@ -495,8 +599,7 @@ impl Engine {
             if cand.cursor < cand.end {
                 let head = self.occ[cand.cursor as usize];
                 self.stat[c].head = head;
-                self.heap
-                    .push((self.stat[c].support, Reverse(head), c as u32));
+                self.schedule(c as u32);
             }
         }
     }
@@ -535,6 +638,10 @@ impl Engine {
         }
     }
 }
+
+/// Candidates of support at least this are kept in a heap; below it, in one bucket per
+/// support. Most candidates have small supports, and a bucket's are sorted once, in order.
+const HIGH: u32 = 64;
 
 /// How many occurrences ahead a pass asks for the position records it will read: the pass
 /// reads them from an array, so their cache misses can overlap instead of coming one by one.
