@@ -38,15 +38,25 @@ fn once(spec: &str) -> bool {
         _ => return false,
     };
     let started = std::time::Instant::now();
+    let cpu = on_cpu_ns();
     let g = induce(black_box(&seq), &InduceOptions::default());
+    let cpu = on_cpu_ns().zip(cpu).map(|(b, a)| b.saturating_sub(a));
     let took = started.elapsed();
     println!(
-        "{kind}/{n}: {} rules, |S| = {}, {:.1} ms",
+        "{kind}/{n}: {} rules, |S| = {}, on CPU {} ms, {:.1} ms",
         g.rules().len(),
         g.start().len(),
+        cpu.map_or("?".to_owned(), |ns| format!("{:.1}", ns as f64 / 1e6)),
         took.as_secs_f64() * 1e3
     );
     true
+}
+
+/// This thread's time on a CPU so far (Linux: `/proc/thread-self/schedstat`), which unlike
+/// the wall clock leaves out the time other processes held the CPU on a loaded machine.
+fn on_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
 }
 
 fn bench(c: &mut Criterion) {

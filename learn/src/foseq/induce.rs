@@ -75,10 +75,9 @@ impl Default for InduceOptions {
 }
 
 const NIL: u32 = u32::MAX;
-/// `Pos::pair_at` of an occurrence whose pair ended its pass below `t`: it can never be
-/// chosen, so its support is no longer kept.
-const DEAD: u32 = u32::MAX - 1;
-/// `Pos::pair_at` of an occurrence of pair `k` made by the current pass: `PASS + k`.
+/// `Pos::pair_at` of an occurrence of the `k`-th pair ever made, until its pass ends:
+/// `PASS + k`. A pair that ended its pass below `t` keeps that label: it can never be chosen,
+/// so its support is no longer kept and its occurrences need no relabelling.
 const PASS: u32 = 1 << 31;
 
 /// The longest sequence induced: a sequence of `n` symbols makes at most `3n` pairs (`n - 1`
@@ -96,8 +95,8 @@ struct Pos {
     sym: u32,
     prev: u32,
     next: u32,
-    /// The pair whose occurrence starts here (with `next`): a candidate's index, [`DEAD`],
-    /// `PASS + k` during the pass that made it, or NIL (the last position).
+    /// The pair whose occurrence starts here (with `next`): a candidate's index, `PASS + k`
+    /// (a pair of the current pass, or a dead one), or NIL (the last position).
     pair_at: u32,
 }
 
@@ -150,8 +149,9 @@ struct Engine {
     /// is valid when its stamp is `X`.
     with_left: Vec<(u32, u32)>,
     with_right: Vec<(u32, u32)>,
-    /// The current pass: the symbols and supports of the pairs it made (`k` for `PASS + k`),
-    /// and its appends (`PASS + k`, position) in order.
+    /// The current pass: the label of its first pair (later ones follow), the symbols and
+    /// supports of the pairs it made, and its appends (label, position) in order.
+    base: u32,
     made: Vec<(u32, u32)>,
     made_support: Vec<u32>,
     appends: Vec<(u32, u32)>,
@@ -190,7 +190,7 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         let Some(x) = u32::try_from(rules.len())
             .ok()
             .and_then(|k| terminals.checked_add(k))
-            .filter(|&x| x < DEAD)
+            .filter(|&x| x != NIL)
         else {
             break;
         };
@@ -231,6 +231,7 @@ impl Engine {
             with_left: Vec::new(),
             with_right: Vec::new(),
             made: Vec::new(),
+            base: PASS,
             made_support: Vec::new(),
             appends: Vec::new(),
             remap: Vec::new(),
@@ -392,7 +393,7 @@ impl Engine {
     }
 
     /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`, as its
-    /// `pair_at` value `PASS + k`.
+    /// `pair_at` label.
     fn fresh(&mut self, x: u32, c: u32, right_side: bool) -> u32 {
         let table = if right_side {
             &mut self.with_right
@@ -406,7 +407,7 @@ impl Engine {
         if slot.0 == x {
             return slot.1;
         }
-        let v = PASS + self.made.len() as u32;
+        let v = self.base + self.made.len() as u32;
         self.made.push(if right_side { (x, c) } else { (c, x) });
         self.made_support.push(0);
         table[c as usize] = (x, v);
@@ -424,15 +425,22 @@ impl Engine {
                     stat.head = NIL;
                 }
             }
-        } else if let Some(s) = self.made_support.get_mut(v.wrapping_sub(PASS) as usize) {
+        } else if let Some(s) = self
+            .made_support
+            .get_mut(v.wrapping_sub(self.base) as usize)
+        {
+            // (A dead pair's label is below `base`: the subtraction wraps, nothing is kept.)
             *s = s.wrapping_sub(by);
         }
     }
 
-    /// The pair `PASS + k` made by this pass gains `by` of support.
+    /// The pair of label `v`, made by this pass, gains `by` of support.
     #[inline]
     fn gain(&mut self, v: u32, by: u32) {
-        if let Some(s) = self.made_support.get_mut(v.wrapping_sub(PASS) as usize) {
+        if let Some(s) = self
+            .made_support
+            .get_mut(v.wrapping_sub(self.base) as usize)
+        {
             *s += by;
         }
     }
@@ -539,10 +547,10 @@ impl Engine {
     }
 
     /// The end of a pass: the pairs it made that reached `t` become candidates (numbered in
-    /// the order made, pushed into the heap), the others dead; their live occurrences, from
-    /// the pass's `appends` (the whole input for the first pass, `None`), are relabelled, and
-    /// the candidates' are copied in position order to a segment of `occ` each (a counting
-    /// sort).
+    /// the order made, entered in the queue); their occurrences still standing, from the
+    /// pass's `appends` (the whole input for the first pass, `None`), are relabelled and
+    /// copied in position order to a segment of `occ` each (a counting sort). The others are
+    /// dead and keep their labels: nothing of theirs is touched.
     fn end_pass(&mut self, appends: Option<&[(u32, u32)]>) {
         let count = match appends {
             Some(a) => a.len(),
@@ -552,53 +560,67 @@ impl Engine {
             Some(a) => a[i],
             None => (pos[i].pair_at, i as u32),
         };
-        // Upper bounds of the segments: the appends, live or not by now.
+        let base = self.base;
+        // Per pair made: its candidate number (NIL if dead) and its appends.
         self.remap.clear();
-        self.remap.resize(self.made.len(), (DEAD, 0));
-        for i in 0..count {
-            let (v, _) = append(&self.pos, i);
-            self.remap[(v - PASS) as usize].1 += 1;
-        }
+        self.remap.resize(self.made.len(), (NIL, 0));
         let first = self.candidates.len();
-        let mut total = self.occ.len() as u32;
         for (k, slot) in self.remap.iter_mut().enumerate() {
-            let s = self.made_support[k];
-            if s >= self.min_support {
+            let support = self.made_support[k];
+            if support >= self.min_support {
                 let (left, right) = self.made[k];
                 slot.0 = self.candidates.len() as u32;
                 self.candidates.push(Candidate {
                     left,
                     right,
-                    cursor: total,
-                    end: total,
+                    cursor: 0,
+                    end: 0,
                 });
-                self.stat.push(Stat {
-                    support: s,
-                    head: NIL,
-                });
-                total += slot.1;
+                self.stat.push(Stat { support, head: NIL });
             }
         }
-        self.occ.resize(total as usize, 0);
-        for i in 0..count {
-            let (v, p) = append(&self.pos, i);
-            let at = &mut self.pos[p as usize].pair_at;
-            if *at != v {
-                continue;
+        if self.candidates.len() > first {
+            for i in 0..count {
+                let (v, _) = append(&self.pos, i);
+                let slot = &mut self.remap[(v - base) as usize];
+                if slot.0 != NIL {
+                    slot.1 += 1;
+                }
             }
-            let to = self.remap[(v - PASS) as usize].0;
-            *at = to;
-            if to != DEAD {
+            // Segments: upper bounds (the appends, standing or not by now).
+            let mut total = self.occ.len() as u32;
+            for &(c, n) in &self.remap {
+                if let Some(cand) = self.candidates.get_mut(c as usize) {
+                    cand.cursor = total;
+                    cand.end = total;
+                    total += n;
+                }
+            }
+            self.occ.resize(total as usize, 0);
+            for i in 0..count {
+                // In a long pass the first appends' records have left the cache by now.
+                if let Some(&(v, ahead)) = appends.and_then(|a| a.get(i + PREFETCH as usize)) {
+                    if self.remap[(v - base) as usize].0 != NIL {
+                        prefetch(&self.pos, ahead);
+                    }
+                }
+                let (v, p) = append(&self.pos, i);
+                let to = self.remap[(v - base) as usize].0;
+                let at = &mut self.pos[p as usize].pair_at;
+                if to == NIL || *at != v {
+                    continue;
+                }
+                *at = to;
                 let cand = &mut self.candidates[to as usize];
                 self.occ[cand.end as usize] = p;
                 cand.end += 1;
             }
         }
+        self.base += self.made.len() as u32;
         for c in first..self.candidates.len() {
             let cand = self.candidates[c];
             if cand.cursor < cand.end {
-                let head = self.occ[cand.cursor as usize];
-                self.stat[c].head = head;
+                self.stat[c].head = self.occ[cand.cursor as usize];
                 self.schedule(c as u32);
             }
         }
