@@ -28,23 +28,36 @@
 //! # Data structures and cost
 //!
 //! The sequence is a doubly linked list over the input positions, one 16-byte record each
-//! (symbol, neighbours, and the id of the pair whose occurrence starts there). Replacing one
-//! occurrence touches only the two neighbouring pairs (their supports drop by one, or for runs
-//! `x x` by what the shrunken run loses) and creates the two pairs with the new non-terminal.
+//! (symbol, neighbours, and the label of the pair whose occurrence starts there). Replacing
+//! one occurrence touches only the two neighbouring pairs (their supports drop by one, or for
+//! runs `x x` by what the shrunken run loses) and creates the two pairs with the new
+//! non-terminal.
+//!
 //! All of a pair's occurrences arise in one pass (the input's in the first, a pair with the
-//! new symbol `x` in `x`'s pass), left to right; so once a pass is over, the occurrences of each
-//! pair it made that reached support `t` are written, in position order, to one contiguous
-//! segment of an arena (a counting sort of the pass's appends). Pairs below `t` then are dead:
-//! a pair of two existing symbols never gains an occurrence, so they keep only their support
-//! counter (4 bytes). Occurrences are deleted lazily: a segment entry counts only while its
-//! position still records that pair, so losing an occurrence costs nothing beyond the position
-//! record the replacement touches anyway, and a pass reads its pair's positions from an array
-//! instead of chasing list links. A max-heap keyed by (support, leftmost occurrence) holds one
-//! entry per pair of support `≥ t`; an existing pair's key only gets worse, so an entry found
-//! stale on top is pushed again with its current key (lazy update). Every change is O(1) plus
-//! heap operations, O(n log n) over the whole induction; the heap stays small (its pairs are
-//! the repeated ones), and what grows with `n` is the cache misses of touching positions at
-//! random places (BENCHMARKS.md).
+//! new symbol `x` in `x`'s pass), left to right. So when a pass ends, each pair it made that
+//! reached support `t` becomes a *candidate*: a dense number, its key (support, leftmost
+//! occurrence) in a small array that stays in the cache, and its occurrences copied in
+//! position order to one contiguous segment of an arena (a counting sort of the pass's
+//! appends). A pair below `t` then is dead (a pair of two existing symbols never gains an
+//! occurrence): it keeps its label and nothing else, and its losses cost nothing.
+//! Occurrences are deleted lazily: a segment entry counts only while its position still
+//! carries that candidate's label, so a pass reads its positions from an array (prefetched a
+//! few ahead, their misses overlapping) instead of chasing list links, and losing an
+//! occurrence touches no other position.
+//!
+//! Candidates wait in a queue keyed by (support, leftmost occurrence): of support at least
+//! 64 in a 4-ary max-heap (`queue.rs`), below it in one bucket per support. The
+//! buckets are taken from the top once the heap is empty (no new pair can beat the pair it
+//! comes from); a bucket's candidates are sorted once by leftmost occurrence when its turn
+//! comes, and those that join it or whose key changed meanwhile wait in a small heap beside
+//! the sorted ones. An existing pair's key only gets worse, so an entry found stale when
+//! taken is entered again with its current key (lazy update). Every change is O(1) plus
+//! queue operations, O(n log n) over the whole induction at most; what grows faster than `n`
+//! in practice is the cost of cache misses (BENCHMARKS.md).
+//!
+//! The engine this replaced (occurrence lists threaded through 32-byte position records, one
+//! binary heap) is kept as the tests' oracle (`induce/oracle.rs`): the same grammar on every
+//! input.
 
 use super::{Grammar, Sym, Terminal};
 use queue::{key, unkey, Queue};
