@@ -6,9 +6,9 @@
 //!
 //! * [`applicable`]: a demonstration's steps to terms `trp(action)` naming the basic TRP
 //!   that explains each step (FOSeq's input).
-//! * [`induce`]: one grammar per sequence, Re-Pair style (a linked sequence, per-pair occurrence
-//!   segments and a lazily updated priority queue; counts updated as replacements happen), with the paper's
-//!   maximum-support rule and its tie-breaks.
+//! * [`induce`]: one grammar per sequence, Re-Pair style (a linked sequence, per-pair
+//!   occurrence segments and a lazily updated priority queue; counts updated as replacements
+//!   happen), with the paper's maximum-support rule and its tie-breaks.
 //! * [`parse`]: the exact parse of a sequence by a grammar's rules (maximum coverage, a
 //!   dynamic program over a trie of rule yields) and `eval(G) = Σ_j c_j / (c_j + f_j)`.
 //! * [`generalise`]: scoring every grammar on every sequence, keeping the best `b`, and
