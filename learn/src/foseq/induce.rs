@@ -234,7 +234,10 @@ impl Engine {
             runs: vec![[0, 0]; n],
             candidates: Vec::new(),
             stat: Vec::new(),
-            occ: Vec::new(),
+            // The first pass's segments take n - 1 entries, later passes' a few per
+            // replacement: reserved once (untouched pages cost nothing) rather than regrown
+            // and copied.
+            occ: Vec::with_capacity(2 * n),
             heap: Queue::default(),
             buckets: vec![Vec::new(); HIGH as usize],
             level: 0,
