@@ -478,11 +478,11 @@ impl Engine {
         for k in cursor..end {
             // Two stages: the record of the occurrence PREFETCH ahead, and the neighbours of
             // the one half as far ahead (whose record should have arrived by now).
-            if let Some(&ahead) = self.occ.get((k + PREFETCH) as usize) {
-                prefetch(&self.pos, ahead);
+            if k + PREFETCH < end {
+                prefetch(&self.pos, self.occ[(k + PREFETCH) as usize]);
             }
-            if let Some(&near) = self.occ.get((k + PREFETCH / 2) as usize) {
-                if let Some(r) = self.pos.get(near as usize) {
+            if k + PREFETCH / 2 < end {
+                if let Some(r) = self.pos.get(self.occ[(k + PREFETCH / 2) as usize] as usize) {
                     prefetch(&self.pos, r.prev);
                     prefetch(&self.pos, r.next.wrapping_add(1));
                 }
