@@ -8,6 +8,7 @@
 //! drawing: `dot()` for Graphviz and `svg()` (laid out here, `svg.rs`) for
 //! `trp compile --emit dot|svg`. Pure: no I/O.
 
+pub mod budget;
 pub mod graph;
 pub mod names;
 mod rust;
