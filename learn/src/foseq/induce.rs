@@ -27,20 +27,47 @@
 //!
 //! # Data structures and cost
 //!
-//! The sequence is a doubly linked list over the input positions. Each position holds at most
-//! one pair occurrence (with its right neighbour); each pair keeps a doubly linked list of its
-//! occurrences in position order (threaded through the positions, so a position's links, symbol
-//! and occurrence share one cache line), its support and its first position. Replacing one occurrence
-//! touches only the two neighbouring pairs (their supports drop by one, or for runs `x x` by
-//! what the shrunken run loses) and creates the two pairs with the new non-terminal. A max-heap
-//! keyed by (support, leftmost first position) holds one entry per live pair; since an existing
-//! pair's key only gets worse, an entry found stale on top is pushed again with its current key
-//! (lazy update), and new pairs are pushed once after the pass that made them. Every change is
-//! O(1) plus heap operations, O(n log n) over the whole induction.
+//! The sequence is a doubly linked list over the input positions, one 16-byte record each
+//! (symbol, neighbours, and the label of the pair whose occurrence starts there). Replacing
+//! one occurrence touches only the two neighbouring pairs (their supports drop by one, or for
+//! runs `x x` by what the shrunken run loses) and creates the two pairs with the new
+//! non-terminal.
+//!
+//! All of a pair's occurrences arise in one pass (the input's in the first, a pair with the
+//! new symbol `x` in `x`'s pass), left to right. So when a pass ends, each pair it made that
+//! reached support `t` becomes a *candidate*: a dense number, its key (support, leftmost
+//! occurrence) in a small array that stays in the cache, and its occurrences copied in
+//! position order to one contiguous segment of an arena (a counting sort of the pass's
+//! appends). A pair below `t` then is dead (a pair of two existing symbols never gains an
+//! occurrence): it keeps its label and nothing else, and its losses cost nothing.
+//! Occurrences are deleted lazily: a segment entry counts only while its position still
+//! carries that candidate's label, so a pass reads its positions from an array (prefetched a
+//! few ahead, their misses overlapping) instead of chasing list links, and losing an
+//! occurrence touches no other position.
+//!
+//! Candidates wait in a queue keyed by (support, leftmost occurrence): of support at least
+//! 64 in a 4-ary max-heap (`queue.rs`), below it in one bucket per support. The
+//! buckets are taken from the top once the heap is empty (no new pair can beat the pair it
+//! comes from); a bucket's candidates are sorted once by leftmost occurrence when its turn
+//! comes, and those that join it or whose key changed meanwhile wait in a small heap beside
+//! the sorted ones. An existing pair's key only gets worse, so an entry found stale when
+//! taken is entered again with its current key (lazy update). Every change is O(1) plus
+//! queue operations, O(n log n) over the whole induction at most; what grows faster than `n`
+//! in practice is the cost of cache misses (BENCHMARKS.md).
+//!
+//! The engine this replaced (occurrence lists threaded through 32-byte position records, one
+//! binary heap) is kept as the tests' oracle (`induce/oracle.rs`): the same grammar on every
+//! input.
 
 use super::{Grammar, Sym, Terminal};
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use queue::{key, unkey, Queue};
+use std::collections::HashMap;
+
+#[cfg(test)]
+mod oracle;
+mod queue;
+#[cfg(test)]
+mod tests;
 
 /// Parameters of the induction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,49 +88,88 @@ impl Default for InduceOptions {
 }
 
 const NIL: u32 = u32::MAX;
+/// `Pos::pair_at` of an occurrence of the `k`-th pair ever made, until its pass ends:
+/// `PASS + k`. A pair that ended its pass below `t` keeps that label: it can never be chosen,
+/// so its support is no longer kept and its occurrences need no relabelling.
+const PASS: u32 = 1 << 31;
 
-/// A pair of symbols (terminals and rule symbols in one id space) and its occurrences.
-#[derive(Debug, Clone)]
-struct Pair {
-    left: u32,
-    right: u32,
-    /// Non-overlapping occurrences (for `x x`, `⌊len/2⌋` summed over runs).
-    support: u32,
-    head: u32,
-    tail: u32,
-}
+/// The longest sequence induced: a sequence of `n` symbols makes at most `3n` pairs (`n - 1`
+/// adjacencies, two new pairs per replacement, at most `n - 1` replacements), and pair and
+/// candidate numbers must stay below [`PASS`]. Longer input is cut here; it would not fit the
+/// rest of the pipeline.
+const MAX_LEN: usize = (PASS / 3 - 2) as usize;
 
-/// Everything about one input position, in one aligned 32-byte record: replacing an
-/// occurrence touches a handful of positions spread over the sequence, and one cache line
-/// each is what keeps a million-symbol induction fast. (Lazy deletion from singly linked
-/// lists in a separate node arena, tried instead, was 1.45x slower: traversals then touch
-/// the arena and the positions both.)
+/// One input position (a merged-away one keeps `pair_at == NIL` and is never reached again).
+/// Four to a cache line: the neighbours a replacement touches are often in the same one.
 #[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
+#[repr(C, align(16))]
 struct Pos {
-    /// Symbol at this live position: terminals below `terminals`, rule `k` at `terminals + k`.
+    /// Terminals below `terminals`, rule `k` at `terminals + k`.
     sym: u32,
     prev: u32,
     next: u32,
-    /// The pair whose occurrence starts here (with `next`), or NIL.
+    /// The pair whose occurrence starts here (with `next`): a candidate's index, `PASS + k`
+    /// (a pair of the current pass, or a dead one), or NIL (the last position).
     pair_at: u32,
-    occ_prev: u32,
-    occ_next: u32,
-    /// For runs of one symbol, valid at the run's two ends: its length and the other end.
-    run_len: u32,
-    run_other: u32,
+}
+
+/// A pair that reached support `t` at the end of its pass: its symbols and its occurrences
+/// `occ[cursor..end]`, in position order (the entries before `cursor` are known stale).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    left: u32,
+    right: u32,
+    cursor: u32,
+    end: u32,
+}
+
+/// A candidate's key. `support` counts non-overlapping occurrences (for `x x`, `⌊len/2⌋`
+/// summed over runs); `head` is its leftmost occurrence, or NIL once that is lost (found
+/// again, when asked for, from the candidate's segment).
+#[derive(Debug, Clone, Copy)]
+struct Stat {
+    support: u32,
+    head: u32,
 }
 
 struct Engine {
     pos: Vec<Pos>,
-    pairs: Vec<Pair>,
-    heap: BinaryHeap<(u32, Reverse<u32>, u32)>,
+    /// For runs of one symbol of length at least 2, at the run's two ends: its length and
+    /// the other end. Elsewhere stale or zero; a run is recognised by its symbols first.
+    runs: Vec<[u32; 2]>,
+    candidates: Vec<Candidate>,
+    /// The candidates' supports and first occurrences, by index: what every replacement and
+    /// every heap entry checks, kept apart from the rest so that it stays in the cache.
+    stat: Vec<Stat>,
+    /// The candidates' occurrence segments.
+    occ: Vec<u32>,
+    /// The candidates of support at least [`HIGH`]: a max-heap keyed by (support, leftmost
+    /// occurrence, index), lazily updated.
+    heap: Queue,
+    /// The candidates of support `s` below [`HIGH`], once the heap is empty, one level at a
+    /// time from the top: `buckets[s]` holds every candidate whose support was `s` when it
+    /// was put there (its support may have dropped since: it moves down when next seen).
+    buckets: Vec<Vec<u32>>,
+    /// The level being taken (0 while the heap is not empty): its candidates sorted by
+    /// leftmost occurrence when it began (`sweep`, as `head << 32 | index`, read from
+    /// `sweep_at`), and those that joined it or whose leftmost occurrence moved since (`side`,
+    /// keyed like the heap).
+    level: u32,
+    sweep: Vec<u64>,
+    sweep_at: usize,
+    side: Queue,
     /// Pairs `(c, X)` and `(X, c)` of the rule symbol `X` being made, indexed by `c`; a slot
     /// is valid when its stamp is `X`.
     with_left: Vec<(u32, u32)>,
     with_right: Vec<(u32, u32)>,
-    /// The pairs made by the current pass (kept to reuse the allocation).
-    made: Vec<u32>,
+    /// The current pass: the label of its first pair (later ones follow), the symbols and
+    /// supports of the pairs it made, and its appends (label, position) in order.
+    base: u32,
+    made: Vec<(u32, u32)>,
+    made_support: Vec<u32>,
+    appends: Vec<(u32, u32)>,
+    /// Scratch for the end of a pass: per made pair, its new `pair_at` and its appends.
+    remap: Vec<(u32, u32)>,
     terminals: u32,
     min_support: u32,
 }
@@ -112,9 +178,7 @@ struct Engine {
 /// `min_support` times (non-overlapping) in its start sequence.
 pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     let min_support = options.min_support.max(2);
-    // Positions are u32; a longer sequence is cut into u32-sized blocks would be needed, but a
-    // sequence of 4 billion terms does not fit the rest of the pipeline either.
-    let n = seq.len().min(NIL as usize - 1);
+    let n = seq.len().min(MAX_LEN);
     let seq = &seq[..n];
     if n < 2 {
         return Grammar::from_parts(Vec::new(), seq.iter().map(|&t| Sym::T(t)).collect());
@@ -122,14 +186,18 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     let terminals = seq.iter().copied().max().map_or(0, |m| m.saturating_add(1));
     let mut e = Engine::new(seq, terminals, min_support);
     let mut rules: Vec<(u32, u32)> = Vec::new();
-    while let Some((support, Reverse(head), id)) = e.heap.pop() {
-        let p = &e.pairs[id as usize];
-        if p.support < min_support {
+    while let Some((support, head, c)) = e.next_entry() {
+        let Some(&cand) = e.candidates.get(c as usize) else {
+            continue;
+        };
+        let now = e.stat[c as usize].support;
+        if now < min_support {
             continue;
         }
-        if p.support != support || p.head != head {
-            let key = (p.support, Reverse(p.head), id);
-            e.heap.push(key);
+        let first = e.head(c);
+        if now != support || first != head {
+            // Its key got worse since the entry was made: enter it again as it is now.
+            e.schedule(c);
             continue;
         }
         let Some(x) = u32::try_from(rules.len())
@@ -139,8 +207,8 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         else {
             break;
         };
-        rules.push((p.left, p.right));
-        e.replace(id, x);
+        rules.push((cand.left, cand.right));
+        e.replace(c, x);
     }
     e.finish(&rules, options.flatten)
 }
@@ -148,6 +216,7 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
 impl Engine {
     fn new(seq: &[Terminal], terminals: u32, min_support: u32) -> Self {
         let n = seq.len();
+        let last = (n - 1) as u32;
         let mut e = Engine {
             pos: seq
                 .iter()
@@ -157,39 +226,49 @@ impl Engine {
                     Pos {
                         sym,
                         prev: i.wrapping_sub(1),
-                        next: i + 1,
+                        next: if i == last { NIL } else { i + 1 },
                         pair_at: NIL,
-                        occ_prev: NIL,
-                        occ_next: NIL,
-                        run_len: 1,
-                        run_other: i,
                     }
                 })
                 .collect(),
-            pairs: Vec::new(),
-            heap: BinaryHeap::new(),
+            runs: vec![[0, 0]; n],
+            candidates: Vec::new(),
+            stat: Vec::new(),
+            // The first pass's segments take n - 1 entries, later passes' a few per
+            // replacement: reserved once (untouched pages cost nothing) rather than regrown
+            // and copied.
+            occ: Vec::with_capacity(2 * n),
+            heap: Queue::default(),
+            buckets: vec![Vec::new(); HIGH as usize],
+            level: 0,
+            sweep: Vec::new(),
+            sweep_at: 0,
+            side: Queue::default(),
             with_left: Vec::new(),
             with_right: Vec::new(),
             made: Vec::new(),
+            base: PASS,
+            made_support: Vec::new(),
+            appends: Vec::new(),
+            remap: Vec::new(),
             terminals,
             min_support,
         };
-        e.pos[0].prev = NIL;
-        e.pos[n - 1].next = NIL;
-        // Runs of equal symbols.
+        // Runs of equal symbols (length 2 or more).
         let mut start = 0;
         for i in 1..=n {
             if i == n || seq[i] != seq[start] {
-                let len = (i - start) as u32;
-                e.pos[start].run_len = len;
-                e.pos[i - 1].run_len = len;
-                e.pos[start].run_other = (i - 1) as u32;
-                e.pos[i - 1].run_other = start as u32;
+                if i - start >= 2 {
+                    let len = (i - start) as u32;
+                    e.runs[start] = [len, (i - 1) as u32];
+                    e.runs[i - 1] = [len, start as u32];
+                }
                 start = i;
             }
         }
-        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋. Pair ids come
-        // from a dense table for alphabets of up to 2048 terms, else from a hash map.
+        // Every adjacency is an occurrence; supports: one each, runs ⌊len/2⌋. The input's
+        // pairs are the first pass's; their numbers come from a dense table for alphabets of
+        // up to 2048 terms, else from a hash map.
         let dense = terminals <= 2048;
         let mut table: Vec<u32> = if dense {
             vec![NIL; (terminals * terminals) as usize]
@@ -205,66 +284,133 @@ impl Engine {
                 ids.entry(key).or_insert(NIL)
             };
             if *slot == NIL {
-                *slot = e.pairs.len() as u32;
-                e.pairs.push(Pair {
-                    left: key.0,
-                    right: key.1,
-                    support: 0,
-                    head: NIL,
-                    tail: NIL,
-                });
+                *slot = e.made.len() as u32;
+                e.made.push(key);
+                e.made_support.push(0);
             }
-            let id = *slot;
-            e.append(id, i as u32);
+            let k = *slot;
+            e.pos[i].pair_at = PASS + k;
             if key.0 != key.1 {
-                e.pairs[id as usize].support += 1;
-            } else if e.pos[i].run_other > i as u32 {
+                e.made_support[k as usize] += 1;
+            } else if i == 0 || seq[i - 1] != key.0 {
                 // i starts a run of key.0.
-                e.pairs[id as usize].support += e.pos[i].run_len / 2;
+                e.made_support[k as usize] += e.runs[i][0] / 2;
             }
         }
-        for (id, p) in e.pairs.iter().enumerate() {
-            if p.support >= min_support {
-                e.heap.push((p.support, Reverse(p.head), id as u32));
-            }
-        }
+        e.end_pass(None);
         e
     }
 
-    fn append(&mut self, id: u32, i: u32) {
-        let p = &mut self.pairs[id as usize];
-        self.pos[i as usize].pair_at = id;
-        self.pos[i as usize].occ_next = NIL;
-        self.pos[i as usize].occ_prev = p.tail;
-        if p.tail == NIL {
-            p.head = i;
-        } else {
-            self.pos[p.tail as usize].occ_next = i;
+    /// Enter candidate `c` (of support at least `t`, leftmost occurrence known) in the queue
+    /// by its current key.
+    fn schedule(&mut self, c: u32) {
+        let Some(&Stat { support, head }) = self.stat.get(c as usize) else {
+            return;
+        };
+        if support >= HIGH {
+            self.heap.push(key(support, head, c));
+        } else if support == self.level {
+            self.side.push(key(support, head, c));
+        } else if let Some(bucket) = self.buckets.get_mut(support as usize) {
+            bucket.push(c);
         }
-        p.tail = i;
     }
 
-    /// Unlink the occurrence at `i`, returning its pair.
-    fn unlink(&mut self, i: u32) -> u32 {
-        let id = self.pos[i as usize].pair_at;
-        let (op, on) = (self.pos[i as usize].occ_prev, self.pos[i as usize].occ_next);
-        let p = &mut self.pairs[id as usize];
-        if op == NIL {
-            p.head = on;
-        } else {
-            self.pos[op as usize].occ_next = on;
+    /// The entry of greatest key, as (support, leftmost occurrence, candidate); it may be
+    /// out of date (the caller checks it against the candidate's current key).
+    fn next_entry(&mut self) -> Option<(u32, u32, u32)> {
+        if let Some(k) = self.heap.pop() {
+            return Some(unkey(k));
         }
-        if on == NIL {
-            p.tail = op;
-        } else {
-            self.pos[on as usize].occ_prev = op;
+        loop {
+            if self.level == 0 {
+                // The heap is spent: no support reaches HIGH any more.
+                self.level = HIGH;
+            } else {
+                // The least leftmost occurrence among the level's sweep and side entries.
+                let front = self.sweep.get(self.sweep_at).copied();
+                let side = self.side.peek().map(unkey);
+                match (front, side) {
+                    (Some(f), Some((_, h, _))) if (f >> 32) as u32 > h => {}
+                    (Some(f), _) => {
+                        self.sweep_at += 1;
+                        return Some((self.level, (f >> 32) as u32, f as u32));
+                    }
+                    (None, Some(_)) => {}
+                    (None, None) => {
+                        if self.level <= self.min_support {
+                            return None;
+                        }
+                        self.level -= 1;
+                        self.begin_level();
+                        continue;
+                    }
+                }
+                return self.side.pop().map(unkey);
+            }
+            self.level -= 1;
+            self.begin_level();
         }
-        self.pos[i as usize].pair_at = NIL;
-        id
     }
 
-    /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`.
-    fn fresh(&mut self, x: u32, c: u32, right_side: bool, made: &mut Vec<u32>) -> u32 {
+    /// Start taking the level `self.level`: its bucket's candidates still of that support,
+    /// sorted by leftmost occurrence; the others move down to their bucket (or drop out).
+    fn begin_level(&mut self) {
+        let level = self.level;
+        let Some(bucket) = self.buckets.get_mut(level as usize).map(std::mem::take) else {
+            return;
+        };
+        self.sweep.clear();
+        self.sweep_at = 0;
+        for &c in &bucket {
+            let support = self.stat.get(c as usize).map_or(0, |s| s.support);
+            if support < self.min_support {
+                continue;
+            }
+            if support < level {
+                if let Some(lower) = self.buckets.get_mut(support as usize) {
+                    lower.push(c);
+                }
+                continue;
+            }
+            let head = self.head(c);
+            self.sweep.push((u64::from(head) << 32) | u64::from(c));
+        }
+        self.sweep.sort_unstable();
+        // Keep the allocation for the next time this level fills.
+        let mut bucket = bucket;
+        bucket.clear();
+        if let Some(slot) = self.buckets.get_mut(level as usize) {
+            *slot = bucket;
+        }
+    }
+
+    /// The leftmost remaining occurrence of candidate `c` (skipping the stale entries of its
+    /// segment for good when the one known is lost).
+    fn head(&mut self, c: u32) -> u32 {
+        let (Some(stat), Some(cand)) = (
+            self.stat.get_mut(c as usize),
+            self.candidates.get_mut(c as usize),
+        ) else {
+            return NIL;
+        };
+        if stat.head != NIL {
+            return stat.head;
+        }
+        while cand.cursor < cand.end {
+            let i = self.occ[cand.cursor as usize];
+            if self.pos[i as usize].pair_at == c {
+                stat.head = i;
+                return i;
+            }
+            cand.cursor += 1;
+        }
+        NIL
+    }
+
+    /// The pair `(c, x)` (`right_side == false`) or `(x, c)` of the new symbol `x`, as its
+    /// `pair_at` label.
+    fn fresh(&mut self, x: u32, c: u32, right_side: bool) -> u32 {
         let table = if right_side {
             &mut self.with_right
         } else {
@@ -277,113 +423,236 @@ impl Engine {
         if slot.0 == x {
             return slot.1;
         }
-        let id = self.pairs.len() as u32;
-        let (left, right) = if right_side { (x, c) } else { (c, x) };
-        self.pairs.push(Pair {
-            left,
-            right,
-            support: 0,
-            head: NIL,
-            tail: NIL,
-        });
-        table[c as usize] = (x, id);
-        made.push(id);
-        id
+        let v = self.base + self.made.len() as u32;
+        self.made.push(if right_side { (x, c) } else { (c, x) });
+        self.made_support.push(0);
+        table[c as usize] = (x, v);
+        v
     }
 
-    /// Replace every occurrence of pair `id`, left to right, by the new symbol `x`.
-    fn replace(&mut self, id: u32, x: u32) {
-        let (a, b) = {
-            let p = &self.pairs[id as usize];
-            (p.left, p.right)
-        };
-        let mut made = std::mem::take(&mut self.made);
-        made.clear();
-        loop {
-            let i = self.pairs[id as usize].head;
-            if i == NIL {
-                break;
+    /// The pair of `pair_at` value `v` (not NIL) loses its occurrence at `i`, and `by` of its
+    /// support (a dead pair's is not kept).
+    #[inline]
+    fn lose(&mut self, v: u32, i: u32, by: u32) {
+        if v < PASS {
+            if let Some(stat) = self.stat.get_mut(v as usize) {
+                stat.support = stat.support.wrapping_sub(by);
+                if stat.head == i {
+                    stat.head = NIL;
+                }
             }
-            let j = self.pos[i as usize].next;
-            let p = self.pos[i as usize].prev;
+        } else if let Some(s) = self
+            .made_support
+            .get_mut(v.wrapping_sub(self.base) as usize)
+        {
+            // (A dead pair's label is below `base`: the subtraction wraps, nothing is kept.)
+            *s = s.wrapping_sub(by);
+        }
+    }
+
+    /// The pair of label `v`, made by this pass, gains `by` of support.
+    #[inline]
+    fn gain(&mut self, v: u32, by: u32) {
+        if let Some(s) = self
+            .made_support
+            .get_mut(v.wrapping_sub(self.base) as usize)
+        {
+            *s += by;
+        }
+    }
+
+    /// Replace every occurrence of candidate `c`, left to right, by the new symbol `x`.
+    fn replace(&mut self, c: u32, x: u32) {
+        let Some(&Candidate {
+            left: a,
+            right: b,
+            cursor,
+            end,
+        }) = self.candidates.get(c as usize)
+        else {
+            return;
+        };
+        self.made.clear();
+        self.made_support.clear();
+        self.appends.clear();
+        for k in cursor..end {
+            // Two stages: the record of the occurrence PREFETCH ahead, and the neighbours of
+            // the one half as far ahead (whose record should have arrived by now).
+            if k + PREFETCH < end {
+                prefetch(&self.pos, self.occ[(k + PREFETCH) as usize]);
+            }
+            if k + PREFETCH / 2 < end {
+                if let Some(r) = self.pos.get(self.occ[(k + PREFETCH / 2) as usize] as usize) {
+                    prefetch(&self.pos, r.prev);
+                    prefetch(&self.pos, r.next.wrapping_add(1));
+                }
+            }
+            let i = self.occ[k as usize];
+            if self.pos[i as usize].pair_at != c {
+                // Lost since it was recorded (for `x x`: consumed with the one before it).
+                continue;
+            }
+            let Pos {
+                prev: p, next: j, ..
+            } = self.pos[i as usize];
             let q = self.pos[j as usize].next;
-            self.unlink(i);
             // The left neighbour's pair (s[p], a) loses this occurrence.
             if p != NIL && self.pos[p as usize].pair_at != NIL {
-                let lp = self.unlink(p);
+                let lp = self.pos[p as usize].pair_at;
                 if self.pos[p as usize].sym == a {
                     // a != b here (for a == b, i starts its run): the run of a ends at i.
-                    let start = self.pos[i as usize].run_other;
-                    self.shrink_run(lp, start, p);
+                    let start = self.runs[i as usize][1];
+                    self.shrink_run(lp, p, start, p);
                 } else {
-                    self.pairs[lp as usize].support -= 1;
+                    self.lose(lp, p, 1);
                 }
             }
             // The right neighbour's pair (b, s[q]) loses this occurrence.
-            if q != NIL && self.pos[j as usize].pair_at != NIL {
-                let rp = self.unlink(j);
-                if rp == id {
+            let rp = self.pos[j as usize].pair_at;
+            if q != NIL && rp != NIL {
+                if rp == c {
                     // The overlapping next occurrence of `x x` in a run: consumed with it.
                 } else if self.pos[q as usize].sym == b {
                     // The run of b starts at j.
-                    let end = self.pos[j as usize].run_other;
-                    self.shrink_run(rp, end, q);
+                    let end = self.runs[j as usize][1];
+                    self.shrink_run(rp, j, end, q);
                 } else {
-                    self.pairs[rp as usize].support -= 1;
+                    self.lose(rp, j, 1);
                 }
             }
             // Merge j into i.
+            self.pos[j as usize].pair_at = NIL;
             self.pos[i as usize].sym = x;
             self.pos[i as usize].next = q;
+            self.pos[i as usize].pair_at = NIL;
             if q != NIL {
                 self.pos[q as usize].prev = i;
             }
-            self.pos[i as usize].run_len = 1;
-            self.pos[i as usize].run_other = i;
             if p != NIL {
-                let c = self.pos[p as usize].sym;
-                let np = self.fresh(x, c, false, &mut made);
-                self.append(np, p);
-                if c == x {
+                let cp = self.pos[p as usize].sym;
+                let np = self.fresh(x, cp, false);
+                self.pos[p as usize].pair_at = np;
+                self.appends.push((np, p));
+                if cp == x {
                     // p ends the run of x made so far; extend it to i.
-                    let start = self.pos[p as usize].run_other;
-                    let len = self.pos[p as usize].run_len;
+                    let pp = self.pos[p as usize].prev;
+                    let [len, start] = if pp != NIL && self.pos[pp as usize].sym == x {
+                        self.runs[p as usize]
+                    } else {
+                        [1, p]
+                    };
                     // An odd run made even gains one occurrence.
-                    self.pairs[np as usize].support += len % 2;
+                    self.gain(np, len % 2);
                     self.set_run(start, i, len + 1);
                 } else {
-                    self.pairs[np as usize].support += 1;
+                    self.gain(np, 1);
                 }
             }
             if q != NIL {
-                let c = self.pos[q as usize].sym;
-                let nq = self.fresh(x, c, true, &mut made);
-                self.append(nq, i);
-                self.pairs[nq as usize].support += 1;
+                let cq = self.pos[q as usize].sym;
+                let nq = self.fresh(x, cq, true);
+                self.pos[i as usize].pair_at = nq;
+                self.appends.push((nq, i));
+                self.gain(nq, 1);
             }
         }
-        self.pairs[id as usize].support = 0;
-        for &id in &made {
-            let p = &self.pairs[id as usize];
-            if p.support >= self.min_support {
-                self.heap.push((p.support, Reverse(p.head), id));
-            }
-        }
-        self.made = made;
+        self.stat[c as usize].support = 0;
+        let appends = std::mem::take(&mut self.appends);
+        self.end_pass(Some(&appends));
+        self.appends = appends;
     }
 
-    /// A run of one symbol loses the end opposite `keep_end` and now ends at `new_end`.
-    fn shrink_run(&mut self, pair: u32, keep_end: u32, new_end: u32) {
-        let len = self.pos[keep_end as usize].run_len;
-        self.pairs[pair as usize].support -= len / 2 - (len - 1) / 2;
+    /// The end of a pass: the pairs it made that reached `t` become candidates (numbered in
+    /// the order made, entered in the queue); their occurrences still standing, from the
+    /// pass's `appends` (the whole input for the first pass, `None`), are relabelled and
+    /// copied in position order to a segment of `occ` each (a counting sort). The others are
+    /// dead and keep their labels: nothing of theirs is touched.
+    fn end_pass(&mut self, appends: Option<&[(u32, u32)]>) {
+        let count = match appends {
+            Some(a) => a.len(),
+            None => self.pos.len() - 1,
+        };
+        let append = |pos: &[Pos], i: usize| match appends {
+            Some(a) => a[i],
+            None => (pos[i].pair_at, i as u32),
+        };
+        let base = self.base;
+        // Per pair made: its candidate number (NIL if dead) and its appends.
+        self.remap.clear();
+        self.remap.resize(self.made.len(), (NIL, 0));
+        let first = self.candidates.len();
+        for (k, slot) in self.remap.iter_mut().enumerate() {
+            let support = self.made_support[k];
+            if support >= self.min_support {
+                let (left, right) = self.made[k];
+                slot.0 = self.candidates.len() as u32;
+                self.candidates.push(Candidate {
+                    left,
+                    right,
+                    cursor: 0,
+                    end: 0,
+                });
+                self.stat.push(Stat { support, head: NIL });
+            }
+        }
+        if self.candidates.len() > first {
+            for i in 0..count {
+                let (v, _) = append(&self.pos, i);
+                let slot = &mut self.remap[(v - base) as usize];
+                if slot.0 != NIL {
+                    slot.1 += 1;
+                }
+            }
+            // Segments: upper bounds (the appends, standing or not by now).
+            let mut total = self.occ.len() as u32;
+            for &(c, n) in &self.remap {
+                if let Some(cand) = self.candidates.get_mut(c as usize) {
+                    cand.cursor = total;
+                    cand.end = total;
+                    total += n;
+                }
+            }
+            self.occ.resize(total as usize, 0);
+            for i in 0..count {
+                // In a long pass the first appends' records have left the cache by now.
+                if let Some(&(v, ahead)) = appends.and_then(|a| a.get(i + PREFETCH as usize)) {
+                    if self.remap[(v - base) as usize].0 != NIL {
+                        prefetch(&self.pos, ahead);
+                    }
+                }
+                let (v, p) = append(&self.pos, i);
+                let to = self.remap[(v - base) as usize].0;
+                let at = &mut self.pos[p as usize].pair_at;
+                if to == NIL || *at != v {
+                    continue;
+                }
+                *at = to;
+                let cand = &mut self.candidates[to as usize];
+                self.occ[cand.end as usize] = p;
+                cand.end += 1;
+            }
+        }
+        self.base += self.made.len() as u32;
+        for c in first..self.candidates.len() {
+            let cand = self.candidates[c];
+            if cand.cursor < cand.end {
+                self.stat[c].head = self.occ[cand.cursor as usize];
+                self.schedule(c as u32);
+            }
+        }
+    }
+
+    /// A run of one symbol loses the end opposite `keep_end` (and its pair the occurrence at
+    /// `lost`), and now ends at `new_end`.
+    fn shrink_run(&mut self, pair: u32, lost: u32, keep_end: u32, new_end: u32) {
+        let len = self.runs[keep_end as usize][0];
+        self.lose(pair, lost, len / 2 - (len - 1) / 2);
         self.set_run(keep_end, new_end, len - 1);
     }
 
     fn set_run(&mut self, one: u32, other: u32, len: u32) {
-        self.pos[one as usize].run_len = len;
-        self.pos[other as usize].run_len = len;
-        self.pos[one as usize].run_other = other;
-        self.pos[other as usize].run_other = one;
+        self.runs[one as usize] = [len, other];
+        self.runs[other as usize] = [len, one];
     }
 
     /// The grammar: rules in creation order, single-use rules inlined into bodies if asked.
@@ -406,6 +675,28 @@ impl Engine {
             Grammar::from_parts(bodies, start)
         }
     }
+}
+
+/// Candidates of support at least this are kept in a heap; below it, in one bucket per
+/// support. Most candidates have small supports, and a bucket's are sorted once, in order.
+const HIGH: u32 = 64;
+
+/// How many occurrences ahead a pass asks for the position records it will read: the pass
+/// reads them from an array, so their cache misses can overlap instead of coming one by one.
+const PREFETCH: u32 = 16;
+
+/// Ask for `pos[i]`'s cache line without waiting for it (a hint: no effect on results).
+#[inline(always)]
+fn prefetch(pos: &[Pos], i: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(p) = pos.get(i as usize) {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // SAFETY: SSE is part of the x86_64 baseline, and a prefetch is only a hint: it never
+        // faults and reads nothing the program sees (the pointer comes from a live reference).
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(std::ptr::from_ref(p).cast::<i8>()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (pos, i);
 }
 
 /// Inline every rule referenced exactly once, from another rule's body, into that body; keep
