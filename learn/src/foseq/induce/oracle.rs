@@ -2,7 +2,7 @@
 //! occurrence lists threaded through 32-byte position records), kept unchanged as the test
 //! oracle: the engine in the parent module must return the same grammar on every input.
 
-use super::InduceOptions;
+use super::{inline_single_use, InduceOptions};
 use crate::foseq::{Grammar, Sym, Terminal};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -353,62 +353,4 @@ impl Engine {
             Grammar::from_parts(bodies, start)
         }
     }
-}
-
-/// Inline every rule referenced exactly once, from another rule's body, into that body; keep
-/// the rest, renumbered in creation order.
-fn inline_single_use(bodies: Vec<Vec<Sym>>, start: Vec<Sym>) -> Grammar {
-    let k = bodies.len();
-    let mut in_bodies = vec![0u32; k];
-    let mut in_start = vec![0u32; k];
-    for body in &bodies {
-        for s in body {
-            if let Sym::N(r) = *s {
-                in_bodies[r as usize] += 1;
-            }
-        }
-    }
-    for s in &start {
-        if let Sym::N(r) = *s {
-            in_start[r as usize] += 1;
-        }
-    }
-    let inlined: Vec<bool> = (0..k)
-        .map(|r| in_start[r] == 0 && in_bodies[r] == 1)
-        .collect();
-    // Bodies refer to earlier rules only, so one pass in order sees expanded bodies.
-    let mut expanded: Vec<Vec<Sym>> = Vec::with_capacity(k);
-    let mut new_index = vec![NIL; k];
-    let mut kept = 0u32;
-    for (r, body) in bodies.iter().enumerate() {
-        let mut out = Vec::with_capacity(body.len());
-        for s in body {
-            match *s {
-                Sym::N(c) if inlined[c as usize] => {
-                    out.append(&mut expanded[c as usize]);
-                }
-                Sym::N(c) => out.push(Sym::N(new_index[c as usize])),
-                Sym::T(_) => out.push(*s),
-            }
-        }
-        if !inlined[r] {
-            new_index[r] = kept;
-            kept += 1;
-        }
-        expanded.push(out);
-    }
-    let rules: Vec<Vec<Sym>> = expanded
-        .into_iter()
-        .zip(&inlined)
-        .filter(|(_, &gone)| !gone)
-        .map(|(b, _)| b)
-        .collect();
-    let start = start
-        .into_iter()
-        .map(|s| match s {
-            Sym::N(c) => Sym::N(new_index[c as usize]),
-            t => t,
-        })
-        .collect();
-    Grammar::from_parts(rules, start)
 }
