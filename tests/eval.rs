@@ -197,6 +197,65 @@ fn runs_replay_byte_for_byte_whatever_the_threads_and_validate_against_the_schem
     assert!(!validator.is_valid(&bad));
 }
 
+/// `--guide route`: guided runs replay byte for byte, say so in the report (which still
+/// validates), keep the task's real goal, and a guided shard does not merge with an unguided
+/// one.
+#[test]
+fn guided_runs_replay_are_judged_on_the_goal_and_do_not_merge_with_unguided_ones() {
+    let mut guided: Vec<&str> = GOTO_RUN.to_vec();
+    guided.push("--guide=route");
+    let one = run_json(&guided, "1");
+    assert_eq!(
+        one,
+        run_json(&guided, "2"),
+        "a guided report depends on the threads"
+    );
+    let report: serde_json::Value = serde_json::from_slice(&one).unwrap();
+    assert_eq!(report["experiment"]["guidance"], "route");
+    let schema_text =
+        std::fs::read_to_string(root().join("book/src/reference/eval.schema.json")).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(&schema_text).unwrap();
+    assert!(jsonschema::validator_for(&schema)
+        .unwrap()
+        .is_valid(&report));
+    // The same starts and goals as the unguided runs: only what the robot is told differs.
+    let plain: serde_json::Value = serde_json::from_slice(&run_json(&GOTO_RUN, "2")).unwrap();
+    assert!(plain["experiment"].get("guidance").is_none());
+    for (g, p) in report["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(plain["runs"].as_array().unwrap())
+    {
+        assert_eq!((&g["start"], &g["goal"]), (&p["start"], &p["goal"]));
+    }
+    // The teacher, told where it would steer itself, still reaches the goal.
+    assert_eq!(report["tasks"][0]["success"], 6, "{}", report["tasks"][0]);
+    // A guided and an unguided shard are not one experiment.
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    let mut first: Vec<&str> = guided.clone();
+    first.push("--shard=1/2");
+    let mut second: Vec<&str> = GOTO_RUN.to_vec();
+    second.push("--shard=2/2");
+    std::fs::write(&a, run_json(&first, "1")).unwrap();
+    std::fs::write(&b, run_json(&second, "1")).unwrap();
+    let o = trp(&["eval", "merge", a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("guidance must agree"), "{}", stderr(&o));
+    // An unknown guidance is refused by name.
+    let o = trp(&[
+        "eval", "--task", "goto", "--demo", "goto", "--worlds", "test", "--runs", "1", "--guide",
+        "gps",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("unknown guidance `gps`"),
+        "{}",
+        stderr(&o)
+    );
+}
+
 #[test]
 fn four_merged_shards_equal_one_whole_run_byte_for_byte() {
     let whole = run_json(&GOTO_RUN, "2");
