@@ -38,14 +38,6 @@ impl Guidance {
         *self == Guidance::None
     }
 
-    /// The name used on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Guidance::None => "none",
-            Guidance::Route => "route",
-        }
-    }
-
     /// The guidance named `name` (`none` or `route`).
     pub fn from_name(name: &str) -> Option<Guidance> {
         match name {
@@ -74,11 +66,6 @@ impl Guide {
             goal,
             route: RouteFollower::new(Some(planner)),
         }
-    }
-
-    /// The goal guided to.
-    pub fn goal(&self) -> Point {
-        self.goal
     }
 
     /// Where the robot at `p` should steer: the goto teacher's steering point

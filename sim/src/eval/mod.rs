@@ -369,8 +369,15 @@ pub fn apply_guidance(sim: &mut Sim, arena: &mut Option<Arena>, guidance: Guidan
     if guidance != Guidance::Route {
         return;
     }
-    if let Some(goal) = sim.goal() {
+    if sim.goal().is_some() {
         let arena = arena.get_or_insert_with(|| Arena::new(sim.world()));
+        guide_on(sim, arena, guidance);
+    }
+}
+
+/// [`apply_guidance`] over an arena already built.
+fn guide_on(sim: &mut Sim, arena: &Arena, guidance: Guidance) {
+    if let (Guidance::Route, Some(goal)) = (guidance, sim.goal()) {
         sim.set_guide(Some(Guide::new(Arc::clone(&arena.planner), goal)));
     }
 }
@@ -567,9 +574,7 @@ pub fn run_one(
     let mut rng = ChaCha8Rng::seed_from_u64(own);
     let setup = draw_setup(world, arena, skill, &mut rng)?;
     let mut sim = begin(world, setup, &mut rng);
-    if let (Guidance::Route, Some(goal)) = (protocol.guidance, setup.goal) {
-        sim.set_guide(Some(Guide::new(Arc::clone(&arena.planner), goal)));
-    }
+    guide_on(&mut sim, arena, protocol.guidance);
     let agent_rng = crate::rng::split(&mut rng);
     let operator_rng = crate::rng::split(&mut rng);
     let mut agent = agent(agent_rng)?;
