@@ -55,14 +55,21 @@
 //! queue operations, O(n log n) over the whole induction at most; what grows faster than `n`
 //! in practice is the cost of cache misses (BENCHMARKS.md).
 //!
+//! The three per-position tables (position records, run ends, occurrence segments: 36 bytes
+//! a symbol) are read at random places, so on Linux they live on transparent huge pages
+//! (`induce/arena.rs`): with 4 KB pages nearly every such read at 10^6 symbols also missed
+//! the TLB.
+//!
 //! The engine this replaced (occurrence lists threaded through 32-byte position records, one
 //! binary heap) is kept as the tests' oracle (`induce/oracle.rs`): the same grammar on every
 //! input.
 
 use super::{Grammar, Sym, Terminal};
+use arena::Arena;
 use queue::{key, unkey, Queue};
 use std::collections::HashMap;
 
+mod arena;
 #[cfg(test)]
 mod oracle;
 mod queue;
@@ -101,7 +108,7 @@ const MAX_LEN: usize = (PASS / 3 - 2) as usize;
 
 /// One input position (a merged-away one keeps `pair_at == NIL` and is never reached again).
 /// Four to a cache line: the neighbours a replacement touches are often in the same one.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C, align(16))]
 struct Pos {
     /// Terminals below `terminals`, rule `k` at `terminals + k`.
@@ -132,17 +139,22 @@ struct Stat {
     head: u32,
 }
 
-struct Engine {
-    pos: Vec<Pos>,
+/// The tables are borrowed from arenas `induce` owns, so an access costs what a `Vec`'s does.
+struct Engine<'a> {
+    pos: &'a mut [Pos],
     /// For runs of one symbol of length at least 2, at the run's two ends: its length and
     /// the other end. Elsewhere stale or zero; a run is recognised by its symbols first.
-    runs: Vec<[u32; 2]>,
+    runs: &'a mut [[u32; 2]],
     candidates: Vec<Candidate>,
     /// The candidates' supports and first occurrences, by index: what every replacement and
     /// every heap entry checks, kept apart from the rest so that it stays in the cache.
     stat: Vec<Stat>,
-    /// The candidates' occurrence segments.
-    occ: Vec<u32>,
+    /// The candidates' occurrence segments, `occ[..occ_len]`. The first pass's take at most
+    /// `n - 1` entries, a later pass's at most its appends (two per replacement, and there
+    /// are at most `n - 1` replacements in all): `3n` entries always suffice, reserved once
+    /// (untouched pages cost nothing) rather than regrown and copied.
+    occ: &'a mut [u32],
+    occ_len: u32,
     /// The candidates of support at least [`HIGH`]: a max-heap keyed by (support, leftmost
     /// occurrence, index), lazily updated.
     heap: Queue,
@@ -184,7 +196,8 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
         return Grammar::from_parts(Vec::new(), seq.iter().map(|&t| Sym::T(t)).collect());
     }
     let terminals = seq.iter().copied().max().map_or(0, |m| m.saturating_add(1));
-    let mut e = Engine::new(seq, terminals, min_support);
+    let (mut pos, mut runs, mut occ) = (Arena::zeroed(n), Arena::zeroed(n), Arena::zeroed(3 * n));
+    let mut e = Engine::new(seq, terminals, min_support, &mut pos, &mut runs, &mut occ);
     let mut rules: Vec<(u32, u32)> = Vec::new();
     while let Some((support, head, c)) = e.next_entry() {
         let Some(&cand) = e.candidates.get(c as usize) else {
@@ -213,31 +226,35 @@ pub fn induce(seq: &[Terminal], options: &InduceOptions) -> Grammar {
     e.finish(&rules, options.flatten)
 }
 
-impl Engine {
-    fn new(seq: &[Terminal], terminals: u32, min_support: u32) -> Self {
+impl<'a> Engine<'a> {
+    /// The engine over `seq`, its tables in `pos` and `runs` (`n` zeroed records each) and
+    /// `occ` (`3n`).
+    fn new(
+        seq: &[Terminal],
+        terminals: u32,
+        min_support: u32,
+        pos: &'a mut [Pos],
+        runs: &'a mut [[u32; 2]],
+        occ: &'a mut [u32],
+    ) -> Self {
         let n = seq.len();
         let last = (n - 1) as u32;
+        for (i, (slot, &sym)) in pos.iter_mut().zip(seq).enumerate() {
+            let i = i as u32;
+            *slot = Pos {
+                sym,
+                prev: i.wrapping_sub(1),
+                next: if i == last { NIL } else { i + 1 },
+                pair_at: NIL,
+            };
+        }
         let mut e = Engine {
-            pos: seq
-                .iter()
-                .enumerate()
-                .map(|(i, &sym)| {
-                    let i = i as u32;
-                    Pos {
-                        sym,
-                        prev: i.wrapping_sub(1),
-                        next: if i == last { NIL } else { i + 1 },
-                        pair_at: NIL,
-                    }
-                })
-                .collect(),
-            runs: vec![[0, 0]; n],
+            pos,
+            runs,
             candidates: Vec::new(),
             stat: Vec::new(),
-            // The first pass's segments take n - 1 entries, later passes' a few per
-            // replacement: reserved once (untouched pages cost nothing) rather than regrown
-            // and copied.
-            occ: Vec::with_capacity(2 * n),
+            occ,
+            occ_len: 0,
             heap: Queue::default(),
             buckets: vec![Vec::new(); HIGH as usize],
             level: 0,
@@ -479,12 +496,12 @@ impl Engine {
             // Two stages: the record of the occurrence PREFETCH ahead, and the neighbours of
             // the one half as far ahead (whose record should have arrived by now).
             if k + PREFETCH < end {
-                prefetch(&self.pos, self.occ[(k + PREFETCH) as usize]);
+                prefetch(self.pos, self.occ[(k + PREFETCH) as usize]);
             }
             if k + PREFETCH / 2 < end {
                 if let Some(r) = self.pos.get(self.occ[(k + PREFETCH / 2) as usize] as usize) {
-                    prefetch(&self.pos, r.prev);
-                    prefetch(&self.pos, r.next.wrapping_add(1));
+                    prefetch(self.pos, r.prev);
+                    prefetch(self.pos, r.next.wrapping_add(1));
                 }
             }
             let i = self.occ[k as usize];
@@ -597,14 +614,14 @@ impl Engine {
         }
         if self.candidates.len() > first {
             for i in 0..count {
-                let (v, _) = append(&self.pos, i);
+                let (v, _) = append(self.pos, i);
                 let slot = &mut self.remap[(v - base) as usize];
                 if slot.0 != NIL {
                     slot.1 += 1;
                 }
             }
             // Segments: upper bounds (the appends, standing or not by now).
-            let mut total = self.occ.len() as u32;
+            let mut total = self.occ_len;
             for &(c, n) in &self.remap {
                 if let Some(cand) = self.candidates.get_mut(c as usize) {
                     cand.cursor = total;
@@ -612,15 +629,16 @@ impl Engine {
                     total += n;
                 }
             }
-            self.occ.resize(total as usize, 0);
+            debug_assert!(total as usize <= self.occ.len(), "3n entries suffice");
+            self.occ_len = total;
             for i in 0..count {
                 // In a long pass the first appends' records have left the cache by now.
                 if let Some(&(v, ahead)) = appends.and_then(|a| a.get(i + PREFETCH as usize)) {
                     if self.remap[(v - base) as usize].0 != NIL {
-                        prefetch(&self.pos, ahead);
+                        prefetch(self.pos, ahead);
                     }
                 }
-                let (v, p) = append(&self.pos, i);
+                let (v, p) = append(self.pos, i);
                 let to = self.remap[(v - base) as usize].0;
                 let at = &mut self.pos[p as usize].pair_at;
                 if to == NIL || *at != v {
