@@ -35,7 +35,8 @@ use trp_runtime::Action;
 use trp_runtime::Controller;
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions};
-use trp_sim::{eval, rng, Perception, Sim, World};
+use trp_sim::eval::{self, EpisodeRequest};
+use trp_sim::{rng, Perception, Sim, World};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -246,8 +247,11 @@ fn embedded_world((name, text): (&str, &str)) -> anyhow::Result<Arc<World>> {
 fn demonstrate(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> anyhow::Result<()> {
     let world = embedded_world(TRAIN_WORLD)?;
     // Starts and goals are drawn as `trp eval`'s runs of the same seed draw them.
-    let (mut sim, mut rng) =
-        eval::start_episode(&world, &mut None, Skill::Goto, args.seed, 0, None, None)?;
+    let (mut sim, mut rng) = eval::start_episode(
+        &world,
+        &mut None,
+        EpisodeRequest::drawn(Skill::Goto, args.seed, 0),
+    )?;
     let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
     let options = RunOptions {
         skill: Skill::Goto,
@@ -330,8 +334,11 @@ fn demonstrate(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> any
 /// Stage 4: the program drives in a test world.
 fn run_program(out: &mut impl Write, program: &Arc<Program>, args: &Args) -> anyhow::Result<()> {
     let world = embedded_world(TEST_WORLD)?;
-    let (mut sim, _) =
-        eval::start_episode(&world, &mut None, Skill::Wander, args.seed, 1, None, None)?;
+    let (mut sim, _) = eval::start_episode(
+        &world,
+        &mut None,
+        EpisodeRequest::drawn(Skill::Wander, args.seed, 1),
+    )?;
     let top = program
         .trp_by_name("wander")
         .context("the examples define no TRP `wander`")?;
@@ -449,11 +456,7 @@ fn learn_goto(out: &mut impl Write, args: &Args) -> anyhow::Result<()> {
         let (mut sim, mut rng) = eval::start_episode(
             &world,
             &mut arena,
-            Skill::Goto,
-            args.seed,
-            100 + k,
-            None,
-            None,
+            EpisodeRequest::drawn(Skill::Goto, args.seed, 100 + k),
         )?;
         let mut teacher = demonstrator(Skill::Goto, WanderStyle::Cautious, rng::split(&mut rng));
         let options = RunOptions {

@@ -33,7 +33,7 @@ use trp_runtime::trace::RawRecord;
 use trp_runtime::Controller;
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions};
-use trp_sim::eval::{self, space::Arena, Agent};
+use trp_sim::eval::{self, space::Arena, Agent, EpisodeRequest};
 use trp_sim::{rng, Perception, World};
 
 /// Where the demonstrations are recorded: the five training worlds made for wander, as
@@ -216,8 +216,11 @@ fn demonstrate(world: &Arc<World>, seed: u64, episode: u64) -> anyhow::Result<Ve
     // Started as `trp record` starts its episodes (inside the building, in the main free
     // space), for as long (the skill's default), so the demo learns from what
     // `examples/learned/regenerate.sh` records.
-    let (mut sim, mut rng) =
-        eval::record_start(world, &mut None, Skill::Wander, seed, episode, None, None)?;
+    let (mut sim, mut rng) = eval::record_start(
+        world,
+        &mut None,
+        EpisodeRequest::drawn(Skill::Wander, seed, episode),
+    )?;
     let mut teacher = demonstrator(Skill::Wander, style, rng::split(&mut rng));
     let label = Rc::new(Cell::new(false));
     let mut labelling = Labelling {

@@ -41,6 +41,7 @@ use trp_sim::demo::{
     OBSTACLE_FREE,
 };
 use trp_sim::episode::{self, Driver, RunOptions};
+use trp_sim::eval::EpisodeRequest;
 use trp_sim::guide::Guidance;
 use trp_sim::{rng, Perception, Sim, World};
 
@@ -330,7 +331,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for e in 0..args.episodes {
         // A random start is redrawn where `trp eval` could not have drawn it.
         let (mut sim, mut rng) = trp_sim::eval::record_start(
-            &world, &mut arena, args.demo, args.seed, e, args.start, args.goal,
+            &world,
+            &mut arena,
+            EpisodeRequest {
+                start: args.start,
+                goal: args.goal,
+                ..EpisodeRequest::drawn(args.demo, args.seed, e)
+            },
         )?;
         trp_sim::eval::apply_guidance(&mut sim, &mut arena, args.guide);
         let mut teacher = demonstrator(args.demo, style, rng::split(&mut rng));

@@ -27,6 +27,7 @@ use trp_learn::rosbag::write::{is_mcap_name, FiredRule, OccupancyMap, RawOutput,
 use trp_runtime::{Decision, Point, Pose};
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions, Summary};
+use trp_sim::eval::EpisodeRequest;
 use trp_sim::guide::Guidance;
 use trp_sim::{rng, Perception, World};
 
@@ -125,7 +126,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // A random start is drawn as `trp eval`'s run 0 of the same seed draws it.
     let mut arena = None;
     let (mut sim, mut rng) = trp_sim::eval::start_episode(
-        &world, &mut arena, task, args.seed, 0, args.start, args.goal,
+        &world,
+        &mut arena,
+        EpisodeRequest {
+            start: args.start,
+            goal: args.goal,
+            ..EpisodeRequest::drawn(task, args.seed, 0)
+        },
     )?;
     trp_sim::eval::apply_guidance(&mut sim, &mut arena, args.guide);
     let options = RunOptions {

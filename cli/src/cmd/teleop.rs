@@ -35,6 +35,7 @@ use std::time::{Duration, Instant};
 use trp_learn::rosbag::write::{is_mcap_name, RawOutput, Tick};
 use trp_runtime::{Action, Point, Pose};
 use trp_sim::demo::Skill;
+use trp_sim::eval::EpisodeRequest;
 use trp_sim::{Sim, World};
 
 #[derive(clap::Args)]
@@ -159,11 +160,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (sim, _) = trp_sim::eval::start_episode(
         &world,
         &mut None,
-        Skill::Wander,
-        args.seed,
-        0,
-        args.start,
-        args.goal,
+        EpisodeRequest {
+            start: args.start,
+            goal: args.goal,
+            ..EpisodeRequest::drawn(Skill::Wander, args.seed, 0)
+        },
     )?;
     let mcap = is_mcap_name(&args.out);
     let map = mcap.then(|| super::sim::occupancy_map(&world));

@@ -273,6 +273,30 @@ fn begin(world: &Arc<World>, setup: Setup, rng: &mut ChaCha8Rng) -> Sim {
     sim
 }
 
+/// Which episode [`start_episode`] or [`record_start`] starts: episode `index` of a session
+/// seeded `seed`, for `skill`, with the start and goal the user gave (`None`: drawn).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeRequest {
+    pub skill: Skill,
+    pub seed: u64,
+    pub index: u64,
+    pub start: Option<Pose>,
+    pub goal: Option<Point>,
+}
+
+impl EpisodeRequest {
+    /// Episode `index` of a session seeded `seed`, its start and goal drawn.
+    pub fn drawn(skill: Skill, seed: u64, index: u64) -> Self {
+        EpisodeRequest {
+            skill,
+            seed,
+            index,
+            start: None,
+            goal: None,
+        }
+    }
+}
+
 /// How `trp sim` and `trp record` start episode `index` of a session seeded `seed`, and the
 /// generator the episode goes on with (its teacher is split from it).
 ///
@@ -288,12 +312,15 @@ fn begin(world: &Arc<World>, setup: Setup, rng: &mut ChaCha8Rng) -> Sim {
 pub fn start_episode(
     world: &Arc<World>,
     arena: &mut Option<Arena>,
-    skill: Skill,
-    seed: u64,
-    index: u64,
-    start: Option<Pose>,
-    goal: Option<Point>,
+    request: EpisodeRequest,
 ) -> Result<(Sim, ChaCha8Rng)> {
+    let EpisodeRequest {
+        skill,
+        seed,
+        index,
+        start,
+        goal,
+    } = request;
     if start.or(world.robot_start).is_some() {
         let mut rng = crate::rng::episode_rng(seed, index);
         let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
@@ -332,12 +359,15 @@ pub fn start_episode(
 pub fn record_start(
     world: &Arc<World>,
     arena: &mut Option<Arena>,
-    skill: Skill,
-    seed: u64,
-    index: u64,
-    start: Option<Pose>,
-    goal: Option<Point>,
+    request: EpisodeRequest,
 ) -> Result<(Sim, ChaCha8Rng)> {
+    let EpisodeRequest {
+        skill,
+        seed,
+        index,
+        start,
+        goal,
+    } = request;
     let mut rng = crate::rng::episode_rng(seed, index);
     let random =
         start.or(world.robot_start).is_none() && !matches!(skill, Skill::Follow | Skill::LeaveTrap);
