@@ -8,12 +8,11 @@
 //! through the doors the leader walked through: the leader's routes run straight through each
 //! door, and behind it the follower is on its line by the time it gets there.
 
-use super::{decision, Human, Teacher};
-use crate::observe::Perception;
-use crate::sim::Sim;
+use super::perceiving::{Perceiving, Script};
+use super::Human;
 use rand_chacha::ChaCha8Rng;
 use trp_runtime::nav::closest_moving;
-use trp_runtime::{Action, Controller, Decision, State};
+use trp_runtime::{Action, State};
 
 /// The follower drives on while the leader's nearest point is farther than this, metres
 /// (about 1 m centre to centre).
@@ -22,63 +21,34 @@ pub const KEEP: f64 = 0.8;
 /// a metre behind the leader that is 0.15 m off its line, which a 1 m door leaves).
 pub const AIM: f64 = 0.15;
 
-pub struct Follow {
-    human: Human,
-    /// What a program would see this tick (the teachers' own copy of the perception).
-    perception: Perception,
-    seen: State,
-}
+/// The follow script, run by its teacher ([`Follow::teacher`]).
+pub enum Follow {}
 
 impl Follow {
-    pub fn new(rng: ChaCha8Rng) -> Follow {
-        Follow {
-            human: Human::attentive(rng),
-            perception: Perception::with_landmarks(),
-            seen: State::default(),
-        }
+    /// The follow teacher; `rng` draws its personality.
+    pub fn teacher(rng: ChaCha8Rng) -> Perceiving<Follow> {
+        Perceiving::new(Human::attentive(rng))
     }
+}
+
+impl Script for Follow {
+    const NAME: &'static str = "follow";
 
     /// The action decided on `state` and the branch of the script that chose it (0 driving
     /// on, 1 turning to the leader, 2 waiting).
-    fn decide(&mut self, state: &State) -> (Action, u32) {
+    fn decide(human: &mut Human, state: &State) -> (Action, u32) {
         let Some((_, d, a)) = closest_moving(state) else {
             return (Action::Stop, 2);
         };
-        let aim = self.human.about(AIM);
+        let aim = human.about(AIM);
         if a > aim {
             (Action::TurnLeft, 1)
         } else if a < -aim {
             (Action::TurnRight, 1)
-        } else if d > self.human.about(KEEP) {
+        } else if d > human.about(KEEP) {
             (Action::GoFwd, 0)
         } else {
             (Action::Stop, 2)
         }
-    }
-}
-
-impl Teacher for Follow {
-    fn observe(&mut self, sim: &Sim) {
-        self.seen = self.perception.state(sim);
-    }
-}
-
-impl Controller for Follow {
-    /// Decides on what the teacher perceived in [`Teacher::observe`] (the same landmarks as
-    /// the state a program is given; the driver's state may lack them).
-    fn tick(&mut self, _state: &State) -> Decision {
-        let seen = std::mem::take(&mut self.seen);
-        let (decided, branch) = self.decide(&seen);
-        self.seen = seen;
-        decision(self.human.act(decided), branch)
-    }
-
-    fn trp_name(&self, _trp: u32) -> &str {
-        "follow"
-    }
-
-    fn reset(&mut self) {
-        self.human.reset();
-        self.perception = Perception::with_landmarks();
     }
 }

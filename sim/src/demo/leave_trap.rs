@@ -9,12 +9,11 @@
 //! wall's nearest point lies straight ahead when the robot is square with it, and at the
 //! bearing `-skew` when it is turned `skew` off (left positive).
 
-use super::{decision, Human, Teacher};
-use crate::observe::Perception;
-use crate::sim::Sim;
+use super::perceiving::{Perceiving, Script};
+use super::Human;
 use rand_chacha::ChaCha8Rng;
 use trp_runtime::nav::closest_obst;
-use trp_runtime::{Action, Controller, Decision, LandmarkKind, State};
+use trp_runtime::{Action, LandmarkKind, State};
 
 /// A wall whose nearest point lies within this bearing of straight ahead is the end wall the
 /// robot faces, radians.
@@ -26,33 +25,30 @@ pub const SQUARE_UP: f64 = 0.07;
 /// The room (nearest landmark, metres) below which the robot backs rather than turns.
 pub const NARROW: f64 = 0.6;
 
-pub struct LeaveTrap {
-    human: Human,
-    /// What a program would see this tick (the teachers' own copy of the perception).
-    perception: Perception,
-    seen: State,
-}
+/// The leave_trap script, run by its teacher ([`LeaveTrap::teacher`]).
+pub enum LeaveTrap {}
 
 impl LeaveTrap {
-    pub fn new(rng: ChaCha8Rng) -> LeaveTrap {
-        LeaveTrap {
-            human: Human::attentive(rng),
-            perception: Perception::with_landmarks(),
-            seen: State::default(),
-        }
+    /// The leave_trap teacher; `rng` draws its personality.
+    pub fn teacher(rng: ChaCha8Rng) -> Perceiving<LeaveTrap> {
+        Perceiving::new(Human::attentive(rng))
     }
+}
+
+impl Script for LeaveTrap {
+    const NAME: &'static str = "leave_trap";
 
     /// The action decided on `state` and the branch of the script that chose it (0 squaring
     /// up, 1 backing, 2 turning to leave, 3 leaving).
-    fn decide(&mut self, state: &State) -> (Action, u32) {
+    fn decide(human: &mut Human, state: &State) -> (Action, u32) {
         let end_wall = state
             .landmarks
             .iter()
             .filter(|l| l.kind == LandmarkKind::Wall && l.angle.abs() <= AHEAD)
             .min_by(|a, b| a.dist.total_cmp(&b.dist));
-        let square = self.human.about(SQUARE_UP);
+        let square = human.about(SQUARE_UP);
         let closest = closest_obst(state);
-        let narrow = closest.is_some_and(|(_, d, _)| d <= self.human.about(NARROW));
+        let narrow = closest.is_some_and(|(_, d, _)| d <= human.about(NARROW));
         match end_wall {
             Some(w) if narrow && w.angle > square => (Action::TurnLeft, 0),
             Some(w) if narrow && w.angle < -square => (Action::TurnRight, 0),
@@ -64,31 +60,5 @@ impl LeaveTrap {
             },
             None => (Action::GoFwd, 3),
         }
-    }
-}
-
-impl Teacher for LeaveTrap {
-    fn observe(&mut self, sim: &Sim) {
-        self.seen = self.perception.state(sim);
-    }
-}
-
-impl Controller for LeaveTrap {
-    /// Decides on what the teacher perceived in [`Teacher::observe`] (the same landmarks as
-    /// the state a program is given; the driver's state may lack them).
-    fn tick(&mut self, _state: &State) -> Decision {
-        let seen = std::mem::take(&mut self.seen);
-        let (decided, branch) = self.decide(&seen);
-        self.seen = seen;
-        decision(self.human.act(decided), branch)
-    }
-
-    fn trp_name(&self, _trp: u32) -> &str {
-        "leave_trap"
-    }
-
-    fn reset(&mut self) {
-        self.human.reset();
-        self.perception = Perception::with_landmarks();
     }
 }

@@ -11,12 +11,14 @@ mod follow;
 pub(crate) mod goto;
 mod leave_trap;
 mod orient;
+mod perceiving;
 mod wander;
 
 pub use follow::Follow;
 pub use goto::Goto;
 pub use leave_trap::LeaveTrap;
 pub use orient::Orient;
+pub use perceiving::{Perceiving, Script};
 pub use wander::{front_zone_truth, turn, FrontZone, Wander, WanderStyle, OBSTACLE, OBSTACLE_FREE};
 
 use crate::rng::gaussian;
@@ -74,9 +76,9 @@ impl<T: Controller + Teacher> Demonstrator for T {}
 pub fn demonstrator(skill: Skill, style: WanderStyle, rng: ChaCha8Rng) -> Box<dyn Demonstrator> {
     match skill {
         Skill::Wander => Box::new(Wander::new(style, rng)),
-        Skill::Orient => Box::new(Orient::new(rng)),
-        Skill::LeaveTrap => Box::new(LeaveTrap::new(rng)),
-        Skill::Follow => Box::new(Follow::new(rng)),
+        Skill::Orient => Box::new(Orient::teacher(rng)),
+        Skill::LeaveTrap => Box::new(LeaveTrap::teacher(rng)),
+        Skill::Follow => Box::new(Follow::teacher(rng)),
         Skill::Goto => Box::new(Goto::new(rng)),
     }
 }

@@ -8,12 +8,11 @@
 //! its wandering is the paper's wander rule over the same landmarks (forward while the front
 //! zone, [`FRONT_ZONE`], is free).
 
-use super::{decision, Human, Teacher};
-use crate::observe::Perception;
-use crate::sim::Sim;
+use super::perceiving::{Perceiving, Script};
+use super::Human;
 use rand_chacha::ChaCha8Rng;
 use trp_runtime::nav::{closest_obst, goal_angle};
-use trp_runtime::{Action, Controller, Decision, State};
+use trp_runtime::{Action, State};
 
 /// How far towards the goal's side the view must be clear of landmarks for the zone to be
 /// safe, metres.
@@ -31,35 +30,32 @@ pub const WANDER_RIGHT: f64 = -1.51;
 /// The heading error a person accepts as "facing the goal", radians (about 6 deg).
 pub const FACING: f64 = 0.1;
 
-pub struct Orient {
-    human: Human,
-    /// What a program would see this tick (the teachers' own copy of the perception).
-    perception: Perception,
-    seen: State,
-}
+/// The orient script, run by its teacher ([`Orient::teacher`]).
+pub enum Orient {}
 
 impl Orient {
-    pub fn new(rng: ChaCha8Rng) -> Orient {
-        Orient {
-            human: Human::new(rng),
-            perception: Perception::with_landmarks(),
-            seen: State::default(),
-        }
+    /// The orient teacher; `rng` draws its personality.
+    pub fn teacher(rng: ChaCha8Rng) -> Perceiving<Orient> {
+        Perceiving::new(Human::new(rng))
     }
+}
+
+impl Script for Orient {
+    const NAME: &'static str = "orient";
 
     /// The action decided on `state` and the branch of the script that chose it (0 facing
     /// the goal, 1 turning to it, 2 wandering).
-    fn decide(&mut self, state: &State) -> (Action, u32) {
+    fn decide(human: &mut Human, state: &State) -> (Action, u32) {
         let Some(g) = goal_angle(state) else {
             return (Action::Stop, 0);
         };
-        if g.abs() <= self.human.about(FACING) {
+        if g.abs() <= human.about(FACING) {
             return (Action::Stop, 0);
         }
         let closest = closest_obst(state);
-        let free = closest.is_none_or(|(_, d, _)| d > self.human.about(FRONT_ZONE));
-        let roomy = closest.is_none_or(|(_, d, _)| d > self.human.about(SAFE_ROOM));
-        let line = self.human.about(SAFE_LINE);
+        let free = closest.is_none_or(|(_, d, _)| d > human.about(FRONT_ZONE));
+        let roomy = closest.is_none_or(|(_, d, _)| d > human.about(SAFE_ROOM));
+        let line = human.about(SAFE_LINE);
         let goal_side_clear = !state
             .landmarks
             .iter()
@@ -78,31 +74,5 @@ impl Orient {
             _ => Action::TurnRight,
         };
         (wander, 2)
-    }
-}
-
-impl Teacher for Orient {
-    fn observe(&mut self, sim: &Sim) {
-        self.seen = self.perception.state(sim);
-    }
-}
-
-impl Controller for Orient {
-    /// Decides on what the teacher perceived in [`Teacher::observe`] (the same landmarks as
-    /// the state a program is given; the driver's state may lack them).
-    fn tick(&mut self, _state: &State) -> Decision {
-        let seen = std::mem::take(&mut self.seen);
-        let (decided, branch) = self.decide(&seen);
-        self.seen = seen;
-        decision(self.human.act(decided), branch)
-    }
-
-    fn trp_name(&self, _trp: u32) -> &str {
-        "orient"
-    }
-
-    fn reset(&mut self) {
-        self.human.reset();
-        self.perception = Perception::with_landmarks();
     }
 }

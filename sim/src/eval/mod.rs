@@ -314,34 +314,30 @@ pub fn start_episode(
     arena: &mut Option<Arena>,
     request: EpisodeRequest,
 ) -> Result<(Sim, ChaCha8Rng)> {
-    let EpisodeRequest {
-        skill,
-        seed,
-        index,
-        start,
-        goal,
-    } = request;
-    if start.or(world.robot_start).is_some() {
-        let mut rng = crate::rng::episode_rng(seed, index);
-        let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
+    if request.start.or(world.robot_start).is_some() {
+        let mut rng = crate::rng::episode_rng(request.seed, request.index);
+        let (start, goal) =
+            episode::setup(world, request.skill, request.start, request.goal, &mut rng)?;
         let sim = Sim::new(Arc::clone(world), start, goal, &mut rng);
         return Ok((sim, rng));
     }
     let arena = arena.get_or_insert_with(|| Arena::new(world));
-    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(seed, index));
-    let mut setup = draw_setup(world, arena, skill, &mut rng)?;
-    let wanted = goal.or(if matches!(skill, Skill::Goto | Skill::Orient) {
-        world.goal
-    } else {
-        None
-    });
+    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(request.seed, request.index));
+    let mut setup = draw_setup(world, arena, request.skill, &mut rng)?;
+    let wanted = request
+        .goal
+        .or(if matches!(request.skill, Skill::Goto | Skill::Orient) {
+            world.goal
+        } else {
+            None
+        });
     if let Some(g) = wanted {
         let p = pt(setup.start.x, setup.start.y);
-        if skill == Skill::Orient {
+        if request.skill == Skill::Orient {
             setup.start.theta = orient_heading(p, g, &mut rng);
         }
         // The given goal is checked (inside the world, free, reachable) as `trp sim` always has.
-        let (_, goal) = episode::setup(world, skill, Some(setup.start), Some(g), &mut rng)?;
+        let (_, goal) = episode::setup(world, request.skill, Some(setup.start), Some(g), &mut rng)?;
         setup.goal = goal;
     }
     let sim = begin(world, setup, &mut rng);
@@ -361,23 +357,17 @@ pub fn record_start(
     arena: &mut Option<Arena>,
     request: EpisodeRequest,
 ) -> Result<(Sim, ChaCha8Rng)> {
-    let EpisodeRequest {
-        skill,
-        seed,
-        index,
-        start,
-        goal,
-    } = request;
-    let mut rng = crate::rng::episode_rng(seed, index);
-    let random =
-        start.or(world.robot_start).is_none() && !matches!(skill, Skill::Follow | Skill::LeaveTrap);
+    let mut rng = crate::rng::episode_rng(request.seed, request.index);
+    let random = request.start.or(world.robot_start).is_none()
+        && !matches!(request.skill, Skill::Follow | Skill::LeaveTrap);
     if !random {
-        let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
+        let (start, goal) =
+            episode::setup(world, request.skill, request.start, request.goal, &mut rng)?;
         return Ok((Sim::new(Arc::clone(world), start, goal, &mut rng), rng));
     }
     let arena = arena.get_or_insert_with(|| Arena::new(world));
     for _ in 0..RECORD_TRIES {
-        let (s, g) = episode::setup(world, skill, None, goal, &mut rng)?;
+        let (s, g) = episode::setup(world, request.skill, None, request.goal, &mut rng)?;
         // A given goal is the user's; a drawn one is reachable from the start already.
         if arena.in_main(pt(s.x, s.y)) {
             return Ok((Sim::new(Arc::clone(world), s, g, &mut rng), rng));
