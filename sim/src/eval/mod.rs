@@ -273,6 +273,30 @@ fn begin(world: &Arc<World>, setup: Setup, rng: &mut ChaCha8Rng) -> Sim {
     sim
 }
 
+/// Which episode [`start_episode`] or [`record_start`] starts: episode `index` of a session
+/// seeded `seed`, for `skill`, with the start and goal the user gave (`None`: drawn).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeRequest {
+    pub skill: Skill,
+    pub seed: u64,
+    pub index: u64,
+    pub start: Option<Pose>,
+    pub goal: Option<Point>,
+}
+
+impl EpisodeRequest {
+    /// Episode `index` of a session seeded `seed`, its start and goal drawn.
+    pub fn drawn(skill: Skill, seed: u64, index: u64) -> Self {
+        EpisodeRequest {
+            skill,
+            seed,
+            index,
+            start: None,
+            goal: None,
+        }
+    }
+}
+
 /// How `trp sim` and `trp record` start episode `index` of a session seeded `seed`, and the
 /// generator the episode goes on with (its teacher is split from it).
 ///
@@ -288,33 +312,32 @@ fn begin(world: &Arc<World>, setup: Setup, rng: &mut ChaCha8Rng) -> Sim {
 pub fn start_episode(
     world: &Arc<World>,
     arena: &mut Option<Arena>,
-    skill: Skill,
-    seed: u64,
-    index: u64,
-    start: Option<Pose>,
-    goal: Option<Point>,
+    request: EpisodeRequest,
 ) -> Result<(Sim, ChaCha8Rng)> {
-    if start.or(world.robot_start).is_some() {
-        let mut rng = crate::rng::episode_rng(seed, index);
-        let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
+    if request.start.or(world.robot_start).is_some() {
+        let mut rng = crate::rng::episode_rng(request.seed, request.index);
+        let (start, goal) =
+            episode::setup(world, request.skill, request.start, request.goal, &mut rng)?;
         let sim = Sim::new(Arc::clone(world), start, goal, &mut rng);
         return Ok((sim, rng));
     }
     let arena = arena.get_or_insert_with(|| Arena::new(world));
-    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(seed, index));
-    let mut setup = draw_setup(world, arena, skill, &mut rng)?;
-    let wanted = goal.or(if matches!(skill, Skill::Goto | Skill::Orient) {
-        world.goal
-    } else {
-        None
-    });
+    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(request.seed, request.index));
+    let mut setup = draw_setup(world, arena, request.skill, &mut rng)?;
+    let wanted = request
+        .goal
+        .or(if matches!(request.skill, Skill::Goto | Skill::Orient) {
+            world.goal
+        } else {
+            None
+        });
     if let Some(g) = wanted {
         let p = pt(setup.start.x, setup.start.y);
-        if skill == Skill::Orient {
+        if request.skill == Skill::Orient {
             setup.start.theta = orient_heading(p, g, &mut rng);
         }
         // The given goal is checked (inside the world, free, reachable) as `trp sim` always has.
-        let (_, goal) = episode::setup(world, skill, Some(setup.start), Some(g), &mut rng)?;
+        let (_, goal) = episode::setup(world, request.skill, Some(setup.start), Some(g), &mut rng)?;
         setup.goal = goal;
     }
     let sim = begin(world, setup, &mut rng);
@@ -332,22 +355,19 @@ pub fn start_episode(
 pub fn record_start(
     world: &Arc<World>,
     arena: &mut Option<Arena>,
-    skill: Skill,
-    seed: u64,
-    index: u64,
-    start: Option<Pose>,
-    goal: Option<Point>,
+    request: EpisodeRequest,
 ) -> Result<(Sim, ChaCha8Rng)> {
-    let mut rng = crate::rng::episode_rng(seed, index);
-    let random =
-        start.or(world.robot_start).is_none() && !matches!(skill, Skill::Follow | Skill::LeaveTrap);
+    let mut rng = crate::rng::episode_rng(request.seed, request.index);
+    let random = request.start.or(world.robot_start).is_none()
+        && !matches!(request.skill, Skill::Follow | Skill::LeaveTrap);
     if !random {
-        let (start, goal) = episode::setup(world, skill, start, goal, &mut rng)?;
+        let (start, goal) =
+            episode::setup(world, request.skill, request.start, request.goal, &mut rng)?;
         return Ok((Sim::new(Arc::clone(world), start, goal, &mut rng), rng));
     }
     let arena = arena.get_or_insert_with(|| Arena::new(world));
     for _ in 0..RECORD_TRIES {
-        let (s, g) = episode::setup(world, skill, None, goal, &mut rng)?;
+        let (s, g) = episode::setup(world, request.skill, None, request.goal, &mut rng)?;
         // A given goal is the user's; a drawn one is reachable from the start already.
         if arena.in_main(pt(s.x, s.y)) {
             return Ok((Sim::new(Arc::clone(world), s, g, &mut rng), rng));
