@@ -34,12 +34,15 @@
 //! non-terminal.
 //!
 //! All of a pair's occurrences arise in one pass (the input's in the first, a pair with the
-//! new symbol `x` in `x`'s pass), left to right. So when a pass ends, each pair it made that
-//! reached support `t` becomes a *candidate*: a dense number, its key (support, leftmost
-//! occurrence) in a small array that stays in the cache, and its occurrences copied in
-//! position order to one contiguous segment of an arena (a counting sort of the pass's
-//! appends). A pair below `t` then is dead (a pair of two existing symbols never gains an
-//! occurrence): it keeps its label and nothing else, and its losses cost nothing.
+//! new symbol `x` in `x`'s pass), left to right. A pair of the pass becomes a *candidate* the
+//! moment its support reaches `t`: a dense number, its key (support, leftmost occurrence) in
+//! a small array that stays in the cache, its few occurrences so far relabelled while their
+//! records are still cached, its later ones labelled so from the start. When the pass ends,
+//! each candidate's occurrences are copied in position order to one contiguous segment of an
+//! arena (a counting sort of the pass's appends, reading no position record), and those
+//! still of support `t` enter the queue. A pair that never reached `t` is dead (a pair of
+//! two existing symbols never gains an occurrence): it keeps its label and nothing else, and
+//! its losses cost nothing. (The first pass, over the whole input, decides at its end.)
 //! Occurrences are deleted lazily: a segment entry counts only while its position still
 //! carries that candidate's label, so a pass reads its positions from an array (prefetched a
 //! few ahead, their misses overlapping) instead of chasing list links, and losing an
@@ -95,8 +98,8 @@ impl Default for InduceOptions {
 }
 
 const NIL: u32 = u32::MAX;
-/// `Pos::pair_at` of an occurrence of the `k`-th pair ever made, until its pass ends:
-/// `PASS + k`. A pair that ended its pass below `t` keeps that label: it can never be chosen,
+/// `Pos::pair_at` of an occurrence of the `k`-th pair ever made, until it becomes a candidate:
+/// `PASS + k`. A pair that ended its pass without reaching `t` keeps that label: it can never be chosen,
 /// so its support is no longer kept and its occurrences need no relabelling.
 const PASS: u32 = 1 << 31;
 
@@ -120,7 +123,7 @@ struct Pos {
     pair_at: u32,
 }
 
-/// A pair that reached support `t` at the end of its pass: its symbols and its occurrences
+/// A pair that reached support `t` during its pass: its symbols and its occurrences
 /// `occ[cursor..end]`, in position order (the entries before `cursor` are known stale).
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
@@ -128,6 +131,15 @@ struct Candidate {
     right: u32,
     cursor: u32,
     end: u32,
+}
+
+/// An occurrence of a pair made by the current pass, in the order made: its label then, its
+/// position, and the previous append of the same (not yet candidate) pair.
+#[derive(Debug, Clone, Copy)]
+struct Append {
+    label: u32,
+    at: u32,
+    prev: u32,
 }
 
 /// A candidate's key. `support` counts non-overlapping occurrences (for `x x`, `⌊len/2⌋`
@@ -179,8 +191,16 @@ struct Engine<'a> {
     base: u32,
     made: Vec<(u32, u32)>,
     made_support: Vec<u32>,
-    appends: Vec<(u32, u32)>,
-    /// Scratch for the end of a pass: per made pair, its new `pair_at` and its appends.
+    appends: Vec<Append>,
+    /// Per pair made by the current pass: its candidate number once its support reached `t`
+    /// (NIL before), and its latest append before that (NIL if none).
+    made_cand: Vec<u32>,
+    made_last: Vec<u32>,
+    /// The rule symbol the current pass makes, and its first candidate.
+    x: u32,
+    first: u32,
+    /// Scratch for the end of a pass: per made pair of the first pass, its new `pair_at` and
+    /// its appends; per new candidate of a later pass, its appends (in `.1`).
     remap: Vec<(u32, u32)>,
     terminals: u32,
     min_support: u32,
@@ -267,6 +287,10 @@ impl<'a> Engine<'a> {
             base: PASS,
             made_support: Vec::new(),
             appends: Vec::new(),
+            made_cand: Vec::new(),
+            made_last: Vec::new(),
+            x: NIL,
+            first: 0,
             remap: Vec::new(),
             terminals,
             min_support,
@@ -314,7 +338,7 @@ impl<'a> Engine<'a> {
                 e.made_support[k as usize] += e.runs[i][0] / 2;
             }
         }
-        e.end_pass(None);
+        e.end_first_pass();
         e
     }
 
@@ -443,8 +467,23 @@ impl<'a> Engine<'a> {
         let v = self.base + self.made.len() as u32;
         self.made.push(if right_side { (x, c) } else { (c, x) });
         self.made_support.push(0);
+        self.made_cand.push(NIL);
+        self.made_last.push(NIL);
         table[c as usize] = (x, v);
         v
+    }
+
+    /// Record that the pair of label `v`, made by this pass, occurs at `at` (after setting
+    /// `pos[at].pair_at = v`).
+    #[inline]
+    fn append(&mut self, v: u32, at: u32) {
+        let mut prev = NIL;
+        if let Some(last) = self.made_last.get_mut(v.wrapping_sub(self.base) as usize) {
+            // (A candidate's label is below `base`: it keeps no chain.)
+            prev = *last;
+            *last = self.appends.len() as u32;
+        }
+        self.appends.push(Append { label: v, at, prev });
     }
 
     /// The pair of `pair_at` value `v` (not NIL) loses its occurrence at `i`, and `by` of its
@@ -467,14 +506,64 @@ impl<'a> Engine<'a> {
         }
     }
 
-    /// The pair of label `v`, made by this pass, gains `by` of support.
+    /// The pair of label `v`, made by this pass, gains `by` of support; on reaching `t` it
+    /// becomes a candidate at once.
     #[inline]
     fn gain(&mut self, v: u32, by: u32) {
-        if let Some(s) = self
-            .made_support
-            .get_mut(v.wrapping_sub(self.base) as usize)
-        {
+        if v < PASS {
+            if let Some(stat) = self.stat.get_mut(v as usize) {
+                stat.support += by;
+            }
+            return;
+        }
+        let k = v.wrapping_sub(self.base) as usize;
+        if let Some(s) = self.made_support.get_mut(k) {
             *s += by;
+            if *s >= self.min_support {
+                self.promote(k);
+            }
+        }
+    }
+
+    /// The `k`-th pair made by this pass reached support `t`: it becomes the next candidate,
+    /// the symbol table hands out its number from now on, and its occurrences so far (found
+    /// through their appends, made moments ago and still in the cache) are relabelled. So the
+    /// end of the pass touches no position record: a pair's final support can only drop
+    /// below `t` again, and such a candidate is simply never entered in the queue.
+    fn promote(&mut self, k: usize) {
+        let (Some(&(left, right)), Some(&support)) = (self.made.get(k), self.made_support.get(k))
+        else {
+            return;
+        };
+        let c = self.candidates.len() as u32;
+        self.candidates.push(Candidate {
+            left,
+            right,
+            cursor: 0,
+            end: 0,
+        });
+        self.stat.push(Stat { support, head: NIL });
+        let v = self.base + k as u32;
+        if let Some(slot) = self.made_cand.get_mut(k) {
+            *slot = c;
+        }
+        // `(s, x)` is kept by `with_left[s]` (also for `s == x`), `(x, s)` by `with_right[s]`.
+        let slot = if right == self.x {
+            self.with_left.get_mut(left as usize)
+        } else {
+            self.with_right.get_mut(right as usize)
+        };
+        if let Some(slot) = slot.filter(|slot| slot.1 == v) {
+            slot.1 = c;
+        }
+        let mut a = self.made_last.get(k).copied().unwrap_or(NIL);
+        while let Some(&Append { at, prev, .. }) = self.appends.get(a as usize) {
+            if let Some(p) = self.pos.get_mut(at as usize) {
+                if p.pair_at == v {
+                    p.pair_at = c;
+                }
+            }
+            a = prev;
         }
     }
 
@@ -491,7 +580,11 @@ impl<'a> Engine<'a> {
         };
         self.made.clear();
         self.made_support.clear();
+        self.made_cand.clear();
+        self.made_last.clear();
         self.appends.clear();
+        self.x = x;
+        self.first = self.candidates.len() as u32;
         for k in cursor..end {
             // Two stages: the record of the occurrence PREFETCH ahead, and the neighbours of
             // the one half as far ahead (whose record should have arrived by now).
@@ -549,7 +642,7 @@ impl<'a> Engine<'a> {
                 let cp = self.pos[p as usize].sym;
                 let np = self.fresh(x, cp, false);
                 self.pos[p as usize].pair_at = np;
-                self.appends.push((np, p));
+                self.append(np, p);
                 if cp == x {
                     // p ends the run of x made so far; extend it to i.
                     let pp = self.pos[p as usize].prev;
@@ -569,30 +662,80 @@ impl<'a> Engine<'a> {
                 let cq = self.pos[q as usize].sym;
                 let nq = self.fresh(x, cq, true);
                 self.pos[i as usize].pair_at = nq;
-                self.appends.push((nq, i));
+                self.append(nq, i);
                 self.gain(nq, 1);
             }
         }
         self.stat[c as usize].support = 0;
-        let appends = std::mem::take(&mut self.appends);
-        self.end_pass(Some(&appends));
-        self.appends = appends;
+        self.end_pass();
     }
 
-    /// The end of a pass: the pairs it made that reached `t` become candidates (numbered in
-    /// the order made, entered in the queue); their occurrences still standing, from the
-    /// pass's `appends` (the whole input for the first pass, `None`), are relabelled and
-    /// copied in position order to a segment of `occ` each (a counting sort). The others are
-    /// dead and keep their labels: nothing of theirs is touched.
-    fn end_pass(&mut self, appends: Option<&[(u32, u32)]>) {
-        let count = match appends {
-            Some(a) => a.len(),
-            None => self.pos.len() - 1,
+    /// The end of a replacement pass: the candidates it made get their occurrences, from the
+    /// pass's appends in order, copied to a segment of `occ` each (a counting sort; entries
+    /// lost meanwhile are copied too and skipped when read), and those still of support `t`
+    /// enter the queue. Position records are read only to find each one's first occurrence.
+    fn end_pass(&mut self) {
+        let first = self.first as usize;
+        let new = self.candidates.len() - first;
+        self.base += self.made.len() as u32;
+        if new == 0 {
+            return;
+        }
+        let base = self.base - self.made.len() as u32;
+        let made_cand = &self.made_cand;
+        let candidate = |v: u32| {
+            if v < PASS {
+                v
+            } else {
+                made_cand
+                    .get(v.wrapping_sub(base) as usize)
+                    .copied()
+                    .unwrap_or(NIL)
+            }
         };
-        let append = |pos: &[Pos], i: usize| match appends {
-            Some(a) => a[i],
-            None => (pos[i].pair_at, i as u32),
-        };
+        // Per new candidate, its appends (an upper bound of its segment).
+        self.remap.clear();
+        self.remap.resize(new, (0, 0));
+        for a in &self.appends {
+            if let Some(slot) = candidate(a.label)
+                .checked_sub(first as u32)
+                .and_then(|c| self.remap.get_mut(c as usize))
+            {
+                slot.1 += 1;
+            }
+        }
+        let mut total = self.occ_len;
+        for (cand, &(_, n)) in self.candidates[first..].iter_mut().zip(&self.remap) {
+            cand.cursor = total;
+            cand.end = total;
+            total += n;
+        }
+        debug_assert!(total as usize <= self.occ.len(), "3n entries suffice");
+        self.occ_len = total;
+        for a in &self.appends {
+            let c = candidate(a.label);
+            if c == NIL {
+                continue;
+            }
+            if let Some(cand) = self.candidates.get_mut(c as usize) {
+                self.occ[cand.end as usize] = a.at;
+                cand.end += 1;
+            }
+        }
+        for c in first..self.candidates.len() {
+            if self.stat[c].support >= self.min_support && self.head(c as u32) != NIL {
+                self.schedule(c as u32);
+            }
+        }
+    }
+
+    /// The end of the first pass (the input's pairs): the pairs that reached `t` become
+    /// candidates (numbered in the order made, entered in the queue); their occurrences are
+    /// relabelled and copied in position order to a segment of `occ` each (a counting sort,
+    /// two sequential sweeps). The others are dead and keep their labels.
+    fn end_first_pass(&mut self) {
+        let count = self.pos.len() - 1;
+        let append = |pos: &[Pos], i: usize| (pos[i].pair_at, i as u32);
         let base = self.base;
         // Per pair made: its candidate number (NIL if dead) and its appends.
         self.remap.clear();
@@ -632,12 +775,6 @@ impl<'a> Engine<'a> {
             debug_assert!(total as usize <= self.occ.len(), "3n entries suffice");
             self.occ_len = total;
             for i in 0..count {
-                // In a long pass the first appends' records have left the cache by now.
-                if let Some(&(v, ahead)) = appends.and_then(|a| a.get(i + PREFETCH as usize)) {
-                    if self.remap[(v - base) as usize].0 != NIL {
-                        prefetch(self.pos, ahead);
-                    }
-                }
                 let (v, p) = append(self.pos, i);
                 let to = self.remap[(v - base) as usize].0;
                 let at = &mut self.pos[p as usize].pair_at;
