@@ -14,6 +14,7 @@
 //!
 //! With `--out DIR` the snapshots and the learned programs are written there.
 
+use super::eval::Interpreted;
 use super::learn::{learn_program, LearnFailure};
 use super::record::{Labelling, Snapshots};
 use anyhow::{bail, Context};
@@ -30,7 +31,6 @@ use trp_grammar::ast::{Item, ItemKind};
 use trp_learn::concept::LabelledRecord;
 use trp_learn::ilp::{self, bias, Example, Problem, Value};
 use trp_runtime::trace::RawRecord;
-use trp_runtime::Controller;
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions};
 use trp_sim::eval::{self, space::Arena, Agent, EpisodeRequest};
@@ -358,7 +358,7 @@ fn try_in(
         let agent = |_rng| {
             let i = Interpreter::new(Arc::clone(&program), top)
                 .map_err(|e| trp_sim::SimError::NoRoom(e.to_string()))?;
-            Ok(Agent::Program(Box::new(Wandering(i))))
+            Ok(Agent::Program(Box::new(Interpreted(i))))
         };
         let f = eval::run_one(
             world,
@@ -383,31 +383,4 @@ fn try_in(
     Ok(format!(
         "{ok}/{RUNS} runs succeeded, {interventions} interventions{failures}"
     ))
-}
-
-/// The interpreter as an eval program.
-struct Wandering(Interpreter);
-
-impl Controller for Wandering {
-    fn tick(&mut self, state: &trp_runtime::State) -> trp_runtime::Decision {
-        self.0.tick(state)
-    }
-    fn tick_into(&mut self, state: &trp_runtime::State, out: &mut trp_runtime::Decision) {
-        self.0.tick_into(state, out);
-    }
-    fn new_decision(&self) -> trp_runtime::Decision {
-        self.0.new_decision()
-    }
-    fn trp_name(&self, trp: u32) -> &str {
-        self.0.trp_name(trp)
-    }
-    fn reset(&mut self) {
-        self.0.reset();
-    }
-}
-
-impl eval::Program for Wandering {
-    fn faulted_ticks(&self) -> u64 {
-        self.0.faults().0
-    }
 }

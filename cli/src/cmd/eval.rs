@@ -104,7 +104,7 @@ pub struct MergeArgs {
 }
 
 /// The interpreter as an evaluated program: it reports the ticks it abandoned.
-struct Interpreted(Interpreter);
+pub(crate) struct Interpreted(pub(crate) Interpreter);
 
 impl trp_runtime::Controller for Interpreted {
     fn tick(&mut self, state: &trp_runtime::State) -> trp_runtime::Decision {
