@@ -4,7 +4,6 @@
 //! driver in a temporary repository, and hostile input (exit 2 with diagnostics).
 
 use crate::support::root;
-use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -140,36 +139,10 @@ fn a_change_of_layout_and_comments_only_is_no_difference() {
     insta::assert_snapshot!("layout_only", s);
 }
 
-/// A high-level trace of `n` states with one wall landmark, labelled as the paper's wander
-/// (free beyond 0.49 m: go_fwd; bearing <= -0.35 rad: turn_left; else turn_right), 5% of
-/// labels redrawn, an obstacle behind in about 20% of states. Seeded, so the file is the same every run.
+/// The paper's wander labels with 5% noise and an obstacle behind now and then (so the bias's
+/// `rear` has examples).
 fn write_trace(path: &Path, n: usize, seed: u64) {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let actions = ["go_fwd", "turn_left", "turn_right"];
-    let mut out = String::new();
-    for i in 0..n {
-        let d: f64 = rng.gen_range(0.1..1.0);
-        let a: f64 = rng.gen_range(-1.5..1.5);
-        let mut label = if d > 0.49 {
-            "go_fwd"
-        } else if a <= -0.35 {
-            "turn_left"
-        } else {
-            "turn_right"
-        };
-        if rng.gen_bool(0.05) {
-            label = actions[rng.gen_range(0..3)];
-        }
-        // An obstacle behind now and then, so the bias's `rear` has examples.
-        let behind = rng.gen_bool(0.2);
-        let (d, a) = ((d * 1e4).round() / 1e4, (a * 1e4).round() / 1e4);
-        let _ = writeln!(
-            out,
-            r#"{{"t":{t},"state":{{"robot":{{"x":0.0,"y":0.0,"theta":0.0}},"rear":{behind},"goal":null,"landmarks":[{{"dist":{d},"angle":{a},"attr":1.0,"kind":"wall"}}]}},"action":"{label}"}}"#,
-            t = i as f64 / 10.0
-        );
-    }
-    std::fs::write(path, out).unwrap();
+    crate::support::write_wander_trace(path, n, seed, true);
 }
 
 #[test]
