@@ -2,9 +2,10 @@
 //! transparent huge pages.
 //!
 //! The engine reads its position records at random places (each replacement jumps to the
-//! next occurrence of the pair), so at 10^6 symbols nearly every access misses the TLB with
-//! 4 KB pages: 36 MB of tables are 9000 pages, the TLB holds about 1500. With 2 MB pages they
-//! are 18, and the page walks (and the page faults of the first touch) go. The system's
+//! next occurrence of the pair), so at 10^6 symbols such an access mostly misses the TLB with
+//! 4 KB pages: 36 MB of tables are 9000 pages, a second-level TLB holds one or two thousand.
+//! With 2 MB pages they are 18, and the page walks and most first-touch page faults go (the
+//! faults measured: BENCHMARKS.md; this VM has no TLB counters). The system's
 //! setting here is `madvise`, so the memory must ask: an anonymous mapping advised
 //! `MADV_HUGEPAGE` (`memmap2`), its start rounded up to a 2 MB boundary so that every page of
 //! it can be huge, viewed as records through `bytemuck`. Elsewhere, or when the mapping is
@@ -71,11 +72,10 @@ impl<T: bytemuck::Pod> Arena<T> {
     }
 
     pub(super) fn as_mut_slice(&mut self) -> &mut [T] {
-        let len = self.len;
         match &mut self.backing {
             #[cfg(target_os = "linux")]
             Backing::Map(map, offset) => {
-                let bytes = len * std::mem::size_of::<T>();
+                let bytes = self.len * std::mem::size_of::<T>();
                 bytemuck::cast_slice_mut(&mut map[*offset..*offset + bytes])
             }
             Backing::Vec(v) => v,
