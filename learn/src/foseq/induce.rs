@@ -547,14 +547,18 @@ impl<'a> Engine<'a> {
         if let Some(slot) = self.made_cand.get_mut(k) {
             *slot = c;
         }
-        // `(s, x)` is kept by `with_left[s]` (also for `s == x`), `(x, s)` by `with_right[s]`.
-        let slot = if right == self.x {
-            self.with_left.get_mut(left as usize)
-        } else {
-            self.with_right.get_mut(right as usize)
-        };
-        if let Some(slot) = slot.filter(|slot| slot.1 == v) {
-            slot.1 = c;
+        // `(s, x)` is kept by `with_left[s]`, `(x, s)` by `with_right[s]` (`(x, x)` by the one
+        // that made it).
+        let x = self.x;
+        for (table, s, side) in [
+            (&mut self.with_left, left, right),
+            (&mut self.with_right, right, left),
+        ] {
+            if side == x {
+                if let Some(slot) = table.get_mut(s as usize).filter(|slot| **slot == (x, v)) {
+                    slot.1 = c;
+                }
+            }
         }
         let mut a = self.made_last.get(k).copied().unwrap_or(NIL);
         while let Some(&Append { at, prev, .. }) = self.appends.get(a as usize) {
