@@ -20,13 +20,14 @@ pub const GOAL_TOLERANCE: f64 = 0.5;
 
 /// The nearest landmark and its distance and bearing; `None` when there is no landmark with a
 /// comparable (non-NaN) distance. Ties go to the first in the state's order.
-#[inline]
+#[inline(always)]
 pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
     // Two passes, for speed (this runs on every tick of most programs): the least distance,
     // kept in four independent running minima so no branch depends on the data (a NaN never
     // compares less, so it is skipped); then the first landmark at that distance, which is
-    // the first of the nearest (-0 and 0 are equal, as they are to `<=`). A lone infinite
-    // distance is found by the second pass too; with no comparable distance it finds none.
+    // the first of the nearest (-0 and 0 are equal, as they are to `<=`), in the one lane
+    // holding it when only one does. A lone infinite distance is found by the second pass
+    // too; with no comparable distance it finds none.
     let lms = &state.landmarks;
     let mut least = [f64::INFINITY; 4];
     let mut quads = lms.chunks_exact(4);
@@ -38,8 +39,26 @@ pub fn closest_obst(state: &State) -> Option<(Landmark, f64, f64)> {
     for (m, lm) in least.iter_mut().zip(quads.remainder()) {
         *m = if lm.dist < *m { lm.dist } else { *m };
     }
+    // No lane holds a NaN, so a plain compare is the least (`f64::min` would test for NaN).
+    let min = |x: f64, y: f64| if y < x { y } else { x };
     let [a, b, c, d] = least;
-    let least = a.min(b).min(c.min(d));
+    let least = min(min(a, b), min(c, d));
+    // Landmark `i` went to lane `i % 4`. When one lane alone holds the least distance, every
+    // landmark at it is in that lane: walk that lane only (a quarter of the landmarks). Ties
+    // across lanes, and a least distance of infinity (every lane holds it), walk them all.
+    let held = (a == least) as u32
+        | ((b == least) as u32) << 1
+        | ((c == least) as u32) << 2
+        | ((d == least) as u32) << 3;
+    if held.is_power_of_two() {
+        let mut i = held.trailing_zeros() as usize;
+        while let Some(lm) = lms.get(i) {
+            if lm.dist == least {
+                return Some((*lm, lm.dist, lm.angle));
+            }
+            i += 4;
+        }
+    }
     let lm = lms.iter().find(|lm| lm.dist == least)?;
     Some((*lm, lm.dist, lm.angle))
 }
@@ -138,8 +157,12 @@ pub fn goal_angle_bounds(state: &State) -> Option<(f64, f64)> {
     // branches, which would be mispredicted at the end of a long chain of float latency.
     // atan(small / big) in [0, pi/4]: past tan(pi/8) through atan(t) = pi/4 + atan((t-1)/(t+1)),
     // so that |u| <= tan(pi/8) + a few ulps < 0.4143 either way (x - 0 and x + 0 are x).
+    // `past` picks by multiplying with 0 or 1 (exact: `big` and `small` are finite and not
+    // negative): as a select, the optimiser turned it into a branch that half the states
+    // mispredict.
     let past = small > 0.414_213_562_373_095_03 * big;
-    let u = (small - pick(past, big, 0.0)) / (big + pick(past, small, 0.0));
+    let f = past as u8 as f64;
+    let u = (small - big * f) / (big + small * f);
     // atan's Taylor series to u^7: alternating with falling terms for |u| < 1, so the error is
     // below the first term left out, |u|^9 / 9 < 4.1e-5 (the float rounding here, in the
     // subtraction and in the wrap below is under 1e-13 for these magnitudes). Few terms, in
@@ -147,7 +170,7 @@ pub fn goal_angle_bounds(state: &State) -> Option<(f64, f64)> {
     let u2 = u * u;
     let u4 = u2 * u2;
     let poly = u * ((1.0 - u2 * (1.0 / 3.0)) + u4 * (1.0 / 5.0 - u2 * (1.0 / 7.0)));
-    let r = pick(past, FRAC_PI_4, 0.0) + poly;
+    let r = FRAC_PI_4 * f + poly;
     let r = pick(ay > ax, FRAC_PI_2 - r, r);
     let r = pick(dx < 0.0, PI - r, r);
     // r is in [0, pi]: the bearing takes the sign of dy, -0 included, as atan2 does.

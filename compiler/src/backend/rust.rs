@@ -37,6 +37,15 @@ use trp_runtime::{Action, LandmarkKind};
 /// The path under which the generated code names the runtime crate.
 const RT: &str = "::trp_runtime";
 
+/// Chains up to this long are copied out of `decide` whole (then cut to their length).
+const SHORT_CHAIN: u64 = 8;
+
+/// A TRP, concept or memo slot whose code, with everything it calls inlined, takes at most
+/// this many ops (each call site counted) is marked `#[inline(always)]`: a small hierarchy
+/// becomes one function per tickable TRP, whose memo state and calls the optimiser sees
+/// through. Larger ones stay calls, so code grows by at most this much per call site.
+const INLINE_OPS: u64 = 256;
+
 /// Generate the module body (items only; the caller adds the header and formats).
 pub fn items(program: &Program) -> Result<String, BackendError> {
     let mut g = Gen {
@@ -98,6 +107,8 @@ struct Reach {
     concepts: Vec<bool>,
     preds: Vec<bool>,
     memos: Vec<bool>,
+    /// The nodes whose function is `#[inline(always)]` (see [`INLINE_OPS`]).
+    inline: std::collections::BTreeSet<Node>,
 }
 
 /// A node of the call graph.
@@ -113,6 +124,8 @@ enum Node {
 struct Edges {
     current: Option<Node>,
     edges: Vec<(Node, Node)>,
+    /// Ops per definition, for the inlined sizes.
+    ops: std::collections::BTreeMap<Node, u64>,
 }
 
 impl Visitor for Edges {
@@ -134,6 +147,7 @@ impl Visitor for Edges {
 
     fn op(&mut self, _body: &Body<'_>, _index: usize, op: &Op) {
         let Some(from) = self.current else { return };
+        *self.ops.entry(from).or_insert(0) += 1;
         let to = match op {
             Op::EvalConcept { concept, .. } => Node::Concept(concept.0 as usize),
             Op::EvalTrp { trp, .. } => Node::Trp(trp.0 as usize),
@@ -149,6 +163,7 @@ fn reachable(p: &Program) -> Reach {
     let mut e = Edges {
         current: None,
         edges: Vec::new(),
+        ops: std::collections::BTreeMap::new(),
     };
     walk(p, &mut e);
     for (i, slot) in p.memo_slots.iter().enumerate() {
@@ -166,6 +181,7 @@ fn reachable(p: &Program) -> Reach {
         concepts: vec![false; p.concepts.len()],
         preds: vec![false; p.preds.len()],
         memos: vec![false; p.memo_slots.len()],
+        inline: inline_nodes(&e),
     };
     let mut stack: Vec<Node> = (0..p.trps.len())
         .filter(|&i| p.trps[i].params.iter().all(|q| q.ty == RegType::State))
@@ -191,6 +207,53 @@ fn reachable(p: &Program) -> Reach {
         }
     }
     r
+}
+
+/// The TRPs, concepts and memo slots whose code with its callees inlined (one op each, one
+/// per memo slot, each call site counted again) takes at most [`INLINE_OPS`] ops; never a
+/// node on a cycle of calls (the checker rejects those; this does not rely on it).
+/// `edges` must be sorted.
+fn inline_nodes(e: &Edges) -> std::collections::BTreeSet<Node> {
+    use std::collections::BTreeMap;
+    /// The inlined size of `n`, saturating; `None` while `n` is being sized (a cycle).
+    fn size(e: &Edges, n: Node, sizes: &mut BTreeMap<Node, Option<u64>>) -> u64 {
+        match sizes.get(&n) {
+            Some(Some(s)) => return *s,
+            Some(None) => return u64::MAX,
+            None => {}
+        }
+        sizes.insert(n, None);
+        let mut total = 1 + e.ops.get(&n).copied().unwrap_or(0);
+        let start = e.edges.partition_point(|(from, _)| *from < n);
+        for (from, to) in e.edges.iter().skip(start) {
+            if *from != n {
+                break;
+            }
+            total = total.saturating_add(size(e, *to, sizes));
+        }
+        sizes.insert(n, Some(total));
+        total
+    }
+    let mut sizes = BTreeMap::new();
+    let nodes: std::collections::BTreeSet<Node> = e
+        .edges
+        .iter()
+        .flat_map(|&(a, b)| [a, b])
+        .chain(e.ops.keys().copied())
+        .collect();
+    nodes
+        .into_iter()
+        .filter(|&n| !matches!(n, Node::Pred(_)) && size(e, n, &mut sizes) <= INLINE_OPS)
+        .collect()
+}
+
+/// `#[inline(always)]` for a node that [`inline_nodes`] chose, else nothing.
+fn inline_attr(reach: &Reach, n: Node) -> &'static str {
+    if reach.inline.contains(&n) {
+        "#[inline(always)]\n"
+    } else {
+        ""
+    }
 }
 
 fn bad(what: impl Into<String>) -> BackendError {
@@ -462,6 +525,17 @@ impl Gen<'_> {
         } else {
             ""
         };
+        // A short chain is copied whole and then cut to its length, the same pushes on every
+        // tick (a loop to the length is a branch on the outcome); a long one only as far as
+        // it goes. One push each: a call of `memcpy` costs more than these few firings, and
+        // a wider copy would stall on the narrow stores that wrote them.
+        let copy = if cap <= SHORT_CHAIN {
+            "// Every slot, then the length: no branch on how many rules fired.\n\
+             for &firing in &chain.buf { out.chain.push(firing); }\n\
+             out.chain.truncate(chain.len);\n"
+        } else {
+            "for &firing in chain.buf.iter().take(chain.len) { out.chain.push(firing); }\n"
+        };
         let _ = writeln!(
             o,
             "/// Tick TRP number `trp` (an index into [`TRP_NAMES`]) on `s` into `out`: the action,\n\
@@ -473,8 +547,7 @@ impl Gen<'_> {
              {n}let mut chain = Chain::new();\n\
              let result = match trp {{\n{arms}_ => Ok(None),\n}};\n\
              out.chain.clear();\n\
-             // One push each: a call of `memcpy` costs more than these few firings.\n\
-             for &firing in chain.as_slice() {{ out.chain.push(firing); }}\n\
+             {copy}\
              match result {{\n\
              Ok(Some(action)) => {{ out.action = action; out.no_rule = false; Ok(()) }}\n\
              Ok(None) => {{ out.action = {RT}::Action::Stop; out.no_rule = true; Ok(()) }}\n\
@@ -651,7 +724,9 @@ impl Gen<'_> {
             } else {
                 compute
             };
-            // The ready case is a byte test inlined at each use; the rest is out of line.
+            // The ready case is a byte test inlined at each use; the rest is out of line
+            // unless the slot's code is small.
+            let inline = inline_attr(&self.reach, Node::Memo(i));
             let _ = writeln!(
                 self.out,
                 "/// Shared subterm {i}, computed at most once per tick.\n\
@@ -659,7 +734,7 @@ impl Gen<'_> {
                  fn memo{i}<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
                  if cx.s{i} == READY {{ Ok(Some({ready})) }} else {{ memo{i}_compute(cx, s) }}\n}}\n\
                  /// Shared subterm {i} when not computed yet (or failed, or being computed).\n\
-                 fn memo{i}_compute<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
+                 {inline}fn memo{i}_compute<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> Result<Option<{ty}>, Fault> {{\n\
                  match cx.s{i} {{\n\
                  FAILED => return Ok(None),\n\
                  BUSY => return Err(Fault::MemoCycle),\n\
@@ -694,7 +769,7 @@ impl Gen<'_> {
         }
         if !self.replays.is_empty() {
             self.out.push_str(
-                "impl Chain {\n    /// Append `other`'s firings (as many as fit, as pushing them would).\n    #[inline]\n    fn extend(&mut self, other: &Chain) {\n        for &f in other.as_slice() {\n            self.push(f);\n        }\n    }\n}\n",
+                "impl Chain {\n    /// Append `other`'s firings (as many as fit, as pushing them would).\n    #[inline(always)]\n    fn extend(&mut self, other: &Chain) {\n        for &f in other.buf.iter().take(other.len) {\n            self.push(f);\n        }\n    }\n}\n",
             );
         }
         Ok(())
@@ -809,9 +884,10 @@ impl Gen<'_> {
                 let docs = def_docs(&t.source, "rule", t.rules.iter().map(|r| &r.source));
                 let _ = writeln!(
                     self.out,
-                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
+                    "{}{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
                      fn {}<const B: bool>({cx}: &mut Cx<B>, {s}: &{RT}::State, {chain}: Option<&mut Chain>{params}) -> Result<Option<{RT}::Action>, Fault> {{\n{body}{tail}\n}}",
                     doc_attr(&docs),
+                    inline_attr(&self.reach, Node::Trp(i)),
                     trp_fn(p, i)
                 );
             }
@@ -857,9 +933,10 @@ impl Gen<'_> {
                 let docs = def_docs(&c.source, "rule", c.rules.iter().map(|r| &r.source));
                 let _ = writeln!(
                     self.out,
-                    "{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
+                    "{}{}#[allow(clippy::too_many_arguments, clippy::approx_constant, clippy::collapsible_if, clippy::needless_option_as_deref)]\n\
                      fn {}<const B: bool>({cx}: &mut Cx<B>, {s}: &{RT}::State{params}) -> Result<Option<{result}>, Fault> {{\n{body}{tail}\n}}",
                     doc_attr(&docs),
+                    inline_attr(&self.reach, Node::Concept(i)),
                     concept_fn(p, i)
                 );
             }
@@ -977,9 +1054,6 @@ impl Chain {
             *slot = firing;
             self.len += 1;
         }
-    }
-    fn as_slice(&self) -> &[$RT::Firing] {
-        self.buf.get(..self.len).unwrap_or(&[])
     }
 }
 /// A TRP hierarchy compiled to Rust, as a [`Controller`]: ticks TRP `top`.
