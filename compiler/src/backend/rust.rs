@@ -40,6 +40,9 @@ const RT: &str = "::trp_runtime";
 /// Chains up to this long are copied out of `decide` whole (then cut to their length).
 const SHORT_CHAIN: u64 = 8;
 
+/// Chains up to this long are written at constant indices (see [`Gen::prelude`]).
+const CONSTANT_CHAIN: u64 = 4;
+
 /// A TRP, concept or memo slot whose code, with everything it calls inlined, takes at most
 /// this many ops (each call site counted) is marked `#[inline(always)]`: a small hierarchy
 /// becomes one function per tickable TRP, whose memo state and calls the optimiser sees
@@ -472,7 +475,21 @@ impl Gen<'_> {
              /// Most ops one tick evaluates before it gives up, as the interpreter's `MAX_STEPS`.\n\
              pub const MAX_STEPS: u64 = {MAX_STEPS};"
         );
-        o.push_str(RUNTIME_ITEMS.replace("$RT", RT).as_str());
+        // A short chain is written at constant places only (a compare per slot), so that the
+        // optimiser can keep a tick's chains, and the context holding them, in registers.
+        let push = if cap <= CONSTANT_CHAIN {
+            "for (k, slot) in self.buf.iter_mut().enumerate() {\n\
+             if k == self.len { *slot = firing; }\n}\n\
+             if self.len < CHAIN_CAPACITY { self.len += 1; }"
+        } else {
+            "if let Some(slot) = self.buf.get_mut(self.len) {\n*slot = firing;\nself.len += 1;\n}"
+        };
+        o.push_str(
+            RUNTIME_ITEMS
+                .replace("$RT", RT)
+                .replace("$PUSH", push)
+                .as_str(),
+        );
         if self.reach.memos.iter().any(|&m| m) {
             o.push_str(SLOT_ITEMS);
         }
@@ -800,7 +817,9 @@ impl Gen<'_> {
              if cx.s{i} == UNSET {{\n\
              match {RT}::nav::goal_angle_bounds(s) {{ Some(b) => {{ cx.g{i} = b; cx.s{i} = BOUNDED; }} None => cx.s{i} = FAILED }}\n}}\n\
              cx.s{i} != FAILED\n}}\n\
-             /// Shared subterm {i}'s value, once [`memo{i}_bounded`] found it has one.\n\
+             /// Shared subterm {i}'s value, once [`memo{i}_bounded`] found it has one (inlined,\n\
+             /// so that no call takes the context's address).\n\
+             #[inline(always)]\n\
              fn memo{i}_value<const B: bool>(cx: &mut Cx<B>, s: &{RT}::State) -> f64 {{\n\
              match memo{i}(cx, s) {{ Ok(Some(v)) => v, _ => f64::NAN }}\n}}"
         );
@@ -1050,10 +1069,7 @@ impl Chain {
     #[inline]
     fn push(&mut self, firing: $RT::Firing) {
         // The capacity is the program's deepest delegation; a longer chain cannot happen.
-        if let Some(slot) = self.buf.get_mut(self.len) {
-            *slot = firing;
-            self.len += 1;
-        }
+        $PUSH
     }
 }
 /// A TRP hierarchy compiled to Rust, as a [`Controller`]: ticks TRP `top`.
