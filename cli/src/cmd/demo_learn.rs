@@ -14,6 +14,7 @@
 //!
 //! With `--out DIR` the snapshots and the learned programs are written there.
 
+use super::eval::Interpreted;
 use super::learn::{learn_program, LearnFailure};
 use super::record::{Labelling, Snapshots};
 use anyhow::{bail, Context};
@@ -30,10 +31,9 @@ use trp_grammar::ast::{Item, ItemKind};
 use trp_learn::concept::LabelledRecord;
 use trp_learn::ilp::{self, bias, Example, Problem, Value};
 use trp_runtime::trace::RawRecord;
-use trp_runtime::Controller;
 use trp_sim::demo::{demonstrator, Skill, WanderStyle};
 use trp_sim::episode::{self, Driver, RunOptions};
-use trp_sim::eval::{self, space::Arena, Agent};
+use trp_sim::eval::{self, space::Arena, Agent, EpisodeRequest};
 use trp_sim::{rng, Perception, World};
 
 /// Where the demonstrations are recorded: the five training worlds made for wander, as
@@ -216,8 +216,11 @@ fn demonstrate(world: &Arc<World>, seed: u64, episode: u64) -> anyhow::Result<Ve
     // Started as `trp record` starts its episodes (inside the building, in the main free
     // space), for as long (the skill's default), so the demo learns from what
     // `examples/learned/regenerate.sh` records.
-    let (mut sim, mut rng) =
-        eval::record_start(world, &mut None, Skill::Wander, seed, episode, None, None)?;
+    let (mut sim, mut rng) = eval::record_start(
+        world,
+        &mut None,
+        EpisodeRequest::drawn(Skill::Wander, seed, episode),
+    )?;
     let mut teacher = demonstrator(Skill::Wander, style, rng::split(&mut rng));
     let label = Rc::new(Cell::new(false));
     let mut labelling = Labelling {
@@ -355,7 +358,7 @@ fn try_in(
         let agent = |_rng| {
             let i = Interpreter::new(Arc::clone(&program), top)
                 .map_err(|e| trp_sim::SimError::NoRoom(e.to_string()))?;
-            Ok(Agent::Program(Box::new(Wandering(i))))
+            Ok(Agent::Program(Box::new(Interpreted(i))))
         };
         let f = eval::run_one(
             world,
@@ -380,31 +383,4 @@ fn try_in(
     Ok(format!(
         "{ok}/{RUNS} runs succeeded, {interventions} interventions{failures}"
     ))
-}
-
-/// The interpreter as an eval program.
-struct Wandering(Interpreter);
-
-impl Controller for Wandering {
-    fn tick(&mut self, state: &trp_runtime::State) -> trp_runtime::Decision {
-        self.0.tick(state)
-    }
-    fn tick_into(&mut self, state: &trp_runtime::State, out: &mut trp_runtime::Decision) {
-        self.0.tick_into(state, out);
-    }
-    fn new_decision(&self) -> trp_runtime::Decision {
-        self.0.new_decision()
-    }
-    fn trp_name(&self, trp: u32) -> &str {
-        self.0.trp_name(trp)
-    }
-    fn reset(&mut self) {
-        self.0.reset();
-    }
-}
-
-impl eval::Program for Wandering {
-    fn faulted_ticks(&self) -> u64 {
-        self.0.faults().0
-    }
 }
