@@ -535,14 +535,7 @@ impl<'a> Engine<'a> {
         else {
             return;
         };
-        let c = self.candidates.len() as u32;
-        self.candidates.push(Candidate {
-            left,
-            right,
-            cursor: 0,
-            end: 0,
-        });
-        self.stat.push(Stat { support, head: NIL });
+        let c = push_candidate(&mut self.candidates, &mut self.stat, left, right, support);
         let v = self.base + k as u32;
         if let Some(slot) = self.made_cand.get_mut(k) {
             *slot = c;
@@ -745,18 +738,13 @@ impl<'a> Engine<'a> {
         self.remap.clear();
         self.remap.resize(self.made.len(), (NIL, 0));
         let first = self.candidates.len();
-        for (k, slot) in self.remap.iter_mut().enumerate() {
-            let support = self.made_support[k];
+        for (slot, (&(left, right), &support)) in self
+            .remap
+            .iter_mut()
+            .zip(self.made.iter().zip(&self.made_support))
+        {
             if support >= self.min_support {
-                let (left, right) = self.made[k];
-                slot.0 = self.candidates.len() as u32;
-                self.candidates.push(Candidate {
-                    left,
-                    right,
-                    cursor: 0,
-                    end: 0,
-                });
-                self.stat.push(Stat { support, head: NIL });
+                slot.0 = push_candidate(&mut self.candidates, &mut self.stat, left, right, support);
             }
         }
         if self.candidates.len() > first {
@@ -914,4 +902,24 @@ fn inline_single_use(bodies: Vec<Vec<Sym>>, start: Vec<Sym>) -> Grammar {
         })
         .collect();
     Grammar::from_parts(rules, start)
+}
+
+/// Enter the pair `(left, right)` of support `support` as a new candidate, not yet in the
+/// queue; its number.
+fn push_candidate(
+    candidates: &mut Vec<Candidate>,
+    stat: &mut Vec<Stat>,
+    left: u32,
+    right: u32,
+    support: u32,
+) -> u32 {
+    let c = candidates.len() as u32;
+    candidates.push(Candidate {
+        left,
+        right,
+        cursor: 0,
+        end: 0,
+    });
+    stat.push(Stat { support, head: NIL });
+    c
 }
