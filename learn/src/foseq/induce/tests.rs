@@ -15,20 +15,25 @@ fn same(seq: &[Terminal], options: &InduceOptions) {
     assert_eq!(got, want, "options {options:?}, {} symbols", seq.len());
 }
 
+/// [`same`] for each of `min_supports`, flattened and not.
+fn same_for_each(seq: &[Terminal], min_supports: &[u32]) {
+    for &min_support in min_supports {
+        for flatten in [true, false] {
+            same(
+                seq,
+                &InduceOptions {
+                    min_support,
+                    flatten,
+                },
+            );
+        }
+    }
+}
+
 #[test]
 fn the_benchmarks_inputs_at_ten_thousand() {
     for seq in [inputs::structured(10_000, 7), inputs::random(10_000, 11)] {
-        for min_support in [2, 3] {
-            for flatten in [true, false] {
-                same(
-                    &seq,
-                    &InduceOptions {
-                        min_support,
-                        flatten,
-                    },
-                );
-            }
-        }
+        same_for_each(&seq, &[2, 3]);
     }
 }
 
@@ -48,17 +53,7 @@ fn long_runs_and_periodic_stretches() {
     seq.extend((0..300).map(|i| i % 3));
     seq.extend(std::iter::repeat_n(2, 64));
     seq.extend((0..200).map(|i| [0, 1, 1][i % 3]));
-    for min_support in [2, 3, 5] {
-        for flatten in [true, false] {
-            same(
-                &seq,
-                &InduceOptions {
-                    min_support,
-                    flatten,
-                },
-            );
-        }
-    }
+    same_for_each(&seq, &[2, 3, 5]);
 }
 
 #[test]
